@@ -1,0 +1,104 @@
+"""`recompile FILE [options]`: argument parsing and exit codes, nothing else.
+
+Exit status: 0 success, 1 bad input / infeasible recipe / failed run, 2 usage.
+Output is written only when the whole compilation succeeded, and `-o FILE`
+is replaced atomically, so a failed run never leaves a half-written file.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+
+from .diagnostics import Abort, Reporter
+from .driver import Options, Session
+from .emit import EMITTERS, emit
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # usage errors exit 2, in our format
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"recompile: error: {message}\n")
+        raise SystemExit(2)
+
+
+def make_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.")
+    p.add_argument("path", metavar="FILE", help="recipe, ontology or robot model (Manchester, RDF/XML, Turtle)")
+    p.add_argument("--emit", choices=sorted(EMITTERS), default=None,
+                   help="what to print (default: tree; with --run: nothing)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the output to FILE instead of standard output")
+    p.add_argument("-I", dest="search_path", action="append", default=[], metavar="DIR",
+                   help="look for imported ontologies in DIR (repeatable)")
+    p.add_argument("--recipe", metavar="NAME", help="the recipe to compile when the file has several")
+    p.add_argument("--robot", metavar="FILE", help="robot self-model (SRDL) to match the recipe against")
+    p.add_argument("--world", metavar="FILE", help="semantic environment map to run in (with --run)")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="format of --emit requirements")
+    p.add_argument("-v", "--verbose", action="store_true", help="also show notes (redundant constraints, ...)")
+    p.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
+    p.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
+    p.add_argument("--gui", action="store_true", help="with --run: open PyBullet's window")
+    p.add_argument("--snapshot", metavar="PNG", help="with --run: save the final scene")
+    p.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
+    return p
+
+
+def _write(path: str, data: str | bytes) -> None:
+    mode = "wb" if isinstance(data, bytes) else "w"
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".recompile-")
+    try:
+        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": "\n"})) as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
+                      search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
+                      format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,
+                      snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
+    reporter = Reporter(verbose=args.verbose)
+    session = Session(options, reporter)
+    status = 0
+    try:
+        data = emit(session, options.emit) if options.emit != "none" else None
+        if options.run:
+            from runtime.run import run_session
+
+            status = run_session(session)
+        if data is not None:
+            if options.output:
+                _write(options.output, data)
+            elif isinstance(data, bytes):
+                sys.stdout.buffer.write(data)
+            else:
+                sys.stdout.write(data)
+    except Abort:
+        status = 1
+    except KeyboardInterrupt:
+        status = 130
+    except RecursionError:
+        reporter.error("E0009", "input nests too deeply to process")
+        status = 1
+    except Exception as exc:  # a bug of ours: say so in one line, never a traceback
+        reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
+        status = 1
+    sys.stdout.flush()
+    sys.stderr.write(reporter.render(color=sys.stderr.isatty()))
+    if status == 0 and reporter.has_errors:
+        status = 1
+    return status
+
+
+def entry() -> None:
+    raise SystemExit(main())
+
+
+if __name__ == "__main__":
+    entry()

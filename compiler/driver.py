@@ -1,0 +1,80 @@
+"""The compilation session: each pipeline stage computed once, on demand.
+
+An emitter asks for what it needs (`session.ontology`, `session.recipe`,
+`session.tree`, `session.robot`...) and only those stages run: converting a
+file to Turtle never extracts a recipe, printing a robot never builds a tree.
+Each stage reports into `session.reporter` and raises `Abort` on errors.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from .diagnostics import Reporter
+
+
+@dataclass
+class Options:
+    """What the command line asked for (see cli.py for the flags)."""
+
+    path: str
+    emit: str = "tree"
+    output: str | None = None
+    search_path: list[str] = field(default_factory=list)
+    recipe: str | None = None
+    robot: str | None = None
+    world: str | None = None
+    format: str = "text"
+    verbose: bool = False
+    run: bool = False
+    gui: bool = False
+    snapshot: str | None = None
+    record: str | None = None
+    dry_run: bool = False
+
+
+class Session:
+    def __init__(self, options: Options, reporter: Reporter | None = None):
+        self.options = options
+        self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
+
+    @cached_property
+    def ontology(self):
+        """The input file and its imports as one graph (frontend/)."""
+        from .frontend import load
+
+        onto = load(self.options.path, self.options.search_path, self.reporter)
+        self.reporter.check()
+        return onto
+
+    @cached_property
+    def recipe(self):
+        """The checked recipe IR (extract.py, checks.py)."""
+        from .checks import check_recipe
+        from .extract import extract_recipe
+
+        recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe)
+        self.reporter.check()
+        check_recipe(recipe, self.ontology, self.reporter)
+        self.reporter.check()
+        return recipe
+
+    @cached_property
+    def robot(self):
+        """The robot self-model named by --robot (srdl.py), or None."""
+        if self.options.robot is None:
+            return None
+        from .srdl import load_self_model
+
+        model = load_self_model(self.options.robot, self.options.search_path, self.reporter)
+        self.reporter.check()
+        return model
+
+    @cached_property
+    def tree(self):
+        """The behaviour tree of the recipe (emit/bt.py)."""
+        from .emit.bt import build_tree
+
+        tree = build_tree(self.recipe, self.reporter)
+        self.reporter.check()
+        return tree
