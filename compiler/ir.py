@@ -33,7 +33,10 @@ class Designator:
     form the recipe used (`some`, `value`, `only`, `min`, `max`, `exactly`).
     `types` are the named classes of an individual (or the class itself);
     `facts` its property assertions, e.g. `(knowrob:inReachOf, map:bed1)`,
-    which is what location designators are grounded from.
+    which is what location designators are grounded from. `origin` is the
+    class the restriction is stated on (the step's own class, or the
+    ancestor it is inherited from); `count` the number of a cardinality
+    restriction (`min 2 Bottle`), else None.
     """
 
     role: str
@@ -43,6 +46,8 @@ class Designator:
     types: tuple[str, ...] = ()
     facts: tuple[tuple[str, str], ...] = ()
     span: Span | None = None
+    origin: str | None = None
+    count: int | None = None
 
 
 @dataclass(frozen=True)
@@ -171,7 +176,8 @@ def _span(data: Any) -> Span | None:
 
 def _designator(d: dict) -> Designator:
     return Designator(d["role"], d["kind"], d["value"], d["restriction"], tuple(d["types"]),
-                      tuple(tuple(f) for f in d["facts"]), _span(d["span"]))
+                      tuple(tuple(f) for f in d["facts"]), _span(d["span"]),
+                      d.get("origin"), d.get("count"))
 
 
 def _requirement(d: dict) -> Requirement:

@@ -1,16 +1,47 @@
-"""`--emit turtle|rdfxml`: the loaded file itself (not its imports), deterministically."""
+"""`--emit turtle|rdfxml`: the loaded file itself (not its imports), deterministically.
+
+rdflib prints blank nodes under their random parse-time ids, and its RDF/XML
+writers order subjects and namespaces by hash (and "pretty-xml" silently drops
+triples on list cells), so:
+
+* the graph is first canonicalised: blank nodes renamed by content
+  (rdflib.compare's canonical labelling), with only the prefixes it uses;
+* Turtle comes from rdflib's serializer, which sorts subjects and predicates;
+* RDF/XML comes from the small writer below: subjects sorted, a blank node
+  used once is nested where it is used (restrictions read like Protégé's),
+  well-formed lists become `rdf:parseType="Collection"`, everything else is
+  written flat with `rdf:nodeID`, so no triple is ever dropped.
+"""
 from __future__ import annotations
 
-from rdflib import Graph
+import re
+from xml.sax.saxutils import escape, quoteattr
+
+from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.compare import to_canonical_graph
+
+CORE = {"rdf": str(RDF), "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
+        "owl": "http://www.w3.org/2002/07/owl#", "xsd": "http://www.w3.org/2001/XMLSchema#"}
 
 
 def canonical(graph: Graph) -> Graph:
-    """Blank nodes renamed by content, so the same input prints the same bytes."""
-    out = to_canonical_graph(graph)
+    """A writable copy of `graph` whose blank node labels depend only on content."""
+    out = Graph(bind_namespaces="none")
+    # to_canonical_graph gives a read-only aggregate; copy its triples out.
+    for triple in sorted(to_canonical_graph(graph)):
+        out.add(triple)
+    used = _used_namespaces(graph)
     for prefix, ns in sorted(graph.namespaces()):
-        out.bind(prefix, ns, override=True, replace=True)
+        if str(ns) in used or CORE.get(prefix) == str(ns):
+            out.bind(prefix, ns, override=True, replace=True)
     return out
+
+
+def _used_namespaces(graph: Graph) -> set[str]:
+    """Namespaces bound by the file that some term of it starts with."""
+    bound = {str(ns) for _, ns in graph.namespaces()}
+    terms = {str(getattr(t, "datatype", None) or t) for triple in graph for t in triple}
+    return {ns for ns in bound if any(text.startswith(ns) for text in terms)}
 
 
 def emit_turtle(session) -> str:
@@ -18,4 +49,152 @@ def emit_turtle(session) -> str:
 
 
 def emit_rdfxml(session) -> str:
-    return canonical(session.ontology.own).serialize(format="pretty-xml")
+    return write_rdfxml(canonical(session.ontology.own))
+
+
+# --- RDF/XML -----------------------------------------------------------------
+
+_NCNAME = re.compile(r"[A-Za-z_][\w.-]*")
+
+
+def _split(iri: str) -> tuple[str, str]:
+    """Namespace and local name, the local name the longest NCName after a # / or :."""
+    for i in range(1, len(iri)):
+        if iri[i - 1] in "#/:" and _NCNAME.fullmatch(iri[i:]):
+            return iri[:i], iri[i:]
+    raise ValueError(f"cannot write <{iri}> as an XML element name")
+
+
+def _text(value: str) -> str:
+    # XML readers turn a raw CR into LF; keep it as a character reference.
+    return escape(value).replace("\r", "&#13;")
+
+
+class _XMLWriter:
+    def __init__(self, graph: Graph):
+        self.g = graph
+        self.prefixes: dict[str, str] = {}  # namespace -> prefix
+        for prefix, ns in sorted(graph.namespaces()):
+            if prefix and str(ns) not in self.prefixes:
+                self.prefixes[str(ns)] = prefix
+        for prefix, ns in CORE.items():
+            self.prefixes.setdefault(ns, prefix)
+        self.used: set[str] = {str(RDF)}
+        refs: dict[BNode, int] = {}
+        for o in graph.objects():
+            if isinstance(o, BNode):
+                refs[o] = refs.get(o, 0) + 1
+        self.once = {b for b, n in refs.items() if n == 1}
+        self.written: set = set()
+
+    def qname(self, iri: str) -> str:
+        """`prefix:local` for an element name, inventing `nsN` prefixes as needed."""
+        ns, local = _split(iri)
+        if ns not in self.prefixes:
+            n = 0
+            while f"ns{n}" in self.prefixes.values():
+                n += 1
+            self.prefixes[ns] = f"ns{n}"
+        self.used.add(ns)
+        return f"{self.prefixes[ns]}:{local}"
+
+    def nested(self, node) -> bool:
+        return isinstance(node, BNode) and node in self.once and node not in self.written
+
+    def collection(self, node) -> list | None:
+        """The members of a well-formed list that can be written as a Collection."""
+        members, cell, cells = [], node, set()
+        while cell != RDF.nil:
+            if not isinstance(cell, BNode) or cell in cells or (cell != node and cell not in self.once):
+                return None
+            preds = list(self.g.predicate_objects(cell))
+            firsts = [o for p, o in preds if p == RDF.first]
+            rests = [o for p, o in preds if p == RDF.rest]
+            if len(preds) != 2 or len(firsts) != 1 or len(rests) != 1 or isinstance(firsts[0], Literal):
+                return None
+            cells.add(cell)
+            members.append(firsts[0])
+            cell = rests[0]
+        return members
+
+    def node(self, subject, depth: int, lines: list[str], attr: str | None) -> None:
+        self.written.add(subject)
+        pad = "  " * depth
+        types = sorted(o for o in self.g.objects(subject, RDF.type) if isinstance(o, URIRef))
+        tag = "rdf:Description"
+        typed = None
+        for t in types:
+            try:
+                tag, typed = self.qname(str(t)), t
+            except ValueError:
+                continue
+            break
+        props = sorted((p, o) for p, o in self.g.predicate_objects(subject) if not (p == RDF.type and o == typed))
+        head = f"{pad}<{tag}" + (f" {attr}" if attr else "")
+        if not props:
+            lines.append(head + "/>")
+            return
+        lines.append(head + ">")
+        for p, o in props:
+            self.property(p, o, depth + 1, lines)
+        lines.append(f"{pad}</{tag}>")
+
+    def property(self, p, o, depth: int, lines: list[str]) -> None:
+        pad = "  " * depth
+        name = self.qname(str(p))
+        if isinstance(o, Literal):
+            attrs = ""
+            if o.language:
+                attrs = f" xml:lang={quoteattr(o.language)}"
+            elif o.datatype is not None:
+                attrs = f" rdf:datatype={quoteattr(str(o.datatype))}"
+            lines.append(f"{pad}<{name}{attrs}>{_text(str(o))}</{name}>")
+        elif isinstance(o, URIRef):
+            lines.append(f"{pad}<{name} rdf:resource={quoteattr(str(o))}/>")
+        elif self.nested(o):
+            members = self.collection(o)
+            if members is not None:
+                lines.append(f'{pad}<{name} rdf:parseType="Collection">')
+                self.written.add(o)
+                for m in members:
+                    if isinstance(m, URIRef):
+                        lines.append(f"{pad}  <rdf:Description rdf:about={quoteattr(str(m))}/>")
+                    elif self.nested(m):
+                        self.node(m, depth + 1, lines, None)
+                    else:
+                        lines.append(f"{pad}  <rdf:Description rdf:nodeID={quoteattr(str(m))}/>")
+                # the list cells themselves are re-created by the reader
+                cell = o
+                while cell != RDF.nil:
+                    self.written.add(cell)
+                    cell = self.g.value(cell, RDF.rest)
+                lines.append(f"{pad}</{name}>")
+            else:
+                lines.append(f"{pad}<{name}>")
+                self.node(o, depth + 1, lines, None)
+                lines.append(f"{pad}</{name}>")
+        else:
+            lines.append(f"{pad}<{name} rdf:nodeID={quoteattr(str(o))}/>")
+
+    def write(self) -> str:
+        body: list[str] = []
+        subjects = sorted(set(self.g.subjects()), key=lambda s: (isinstance(s, BNode), str(s)))
+        for s in subjects:
+            if s in self.written or (isinstance(s, BNode) and s in self.once):
+                continue
+            attr = f"rdf:about={quoteattr(str(s))}" if isinstance(s, URIRef) else f"rdf:nodeID={quoteattr(str(s))}"
+            self.node(s, 1, body, attr)
+        # Blank nodes used once but only from a cycle of such nodes: write flat.
+        for s in subjects:
+            if s not in self.written:
+                self.once.discard(s)
+                self.node(s, 1, body, f"rdf:nodeID={quoteattr(str(s))}")
+        decls = "".join(f"\n   xmlns:{self.prefixes[ns]}={quoteattr(ns)}"
+                        for ns in sorted(self.used, key=lambda n: self.prefixes[n]))
+        return '<?xml version="1.0" encoding="utf-8"?>\n<rdf:RDF' + decls + ">\n" + "\n".join(body) + \
+            ("\n" if body else "") + "</rdf:RDF>\n"
+
+
+def write_rdfxml(graph: Graph) -> str:
+    """RDF/XML for `graph`, byte-identical for equal graphs with equal bnode labels."""
+    return _XMLWriter(graph).write()

@@ -1,114 +1,248 @@
 """Imports: resolved by ontology IRI against a search path, never the network.
 
-`file://` and `package://` locations in real files are build artefacts; only
-the imported ontology's IRI counts. Every `.owl`, `.owl.in`, `.omn`, `.ttl`,
-`.nt` file under the search path is indexed by the ontology IRI it declares.
+The search path is, in order: the `-I DIR`s, the input file's own folder,
+then the project's bundled `ontology/` folder. Every `.owl`, `.owl.in`,
+`.omn`, `.ttl`, `.nt`, `.rdf` file below them is indexed by the ontology IRI
+it declares, found by scanning only the head of the file (cached per process
+by path, size and mtime).
+
+An import `<X>` resolves to, in order of preference:
+1. a file that declares ontology IRI X (old KnowRob IRIs normalised, a
+   trailing `#` or `/` ignored);
+2. failing that, a file whose name (without `.in`) is X's last path segment.
+   This is how real files resolve: `file://@SRDL_PACKAGE_PATH@/owl/srdl2.owl`
+   and `package://knowrob_common/owl/knowrob.owl` are build artefacts that
+   name no ontology, and serve_drink.owl imports
+   `http://ias.cs.tum.edu/kb/roboearth.owl` while roboearth.owl declares
+   itself `http://www.roboearth.org/kb/roboearth.owl`. A note says so.
+Among several candidates: earlier search directory first, then a file
+named like the IRI's last segment, then more trailing path segments in
+common with the IRI (`knowrob_common/owl/knowrob.owl`), then the file
+nearest the importing file, then path order. An import nobody provides is
+warning W0003 naming the IRI. Each file is read once; cycles are fine.
+
+Manchester files need to know what their imports declare (is `objectActedOn`
+an object or a data property?), so their `Import:` lines are pre-scanned and
+the imports loaded first; their declarations are passed to the parser.
 """
 from __future__ import annotations
 
 import os
 import re
 from pathlib import Path
+from urllib.parse import unquote, urljoin, urlsplit
 
-from rdflib import OWL, RDF, Graph, URIRef
+from rdflib import OWL, RDF, RDFS, Graph, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
 from . import Ontology
-from .rdf import parse_rdf, sniff
-from .vocab import normalise, normalise_iri
+from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
+from .vocab import normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
 BUNDLED = Path(__file__).resolve().parent.parent.parent / "ontology"
+HEAD = 65536  # bytes scanned for the ontology IRI
 
-_IRI_PATTERNS = (
-    re.compile(r"<owl:Ontology\s+rdf:about=\"([^\"]*)\""),
-    re.compile(r"xml:base=\"([^\"]*)\""),
-    re.compile(r"^\s*Ontology:\s*<([^>]*)>", re.M),
-    re.compile(r"<([^>]*)>\s+(?:a|rdf:type|<http://www.w3.org/1999/02/22-rdf-syntax-ns#type>)\s+owl:Ontology"),
-)
+_ENTITY = re.compile(r"<!ENTITY\s+([\w.-]+)\s+(?:\"([^\"]*)\"|'([^']*)')\s*>")
+_XML_BASE = re.compile(r"xml:base\s*=\s*(?:\"([^\"]*)\"|'([^']*)')")
+_XML_ONTOLOGY = re.compile(r"<owl:Ontology\b[^>]*?rdf:about\s*=\s*(?:\"([^\"]*)\"|'([^']*)')")
+_OMN_ONTOLOGY = re.compile(r"^\s*Ontology:\s*<([^>]*)>", re.M)
+_OMN_IMPORT = re.compile(r"^\s*Import:\s*(<[^>]*>|\S+)", re.M)
+_OMN_PREFIX = re.compile(r"^\s*Prefix:\s*([\w.-]*):\s*<([^>]*)>", re.M)
+_TTL_PREFIX = re.compile(r"(?:@prefix|PREFIX)\s+([\w.-]*):\s*<([^>]*)>", re.I)
+_TTL_ONTOLOGY = re.compile(r"(<[^>\s]*>|[\w.-]*:[\w.-]*)\s+(?:a|rdf:type|<http://www\.w3\.org/1999/02/22-rdf-syntax-ns#type>)"
+                           r"\s+(?:owl:Ontology|<http://www\.w3\.org/2002/07/owl#Ontology>)")
+
+# What a type says about an entity, for the Manchester parser's first pass.
+_DECLARATION_KINDS = {
+    OWL.Class: "Class", RDFS.Class: "Class", OWL.ObjectProperty: "ObjectProperty",
+    OWL.DatatypeProperty: "DataProperty", OWL.AnnotationProperty: "AnnotationProperty",
+    OWL.NamedIndividual: "NamedIndividual", RDFS.Datatype: "Datatype",
+    OWL.TransitiveProperty: "ObjectProperty", OWL.SymmetricProperty: "ObjectProperty",
+    OWL.AsymmetricProperty: "ObjectProperty", OWL.ReflexiveProperty: "ObjectProperty",
+    OWL.IrreflexiveProperty: "ObjectProperty", OWL.InverseFunctionalProperty: "ObjectProperty",
+}
 
 
-def _iri_key(iri: str) -> str:
-    iri = normalise_iri(iri.strip())
-    return iri.rstrip("#/")
+def iri_key(iri: str) -> str:
+    """The form in which two ontology IRIs are compared."""
+    return normalise_iri(iri.strip()).rstrip("#/")
 
 
-def read_text(path: str, reporter: Reporter) -> str:
+def _stem(name: str) -> str:
+    return name[:-3] if name.endswith(".in") else name
+
+
+def _segments(iri: str) -> list[str]:
+    """The path segments of an IRI, `package://pkg/owl/x.owl` -> [pkg, owl, x.owl]."""
+    parts = urlsplit(iri.strip())
+    path = unquote(parts.path)
+    segs = [s for s in path.split("/") if s]
+    if parts.scheme == "package" and parts.netloc:
+        segs.insert(0, parts.netloc)
+    return segs
+
+
+_head_cache: dict[tuple[str, int, int], tuple[str, ...]] = {}
+
+
+def declared_iris(path: str) -> tuple[str, ...]:
+    """The ontology IRIs a file declares, from its head only."""
     try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as exc:
-        reporter.error("E0002", f"cannot read file: {exc.strerror}", None)
-        raise Abort() from None
-    return data.decode("utf-8", errors="replace")
+        st = os.stat(path)
+    except OSError:
+        return ()
+    key = (path, st.st_size, st.st_mtime_ns)
+    if key not in _head_cache:
+        try:
+            with open(path, "rb") as f:
+                head = f.read(HEAD).decode("utf-8", errors="replace")
+        except OSError:
+            head = ""
+        _head_cache[key] = tuple(_scan_head(path, head))
+    return _head_cache[key]
+
+
+def _scan_head(path: str, head: str) -> list[str]:
+    fmt = sniff(head) if head.strip() else "none"
+    found: list[str] = []
+    if fmt == "xml":
+        entities = {m.group(1): m.group(2) if m.group(2) is not None else m.group(3) for m in _ENTITY.finditer(head)}
+        expand = lambda s: re.sub(r"&([\w.-]+);", lambda m: entities.get(m.group(1), m.group(0)), s)  # noqa: E731
+        base_m = _XML_BASE.search(head)
+        base = expand(base_m.group(1) or base_m.group(2) or "") if base_m else Path(path).resolve().as_uri()
+        m = _XML_ONTOLOGY.search(head)
+        if m:
+            found.append(urljoin(base, expand(m.group(1) if m.group(1) is not None else m.group(2))))
+    elif fmt == "manchester":
+        found += [m.group(1) for m in _OMN_ONTOLOGY.finditer(head)][:1]
+    elif fmt == "turtle":
+        prefixes = dict(_TTL_PREFIX.findall(head))
+        for m in _TTL_ONTOLOGY.finditer(head):
+            term = m.group(1)
+            if term.startswith("<"):
+                found.append(term[1:-1])
+            elif term.split(":", 1)[0] in prefixes:
+                found.append(prefixes[term.split(":", 1)[0]] + term.split(":", 1)[1])
+    return [iri for iri in found if iri and not iri.startswith("file:")]
 
 
 class SearchPath:
-    """Maps ontology IRIs to files under the given directories (first wins)."""
+    """Maps ontology IRIs to files under the given directories."""
 
     def __init__(self, dirs: list[str]):
-        self.dirs = [d for d in dirs] + ([str(BUNDLED)] if BUNDLED.is_dir() else [])
-        self._index: dict[str, str] | None = None
+        dirs = list(dirs) + ([str(BUNDLED)] if BUNDLED.is_dir() else [])
+        self.dirs: list[str] = []
+        for d in dirs:
+            d = os.path.abspath(d)
+            if d not in self.dirs:
+                self.dirs.append(d)
+        self._files: list[tuple[int, str]] | None = None  # (directory rank, absolute path)
+        self._by_iri: dict[str, list[tuple[int, str]]] = {}
+        self._by_name: dict[str, list[tuple[int, str]]] = {}
 
-    def _build(self) -> dict[str, str]:
-        index: dict[str, str] = {}
-        for d in self.dirs:
+    def _build(self) -> None:
+        self._files = []
+        seen: set[str] = set()
+        for rank, d in enumerate(self.dirs):
             for root, subdirs, files in os.walk(d):
-                subdirs.sort()
+                subdirs[:] = sorted(s for s in subdirs if not s.startswith((".", "__")))
                 for name in sorted(files):
                     if not name.endswith(SUFFIXES):
                         continue
                     path = os.path.join(root, name)
-                    for iri in _declared_iris(path):
-                        index.setdefault(_iri_key(iri), path)
-        return index
+                    if path in seen:
+                        continue
+                    seen.add(path)
+                    self._files.append((rank, path))
+                    self._by_name.setdefault(_stem(name), []).append((rank, path))
+                    for iri in declared_iris(path):
+                        self._by_iri.setdefault(iri_key(iri), []).append((rank, path))
+
+    def resolve(self, iri: str, importer: str) -> tuple[str | None, bool]:
+        """The file providing ontology `iri` for `importer`, and whether it was
+        found by file name only (no file declares the IRI)."""
+        if self._files is None:
+            self._build()
+        importer = os.path.abspath(importer)
+        segs = _segments(iri)
+        name = segs[-1] if segs else ""
+        by_iri = [c for c in self._by_iri.get(iri_key(iri), []) if c[1] != importer]
+        if by_iri:
+            return self._best(by_iri, segs, importer), False
+        by_name = [c for c in self._by_name.get(name, []) if c[1] != importer] if name else []
+        if by_name:
+            return self._best(by_name, segs, importer), True
+        return None, False
 
     def find(self, iri: str) -> str | None:
-        if self._index is None:
-            self._index = self._build()
-        return self._index.get(_iri_key(iri))
+        """The file declaring `iri` (or named like it), from nowhere in particular."""
+        return self.resolve(iri, os.path.join(self.dirs[0] if self.dirs else ".", "-"))[0]
+
+    @staticmethod
+    def _best(candidates: list[tuple[int, str]], segs: list[str], importer: str) -> str:
+        def rank(c: tuple[int, str]):
+            dir_rank, path = c
+            parts = Path(path).parts
+            named = _stem(parts[-1]) == (segs[-1] if segs else None)
+            trailing = 0
+            for a, b in zip(reversed(parts[:-1]), reversed(segs[:-1])):
+                if a != b:
+                    break
+                trailing += 1
+            near = len(os.path.commonpath([path, importer]))
+            return (dir_rank, not named, -trailing, -near, path)
+
+        return min(candidates, key=rank)[1]
 
 
-def _declared_iris(path: str) -> list[str]:
-    try:
-        with open(path, encoding="utf-8", errors="replace") as f:
-            head = f.read(20000)
-    except OSError:
-        return []
-    head = _expand_entities(head)
+def import_iris(graph: Graph) -> list[str]:
+    """What a graph imports, sorted (only the ontology header's imports count,
+    but real files put them nowhere else)."""
+    return sorted({str(o) for o in graph.objects(None, OWL.imports) if isinstance(o, URIRef)})
+
+
+def prescan_manchester_imports(text: str) -> list[str]:
+    """The IRIs of a Manchester file's `Import:` lines, without parsing it."""
+    prefixes = dict(_OMN_PREFIX.findall(text))
     out = []
-    for pat in _IRI_PATTERNS:
-        m = pat.search(head)
-        if m and m.group(1) and not m.group(1).startswith("file:"):
-            out.append(m.group(1))
+    for m in _OMN_IMPORT.finditer(text):
+        term = m.group(1)
+        if term.startswith("<"):
+            out.append(term[1:-1])
+        elif ":" in term and term.split(":", 1)[0] in prefixes:
+            out.append(prefixes[term.split(":", 1)[0]] + term.split(":", 1)[1])
     return out
 
 
-def _expand_entities(text: str) -> str:
-    entities = dict(re.findall(r"<!ENTITY\s+([\w.-]+)\s+[\"']([^\"']*)[\"']\s*>", text))
-    return re.sub(r"&([\w.-]+);", lambda m: entities.get(m.group(1), m.group(0)), text)
+def declarations(graphs: list[Graph]) -> dict[str, str]:
+    """IRI -> 'Class' | 'ObjectProperty' | 'DataProperty' | 'AnnotationProperty' |
+    'NamedIndividual' | 'Datatype', from the typing triples of `graphs`."""
+    out: dict[str, str] = {}
+    for g in graphs:
+        for t, kind in _DECLARATION_KINDS.items():
+            for s in g.subjects(RDF.type, t):
+                if isinstance(s, URIRef):
+                    # A property declared both ways keeps its first kind; punned
+                    # class/individual names stay what they were first.
+                    out.setdefault(str(s), kind)
+    return out
 
 
-def parse_file(path: str, reporter: Reporter, declared=None) -> tuple[Graph, dict]:
+def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None = None) -> tuple[Graph, dict]:
     """One file to a graph (old vocabulary normalised) and its spans."""
-    text = read_text(path, reporter)
-    fmt = sniff(text)
+    if data is None:
+        data = read_source(path, reporter)
+    fmt = sniff_bytes(data)
     if fmt == "manchester":
         from .manchester import parse_manchester
 
+        text = decode(path, data, reporter)
         graph, spans = parse_manchester(path, text, reporter, declared=declared)
     else:
-        graph = parse_rdf(path, text, fmt, reporter)
-        spans = {}
-        try:
-            from .sourcemap import xml_spans
-
-            if fmt == "xml":
-                spans = xml_spans(path, text)
-        except ImportError:
-            pass
+        graph, spans = parse_rdf_spans(path, data, fmt, reporter)
     normalise(graph)
-    return graph, spans
+    return graph, normalise_spans(spans)
 
 
 def ontology_iri(graph: Graph) -> str | None:
@@ -116,37 +250,76 @@ def ontology_iri(graph: Graph) -> str | None:
     return iris[0] if iris else None
 
 
-def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    search = SearchPath(dirs + [str(Path(path).resolve().parent)])
-    own, spans = parse_file(path, reporter)
-    merged = Graph()
-    for prefix, ns in own.namespaces():
-        merged.bind(prefix, ns, override=False)
-    merged += own
-    files = [path]
-    seen = {_iri_key(i) for i in _own_iris(own)}
-    queue = sorted(str(o) for o in own.objects(None, OWL.imports))
-    while queue:
-        iri = queue.pop(0)
-        key = _iri_key(iri)
-        if key in seen:
-            continue
-        seen.add(key)
-        found = search.find(iri)
-        if found is None:
-            reporter.warning("W0003", f"import not found: <{iri}> (add its folder with -I DIR)", Span(path, 1, 1))
-            continue
+class _Closure:
+    """Loads a file and everything it imports, each file once."""
+
+    def __init__(self, root: str, dirs: list[str], reporter: Reporter):
+        self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
+        self.reporter = reporter
+        self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
+        self.spans: dict = {}
+        self.files: list[str] = []
+        self.loading: set[str] = set()
+
+    def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
+        key = os.path.abspath(path)
+        if key in self.graphs or key in self.loading:
+            return self.graphs.get(key)  # a cycle: fine, the file is already on its way
+        self.loading.add(key)
         try:
-            g, s = parse_file(found, reporter)
+            data = read_source(display, self.reporter)
+            declared = None
+            if sniff_bytes(data) == "manchester":
+                # Imports first, so the parser knows their entities' kinds.
+                text = decode(display, data, self.reporter)
+                for iri in prescan_manchester_imports(text):
+                    self.load_import(iri, display)
+                declared = declarations(list(self.graphs.values()))
+            graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
         except Abort:
-            continue
+            if imported_at is None:
+                raise
+            return None
+        finally:
+            self.loading.discard(key)
+        self.graphs[key] = graph
+        self.files.append(display)
+        for node, span in spans.items():
+            self.spans.setdefault(node, span)
+        for iri in import_iris(graph):
+            self.load_import(iri, display)
+        return graph
+
+    def load_import(self, iri: str, importer: str) -> None:
+        found, by_name = self.search.resolve(iri, importer)
+        at = Span(importer, 1, 1)
+        if found is None:
+            self.reporter.warning("W0003", f"import not found: <{iri}>", file_span(importer),
+                                  notes=("searched: " + ", ".join(self.search.dirs),
+                                         "add the folder that holds it with -I DIR"))
+            return
+        shown = _display(found)
+        if by_name and os.path.abspath(found) not in self.graphs:
+            self.reporter.note("N1003", f"no ontology declares <{iri}>; using {shown} (same file name)",
+                               file_span(importer))
+        self.load(found, shown, at)
+
+
+def _display(path: str) -> str:
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:
+        return path
+    return rel if len(rel) < len(path) else path
+
+
+def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
+    closure = _Closure(path, dirs, reporter)
+    own = closure.load(path, path, None)
+    merged = Graph()
+    for prefix, ns in sorted(own.namespaces()):
+        merged.bind(prefix, ns, override=False)
+    for g in closure.graphs.values():
         merged += g
-        for k, v in s.items():
-            spans.setdefault(k, v)
-        files.append(found)
-        queue.extend(sorted(str(o) for o in g.objects(None, OWL.imports)))
-    return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=spans, files=files)
-
-
-def _own_iris(graph: Graph) -> list[str]:
-    return [str(s) for s in graph.subjects(RDF.type, OWL.Ontology) if isinstance(s, URIRef)]
+    return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans,
+                    files=closure.files)

@@ -1,63 +1,167 @@
 """RDF inputs through rdflib: RDF/XML, Turtle, N-Triples, told apart by content.
 
 RoboEarth names every file `.owl` (or `.owl.in`), whatever its syntax, so the
-extension says nothing; the first non-blank characters do.
+extension says nothing; the first characters that are not blanks or comments
+do: `<` starts XML (an XML declaration, a DOCTYPE with the entity
+declarations every KnowRob file has, or `<rdf:RDF>`), `@prefix`/`PREFIX`/
+`<iri> <iri>`/`_:` start Turtle (N-Triples is a subset and is read by the
+Turtle parser, which reports line and column), anything else is Manchester.
+
+Every way a file can be bad becomes one diagnostic with a location, never an
+exception: unreadable, a directory, empty, binary, undecodable, malformed
+XML (expat's line and column), bad Turtle (the parser's offset).
 """
 from __future__ import annotations
 
+import pathlib
 import re
 
 from rdflib import Graph
+from rdflib.term import Node
 
-from ..diagnostics import Abort, Reporter, Span
+from ..diagnostics import Abort, Reporter, Span, remember_source
 
-_TURTLE_START = re.compile(r"\s*(@prefix|@base|PREFIX\b|BASE\b|<[^>]*>\s*<[^>]*>|_:)", re.I)
+_TURTLE_START = re.compile(r"(@prefix|@base|PREFIX\s|BASE\s|<[^>\s]*>\s*(<|a\s|[\w-]*:|\[)|_:|\[|\()", re.I)
+_XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
+_COMMENT_OR_BLANK = re.compile(r"(\s+|#[^\n]*)*")
+
+
+class FileSpan(Span):
+    """A span naming only the file (`PATH: error: ...`), for problems that
+    have no line: the file is missing, unreadable, a directory."""
+
+    def __str__(self) -> str:
+        return self.path if self.line == 0 else super().__str__()
+
+
+def file_span(path: str) -> Span:
+    return FileSpan(path, 0, 0)
+
+
+def read_source(path: str, reporter: Reporter) -> bytes:
+    """The bytes of `path`; reports and aborts when it cannot be read."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        reporter.error("E0002", f"cannot read file: {reason}", file_span(path))
+        raise Abort() from None
+    if not data.strip():
+        reporter.error("E0004", "empty file: expected an ontology (Manchester, RDF/XML or Turtle)", file_span(path))
+        raise Abort()
+    nul = data.find(b"\x00", 0, 8192)
+    if nul >= 0 and not data.startswith((b"\xff\xfe", b"\xfe\xff")):  # UTF-16 XML has NULs
+        line, col = _line_col_bytes(data, nul)
+        reporter.error("E0003", "not a text file (binary data)", Span(path, line, col))
+        raise Abort()
+    return data
+
+
+def decode(path: str, data: bytes, reporter: Reporter) -> str:
+    """UTF-8 text of a non-XML input (XML carries its own encoding)."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line, col = _line_col_bytes(data, exc.start)
+        reporter.error("E0003", f"not UTF-8 text (byte 0x{data[exc.start]:02x})", Span(path, line, col))
+        raise Abort() from None
+    return text.lstrip("\ufeff")
 
 
 def sniff(text: str) -> str:
-    """'xml', 'turtle', 'nt' or 'manchester', from the content alone."""
-    body = text.lstrip("\ufeff \t\r\n")
-    if body.startswith("<?xml") or body.startswith("<!DOCTYPE") or body.startswith("<rdf:RDF") or re.match(r"<[A-Za-z_][\w.-]*:?[\w.-]*[\s>]", body):
+    """'xml', 'turtle' or 'manchester', from the content alone."""
+    body = text.lstrip("\ufeff")
+    m = _COMMENT_OR_BLANK.match(body)  # Turtle, N-Triples and Manchester allow `#` comments
+    if m:
+        body = body[m.end():]
+    if body.startswith(("<?xml", "<!")):
+        return "xml"
+    root = _XML_ROOT.match(body)
+    if root and "xmlns" in root.group(0):  # RDF/XML's root element declares namespaces
         return "xml"
     if _TURTLE_START.match(body):
-        # N-Triples is a subset of Turtle; rdflib's turtle parser reads both.
         return "turtle"
     return "manchester"
 
 
-def parse_rdf(path: str, text: str, fmt: str, reporter: Reporter) -> Graph:
-    graph = Graph()
-    try:
-        graph.parse(data=text, format=fmt, publicID=_public_id(path))
-    except Exception as exc:  # rdflib raises many kinds; all are bad input here
-        line, col = _position(exc)
-        reporter.error("E0001", f"cannot read {fmt.upper()} input: {_message(exc)}", Span(path, line, col))
-        raise Abort() from None
-    return graph
+def sniff_bytes(data: bytes) -> str:
+    head = data[:4096]
+    if head.startswith((b"\xff\xfe", b"\xfe\xff")):
+        return "xml"
+    return sniff(head.decode("utf-8", errors="replace"))
 
 
-def _public_id(path: str) -> str:
-    import pathlib
-
+def public_id(path: str) -> str:
+    """The base IRI of a file without xml:base/@base: its file: URI."""
     return pathlib.Path(path).resolve().as_uri()
 
 
-def _position(exc: Exception) -> tuple[int, int]:
-    # expat errors carry lineno/offset (offset counts from 0).
-    line = getattr(exc, "lineno", None)
-    col = getattr(exc, "offset", None)
-    inner = getattr(exc, "exception", None) or exc.__cause__ or exc.__context__
-    if line is None and inner is not None:
-        line = getattr(inner, "lineno", None)
-        col = getattr(inner, "offset", None)
-    if line is None:
-        m = re.search(r"line (\d+)(?:, column (\d+))?", str(exc))
-        if m:
-            return int(m.group(1)), int(m.group(2) or 0) + 1
-        return 1, 1
-    return int(line), int(col or 0) + 1
+def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) -> tuple[Graph, dict[Node, Span]]:
+    """Parse RDF/XML or Turtle; the graph and where its subjects are written."""
+    from .sourcemap import parse_turtle, parse_xml
+
+    graph = Graph()
+    try:
+        if fmt == "xml":
+            raw = data.encode("utf-8") if isinstance(data, str) else data
+            spans = parse_xml(path, raw, public_id(path), graph)
+        else:
+            text = data if isinstance(data, str) else decode(path, data, reporter)
+            spans = parse_turtle(path, text, public_id(path), graph)
+    except Abort:
+        raise
+    except RecursionError:
+        reporter.error("E0001", f"cannot read {_NAMES[fmt]} input: it nests too deeply", Span(path, 1, 1))
+        raise Abort() from None
+    except Exception as exc:  # rdflib and expat raise many kinds; all are bad input here
+        line, col = _position(exc, data)
+        if isinstance(data, str):
+            remember_source(path, data)
+        reporter.error("E0001", f"cannot read {_NAMES[fmt]} input: {_message(exc)}", Span(path, line, col))
+        raise Abort() from None
+    return graph, spans
+
+
+def parse_rdf(path: str, text: str | bytes, fmt: str, reporter: Reporter) -> Graph:
+    """Parse RDF/XML or Turtle into a graph (spans dropped)."""
+    return parse_rdf_spans(path, text, "turtle" if fmt == "nt" else fmt, reporter)[0]
+
+
+_NAMES = {"xml": "RDF/XML", "turtle": "Turtle", "nt": "N-Triples"}
+
+
+def _line_col_bytes(data: bytes, offset: int) -> tuple[int, int]:
+    line = data.count(b"\n", 0, offset) + 1
+    start = data.rfind(b"\n", 0, offset) + 1
+    return line, len(data[start:offset].decode("utf-8", errors="replace")) + 1
+
+
+def _position(exc: Exception, data: bytes | str) -> tuple[int, int]:
+    # Turtle: BadSyntax knows the character offset into the document.
+    if hasattr(exc, "_i") and hasattr(exc, "_str"):
+        text = exc._str.decode("utf-8", errors="replace")
+        i = min(exc._i, len(text))
+        start = text.rfind("\n", 0, i) + 1
+        return text.count("\n", 0, i) + 1, i - start + 1
+    # expat/SAX: line from 1, column from 0.
+    if hasattr(exc, "getLineNumber"):
+        return int(exc.getLineNumber() or 1), int(exc.getColumnNumber() or 0) + 1
+    # rdflib's RDF/XML handler: "SYSTEMID:LINE:COL: message".
+    m = re.search(r":(\d+):(\d+): ", str(exc))
+    if m:
+        return int(m.group(1)), int(m.group(2)) + 1
+    m = re.search(r"line (\d+)(?:, column (\d+))?", str(exc))
+    if m:
+        return int(m.group(1)), int(m.group(2) or 0) + 1
+    return 1, 1
 
 
 def _message(exc: Exception) -> str:
+    if hasattr(exc, "_why"):
+        return str(exc._why)
+    if hasattr(exc, "getMessage") and hasattr(exc, "getLineNumber"):
+        return str(exc.getMessage())
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    text = re.sub(r"^\S*:\d+:\d+: ", "", text)  # the location is in the span already
     return re.sub(r"^<[^>]*>:", "", text).strip()

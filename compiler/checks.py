@@ -1,0 +1,186 @@
+"""Checks on an extracted recipe: is its ordering a strict partial order over
+its own steps, and does every step give the parameters its class requires?
+
+Runs on the IR (and, for "did you mean" and required parameters, the loaded
+ontology), over the recipe and every sub-recipe. Codes:
+
+- E0211 an ordering names something that is not a step of the recipe
+- E0212 an ordering lacks its before or its after step
+- E0213 a step is ordered before itself
+- E0214 the orderings form a cycle (one shortest cycle per tangle, in order)
+- N0215 a constraint is implied by others (shown with -v)
+- E0220 a step lacks a parameter its action class requires
+- W0221 a step's class is not defined in the loaded ontologies (an import
+  was not found), so its required parameters cannot be checked
+"""
+from __future__ import annotations
+
+import difflib
+
+from rdflib import URIRef
+
+from . import order
+from .diagnostics import Reporter, Span
+from .ir import Ordering, Recipe, Step, local_name
+
+
+def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
+    from .extract.graph import OwlView
+
+    view = OwlView(ontology.graph) if ontology is not None else None
+    fallback = Span(ontology.path, 1, 1) if ontology is not None else None
+    unknown_reported: set[str] = set()
+    seen: set[str] = set()
+    for r in recipe.walk():
+        if r.iri in seen:  # a sub-recipe used twice is checked once
+            continue
+        seen.add(r.iri)
+        check_ordering(r, reporter, view, fallback)
+        if view is not None:
+            check_parameters(r, view, reporter, unknown_reported, fallback)
+
+
+# --- ordering ---------------------------------------------------------------
+
+
+def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span | None = None) -> None:
+    steps = [s.iri for s in recipe.steps]
+    index = {iri: i for i, iri in enumerate(steps)}
+    edges: list[tuple[int, int]] = []
+    by_edge: dict[tuple[int, int], list[Ordering]] = {}
+    for o in recipe.orderings:
+        where = o.span or recipe.span or fallback
+        cname = local_name(o.constraint)
+        if not o.before or not o.after:
+            missing = "occursBeforeInOrdering" if not o.before else "occursAfterInOrdering"
+            if not o.before and not o.after:
+                missing = "occursBeforeInOrdering and occursAfterInOrdering"
+            reporter.error("E0212", f"ordering constraint {cname} of {recipe.name} has no {missing}", where,
+                           notes=("a PartialOrdering-Strict needs one occursBeforeInOrdering and one "
+                                  "occursAfterInOrdering step",))
+            continue
+        bad = False
+        for end in (o.before, o.after):
+            if end not in index:
+                bad = True
+                reporter.error("E0211", f"ordering constraint {cname} names {local_name(end)}, "
+                                        f"which is not a step of {recipe.name}", where,
+                               notes=_did_you_mean(end, recipe, view))
+        if bad:
+            continue
+        if o.before == o.after:
+            reporter.error("E0213", f"step {local_name(o.before)} is ordered before itself by {cname}", where,
+                           notes=("a strict partial order is irreflexive",))
+            continue
+        e = (index[o.before], index[o.after])
+        edges.append(e)
+        by_edge.setdefault(e, []).append(o)
+    cyc = order.cycles(len(steps), edges)
+    for c in cyc:
+        if len(c) == 1:
+            continue  # a step before itself, reported above
+        path = " -> ".join(local_name(steps[i]) for i in c + [c[0]])
+        links = [by_edge[(c[k], c[(k + 1) % len(c)])][0] for k in range(len(c))]
+        reporter.error(
+            "E0214", f"the ordering of {recipe.name} has a cycle: {path}", links[0].span or recipe.span or fallback,
+            related=tuple((o.span or fallback, f"{local_name(o.before)} before {local_name(o.after)} "
+                                               f"({local_name(o.constraint)})") for o in links[1:]),
+            notes=("drop or reverse one of these constraints",))
+    if cyc or not reporter.verbose:
+        return
+    # The KnowRob recipes state the full transitive closure; say which pairs
+    # are implied, for users who want the short form.
+    for a, b in order.redundant(len(steps), edges):
+        o = by_edge[(a, b)][0]
+        reporter.note("N0215", f"{local_name(o.constraint)} ({local_name(o.before)} before {local_name(o.after)}) "
+                               f"is implied by the other constraints of {recipe.name}", o.span or fallback)
+
+
+def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
+    related = []
+    for s in recipe.steps:
+        if name in s.ancestors:
+            related.append(f"did you mean {s.name}? it is a subclass of {local_name(name)}")
+        elif view is not None:
+            ancestors = {str(c) for c, _ in view.ancestors(view.conjuncts(URIRef(name))[0])}
+            if s.iri in ancestors:
+                related.append(f"did you mean {s.name}? {local_name(name)} is a subclass of it")
+    if related:
+        return tuple(related)
+    close = difflib.get_close_matches(local_name(name), [s.name for s in recipe.steps], n=1, cutoff=0.6)
+    if close:
+        return (f"did you mean {close[0]}?",)
+    return ("steps of " + recipe.name + ": " + ", ".join(s.name for s in recipe.steps),)
+
+
+# --- parameters ---------------------------------------------------------------
+
+
+def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported: set[str],
+                     fallback: Span | None = None) -> None:
+    """A `some`/`min`/`exactly` restriction on a parameter property, stated on
+    an ancestor class, is a parameter that class requires; a step provides
+    it when the step or a class between it and that ancestor restricts the
+    same property (or a sub-property) too."""
+    for s in recipe.steps:
+        for cls in (s.action_classes + s.ancestors):
+            if cls in unknown_reported or view.is_defined(URIRef(cls)):
+                continue
+            unknown_reported.add(cls)
+            reporter.warning(
+                "W0221", f"class {view.name(URIRef(cls))} of step {s.name} is not defined in the loaded "
+                         "ontologies, so the parameters it requires are not checked",
+                s.span or fallback, notes=("its ontology was not loaded: add its folder with -I DIR",))
+        _missing(s, view, reporter, fallback)
+
+
+def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
+    depth = {c: i + 1 for i, c in enumerate(s.ancestors)}
+    depth[s.iri] = 0
+    for need in s.parameters:
+        if need.origin is None or need.origin == s.iri:
+            continue
+        if need.restriction not in ("some", "min", "exactly") or need.kind not in ("class", "expression"):
+            continue
+        if need.restriction in ("min", "exactly") and not need.count:
+            continue
+        roles = _subproperties(view, need.role)
+        provided = any(d is not need and d.role in roles and d.origin is not None
+                       and _nearer(s, d.origin, need.origin, view)
+                       for d in s.parameters)
+        if not provided:
+            what = f"{need.restriction} {need.count} " if need.count else f"{need.restriction} "
+            reporter.error(
+                "E0220", f"step {s.name} does not give {local_name(need.role)}, which {local_name(need.origin)} "
+                         f"requires ({local_name(need.role)} {what}{_short(need.value)})",
+                s.span or fallback,
+                related=((need.span, f"{local_name(need.origin)} requires it here"),) if need.span else (),
+                notes=(f"add e.g. `{view.name(URIRef(need.role))} value INDIVIDUAL` to {s.name}",))
+
+
+def _nearer(s: Step, origin: str, required_by: str, view) -> bool:
+    """Is `origin` the step itself or a class below `required_by`?"""
+    if origin == s.iri:
+        return True
+    if origin == required_by:
+        return False
+    ancestors = {str(c) for c, _ in view.ancestors(view.conjuncts(URIRef(origin))[0])}
+    return required_by in ancestors
+
+
+def _subproperties(view, role: str) -> set[str]:
+    from rdflib import RDFS
+
+    found = {role}
+    todo = [URIRef(role)]
+    while todo:
+        p = todo.pop()
+        for q in view.g.subjects(RDFS.subPropertyOf, p):
+            if str(q) not in found:
+                found.add(str(q))
+                todo.append(q)
+    return found
+
+
+def _short(value: str) -> str:
+    return local_name(value) if "://" in value and " " not in value else value

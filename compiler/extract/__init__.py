@@ -1,0 +1,106 @@
+"""Extraction: the merged graph -> the recipe IR (compiler/ir.py).
+
+`extract_recipe(ontology, reporter, name=None)` picks the recipe to compile
+and builds it with its sub-recipes. Which recipe: among the recipe classes
+the input file itself defines, the one no other of them uses as a step;
+`--recipe NAME` (local name, prefixed name or full IRI) picks any loaded
+recipe instead. Nothing after this stage needs rdflib.
+
+The graph reading is in graph.py, the IR building in recipe.py.
+"""
+from __future__ import annotations
+
+import difflib
+
+from rdflib import OWL, RDFS, URIRef
+
+from ..diagnostics import Abort, Reporter, Span
+from ..ir import Recipe
+from .graph import OwlView, local_name
+from .recipe import RecipeBuilder
+
+__all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
+
+
+def recipe_classes(builder: RecipeBuilder, graph) -> list[URIRef]:
+    """Named classes of `graph` that state steps of their own, sorted."""
+    subjects = {s for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)}
+    return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
+
+
+def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:
+    builder = RecipeBuilder(ontology, reporter)
+    view = builder.view
+    seen_roles: set = set()
+    for role, expected, found in view.by_local_name:
+        if (role, found) in seen_roles:
+            continue
+        seen_roles.add((role, found))
+        reporter.warning(
+            "W0207", f"<{found}> is not <{expected}>; treating it as that by its local name",
+            builder.span(found), notes=(f"declare it `SubPropertyOf: {view.name(URIRef(expected))}` to say so",))
+    own = recipe_classes(builder, ontology.own)
+    if name is not None:
+        root = _named(builder, ontology, reporter, own, name)
+    else:
+        root = _root(builder, ontology, reporter, own)
+    recipe = builder.recipe(root)
+    if recipe is None:
+        raise Abort()
+    return recipe
+
+
+def _used_as_steps(builder: RecipeBuilder, recipes: list[URIRef]) -> set[URIRef]:
+    used: set[URIRef] = set()
+    for r in recipes:
+        steps, _ = builder.raw(r)
+        for s in steps:
+            used.update(s.named)
+            if s.resolved_from is not None:
+                used.add(s.resolved_from)
+    return used
+
+
+def _root(builder: RecipeBuilder, ontology, reporter: Reporter, own: list[URIRef]) -> URIRef:
+    if not own:
+        reporter.error("E0201", "no recipe here: no class states `subAction some ...` restrictions of its own",
+                       Span(ontology.path, 1, 1),
+                       notes=("a recipe is a class with `SubClassOf: knowrob:subAction some STEP`",))
+        raise Abort()
+    used = _used_as_steps(builder, own)
+    roots = [c for c in own if c not in used]
+    if not roots:
+        # every recipe is a step of another: they contain each other; building
+        # the first reports the chain (E0202).
+        return own[0]
+    if len(roots) > 1:
+        reporter.error(
+            "E0203", f"{len(roots)} recipes could be compiled: {', '.join(local_name(str(r)) for r in roots)}",
+            builder.span(roots[0]),
+            related=tuple((builder.span(r), f"recipe {local_name(str(r))}") for r in roots[1:]),
+            notes=(f"pick one with --recipe NAME (e.g. --recipe {local_name(str(roots[0]))})",))
+        raise Abort()
+    return roots[0]
+
+
+def _named(builder: RecipeBuilder, ontology, reporter: Reporter, own: list[URIRef], name: str) -> URIRef:
+    everything = recipe_classes(builder, ontology.graph)
+    view = builder.view
+
+    def matches(c: URIRef) -> bool:
+        return name in (str(c), local_name(str(c)), view.name(c), f"<{c}>")
+
+    for pool in (own, everything):
+        found = [c for c in pool if matches(c)]
+        if len(found) == 1:
+            return found[0]
+        if len(found) > 1:
+            reporter.error("E0204", f"--recipe {name} is ambiguous: {', '.join(str(c) for c in found)}",
+                           builder.span(found[0]), notes=("give the full IRI",))
+            raise Abort()
+    names = sorted({local_name(str(c)) for c in own or everything})
+    close = difflib.get_close_matches(name, names, n=1)
+    notes = [f"did you mean {close[0]}?"] if close else []
+    notes.append("recipes here: " + (", ".join(names) if names else "none"))
+    reporter.error("E0204", f"no recipe named {name}", Span(ontology.path, 1, 1), notes=tuple(notes))
+    raise Abort()

@@ -1,0 +1,312 @@
+"""Reading OWL class axioms out of the merged graph, for recipe extraction.
+
+Recipes are written in three shapes (`rdfs:subClassOf` a restriction, an
+`owl:intersectionOf` of restrictions, or `owl:equivalentClass` to one); all
+three say "every instance of C is also an instance of each conjunct", which is
+all extraction needs. `OwlView` flattens a class into those conjuncts, parses
+restrictions, walks superclasses, and knows which properties play which role
+in a recipe (steps, ordering, robot requirements, primitive hints).
+
+Roles are found by IRI, by `rdfs:subPropertyOf`, and as a fallback by local
+name: `joystick_drive.owl` writes `orderingConstraints` in its own namespace,
+`srdl2-dl.owl` its own `subAction`; both are meant as KnowRob's and are
+reported (W0207) when matched that way.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
+from rdflib.collection import Collection
+from rdflib.term import Node
+
+from ..frontend.vocab import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
+
+K = KNOWROB
+
+STEP_ROOTS = (K + "subAction", K + "subEvents")
+ORDERING_ROOT = K + "orderingConstraints"
+BEFORE_ROOT = K + "occursBeforeInOrdering"
+AFTER_ROOT = K + "occursAfterInOrdering"
+ORDERING_CLASS = K + "PartialOrdering-Strict"
+DEPENDENCY_ROOTS = (SRDL2 + "dependsOn", SRDL2_CAP + "dependsOnCapability", SRDL2_COMP + "dependsOnComponent")
+HINT_ROOTS = (ROBOEARTH + "providedByMotionPrimitive", K + "lispClass")
+
+# Local names that identify a role when a file uses its own namespace for it.
+_ROLE_NAMES = {
+    "step": {"subAction", "subEvents"},
+    "ordering": {"orderingConstraints"},
+    "before": {"occursBeforeInOrdering"},
+    "after": {"occursAfterInOrdering"},
+    "dependency": {"dependsOn", "dependsOnCapability", "dependsOnComponent"},
+}
+
+# Prefixes used when printing class expressions (fixed, so output never
+# depends on which prefixes a file happened to bind).
+PREFIXES = (
+    ("knowrob", KNOWROB),
+    ("roboearth", ROBOEARTH),
+    ("srdl2", SRDL2),
+    ("srdl2comp", SRDL2_COMP),
+    ("srdl2cap", SRDL2_CAP),
+    ("owl", str(OWL)),
+    ("rdfs", str(RDFS)),
+    ("rdf", str(RDF)),
+    ("xsd", "http://www.w3.org/2001/XMLSchema#"),
+)
+
+_KINDS = (
+    (OWL.someValuesFrom, "some"),
+    (OWL.allValuesFrom, "only"),
+    (OWL.hasValue, "value"),
+)
+_CARDINALITIES = (
+    (OWL.minQualifiedCardinality, "min"), (OWL.minCardinality, "min"),
+    (OWL.qualifiedCardinality, "exactly"), (OWL.cardinality, "exactly"),
+    (OWL.maxQualifiedCardinality, "max"), (OWL.maxCardinality, "max"),
+)
+
+
+@dataclass(frozen=True)
+class Restriction:
+    """`property kind filler` (`count` for cardinalities), at `node`."""
+
+    node: Node
+    property: URIRef
+    kind: str
+    filler: Node
+    count: int | None = None
+
+    @property
+    def requires(self) -> bool:
+        """Does it assert that a value exists (some, value, min/exactly n>0)?"""
+        return self.kind in ("some", "value") or (self.kind in ("min", "exactly") and (self.count or 0) > 0)
+
+
+def local_name(iri: str) -> str:
+    for sep in ("#", "/"):
+        if sep in iri:
+            tail = iri.rsplit(sep, 1)[1]
+            if tail:
+                return tail
+    return iri
+
+
+def namespace_ontology(iri: str) -> str:
+    """The ontology IRI a term's namespace suggests (`...knowrob.owl#X` -> `...knowrob.owl`)."""
+    return iri.rsplit("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
+
+
+class OwlView:
+    """Recipe-relevant reading of one merged graph (memoised: it is read-only)."""
+
+    def __init__(self, graph: Graph):
+        self.g = graph
+        self._conjuncts: dict[Node, tuple[list[URIRef], list[Restriction]]] = {}
+        self._ancestors: dict[tuple[URIRef, ...], tuple[tuple[URIRef, int], ...]] = {}
+        self.by_local_name: list[tuple[str, str, URIRef]] = []  # (role, expected, found)
+        self.ontologies = {str(o).rstrip("#/") for o in graph.subjects(RDF.type, OWL.Ontology) if isinstance(o, URIRef)}
+        self.step_props = self._role("step", STEP_ROOTS)
+        self.ordering_props = self._role("ordering", (ORDERING_ROOT,))
+        self.before_props = self._role("before", (BEFORE_ROOT,))
+        self.after_props = self._role("after", (AFTER_ROOT,))
+        self.dependency_props = self._role("dependency", DEPENDENCY_ROOTS)
+        self.hint_props = self._role("hint", HINT_ROOTS)
+        # orderingConstraints' own sub-properties (before/after) are not
+        # `orderingConstraints value O` restrictions.
+        self.ordering_props -= self.before_props | self.after_props
+
+    # --- properties ---------------------------------------------------------
+
+    def _used_properties(self) -> set[URIRef]:
+        if not hasattr(self, "_used"):
+            props = {p for p in self.g.objects(None, OWL.onProperty) if isinstance(p, URIRef)}
+            props |= {p for p in self.g.predicates() if isinstance(p, URIRef)}
+            props |= {p for p in self.g.subjects(RDFS.subPropertyOf, None) if isinstance(p, URIRef)}
+            self._used = props
+        return self._used
+
+    def _role(self, role: str, roots) -> set[URIRef]:
+        found = {URIRef(r) for r in roots}
+        queue = deque(sorted(found))
+        while queue:  # every sub-property, transitively
+            p = queue.popleft()
+            for q in sorted(self.g.subjects(RDFS.subPropertyOf, p)):
+                if isinstance(q, URIRef) and q not in found:
+                    found.add(q)
+                    queue.append(q)
+        for p in sorted(self._used_properties()):
+            if p not in found and local_name(str(p)) in _ROLE_NAMES.get(role, ()):
+                expected = next(r for r in roots if local_name(r) == local_name(str(p))) if any(
+                    local_name(r) == local_name(str(p)) for r in roots) else roots[0]
+                found.add(p)
+                self.by_local_name.append((role, expected, p))
+        return found
+
+    def role_of(self, prop: URIRef) -> str:
+        for role, props in (("step", self.step_props), ("ordering", self.ordering_props),
+                            ("before", self.before_props), ("after", self.after_props),
+                            ("dependency", self.dependency_props), ("hint", self.hint_props)):
+            if prop in props:
+                return role
+        return "parameter"
+
+    # --- class axioms -------------------------------------------------------
+
+    def restriction(self, node: Node) -> Restriction | None:
+        prop = self.g.value(node, OWL.onProperty)
+        if not isinstance(prop, URIRef):
+            return None
+        for pred, kind in _KINDS:
+            filler = self.g.value(node, pred)
+            if filler is not None:
+                return Restriction(node, prop, kind, filler)
+        for pred, kind in _CARDINALITIES:
+            n = self.g.value(node, pred)
+            if n is not None:
+                filler = self.g.value(node, OWL.onClass) or self.g.value(node, OWL.onDataRange) or OWL.Thing
+                try:
+                    count = int(n)
+                except (TypeError, ValueError):
+                    count = None
+                return Restriction(node, prop, kind, filler, count)
+        return None
+
+    def members(self, node: Node, pred) -> list[Node]:
+        head = self.g.value(node, pred)
+        if head is None:
+            return []
+        try:
+            return list(Collection(self.g, head))
+        except Exception:  # a broken list is bad input, not a crash
+            return []
+
+    def flatten(self, expr: Node, named: list[URIRef], restrictions: list[Restriction]) -> None:
+        """Split an expression into named classes and restrictions it implies."""
+        if isinstance(expr, URIRef):
+            named.append(expr)
+            return
+        r = self.restriction(expr)
+        if r is not None:
+            restrictions.append(r)
+            return
+        for m in self.members(expr, OWL.intersectionOf):
+            self.flatten(m, named, restrictions)
+
+    def conjuncts(self, cls: URIRef) -> tuple[list[URIRef], list[Restriction]]:
+        """What a named class's own axioms say it is: named superclasses and
+        restrictions, from rdfs:subClassOf and owl:equivalentClass. Sorted."""
+        if cls not in self._conjuncts:
+            named: list[URIRef] = []
+            rs: list[Restriction] = []
+            for pred in (RDFS.subClassOf, OWL.equivalentClass):
+                for o in self.g.objects(cls, pred):
+                    self.flatten(o, named, rs)
+            if isinstance(cls, URIRef):
+                named = [n for n in named if n != cls]
+            self._conjuncts[cls] = (sorted(set(named)), sorted(set(rs), key=self.restriction_key))
+        return self._conjuncts[cls]
+
+    def restriction_key(self, r: Restriction):
+        return (str(r.property), r.kind, self.render(r.filler), r.count or 0)
+
+    def ancestors(self, start: list[URIRef] | tuple[URIRef, ...]) -> tuple[tuple[URIRef, int], ...]:
+        """Named ancestors of the given classes (themselves included, at
+        depth 1), breadth first, each level sorted by IRI, with their depth."""
+        key = tuple(sorted(set(start)))
+        if key not in self._ancestors:
+            seen = set(key)
+            level = list(key)
+            out: list[tuple[URIRef, int]] = []
+            depth = 1
+            while level:
+                out.extend((c, depth) for c in level)
+                nxt: set[URIRef] = set()
+                for c in level:
+                    for sup in self.conjuncts(c)[0]:
+                        if sup not in seen and sup != OWL.Thing:
+                            nxt.add(sup)
+                seen |= nxt
+                level = sorted(nxt)
+                depth += 1
+            self._ancestors[key] = tuple(out)
+        return self._ancestors[key]
+
+    def is_defined(self, cls: URIRef) -> bool:
+        """Known to the loaded ontologies: it has axioms, or its ontology was
+        loaded (roots of knowrob.owl have no superclass but are known)."""
+        if cls == OWL.Thing or (cls, RDFS.subClassOf, None) in self.g or (cls, OWL.equivalentClass, None) in self.g:
+            return True
+        return namespace_ontology(str(cls)) in self.ontologies
+
+    def is_individual(self, node: Node) -> bool:
+        """A named thing rather than a class (`toLocation some robotPose-grasping1`
+        in the corpus puns an individual as a class)."""
+        if not isinstance(node, URIRef):
+            return False
+        types = set(self.g.objects(node, RDF.type))
+        if types & {OWL.Class, RDFS.Class, OWL.Restriction, RDFS.Datatype}:
+            return False
+        if (node, RDFS.subClassOf, None) in self.g or (node, OWL.equivalentClass, None) in self.g:
+            return False
+        return bool(types)
+
+    def types_of(self, node: Node) -> tuple[str, ...]:
+        return tuple(sorted(str(t) for t in self.g.objects(node, RDF.type)
+                            if isinstance(t, URIRef) and t != OWL.NamedIndividual))
+
+    def facts_of(self, node: Node) -> tuple[tuple[str, str], ...]:
+        out = set()
+        for p, o in self.g.predicate_objects(node):
+            if p == RDF.type or isinstance(o, BNode):
+                continue
+            out.add((str(p), str(o)))
+        return tuple(sorted(out))
+
+    def label(self, node: Node) -> str | None:
+        labels = sorted(str(o) for o in self.g.objects(node, RDFS.label) if isinstance(o, Literal))
+        return labels[0] if labels else None
+
+    # --- printing -------------------------------------------------------------
+
+    def name(self, node: Node) -> str:
+        if isinstance(node, Literal):
+            text = '"' + str(node).replace("\\", "\\\\").replace('"', '\\"') + '"'
+            if node.language:
+                return f"{text}@{node.language}"
+            if node.datatype is not None:
+                return f"{text}^^{self.name(node.datatype)}"
+            return text
+        iri = str(node)
+        for prefix, ns in PREFIXES:
+            if iri.startswith(ns) and iri[len(ns):] and all(c.isalnum() or c in "-_." for c in iri[len(ns):]):
+                return f"{prefix}:{iri[len(ns):]}"
+        return f"<{iri}>"
+
+    def render(self, node: Node, depth: int = 0) -> str:
+        """Manchester text of a class expression (blank nodes by content, so
+        it is the same text whatever ids rdflib gave them)."""
+        if not isinstance(node, BNode) or depth > 50:
+            return self.name(node) if not isinstance(node, BNode) else "owl:Thing"
+        r = self.restriction(node)
+        if r is not None:
+            inner = self._paren(r.filler, depth)
+            if r.count is not None:
+                return f"{self.name(r.property)} {r.kind} {r.count} {inner}"
+            return f"{self.name(r.property)} {r.kind} {inner}"
+        for pred, word in ((OWL.intersectionOf, " and "), (OWL.unionOf, " or ")):
+            ms = self.members(node, pred)
+            if ms:
+                return word.join(self._paren(m, depth) for m in ms)
+        comp = self.g.value(node, OWL.complementOf)
+        if comp is not None:
+            return "not " + self._paren(comp, depth)
+        ones = self.members(node, OWL.oneOf)
+        if ones:
+            return "{" + ", ".join(self.name(m) for m in ones) + "}"
+        return "owl:Thing"
+
+    def _paren(self, node: Node, depth: int) -> str:
+        text = self.render(node, depth + 1)
+        return f"({text})" if isinstance(node, BNode) and " " in text else text

@@ -1,0 +1,131 @@
+"""Source maps for RDF inputs: where in the file each node was written.
+
+rdflib's parsers forget positions, so the front end runs them with a thin
+subclass that notes the reader's position whenever a subject is created:
+
+* RDF/XML: every node element (`rdf:about`, `rdf:ID`, `rdf:nodeID` or an
+  anonymous `<owl:Restriction>`...), every `rdf:parseType="Resource"` or
+  `rdf:nodeID` property element and every `parseType="Collection"` list cell
+  gets the line:col of its start tag (expat's locator; entities declared in
+  the DOCTYPE do not shift positions, they expand inside attribute values).
+  Blank nodes are mapped by identity as rdflib creates them, so restrictions
+  inside a recipe's `rdfs:subClassOf` are located exactly, not at their class.
+* Turtle / N-Triples: the subject of each statement and each `[ ... ]`.
+
+The first place a node is written wins (a class described in several
+elements is located at its first description).
+"""
+from __future__ import annotations
+
+from rdflib import Graph
+from rdflib.parser import create_input_source
+from rdflib.plugins.parsers import notation3, rdfxml
+from rdflib.term import BNode, Node
+
+from ..diagnostics import Span
+
+
+class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
+    """rdflib's RDF/XML handler, noting where each subject node starts."""
+
+    def __init__(self, store: Graph, path: str):
+        super().__init__(store)
+        self.path = path
+        self.spans: dict[Node, Span] = {}
+
+    def _here(self) -> Span:
+        # expat counts columns from 0; diagnostics count from 1.
+        return Span(self.path, self.locator.getLineNumber(), self.locator.getColumnNumber() + 1)
+
+    def _note(self, node, span: Span) -> None:
+        if node is not None and node not in self.spans:
+            self.spans[node] = span
+
+    def node_element_start(self, name, qname, attrs) -> None:
+        span = self._here()
+        super().node_element_start(name, qname, attrs)
+        self._note(self.current.subject, span)
+
+    def property_element_start(self, name, qname, attrs) -> None:
+        span = self._here()
+        super().property_element_start(name, qname, attrs)
+        # parseType="Resource" and rdf:nodeID on a property create the object here.
+        # Only blank nodes: an `rdf:resource` names a node, it does not define it.
+        for node in (self.current.subject, self.current.object):
+            if isinstance(node, BNode):
+                self._note(node, span)
+
+    def list_node_element_end(self, name, qname) -> None:
+        member = self.current.subject
+        super().list_node_element_end(name, qname)
+        if member in self.spans:
+            self._note(self.parent.list, self.spans[member])
+
+
+def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node, Span]:
+    """Parse RDF/XML `data` into `graph`; returns the spans of its subjects.
+
+    Raises whatever rdflib/expat raise on bad input (rdf.py turns that into
+    a diagnostic)."""
+    source = create_input_source(data=data, publicID=public_id, format="xml")
+    parser = rdfxml.create_parser(source, graph)
+    handler = _SpanningRDFXMLHandler(graph, path)
+    handler.setDocumentLocator(source)  # replaced by expat's locator at parse start
+    parser.setContentHandler(handler)
+    parser.parse(source)
+    return handler.spans
+
+
+class _SpanningSinkParser(notation3.SinkParser):
+    """rdflib's Turtle parser, noting where subjects and `[ ]` nodes start."""
+
+    def __init__(self, *args, path: str, **kw):
+        super().__init__(*args, **kw)
+        self.path = path
+        self.spans: dict[Node, Span] = {}
+        self._text = ""
+        self._line_starts: list[int] = [0]
+
+    def feed(self, octets) -> None:
+        text = octets.decode("utf-8") if isinstance(octets, bytes) else octets
+        self._text = text
+        self._line_starts = [0] + [i + 1 for i, ch in enumerate(text) if ch == "\n"]
+        super().feed(text)
+
+    def _span(self, i: int) -> Span:
+        import bisect
+
+        j = self.skipSpace(self._text, i)
+        i = j if j >= 0 else i
+        line = bisect.bisect_right(self._line_starts, i)
+        return Span(self.path, line, i - self._line_starts[line - 1] + 1)
+
+    def statement(self, argstr: str, i: int) -> int:
+        r: list = []
+        j = self.object(argstr, i, r)
+        if j < 0:
+            return j
+        if r and r[0] not in self.spans:
+            self.spans[r[0]] = self._span(i)
+        k = self.property_list(argstr, j, r[0])
+        if k < 0:
+            self.BadSyntax(argstr, j, "expected propertylist")
+        return k
+
+    def node(self, argstr: str, i: int, res, subjectAlready=None) -> int:
+        j = super().node(argstr, i, res, subjectAlready)
+        if j >= 0 and res and res[-1] not in self.spans:
+            start = self.skipSpace(argstr, i)
+            if start >= 0 and argstr[start] == "[":
+                self.spans[res[-1]] = self._span(start)
+        return j
+
+
+def parse_turtle(path: str, text: str, public_id: str, graph: Graph) -> dict[Node, Span]:
+    """Parse Turtle (or N-Triples, a subset) into `graph`; returns spans."""
+    sink = notation3.RDFSink(graph)
+    parser = _SpanningSinkParser(sink, baseURI=public_id, turtle=True, path=path)
+    parser.loadBuf(text)
+    for prefix, namespace in parser._bindings.items():
+        graph.bind(prefix, namespace)
+    return parser.spans

@@ -1,0 +1,368 @@
+"""Strict partial orders on the steps of a recipe, with no OWL in sight.
+
+A recipe's ordering constraints are pairs `(before, after)` over steps
+numbered 0..n-1 (the numbering is the caller's: recipes number steps by
+sorted IRI, so every result here is deterministic). Sets of steps are Python
+ints used as bitsets, so a 10,000-step recipe costs a few thousand big-int
+ORs instead of millions of set operations.
+
+What later stages need from an order, and why it lives here:
+- `closure` / `reduction`: the KnowRob files list every implied pair, the
+  drawing and the behaviour tree want only the covering pairs;
+- `cycles`: an ordering with a cycle cannot run; one shortest cycle per
+  strongly connected component is the witness users can fix;
+- `series_parallel` / `find_n`: a partial order is series-parallel iff it has
+  no induced N (a<c, b<c, b<d, all other pairs incomparable); such an order
+  maps onto nested Sequence/Parallel nodes exactly, others need
+  synchronisation.
+"""
+from __future__ import annotations
+
+import heapq
+from collections import deque
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+Edge = tuple[int, int]
+
+
+def successors(n: int, edges: Iterable[Edge]) -> list[list[int]]:
+    """Adjacency lists, sorted and without duplicates."""
+    succ: list[set[int]] = [set() for _ in range(n)]
+    for a, b in edges:
+        succ[a].add(b)
+    return [sorted(s) for s in succ]
+
+
+def topological_order(n: int, edges: Iterable[Edge]) -> list[int] | None:
+    """Kahn's algorithm, smallest index first among the ready steps (so the
+    order is unique for given input); None when there is a cycle."""
+    succ = successors(n, edges)
+    indeg = [0] * n
+    for a in range(n):
+        for b in succ[a]:
+            indeg[b] += 1
+    ready = [i for i in range(n) if indeg[i] == 0]
+    heapq.heapify(ready)
+    out: list[int] = []
+    while ready:
+        a = heapq.heappop(ready)
+        out.append(a)
+        for b in succ[a]:
+            indeg[b] -= 1
+            if indeg[b] == 0:
+                heapq.heappush(ready, b)
+    return out if len(out) == n else None
+
+
+def closure(n: int, edges: Iterable[Edge]) -> list[int]:
+    """`reach[i]`: bitset of the steps that must come after step i (strictly).
+
+    Works on any graph (on a cycle every member reaches itself), but is
+    linear in the number of edges only for acyclic input, the common case."""
+    edges = list(edges)
+    succ = successors(n, edges)
+    order = topological_order(n, edges)
+    reach = [0] * n
+    if order is not None:
+        for a in reversed(order):
+            r = 0
+            for b in succ[a]:
+                r |= reach[b] | (1 << b)
+            reach[a] = r
+        return reach
+    # Cyclic: collapse strongly connected components, then the same sweep.
+    comp, members = _scc(n, succ)
+    k = len(members)
+    csucc: list[set[int]] = [set() for _ in range(k)]
+    self_loop = [False] * k
+    for a in range(n):
+        for b in succ[a]:
+            if comp[a] != comp[b]:
+                csucc[comp[a]].add(comp[b])
+            else:
+                self_loop[comp[a]] = True
+    mask = [0] * k
+    for c, ms in enumerate(members):
+        for m in ms:
+            mask[c] |= 1 << m
+    # Tarjan numbers components in reverse topological order: sinks first.
+    creach = [0] * k
+    for c in range(k):
+        r = mask[c] if (len(members[c]) > 1 or self_loop[c]) else 0
+        for d in csucc[c]:
+            r |= creach[d] | mask[d]
+        creach[c] = r
+    for a in range(n):
+        reach[a] = creach[comp[a]]
+    return reach
+
+
+def reduction(n: int, edges: Iterable[Edge]) -> list[Edge]:
+    """The covering pairs of an acyclic order: a stated pair (a, b) is kept
+    unless b also follows some other successor of a. Sorted."""
+    edges = list(edges)
+    succ = successors(n, edges)
+    reach = closure(n, edges)
+    out: list[Edge] = []
+    for a in range(n):
+        covered = 0
+        for b in succ[a]:
+            covered |= reach[b]
+        out.extend((a, b) for b in succ[a] if b != a and not (covered >> b) & 1)
+    return out
+
+
+def redundant(n: int, edges: Iterable[Edge]) -> list[Edge]:
+    """Stated pairs implied by the others (acyclic input), sorted."""
+    edges = sorted(set(edges))
+    kept = set(reduction(n, edges))
+    return [e for e in edges if e not in kept]
+
+
+def _scc(n: int, succ: Sequence[Sequence[int]]) -> tuple[list[int], list[list[int]]]:
+    """Tarjan's algorithm, iterative (recipes can be deep). Components come
+    out sinks first; members sorted."""
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    comp = [-1] * n
+    members: list[list[int]] = []
+    counter = 0
+    for root in range(n):
+        if index[root] != -1:
+            continue
+        work = [(root, 0)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            v, i = work[-1]
+            if i < len(succ[v]):
+                work[-1] = (v, i + 1)
+                w = succ[v][i]
+                if index[w] == -1:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, 0))
+                elif on_stack[w]:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+            if low[v] == index[v]:
+                ms = []
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp[w] = len(members)
+                    ms.append(w)
+                    if w == v:
+                        break
+                members.append(sorted(ms))
+    return comp, members
+
+
+def cycles(n: int, edges: Iterable[Edge]) -> list[list[int]]:
+    """One shortest cycle per strongly connected component that has one,
+    as the list of steps [a, b, ..., z] meaning a -> b -> ... -> z -> a.
+
+    Self-loops are cycles of length 1. Within a component the cycle found is
+    the shortest through any member, ties going to the smallest start; the
+    list starts at its smallest member. Components are listed by that member.
+    """
+    succ = successors(n, edges)
+    comp, members = _scc(n, succ)
+    out: list[list[int]] = []
+    for c, ms in enumerate(members):
+        if len(ms) == 1:
+            v = ms[0]
+            if v in succ[v]:
+                out.append([v])
+            continue
+        loops = [v for v in ms if v in succ[v]]
+        if loops:
+            out.append([loops[0]])
+            continue
+        best: list[int] | None = None
+        for s in ms:  # sorted
+            cyc = _shortest_cycle_through(s, succ, comp, c, None if best is None else len(best))
+            if cyc is not None and (best is None or len(cyc) < len(best)):
+                best = cyc
+                if len(best) == 2:
+                    break
+        assert best is not None
+        k = best.index(min(best))
+        out.append(best[k:] + best[:k])
+    out.sort(key=lambda cyc: cyc[0])
+    return out
+
+
+def _shortest_cycle_through(s: int, succ, comp, c: int, bound: int | None) -> list[int] | None:
+    """BFS from s inside component c back to s; None if none shorter than bound."""
+    parent = {s: -1}
+    q = deque([(s, 0)])
+    while q:
+        v, d = q.popleft()
+        if bound is not None and d + 1 >= bound:
+            return None
+        for w in succ[v]:
+            if comp[w] != c:
+                continue
+            if w == s:
+                path = [v]
+                while parent[path[-1]] != -1:
+                    path.append(parent[path[-1]])
+                return path[::-1]
+            if w not in parent:
+                parent[w] = v
+                q.append((w, d + 1))
+    return None
+
+
+# --- series-parallel orders -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SPTree:
+    """A series-parallel decomposition: `kind` is "step" (a leaf, `step` set),
+    "series" (children one after another) or "parallel" (children unordered).
+    Series children are in their order; parallel children by smallest step."""
+
+    kind: str
+    children: tuple["SPTree", ...] = ()
+    step: int | None = None
+
+    def steps(self) -> list[int]:
+        if self.kind == "step":
+            return [self.step]  # type: ignore[list-item]
+        return [s for c in self.children for s in c.steps()]
+
+    def pairs(self) -> set[Edge]:
+        """The order this tree stands for (every implied pair)."""
+        if self.kind == "step":
+            return set()
+        out: set[Edge] = set()
+        for c in self.children:
+            out |= c.pairs()
+        if self.kind == "series":
+            for i, a in enumerate(self.children):
+                for b in self.children[i + 1:]:
+                    out.update((x, y) for x in a.steps() for y in b.steps())
+        return out
+
+
+def _bits(mask: int) -> list[int]:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
+def _components(nodes: int, adjacent) -> list[int]:
+    """Connected components (as bitsets) of the graph on `nodes` whose
+    neighbourhoods are `adjacent(v) & nodes`; sorted by smallest member."""
+    comps = []
+    rest = nodes
+    while rest:
+        start = rest & -rest
+        comp = start
+        frontier = start
+        while frontier:
+            nxt = 0
+            for v in _bits(frontier):
+                nxt |= adjacent(v)
+            nxt &= rest & ~comp
+            comp |= nxt
+            frontier = nxt
+        comps.append(comp)
+        rest &= ~comp
+    return comps
+
+
+class _Order:
+    """Closure of an acyclic order, both directions, as bitsets."""
+
+    def __init__(self, n: int, edges: Iterable[Edge]):
+        edges = list(edges)
+        self.n = n
+        self.up = closure(n, edges)  # strictly after
+        self.down = [0] * n  # strictly before
+        for a in range(n):
+            for b in _bits(self.up[a]):
+                self.down[b] |= 1 << a
+        self.comparable = [self.up[i] | self.down[i] for i in range(n)]
+
+    def incomparable(self, v: int, within: int) -> int:
+        return within & ~self.comparable[v] & ~(1 << v)
+
+
+def series_parallel(n: int, edges: Iterable[Edge]) -> SPTree | None:
+    """The series-parallel decomposition of an acyclic order, or None when it
+    contains an N (then `find_n` names one). Raises ValueError on a cycle."""
+    edges = list(edges)
+    if topological_order(n, edges) is None:
+        raise ValueError("order has a cycle")
+    if n == 0:
+        return SPTree("parallel")
+    order = _Order(n, edges)
+    return _decompose(order, (1 << n) - 1)
+
+
+def _decompose(order: _Order, nodes: int) -> SPTree | None:
+    # Recursion depth is the nesting depth of the decomposition, not n: a
+    # chain of 10,000 steps is one series node with 10,000 leaves.
+    if nodes & (nodes - 1) == 0:
+        return SPTree("step", step=nodes.bit_length() - 1)
+    parts = _components(nodes, lambda v: order.comparable[v])
+    if len(parts) > 1:
+        kids = [_decompose(order, p) for p in parts]
+        if any(k is None for k in kids):
+            return None
+        return SPTree("parallel", tuple(_flatten("parallel", kids)))
+    parts = _components(nodes, lambda v: order.incomparable(v, nodes))
+    if len(parts) > 1:
+        # Series parts are totally ordered: sort by how many nodes precede.
+        parts.sort(key=lambda p: bin(order.down[(p & -p).bit_length() - 1] & nodes).count("1"))
+        kids = [_decompose(order, p) for p in parts]
+        if any(k is None for k in kids):
+            return None
+        return SPTree("series", tuple(_flatten("series", kids)))
+    return None
+
+
+def _flatten(kind: str, kids) -> list[SPTree]:
+    out: list[SPTree] = []
+    for k in kids:
+        out.extend(k.children if k.kind == kind else (k,))
+    return out
+
+
+def find_n(n: int, edges: Iterable[Edge]) -> tuple[int, int, int, int] | None:
+    """An induced N (a, b, c, d): a<c, b<c, b<d, and a||b, a||d, c||d.
+    The lexicographically smallest (b, c, a, d); None for series-parallel
+    orders. Acyclic input only."""
+    order = _Order(n, edges)
+    every = (1 << n) - 1
+    for b in range(n):
+        for c in _bits(order.up[b]):
+            inc_b = order.incomparable(b, every)
+            inc_c = order.incomparable(c, every)
+            a_set = order.down[c] & inc_b
+            d_set = order.up[b] & inc_c
+            if not a_set or not d_set:
+                continue
+            for a in _bits(a_set):
+                ds = d_set & order.incomparable(a, every)
+                if ds:
+                    d = (ds & -ds).bit_length() - 1
+                    return a, b, c, d
+    return None

@@ -1,0 +1,271 @@
+"""The primitive registry: which executable primitive performs a recipe step.
+
+A step is grounded through its class hierarchy: the step's own class first,
+then its ancestors nearest first (`Step.ancestors`), and the first class the
+table knows wins. Some rules carry a condition on the step's designators
+(`OpeningSomething` is `open_door` only when what it opens is articulated: a
+door, drawer, cabinet...). Classes the table does not know can be grounded by
+the ontology itself, the way roboearth.owl annotates `roboearth:Reaching`
+with `providedByMotionPrimitive "move_gripper"`: those hints are used only
+when no table rule applies, because the table is the reviewed part (the
+RoboEarth file gives ClosingAGripper "open_gripper", a known bug).
+
+Everything here is data users extend: `Registry.add_primitive`,
+`Registry.add_rule`, `Registry.add_hint`. The primitive names and their
+designator roles are the contract with the backends (runtime/dryrun.py,
+runtime/sim): a backend receives `PrimitiveRequest(name=...)` with exactly
+these names.
+
+Resources: each primitive occupies robot resources (`base`, `arm`,
+`gripper`, `head`) for its whole duration; unordered steps that need the same
+resource are serialised by the tree compiler. A step's `deviceUsed` /
+`bodyPartsUsed` designator that names a side (`robotRightGripper`) refines
+`arm`/`gripper` to `arm:right`/`gripper:right`; an unsided resource conflicts
+with every side of it (a one-armed robot's "the arm").
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .ir import Designator, Step, local_name
+
+KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
+ROBOEARTH = "http://www.roboearth.org/kb/roboearth.owl#"
+PREFIXES = {"knowrob": KNOWROB, "roboearth": ROBOEARTH}
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """An executable primitive.
+
+    `roles` are the designator roles (local names) it reads, `required` those
+    it cannot run without; `resources` what it occupies; `seconds` its nominal
+    duration (the dry-run backend's default); `attempts`/`timeout` ask the
+    compiler for a Retry / Timeout decorator (timeout in simulated seconds).
+    `simulated` is False for primitives the PyBullet backend does not perform.
+    """
+
+    name: str
+    roles: tuple[str, ...]
+    required: tuple[str, ...]
+    resources: tuple[str, ...]
+    seconds: float
+    doc: str
+    attempts: int = 1
+    timeout: float | None = None
+    simulated: bool = True
+
+
+def _p(name, roles, required, resources, seconds, doc, **kw) -> Primitive:
+    return Primitive(name, tuple(roles), tuple(required), tuple(resources), seconds, doc, **kw)
+
+
+# Roles every primitive accepts: what a step uses (refines resources).
+COMMON_ROLES = ("deviceUsed", "bodyPartsUsed")
+
+PRIMITIVES: tuple[Primitive, ...] = (
+    _p("move_base", ["toLocation"], ["toLocation"], ["base"], 5.0,
+       "drive the mobile base to a location", timeout=120.0),
+    _p("reach", ["toLocation", "objectActedOn"], ["toLocation"], ["arm"], 2.0,
+       "move the hand to a pose"),
+    _p("open_gripper", [], [], ["gripper"], 1.0, "open the gripper"),
+    _p("grasp", ["objectActedOn"], ["objectActedOn"], ["gripper"], 1.0,
+       "close the gripper until the object is held"),
+    _p("release", ["objectActedOn"], [], ["gripper"], 1.0, "open the gripper and let go of the object"),
+    _p("open_door", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper", "base"], 6.0,
+       "open an articulated object (door, drawer, cabinet)"),
+    _p("close_door", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper", "base"], 6.0,
+       "close an articulated object"),
+    _p("place", ["objectActedOn", "toLocation"], ["objectActedOn", "toLocation"], ["arm", "gripper"], 4.0,
+       "put the held object down at a location"),
+    _p("hand_over", ["toLocation", "objectActedOn"], ["toLocation"], ["arm", "gripper"], 4.0,
+       "hold the object out at a location and let go"),
+    _p("lift", ["objectActedOn", "toLocation"], ["objectActedOn"], ["arm"], 2.0, "lift the held object"),
+    _p("perceive", ["objectActedOn"], ["objectActedOn"], ["head"], 1.0,
+       "look for an object; succeeds when it is found", attempts=3),
+    _p("wait", ["duration"], [], [], 1.0, "do nothing for a while"),
+    # The corpus recipes need these too; the simulation does not perform them yet.
+    _p("drive", ["linearVelocity", "angularVelocity"], [], ["base"], 1.0,
+       "command a base velocity", simulated=False),
+    _p("pour", ["objectActedOn", "toLocation"], ["objectActedOn"], ["arm", "gripper"], 3.0,
+       "pour from the held container", simulated=False),
+    _p("flip", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 3.0,
+       "flip an object over with a tool", simulated=False),
+    _p("mix", ["objectActedOn"], [], ["arm", "gripper"], 5.0, "stir ingredients together", simulated=False),
+    _p("crack", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 2.0,
+       "crack an egg", simulated=False),
+)
+
+# Objects with joints: what OpeningSomething / ClosingSomething can act on as a door.
+ARTICULATED = re.compile(r"Door|Drawer|Cabinet|Cupboard|Refrigerator|Fridge|Oven|Dishwasher|Closet|Container",
+                         re.IGNORECASE)
+
+
+def acts_on_articulated(step: Step) -> bool:
+    """True when the step's objectActedOn is (a type of) articulated object."""
+    for d in step.parameters:
+        if local_name(d.role) == "objectActedOn":
+            names = [local_name(d.value), *(local_name(t) for t in d.types)]
+            if any(ARTICULATED.search(n) for n in names):
+                return True
+    return False
+
+
+@dataclass(frozen=True)
+class Rule:
+    """`action_class` (IRI) is performed by `primitive`, when `condition`
+    (a predicate on the step, described by `when`) holds."""
+
+    action_class: str
+    primitive: str
+    condition: Callable[[Step], bool] | None = None
+    when: str = ""
+
+
+RULES: tuple[tuple[str, str, Callable[[Step], bool] | None, str], ...] = (
+    ("knowrob:Translation-LocationChange", "move_base", None, ""),
+    ("knowrob:Reaching", "reach", None, ""),
+    ("knowrob:OpeningAGripper", "open_gripper", None, ""),
+    ("knowrob:ClosingAGripper", "grasp", None, ""),
+    ("knowrob:GraspingSomething", "grasp", None, ""),
+    ("knowrob:ReleasingGraspOfSomething", "release", None, ""),
+    ("knowrob:OpeningADoor", "open_door", None, ""),
+    ("knowrob:OpeningADrawer", "open_door", None, ""),
+    ("knowrob:OpeningAContainerArtifact", "open_door", None, ""),
+    ("knowrob:OpeningSomething", "open_door", acts_on_articulated, "it acts on an articulated object"),
+    ("knowrob:ClosingADoor", "close_door", None, ""),
+    ("knowrob:ClosingADrawer", "close_door", None, ""),
+    ("knowrob:ClosingAContainerArtifact", "close_door", None, ""),
+    ("knowrob:ClosingSomething", "close_door", acts_on_articulated, "it acts on an articulated object"),
+    ("knowrob:PuttingDownAnObject", "place", None, ""),
+    ("knowrob:PuttingSomethingSomewhere", "place", None, ""),
+    ("knowrob:LiftingAnObject", "lift", None, ""),
+    ("knowrob:Perceiving", "perceive", None, ""),
+    ("knowrob:LookingForSomething", "perceive", None, ""),
+    ("knowrob:Waiting", "wait", None, ""),
+    ("knowrob:VelocityCommand", "drive", None, ""),
+    ("knowrob:Pouring", "pour", None, ""),
+    ("knowrob:FlippingAnObject", "flip", None, ""),
+    ("knowrob:Mixing", "mix", None, ""),
+    ("knowrob:Cracking", "crack", None, ""),
+)
+
+# Values of ontology hints (`roboearth:providedByMotionPrimitive`) -> primitive.
+HINT_PROPERTIES = ("providedByMotionPrimitive", "primitive")
+HINT_VALUES = {"navigate": "move_base", "move_gripper": "reach", "open_gripper": "open_gripper",
+               "close_gripper": "grasp"}
+
+
+def expand(curie: str) -> str:
+    """`knowrob:Reaching` -> the full IRI; full IRIs pass through."""
+    prefix, sep, rest = curie.partition(":")
+    if sep and prefix in PREFIXES and not rest.startswith("//"):
+        return PREFIXES[prefix] + rest
+    return curie
+
+
+@dataclass(frozen=True)
+class Grounding:
+    """How a step is performed: `primitive` (None: abstract), the class that
+    decided it (`via`) and where the rule came from ("table" or "ontology");
+    `conflict` is an ontology hint that the table overrode."""
+
+    primitive: Primitive | None
+    via: str | None = None
+    source: str = ""
+    conflict: str | None = None
+
+
+@dataclass
+class Registry:
+    primitives: dict[str, Primitive] = field(default_factory=dict)
+    rules: dict[str, list[Rule]] = field(default_factory=dict)
+    hints: dict[str, str] = field(default_factory=dict)
+
+    @classmethod
+    def default(cls) -> "Registry":
+        reg = cls()
+        for p in PRIMITIVES:
+            reg.add_primitive(p)
+        for cls_iri, prim, cond, when in RULES:
+            reg.add_rule(cls_iri, prim, cond, when)
+        for value, prim in HINT_VALUES.items():
+            reg.add_hint(value, prim)
+        return reg
+
+    def add_primitive(self, primitive: Primitive) -> None:
+        self.primitives[primitive.name] = primitive
+
+    def add_rule(self, action_class: str, primitive: str, condition=None, when: str = "") -> None:
+        """Ground `action_class` (IRI or `knowrob:`/`roboearth:` CURIE) and its
+        subclasses as `primitive`. Conditional rules are tried first."""
+        if primitive not in self.primitives:
+            raise KeyError(f"unknown primitive {primitive!r}")
+        rules = self.rules.setdefault(expand(action_class), [])
+        rules.append(Rule(expand(action_class), primitive, condition, when))
+        rules.sort(key=lambda r: r.condition is None)
+
+    def add_hint(self, value: str, primitive: str) -> None:
+        """Ontology hint value (e.g. `"navigate"`) -> primitive name."""
+        self.hints[value] = primitive
+
+    def _from_hints(self, step: Step) -> tuple[str, str] | None:
+        for prop, value in step.hints:
+            if local_name(prop) in HINT_PROPERTIES:
+                name = self.hints.get(value, value if value in self.primitives else None)
+                if name is not None:
+                    return name, value
+        return None
+
+    def ground(self, step: Step) -> Grounding:
+        """The primitive that performs `step` (nearest class in the table wins;
+        ontology hints when the table knows none of its classes)."""
+        hinted = self._from_hints(step)
+        for cls in (step.iri, *step.action_classes, *step.ancestors):
+            for rule in self.rules.get(cls, ()):
+                if rule.condition is None or rule.condition(step):
+                    conflict = None
+                    if hinted is not None and hinted[0] != rule.primitive:
+                        conflict = hinted[1]
+                    return Grounding(self.primitives[rule.primitive], cls, "table", conflict)
+        if hinted is not None:
+            return Grounding(self.primitives[hinted[0]], None, "ontology")
+        return Grounding(None)
+
+
+def side_of(designators: tuple[Designator, ...]) -> str | None:
+    """"right"/"left" when a deviceUsed/bodyPartsUsed designator names a side."""
+    for d in designators:
+        if local_name(d.role) not in COMMON_ROLES:
+            continue
+        for name in (local_name(d.value), *(local_name(t) for t in d.types)):
+            m = re.search(r"(right|left)", name, re.IGNORECASE)
+            if m:
+                return m.group(1).lower()
+    return None
+
+
+def resources_for(primitive: Primitive, designators: tuple[Designator, ...]) -> tuple[str, ...]:
+    """The primitive's resources, arm/gripper refined by a sided deviceUsed."""
+    side = side_of(designators)
+    out = []
+    for r in primitive.resources:
+        out.append(f"{r}:{side}" if side and r in ("arm", "gripper") else r)
+    return tuple(sorted(out))
+
+
+def conflicts(a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
+    """The resources two steps would both occupy ("arm" clashes with "arm:right")."""
+    out = set()
+    for x in a:
+        kx, _, sx = x.partition(":")
+        for y in b:
+            ky, _, sy = y.partition(":")
+            if kx == ky and (not sx or not sy or sx == sy):
+                out.add(x if len(x) >= len(y) else y)
+    return tuple(sorted(out))
+
+
+DEFAULT = Registry.default()

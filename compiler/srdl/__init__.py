@@ -1,0 +1,56 @@
+"""Robot self-models (SRDL) and capability matching.
+
+The pipeline of this package, one module per phase:
+- `sources.py`     which ontologies the capability knowledge is read from
+- `knowledge.py`   graph -> Knowledge (class hierarchy, dependsOn restrictions)
+- `selfmodel.py`   graph -> SelfModel (the robot and its components)
+- `requirements.py` recipe IR -> requirement tree (what each step needs)
+- `match.py`       requirements x self-model x knowledge -> Match (pure)
+- `feasibility.py` Match -> diagnostics; `check_feasibility(session)`
+
+Semantics follow mod_srdl's Prolog rules (KnowRob srdl2.pl); see
+docs/capabilities.md.
+"""
+from __future__ import annotations
+
+from ..diagnostics import Reporter
+from .model import ClassExpr, Component, Composition, Dependency, Knowledge, Offer, SelfModel
+
+
+def load_self_model(path: str, search_path=(), reporter: Reporter | None = None) -> SelfModel | None:
+    """Read the robot described by the SRDL file `path` (any input syntax).
+
+    Reports problems into `reporter` (the caller checks it); returns None
+    when the file describes no robot. The model carries the capability
+    knowledge it was read with (`model.knowledge`).
+    """
+    from ..frontend import load
+    from .selfmodel import extract_self_model
+    from .sources import gather
+
+    reporter = reporter if reporter is not None else Reporter()
+    onto = load(path, list(search_path), reporter)
+    knowledge = gather([onto], list(search_path), reporter, near=path)
+    return extract_self_model(onto.graph, knowledge, path, reporter, onto.spans)
+
+
+def check_feasibility(session):
+    """Match `session.recipe` against `session.robot`; report every gap into
+    `session.reporter` (E06xx errors, W06xx warnings, N06xx notes) and
+    return the Match. Call it before emitting when `--robot` is given."""
+    from .feasibility import check_feasibility as check
+
+    return check(session)
+
+
+def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | None = None) -> SelfModel:
+    """The self-model of the simulated robot built from `urdf_path`, with a
+    recognition model for every class in `world_object_classes` (the world
+    is perceived through ground truth) and the world's semantic map."""
+    from runtime.robots.selfmodel import selfmodel_for_sim as build
+
+    return build(urdf_path, world_object_classes, world_map)
+
+
+__all__ = ["load_self_model", "check_feasibility", "selfmodel_for_sim", "SelfModel", "Component",
+           "Composition", "Knowledge", "Dependency", "Offer", "ClassExpr"]

@@ -1,0 +1,176 @@
+"""Recipe IR -> requirement tree: what every step of a recipe needs from a robot.
+
+A step needs (as mod_srdl's `required_cap_for_action`/`required_comp_for_action`):
+- the `dependsOnCapability`/`dependsOnComponent` restrictions (any
+  sub-property of `srdl2:dependsOn`) stated on its class or inherited from
+  any ancestor action class, both those the extractor put in
+  `Step.requirements` and those the loaded SRDL knowledge states for its
+  classes (srdl2-action.owl, srdl-base.omn);
+- an object recognition model for every object it acts on (`objectActedOn`);
+and the recipe as a whole needs the environment map its designators refer to
+(the namespace of the map individuals, e.g. map_hospital_room.owl), as in
+the RoboEarth paper. Sub-recipes are walked recursively; each step's needs
+are closed over the dependencies of what it needs by `dependencies()`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..diagnostics import Span
+from ..ir import Designator, Recipe, Step, local_name
+from .model import (CAP, COMP, DEPENDS_ON_CAPABILITY, ENVIRONMENT_MAP, KB, RECOGNITION_MODEL, ROBOEARTH, ClassExpr,
+                    Dependency, Knowledge)
+
+OBJECT_ACTED_ON = "objectActedOn"
+DESCRIBED_IN_MAP = "describedInMap"
+_VOCABULARY = (KB, ROBOEARTH, "http://www.w3.org/")
+
+
+@dataclass(frozen=True)
+class Need:
+    """One thing a step needs. `kind` is "capability", "component",
+    "recognition" (a model for `subject`, an object or object class) or "map"
+    (an environment map; `subject` is the map ontology the recipe refers to).
+    `origin` is the action class the requirement is stated on (None for
+    recognition and map needs, which come from designators)."""
+
+    kind: str
+    target: ClassExpr
+    origin: str | None
+    property: str
+    subject: str | None = None
+    span: Span | None = None
+
+    def key(self) -> tuple:
+        return (self.kind, self.target.named_classes(), repr(self.target), self.subject or "", self.origin or "")
+
+
+@dataclass(frozen=True)
+class StepNeeds:
+    """The needs of one step (or, with `step is None`, of the recipe itself)."""
+
+    iri: str
+    name: str
+    path: tuple[str, ...]  # names of the recipes it is inside, outermost first
+    span: Span | None
+    needs: tuple[Need, ...]
+    is_recipe: bool = False
+
+
+@dataclass(frozen=True)
+class RequirementTree:
+    recipe: str
+    name: str
+    entries: tuple[StepNeeds, ...]
+
+    def needs(self) -> tuple[tuple[StepNeeds, Need], ...]:
+        return tuple((e, n) for e in self.entries for n in e.needs)
+
+
+def dependency_kind(dep: Dependency, knowledge: Knowledge) -> str:
+    if dep.kind != "auto":
+        return dep.kind
+    return "capability" if any(knowledge.is_capability(c) for c in dep.target.named_classes()) else "component"
+
+
+def dependencies(need_kind: str, target: ClassExpr, knowledge: Knowledge) -> tuple[Dependency, ...]:
+    """What a named capability or component class itself depends on (inherited)."""
+    if target.op != "class" or need_kind not in ("capability", "component", "map"):
+        return ()
+    return knowledge.dependencies_of(target.iri)
+
+
+def _stated(classes: tuple[str, ...], step_requirements, knowledge: Knowledge) -> list[Need]:
+    out: dict[tuple, Need] = {}
+    for r in step_requirements:
+        target = ClassExpr.named(r.target)
+        capability = r.property == DEPENDS_ON_CAPABILITY or knowledge.is_capability(r.target) or \
+            local_name(r.property) == "dependsOnCapability"
+        n = Need("capability" if capability else "component", target, r.origin, r.property, None, r.span)
+        out.setdefault(n.key(), n)
+    for c in classes:
+        for d in knowledge.dependencies_of(c):
+            n = Need(dependency_kind(d, knowledge), d.target, d.origin, d.property, None, d.span)
+            out.setdefault(n.key(), n)
+    return [out[k] for k in sorted(out)]
+
+
+def _recognition(params: tuple[Designator, ...]) -> list[Need]:
+    out: dict[tuple, Need] = {}
+    for d in params:
+        if local_name(d.role) != OBJECT_ACTED_ON or d.kind == "literal":
+            continue
+        if d.kind == "class":
+            classes = (d.value,)
+        else:
+            classes = tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
+        if not classes:
+            continue
+        target = ClassExpr.named(classes[0]) if len(classes) == 1 else \
+            ClassExpr("or", "", tuple(ClassExpr.named(c) for c in classes))
+        n = Need("recognition", target, None, d.role, d.value, d.span)
+        out.setdefault(n.key(), n)
+    return [out[k] for k in sorted(out)]
+
+
+def namespace(iri: str) -> str:
+    if "#" in iri:
+        return iri.split("#", 1)[0]
+    return iri.rsplit("/", 1)[0]
+
+
+def map_references(recipe: Recipe) -> dict[str, list[str]]:
+    """Map ontology -> the individuals of it the recipe's designators name.
+
+    A designator individual (or an individual its facts point at) from a
+    namespace other than the recipe's own and the vocabularies' belongs to
+    an environment map; `describedInMap` facts name maps directly."""
+    own = {namespace(r.iri) for r in recipe.walk()}
+    refs: dict[str, set[str]] = {}
+
+    def visit(params: tuple[Designator, ...]) -> None:
+        for d in params:
+            names = [d.value] if d.kind == "individual" else []
+            for prop, obj in d.facts:
+                if local_name(prop) == DESCRIBED_IN_MAP:
+                    refs.setdefault(obj, set()).add(d.value)
+                elif "://" in obj:
+                    names.append(obj)
+            for n in names:
+                ns = namespace(n)
+                if "://" in n and ns not in own and not n.startswith(_VOCABULARY):
+                    refs.setdefault(ns, set()).add(n)
+
+    for r in recipe.walk():
+        visit(r.parameters)
+        for s in r.steps:
+            visit(s.parameters)
+    return {k: sorted(v) for k, v in sorted(refs.items())}
+
+
+def _entry(step: Step, path: tuple[str, ...], knowledge: Knowledge) -> StepNeeds:
+    classes = tuple(dict.fromkeys((step.iri,) + step.action_classes + step.ancestors))
+    needs = _stated(classes, step.requirements, knowledge) + _recognition(step.parameters)
+    return StepNeeds(step.iri, step.name, path, step.span, tuple(needs))
+
+
+def collect(recipe: Recipe, knowledge: Knowledge) -> RequirementTree:
+    """The requirement tree of `recipe` and all its sub-recipes."""
+    classes = tuple(dict.fromkeys((recipe.iri,) + recipe.action_classes + recipe.ancestors))
+    own = _stated(classes, recipe.requirements, knowledge) + _recognition(recipe.parameters)
+    for ns in map_references(recipe):
+        own.append(Need("map", ClassExpr.named(ENVIRONMENT_MAP), None, COMP + "dependsOnComponent", ns, recipe.span))
+    entries = [StepNeeds(recipe.iri, recipe.name, (), recipe.span, tuple(own), is_recipe=True)]
+
+    def walk(r: Recipe, path: tuple[str, ...]) -> None:
+        for s in r.steps:
+            entries.append(_entry(s, path, knowledge))
+            if s.recipe is not None:
+                walk(s.recipe, path + (s.recipe.name,))
+
+    walk(recipe, (recipe.name,))
+    return RequirementTree(recipe.iri, recipe.name, tuple(entries))
+
+
+__all__ = ["Need", "StepNeeds", "RequirementTree", "collect", "dependencies", "map_references",
+           "RECOGNITION_MODEL", "CAP"]

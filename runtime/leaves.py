@@ -1,0 +1,215 @@
+"""The py_trees behaviours a compiled recipe is made of.
+
+- `PrimitiveAction`: one step performed by a primitive. It never blocks: it
+  asks the backend to start the primitive in `initialise()`, polls the
+  activity in `update()` and stops it in `terminate()` when interrupted.
+  Its designators reach it through a blackboard client with declared keys
+  (`/steps/<path>/<role>`), so an earlier behaviour (perception) may refine
+  them at run time; the compiled values are written there in `setup()`.
+- `WaitFor`: synchronisation for orders that are not series-parallel (the N
+  shape): succeeds once the named steps of the same tree have succeeded.
+- `AbstractAction`: a step with neither primitive nor sub-recipe. A tree
+  holding one compiles (with a warning) but must not be run.
+- `SimTimeout`: a Timeout decorator on the backend's simulated clock
+  (py_trees' own Timeout uses the wall clock).
+
+Behaviours learn their backend and progress observer through
+`setup(backend=..., observer=...)` (see `bind`), the py_trees way of handing
+resources to a tree, so a compiled tree runs on any backend.
+"""
+from __future__ import annotations
+
+from typing import Callable, Mapping
+
+import py_trees
+from py_trees.common import Access, Status
+
+from compiler.ir import Designator
+from runtime.backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
+
+_STATUS = {RUNNING: Status.RUNNING, SUCCESS: Status.SUCCESS, FAILURE: Status.FAILURE}
+
+# observer(event, leaf, reason): event is "started", "success", "failure" or "stopped".
+Observer = Callable[[str, "PrimitiveAction", str], None]
+
+
+def _key_part(name: str) -> str:
+    # Blackboard keys use "/" for namespaces and "." for attributes.
+    return name.replace("/", "_").replace(".", "_")
+
+
+class PrimitiveAction(py_trees.behaviour.Behaviour):
+    """Perform one step with a primitive.
+
+    RUNNING while the backend's activity runs; SUCCESS when it succeeded;
+    FAILURE when it failed, could not be started, or raised (the exception's
+    message is the reason); FAILURE too when no backend was bound by setup().
+    """
+
+    def __init__(self, step: str, primitive: str, designators: Mapping[str, tuple[Designator, ...]],
+                 resources: tuple[str, ...] = (), path: str | None = None, action_class: str = ""):
+        super().__init__(name=step)
+        self.step = step
+        self.primitive = primitive
+        self.path = path or step
+        self.action_class = action_class
+        self.resources = tuple(resources)
+        self.defaults = {role: tuple(ds) for role, ds in sorted(designators.items())}
+        self.roles = tuple(self.defaults)
+        self.namespace = "/steps/" + "/".join(_key_part(p) for p in self.path.split("/"))
+        self.bb = self.attach_blackboard_client(name=self.path)
+        for role in self.roles:
+            self.bb.register_key(key=f"{self.namespace}/{role}", access=Access.WRITE)
+        self.backend: Backend | None = None
+        self.observer: Observer | None = None
+        self.activity = None
+        self.reason = ""
+
+    def setup(self, **kwargs) -> None:
+        self.backend = kwargs.get("backend", self.backend)
+        self.observer = kwargs.get("observer", self.observer)
+        for role, value in self.defaults.items():
+            self.bb.set(f"{self.namespace}/{role}", value, overwrite=True)
+
+    def designators(self) -> dict[str, tuple[Designator, ...]]:
+        """The current designators: the blackboard's, else the compiled ones."""
+        out = {}
+        for role in self.roles:
+            key = f"{self.namespace}/{role}"
+            out[role] = self.bb.get(key) if self.bb.exists(key) else self.defaults[role]
+        return out
+
+    def initialise(self) -> None:
+        self.activity, self.reason = None, ""
+        if self.observer is not None:
+            self.observer("started", self, "")
+        if self.backend is None:
+            self.reason = "no backend bound to the tree (call runtime.leaves.bind)"
+            return
+        request = PrimitiveRequest(self.primitive, self.step, self.designators(), self.resources,
+                                   {"path": self.path})
+        try:
+            self.activity = self.backend.start(request)
+        except Exception as exc:  # a backend bug or refusal is this step's failure
+            self.reason = str(exc) or type(exc).__name__
+
+    def update(self) -> Status:
+        if self.activity is None:
+            status = FAILURE
+        else:
+            try:
+                status = self.activity.poll()
+            except Exception as exc:
+                status, self.reason = FAILURE, str(exc) or type(exc).__name__
+            else:
+                if status == FAILURE:
+                    self.reason = getattr(self.activity, "reason", "") or "failed"
+        result = _STATUS.get(status, Status.FAILURE)
+        if result is not Status.RUNNING and self.observer is not None:
+            self.observer("success" if result is Status.SUCCESS else "failure", self, self.reason)
+        return result
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self.status is Status.RUNNING and self.activity is not None:
+            try:
+                self.activity.stop()
+            except Exception:  # stopping is best effort; the step is abandoned either way
+                pass
+            if self.observer is not None:
+                self.observer("stopped", self, "interrupted")
+            self.activity = None
+
+
+class WaitFor(py_trees.behaviour.Behaviour):
+    """Wait until other steps of the tree have finished.
+
+    SUCCESS once every watched node has status SUCCESS; FAILURE if one of
+    them failed; RUNNING otherwise (including before `watch()` is called
+    on a tree whose steps were never found, which the compiler prevents).
+    """
+
+    def __init__(self, steps: tuple[str, ...], name: str = ""):
+        super().__init__(name=name or "WaitFor " + ";".join(steps))
+        self.steps = tuple(steps)
+        self.targets: tuple[py_trees.behaviour.Behaviour, ...] = ()
+
+    def watch(self, nodes) -> None:
+        self.targets = tuple(nodes)
+
+    def update(self) -> Status:
+        done = True
+        for node in self.targets:
+            if node.status is Status.FAILURE:
+                return Status.FAILURE
+            if node.status is not Status.SUCCESS:
+                done = False
+        return Status.SUCCESS if done and len(self.targets) == len(self.steps) else Status.RUNNING
+
+
+class AbstractAction(py_trees.behaviour.Behaviour):
+    """A step the registry cannot perform and no sub-recipe expands.
+
+    Always FAILURE: running a tree with abstract actions is refused before
+    the first tick (runtime/run.py); this is the last line of defence.
+    """
+
+    def __init__(self, step: str, action_class: str = "", ancestors: tuple[str, ...] = (), path: str | None = None):
+        super().__init__(name=step)
+        self.step = step
+        self.path = path or step
+        self.action_class = action_class
+        self.ancestors = tuple(ancestors)
+
+    def update(self) -> Status:
+        self.feedback_message = f"step {self.step} has no primitive"
+        return Status.FAILURE
+
+
+class SimTimeout(py_trees.decorators.Decorator):
+    """Fail the decorated step when it runs longer than `seconds` of the
+    backend's (simulated) time.
+
+    FAILURE on timeout (the child is stopped) or when the child fails;
+    SUCCESS when the child succeeds in time; RUNNING otherwise.
+    """
+
+    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, seconds: float):
+        super().__init__(name=name, child=child)
+        self.seconds = float(seconds)
+        self.backend: Backend | None = None
+        self.observer: Observer | None = None
+        self.started = 0.0
+        self.reason = ""
+        # Progress lines name the step and its primitive, as the leaf's do.
+        self.path = getattr(child, "path", name)
+        self.primitive = getattr(child, "primitive", "recipe")
+
+    def setup(self, **kwargs) -> None:
+        self.backend = kwargs.get("backend", self.backend)
+        self.observer = kwargs.get("observer", self.observer)
+
+    def initialise(self) -> None:
+        self.started = self.backend.time if self.backend is not None else 0.0
+        self.reason = ""
+
+    def update(self) -> Status:
+        status = self.decorated.status
+        if status is Status.RUNNING and self.backend is not None \
+                and self.backend.time - self.started > self.seconds:
+            self.reason = f"timed out after {self.seconds:g} s"
+            self.feedback_message = self.reason
+            if self.observer is not None:
+                self.observer("failure", self, self.reason)
+            return Status.FAILURE
+        return status
+
+
+def bind(root: py_trees.behaviour.Behaviour, backend: Backend, observer: Observer | None = None) -> None:
+    """Hand `backend` (and a progress `observer`) to every behaviour of a tree."""
+    for node in root.iterate():
+        node.setup(backend=backend, observer=observer)
+
+
+def steps_of(root: py_trees.behaviour.Behaviour):
+    """Every PrimitiveAction and AbstractAction under `root`, in tree order."""
+    return [n for n in root.iterate() if isinstance(n, (PrimitiveAction, AbstractAction))]

@@ -1,0 +1,214 @@
+"""Robot descriptions: the bundled mobile manipulator and what the runtime needs to know about it.
+
+`URDF_PATH` is the default robot (recompile_mm.urdf, written by make_urdf.py).
+`RobotSpec.from_urdf(path)` reads a URDF that follows the project's naming
+convention (below) and returns the facts the motion library and the
+simulation use: joint names by role, joint limits (position, velocity,
+effort from the URDF; acceleration and jerk, which URDF cannot say, from
+`DYNAMIC_LIMITS`), link names, the arm's shoulder position on the base, its
+reachable annulus, the base footprint radius and the gripper's opening.
+
+Naming convention (a `--robot FILE` URDF must follow it):
+- planar base: `base_x_joint` (prismatic, x), `base_y_joint` (prismatic, y),
+  `base_yaw_joint` (revolute, z), from a fixed root link to `base_link`;
+- arm: `arm_joint_1`, `arm_joint_2`, ... (revolute, in chain order); joint 2
+  is the shoulder, the point reach is measured from;
+- gripper: `left_finger_joint`, `right_finger_joint` (prismatic, 0 = closed,
+  opening = sum of both), on `left_finger_link` / `right_finger_link`;
+- `tool_frame`: the grasp centre between the fingers, z = approach direction,
+  y = from the right finger towards the left one.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+URDF_PATH = Path(__file__).resolve().parent / "recompile_mm.urdf"
+
+BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
+FINGER_JOINTS = ("left_finger_joint", "right_finger_joint")
+FINGER_LINKS = ("left_finger_link", "right_finger_link")
+BASE_LINK, TOOL_LINK = "base_link", "tool_frame"
+
+# Acceleration and jerk limits by joint role (URDF has no place for them):
+# (acceleration, jerk) in m/s^2, m/s^3 or rad/s^2, rad/s^3.
+DYNAMIC_LIMITS = {
+    "base_linear": (0.8, 4.0),
+    "base_yaw": (1.5, 8.0),
+    "arm": (3.0, 20.0),
+    "finger": (0.5, 5.0),
+}
+
+
+class RobotDescriptionError(ValueError):
+    """The URDF cannot be read or does not follow the naming convention.
+
+    `path`, `line`, `column` locate the problem (1-based; line 1 column 1 when
+    it is the file as a whole), for a `PATH:LINE:COL: error:` diagnostic."""
+
+    def __init__(self, message: str, path: Path | str = "", line: int = 1, column: int = 1):
+        super().__init__(message)
+        self.path, self.line, self.column = str(path), line, column
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    lower: float
+    upper: float
+    velocity: float
+    acceleration: float
+    jerk: float
+    effort: float
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """What the runtime knows about a robot, read from its URDF.
+
+    Reach is measured from the shoulder (`shoulder_offset`, in the base frame
+    at yaw 0): a target is reachable when its horizontal distance from the
+    shoulder is at least `reach_min`, its 3-D distance at most `reach_max` and
+    its height within `reach_z`; there the arm reaches it with a horizontal
+    approach (tool z level, pointing away from the shoulder) and, below the
+    shoulder, with a top-down one. These are conservative, not the outer
+    envelope, because placement treats them as "surely reachable"
+    (tests/runtime/test_ik.py checks that claim with the IK).
+    """
+
+    urdf_path: Path
+    name: str
+    base_joints: tuple[str, str, str]
+    arm_joints: tuple[str, ...]
+    finger_joints: tuple[str, str]
+    finger_links: tuple[str, str]
+    base_link: str
+    tool_link: str
+    limits: dict[str, JointLimit] = field(repr=False)
+    shoulder_offset: tuple[float, float, float]
+    arm_length: float          # shoulder -> tool frame, fully stretched
+    reach_min: float
+    reach_max: float
+    reach_z: tuple[float, float]
+    footprint_radius: float
+    gripper_max_opening: float
+    home_arm_q: tuple[float, ...]   # the "ready" pose: tool ahead of the chest, approach forward
+
+    @property
+    def movable_joints(self) -> tuple[str, ...]:
+        return self.base_joints + self.arm_joints + self.finger_joints
+
+    def limit_arrays(self, joints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(v_max, a_max, j_max) for the joints, in their order (for trajectory.plan)."""
+        lims = [self.limits[j] for j in joints]
+        return (np.array([lim.velocity for lim in lims]), np.array([lim.acceleration for lim in lims]),
+                np.array([lim.jerk for lim in lims]))
+
+    @classmethod
+    def from_urdf(cls, path: str | Path = URDF_PATH) -> "RobotSpec":
+        path = Path(path).resolve()
+        try:
+            text = path.read_text(encoding="utf-8")
+            root = ET.fromstring(text)
+        except ET.ParseError as exc:
+            line, col = exc.position
+            raise RobotDescriptionError(f"cannot parse robot description: {exc}", path, line, col + 1) from exc
+        except (OSError, UnicodeDecodeError) as exc:
+            raise RobotDescriptionError(f"cannot read robot description: {exc}", path) from exc
+
+        def at(name: str) -> dict:
+            """Where the element named `name` starts, for the diagnostic."""
+            i = text.find(f'name="{name}"')
+            if i < 0:
+                return {}
+            line = text.count("\n", 0, i) + 1
+            return {"line": line, "column": i - (text.rfind("\n", 0, i) + 1) + 1}
+
+        joints = {j.get("name"): j for j in root.iter("joint")}
+        links = {lk.get("name"): lk for lk in root.iter("link")}
+        arm = []
+        while f"arm_joint_{len(arm) + 1}" in joints:
+            arm.append(f"arm_joint_{len(arm) + 1}")
+        missing = [n for n in BASE_JOINTS + FINGER_JOINTS if n not in joints]
+        missing += [n for n in (BASE_LINK, TOOL_LINK) + FINGER_LINKS if n not in links]
+        if len(arm) < 6:
+            missing.append(f"arm_joint_1..arm_joint_6 (found {len(arm)})")
+        if missing:
+            raise RobotDescriptionError(f"not a recompile mobile manipulator, missing {', '.join(missing)}", path)
+
+        limits = {}
+        for name in BASE_JOINTS + tuple(arm) + FINGER_JOINTS:
+            lim = joints[name].find("limit")
+            if lim is None:
+                raise RobotDescriptionError(f"joint {name} has no <limit>", path, **at(name))
+            role = ("base_linear" if name in BASE_JOINTS[:2] else "base_yaw" if name == BASE_JOINTS[2]
+                    else "finger" if name in FINGER_JOINTS else "arm")
+            acc, jerk = DYNAMIC_LIMITS[role]
+            limits[name] = JointLimit(float(lim.get("lower", -math.inf)), float(lim.get("upper", math.inf)),
+                                      float(lim.get("velocity", 1.0)), acc, jerk, float(lim.get("effort", 100.0)))
+
+        # Kinematic chain at zero configuration (all this robot's joints
+        # have identity rpy, so offsets add up; a rotated chain would need
+        # the full transforms, which from_urdf then refuses).
+        parent_of = {j.find("child").get("link"): j for j in joints.values()}
+
+        def origin(joint) -> np.ndarray:
+            o = joint.find("origin")
+            if o is not None and any(abs(float(a)) > 1e-9 for a in o.get("rpy", "0 0 0").split()):
+                raise RobotDescriptionError(f"joint {joint.get('name')} has a rotated origin; "
+                                            "only axis-aligned chains are supported", path, **at(joint.get("name")))
+            return np.array([float(c) for c in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()])
+
+        def position_in_base(link: str) -> np.ndarray:
+            pos = np.zeros(3)
+            while link != BASE_LINK:
+                if link not in parent_of:
+                    raise RobotDescriptionError(f"link {link} is not below {BASE_LINK}", path, **at(link))
+                joint = parent_of[link]
+                pos += origin(joint)
+                link = joint.find("parent").get("link")
+            return pos
+
+        shoulder = position_in_base(joints[arm[1]].find("child").get("link"))
+        arm_length = float(np.linalg.norm(position_in_base(TOOL_LINK) - shoulder))
+        footprint = 0.0
+        for cyl in links[BASE_LINK].iter("cylinder"):
+            footprint = max(footprint, float(cyl.get("radius")))
+        for box in links[BASE_LINK].iter("box"):
+            sx, sy, _ = (float(c) for c in box.get("size").split())
+            footprint = max(footprint, math.hypot(sx, sy) / 2)
+        opening = sum(limits[j].upper for j in FINGER_JOINTS)
+        home = _home_pose(len(arm))
+        return cls(
+            urdf_path=path, name=root.get("name", path.stem),
+            base_joints=BASE_JOINTS, arm_joints=tuple(arm), finger_joints=FINGER_JOINTS,
+            finger_links=FINGER_LINKS, base_link=BASE_LINK, tool_link=TOOL_LINK, limits=limits,
+            shoulder_offset=tuple(float(c) for c in shoulder), arm_length=arm_length,
+            # A stretched arm has no orientation freedom left, and a folded
+            # one collides with itself: keep to the comfortable middle.
+            reach_min=round(0.47 * arm_length, 3), reach_max=round(0.82 * arm_length, 3),
+            reach_z=(round(float(shoulder[2]) - 0.55 * arm_length, 3), round(float(shoulder[2]) + 0.45 * arm_length, 3)),
+            footprint_radius=footprint, gripper_max_opening=opening, home_arm_q=home,
+        )
+
+
+def _home_pose(n: int) -> tuple[float, ...]:
+    """Elbow bent, wrist level: the tool ahead of the chest, approach forward."""
+    q = [0.0] * n
+    q[1], q[3] = 0.2, 2.0         # shoulder leans forward, elbow well bent
+    q[5] = math.pi / 2 - q[1] - q[3]   # pitches add up to 90 deg: tool z horizontal
+    return tuple(round(v, 4) for v in q)
+
+
+_DEFAULT: RobotSpec | None = None
+
+
+def default_spec() -> RobotSpec:
+    """The bundled robot's spec (parsed once)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = RobotSpec.from_urdf(URDF_PATH)
+    return _DEFAULT

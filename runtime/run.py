@@ -1,0 +1,123 @@
+"""`recompile FILE --run [--dry-run]`: tick the compiled tree to the end.
+
+One progress line per step start and end, on standard output:
+
+    [   2.00 s] GraspBottle/ReachToApproachPose  reach  started
+    [   4.00 s] GraspBottle/ReachToApproachPose  reach  success
+    [   9.10 s] GraspBottle/CloseGripper  grasp  failure: nothing between the fingers
+
+then a summary, `success: ServeADrink in 43.2 s simulated, 2.1 s wall
+(real-time factor 20.6)` or `failure: step PATH (primitive): reason`, and
+the exit status (0 success, 1 failure). A tree with abstract actions is
+refused before the first tick. The loop calls `backend.advance()` after every
+tree tick; it gives up after `MAX_SECONDS` of simulated time.
+"""
+from __future__ import annotations
+
+import sys
+import time as wallclock
+
+from py_trees.common import Status
+
+from compiler.diagnostics import Reporter
+
+from .leaves import AbstractAction, bind, steps_of
+
+MAX_SECONDS = 3600.0
+
+
+class Progress:
+    """The observer the leaves report to: prints lines, remembers the failure."""
+
+    def __init__(self, backend, out=None):
+        self.backend = backend
+        self.out = out if out is not None else sys.stdout
+        self.failure: tuple[str, str, str] | None = None  # path, primitive, reason
+
+    def __call__(self, event: str, leaf, reason: str) -> None:
+        detail = f"{event}: {reason}" if event == "failure" and reason else event
+        self.out.write(f"[{self.backend.time:8.2f} s] {leaf.path}  {leaf.primitive}  {detail}\n")
+        if event == "failure":
+            self.failure = (leaf.path, leaf.primitive, reason or "failed")
+
+
+def refuse_abstract(root, reporter: Reporter) -> bool:
+    """Report the abstract actions of a tree; True when there are any."""
+    abstract = [n for n in steps_of(root) if isinstance(n, AbstractAction)]
+    if abstract:
+        names = ", ".join(n.path for n in abstract)
+        reporter.error("E0404", f"cannot run {root.name}: no primitive performs step"
+                       f"{'s' if len(abstract) > 1 else ''} {names}",
+                       notes=("compile without --run to see the warnings (W0401) that name their classes",))
+    return bool(abstract)
+
+
+def run_tree(tree, backend, reporter: Reporter, out=None, max_seconds: float = MAX_SECONDS) -> int:
+    """Tick `tree` on `backend` until it succeeds or fails; 0 or 1."""
+    out = out if out is not None else sys.stdout
+    if refuse_abstract(tree.root, reporter):
+        return 1
+    progress = Progress(backend, out)
+    bind(tree.root, backend, progress)
+    name = getattr(tree.root, "recipe_name", tree.root.name)
+    started = wallclock.perf_counter()
+    failure: str | None = None
+    while True:
+        tree.tick()
+        status = tree.root.status
+        if status is not Status.RUNNING:
+            break
+        try:
+            backend.advance()
+        except Exception as exc:  # the world broke: the running steps fail with it
+            failure = f"failure: the backend failed: {exc}"
+            tree.root.stop(Status.INVALID)
+            break
+        if backend.time > max_seconds:
+            failure = f"failure: {name} did not finish within {max_seconds:g} s simulated"
+            tree.root.stop(Status.INVALID)
+            break
+    wall = wallclock.perf_counter() - started
+    if failure is None and status is Status.SUCCESS:
+        sim = backend.time
+        factor = f"{sim / wall:.1f}" if wall > 0 else "inf"
+        out.write(f"success: {name} in {sim:.1f} s simulated, {wall:.1f} s wall (real-time factor {factor})\n")
+        return 0
+    if failure is None:
+        if progress.failure is not None:
+            path, primitive, reason = progress.failure
+            failure = f"failure: step {path} ({primitive}): {reason}"
+        else:
+            failure = f"failure: {name} failed"
+    out.write(failure + "\n")
+    return 1
+
+
+def make_backend(session):
+    """The dry-run backend with --dry-run, else the PyBullet simulation."""
+    if session.options.dry_run:
+        from .dryrun import DryRunBackend
+
+        return DryRunBackend()
+    from .sim import make_backend as make_sim
+
+    return make_sim(session)
+
+
+def run_session(session) -> int:
+    """Called by the CLI for --run: compile, refuse abstract steps, run."""
+    tree = session.tree
+    if refuse_abstract(tree.root, session.reporter):
+        return 1
+    try:
+        backend = make_backend(session)
+    except ImportError as exc:
+        session.reporter.error("E0406", f"the simulation backend is not available: {exc}",
+                               notes=("use --dry-run to run without physics",))
+        return 1
+    try:
+        return run_tree(tree, backend, session.reporter)
+    finally:
+        close = getattr(backend, "close", None)
+        if close is not None:
+            close()

@@ -1,0 +1,279 @@
+"""`SimBackend`: the primitives performed in PyBullet (runtime/backend.py's Backend).
+
+One backend is one PyBullet client (DIRECT unless --gui) holding the world
+built from a semantic map (world.py) and the robot (robot.py, the URDF of
+runtime/robots). `start(request)` grounds and plans a primitive at once
+(primitives/) and returns it as the Activity; `advance()`, called by the tick
+loop after every tree tick, moves every running activity on by one control
+period (`DT` = 1/60 s: the activities set the controllers' targets, then
+physics takes `SUBSTEPS` steps of 1/240 s). `time` is simulated seconds.
+Nothing is random and every query sorts, so two runs end in the same state.
+
+Also kept here: what the robot holds (and where each held object was picked
+up, which grounding needs), the grip on a door handle, timing statistics of
+the planners for benchmarks/sim.py, and the pictures (record.py), written by
+`finish()` after the run.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from compiler.diagnostics import Abort, Reporter, Span
+from compiler.ir import local_name
+from runtime.backend import FAILURE, RUNNING, PrimitiveRequest
+
+from .grounding import Grounder
+from .world import build_world
+
+DT = 1.0 / 60.0
+SUBSTEPS = 4
+BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
+DEFAULT_WORLD = Path(__file__).resolve().parent.parent / "worlds" / "hospital_room.owl"
+
+
+class Refused:
+    """The Activity of a primitive the simulation does not have."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+
+    def poll(self) -> str:
+        return FAILURE
+
+    def stop(self) -> None:
+        pass
+
+
+def _registry():
+    from .primitives.base import MoveBase
+    from .primitives.door import CloseDoor, OpenDoor
+    from .primitives.gripper import Grasp, OpenGripper, Release
+    from .primitives.perceive import Perceive, Wait
+    from .primitives.place import HandOver, Place
+    from .primitives.reach import Lift, Reach
+
+    return {"move_base": MoveBase, "reach": Reach, "lift": Lift, "open_gripper": OpenGripper, "grasp": Grasp,
+            "release": Release, "open_door": OpenDoor, "close_door": CloseDoor, "place": Place,
+            "hand_over": HandOver, "perceive": Perceive, "wait": Wait}
+
+
+class SimBackend:
+    """The simulation. `semantic_map` from semantic_map.read_map; `urdf` None for the bundled robot."""
+
+    def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=(0.0, 0.0, 0.0),
+                 gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None):
+        import pybullet as p
+
+        from runtime.motion.ik import ArmIK
+        from runtime.robots import URDF_PATH, RobotSpec
+
+        from .robot import SimRobot
+
+        self.p = p
+        self.reporter = reporter if reporter is not None else Reporter()
+        self.client = -1
+        if gui:
+            self.client = p.connect(p.GUI)
+            if self.client < 0:
+                self.reporter.warning("W0704", "--gui: no display for PyBullet's window; running without it")
+        if self.client < 0:
+            self.client = p.connect(p.DIRECT)
+        cid = self.client
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(fixedTimeStep=DT / SUBSTEPS, numSolverIterations=50, deterministicOverlappingPairs=1,
+                                    physicsClientId=cid)
+        p.setGravity(0, 0, -9.81, physicsClientId=cid)
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        floor_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[6, 6, 0.001], rgbaColor=(0.93, 0.93, 0.9, 1),
+                                        physicsClientId=cid)
+        self.floor = p.createMultiBody(0, plane, floor_vis, physicsClientId=cid)
+        self.world = build_world(semantic_map, cid, self.reporter)
+        spec = RobotSpec.from_urdf(urdf or URDF_PATH)
+        self.robot = SimRobot(cid, spec.urdf_path, base_pose=start_pose, spec=spec)
+        self.spec = spec
+        self.ik = ArmIK(spec.urdf_path, spec)
+        self.grounder = Grounder(self.world, subclasses)
+        self.activities: list = []
+        self.steps = 0
+        self.holding: str | None = None
+        self.held: dict[str, np.ndarray] = {}
+        self.perceived: dict[str, str] = {}
+        self.stats: list[tuple[str, float]] = []
+        self._door_grip: int | None = None
+        self._primitives = _registry()
+        self.snapshot, self.recorder = snapshot, None
+        self._camera = None
+        if snapshot or record:
+            from .record import Camera, Recorder
+
+            self._camera = Camera(p, cid, [b.body_id for b in self.world.bodies.values()] + [self.robot.body_id])
+            if record:
+                self.recorder = Recorder(record, self._camera)
+                self.recorder.capture(0.0)
+        self._check_start()
+
+    def _check_start(self) -> None:
+        x, y, _ = self.robot.base_pose()
+        from runtime.motion.placement import box_distance
+
+        for name, box in zip(self.world.obstacle_names(), self.world.obstacles()):
+            if box_distance(x, y, box) < self.spec.footprint_radius:
+                self.reporter.warning("W0705", f"the robot starts inside {local_name(name)} at ({x:.2f}, {y:.2f})",
+                                      Span(self.world.map.path, 1, 1))
+
+    # --- Backend protocol ----------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.steps * DT
+
+    def start(self, request: PrimitiveRequest):
+        cls = self._primitives.get(request.name)
+        if cls is None:
+            return Refused(f"primitive {request.name} is not available in the simulation")
+        activity = cls(self, request)
+        activity.begin()
+        if activity.status == RUNNING:
+            self.activities.append(activity)
+        return activity
+
+    def advance(self) -> None:
+        for activity in list(self.activities):
+            activity.tick(DT)
+        self.activities = [a for a in self.activities if a.status == RUNNING]
+        self.robot.step_control()
+        for _ in range(SUBSTEPS):
+            self.p.stepSimulation(physicsClientId=self.client)
+        self.steps += 1
+        if self.recorder is not None:
+            self.recorder.capture(self.time)
+
+    def finish(self) -> None:
+        """Write the snapshot and the recording (if asked for) and close the client."""
+        from .record import PictureError, write_png
+
+        try:
+            if self.snapshot:
+                write_png(self.snapshot, self._camera.frame())
+            if self.recorder is not None:
+                self.recorder.write()
+        except (PictureError, OSError) as exc:
+            self.reporter.error("E0705", f"cannot write picture: {exc}")
+        self.close()
+
+    def close(self) -> None:
+        if self.client >= 0:
+            self.p.disconnect(physicsClientId=self.client)
+            self.client = -1
+
+    # --- what primitives use -------------------------------------------------
+    dt = DT
+
+    def hold_still(self) -> None:
+        """Freeze base and arm where they are (a halted or failed primitive)."""
+        self.robot.set_base_target(*self.robot.base_pose())
+        self.robot.set_arm_target(self.robot.arm_q())
+
+    def shoulder(self) -> np.ndarray:
+        x, y, yaw = self.robot.base_pose()
+        ox, oy, oz = self.spec.shoulder_offset
+        return np.array([x + ox * math.cos(yaw) - oy * math.sin(yaw), y + ox * math.sin(yaw) + oy * math.cos(yaw), oz])
+
+    def held_height(self) -> float:
+        if self.holding is None:
+            return 0.0
+        lo, hi = self.world.aabb(self.holding)
+        return float(hi[2] - lo[2])
+
+    def object_between_fingers(self) -> str | None:
+        tool, _ = self.robot.tool_pose()
+        best = None
+        for iri in sorted(self.world.bodies):
+            if self.world.bodies[iri].kind != "object":
+                continue
+            d = float(np.linalg.norm(self.world.center(iri) - tool))
+            if d < BETWEEN and (best is None or d < best[0]):
+                best = (d, iri)
+        return best[1] if best else None
+
+    def grip(self, iri: str) -> None:
+        self.held[iri] = self.world.center(iri)
+        self.robot.attach(self.world.bodies[iri].body_id)
+        self.holding = iri
+
+    def let_go(self) -> None:
+        self.robot.detach()
+        if self.holding is not None:
+            self.held.pop(self.holding, None)
+        self.holding = None
+
+    def hold_door(self, door: str) -> None:
+        """Grip the door at its handle: a point-to-point constraint between the tool and the panel."""
+        p, b = self.p, self.world.bodies[door]
+        tool, _ = self.robot.tool_pose()
+        com = np.array(b.handle) - np.array(b.inertial)  # constraint frames are relative to the link's centre of mass
+        handle = self.world.handle_point(door)
+        com = com + self._in_link(door, tool - handle)
+        self._door_grip = p.createConstraint(self.robot.body_id, self.robot.tool_link, b.body_id, b.link,
+                                             p.JOINT_POINT2POINT, (0, 0, 0), (0, 0, 0), com.tolist(),
+                                             physicsClientId=self.client)
+        p.changeConstraint(self._door_grip, maxForce=300, physicsClientId=self.client)
+
+    def _in_link(self, door: str, v) -> np.ndarray:
+        _, orn = self.world.hinge_frame(door)
+        rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return rot.T @ np.asarray(v)
+
+    def let_go_door(self) -> None:
+        if self._door_grip is not None:
+            self.p.removeConstraint(self._door_grip, physicsClientId=self.client)
+        self._door_grip = None
+
+    def final_state(self) -> tuple:
+        """Every body's pose, every door's angle and every robot joint (for comparing runs)."""
+        return self.world.state() + (("robot", tuple(float(v) for v in self.robot.joint_state())),)
+
+
+def make_backend(session) -> SimBackend:
+    """The simulation for `recompile RECIPE --run`: --world (default: the bundled hospital room),
+    --robot (a URDF; an SRDL self-model is for matching, the bundled robot runs), --gui,
+    --snapshot, --record. A bad world file is a diagnostic and `Abort`."""
+    from compiler.frontend import load
+
+    from .grounding import subclass_index
+    from .record import PictureError, check_target
+    from .semantic_map import read_map
+
+    opts, reporter = session.options, session.reporter
+    for picture in (opts.snapshot, opts.record):
+        if picture:
+            try:
+                check_target(picture, (".png",) if picture == opts.snapshot else (".gif", ".mp4"))
+            except PictureError as exc:
+                reporter.error("E0704", str(exc))
+                raise Abort() from None
+    path = opts.world or str(DEFAULT_WORLD)
+    world_onto = load(path, opts.search_path, reporter)
+    reporter.check()
+    semantic_map = read_map(world_onto, reporter)
+    urdf = opts.robot if opts.robot and opts.robot.lower().endswith(".urdf") else None
+    if urdf is not None:
+        from runtime.robots import RobotDescriptionError, RobotSpec
+
+        try:
+            RobotSpec.from_urdf(urdf)
+        except RobotDescriptionError as exc:
+            reporter.error("E0706", str(exc), Span(urdf, 1, 1))
+            raise Abort() from None
+    subclasses = subclass_index(world_onto.graph)
+    try:
+        recipe_graph = session.ontology.graph
+    except Abort:
+        recipe_graph = None
+    if recipe_graph is not None:
+        for cls, subs in subclass_index(recipe_graph).items():
+            subclasses[cls] = subclasses.get(cls, frozenset()) | subs
+    return SimBackend(semantic_map, reporter, urdf=urdf, gui=opts.gui, subclasses=subclasses,
+                      snapshot=opts.snapshot, record=opts.record)

@@ -1,0 +1,248 @@
+"""Designators -> bodies of the world and metric poses.
+
+An object designator (`objectActedOn map:bottle1`, or a class such as
+`knowrob:DrinkingBottle`) resolves to a body of the world built from the map.
+A location designator is a Point2D/Point3D individual whose facts relate it
+to an object; the relations the corpus recipes use become poses here:
+
+- `inCenterOf X`: the hand at X's centre (the grasp pose);
+- `inFrontOf-Generally X`: the hand 10 cm (plus X's radius) before X, on the
+  line from the robot's shoulder to X (the pre-grasp pose);
+- `aboveOf X`: the hand 15 cm over X's top, over the point of the top nearest
+  the robot, kept 15 cm inside the edge (a bed is too deep to reach its middle);
+- `toTheSideOf X`: beside X, to the robot's right (or `side=left`), as far out
+  as X is wide plus 10 cm (CPL's "to reach" with a side);
+- `inReachOf X`: for the base, a base pose from which X is reachable (the
+  casadi placement, in the backend); for the hand, X itself.
+
+A hand pose without any relation (the corpus's `parkingpose`) is the arm's
+park configuration. Poses refer to where X is now, except when the robot
+holds X: then "in front of the bottle" means where the bottle was picked up,
+raised by a lift clearance so the held bottle does not drag over its support.
+Unresolvable designators raise `GroundingFailure` with a reason the run
+summary prints.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from compiler.frontend.vocab import KNOWROB
+from compiler.ir import Designator, local_name
+
+PRE_GRASP = 0.10  # m before the object's surface
+ABOVE = 0.15  # m over a top
+EDGE_INSET = 0.15  # m inside the edge of a large top
+LIFT_CLEARANCE = 0.06  # m: a held object's reference poses are raised by this
+OBJECT_ROLES = ("objectActedOn", "deviceUsed", "objectOfStateChange")
+RELATIONS = ("inCenterOf", "inFrontOf-Generally", "aboveOf", "toTheSideOf", "inReachOf")
+
+
+class GroundingFailure(Exception):
+    """A designator that does not resolve; str() is the one-line reason."""
+
+
+@dataclass(frozen=True)
+class HandTarget:
+    """Where the tool frame should go: position and 3x3 rotation, or the park pose."""
+
+    position: np.ndarray | None
+    approach: np.ndarray | None  # horizontal unit vector, the tool's z axis
+    relation: str
+    reference: str | None
+    park: bool = False
+
+
+@dataclass(frozen=True)
+class ReachGoal:
+    """Where the base must stand: a world point the arm must reach."""
+
+    point: np.ndarray
+    reference: str
+    relation: str
+
+
+def _relations(d: Designator) -> list[tuple[str, str]]:
+    """The designator's spatial facts as (relation local name, object IRI), in a fixed order."""
+    out = []
+    for prop, obj in d.facts:
+        name = local_name(prop)
+        if name in RELATIONS or name.startswith("inFrontOf") or name in ("toReach", "nextTo"):
+            out.append((name, obj))
+    return sorted(out, key=lambda r: (RELATIONS.index(r[0]) if r[0] in RELATIONS else 99, r))
+
+
+def _side(d: Designator, options) -> str:
+    for prop, value in d.facts:
+        if local_name(prop).lower() in ("side", "toreachside") and str(value).lower().endswith("left"):
+            return "left"
+    return "left" if str(options.get("side", "")).lower() == "left" else "right"
+
+
+class Grounder:
+    """Grounds the designators of one request against the world and the robot's state.
+
+    `held` maps an object IRI the robot holds to the centre it had when grasped;
+    `subclasses` maps a class IRI to the IRIs of its known subclasses (from the
+    recipe's ontology), so `objectActedOn some Bottle` finds a DrinkingBottle.
+    """
+
+    def __init__(self, world, subclasses: dict[str, frozenset[str]] | None = None):
+        self.world = world
+        self.subclasses = subclasses or {}
+
+    # --- objects -------------------------------------------------------------
+    def object(self, designators, roles=OBJECT_ROLES, near=None, required=True) -> str | None:
+        """The body a request acts on: the first role (in `roles` order) whose
+        designator names or classifies a body of the world."""
+        seen = []
+        for role in roles:
+            for d in designators.get(role, ()):
+                iri = self._resolve(d, near)
+                if iri is not None:
+                    return iri
+                seen.append(d)
+        if not required:
+            return None
+        if not seen:
+            raise GroundingFailure("the step names no object to act on")
+        d = seen[0]
+        what = local_name(d.value)
+        if d.kind == "individual":
+            raise GroundingFailure(f"object {what} is not in the world")
+        raise GroundingFailure(f"no {what} in the world")
+
+    def _resolve(self, d: Designator, near) -> str | None:
+        if d.kind == "individual":
+            if self.world.body(d.value) is not None:
+                return d.value
+            return None
+        if d.kind == "class":
+            found = self.world.instances(d.value, self.subclasses.get(d.value, frozenset()))
+            found = [f for f in found if self.world.bodies[f].kind != "door"] or found
+            if not found:
+                return None
+            if near is not None:  # the nearest instance, ties by IRI
+                found.sort(key=lambda iri: (round(float(np.linalg.norm(self.world.center(iri)[:2] - near[:2])), 6), iri))
+            return found[0]
+        return None
+
+    # --- locations -----------------------------------------------------------
+    def location(self, designators, role="toLocation") -> Designator:
+        ds = designators.get(role, ())
+        if not ds:
+            raise GroundingFailure(f"the step has no {role}")
+        return ds[0]
+
+    def reference(self, d: Designator) -> tuple[str, str] | None:
+        """(relation, object IRI) of a location designator, or None when it has none."""
+        rels = _relations(d)
+        if not rels:
+            return None
+        relation, obj = rels[0]
+        if self.world.body(obj) is None:
+            raise GroundingFailure(f"{local_name(d.value)}: {relation} {local_name(obj)}, "
+                                   f"but object {local_name(obj)} is not in the world")
+        return relation, obj
+
+    def _anchor(self, iri: str, held: dict) -> np.ndarray:
+        """Where a reference object is for pose purposes (see the module docstring)."""
+        if iri in held:
+            return np.asarray(held[iri], dtype=float) + np.array([0.0, 0.0, LIFT_CLEARANCE])
+        return self.world.center(iri)
+
+    def _top_point(self, iri: str, toward: np.ndarray) -> np.ndarray:
+        """The point over `iri`'s top nearest `toward`, kept inside the edge."""
+        lo, hi = self.world.aabb(iri)
+        point = np.empty(3)
+        for i in (0, 1):
+            inset = min(EDGE_INSET, (hi[i] - lo[i]) / 2)
+            point[i] = float(np.clip(toward[i], lo[i] + inset, hi[i] - inset))
+        point[2] = float(hi[2])
+        return point
+
+    def hand_target(self, d: Designator, shoulder: np.ndarray, held: dict, options=None,
+                    held_height: float = 0.0) -> HandTarget:
+        """The tool pose a location designator means, seen from the shoulder at `shoulder`."""
+        ref = self.reference(d)
+        if ref is None:
+            if d.facts and not any(local_name(p) in RELATIONS for p, _ in d.facts):
+                names = ", ".join(sorted({local_name(p) for p, _ in d.facts}))
+                raise GroundingFailure(f"{local_name(d.value)}: no spatial relation this robot understands ({names})")
+            return HandTarget(None, None, "park", None, park=True)
+        relation, obj = ref
+        body = self.world.bodies[obj]
+        anchor = self._anchor(obj, held)
+        if body.kind == "furniture" or relation == "aboveOf":
+            point = self._top_point(obj, shoulder) if body.kind == "furniture" else anchor.copy()
+            if body.kind != "furniture":
+                point[2] = self.world.top(obj)
+            point[2] += ABOVE + held_height / 2
+            return HandTarget(point, _horizontal(point - shoulder), relation, obj)
+        approach = _horizontal(anchor - shoulder)
+        radius = min(body.size[0], body.size[1]) / 2
+        if relation == "inFrontOf-Generally" or relation.startswith("inFrontOf"):
+            point = anchor - approach * (radius + PRE_GRASP)
+        elif relation == "toTheSideOf":
+            left = np.array([-approach[1], approach[0], 0.0])
+            sign = 1.0 if _side(d, options or {}) == "left" else -1.0
+            point = anchor + sign * left * (max(body.size[0], body.size[1]) + PRE_GRASP)
+        else:  # inCenterOf, inReachOf: at the object
+            point = anchor.copy()
+        return HandTarget(point, approach, relation, obj)
+
+    def reach_goal(self, d: Designator, base_xy: np.ndarray, held: dict) -> ReachGoal:
+        """What a base location designator (`inReachOf X`, ...) asks the arm to reach."""
+        ref = self.reference(d)
+        if ref is None:
+            raise GroundingFailure(f"{local_name(d.value)} says nowhere: a base pose needs a relation such as "
+                                   f"inReachOf")
+        relation, obj = ref
+        body = self.world.bodies[obj]
+        door = self.world.door_of(obj)
+        if door is not None and body.kind != "object":
+            # At a piece of furniture with a door, the door is what the arm will work: stand where
+            # the handle's arc (closed to open) is reachable.
+            point = (self.world.handle_point(door, 0.0) + self.world.handle_point(door, math.radians(80))) / 2
+        elif body.kind == "furniture":
+            toward = np.array([base_xy[0], base_xy[1], 0.0])
+            point = self._top_point(obj, toward)
+            point[2] += ABOVE
+        else:
+            point = self._anchor(obj, held)
+        return ReachGoal(point, obj, relation)
+
+
+def _horizontal(v) -> np.ndarray:
+    v = np.array(v, dtype=float)
+    v[2] = 0.0
+    n = float(np.linalg.norm(v))
+    if n < 1e-9:
+        return np.array([1.0, 0.0, 0.0])
+    return v / n
+
+
+def subclass_index(graph) -> dict[str, frozenset[str]]:
+    """class IRI -> every named subclass (transitive), from an rdflib graph."""
+    from rdflib import RDFS, URIRef
+
+    direct: dict[str, set[str]] = {}
+    for sub, sup in graph.subject_objects(RDFS.subClassOf):
+        if isinstance(sub, URIRef) and isinstance(sup, URIRef):
+            direct.setdefault(str(sup), set()).add(str(sub))
+    out = {}
+    for cls in sorted(direct):
+        seen: set[str] = set()
+        todo = [cls]
+        while todo:
+            for s in sorted(direct.get(todo.pop(), ())):
+                if s not in seen:
+                    seen.add(s)
+                    todo.append(s)
+        out[cls] = frozenset(seen)
+    return out
+
+
+__all__ = ["Grounder", "GroundingFailure", "HandTarget", "ReachGoal", "subclass_index", "KNOWROB"]

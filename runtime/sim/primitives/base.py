@@ -1,0 +1,91 @@
+"""move_base: drive the holonomic base to a pose from which a target is reachable.
+
+`toLocation` is a location designator (`robotPose-grasping1 inReachOf
+bottle1`); grounding turns it into a point the arm must reach, casadi
+placement (runtime/motion/placement.py) into the base pose nearest to where
+the robot stands, with the footprint clear of the furniture and of every
+door's swing. The base then follows a ruckig trajectory on (x, y, yaw), as
+one synchronised jerk-limited motion, and succeeds when it stands within
+2 cm and 2 degrees of the pose. There is no path planner: the straight way
+there must be free of furniture, otherwise the step fails with the obstacle's
+name before the base moves.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compiler.ir import local_name
+from runtime.motion.placement import base_pose_for, box_distance
+from runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
+from runtime.sim.robot import yaw_error
+
+from ..grounding import GroundingFailure
+from . import Failure, Primitive, _timed
+
+POSITION_TOL = 0.02
+YAW_TOL = math.radians(2)
+
+
+class MoveBase(Primitive):
+    timeout = 60.0
+
+    def plan(self) -> None:
+        sim = self.sim
+        start = sim.robot.base_pose()
+        try:
+            d = sim.grounder.location(self.request.designators)
+            goal = sim.grounder.reach_goal(d, np.array(start[:2]), sim.held)
+        except GroundingFailure as exc:
+            raise Failure(str(exc)) from None
+        side = str(self.request.options.get("side", "front"))
+        side = side if side in ("front", "left", "right") else "front"
+        result = _timed(sim, "placement", base_pose_for, goal.point, sim.spec, sim.world.obstacles(), start, side)
+        if not result.ok:
+            raise Failure(f"{local_name(d.value)} ({goal.relation} {local_name(goal.reference)}): {result.reason}")
+        self.goal = (result.x, result.y, unwrap_to(result.yaw, start[2]))
+        blocker = self._blocked(start, self.goal)
+        if blocker:
+            raise Failure(f"the straight way to {local_name(d.value)} is blocked by {blocker}")
+        v, a, j = sim.spec.limit_arrays(sim.spec.base_joints)
+        try:
+            self.traj = _timed(sim, "trajectory", plan, start, self.goal, v, a, j)
+        except TrajectoryError as exc:
+            raise Failure(f"no base trajectory: {exc}") from None
+
+    def _blocked(self, start, goal) -> str:
+        """The furniture the footprint would cross on the straight way, or ''."""
+        names = self.sim.world.obstacle_names()
+        boxes = self.sim.world.obstacles()
+        r = self.sim.spec.footprint_radius
+        n = max(2, int(math.hypot(goal[0] - start[0], goal[1] - start[1]) / 0.05))
+        for k in range(1, n + 1):
+            x = start[0] + (goal[0] - start[0]) * k / n
+            y = start[1] + (goal[1] - start[1]) * k / n
+            for name, box in zip(names, boxes):
+                # Starting pressed against furniture is allowed; moving deeper into it is not.
+                if box_distance(x, y, box) < r - 0.005 and box_distance(x, y, box) < box_distance(*start[:2], box):
+                    return local_name(name)
+        return ""
+
+    def run(self):
+        sim, t = self.sim, 0.0
+        while t < self.traj.duration:
+            t += sim.dt
+            q, dq, _ = self.traj.at(t)
+            sim.robot.set_base_target(*q, velocity=dq)
+            yield
+        sim.robot.set_base_target(*self.goal)
+        waited = 0.0
+        while waited < 2.0:
+            x, y, yaw = sim.robot.base_pose()
+            if math.hypot(x - self.goal[0], y - self.goal[1]) < POSITION_TOL / 4 and \
+                    yaw_error(yaw, self.goal[2]) < YAW_TOL / 4:
+                break
+            waited += sim.dt
+            yield
+        x, y, yaw = sim.robot.base_pose()
+        err, yerr = math.hypot(x - self.goal[0], y - self.goal[1]), yaw_error(yaw, self.goal[2])
+        if err > POSITION_TOL or yerr > YAW_TOL:
+            raise Failure(f"base stopped {err * 100:.1f} cm and {math.degrees(yerr):.1f} deg from its goal (blocked?)")

@@ -1,0 +1,129 @@
+"""open_door and close_door: take the handle and follow it along the hinge's arc.
+
+`objectActedOn` is the door or the furniture that has one. The articulation
+model is the world's: a revolute joint at the hinge, the handle at a fixed
+point of the panel, so the handle's path is a circle about the hinge axis
+and the panel's normal turns with it (World.handle_point / door_normal at
+any angle). Everything is solved in plan(), before the arm moves: IK for a
+pre-grasp pose 10 cm out from the handle, a straight approach, and one IK
+solution every 6 degrees of the arc (tool facing the panel, fingers across
+the bar). The run: open the fingers, approach, close on the bar, hold the
+panel at the handle (a point-to-point constraint between the tool and the
+door, the simulated grip), follow the arc, let go and back off. Success is
+the joint's measured angle: at least 60 degrees open (or under 5 degrees
+closed), otherwise a failure saying how far the door moved.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compiler.ir import local_name
+from runtime.motion.ik import as_rotation, tool_rotation
+
+from ..grounding import GroundingFailure
+from . import Failure, Primitive, follow_waypoints, gripper_to, line_waypoints
+
+OPEN_TO = math.radians(80)
+OPEN_ENOUGH = math.radians(60)
+CLOSED_ENOUGH = math.radians(5)
+ARC_STEP = math.radians(6)
+PRE = 0.10
+
+
+class OpenDoor(Primitive):
+    goal = OPEN_TO
+    timeout = 60.0
+
+    def plan(self) -> None:
+        sim, world = self.sim, self.sim.world
+        try:
+            obj = sim.grounder.object(self.request.designators, roles=("objectActedOn", "deviceUsed"))
+        except GroundingFailure as exc:
+            raise Failure(str(exc)) from None
+        door = world.door_of(obj)
+        if door is None:
+            raise Failure(f"{local_name(obj)} has no door")
+        if sim.holding is not None:
+            raise Failure(f"cannot take the handle of {local_name(door)}: the gripper holds {local_name(sim.holding)}")
+        self.door = door
+        a0 = world.door_angle(door)
+        self.done_already = self._done(a0)
+        if self.done_already:
+            return
+        handle = world.handle_point(door)
+        normal = world.door_normal(door)
+        rot = tool_rotation(-normal)
+        pre = handle + normal * PRE
+        here, _ = sim.robot.tool_pose()
+        self.to_pre = line_waypoints(sim, here, pre, rot, step=0.08)
+        self.approach = self._chain(pre, handle, rot)
+        n = max(1, int(math.ceil(abs(self.goal - a0) / ARC_STEP)))
+        self.arc = []
+        for k in range(1, n + 1):
+            a = a0 + (self.goal - a0) * k / n
+            self.arc.append((world.handle_point(door, a), tool_rotation(-world.door_normal(door, a))))
+        self.arc_q = self._arc_ik()
+        end_normal = world.door_normal(door, self.goal)
+        self.retreat_to = self.arc[-1][0] + end_normal * PRE
+
+    def _chain(self, start, goal, rot):
+        """Waypoints from `start` (where the previous segment ends) to `goal`."""
+        solve = self.sim.ik.solve
+        base = self.sim.robot.base_pose()
+        qs, q_prev = [], np.array(self.to_pre[-1])
+        n = max(1, int(math.ceil(float(np.linalg.norm(goal - start)) / 0.03)))
+        for k in range(1, n + 1):
+            point = start + (goal - start) * k / n
+            r = solve(base, point, rot, q_prev)
+            if not r.converged:
+                raise Failure(f"cannot reach the handle of {local_name(self.door)}: {r.reason}")
+            qs.append(np.array(r.q))
+            q_prev = r.q
+        return qs
+
+    def _arc_ik(self):
+        base = self.sim.robot.base_pose()
+        qs, q_prev = [], self.approach[-1]
+        for point, rot in self.arc:
+            r = self.sim.ik.solve(base, point, rot, q_prev)
+            if not r.converged:
+                raise Failure(f"cannot follow the handle of {local_name(self.door)} along its arc: {r.reason}")
+            qs.append(np.array(r.q))
+            q_prev = r.q
+        return qs
+
+    def _done(self, angle: float) -> bool:
+        return angle >= OPEN_ENOUGH
+
+    def run(self):
+        sim, world = self.sim, self.sim.world
+        if self.done_already:
+            return
+        yield from gripper_to(sim, sim.spec.gripper_max_opening)
+        yield from follow_waypoints(sim, self.to_pre)
+        yield from follow_waypoints(sim, self.approach)
+        yield from gripper_to(sim, 0.0, timeout=1.0)
+        sim.hold_door(self.door)
+        yield from follow_waypoints(sim, self.arc_q)
+        sim.let_go_door()
+        yield from gripper_to(sim, sim.spec.gripper_max_opening)
+        here, quat = sim.robot.tool_pose()
+        try:
+            back = line_waypoints(sim, here, self.retreat_to, as_rotation(quat), step=0.05)
+        except Failure:
+            back = []  # backing off is a courtesy; the door is what the step is about
+        if back:
+            yield from follow_waypoints(sim, back)
+        angle = world.door_angle(self.door)
+        if not self._done(angle):
+            raise Failure(f"door {local_name(self.door)} is at {math.degrees(angle):.0f} deg, "
+                          f"not {'open' if self.goal > 0 else 'closed'} (the handle slipped?)")
+
+
+class CloseDoor(OpenDoor):
+    goal = 0.0
+
+    def _done(self, angle: float) -> bool:
+        return angle <= CLOSED_ENOUGH

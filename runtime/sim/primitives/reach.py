@@ -1,0 +1,97 @@
+"""reach and lift: move the tool frame to a pose with placo IK and a ruckig trajectory.
+
+reach: `toLocation` (a hand pose: `inFrontOf-Generally X`, `inCenterOf X`,
+`aboveOf X`... grounded in grounding.py) or, without one, `objectActedOn`
+(the object's centre). The tool approaches horizontally, from the shoulder
+towards the target, fingers closing sideways. A location without any
+spatial relation (the corpus's `parkingpose`) is the arm's park pose, a
+joint target. When the target is close (under 20 cm, as from a pre-grasp
+pose to the grasp pose) the tool moves on a straight line, solved as short
+IK segments before anything moves, so the open fingers slide around the
+object instead of sweeping it away. Success when the tool is within 1 cm and
+5 degrees of the target; IK that does not converge is a failure with the
+remaining error.
+
+lift: raise the tool (and what it holds) by 12 cm, straight up.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from runtime.motion.ik import tool_rotation
+
+from ..grounding import GroundingFailure
+from . import Failure, Primitive, arm_to, follow_arm, follow_waypoints, line_waypoints, solve_ik, tool_error
+
+STRAIGHT_BELOW = 0.20  # m
+LIFT = 0.12  # m
+
+
+class Reach(Primitive):
+    def plan(self) -> None:
+        sim = self.sim
+        designators = self.request.designators
+        try:
+            if designators.get("toLocation"):
+                target = sim.grounder.hand_target(designators["toLocation"][0], sim.shoulder(), sim.held,
+                                                  self.request.options, sim.held_height())
+            else:
+                obj = sim.grounder.object(designators)
+                from ..grounding import HandTarget, _horizontal
+                pos = sim.world.center(obj)
+                target = HandTarget(pos, _horizontal(pos - sim.shoulder()), "inCenterOf", obj)
+        except GroundingFailure as exc:
+            raise Failure(str(exc)) from None
+        self.target = target
+        if target.park:
+            self.q = np.array(sim.spec.home_arm_q)
+            self.waypoints = None
+            return
+        self.rotation = tool_rotation(target.approach)
+        here, _ = sim.robot.tool_pose()
+        if float(np.linalg.norm(target.position - here)) < STRAIGHT_BELOW:
+            self.waypoints = line_waypoints(sim, here, target.position, self.rotation, step=0.03)
+        else:
+            self.waypoints = None
+            self.q = solve_ik(sim, target.position, self.rotation)
+
+    def run(self):
+        sim = self.sim
+        if self.target.park:
+            yield from follow_arm(sim, self.q)
+            return
+        if self.waypoints is not None:
+            yield from follow_waypoints(sim, self.waypoints)
+        else:
+            yield from arm_to(sim, self.target.position, self.rotation, q=self.q, check=False)
+        _check(sim, self.target.position, self.rotation)
+
+
+def _check(sim, position, rotation) -> None:
+    import math
+
+    from . import REACH_ANGLE_TOL, REACH_POSITION_TOL
+    err, ang = tool_error(sim, position, rotation)
+    if err > REACH_POSITION_TOL or ang > REACH_ANGLE_TOL:
+        raise Failure(f"arm stopped {err * 100:.1f} cm and {math.degrees(ang):.1f} deg from the target (blocked?)")
+
+
+class Lift(Primitive):
+    def plan(self) -> None:
+        sim = self.sim
+        if self.request.designators.get("objectActedOn"):
+            try:
+                obj = sim.grounder.object(self.request.designators, roles=("objectActedOn",))
+            except GroundingFailure as exc:
+                raise Failure(str(exc)) from None
+            if obj != sim.holding:
+                raise Failure(f"cannot lift {obj.rsplit('#', 1)[-1]}: the gripper does not hold it")
+        pos, quat = sim.robot.tool_pose()
+        from runtime.motion.ik import as_rotation
+        self.rotation = as_rotation(quat)
+        self.goal = pos + np.array([0.0, 0.0, LIFT])
+        self.waypoints = line_waypoints(sim, pos, self.goal, self.rotation, step=0.04)
+
+    def run(self):
+        yield from follow_waypoints(self.sim, self.waypoints)
+        _check(self.sim, self.goal, self.rotation)

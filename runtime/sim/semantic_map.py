@@ -1,0 +1,162 @@
+"""Semantic environment map -> plain object records (no physics yet).
+
+RoboEarth maps (`map_hospital_room.owl`, `environment_map.owl`) describe each
+object by its classes, `depthOfObject`/`widthOfObject`/`heightOfObject`
+(along the object's x, y, z axes; KnowRob puts an object's front on +x), its
+parts (`properPhysicalParts`), doors' `hingedTo`, and its pose as the
+`eventOccursAt` RotationMatrix3D (`m00`..`m33`) of the latest
+`SemanticMapPerception` whose `objectActedOn` it is.  This module reads those
+facts out of the front end's graph into `MapObject` records, so world.py
+builds a scene from data and never touches RDF.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from compiler.diagnostics import Abort, Reporter, Span
+from compiler.frontend.vocab import KNOWROB
+from compiler.ir import local_name
+
+RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
+_OWL = "http://www.w3.org/2002/07/owl#"
+_MATRIX = tuple(f"m{i}{j}" for i in range(4) for j in range(4))
+# Whole rooms and the address chain are map structure, not things in the room.
+_NOT_BODIES = re.compile(r"(Room|Level|Building|Street|City|Map|Construction)", re.I)
+
+
+@dataclass(frozen=True)
+class MapObject:
+    """One object of the map. `size` is (depth, width, height) in metres along
+    the object's own x, y, z; `pose` is the 4x4 homogeneous matrix, row major,
+    or None when the map gives no perception of it."""
+
+    iri: str
+    types: tuple[str, ...]
+    size: tuple[float, float, float]
+    pose: tuple[tuple[float, ...], ...] | None
+    parts: tuple[str, ...] = ()
+    hinged_to: str | None = None
+    span: Span | None = None
+
+    @property
+    def name(self) -> str:
+        return local_name(self.iri)
+
+    def is_a(self, *words: str) -> bool:
+        """True when a class's local name contains one of `words` (case-insensitive)."""
+        names = [local_name(t).lower() for t in self.types]
+        return any(w.lower() in n for w in words for n in names)
+
+
+@dataclass(frozen=True)
+class SemanticMap:
+    path: str
+    iri: str | None
+    objects: tuple[MapObject, ...]  # sorted by IRI
+
+    def get(self, iri: str) -> MapObject | None:
+        for o in self.objects:
+            if o.iri == iri:
+                return o
+        return None
+
+
+def _span_finder(path: str):
+    """Where `rdf:about="...#name"` (or rdf:ID) defines a node, for diagnostics."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        lines = []
+
+    def find(iri: str) -> Span:
+        name = local_name(iri)
+        pat = re.compile(r'(rdf:about|rdf:ID)="[^"]*?' + re.escape(name) + r'"')
+        for no, text in enumerate(lines, 1):
+            m = pat.search(text)
+            if m:
+                return Span(path, no, m.start() + 1)
+        # Manchester: `Individual: name`
+        for no, text in enumerate(lines, 1):
+            col = text.find(f"Individual: {name}")
+            if col < 0:
+                col = text.find(f"Individual: <{iri}>")
+            if col >= 0:
+                return Span(path, no, col + 1)
+        return Span(path, 1, 1)
+
+    return find
+
+
+def read_map(ontology, reporter: Reporter) -> SemanticMap:
+    """The objects of a semantic map; errors (bad matrices, no objects) abort."""
+    from rdflib import URIRef
+    from rdflib.term import Literal
+
+    g = ontology.graph
+    k = lambda name: URIRef(KNOWROB + name)  # noqa: E731
+    span_of = _span_finder(ontology.path)
+
+    def number(node, prop: str, default=None):
+        value = g.value(node, k(prop))
+        if value is None:
+            return default
+        try:
+            return float(value.toPython() if isinstance(value, Literal) else value)
+        except (TypeError, ValueError):
+            reporter.error("E0702", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
+                           span_of(str(node)))
+            return default
+
+    # The latest perception of each object is its pose (timepoints sort by name).
+    perceptions: dict[str, tuple[str, object]] = {}
+    for perception in sorted(g.subjects(k("objectActedOn"), None), key=str):
+        for obj in sorted(g.objects(perception, k("objectActedOn")), key=str):
+            at = g.value(perception, k("eventOccursAt"))
+            if at is None:
+                continue
+            stamp = str(g.value(perception, k("startTime")) or "")
+            key = str(obj)
+            if key not in perceptions or stamp >= perceptions[key][0]:
+                perceptions[key] = (stamp, at)
+
+    candidates = set(perceptions)
+    for prop in ("widthOfObject", "depthOfObject", "heightOfObject"):
+        candidates.update(str(s) for s in g.subjects(k(prop), None) if isinstance(s, URIRef))
+
+    objects = []
+    for iri in sorted(candidates):
+        node = URIRef(iri)
+        types = tuple(sorted(str(t) for t in g.objects(node, URIRef(RDF_TYPE))
+                             if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
+        if any(_NOT_BODIES.search(local_name(t)) for t in types) and not any(
+                re.search(r"Furniture|Cabinet|Bed|Table", local_name(t)) for t in types):
+            continue
+        size = (number(node, "depthOfObject", 0.0), number(node, "widthOfObject", 0.0),
+                number(node, "heightOfObject", 0.0))
+        if any(s is None or s < 0 for s in size):
+            reporter.error("E0702", f"{local_name(iri)}: object sizes must be non-negative numbers", span_of(iri))
+            continue
+        pose = None
+        if iri in perceptions:
+            matrix = perceptions[iri][1]
+            values = [number(matrix, m) for m in _MATRIX]
+            missing = [m for m, v in zip(_MATRIX[:12], values[:12]) if v is None]
+            if missing:
+                reporter.error("E0703", f"{local_name(iri)}: pose matrix {local_name(str(matrix))} lacks "
+                               f"{', '.join(missing)}", span_of(str(matrix)))
+                continue
+            rows = [values[4 * i:4 * i + 4] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+            pose = tuple(tuple(float(v) for v in row) for row in rows)
+        parts = tuple(sorted(str(p) for p in g.objects(node, k("properPhysicalParts")) if isinstance(p, URIRef)))
+        hinged = g.value(node, k("hingedTo"))
+        objects.append(MapObject(iri, types, tuple(float(s) for s in size), pose, parts,
+                                 str(hinged) if hinged is not None else None, span_of(iri)))
+    reporter.check()
+    if not any(o.pose is not None for o in objects):
+        reporter.error("E0701", "not a semantic environment map: no object has a pose "
+                       "(SemanticMapPerception objectActedOn X; eventOccursAt a RotationMatrix3D)",
+                       Span(ontology.path, 1, 1))
+        raise Abort()
+    return SemanticMap(ontology.path, ontology.iri, tuple(objects))

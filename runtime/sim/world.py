@@ -1,0 +1,480 @@
+"""Semantic environment map -> PyBullet scene.
+
+Every posed object of the map (semantic_map.py) becomes a body: furniture a
+static box standing on the floor, a small object (all sides under 35 cm) a
+dynamic body (a cylinder when its class names a bottle, cup, can, glass or
+mug) resting on whatever furniture is under it, and a door a thin panel on a
+revolute joint of the furniture it is `hingedTo` (or a part of).  Maps are
+written by hand and disagree with physics by centimetres (the corpus's bed
+floats 15 cm up, its bottle stands half over the cabinet's edge, its door
+hangs off the cabinet's side), so each object is settled onto its support and
+each door onto its carrier's face; every such correction is a note, never a
+silent change.  Rooms and the address chain are not built (a room's box would
+enclose the robot).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from compiler.diagnostics import Reporter
+from compiler.ir import local_name
+
+from .semantic_map import MapObject, SemanticMap
+
+SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
+DOOR_THICKNESS = 0.02  # maps give doors depth 0
+DOOR_OPEN_LIMIT = math.radians(110)
+HANDLE_BAR = (0.015, 0.10)  # m: thickness and length of a door's handle bar
+HANDLE_OUT = 0.045  # m from the panel's surface to the bar's centre
+_ROUND = re.compile(r"bottle|cup|can\b|glass|mug|jug", re.I)
+_PARTS = re.compile(r"handle|hinge|knob|joint", re.I)
+
+
+def quat_from_matrix(r: np.ndarray) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation matrix, re-orthonormalised first (maps round their entries)."""
+    u, _, vt = np.linalg.svd(np.asarray(r, dtype=float)[:3, :3])
+    r = u @ vt
+    if np.linalg.det(r) < 0:  # a mirrored frame: flip z to keep a rotation
+        r[:, 2] = -r[:, 2]
+    t = np.trace(r)
+    if t > 0:
+        s = math.sqrt(t + 1.0) * 2
+        q = ((r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s)
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = math.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k]) * 2
+        q = [0.0, 0.0, 0.0, (r[k, j] - r[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (r[j, i] + r[i, j]) / s
+        q[k] = (r[k, i] + r[i, k]) / s
+    n = math.sqrt(sum(c * c for c in q))
+    return tuple(float(c / n) for c in q)  # type: ignore[return-value]
+
+
+@dataclass
+class Body:
+    """A map object in the scene. `link` is -1 for a whole body, the joint
+    index of a door on its carrier's multibody; `rotation` the map's 3x3."""
+
+    iri: str
+    kind: str  # "furniture", "object" or "door"
+    body_id: int
+    size: tuple[float, float, float]
+    shape: str = "box"
+    link: int = -1
+    carrier: str | None = None
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    handle: tuple[float, float, float] | None = None  # door: handle point in the door's link frame
+    hinge_sign: float = 1.0
+    front: np.ndarray | None = None  # furniture: outward unit normal of its front (its +x), horizontal
+    inertial: tuple[float, float, float] = (0.0, 0.0, 0.0)  # door: panel centre (its centre of mass) from the hinge
+    types: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return local_name(self.iri)
+
+
+class World:
+    """The scene built from a map, with the geometric queries grounding needs."""
+
+    def __init__(self, client: int, semantic_map: SemanticMap):
+        import pybullet as p
+
+        self.p = p
+        self.client = client
+        self.map = semantic_map
+        self.bodies: dict[str, Body] = {}
+        self.doors: dict[str, str] = {}  # carrier IRI -> door IRI
+
+    # --- queries -----------------------------------------------------------
+    def body(self, iri: str) -> Body | None:
+        return self.bodies.get(iri)
+
+    def pose(self, iri: str) -> tuple[np.ndarray, np.ndarray]:
+        """Position and (x, y, z, w) orientation of a body (a door: its link frame = the hinge)."""
+        b = self.bodies[iri]
+        if b.link >= 0:
+            st = self.p.getLinkState(b.body_id, b.link, computeForwardKinematics=1, physicsClientId=self.client)
+            return np.array(st[4]), np.array(st[5])
+        pos, orn = self.p.getBasePositionAndOrientation(b.body_id, physicsClientId=self.client)
+        return np.array(pos), np.array(orn)
+
+    def center(self, iri: str) -> np.ndarray:
+        """Geometric centre (for objects and furniture the body origin; doors the panel centre)."""
+        b = self.bodies[iri]
+        lo, hi = self.aabb(iri)
+        return (lo + hi) / 2 if b.kind == "door" else self.pose(iri)[0]
+
+    def aabb(self, iri: str) -> tuple[np.ndarray, np.ndarray]:
+        b = self.bodies[iri]
+        lo, hi = self.p.getAABB(b.body_id, b.link, physicsClientId=self.client)
+        return np.array(lo), np.array(hi)
+
+    def top(self, iri: str) -> float:
+        return float(self.aabb(iri)[1][2])
+
+    def door_of(self, iri: str) -> str | None:
+        """The door itself, or the door of a piece of furniture."""
+        b = self.bodies.get(iri)
+        if b is None:
+            return None
+        return iri if b.kind == "door" else self.doors.get(iri)
+
+    def door_angle(self, door: str) -> float:
+        """How far a door is open, radians (0 closed, positive open)."""
+        b = self.bodies[door]
+        return float(self.p.getJointState(b.body_id, b.link, physicsClientId=self.client)[0])
+
+    def handle_point(self, door: str, angle: float | None = None) -> np.ndarray:
+        """The handle in world coordinates, at the door's current angle or at `angle`."""
+        b = self.bodies[door]
+        hinge, orn = self.hinge_frame(door)
+        rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        if angle is not None:  # rotate from the closed frame about the hinge axis
+            closed = rot @ _rz(-b.hinge_sign * self.door_angle(door))
+            rot = closed @ _rz(b.hinge_sign * angle)
+        return hinge + rot @ np.array(b.handle)
+
+    def door_normal(self, door: str, angle: float | None = None) -> np.ndarray:
+        """Outward horizontal unit normal of the door's panel (at its angle, or at `angle`):
+        the handle stands out of the panel's plane along it."""
+        hinge, _ = self.hinge_frame(door)
+        out = self.handle_point(door, angle) - hinge
+        along = self._panel_centre(door, angle) - hinge
+        along[2] = 0.0
+        along /= np.linalg.norm(along) or 1.0
+        n = out - along * float(out @ along)
+        n[2] = 0.0
+        return n / (np.linalg.norm(n) or 1.0)
+
+    def _panel_centre(self, door: str, angle: float | None = None) -> np.ndarray:
+        b = self.bodies[door]
+        hinge, orn = self.hinge_frame(door)
+        rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        if angle is not None:
+            rot = rot @ _rz(-b.hinge_sign * self.door_angle(door)) @ _rz(b.hinge_sign * angle)
+        return hinge + rot @ np.array(b.inertial)
+
+    def hinge_frame(self, door: str) -> tuple[np.ndarray, tuple]:
+        b = self.bodies[door]
+        st = self.p.getLinkState(b.body_id, b.link, computeForwardKinematics=1, physicsClientId=self.client)
+        return np.array(st[4]), st[5]
+
+    def support_of(self, iri: str) -> str | None:
+        """The furniture an object stands on (its top within 3 cm of the object's bottom)."""
+        lo, hi = self.aabb(iri)
+        c = (lo + hi) / 2
+        best = None
+        for other in sorted(self.bodies):
+            b = self.bodies[other]
+            if b.kind != "furniture" or other == iri:
+                continue
+            olo, ohi = self.aabb(other)
+            if olo[0] <= c[0] <= ohi[0] and olo[1] <= c[1] <= ohi[1] and abs(ohi[2] - lo[2]) < 0.03:
+                best = other
+        return best
+
+    def top_under(self, point, exclude: tuple[str, ...] = ()) -> float:
+        """Height of the highest furniture top under `point` (x, y), or 0 (the floor)."""
+        top = 0.0
+        for iri in sorted(self.bodies):
+            b = self.bodies[iri]
+            if b.kind != "furniture" or iri in exclude:
+                continue
+            lo, hi = self.aabb(iri)
+            if lo[0] <= point[0] <= hi[0] and lo[1] <= point[1] <= hi[1]:
+                top = max(top, float(hi[2]))
+        return top
+
+    def instances(self, cls: str, subclasses: frozenset[str] = frozenset()) -> list[str]:
+        """Bodies whose map classes include `cls` (or one of its known subclasses)."""
+        wanted = {cls} | set(subclasses)
+        return [iri for iri in sorted(self.bodies)
+                if wanted & set(self.bodies[iri].types) or iri in wanted]
+
+    def obstacles(self, exclude: tuple[str, ...] = ()) -> list[tuple[float, float, float, float, float]]:
+        """Footprints the base must keep clear of, as placement wants them:
+        (cx, cy, half_w, half_d, yaw). Furniture is its box; a door is the
+        whole area its panel sweeps from closed to fully open (it may be opened
+        while the robot stands there). Same order as `obstacle_names()`."""
+        return [box for _, box in self._obstacles(exclude)]
+
+    def obstacle_names(self, exclude: tuple[str, ...] = ()) -> list[str]:
+        return [name for name, _ in self._obstacles(exclude)]
+
+    def _obstacles(self, exclude):
+        out = []
+        for iri in sorted(self.bodies):
+            b = self.bodies[iri]
+            if b.kind == "object" or iri in exclude:
+                continue
+            if b.kind == "furniture":
+                pos, _ = self.pose(iri)
+                yaw = math.atan2(b.rotation[1, 0], b.rotation[0, 0])
+                out.append((iri, (float(pos[0]), float(pos[1]), b.size[0] / 2, b.size[1] / 2, yaw)))
+            else:
+                hinge, _ = self.hinge_frame(iri)
+                pts = [hinge] + [self.handle_point(iri, a) for a in np.linspace(0.0, DOOR_OPEN_LIMIT, 12)]
+                lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
+                c, h = (lo + hi) / 2, (hi - lo) / 2 + 0.02
+                out.append((iri, (float(c[0]), float(c[1]), float(h[0]), float(h[1]), 0.0)))
+        return out
+
+    def state(self) -> tuple:
+        """Every body's pose and every door's angle, sorted by IRI (for comparing runs)."""
+        out = []
+        for iri in sorted(self.bodies):
+            if self.bodies[iri].kind == "door":
+                out.append((iri, (self.door_angle(iri),)))
+            else:
+                pos, orn = self.pose(iri)
+                out.append((iri, tuple(float(v) for v in (*pos, *orn))))
+        return tuple(out)
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rotation(o: MapObject) -> np.ndarray:
+    r = np.array(o.pose, dtype=float)[:3, :3]
+    u, _, vt = np.linalg.svd(r)
+    return u @ vt
+
+
+def _footprint(center, rot, size):
+    """Axis-aligned box (lo, hi) of a rotated box."""
+    half = np.abs(rot) @ (np.array(size) / 2)
+    return np.asarray(center) - half, np.asarray(center) + half
+
+
+def classify(o: MapObject, carriers: set[str]) -> str:
+    """'door', 'part' (handles, hinges: geometry of their door), 'object' or 'furniture'."""
+    if o.hinged_to or o.is_a("Door") or o.iri in carriers and o.is_a("Door"):
+        return "door"
+    if o.is_a("Handle", "Hinge", "Knob", "Joint") or _PARTS.search(o.name) and max(o.size) < SMALL:
+        return "part"
+    if max(o.size) < SMALL:
+        return "object"
+    return "furniture"
+
+
+def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> World:
+    """Create the scene in PyBullet client `client` (which must be empty but for a plane)."""
+    import pybullet as p
+
+    world = World(client, semantic_map)
+    posed = [o for o in semantic_map.objects if o.pose is not None]
+    for o in semantic_map.objects:
+        if o.pose is None and max(o.size) > 0 and not o.hinged_to:
+            reporter.warning("W0701", f"{o.name} has no pose in the map (no SemanticMapPerception); not built", o.span)
+    owners = {part: o.iri for o in semantic_map.objects for part in o.parts}
+    kinds = {o.iri: classify(o, set(owners)) for o in posed}
+    parts_of: dict[str, list[MapObject]] = {}
+    for o in posed:
+        if kinds[o.iri] == "part" and o.iri in owners:
+            parts_of.setdefault(owners[o.iri], []).append(o)
+
+    doors_by_carrier: dict[str, list[MapObject]] = {}
+    for o in posed:
+        if kinds[o.iri] != "door":
+            continue
+        carrier = o.hinged_to or owners.get(o.iri)
+        if carrier is None or kinds.get(carrier) != "furniture":
+            reporter.warning("W0702", f"door {o.name} is hinged to nothing in the map; built as a fixed panel", o.span)
+            kinds[o.iri] = "furniture"
+            continue
+        doors_by_carrier.setdefault(carrier, []).append(o)
+
+    # Furniture first, standing on the floor.
+    for o in posed:
+        if kinds[o.iri] != "furniture":
+            continue
+        rot = _rotation(o)
+        size = tuple(max(s, 0.02) for s in o.size)
+        center = np.array([r[3] for r in o.pose[:3]])
+        half_z = float((np.abs(rot) @ np.array(size))[2] / 2)
+        if abs(center[2] - half_z) > 0.01:
+            reporter.note("N0701", f"{o.name} stands on the floor: centre height {center[2]:.3f} m "
+                          f"-> {half_z:.3f} m", o.span)
+            center[2] = half_z
+        _add_furniture(world, o, center, rot, size, doors_by_carrier.get(o.iri, []), parts_of, reporter)
+
+    # Then small objects, settled onto the highest furniture beneath them.
+    for o in posed:
+        if kinds[o.iri] != "object":
+            continue
+        _add_object(world, o, reporter)
+    return world
+
+
+def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_of, reporter) -> None:
+    p, cid = world.p, world.client
+    orn = quat_from_matrix(rot)
+    half = [s / 2 for s in size]
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=_colour(o), physicsClientId=cid)
+    front = rot[:, 0].copy()
+    front[2] = 0.0
+    front = front / (np.linalg.norm(front) or 1.0)
+    links: dict[str, list] = {k: [] for k in ("mass", "col", "vis", "pos", "orn", "ipos", "iorn", "parent",
+                                              "type", "axis")}
+    door_bodies = []
+    for door in sorted(doors, key=lambda d: d.iri):
+        placed = _place_door(o, center, rot, size, door, parts_of.get(door.iri, []), reporter)
+        if placed is None:
+            continue
+        hinge_local, panel_local, dsize, sign, handle_local = placed
+        dhalf = [s / 2 for s in dsize]
+        links["mass"].append(2.0)
+        # The panel and a vertical handle bar the fingers can close around, one rigid link.
+        bar = [HANDLE_BAR[0] / 2, HANDLE_BAR[0] / 2, HANDLE_BAR[1] / 2]
+        links["col"].append(p.createCollisionShapeArray(
+            [p.GEOM_BOX, p.GEOM_BOX], halfExtents=[dhalf, bar], collisionFramePositions=[panel_local, handle_local],
+            physicsClientId=cid))
+        links["vis"].append(p.createVisualShapeArray(
+            [p.GEOM_BOX, p.GEOM_BOX], halfExtents=[dhalf, bar], visualFramePositions=[panel_local, handle_local],
+            rgbaColors=[(0.55, 0.38, 0.22, 1), (0.8, 0.8, 0.85, 1)], physicsClientId=cid))
+        links["pos"].append(hinge_local)
+        links["orn"].append((0, 0, 0, 1))
+        links["ipos"].append(panel_local)
+        links["iorn"].append((0, 0, 0, 1))
+        links["parent"].append(0)
+        links["type"].append(p.JOINT_REVOLUTE)
+        links["axis"].append((0, 0, sign))
+        door_bodies.append((door, dsize, sign, handle_local, panel_local))
+    body_id = p.createMultiBody(0.0, col, vis, basePosition=center.tolist(), baseOrientation=orn,
+                                linkMasses=links["mass"], linkCollisionShapeIndices=links["col"],
+                                linkVisualShapeIndices=links["vis"], linkPositions=links["pos"],
+                                linkOrientations=links["orn"], linkInertialFramePositions=links["ipos"],
+                                linkInertialFrameOrientations=links["iorn"], linkParentIndices=links["parent"],
+                                linkJointTypes=links["type"], linkJointAxis=links["axis"], physicsClientId=cid)
+    world.bodies[o.iri] = Body(o.iri, "furniture", body_id, size, rotation=rot, front=front, types=o.types)
+    for j, (door, dsize, sign, handle_local, panel_local) in enumerate(door_bodies):
+        # Doors stay where they are put (friction in the hinge) and stop at their limits.
+        p.changeDynamics(body_id, j, jointLowerLimit=0.0, jointUpperLimit=DOOR_OPEN_LIMIT, jointDamping=0.5,
+                         physicsClientId=cid)
+        p.setJointMotorControl2(body_id, j, p.VELOCITY_CONTROL, targetVelocity=0, force=0.3, physicsClientId=cid)
+        world.bodies[door.iri] = Body(door.iri, "door", body_id, dsize, link=j, carrier=o.iri, rotation=rot,
+                                      handle=tuple(handle_local), hinge_sign=sign, types=door.types,
+                                      inertial=tuple(panel_local))
+        world.doors[o.iri] = door.iri
+
+
+def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, reporter):
+    """Hinge and panel of a door in the carrier's frame, snapped onto the carrier's face.
+
+    The face is the one whose normal the door's own x axis (its thin side)
+    points along; the panel is moved along the face until it fits; the hinge
+    is the HingedJoint part's edge when the map poses one, else the panel's
+    outer edge (furthest from the carrier's middle); the door opens outwards.
+    Returns (hinge, panel centre relative to the hinge, size, axis sign,
+    handle relative to the hinge) or None when the door cannot fit.
+    """
+    half = np.array(size) / 2
+    d_rot = _rotation(door)
+    d_center = np.array([r[3] for r in door.pose[:3]])
+    local = rot.T @ (d_center - center)
+    normal_local = rot.T @ d_rot[:, 0]
+    axis = 0 if abs(normal_local[0]) >= abs(normal_local[1]) else 1
+    side = 1.0 if local[axis] >= 0 else -1.0
+    along = 1 - axis
+    width = min(max(door.size[1], 0.05), 2 * half[along])
+    height = min(max(door.size[2], 0.05), 2 * half[2])
+    dsize = [0.0, 0.0, height]
+    dsize[axis] = DOOR_THICKNESS
+    dsize[along] = width
+    snapped = local.copy()
+    snapped[axis] = side * (half[axis] + DOOR_THICKNESS / 2 + 0.002)
+    snapped[along] = float(np.clip(local[along], -(half[along] - width / 2), half[along] - width / 2))
+    snapped[2] = float(np.clip(local[2], -(half[2] - height / 2), half[2] - height / 2))
+    if np.linalg.norm(snapped[:3] - local[:3]) > 0.01:
+        reporter.note("N0702", f"door {door.name} placed onto the face of {carrier.name} "
+                      f"(moved {np.linalg.norm(snapped - local) * 100:.1f} cm)", door.span)
+    hinge_pose = [q for q in parts if q.is_a("Hinge", "Joint") or "hinge" in q.name.lower()]
+    if hinge_pose:
+        h_local = rot.T @ (np.array([r[3] for r in hinge_pose[0].pose[:3]]) - center)
+        edge = 1.0 if h_local[along] >= snapped[along] else -1.0
+    else:
+        edge = 1.0 if snapped[along] >= 0 else -1.0
+    hinge = snapped.copy()
+    hinge[along] += edge * width / 2
+    panel = snapped - hinge  # from the hinge to the panel centre
+    u = np.zeros(3)
+    u[along] = -edge
+    n = np.zeros(3)
+    n[axis] = side
+    sign = 1.0 if np.cross(u, n)[2] > 0 else -1.0  # positive angle turns the panel out of the face
+    handles = [q for q in parts if q.is_a("Handle", "Knob") or "handle" in q.name.lower()]
+    if handles:
+        h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - hinge
+        h[axis] = side * (DOOR_THICKNESS / 2 + HANDLE_OUT)
+    else:  # a handle near the free edge, at the panel's middle
+        h = panel.copy()
+        h[along] = -edge * (width - 0.05)
+        h[axis] = side * (DOOR_THICKNESS / 2 + HANDLE_OUT)
+    return hinge.tolist(), panel.tolist(), dsize, sign, h.tolist()
+
+
+def _add_object(world: World, o: MapObject, reporter) -> None:
+    p, cid = world.p, world.client
+    rot = _rotation(o)
+    size = tuple(max(s, 0.03) for s in o.size)
+    center = np.array([r[3] for r in o.pose[:3]], dtype=float)
+    round_ = bool(any(_ROUND.search(local_name(t)) for t in o.types) or _ROUND.search(o.name))
+    radius = min(size[0], size[1]) / 2
+    lo, hi = _footprint(center, rot, size)
+    half_z = (hi[2] - lo[2]) / 2
+    # The support: the highest furniture whose footprint holds the object's centre and whose top is below its middle.
+    support, top = None, 0.0
+    for iri in sorted(world.bodies):
+        b = world.bodies[iri]
+        if b.kind != "furniture":
+            continue
+        flo, fhi = world.aabb(iri)
+        if flo[0] - 0.02 <= center[0] <= fhi[0] + 0.02 and flo[1] - 0.02 <= center[1] <= fhi[1] + 0.02 \
+                and fhi[2] <= center[2] + 0.01 and fhi[2] >= top:
+            support, top = iri, float(fhi[2])
+    moved = center.copy()
+    moved[2] = top + half_z + 0.0005
+    if support is not None:
+        flo, fhi = world.aabb(support)
+        margin = (radius if round_ else max(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.01
+        for i in (0, 1):
+            moved[i] = float(np.clip(moved[i], flo[i] + margin, fhi[i] - margin))
+    shift = float(np.linalg.norm(moved - center))
+    if shift > 0.002:
+        where = local_name(support) if support else "the floor"
+        reporter.note("N0703", f"{o.name} rests on {where} (moved {shift * 100:.1f} cm to stand stably)", o.span)
+    if round_:
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=size[2], physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=radius, length=size[2], rgbaColor=_colour(o),
+                                  physicsClientId=cid)
+    else:
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[s / 2 for s in size], physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[s / 2 for s in size], rgbaColor=_colour(o),
+                                  physicsClientId=cid)
+    mass = 0.3 if round_ else 0.2
+    body_id = p.createMultiBody(mass, col, vis, basePosition=moved.tolist(), baseOrientation=quat_from_matrix(rot),
+                                physicsClientId=cid)
+    p.changeDynamics(body_id, -1, lateralFriction=1.0, rollingFriction=0.001, spinningFriction=0.001,
+                     physicsClientId=cid)
+    world.bodies[o.iri] = Body(o.iri, "object", body_id, size, "cylinder" if round_ else "box", rotation=rot,
+                               types=o.types)
+
+
+def _colour(o: MapObject) -> tuple[float, float, float, float]:
+    if o.is_a("Bed"):
+        return (0.85, 0.88, 0.95, 1)
+    if o.is_a("Bottle"):
+        return (0.1, 0.5, 0.9, 1)
+    if max(o.size) < SMALL:
+        return (0.9, 0.4, 0.1, 1)
+    return (0.72, 0.6, 0.45, 1)
