@@ -25,10 +25,13 @@ from .ir import Ordering, Recipe, Step, local_name
 
 
 def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    from .extract.graph import OwlView
+    from .extract.graph import view_of
 
-    view = OwlView(ontology.graph) if ontology is not None else None
+    view = view_of(ontology) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
+    # Required parameters are checked for the recipes the input defines;
+    # recipes pulled in from imported libraries are taken as they are.
+    own = _defined_in(ontology.own) if ontology is not None else set()
     unknown_reported: set[str] = set()
     seen: set[str] = set()
     for r in recipe.walk():
@@ -36,8 +39,14 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
             continue
         seen.add(r.iri)
         check_ordering(r, reporter, view, fallback)
-        if view is not None:
+        if view is not None and r.iri in own:
             check_parameters(r, view, reporter, unknown_reported, fallback)
+
+
+def _defined_in(graph) -> set[str]:
+    from rdflib import OWL, RDFS
+
+    return {str(s) for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)}
 
 
 # --- ordering ---------------------------------------------------------------
@@ -46,6 +55,11 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
 def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span | None = None) -> None:
     steps = [s.iri for s in recipe.steps]
     index = {iri: i for i, iri in enumerate(steps)}
+    names = {s.iri: s.name for s in recipe.steps}
+
+    def nm(iri: str) -> str:
+        return names.get(iri) or local_name(iri)
+
     edges: list[tuple[int, int]] = []
     by_edge: dict[tuple[int, int], list[Ordering]] = {}
     for o in recipe.orderings:
@@ -69,7 +83,7 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
         if bad:
             continue
         if o.before == o.after:
-            reporter.error("E0213", f"step {local_name(o.before)} is ordered before itself by {cname}", where,
+            reporter.error("E0213", f"step {nm(o.before)} is ordered before itself by {cname}", where,
                            notes=("a strict partial order is irreflexive",))
             continue
         e = (index[o.before], index[o.after])
@@ -79,11 +93,11 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
     for c in cyc:
         if len(c) == 1:
             continue  # a step before itself, reported above
-        path = " -> ".join(local_name(steps[i]) for i in c + [c[0]])
+        path = " -> ".join(nm(steps[i]) for i in c + [c[0]])
         links = [by_edge[(c[k], c[(k + 1) % len(c)])][0] for k in range(len(c))]
         reporter.error(
             "E0214", f"the ordering of {recipe.name} has a cycle: {path}", links[0].span or recipe.span or fallback,
-            related=tuple((o.span or fallback, f"{local_name(o.before)} before {local_name(o.after)} "
+            related=tuple((o.span or fallback, f"{nm(o.before)} before {nm(o.after)} "
                                                f"({local_name(o.constraint)})") for o in links[1:]),
             notes=("drop or reverse one of these constraints",))
     if cyc or not reporter.verbose:
@@ -92,7 +106,7 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
     # are implied, for users who want the short form.
     for a, b in order.redundant(len(steps), edges):
         o = by_edge[(a, b)][0]
-        reporter.note("N0215", f"{local_name(o.constraint)} ({local_name(o.before)} before {local_name(o.after)}) "
+        reporter.note("N0215", f"{local_name(o.constraint)} ({nm(o.before)} before {nm(o.after)}) "
                                f"is implied by the other constraints of {recipe.name}", o.span or fallback)
 
 
@@ -108,9 +122,8 @@ def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
     if related:
         return tuple(related)
     close = difflib.get_close_matches(local_name(name), [s.name for s in recipe.steps], n=1, cutoff=0.6)
-    if close:
-        return (f"did you mean {close[0]}?",)
-    return ("steps of " + recipe.name + ": " + ", ".join(s.name for s in recipe.steps),)
+    listing = "steps of " + recipe.name + ": " + ", ".join(s.name for s in recipe.steps)
+    return (f"did you mean {close[0]}?", listing) if close else (listing,)
 
 
 # --- parameters ---------------------------------------------------------------
@@ -144,6 +157,8 @@ def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
             continue
         if need.restriction in ("min", "exactly") and not need.count:
             continue
+        if need.role not in parameter_roles(view):
+            continue  # fromState, eventOccursAt, ...: descriptive, not a parameter to give
         roles = _subproperties(view, need.role)
         provided = any(d is not need and d.role in roles and d.origin is not None
                        and _nearer(s, d.origin, need.origin, view)
@@ -156,6 +171,21 @@ def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
                 s.span or fallback,
                 related=((need.span, f"{local_name(need.origin)} requires it here"),) if need.span else (),
                 notes=(f"add e.g. `{view.name(URIRef(need.role))} value INDIVIDUAL` to {s.name}",))
+
+
+PARAMETER_ROOTS = tuple("http://knowrob.org/kb/knowrob.owl#" + p for p in (
+    "objectActedOn", "toLocation", "fromLocation", "deviceUsed", "bodyPartsUsed", "taskToAchieve"))
+
+
+def parameter_roles(view) -> set[str]:
+    """The action parameter properties (and their sub-properties): only
+    these make a restriction on an action class a parameter steps must give."""
+    if not hasattr(view, "_parameter_roles"):
+        roles: set[str] = set()
+        for root in PARAMETER_ROOTS:
+            roles |= _subproperties(view, root)
+        view._parameter_roles = roles
+    return view._parameter_roles
 
 
 def _nearer(s: Step, origin: str, required_by: str, view) -> bool:
@@ -183,4 +213,6 @@ def _subproperties(view, role: str) -> set[str]:
 
 
 def _short(value: str) -> str:
-    return local_name(value) if "://" in value and " " not in value else value
+    if " " in value:
+        return f"({value})"
+    return local_name(value) if "://" in value else value

@@ -295,10 +295,7 @@ class _Order:
         edges = list(edges)
         self.n = n
         self.up = closure(n, edges)  # strictly after
-        self.down = [0] * n  # strictly before
-        for a in range(n):
-            for b in _bits(self.up[a]):
-                self.down[b] |= 1 << a
+        self.down = closure(n, [(b, a) for a, b in edges])  # strictly before
         self.comparable = [self.up[i] | self.down[i] for i in range(n)]
 
     def incomparable(self, v: int, within: int) -> int:
@@ -331,7 +328,7 @@ def _decompose(order: _Order, nodes: int) -> SPTree | None:
     parts = _components(nodes, lambda v: order.incomparable(v, nodes))
     if len(parts) > 1:
         # Series parts are totally ordered: sort by how many nodes precede.
-        parts.sort(key=lambda p: bin(order.down[(p & -p).bit_length() - 1] & nodes).count("1"))
+        parts.sort(key=lambda p: (order.down[(p & -p).bit_length() - 1] & nodes).bit_count())
         kids = [_decompose(order, p) for p in parts]
         if any(k is None for k in kids):
             return None

@@ -26,6 +26,7 @@ class Span:
     start: int
     end: int | None = None
     outcome: str = RUNNING  # RUNNING, SUCCESS, FAILURE or "stopped"
+    path: str = ""  # sub-recipe steps / step, as in progress lines
 
 
 class DryActivity:
@@ -94,7 +95,7 @@ class DryRunBackend:
         return max(1, round(prim.seconds / self.dt)) if prim is not None else 1
 
     def start(self, request: PrimitiveRequest) -> DryActivity:
-        span = Span(request.step, request.name, self.tick)
+        span = Span(request.step, request.name, self.tick, path=request.options.get("path", request.step))
         self.trace.append(span)
         fails = request.step in self.fail or request.name in self.fail
         return DryActivity(self, self.ticks_for(request), fails, span)
@@ -109,3 +110,12 @@ class DryRunBackend:
 
     def started(self) -> list[str]:
         return [s.step for s in self.trace]
+
+    def interval(self, path: str) -> tuple[int, int] | None:
+        """First start and last end of a step, or of every leaf of a sub-recipe
+        step (by path); None if it never ran."""
+        spans = [s for s in self.trace if s.path == path or s.path.startswith(path + "/")]
+        if not spans:
+            return None
+        ends = [s.end if s.end is not None else self.tick for s in spans]
+        return min(s.start for s in spans), max(ends)

@@ -153,9 +153,11 @@ class AbstractAction(py_trees.behaviour.Behaviour):
     the first tick (runtime/run.py); this is the last line of defence.
     """
 
-    def __init__(self, step: str, action_class: str = "", ancestors: tuple[str, ...] = (), path: str | None = None):
+    def __init__(self, step: str, action_class: str = "", ancestors: tuple[str, ...] = (), path: str | None = None,
+                 span=None):
         super().__init__(name=step)
         self.step = step
+        self.span = span  # where the recipe states the step, for diagnostics
         self.path = path or step
         self.action_class = action_class
         self.ancestors = tuple(ancestors)

@@ -46,9 +46,10 @@ def refuse_abstract(root, reporter: Reporter) -> bool:
     abstract = [n for n in steps_of(root) if isinstance(n, AbstractAction)]
     if abstract:
         names = ", ".join(n.path for n in abstract)
+        spans = [n.span for n in abstract if n.span is not None]
         reporter.error("E0404", f"cannot run {root.name}: no primitive performs step"
-                       f"{'s' if len(abstract) > 1 else ''} {names}",
-                       notes=("compile without --run to see the warnings (W0401) that name their classes",))
+                       f"{'s' if len(abstract) > 1 else ''} {names}", spans[0] if spans else None,
+                       notes=("the warnings W0401 name their classes; add a primitive rule to run them",))
     return bool(abstract)
 
 

@@ -26,7 +26,7 @@ from py_trees.common import ParallelPolicy
 from .. import order as po
 from ..diagnostics import Abort, Reporter
 from ..ir import Designator, Recipe, Step, local_name
-from ..primitives import DEFAULT, Grounding, Registry, conflicts, resources_for
+from ..primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, conflicts, resources_for
 
 # --- the plan -----------------------------------------------------------------
 
@@ -140,11 +140,14 @@ class _Planner:
                 "N0402", f"step {step.name}: the ontology says providedByMotionPrimitive \"{g.conflict}\", "
                 f"but {local_name(g.via or '')} is performed by {prim.name}; using {prim.name}", step.span)
         designators = dict(own)
+        devices = {d.value for r in COMMON_ROLES for d in own.get(r, ())}
         for role in prim.required:
             # A leaf takes what its enclosing step or recipe says it acts on
-            # (the grasp of GraspBottle closes on the bottle of GraspBottle).
-            if role not in designators and role in context:
-                designators[role] = context[role]
+            # (the grasp of GraspBottle closes on the bottle of GraspBottle),
+            # but never the device it acts with (serve_drink.owl swaps them).
+            inherited = tuple(d for d in context.get(role, ()) if d.value not in devices)
+            if role not in designators and inherited:
+                designators[role] = inherited
         designators = dict(sorted(designators.items()))
         missing = [r for r in prim.required if r not in designators]
         if missing:
@@ -371,7 +374,7 @@ class _Builder:
             node = self.recipe(sp.recipe, sp.name)
             node.path = sp.path  # type: ignore[attr-defined]  # progress lines name sub-recipes by path
         elif sp.grounding.primitive is None:
-            return leaves.AbstractAction(sp.name, sp.step.iri, sp.step.ancestors, sp.path)
+            return leaves.AbstractAction(sp.name, sp.step.iri, sp.step.ancestors, sp.path, sp.step.span)
         else:
             node = leaves.PrimitiveAction(sp.name, sp.grounding.primitive.name, sp.designators, sp.resources,
                                           sp.path, sp.step.iri)

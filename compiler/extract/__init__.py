@@ -30,24 +30,32 @@ def recipe_classes(builder: RecipeBuilder, graph) -> list[URIRef]:
 
 def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:
     builder = RecipeBuilder(ontology, reporter)
-    view = builder.view
-    seen_roles: set = set()
-    for role, expected, found in view.by_local_name:
-        if (role, found) in seen_roles:
-            continue
-        seen_roles.add((role, found))
-        reporter.warning(
-            "W0207", f"<{found}> is not <{expected}>; treating it as that by its local name",
-            builder.span(found), notes=(f"declare it `SubPropertyOf: {view.name(URIRef(expected))}` to say so",))
-    own = recipe_classes(builder, ontology.own)
-    if name is not None:
-        root = _named(builder, ontology, reporter, own, name)
-    else:
-        root = _root(builder, ontology, reporter, own)
-    recipe = builder.recipe(root)
+    try:
+        own = recipe_classes(builder, ontology.own)
+        if name is not None:
+            root = _named(builder, ontology, reporter, own, name)
+        else:
+            root = _root(builder, ontology, reporter, own)
+        recipe = builder.recipe(root)
+    finally:
+        _report_local_names(builder, reporter)
     if recipe is None:
         raise Abort()
     return recipe
+
+
+def _report_local_names(builder: RecipeBuilder, reporter: Reporter) -> None:
+    view = builder.view
+    seen: set = set()
+    for role, expected, found in view.by_local_name:
+        if found in seen:
+            continue
+        seen.add(found)
+        where = sorted((builder.span(r) for r in view.g.subjects(OWL.onProperty, found)), key=lambda s: (s.line, s.col))
+        reporter.warning(
+            "W0207", f"<{found}> is not <{expected}>; treating it as that by its local name",
+            where[0] if where else builder.span(found),
+            notes=(f"declare it `SubPropertyOf: {view.name(URIRef(expected))}` to say so",))
 
 
 def _used_as_steps(builder: RecipeBuilder, recipes: list[URIRef]) -> set[URIRef]:

@@ -98,6 +98,15 @@ def namespace_ontology(iri: str) -> str:
     return iri.rsplit("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
 
 
+def view_of(ontology) -> "OwlView":
+    """The one OwlView of an ontology (extraction and checks share it)."""
+    view = getattr(ontology, "_owl_view", None)
+    if view is None or view.g is not ontology.graph:
+        view = OwlView(ontology.graph)
+        ontology._owl_view = view
+    return view
+
+
 class OwlView:
     """Recipe-relevant reading of one merged graph (memoised: it is read-only)."""
 
@@ -120,10 +129,12 @@ class OwlView:
     # --- properties ---------------------------------------------------------
 
     def _used_properties(self) -> set[URIRef]:
+        # Properties restrictions are on, and those in the property hierarchy;
+        # the predicates of ordering individuals are classified as they are read.
         if not hasattr(self, "_used"):
             props = {p for p in self.g.objects(None, OWL.onProperty) if isinstance(p, URIRef)}
-            props |= {p for p in self.g.predicates() if isinstance(p, URIRef)}
-            props |= {p for p in self.g.subjects(RDFS.subPropertyOf, None) if isinstance(p, URIRef)}
+            for a, b in self.g.subject_objects(RDFS.subPropertyOf):
+                props.update(x for x in (a, b) if isinstance(x, URIRef))
             self._used = props
         return self._used
 
@@ -144,6 +155,24 @@ class OwlView:
                 self.by_local_name.append((role, expected, p))
         return found
 
+    def ordering_ends(self, o: Node) -> tuple[list[Node], list[Node]]:
+        """The before and after steps an ordering individual names, sorted.
+        A predicate named like occursBeforeInOrdering in another namespace
+        counts too (joystick_drive.owl), and is remembered for W0207."""
+        befores: set[Node] = set()
+        afters: set[Node] = set()
+        for p, x in self.g.predicate_objects(o):
+            if not isinstance(p, URIRef):
+                continue
+            for role, props, out, root in (("before", self.before_props, befores, BEFORE_ROOT),
+                                           ("after", self.after_props, afters, AFTER_ROOT)):
+                if p not in props and local_name(str(p)) in _ROLE_NAMES[role]:
+                    props.add(p)
+                    self.by_local_name.append((role, root, p))
+                if p in props:
+                    out.add(x)
+        return sorted(befores, key=str), sorted(afters, key=str)
+
     def role_of(self, prop: URIRef) -> str:
         for role, props in (("step", self.step_props), ("ordering", self.ordering_props),
                             ("before", self.before_props), ("after", self.after_props),
@@ -155,17 +184,19 @@ class OwlView:
     # --- class axioms -------------------------------------------------------
 
     def restriction(self, node: Node) -> Restriction | None:
-        prop = self.g.value(node, OWL.onProperty)
+        # One scan of the node's triples (rdflib look-ups dominate extraction).
+        facts = dict(self.g.predicate_objects(node)) if isinstance(node, BNode) else {}
+        prop = facts.get(OWL.onProperty)
         if not isinstance(prop, URIRef):
             return None
         for pred, kind in _KINDS:
-            filler = self.g.value(node, pred)
+            filler = facts.get(pred)
             if filler is not None:
                 return Restriction(node, prop, kind, filler)
         for pred, kind in _CARDINALITIES:
-            n = self.g.value(node, pred)
+            n = facts.get(pred)
             if n is not None:
-                filler = self.g.value(node, OWL.onClass) or self.g.value(node, OWL.onDataRange) or OWL.Thing
+                filler = facts.get(OWL.onClass) or facts.get(OWL.onDataRange) or OWL.Thing
                 try:
                     count = int(n)
                 except (TypeError, ValueError):

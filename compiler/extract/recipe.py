@@ -26,7 +26,7 @@ from rdflib.term import Node
 
 from ..diagnostics import Reporter, Span
 from ..ir import Designator, Ordering, Recipe, Requirement, Step
-from .graph import OwlView, Restriction, local_name
+from .graph import OwlView, Restriction, local_name, view_of
 
 
 @dataclass
@@ -38,6 +38,7 @@ class RawStep:
     own: list[Restriction]  # restrictions stated on the step itself
     anonymous: bool
     iri: str = ""
+    name: str = ""
     resolved_from: URIRef | None = None  # the ordering name an anonymous step took
 
 
@@ -47,7 +48,7 @@ class RecipeBuilder:
     def __init__(self, ontology, reporter: Reporter, view: OwlView | None = None):
         self.ontology = ontology
         self.reporter = reporter
-        self.view = view or OwlView(ontology.graph)
+        self.view = view or view_of(ontology)
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
         self._raw: dict[URIRef, tuple[list[RawStep], list[tuple[Node, Restriction, list, list]]]] = {}
@@ -81,17 +82,16 @@ class RecipeBuilder:
             role = v.role_of(r.property)
             if role == "step" and r.requires:
                 if isinstance(r.filler, URIRef):
-                    steps.append(RawStep(r, [r.filler], list(v.conjuncts(r.filler)[1]), False, str(r.filler)))
+                    steps.append(RawStep(r, [r.filler], list(v.conjuncts(r.filler)[1]), False, str(r.filler),
+                                         local_name(str(r.filler))))
                 else:
                     named: list[URIRef] = []
                     rs: list[Restriction] = []
                     v.flatten(r.filler, named, rs)
                     steps.append(RawStep(r, sorted(set(named)), sorted(set(rs), key=v.restriction_key), True))
             elif role == "ordering" and r.kind == "value":
-                o = r.filler
-                befores = sorted({x for p in v.before_props for x in v.g.objects(o, p)}, key=str)
-                afters = sorted({x for p in v.after_props for x in v.g.objects(o, p)}, key=str)
-                orders.append((o, r, befores, afters))
+                befores, afters = v.ordering_ends(r.filler)
+                orders.append((r.filler, r, befores, afters))
         # Deduplicate steps stated twice (same class, or same expression text).
         unique: dict[str, RawStep] = {}
         for s in steps:
@@ -113,7 +113,7 @@ class RecipeBuilder:
                 k += 1
                 name = f"{base}-{k}"
             taken.add(name)
-            s.iri = f"{cls}/{name}"
+            s.iri, s.name = f"{cls}/{name}", name
 
     def _resolve(self, cls: URIRef, steps: list[RawStep], orders) -> None:
         iris = {s.iri for s in steps}
@@ -124,7 +124,7 @@ class RecipeBuilder:
         s, name = anon[0], URIRef(unknown[0])
         text = self.view.render(s.restriction.filler)
         s.resolved_from = name
-        s.iri = str(name)
+        s.iri, s.name = str(name), local_name(str(name))
         if isinstance(name, URIRef) and (name, None, None) in self.view.g:
             s.named = sorted(set(s.named) | set(self.view.conjuncts(name)[0]) - {name})
             s.own = sorted(set(s.own) | set(self.view.conjuncts(name)[1]), key=self.view.restriction_key)
@@ -201,7 +201,7 @@ class RecipeBuilder:
         node = s.restriction.filler if not s.anonymous else None
         label = v.label(URIRef(s.iri)) if not s.anonymous or s.resolved_from is not None else None
         return Step(
-            iri=s.iri, name=local_name(s.iri), label=label,
+            iri=s.iri, name=s.name, label=label,
             action_classes=tuple(str(c) for c in action_classes),
             ancestors=tuple(str(c) for c, _ in v.ancestors(action_classes)),
             parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,

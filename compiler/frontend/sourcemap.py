@@ -17,8 +17,10 @@ elements is located at its first description).
 """
 from __future__ import annotations
 
+import io
+
 from rdflib import Graph
-from rdflib.parser import create_input_source
+from rdflib.parser import InputSource
 from rdflib.plugins.parsers import notation3, rdfxml
 from rdflib.term import BNode, Node
 
@@ -30,12 +32,12 @@ class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
 
     def __init__(self, store: Graph, path: str):
         super().__init__(store)
-        self.path = path
+        self.source_path = path
         self.spans: dict[Node, Span] = {}
 
     def _here(self) -> Span:
         # expat counts columns from 0; diagnostics count from 1.
-        return Span(self.path, self.locator.getLineNumber(), self.locator.getColumnNumber() + 1)
+        return Span(self.source_path, self.locator.getLineNumber(), self.locator.getColumnNumber() + 1)
 
     def _note(self, node, span: Span) -> None:
         if node is not None and node not in self.spans:
@@ -67,7 +69,10 @@ def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node
 
     Raises whatever rdflib/expat raise on bad input (rdf.py turns that into
     a diagnostic)."""
-    source = create_input_source(data=data, publicID=public_id, format="xml")
+    # Bytes, not text: expat honours the file's own encoding declaration.
+    source = InputSource(public_id)
+    source.setPublicId(public_id)
+    source.setByteStream(io.BytesIO(data))
     parser = rdfxml.create_parser(source, graph)
     handler = _SpanningRDFXMLHandler(graph, path)
     handler.setDocumentLocator(source)  # replaced by expat's locator at parse start
@@ -81,7 +86,7 @@ class _SpanningSinkParser(notation3.SinkParser):
 
     def __init__(self, *args, path: str, **kw):
         super().__init__(*args, **kw)
-        self.path = path
+        self.source_path = path
         self.spans: dict[Node, Span] = {}
         self._text = ""
         self._line_starts: list[int] = [0]
@@ -98,7 +103,7 @@ class _SpanningSinkParser(notation3.SinkParser):
         j = self.skipSpace(self._text, i)
         i = j if j >= 0 else i
         line = bisect.bisect_right(self._line_starts, i)
-        return Span(self.path, line, i - self._line_starts[line - 1] + 1)
+        return Span(self.source_path, line, i - self._line_starts[line - 1] + 1)
 
     def statement(self, argstr: str, i: int) -> int:
         r: list = []

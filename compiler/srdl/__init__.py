@@ -34,13 +34,16 @@ def load_self_model(path: str, search_path=(), reporter: Reporter | None = None)
     return extract_self_model(onto.graph, knowledge, path, reporter, onto.spans)
 
 
-def check_feasibility(session):
-    """Match `session.recipe` against `session.robot`; report every gap into
-    `session.reporter` (E06xx errors, W06xx warnings, N06xx notes) and
-    return the Match. Call it before emitting when `--robot` is given."""
+def check_feasibility(session, robot: SelfModel | None = None):
+    """Match `session.recipe` against `robot` (default `session.robot`, the
+    --robot model); report every gap into `session.reporter` (E06xx errors,
+    W06xx warnings, N06xx notes, see feasibility.py) and return the Match
+    (`.feasible`, `.gaps()`, `.missing()`). Call it before emitting when
+    `--robot` is given, and before the first tick of `--run` with
+    `robot=selfmodel_for_sim(urdf, world_object_classes)`."""
     from .feasibility import check_feasibility as check
 
-    return check(session)
+    return check(session, robot)
 
 
 def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | None = None) -> SelfModel:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from ..diagnostics import Span
 from ..ir import Designator, Recipe, Step, local_name
-from .model import (CAP, COMP, DEPENDS_ON_CAPABILITY, ENVIRONMENT_MAP, KB, RECOGNITION_MODEL, ROBOEARTH, ClassExpr,
+from .model import (CAP, COMP, DEPENDS_ON_CAPABILITY, KB, MAP, RECOGNITION_MODEL, ROBOEARTH, ClassExpr,
                     Dependency, Knowledge)
 
 OBJECT_ACTED_ON = "objectActedOn"
@@ -95,19 +95,29 @@ def _stated(classes: tuple[str, ...], step_requirements, knowledge: Knowledge) -
     return [out[k] for k in sorted(out)]
 
 
-def _recognition(params: tuple[Designator, ...]) -> list[Need]:
+def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) -> list[Need]:
+    """A recognition model for every object acted on, from the nearest class
+    that names any: a step's own `objectActedOn` values, else those of its
+    nearest ancestor (knowrob.owl's general restrictions such as `Mixing
+    objectActedOn some FoodOrDrinkOrIngredient` are not objects when the step
+    names its own). `only`/`max` restrictions say what is allowed, not what
+    is acted on, and are skipped."""
+    acted = [d for d in params if local_name(d.role) == OBJECT_ACTED_ON and d.kind != "literal"
+             and d.restriction not in ("only", "max")]
+    rank = {c: i for i, c in enumerate(classes)}
+    if acted:
+        nearest = min(rank.get(d.origin, 0) if d.origin else 0 for d in acted)
+        acted = [d for d in acted if (rank.get(d.origin, 0) if d.origin else 0) == nearest]
     out: dict[tuple, Need] = {}
-    for d in params:
-        if local_name(d.role) != OBJECT_ACTED_ON or d.kind == "literal":
-            continue
+    for d in acted:
         if d.kind == "class":
-            classes = (d.value,)
+            targets = (d.value,)
         else:
-            classes = tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
-        if not classes:
+            targets = tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
+        if not targets:
             continue
-        target = ClassExpr.named(classes[0]) if len(classes) == 1 else \
-            ClassExpr("or", "", tuple(ClassExpr.named(c) for c in classes))
+        target = ClassExpr.named(targets[0]) if len(targets) == 1 else \
+            ClassExpr("or", "", tuple(ClassExpr.named(c) for c in targets))
         n = Need("recognition", target, None, d.role, d.value, d.span)
         out.setdefault(n.key(), n)
     return [out[k] for k in sorted(out)]
@@ -150,16 +160,16 @@ def map_references(recipe: Recipe) -> dict[str, list[str]]:
 
 def _entry(step: Step, path: tuple[str, ...], knowledge: Knowledge) -> StepNeeds:
     classes = tuple(dict.fromkeys((step.iri,) + step.action_classes + step.ancestors))
-    needs = _stated(classes, step.requirements, knowledge) + _recognition(step.parameters)
+    needs = _stated(classes, step.requirements, knowledge) + _recognition(step.parameters, classes)
     return StepNeeds(step.iri, step.name, path, step.span, tuple(needs))
 
 
 def collect(recipe: Recipe, knowledge: Knowledge) -> RequirementTree:
     """The requirement tree of `recipe` and all its sub-recipes."""
     classes = tuple(dict.fromkeys((recipe.iri,) + recipe.action_classes + recipe.ancestors))
-    own = _stated(classes, recipe.requirements, knowledge) + _recognition(recipe.parameters)
+    own = _stated(classes, recipe.requirements, knowledge) + _recognition(recipe.parameters, classes)
     for ns in map_references(recipe):
-        own.append(Need("map", ClassExpr.named(ENVIRONMENT_MAP), None, COMP + "dependsOnComponent", ns, recipe.span))
+        own.append(Need("map", ClassExpr.named(MAP), None, COMP + "dependsOnComponent", ns, recipe.span))
     entries = [StepNeeds(recipe.iri, recipe.name, (), recipe.span, tuple(own), is_recipe=True)]
 
     def walk(r: Recipe, path: tuple[str, ...]) -> None:

@@ -3,13 +3,17 @@
 `ArmIK(urdf_path).solve(base_pose, target_pos, target_rot, q_start)` holds the
 base where it stands (placing the base is placement.py's job), then iterates
 placo's `KinematicsSolver` (a QP per step: a frame task on `tool_frame` for
-position and orientation, the joint limits as inequalities, a small
-regularisation so the redundant 7th joint stays near the start) from
-`q_start`. Converged means within 1 mm and 1 degree. If the first start
+position and orientation, the joint limits as inequalities, each joint's
+step bounded by its velocity limit over 0.2 s, a small regularisation so the
+redundant 7th joint stays near the start) from `q_start`; each step aims at
+most 15 cm / 0.5 rad towards the target, so far targets are approached
+rather than overshot. Converged means within 1 mm and 1 degree. If the first start
 does not converge, a few fixed alternative starts are tried (the ready pose,
 the elbow on the other side), in a fixed order, so the result is
 deterministic. An unreachable target returns converged=False with the
-remaining error, never an exception.
+remaining error, never an exception, and with how near the tool gets to the
+target position regardless of orientation (`closest_position_m`), so the
+reason can tell "out of reach" from "not in this orientation".
 
 Orientations: a quaternion (x, y, z, w) as PyBullet writes them, or a 3x3
 rotation matrix. `tool_rotation(approach, closing_axis)` builds the matrix
@@ -28,6 +32,8 @@ from runtime.robots import URDF_PATH, RobotSpec
 
 POSITION_TOL = 1e-3             # m
 ORIENTATION_TOL = math.radians(1.0)
+MAX_STEP_M, MAX_STEP_RAD = 0.15, 0.5     # per iteration, towards the target
+STALL_WINDOW = 5
 
 
 @dataclass(frozen=True)
@@ -37,14 +43,23 @@ class IKResult:
     orientation_error_rad: float
     converged: bool
     iterations: int
+    # when not converged: how near the tool gets to the target position at
+    # all, with any orientation (tells "too far" from "wrong orientation")
+    closest_position_m: float | None = None
 
     @property
     def reason(self) -> str:
         """One line for a failure message (empty when converged)."""
         if self.converged:
             return ""
-        return (f"arm IK did not converge: tool stays {self.position_error_m * 100:.1f} cm and "
+        text = (f"arm IK did not converge: tool stays {self.position_error_m * 100:.1f} cm and "
                 f"{math.degrees(self.orientation_error_rad):.1f} deg from the target")
+        if self.closest_position_m is not None:
+            if self.closest_position_m > POSITION_TOL:
+                text += f" (the target is out of reach: the arm gets no nearer than {self.closest_position_m * 100:.1f} cm)"
+            else:
+                text += " (the position is reachable, but not with this orientation)"
+        return text
 
 
 def as_rotation(rot) -> np.ndarray:
@@ -112,14 +127,6 @@ def tool_rotation(approach, closing_axis=None) -> np.ndarray:
     return np.column_stack([np.cross(y, z), y, z])
 
 
-def base_transform(base_pose) -> np.ndarray:
-    x, y, yaw = base_pose
-    t = np.eye(4)
-    t[:3, :3] = [[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]]
-    t[:3, 3] = (x, y, 0.0)
-    return t
-
-
 class ArmIK:
     """placo IK for the arm of one robot (one instance per robot; not thread-safe)."""
 
@@ -135,7 +142,10 @@ class ArmIK:
         for joint in self.spec.base_joints + self.spec.finger_joints:
             self.solver.mask_dof(joint)
         self.solver.enable_joint_limits(True)
-        self.solver.enable_velocity_limits(False)
+        # Joint steps per iteration bounded by velocity limit x dt: near the
+        # stretched-arm singularity unbounded steps jump between branches.
+        self.solver.enable_velocity_limits(True)
+        self.solver.dt = 0.2
         self.task = self.solver.add_frame_task(self.spec.tool_link, np.eye(4))
         self.task.configure("tool", "soft", 1.0, 1.0)
         self.solver.add_regularization_task(1e-4)
@@ -170,19 +180,37 @@ class ArmIK:
         t = np.array(self.robot.get_T_world_frame(self.spec.tool_link))
         return (float(np.linalg.norm(t[:3, 3] - target[:3, 3])), rotation_angle(t[:3, :3], target[:3, :3]))
 
-    def _descend(self, base_pose, q0: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float, float, int]:
+    def _descend(self, base_pose, q0: np.ndarray, target: np.ndarray,
+                 orientation: bool = True) -> tuple[np.ndarray, float, float, int]:
+        """Iterate from q0; returns (q, position error, orientation error, iterations).
+        With orientation=False the task's orientation weight must be 0 too."""
         self._set(base_pose, np.clip(q0, self._lo, self._hi))
         self.robot.update_kinematics()
         pos_err, ori_err = self._errors(target)
         it = 0
-        while it < self.max_iterations and not (pos_err <= POSITION_TOL * 0.5 and ori_err <= ORIENTATION_TOL * 0.5):
+        history: list[float] = []
+
+        def done() -> bool:
+            return pos_err <= POSITION_TOL * 0.5 and (not orientation or ori_err <= ORIENTATION_TOL * 0.5)
+
+        while it < self.max_iterations and not done():
+            # Each step aims at most MAX_STEP away: a full Newton step towards
+            # a far (or unreachable) target overshoots and oscillates.
+            alpha = min(1.0, MAX_STEP_M / max(pos_err, 1e-12),
+                        MAX_STEP_RAD / max(ori_err, 1e-12) if orientation else 1.0)
+            if alpha < 1.0:
+                here = np.array(self.robot.get_T_world_frame(self.spec.tool_link))
+                self.task.T_world_frame = placo.interpolate_frames(here, target, alpha)
+            else:
+                self.task.T_world_frame = target
             self.solver.solve(True)
             self.robot.update_kinematics()
             it += 1
-            new_pos, new_ori = self._errors(target)
-            stalled = abs(new_pos - pos_err) < 1e-7 and abs(new_ori - ori_err) < 1e-7
-            pos_err, ori_err = new_pos, new_ori
-            if stalled:
+            pos_err, ori_err = self._errors(target)
+            # Stalled: less than 0.01 mm (or its angular equivalent) gained
+            # over the last STALL_WINDOW iterations.
+            history.append(pos_err + (0.1 * ori_err if orientation else 0.0))
+            if len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - history[-1] < 1e-5:
                 break
         q = np.array([self.robot.get_joint(j) for j in self.spec.arm_joints])
         return q, pos_err, ori_err, it
@@ -193,9 +221,8 @@ class ArmIK:
         target = np.eye(4)
         target[:3, :3] = as_rotation(target_rot)
         target[:3, 3] = np.asarray(target_pos, dtype=float)
-        self.task.T_world_frame = target
         starts = [np.array(q_start if q_start is not None else self.spec.home_arm_q, dtype=float)]
-        starts += self._alternative_starts()
+        starts += [q for q in self._alternative_starts() if not np.allclose(q, starts[0])]
         best, total = None, 0
         for q0 in starts:
             q, pos_err, ori_err, it = self._descend(base_pose, q0, target)
@@ -208,4 +235,13 @@ class ArmIK:
             if converged:
                 break
         _, q, pos_err, ori_err, converged = best
-        return IKResult(tuple(float(v) for v in q), pos_err, ori_err, converged, total)
+        closest = None
+        if not converged:
+            # Position alone, from the best attempt: is the point reachable?
+            self.task.configure("tool", "soft", 1.0, 0.0)
+            try:
+                _, closest, _, it = self._descend(base_pose, q, target, orientation=False)
+            finally:
+                self.task.configure("tool", "soft", 1.0, 1.0)
+            total += it
+        return IKResult(tuple(float(v) for v in q), pos_err, ori_err, converged, total, closest)

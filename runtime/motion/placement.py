@@ -20,10 +20,16 @@ Box clearance uses a smooth distance from the circle's centre to the box
 (softened max(·, 0) in the box's own frame), so IPOPT sees differentiable
 constraints; every solution is then re-checked with the exact distance. The
 problem is not convex (a box can block the direct way), so it is solved from
-several fixed initial guesses around the target (and from the start) and the
-feasible solution with the least travel wins, which makes the answer
-deterministic. Failures say why: the height is out of the arm's range, or
-every candidate pose collides or falls outside the reach.
+a few initial guesses and the feasible solution with the least travel wins:
+the cheapest exactly valid pose of a grid on rings around the target (72
+directions x 4 radii x 5 turns within the facing cone, checked in one numpy
+pass), the cheapest in another direction (a box may split the feasible set),
+and the guess on the side of the start (a thin feasible sliver between the
+reach's edge and a box can slip through the grid); when the grid has no
+valid pose, eight ring guesses. Boxes too far to touch the footprint
+anywhere within reach are dropped first. Everything is in a fixed order, so
+the answer is deterministic. Failures say why: the height is out of the
+arm's range, or every pose within reach collides with the named boxes.
 """
 from __future__ import annotations
 
@@ -80,8 +86,10 @@ def _sabs(a):
     return ca.sqrt(a * a + _SOFT)
 
 
-def check_pose(pose, target_xyz, spec: RobotSpec, obstacles=(), side: str = "front", margin: float = 0.05) -> str:
-    """Why `pose` does not satisfy the placement constraints exactly ('' if it does)."""
+def check_pose(pose, target_xyz, spec: RobotSpec, obstacles=(), side: str = "front", margin: float = 0.05,
+               names: Sequence[str] | None = None) -> str:
+    """Why `pose` does not satisfy the placement constraints exactly ('' if it does).
+    `names` label the obstacles in the message (default: "obstacle <index>")."""
     x, y, yaw = pose
     tx, ty, tz = target_xyz
     ox = spec.shoulder_offset[0]
@@ -97,26 +105,51 @@ def check_pose(pose, target_xyz, spec: RobotSpec, obstacles=(), side: str = "fro
     for i, box in enumerate(obstacles):
         clear = box_distance(x, y, box) - spec.footprint_radius
         if clear < margin - tol:
-            return f"footprint {clear:.2f} m from obstacle {i}, needs {margin:.2f} m"
+            name = names[i] if names is not None else f"obstacle {i}"
+            return f"footprint {clear:.2f} m from {name}, needs {margin:.2f} m"
     return ""
 
 
-def base_pose_for(target_xyz, spec: RobotSpec, obstacles: Sequence[Sequence[float]] = (),
-                  start=(0.0, 0.0, 0.0), side: str = "front", margin: float = 0.05) -> PlacementResult:
-    """The base pose nearest to `start` from which the arm reaches `target_xyz`
-    (see the module docstring). obstacles: 2D boxes (cx, cy, half_w, half_d, yaw)."""
-    if side not in SIDES:
-        raise ValueError(f"side must be one of {sorted(SIDES)}, got {side!r}")
-    tx, ty, tz = (float(c) for c in target_xyz)
-    where = f"no base pose reaches ({tx:.2f}, {ty:.2f}, {tz:.2f})"
-    z_lo, z_hi = spec.reach_z
-    r_min, r_max = horizontal_reach(spec, tz)
-    if not z_lo <= tz <= z_hi or r_max - margin <= max(r_min + margin, 0.0):
-        return PlacementResult(False, *start, reason=f"{where}: height {tz:.2f} m is outside the arm's "
-                                                     f"range [{z_lo:.2f}, {z_hi:.2f}] m")
-    obstacles = [tuple(float(c) for c in box) for box in obstacles]
-    x0, y0, yaw0 = (float(c) for c in start)
+def _ring_poses(tx, ty, spec, side, yaw0, r_lo, r_hi, n_angles=72, first=0.0, turns=(0.0,)):
+    """Base poses whose shoulder lies on rings around the target, facing it
+    (turned by each of `turns`, radians within the facing cone)."""
+    ox = spec.shoulder_offset[0]
+    radii = [r_lo] if r_hi <= r_lo else list(np.linspace(r_lo, r_hi, 4))
+    poses = []
+    for k in range(n_angles):
+        ang = first + 2 * math.pi * k / n_angles
+        for turn in turns:
+            face = math.atan2(-math.sin(ang), -math.cos(ang)) - SIDES[side] + turn
+            face = yaw0 + math.remainder(face - yaw0, 2 * math.pi)
+            for r in radii:
+                poses.append((tx + r * math.cos(ang) - ox * math.cos(face),
+                              ty + r * math.sin(ang) - ox * math.sin(face), face))
+    return poses
 
+
+def _valid_mask(poses: np.ndarray, target, spec, obstacles, side, margin) -> np.ndarray:
+    """check_pose(...) == '' for many poses at once (rows x, y, yaw)."""
+    tx, ty, tz = target
+    x, y, yaw = poses[:, 0], poses[:, 1], poses[:, 2]
+    ox = spec.shoulder_offset[0]
+    dx, dy = tx - (x + ox * np.cos(yaw)), ty - (y + ox * np.sin(yaw))
+    d = np.hypot(dx, dy)
+    r_min, r_max = horizontal_reach(spec, tz)
+    heading = yaw + SIDES[side]
+    ok = (d >= r_min + margin) & (d <= r_max - margin)
+    ok &= dx * np.cos(heading) + dy * np.sin(heading) >= math.cos(FACING_CONE) * d
+    for cx, cy, hw, hd, byaw in obstacles:
+        c, s = math.cos(byaw), math.sin(byaw)
+        u = np.abs(c * (x - cx) + s * (y - cy)) - hw
+        v = np.abs(-s * (x - cx) + c * (y - cy)) - hd
+        dist = np.hypot(np.maximum(u, 0), np.maximum(v, 0)) + np.minimum(np.maximum(u, v), 0)
+        ok &= dist >= spec.footprint_radius + margin
+    return ok
+
+
+def _problem(tx, ty, spec, obstacles, side, margin, r_min, r_max, start):
+    """The casadi Opti problem of the module docstring, and its variables (x, y, yaw)."""
+    x0, y0, yaw0 = start
     opti = ca.Opti()
     x, y, yaw = opti.variable(), opti.variable(), opti.variable()
     ox = spec.shoulder_offset[0]
@@ -139,42 +172,92 @@ def base_pose_for(target_xyz, spec: RobotSpec, obstacles: Sequence[Sequence[floa
         opti.subject_to(qx * qx + qy * qy >= (spec.footprint_radius + margin) ** 2)
     opti.solver("ipopt", {"print_time": 0, "ipopt.print_level": 0, "ipopt.sb": "yes",
                           "ipopt.max_iter": 200, "ipopt.tol": 1e-8})
+    return opti, (x, y, yaw)
 
-    # Initial guesses: on the ring at the middle of the annulus, facing the
-    # target, starting with the direction of the start pose.
+
+def base_pose_for(target_xyz, spec: RobotSpec, obstacles: Sequence[Sequence[float]] = (),
+                  start=(0.0, 0.0, 0.0), side: str = "front", margin: float = 0.05,
+                  names: Sequence[str] | None = None) -> PlacementResult:
+    """The base pose nearest to `start` from which the arm reaches `target_xyz`
+    (see the module docstring). obstacles: 2D boxes (cx, cy, half_w, half_d, yaw);
+    `names`, if given, name them in failure reasons (default "obstacle <index>")."""
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {sorted(SIDES)}, got {side!r}")
+    tx, ty, tz = (float(c) for c in target_xyz)
+    where = f"no base pose reaches ({tx:.2f}, {ty:.2f}, {tz:.2f})"
+    z_lo, z_hi = spec.reach_z
+    r_min, r_max = horizontal_reach(spec, tz)
+    if not z_lo <= tz <= z_hi or r_max - margin <= max(r_min + margin, 0.0):
+        return PlacementResult(False, *start, reason=f"{where}: height {tz:.2f} m is outside the arm's "
+                                                     f"range [{z_lo:.2f}, {z_hi:.2f}] m")
+    ox = spec.shoulder_offset[0]
+    # Only boxes the footprint could touch anywhere within reach matter.
+    reach = r_max + abs(ox) + spec.footprint_radius + margin
+    obstacles = [tuple(float(c) for c in box) for box in obstacles]
+    labels = list(names) if names is not None else [f"obstacle {i}" for i in range(len(obstacles))]
+    keep = [i for i, box in enumerate(obstacles) if box_distance(tx, ty, box) < reach]
+    relevant, labels = [obstacles[i] for i in keep], [labels[i] for i in keep]
+    x0, y0, yaw0 = (float(c) for c in start)
+
+    def cost(pose) -> float:
+        return (pose[0] - x0) ** 2 + (pose[1] - y0) ** 2 + 0.2 * (1 - math.cos(pose[2] - yaw0))
+
+    def valid(pose) -> str:
+        return check_pose(pose, (tx, ty, tz), spec, relevant, side, margin, labels)
+
+    # Seeds: exactly valid poses from a ring grid around the target (facing
+    # it), the cheapest first, plus the cheapest in another direction (a box
+    # may split the feasible set). Without any, the ring guesses below.
+    cone = FACING_CONE - math.radians(2)
+    candidates = _ring_poses(tx, ty, spec, side, yaw0, r_min + margin + 0.01, r_max - margin - 0.01,
+                             turns=(0.0, -cone, cone, -cone / 2, cone / 2))
+    poses = np.array(candidates)
+    ok = _valid_mask(poses, (tx, ty, tz), spec, relevant, side, margin + 1e-3)
+    feasible = sorted((cost(c), k, c) for k, c in enumerate(candidates) if ok[k] and not valid(c))
+    seeds: list[tuple[float, float, float]] = []
+    if feasible:
+        seeds.append(feasible[0][2])
+        first_dir = math.atan2(seeds[0][1] - ty, seeds[0][0] - tx)
+        for _, _, c in feasible:
+            if abs(math.remainder(math.atan2(c[1] - ty, c[0] - tx) - first_dir, 2 * math.pi)) > math.pi / 3:
+                seeds.append(c)
+                break
+    # The ring guesses, starting with the one towards the start: that one
+    # always (a feasible sliver there, between the reach's edge and a box,
+    # may be too thin for the grid), all of them when the grid found nothing.
     ring = 0.5 * (r_min + r_max)
-    first = math.atan2(y0 - ty, x0 - tx)
-    guesses = []
-    for k in range(GUESSES):
-        ang = first + 2 * math.pi * k / GUESSES
-        face = math.atan2(-math.sin(ang), -math.cos(ang)) - SIDES[side]
-        face = yaw0 + math.remainder(face - yaw0, 2 * math.pi)
-        gx = tx + ring * math.cos(ang) - ox * math.cos(face)
-        gy = ty + ring * math.sin(ang) - ox * math.sin(face)
-        guesses.append((gx, gy, face))
+    guesses = _ring_poses(tx, ty, spec, side, yaw0, ring, ring, GUESSES, first=math.atan2(y0 - ty, x0 - tx))
+    seeds = [guesses[0]] + seeds if feasible else guesses
 
+    opti, var = _problem(tx, ty, spec, relevant, side, margin, r_min, r_max, (x0, y0, yaw0))
     best: tuple[float, tuple[float, float, float]] | None = None
     last_problem = ""
-    for guess in guesses:
-        opti.set_initial(x, guess[0])
-        opti.set_initial(y, guess[1])
-        opti.set_initial(yaw, guess[2])
+    for seed in seeds:
+        for v, g in zip(var, seed):
+            opti.set_initial(v, g)
         try:
             sol = opti.solve()
-            pose = (float(sol.value(x)), float(sol.value(y)), float(sol.value(yaw)))
+            pose = tuple(float(sol.value(v)) for v in var)
         except RuntimeError:          # IPOPT reports infeasibility by raising
-            pose = tuple(float(v) for v in (opti.debug.value(x), opti.debug.value(y), opti.debug.value(yaw)))
-        problem = check_pose(pose, (tx, ty, tz), spec, obstacles, side, margin)
+            pose = tuple(float(opti.debug.value(v)) for v in var)
+        problem = valid(pose)
         if problem:
             last_problem = problem
-            continue
-        cost = (pose[0] - x0) ** 2 + (pose[1] - y0) ** 2 + 0.2 * (1 - math.cos(pose[2] - yaw0))
-        if best is None or cost < best[0] - 1e-9:
-            best = (cost, pose)
+            # IPOPT may stop short of feasibility; a valid seed still stands
+            if not valid(seed):
+                pose = seed
+            else:
+                continue
+        if best is None or cost(pose) < best[0] - 1e-9:
+            best = (cost(pose), pose)
     if best is None:
-        return PlacementResult(False, x0, y0, yaw0,
-                               reason=f"{where}: every pose within the arm's reach collides with "
-                                      f"furniture or misses the target ({last_problem})")
+        # Which boxes take away poses that would otherwise reach the target.
+        in_reach = _valid_mask(poses, (tx, ty, tz), spec, [], side, margin)
+        blockers = [label for box, label in zip(relevant, labels)
+                    if not np.all(_valid_mask(poses[in_reach], (tx, ty, tz), spec, [box], side, margin))]
+        why = (f"every base pose within the arm's reach collides with {', '.join(blockers)}" if blockers
+               else f"no pose satisfies the reach and facing constraints ({last_problem})")
+        return PlacementResult(False, x0, y0, yaw0, reason=f"{where}: {why}")
     bx, by, byaw = best[1]
     # Report the yaw nearest to the start's, so the base turns the short way.
     return PlacementResult(True, bx, by, yaw0 + math.remainder(byaw - yaw0, 2 * math.pi))

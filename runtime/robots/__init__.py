@@ -109,7 +109,19 @@ class RobotSpec:
 
     @classmethod
     def from_urdf(cls, path: str | Path = URDF_PATH) -> "RobotSpec":
+        """Read a URDF; raises RobotDescriptionError (located) for anything
+        unreadable, malformed or not following the naming convention."""
         path = Path(path).resolve()
+        try:
+            return cls._from_urdf(path)
+        except RobotDescriptionError:
+            raise
+        except (ValueError, TypeError, AttributeError, KeyError) as exc:
+            # a missing attribute or child element, a number that is not one
+            raise RobotDescriptionError(f"malformed robot description: {exc!r}", path) from exc
+
+    @classmethod
+    def _from_urdf(cls, path: Path) -> "RobotSpec":
         try:
             text = path.read_text(encoding="utf-8")
             root = ET.fromstring(text)
@@ -147,8 +159,12 @@ class RobotSpec:
             role = ("base_linear" if name in BASE_JOINTS[:2] else "base_yaw" if name == BASE_JOINTS[2]
                     else "finger" if name in FINGER_JOINTS else "arm")
             acc, jerk = DYNAMIC_LIMITS[role]
-            limits[name] = JointLimit(float(lim.get("lower", -math.inf)), float(lim.get("upper", math.inf)),
-                                      float(lim.get("velocity", 1.0)), acc, jerk, float(lim.get("effort", 100.0)))
+            try:
+                limits[name] = JointLimit(float(lim.get("lower", -math.inf)), float(lim.get("upper", math.inf)),
+                                          float(lim.get("velocity", 1.0)), acc, jerk,
+                                          float(lim.get("effort", 100.0)))
+            except ValueError as exc:
+                raise RobotDescriptionError(f"joint {name}: bad <limit>: {exc}", path, **at(name)) from exc
 
         # Kinematic chain at zero configuration (all this robot's joints
         # have identity rpy, so offsets add up; a rotated chain would need
@@ -174,12 +190,17 @@ class RobotSpec:
 
         shoulder = position_in_base(joints[arm[1]].find("child").get("link"))
         arm_length = float(np.linalg.norm(position_in_base(TOOL_LINK) - shoulder))
+        # Footprint: the circle about the base centre enclosing every
+        # collision shape of base_link, seen from above.
         footprint = 0.0
-        for cyl in links[BASE_LINK].iter("cylinder"):
-            footprint = max(footprint, float(cyl.get("radius")))
-        for box in links[BASE_LINK].iter("box"):
-            sx, sy, _ = (float(c) for c in box.get("size").split())
-            footprint = max(footprint, math.hypot(sx, sy) / 2)
+        for col in links[BASE_LINK].iter("collision"):
+            o = col.find("origin")
+            ox, oy = (float(c) for c in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()[:2])
+            for cyl in col.iter("cylinder"):
+                footprint = max(footprint, math.hypot(ox, oy) + float(cyl.get("radius")))
+            for box in col.iter("box"):
+                sx, sy, _ = (float(c) for c in box.get("size").split())
+                footprint = max(footprint, math.hypot(ox, oy) + math.hypot(sx, sy) / 2)
         opening = sum(limits[j].upper for j in FINGER_JOINTS)
         home = _home_pose(len(arm))
         return cls(
@@ -188,7 +209,9 @@ class RobotSpec:
             finger_links=FINGER_LINKS, base_link=BASE_LINK, tool_link=TOOL_LINK, limits=limits,
             shoulder_offset=tuple(float(c) for c in shoulder), arm_length=arm_length,
             # A stretched arm has no orientation freedom left, and a folded
-            # one collides with itself: keep to the comfortable middle.
+            # one collides with itself: keep to the comfortable middle. The
+            # fractions are checked for the bundled arm (tests/runtime/
+            # test_ik.py); for another URDF they are an estimate.
             reach_min=round(0.47 * arm_length, 3), reach_max=round(0.82 * arm_length, 3),
             reach_z=(round(float(shoulder[2]) - 0.55 * arm_length, 3), round(float(shoulder[2]) + 0.45 * arm_length, 3)),
             footprint_radius=footprint, gripper_max_opening=opening, home_arm_q=home,

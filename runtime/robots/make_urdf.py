@@ -9,7 +9,8 @@ The robot ("recompile_mm"):
 - a holonomic planar base modelled as three joints from a fixed `world` link
   (prismatic `base_x_joint`, prismatic `base_y_joint`, revolute
   `base_yaw_joint`), so PyBullet (fixed root) and placo (floating root, masked)
-  see exactly the same kinematics; `base_link` is a cylinder of radius 0.30 m;
+  see exactly the same kinematics; `base_link` is a cylinder of radius 0.30 m
+  held 2 cm above the floor (no wheels are modelled, nothing drags);
 - a torso column carrying the arm mount at 0.85 m, 0.12 m ahead of the base
   centre, on the base's forward (+x) axis;
 - a KUKA-LWR-like 7-joint arm (`arm_joint_1`..`arm_joint_7`, alternating
@@ -110,11 +111,15 @@ def urdf() -> str:
                       limit=(-50, 50, 5000, 1.0), damping=0))
     out.append(_joint("base_y_joint", "prismatic", "base_x_link", "base_y_link", axis=(0, 1, 0),
                       limit=(-50, 50, 5000, 1.0)))
-    base = (_shape("cyl", (0.30, 0.30), (0, 0, 0.15), material="dark")
+    # 2 cm ground clearance: the base glides (its joints move it), a floor
+    # contact would only add friction and disturb the arm's motors.
+    base = (_shape("cyl", (0.30, 0.28), (0, 0, 0.16), material="dark")
             + _shape("box", (0.26, 0.30, 0.55), (-0.02, 0, 0.575), material="grey"))
     out.append(_link("base_link", base, mass=45.0, inertia=(2.2, 2.2, 2.0), com=(0, 0, 0.2)))
+    # The base turns without end; a revolute joint of +-5 turns stands in for
+    # a continuous one (which pinocchio would represent by cos/sin, not an angle).
     out.append(_joint("base_yaw_joint", "revolute", "base_y_link", "base_link", axis=(0, 0, 1),
-                      limit=(-2 * math.pi, 2 * math.pi, 3000, 1.5)))
+                      limit=(-10 * math.pi, 10 * math.pi, 3000, 1.5)))
     # Arm.
     parent, mount = "base_link", MOUNT
     out.append(_link("arm_mount_link", _shape("cyl", (0.07, 0.02), (0, 0, 0.01), material="grey"),

@@ -27,8 +27,8 @@
   </joint>
   <link name="base_link">
     <inertial><origin xyz="0 0 0.2" rpy="0 0 0"/><mass value="45"/><inertia ixx="2.2" ixy="0" ixz="0" iyy="2.2" iyz="0" izz="2"/></inertial>
-    <visual><origin xyz="0 0 0.15" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.3"/></geometry><material name="dark"/></visual>
-    <collision><origin xyz="0 0 0.15" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.3"/></geometry></collision>
+    <visual><origin xyz="0 0 0.16" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.28"/></geometry><material name="dark"/></visual>
+    <collision><origin xyz="0 0 0.16" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.28"/></geometry></collision>
     <visual><origin xyz="-0.02 0 0.575" rpy="0 0 0"/><geometry><box size="0.26 0.3 0.55"/></geometry><material name="grey"/></visual>
     <collision><origin xyz="-0.02 0 0.575" rpy="0 0 0"/><geometry><box size="0.26 0.3 0.55"/></geometry></collision>
   </link>
@@ -36,7 +36,7 @@
     <parent link="base_y_link"/><child link="base_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.28319" upper="6.28319" effort="3000" velocity="1.5"/>
+    <limit lower="-31.4159" upper="31.4159" effort="3000" velocity="1.5"/>
   </joint>
   <link name="arm_mount_link">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.5"/><inertia ixx="0.000629167" ixy="0" ixz="0" iyy="0.000629167" iyz="0" izz="0.001225"/></inertial>

@@ -12,11 +12,13 @@ Nothing is random and every query sorts, so two runs end in the same state.
 Also kept here: what the robot holds (and where each held object was picked
 up, which grounding needs), the grip on a door handle, timing statistics of
 the planners for benchmarks/sim.py, and the pictures (record.py), written by
-`finish()` after the run.
+`close()` after the run.
 """
 from __future__ import annotations
 
 import math
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -83,7 +85,7 @@ class SimBackend:
             self.client = p.connect(p.DIRECT)
         cid = self.client
         p.resetSimulation(physicsClientId=cid)
-        p.setPhysicsEngineParameter(fixedTimeStep=DT / SUBSTEPS, numSolverIterations=50, deterministicOverlappingPairs=1,
+        p.setPhysicsEngineParameter(fixedTimeStep=DT / SUBSTEPS, numSolverIterations=20, deterministicOverlappingPairs=1,
                                     physicsClientId=cid)
         p.setGravity(0, 0, -9.81, physicsClientId=cid)
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
@@ -150,8 +152,11 @@ class SimBackend:
         if self.recorder is not None:
             self.recorder.capture(self.time)
 
-    def finish(self) -> None:
-        """Write the snapshot and the recording (if asked for) and close the client."""
+    def close(self) -> None:
+        """After the run (runtime/run.py calls it): write the snapshot and the
+        recording, if asked for, and disconnect. Closing twice does nothing."""
+        if self.client < 0:
+            return
         from .record import PictureError, write_png
 
         try:
@@ -161,12 +166,10 @@ class SimBackend:
                 self.recorder.write()
         except (PictureError, OSError) as exc:
             self.reporter.error("E0705", f"cannot write picture: {exc}")
-        self.close()
+        self.p.disconnect(physicsClientId=self.client)
+        self.client = -1
 
-    def close(self) -> None:
-        if self.client >= 0:
-            self.p.disconnect(physicsClientId=self.client)
-            self.client = -1
+    finish = close
 
     # --- what primitives use -------------------------------------------------
     dt = DT
@@ -236,6 +239,30 @@ class SimBackend:
         return self.world.state() + (("robot", tuple(float(v) for v in self.robot.joint_state())),)
 
 
+def _import_pybullet_quietly() -> None:
+    """PyBullet prints its build date when first imported (from C, past
+    sys.stdout and sys.stderr); keep it out of --run's output."""
+    if "pybullet" in sys.modules:
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+        devnull = os.open(os.devnull, os.O_WRONLY)
+    except OSError:  # no real file descriptors: nothing to protect
+        import pybullet  # noqa: F401
+        return
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        import pybullet  # noqa: F401
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved + [devnull]:
+            os.close(fd)
+
+
 def make_backend(session) -> SimBackend:
     """The simulation for `recompile RECIPE --run`: --world (default: the bundled hospital room),
     --robot (a URDF; an SRDL self-model is for matching, the bundled robot runs), --gui,
@@ -246,6 +273,7 @@ def make_backend(session) -> SimBackend:
     from .record import PictureError, check_target
     from .semantic_map import read_map
 
+    _import_pybullet_quietly()
     opts, reporter = session.options, session.reporter
     for picture in (opts.snapshot, opts.record):
         if picture:

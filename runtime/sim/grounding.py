@@ -8,10 +8,12 @@ to an object; the relations the corpus recipes use become poses here:
 - `inCenterOf X`: the hand at X's centre (the grasp pose);
 - `inFrontOf-Generally X`: the hand 10 cm (plus X's radius) before X, on the
   line from the robot's shoulder to X (the pre-grasp pose);
-- `aboveOf X`: the hand 15 cm over X's top, over the point of the top nearest
-  the robot, kept 15 cm inside the edge (a bed is too deep to reach its middle);
+- `aboveOf X`: the hand 15 cm over X's top (a held object 4 cm over it), over
+  the point of the top nearest the robot, kept 15 cm inside the edge (a bed is
+  too deep to reach its middle);
 - `toTheSideOf X`: beside X, to the robot's right (or `side=left`), as far out
-  as X is wide plus 10 cm (CPL's "to reach" with a side);
+  as X is wide plus 10 cm, along the front of the furniture X stands on (so
+  the pose stays on its top; CPL's "to reach" with a side);
 - `inReachOf X`: for the base, a base pose from which X is reachable (the
   casadi placement, in the backend); for the hand, X itself.
 
@@ -34,7 +36,9 @@ from compiler.ir import Designator, local_name
 
 PRE_GRASP = 0.10  # m before the object's surface
 ABOVE = 0.15  # m over a top
+HELD_ABOVE = 0.04  # m between a held object's bottom and the top under it
 EDGE_INSET = 0.15  # m inside the edge of a large top
+DOOR_ARC_DEG = 70  # how far open_door turns a door (it succeeds from 60)
 LIFT_CLEARANCE = 0.06  # m: a held object's reference poses are raised by this
 OBJECT_ROLES = ("objectActedOn", "deviceUsed", "objectOfStateChange")
 RELATIONS = ("inCenterOf", "inFrontOf-Generally", "aboveOf", "toTheSideOf", "inReachOf")
@@ -62,6 +66,8 @@ class ReachGoal:
     point: np.ndarray
     reference: str
     relation: str
+    # Tool poses (position, approach) the arm must reach from the base pose too: a door handle's arc.
+    checks: tuple = ()
 
 
 def _relations(d: Designator) -> list[tuple[str, str]]:
@@ -153,6 +159,17 @@ class Grounder:
             return np.asarray(held[iri], dtype=float) + np.array([0.0, 0.0, LIFT_CLEARANCE])
         return self.world.center(iri)
 
+    def _support_under(self, point) -> str | None:
+        """The furniture with the highest top below `point`, under it."""
+        best, top = None, -1.0
+        for iri in sorted(self.world.bodies):
+            if self.world.bodies[iri].kind != "furniture":
+                continue
+            lo, hi = self.world.aabb(iri)
+            if lo[0] <= point[0] <= hi[0] and lo[1] <= point[1] <= hi[1] and top < hi[2] <= point[2]:
+                best, top = iri, float(hi[2])
+        return best
+
     def _top_point(self, iri: str, toward: np.ndarray) -> np.ndarray:
         """The point over `iri`'s top nearest `toward`, kept inside the edge."""
         lo, hi = self.world.aabb(iri)
@@ -179,14 +196,21 @@ class Grounder:
             point = self._top_point(obj, shoulder) if body.kind == "furniture" else anchor.copy()
             if body.kind != "furniture":
                 point[2] = self.world.top(obj)
-            point[2] += ABOVE + held_height / 2
-            return HandTarget(point, _horizontal(point - shoulder), relation, obj)
-        approach = _horizontal(anchor - shoulder)
+            # An empty hand hovers 15 cm over the top; a held object is carried with its
+            # bottom 4 cm over it, so that letting go sets it down rather than drops it.
+            point[2] += (HELD_ABOVE + held_height / 2) if held_height else ABOVE
+            return HandTarget(point, horizontal(point - shoulder), relation, obj)
+        approach = horizontal(anchor - shoulder)
         radius = min(body.size[0], body.size[1]) / 2
         if relation == "inFrontOf-Generally" or relation.startswith("inFrontOf"):
             point = anchor - approach * (radius + PRE_GRASP)
         elif relation == "toTheSideOf":
             left = np.array([-approach[1], approach[0], 0.0])
+            support = self._support_under(anchor)
+            front = self.world.bodies[support].front if support else None
+            if front is not None:  # beside it along its support's front, so it stays on that top
+                along = np.array([-front[1], front[0], 0.0])
+                left = along if along @ left >= 0 else -along
             sign = 1.0 if _side(d, options or {}) == "left" else -1.0
             point = anchor + sign * left * (max(body.size[0], body.size[1]) + PRE_GRASP)
         else:  # inCenterOf, inReachOf: at the object
@@ -204,8 +228,15 @@ class Grounder:
         door = self.world.door_of(obj)
         if door is not None and body.kind != "object":
             # At a piece of furniture with a door, the door is what the arm will work: stand where
-            # the handle's arc (closed to open) is reachable.
-            point = (self.world.handle_point(door, 0.0) + self.world.handle_point(door, math.radians(80))) / 2
+            # the handle's whole arc (closed to open, and the pre-grasp before it) is reachable.
+            checks = []
+            for a in range(0, DOOR_ARC_DEG + 1, 10):
+                normal = self.world.door_normal(door, math.radians(a))
+                checks.append((self.world.handle_point(door, math.radians(a)), -normal))
+            handle, inward = checks[0]
+            checks.insert(0, (handle - inward * PRE_GRASP, inward))
+            point = np.mean([c[0] for c in checks], axis=0)
+            return ReachGoal(point, obj, relation, tuple(checks))
         elif body.kind == "furniture":
             toward = np.array([base_xy[0], base_xy[1], 0.0])
             point = self._top_point(obj, toward)
@@ -215,7 +246,7 @@ class Grounder:
         return ReachGoal(point, obj, relation)
 
 
-def _horizontal(v) -> np.ndarray:
+def horizontal(v) -> np.ndarray:
     v = np.array(v, dtype=float)
     v[2] = 0.0
     n = float(np.linalg.norm(v))

@@ -1,12 +1,13 @@
 """Pictures of a run: `--snapshot out.png` (the final scene) and `--record out.gif|.mp4`.
 
 Frames are rendered offscreen by PyBullet's TinyRenderer (a software
-rasteriser: no display, no GPU), from a fixed camera that looks down at the
-whole scene at 45 degrees from the room's -y side, so every picture of a
-world frames it alike. GIF and PNG are written with Pillow; MP4 is piped
-through `ffmpeg` when it is on PATH, and is otherwise refused up front
-with a diagnostic (rather than after a whole run). Rendering is
-deterministic (no lighting noise), so two runs give identical pictures.
+rasteriser: no display, no GPU), from a fixed camera 55 degrees above the
+floor, turned 30 degrees from the room's -y side, at a distance that fits
+every body in, so every picture of a world frames it alike. GIF and PNG
+are written with Pillow; MP4 is piped through `ffmpeg` when it is on PATH,
+and is otherwise refused up front with a diagnostic (rather than after a
+whole run). Rendering is deterministic (no lighting noise), so two runs
+give identical pictures.
 """
 from __future__ import annotations
 
@@ -50,7 +51,7 @@ class Camera:
         target = (lo + hi) / 2
         target[2] = 0.4
         extent = float(np.max(hi[:2] - lo[:2]))
-        self.view = p.computeViewMatrixFromYawPitchRoll(target.tolist(), max(2.5, 1.1 * extent), 0.0, -50.0, 0.0, 2,
+        self.view = p.computeViewMatrixFromYawPitchRoll(target.tolist(), max(3.0, 1.45 * extent), 30.0, -55.0, 0.0, 2,
                                                         physicsClientId=client)
         self.projection = p.computeProjectionMatrixFOV(55.0, WIDTH / HEIGHT, 0.05, 30.0, physicsClientId=client)
 

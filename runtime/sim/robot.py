@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from runtime.robots import URDF_PATH, RobotSpec
+from runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec
 
 FINGER_FRICTION = 1.5
 CONTACT_DISTANCE = 1e-3   # m: a contact point this close (or penetrating) is a touch
@@ -45,8 +45,11 @@ class SimRobot:
         self.client = client_id
         self.control_dt = control_dt
         self.spec = spec or RobotSpec.from_urdf(urdf_path)
-        self.body_id = p.loadURDF(str(self.spec.urdf_path), useFixedBase=True,
-                                  flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client_id)
+        try:
+            self.body_id = p.loadURDF(str(self.spec.urdf_path), useFixedBase=True,
+                                      flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client_id)
+        except p.error as exc:
+            raise RobotDescriptionError(f"PyBullet cannot load the robot: {exc}", self.spec.urdf_path) from exc
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
         for i in range(p.getNumJoints(self.body_id, physicsClientId=client_id)):

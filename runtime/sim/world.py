@@ -1,7 +1,8 @@
 """Semantic environment map -> PyBullet scene.
 
 Every posed object of the map (semantic_map.py) becomes a body: furniture a
-static box standing on the floor, a small object (all sides under 35 cm) a
+static box standing on the floor (or, 60 cm or more above it, wall-mounted
+where the map puts it), a small object (all sides under 35 cm) a
 dynamic body (a cylinder when its class names a bottle, cup, can, glass or
 mug) resting on whatever furniture is under it, and a door a thin panel on a
 revolute joint of the furniture it is `hingedTo` (or a part of).  Maps are
@@ -26,6 +27,7 @@ from compiler.ir import local_name
 from .semantic_map import MapObject, SemanticMap
 
 SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
+MOUNTED = 0.6  # m: furniture whose bottom is higher above the floor is wall-mounted and stays up
 DOOR_THICKNESS = 0.02  # maps give doors depth 0
 DOOR_OPEN_LIMIT = math.radians(110)
 HANDLE_BAR = (0.015, 0.10)  # m: thickness and length of a door's handle bar
@@ -198,17 +200,19 @@ class World:
         return [iri for iri in sorted(self.bodies)
                 if wanted & set(self.bodies[iri].types) or iri in wanted]
 
-    def obstacles(self, exclude: tuple[str, ...] = ()) -> list[tuple[float, float, float, float, float]]:
+    def obstacles(self, exclude: tuple[str, ...] = (), swing: bool = True) -> list[tuple[float, float, float, float, float]]:
         """Footprints the base must keep clear of, as placement wants them:
-        (cx, cy, half_w, half_d, yaw). Furniture is its box; a door is the
-        whole area its panel sweeps from closed to fully open (it may be opened
-        while the robot stands there). Same order as `obstacle_names()`."""
-        return [box for _, box in self._obstacles(exclude)]
+        (cx, cy, half_w, half_d, yaw). Furniture is its box; a door, with
+        `swing`, the whole area its panel sweeps from closed to fully open
+        (the robot should not stand where a door may swing), else the panel
+        as it is now (what the base would bump into on its way). Same order
+        as `obstacle_names()`."""
+        return [box for _, box in self._obstacles(exclude, swing)]
 
     def obstacle_names(self, exclude: tuple[str, ...] = ()) -> list[str]:
-        return [name for name, _ in self._obstacles(exclude)]
+        return [name for name, _ in self._obstacles(exclude, False)]
 
-    def _obstacles(self, exclude):
+    def _obstacles(self, exclude, swing):
         out = []
         for iri in sorted(self.bodies):
             b = self.bodies[iri]
@@ -218,11 +222,15 @@ class World:
                 pos, _ = self.pose(iri)
                 yaw = math.atan2(b.rotation[1, 0], b.rotation[0, 0])
                 out.append((iri, (float(pos[0]), float(pos[1]), b.size[0] / 2, b.size[1] / 2, yaw)))
-            else:
+            elif swing:
                 hinge, _ = self.hinge_frame(iri)
                 pts = [hinge] + [self.handle_point(iri, a) for a in np.linspace(0.0, DOOR_OPEN_LIMIT, 12)]
                 lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
                 c, h = (lo + hi) / 2, (hi - lo) / 2 + 0.02
+                out.append((iri, (float(c[0]), float(c[1]), float(h[0]), float(h[1]), 0.0)))
+            else:
+                lo, hi = self.aabb(iri)
+                c, h = (lo + hi) / 2, (hi - lo) / 2
                 out.append((iri, (float(c[0]), float(c[1]), float(h[0]), float(h[1]), 0.0)))
         return out
 
@@ -301,11 +309,13 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
         size = tuple(max(s, 0.02) for s in o.size)
         center = np.array([r[3] for r in o.pose[:3]])
         half_z = float((np.abs(rot) @ np.array(size))[2] / 2)
-        if abs(center[2] - half_z) > 0.01:
+        gap = center[2] - half_z  # between the floor and the furniture's bottom
+        if -0.01 > gap or 0.01 < gap < MOUNTED:
             reporter.note("N0701", f"{o.name} stands on the floor: centre height {center[2]:.3f} m "
                           f"-> {half_z:.3f} m", o.span)
             center[2] = half_z
-        _add_furniture(world, o, center, rot, size, doors_by_carrier.get(o.iri, []), parts_of, reporter)
+        map_center = np.array([r[3] for r in o.pose[:3]])
+        _add_furniture(world, o, center, rot, size, doors_by_carrier.get(o.iri, []), parts_of, reporter, map_center)
 
     # Then small objects, settled onto the highest furniture beneath them.
     for o in posed:
@@ -315,7 +325,7 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
     return world
 
 
-def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_of, reporter) -> None:
+def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_of, reporter, map_center) -> None:
     p, cid = world.p, world.client
     orn = quat_from_matrix(rot)
     half = [s / 2 for s in size]
@@ -328,7 +338,7 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
                                               "type", "axis")}
     door_bodies = []
     for door in sorted(doors, key=lambda d: d.iri):
-        placed = _place_door(o, center, rot, size, door, parts_of.get(door.iri, []), reporter)
+        placed = _place_door(o, map_center, rot, size, door, parts_of.get(door.iri, []), reporter)
         if placed is None:
             continue
         hinge_local, panel_local, dsize, sign, handle_local = placed
@@ -371,6 +381,8 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
 def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, reporter):
     """Hinge and panel of a door in the carrier's frame, snapped onto the carrier's face.
 
+    `center` is the carrier's centre as the map gives it, so a door keeps its
+    place on its carrier when the carrier is settled onto the floor.
     The face is the one whose normal the door's own x axis (its thin side)
     points along; the panel is moved along the face until it fits; the hinge
     is the HingedJoint part's edge when the map poses one, else the panel's
@@ -395,7 +407,7 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
     snapped[axis] = side * (half[axis] + DOOR_THICKNESS / 2 + 0.002)
     snapped[along] = float(np.clip(local[along], -(half[along] - width / 2), half[along] - width / 2))
     snapped[2] = float(np.clip(local[2], -(half[2] - height / 2), half[2] - height / 2))
-    if np.linalg.norm(snapped[:3] - local[:3]) > 0.01:
+    if np.linalg.norm(snapped - local) > 0.02:  # more than the panel's own thickness
         reporter.note("N0702", f"door {door.name} placed onto the face of {carrier.name} "
                       f"(moved {np.linalg.norm(snapped - local) * 100:.1f} cm)", door.span)
     hinge_pose = [q for q in parts if q.is_a("Hinge", "Joint") or "hinge" in q.name.lower()]

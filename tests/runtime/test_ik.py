@@ -66,15 +66,20 @@ def test_quaternion_and_matrix_targets_are_the_same(ik):
 def test_unreachable_target_is_reported_not_raised(ik):
     res = ik.solve((0, 0, 0), (2.0, 0.0, 0.9), tool_rotation((1, 0, 0)))
     assert not res.converged
-    assert res.position_error_m > 0.5            # 2 m away, the arm is 0.95 m long
-    assert "did not converge" in res.reason and "cm" in res.reason
+    # the target is 1.88 m from the shoulder, the stretched arm 0.955 m long:
+    # the tool stays (at least, and with the arm stretched, about) 0.93 m away
+    gap = math.dist((2.0, 0.0, 0.9), np.array(ik.spec.shoulder_offset)) - ik.spec.arm_length
+    assert res.position_error_m >= gap - 1e-3
+    assert res.closest_position_m == pytest.approx(gap, abs=0.01)
+    assert "did not converge" in res.reason and "out of reach" in res.reason
     assert in_limits(ik.spec, res.q)
 
 
 def test_unreachable_orientation_is_reported(ik):
     # the tool pointing back at the robot's own chest, right in front of it
     res = ik.solve((0, 0, 0), (0.45, 0.0, 1.0), tool_rotation((-1, 0, 0)))
-    assert not res.converged and res.reason
+    assert not res.converged
+    assert res.closest_position_m < 1e-3 and "not with this orientation" in res.reason
 
 
 def test_solve_is_deterministic(ik):

@@ -82,10 +82,16 @@ def test_least_travel_stays_put_when_the_start_already_reaches():
 def test_enclosed_target_fails_with_a_reason():
     walls = [(2.0, 0.9, 1.0, 0.05, 0.0), (2.0, -0.9, 1.0, 0.05, 0.0),
              (1.05, 0.0, 0.05, 1.0, 0.0), (2.95, 0.0, 0.05, 1.0, 0.0)]
-    res = base_pose_for((2.0, 0.0, 0.9), SPEC, walls + [TABLE], start=(0.0, 0.0, 0.0))
+    far = (8.0, 8.0, 0.5, 0.5, 0.0)
+    names = ["north wall", "south wall", "west wall", "east wall", "table", "far cupboard"]
+    res = base_pose_for((2.0, 0.0, 0.9), SPEC, walls + [TABLE, far], start=(0.0, 0.0, 0.0), names=names)
     assert not res.ok
-    assert res.reason.startswith("no base pose reaches (2.00, 0.00, 0.90)")
-    assert "collides" in res.reason
+    assert res.reason.startswith("no base pose reaches (2.00, 0.00, 0.90): every base pose within the "
+                                 "arm's reach collides with ")
+    # the boxes that block are named, the one far away is not
+    assert all(n in res.reason for n in names[:5]) and "far cupboard" not in res.reason
+    # and the base stays where it was
+    assert res.pose == (0.0, 0.0, 0.0)
 
 
 def test_target_in_the_middle_of_a_large_table_is_out_of_reach():
@@ -139,3 +145,32 @@ def test_any_pose_found_is_exactly_valid_and_really_reaches(ik, cx, cy, yaw, u, 
         # from the edge) has the target within its 0.64+ m reach
         depth = -box_distance(target[0], target[1], table)
         assert depth > 0.3, res.reason
+
+
+def _brute_force_least_travel(target, obstacles, start, side):
+    """The least travel cost over a dense grid of exactly valid poses (2.5 cm, 2 deg)."""
+    from runtime.motion.placement import _valid_mask
+
+    span = SPEC.reach_max + SPEC.shoulder_offset[0]
+    xs = np.arange(target[0] - span, target[0] + span, 0.025)
+    ys = np.arange(target[1] - span, target[1] + span, 0.025)
+    yaws = np.radians(np.arange(-180, 180, 2.0))
+    gx, gy, gyaw = np.meshgrid(xs, ys, yaws, indexing="ij")
+    poses = np.column_stack([gx.ravel(), gy.ravel(), gyaw.ravel()])
+    ok = _valid_mask(poses, target, SPEC, obstacles, side, 0.05)
+    p = poses[ok]
+    costs = (p[:, 0] - start[0]) ** 2 + (p[:, 1] - start[1]) ** 2 + 0.2 * (1 - np.cos(p[:, 2] - start[2]))
+    return float(costs.min()) if len(costs) else math.inf
+
+
+@pytest.mark.parametrize("target, obstacles, start, side", [
+    ((1.75, 0.3, 0.85), [TABLE], (0.0, 0.0, 0.0), "front"),
+    ((2.0, 0.3, 0.8), [TABLE], (0.0, 0.0, 0.0), "left"),          # a thin feasible sliver west of the table
+    ((1.7, -0.2, 0.9), [TABLE, (1.0, -0.6, 0.3, 0.3, 0.4)], (3.5, 1.0, 2.0), "front"),
+    ((0.5, 0.0, 0.8), [], (0.0, 0.0, math.pi), "right"),
+])
+def test_least_travel_is_at_least_as_good_as_a_dense_search(target, obstacles, start, side):
+    res = base_pose_for(target, SPEC, obstacles, start=start, side=side)
+    assert res.ok, res.reason
+    cost = (res.x - start[0]) ** 2 + (res.y - start[1]) ** 2 + 0.2 * (1 - math.cos(res.yaw - start[2]))
+    assert cost <= _brute_force_least_travel(target, obstacles, start, side) + 1e-3

@@ -292,3 +292,13 @@ def test_bad_urdf_is_a_located_error(tmp_path: Path):
         RobotSpec.from_urdf(other)
     with pytest.raises(RobotDescriptionError, match="cannot read"):
         RobotSpec.from_urdf(tmp_path / "absent.urdf")
+
+
+def test_bad_joint_limit_is_located_at_its_joint(tmp_path: Path):
+    text = URDF_PATH.read_text().replace('<limit lower="-50"', '<limit lower="fifty"', 1)
+    bad = tmp_path / "bad_limit.urdf"
+    bad.write_text(text)
+    with pytest.raises(RobotDescriptionError, match="base_x_joint: bad <limit>") as err:
+        RobotSpec.from_urdf(bad)
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if 'name="base_x_joint"' in s)
+    assert err.value.line == line

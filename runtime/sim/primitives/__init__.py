@@ -196,7 +196,7 @@ def gripper_to(sim, width, timeout=2.0):
         now = sim.robot.gripper_width()
         still = still + sim.dt if abs(now - last) < 2e-5 else 0.0
         last = now
-        if abs(now - width) < 0.002 or still > 0.15:
+        if abs(now - width) < 0.002 or still > 0.3:  # squeezed fingers stick a moment before they move
             return
 
 

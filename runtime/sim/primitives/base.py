@@ -17,7 +17,8 @@ import math
 import numpy as np
 
 from compiler.ir import local_name
-from runtime.motion.placement import base_pose_for, box_distance
+from runtime.motion.ik import tool_rotation
+from runtime.motion.placement import PlacementResult, base_pose_for, box_distance
 from runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
 from runtime.sim.robot import yaw_error
 
@@ -41,7 +42,7 @@ class MoveBase(Primitive):
             raise Failure(str(exc)) from None
         side = str(self.request.options.get("side", "front"))
         side = side if side in ("front", "left", "right") else "front"
-        result = _timed(sim, "placement", base_pose_for, goal.point, sim.spec, sim.world.obstacles(), start, side)
+        result = self._place(goal, start, side)
         if not result.ok:
             raise Failure(f"{local_name(d.value)} ({goal.relation} {local_name(goal.reference)}): {result.reason}")
         self.goal = (result.x, result.y, unwrap_to(result.yaw, start[2]))
@@ -54,10 +55,41 @@ class MoveBase(Primitive):
         except TrajectoryError as exc:
             raise Failure(f"no base trajectory: {exc}") from None
 
+    def _place(self, goal, start, side):
+        """casadi placement; when the goal lists tool poses the arm must also reach
+        (a door's handle arc), the first candidate (margin growing, then the other
+        sides) from which the IK reaches them all."""
+        sim = self.sim
+        obstacles = sim.world.obstacles()
+        if not goal.checks:
+            return _timed(sim, "placement", base_pose_for, goal.point, sim.spec, obstacles, start, side)
+        first = None
+        sides = [side] + [s for s in ("front", "right", "left") if s != side]
+        for s in sides:
+            for margin in (0.05, 0.1, 0.15):
+                result = _timed(sim, "placement", base_pose_for, goal.point, sim.spec, obstacles, start, s,
+                                margin=margin)
+                first = first or result
+                if result.ok and self._reaches_all(result.pose, goal.checks):
+                    return result
+        if first.ok:
+            return PlacementResult(False, *start, reason="from no base pose near it does the arm reach the "
+                                                         "whole path of the handle")
+        return first
+
+    def _reaches_all(self, pose, checks) -> bool:
+        q = np.array(self.sim.spec.home_arm_q)
+        for point, approach in checks:
+            r = _timed(self.sim, "ik", self.sim.ik.solve, pose, point, tool_rotation(approach), q)
+            if not r.converged:
+                return False
+            q = r.q
+        return True
+
     def _blocked(self, start, goal) -> str:
         """The furniture the footprint would cross on the straight way, or ''."""
         names = self.sim.world.obstacle_names()
-        boxes = self.sim.world.obstacles()
+        boxes = self.sim.world.obstacles(swing=False)
         r = self.sim.spec.footprint_radius
         n = max(2, int(math.hypot(goal[0] - start[0], goal[1] - start[1]) / 0.05))
         for k in range(1, n + 1):

@@ -6,7 +6,7 @@ point of the panel, so the handle's path is a circle about the hinge axis
 and the panel's normal turns with it (World.handle_point / door_normal at
 any angle). Everything is solved in plan(), before the arm moves: IK for a
 pre-grasp pose 10 cm out from the handle, a straight approach, and one IK
-solution every 6 degrees of the arc (tool facing the panel, fingers across
+solution every 7 degrees of the arc (tool facing the panel, fingers across
 the bar). The run: open the fingers, approach, close on the bar, hold the
 panel at the handle (a point-to-point constraint between the tool and the
 door, the simulated grip), follow the arc, let go and back off. Success is
@@ -22,13 +22,13 @@ import numpy as np
 from compiler.ir import local_name
 from runtime.motion.ik import as_rotation, tool_rotation
 
-from ..grounding import GroundingFailure
-from . import Failure, Primitive, follow_waypoints, gripper_to, line_waypoints
+from ..grounding import DOOR_ARC_DEG, GroundingFailure
+from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik
 
-OPEN_TO = math.radians(80)
+OPEN_TO = math.radians(DOOR_ARC_DEG)
 OPEN_ENOUGH = math.radians(60)
 CLOSED_ENOUGH = math.radians(5)
-ARC_STEP = math.radians(6)
+ARC_STEP = math.radians(7)
 PRE = 0.10
 
 
@@ -56,8 +56,7 @@ class OpenDoor(Primitive):
         normal = world.door_normal(door)
         rot = tool_rotation(-normal)
         pre = handle + normal * PRE
-        here, _ = sim.robot.tool_pose()
-        self.to_pre = line_waypoints(sim, here, pre, rot, step=0.08)
+        self.to_pre = [np.array(solve_ik(sim, pre, rot))]
         self.approach = self._chain(pre, handle, rot)
         n = max(1, int(math.ceil(abs(self.goal - a0) / ARC_STEP)))
         self.arc = []
@@ -110,12 +109,18 @@ class OpenDoor(Primitive):
         sim.let_go_door()
         yield from gripper_to(sim, sim.spec.gripper_max_opening)
         here, quat = sim.robot.tool_pose()
-        try:
-            back = line_waypoints(sim, here, self.retreat_to, as_rotation(quat), step=0.05)
+        rot = as_rotation(quat)
+        over = self.retreat_to.copy()
+        over[2] = max(over[2], world.aabb(self.door)[1][2] + 0.15)
+        try:  # back off, rise over the door, then park: the way back must not sweep the door shut
+            back = line_waypoints(sim, here, self.retreat_to, rot, step=0.05)
+            back += line_waypoints(sim, self.retreat_to, over, rot, step=0.08) if over[2] > self.retreat_to[2] else []
         except Failure:
-            back = []  # backing off is a courtesy; the door is what the step is about
+            back = []
         if back:
             yield from follow_waypoints(sim, back)
+        # Park the arm, so that driving away does not sweep the open door shut.
+        yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
         angle = world.door_angle(self.door)
         if not self._done(angle):
             raise Failure(f"door {local_name(self.door)} is at {math.degrees(angle):.0f} deg, "

@@ -10,15 +10,12 @@ it (the corpus's OpenGripperForHandover); release is the same.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from compiler.ir import local_name
 
 from ..grounding import GroundingFailure
 from . import Failure, Primitive, gripper_to
 
 CLOSE_TIMEOUT = 3.0
-BETWEEN = 0.06  # m: an object's centre this close to the tool frame is between the fingers
 
 
 class OpenGripper(Primitive):

@@ -18,7 +18,7 @@ from compiler.ir import local_name
 from runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import GroundingFailure
-from . import Failure, Primitive, follow_waypoints, gripper_to, line_waypoints, solve_ik, follow_arm, tool_error
+from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik, tool_error
 
 SETTLE = 0.5  # s after letting go
 

@@ -18,10 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from runtime.motion.ik import tool_rotation
+import math
 
-from ..grounding import GroundingFailure
-from . import Failure, Primitive, arm_to, follow_arm, follow_waypoints, line_waypoints, solve_ik, tool_error
+from runtime.motion.ik import as_rotation, tool_rotation
+
+from ..grounding import GroundingFailure, HandTarget, horizontal
+from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, Primitive, arm_to, follow_arm, follow_waypoints,
+               line_waypoints, solve_ik, tool_error)
 
 STRAIGHT_BELOW = 0.20  # m
 LIFT = 0.12  # m
@@ -37,9 +40,8 @@ class Reach(Primitive):
                                                   self.request.options, sim.held_height())
             else:
                 obj = sim.grounder.object(designators)
-                from ..grounding import HandTarget, _horizontal
                 pos = sim.world.center(obj)
-                target = HandTarget(pos, _horizontal(pos - sim.shoulder()), "inCenterOf", obj)
+                target = HandTarget(pos, horizontal(pos - sim.shoulder()), "inCenterOf", obj)
         except GroundingFailure as exc:
             raise Failure(str(exc)) from None
         self.target = target
@@ -68,9 +70,6 @@ class Reach(Primitive):
 
 
 def _check(sim, position, rotation) -> None:
-    import math
-
-    from . import REACH_ANGLE_TOL, REACH_POSITION_TOL
     err, ang = tool_error(sim, position, rotation)
     if err > REACH_POSITION_TOL or ang > REACH_ANGLE_TOL:
         raise Failure(f"arm stopped {err * 100:.1f} cm and {math.degrees(ang):.1f} deg from the target (blocked?)")
@@ -87,7 +86,6 @@ class Lift(Primitive):
             if obj != sim.holding:
                 raise Failure(f"cannot lift {obj.rsplit('#', 1)[-1]}: the gripper does not hold it")
         pos, quat = sim.robot.tool_pose()
-        from runtime.motion.ik import as_rotation
         self.rotation = as_rotation(quat)
         self.goal = pos + np.array([0.0, 0.0, LIFT])
         self.waypoints = line_waypoints(sim, pos, self.goal, self.rotation, step=0.04)

@@ -1,0 +1,136 @@
+"""Manchester parsing speed: ours (lark LALR + the OWL -> RDF mapping) side by
+side with py-horned-owl (a Rust parser) on the same generated files, in the
+same run. Prints a markdown table.
+
+    python3 benchmarks/parse.py [--sizes 10K,100K,1M,10M] [--repeat 3]
+
+Each file is a RoboEarth-like ontology (recipes with subAction/ordering
+restrictions, ordering individuals with facts, annotated classes, data
+properties with facets) grown to the target size. Times are the best of
+`--repeat` runs; ours includes building the rdflib graph, theirs building
+horned-owl's ontology (it does not produce RDF).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from compiler.diagnostics import Reporter  # noqa: E402
+from compiler.frontend.manchester import parse_manchester, parser  # noqa: E402
+
+HEADER = """Prefix: : <http://knowrob.org/kb/bench.owl#>
+Prefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>
+Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>
+Prefix: rdfs: <http://www.w3.org/2000/01/rdf-schema#>
+Prefix: owl: <http://www.w3.org/2002/07/owl#>
+
+Ontology: <http://knowrob.org/kb/bench.owl>
+
+ObjectProperty: knowrob:subAction
+ObjectProperty: knowrob:orderingConstraints
+ObjectProperty: knowrob:occursBeforeInOrdering
+ObjectProperty: knowrob:occursAfterInOrdering
+ObjectProperty: knowrob:objectActedOn
+DataProperty: knowrob:widthOfObject
+AnnotationProperty: rdfs:comment
+
+"""
+
+RECIPE = """Class: :Recipe{n}
+    Annotations:
+        rdfs:comment "Recipe number {n}, with \\"quotes\\""@en
+    SubClassOf:
+        knowrob:Action,
+        knowrob:subAction some :Grasp{n},
+        knowrob:subAction some (:Reach{n} and (knowrob:objectActedOn some :Bottle{n})),
+        knowrob:subAction only (:Grasp{n} or :Reach{n}),
+        knowrob:orderingConstraints value :Order{n},
+        knowrob:widthOfObject some xsd:decimal[>= 0.0, < 2.5]
+
+Individual: :Order{n}
+    Types:
+        knowrob:PartialOrdering-Strict
+    Facts:
+        knowrob:occursBeforeInOrdering :Grasp{n},
+        knowrob:occursAfterInOrdering :Reach{n}
+
+Class: :Grasp{n}
+    SubClassOf:
+        knowrob:Action
+
+"""
+
+
+def generate(size: int) -> str:
+    parts = [HEADER]
+    total, n = len(HEADER), 0
+    while total < size:
+        chunk = RECIPE.replace("{n}", str(n))
+        parts.append(chunk)
+        total += len(chunk)
+        n += 1
+    return "".join(parts)
+
+
+def best(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def parse_size(text: str) -> int:
+    text = text.upper().rstrip("B")
+    scale = {"K": 10**3, "M": 10**6}.get(text[-1], 1)
+    return int(float(text.rstrip("KM")) * scale)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", default="10K,100K,1M,10M")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    try:
+        import pyhornedowl
+    except ImportError:
+        pyhornedowl = None
+    t = time.perf_counter()
+    parser()
+    build = time.perf_counter() - t
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label in args.sizes.split(","):
+            text = generate(parse_size(label))
+            path = os.path.join(tmp, f"bench-{label}.omn")
+            Path(path).write_text(text, encoding="utf-8")
+            repeat = 1 if len(text) > 2_000_000 else args.repeat
+
+            def ours():
+                reporter = Reporter()
+                graph, _ = parse_manchester(path, text, reporter)
+                assert not reporter.diagnostics, reporter.render()
+                return graph
+
+            triples = len(ours())
+            t_ours = best(ours, repeat)
+            t_theirs = best(lambda: pyhornedowl.open_ontology(path, "omn"), repeat) if pyhornedowl else float("nan")
+            rows.append((label, len(text), triples, t_ours, t_theirs))
+    print(f"grammar load (lark cache): {build * 1000:.0f} ms\n")
+    print("| size | bytes | triples | ours (s) | py-horned-owl (s) | ratio | ours MB/s | ours µs/KB |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for label, size, triples, a, b in rows:
+        print(f"| {label} | {size} | {triples} | {a:.3f} | {b:.4f} | {a / b:.1f}x | {size / a / 1e6:.2f} "
+              f"| {a / size * 1e9:.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

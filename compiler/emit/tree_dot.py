@@ -1,0 +1,66 @@
+"""The behaviour tree as Graphviz DOT, for `--emit dot|svg` beside the recipe.
+
+`tree_dot_lines(tree)` returns the body of a DOT cluster (node and edge
+statements, no braces), so emit/dot.py can place it in a `subgraph
+cluster_tree { ... }` next to the recipe's own graph; `tree_dot(tree)` is a
+complete digraph of the tree alone. Node ids are numbered in tree order with
+a prefix, so the text is deterministic and cannot clash with the recipe's.
+Shapes follow py_trees' dot rendering: sequences boxes (->), parallels
+parallelograms (=>), decorators ellipses, primitives rounded boxes, WaitFor
+notes, abstract actions dashed red.
+"""
+from __future__ import annotations
+
+import py_trees
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def _style(node) -> tuple[str, str]:
+    from runtime import leaves
+
+    if isinstance(node, leaves.PrimitiveAction):
+        args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
+                         for r, ds in node.defaults.items())
+        label = f"{node.name}\n{node.primitive}" + (f"\n{args}" if args else "")
+        return label, 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
+    if isinstance(node, leaves.AbstractAction):
+        return f"{node.name}\n(abstract)", 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
+    if isinstance(node, leaves.WaitFor):
+        return f"WaitFor\n{';'.join(node.steps)}", 'shape=note, style=filled, fillcolor="#fff4d0"'
+    if isinstance(node, leaves.SimTimeout):
+        return f"Timeout {node.seconds:g} s", "shape=ellipse"
+    if isinstance(node, py_trees.decorators.Retry):
+        return f"Retry x{node.num_failures}", "shape=ellipse"
+    recipe = getattr(node, "recipe_name", None)
+    suffix = "" if recipe is None or recipe == node.name else f"\n(recipe {recipe})"
+    if isinstance(node, py_trees.composites.Parallel):
+        return f"=> {node.name}{suffix}", 'shape=parallelogram, style=filled, fillcolor="#ffd9b3"'
+    return f"-> {node.name}{suffix}", 'shape=box, style=filled, fillcolor="#d9e5ff"'
+
+
+def tree_dot_lines(tree, prefix: str = "bt") -> list[str]:
+    """Node and edge statements of the tree (a BehaviourTree or its root)."""
+    root = getattr(tree, "root", tree)
+    lines: list[str] = []
+    counter = [0]
+
+    def visit(node) -> str:
+        ident = f"{prefix}{counter[0]}"
+        counter[0] += 1
+        label, style = _style(node)
+        lines.append(f"{ident} [label={_quote(label)}, {style}];")
+        for child in node.children:
+            lines.append(f"{ident} -> {visit(child)};")
+        return ident
+
+    visit(root)
+    return lines
+
+
+def tree_dot(tree, name: str = "tree") -> str:
+    """A complete DOT digraph of the tree."""
+    body = "\n".join("  " + line for line in tree_dot_lines(tree))
+    return f'digraph {_quote(name)} {{\n  node [fontname="Helvetica"];\n{body}\n}}\n'

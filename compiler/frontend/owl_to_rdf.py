@@ -1,0 +1,558 @@
+"""Manchester frames -> RDF triples, by the W3C OWL 2 mapping to RDF graphs
+(https://www.w3.org/TR/owl2-mapping-to-rdf/, tables 1 and 3-16).
+
+Two passes over the frames `manchester.py` built:
+ 1. declarations: every frame declares its subject (`Class: C` declares the
+    class C, ...); together with `declared` (the imports' entities) they tell
+    object from data properties, which the syntax cannot;
+ 2. axioms: each section item becomes its axiom's main triple, reified with
+    `owl:Axiom` when annotated; restrictions, lists and n-ary axioms become
+    blank nodes numbered in source order, so one input gives one graph.
+
+Decisions the spec leaves open are documented in docs/manchester.md: entities
+of the rdf:, rdfs:, xsd: and owl: vocabularies are built in and get no
+declaration triples; `p exactly 1 owl:Thing` / `rdfs:Literal` is the
+unqualified cardinality (as in the OWL API); a symmetric axiom written in both
+frames (`A EquivalentTo: B` and `B EquivalentTo: A`) is one axiom.
+"""
+from __future__ import annotations
+
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.namespace import OWL, RDF, RDFS, XSD
+from rdflib.term import Node
+
+from ..diagnostics import Span
+
+RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
+BUILTIN_DATATYPES = {RDFS.Literal, RDF.PlainLiteral, RDF.XMLLiteral, RDF.langString, RDF.HTML, OWL.real,
+                     OWL.rational}
+DECLARATION_TYPES = {
+    "Class": OWL.Class, "ObjectProperty": OWL.ObjectProperty, "DataProperty": OWL.DatatypeProperty,
+    "AnnotationProperty": OWL.AnnotationProperty, "Datatype": RDFS.Datatype, "Individual": OWL.NamedIndividual,
+}
+KIND_OF_FRAME = {"Class": "Class", "ObjectProperty": "ObjectProperty", "DataProperty": "DataProperty",
+                 "AnnotationProperty": "AnnotationProperty", "Datatype": "Datatype", "Individual": "NamedIndividual"}
+CHARACTERISTICS = {
+    "Functional": OWL.FunctionalProperty, "InverseFunctional": OWL.InverseFunctionalProperty,
+    "Reflexive": OWL.ReflexiveProperty, "Irreflexive": OWL.IrreflexiveProperty,
+    "Symmetric": OWL.SymmetricProperty, "Asymmetric": OWL.AsymmetricProperty, "Transitive": OWL.TransitiveProperty,
+}
+# Which sections each property frame may have (spec section 2.4).
+PROPERTY_SECTIONS = {
+    "ObjectProperty": {"Annotations", "Domain", "Range", "Characteristics", "SubPropertyOf", "EquivalentTo",
+                       "DisjointWith", "InverseOf", "SubPropertyChain"},
+    "DataProperty": {"Annotations", "Domain", "Range", "Characteristics", "SubPropertyOf", "EquivalentTo",
+                     "DisjointWith"},
+    "AnnotationProperty": {"Annotations", "Domain", "Range", "SubPropertyOf"},
+}
+RESTRICTION_VALUE = {"some": OWL.someValuesFrom, "only": OWL.allValuesFrom}
+CARDINALITY = {"min": (OWL.minCardinality, OWL.minQualifiedCardinality),
+               "max": (OWL.maxCardinality, OWL.maxQualifiedCardinality),
+               "exactly": (OWL.cardinality, OWL.qualifiedCardinality)}
+SYMMETRIC = {OWL.equivalentClass, OWL.disjointWith, OWL.equivalentProperty, OWL.propertyDisjointWith,
+             OWL.sameAs, OWL.differentFrom, OWL.inverseOf}
+
+
+MAX_DEPTH = 400  # nested expressions; deeper ones would hit Python's recursion limit
+
+
+# rdflib resolves `OWL.x` through a __getattr__ on every use: resolve once.
+OWL_AllDifferent = OWL.AllDifferent
+OWL_AllDisjointClasses = OWL.AllDisjointClasses
+OWL_AllDisjointProperties = OWL.AllDisjointProperties
+OWL_Annotation = OWL.Annotation
+OWL_Axiom = OWL.Axiom
+OWL_Class = OWL.Class
+OWL_NegativePropertyAssertion = OWL.NegativePropertyAssertion
+OWL_Ontology = OWL.Ontology
+OWL_Restriction = OWL.Restriction
+OWL_Thing = OWL.Thing
+OWL_annotatedProperty = OWL.annotatedProperty
+OWL_annotatedSource = OWL.annotatedSource
+OWL_annotatedTarget = OWL.annotatedTarget
+OWL_assertionProperty = OWL.assertionProperty
+OWL_complementOf = OWL.complementOf
+OWL_datatypeComplementOf = OWL.datatypeComplementOf
+OWL_differentFrom = OWL.differentFrom
+OWL_disjointUnionOf = OWL.disjointUnionOf
+OWL_disjointWith = OWL.disjointWith
+OWL_equivalentClass = OWL.equivalentClass
+OWL_equivalentProperty = OWL.equivalentProperty
+OWL_hasKey = OWL.hasKey
+OWL_hasSelf = OWL.hasSelf
+OWL_hasValue = OWL.hasValue
+OWL_imports = OWL.imports
+OWL_intersectionOf = OWL.intersectionOf
+OWL_inverseOf = OWL.inverseOf
+OWL_members = OWL.members
+OWL_onClass = OWL.onClass
+OWL_onDataRange = OWL.onDataRange
+OWL_onDatatype = OWL.onDatatype
+OWL_onProperty = OWL.onProperty
+OWL_oneOf = OWL.oneOf
+OWL_propertyChainAxiom = OWL.propertyChainAxiom
+OWL_propertyDisjointWith = OWL.propertyDisjointWith
+OWL_sameAs = OWL.sameAs
+OWL_sourceIndividual = OWL.sourceIndividual
+OWL_targetIndividual = OWL.targetIndividual
+OWL_targetValue = OWL.targetValue
+OWL_unionOf = OWL.unionOf
+OWL_versionIRI = OWL.versionIRI
+OWL_withRestrictions = OWL.withRestrictions
+RDF_first = RDF.first
+RDF_nil = RDF.nil
+RDF_rest = RDF.rest
+RDF_type = RDF.type
+RDFS_Datatype = RDFS.Datatype
+RDFS_Literal = RDFS.Literal
+RDFS_domain = RDFS.domain
+RDFS_range = RDFS.range
+RDFS_subClassOf = RDFS.subClassOf
+RDFS_subPropertyOf = RDFS.subPropertyOf
+XSD_nonNegativeInteger = XSD.nonNegativeInteger
+
+
+class TooDeep(Exception):
+    pass
+
+
+def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+    mapper = _Mapper(doc, declared)
+    mapper.run()
+    return mapper.graph, mapper.spans
+
+
+class _Mapper:
+    def __init__(self, doc, declared: dict):
+        self.doc = doc
+        self.graph = Graph()
+        self._store_add = self.graph.store.add
+        self.spans: dict = {}
+        self.counter = 0
+        self.kinds: dict[URIRef, set[str]] = {}
+        for iri, kind in declared.items():
+            self.kinds.setdefault(URIRef(str(iri)), set()).add(kind)
+        self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
+        for prefix, ns in sorted(doc.prefixes.items()):
+            if not ns.startswith("urn:undefined-prefix:"):
+                self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
+
+    # ---------------------------------------------------------- utilities
+    def bnode(self, span: Span | None) -> BNode:
+        self.counter += 1
+        node = BNode(f"{self.doc.bnode_prefix}x{self.counter}")
+        if span is not None:
+            self.spans[node] = span
+        return node
+
+    def add(self, s, p, o) -> None:
+        # what Graph.add does, minus its type assertions (our nodes are rdflib terms)
+        self._store_add((s, p, o), self.graph, False)
+
+    def rdf_list(self, items: list, span: Span | None) -> Node:
+        head: Node = RDF_nil
+        nodes = [self.bnode(span) for _ in items]
+        for i, node in enumerate(nodes):
+            self.add(node, RDF_first, items[i])
+            self.add(node, RDF_rest, nodes[i + 1] if i + 1 < len(nodes) else RDF_nil)
+        return nodes[0] if nodes else head
+
+    def axiom(self, s, p, o, anns: list, span: Span) -> None:
+        """An axiom's main triple, reified with owl:Axiom when annotated."""
+        if p in SYMMETRIC and not isinstance(s, BNode) and not isinstance(o, BNode):
+            key = _annotation_key(anns)
+            if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
+                return
+            self.seen.add((s, p, o, key))
+        self.add(s, p, o)
+        self.spans.setdefault((s, p, o), span)
+        if anns:
+            x = self.bnode(span)
+            self.add(x, RDF_type, OWL_Axiom)
+            self.add(x, OWL_annotatedSource, s)
+            self.add(x, OWL_annotatedProperty, p)
+            self.add(x, OWL_annotatedTarget, o)
+            self.annotate(x, anns)
+
+    def annotate(self, subject, anns: list) -> None:
+        """TANN: each annotation on `subject`; annotations of annotations
+        reified with owl:Annotation."""
+        for _, prop, target, nested in anns:
+            value = target[3]
+            self.add(subject, prop[3], value)
+            if nested:
+                y = self.bnode(self.doc.node_span(prop))
+                self.add(y, RDF_type, OWL_Annotation)
+                self.add(y, OWL_annotatedSource, subject)
+                self.add(y, OWL_annotatedProperty, prop[3])
+                self.add(y, OWL_annotatedTarget, value)
+                self.annotate(y, nested)
+
+    def kind(self, uri) -> str | None:
+        kinds = self.kinds.get(uri, ())
+        for k in ("ObjectProperty", "DataProperty", "AnnotationProperty"):
+            if k in kinds:
+                return k
+        return None
+
+    def is_datatype(self, uri) -> bool:
+        return uri in BUILTIN_DATATYPES or str(uri).startswith(str(XSD)) or "Datatype" in self.kinds.get(uri, ())
+
+    # ------------------------------------------------------------- passes
+    def run(self) -> None:
+        doc = self.doc
+        declarations = []
+        for kind, kw, anns, subject, _ in doc.frames:
+            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
+                self.kinds.setdefault(subject[3], set()).add(KIND_OF_FRAME[kind])
+                declarations.append((kind, kw, anns, subject))
+        if doc.ontology:
+            self.guarded(self.header, doc.ontology[2])
+        elif doc.imports or doc.ontology_annotations:
+            self.guarded(self.header, (doc.imports or doc.ontology_annotations)[0][1])
+        for uri, tok in doc.first_mention.items():
+            self.spans[uri] = doc.span(tok)
+        framed: set = set()
+        for kind, kw, anns, subject in declarations:
+            uri = subject[3]
+            span = doc.node_span(subject)
+            if uri not in framed:
+                framed.add(uri)
+                self.spans[uri] = span  # the frame, not a mention before it
+            if not str(uri).startswith(RESERVED):
+                self.guarded(self.axiom, kw, uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
+            if anns:
+                doc.warning("W0103", "annotations before a frame's subject (an annotated declaration) are an "
+                            "OWL API extension", kw)
+        for frame in doc.frames:
+            self.guarded(getattr(self, "frame_" + frame[0]), frame[1], *frame[1:])
+
+    def guarded(self, fn, where, *args) -> None:
+        """Run one translation step; nesting too deep for Python's stack
+        (expressions, annotations on annotations) becomes a diagnostic."""
+        try:
+            fn(*args)
+        except (RecursionError, TooDeep):
+            self.doc.error("E0108", "expression nests too deeply to translate", where)
+
+    def header(self) -> None:
+        doc = self.doc
+        onto = None
+        if doc.ontology:
+            iri, version, kw = doc.ontology
+            onto = iri[3] if iri else self.bnode(doc.span(kw))
+            self.add(onto, RDF_type, OWL_Ontology)
+            self.spans.setdefault(onto, doc.span(kw, iri[2] if iri else kw))
+            if version:
+                self.add(onto, OWL_versionIRI, version[3])
+        if (doc.imports or doc.ontology_annotations) and onto is None:
+            onto = self.bnode(None)
+            self.add(onto, RDF_type, OWL_Ontology)
+        for imp in doc.imports:
+            self.add(onto, OWL_imports, imp[3])
+        if doc.ontology_annotations:
+            self.annotate(onto, doc.ontology_annotations)
+
+    # ------------------------------------------------------------- frames
+    def frame_Class(self, kw, anns, subject, sections) -> None:
+        doc = self.doc
+        named = subject[0] == "N"
+        if not named:
+            doc.warning("W0102", "a class expression as the subject of `Class:` (a general class axiom) is an "
+                        "OWL API extension", subject[1], subject[2])
+        for kw_tok, section, sec_anns, items in sections:
+            if section == "Annotations":
+                if self.need_named(subject, kw_tok):
+                    self.annotation_assertions(subject[3], items)
+            elif section in ("SubClassOf", "EquivalentTo", "DisjointWith"):
+                p = {"SubClassOf": RDFS_subClassOf, "EquivalentTo": OWL_equivalentClass,
+                     "DisjointWith": OWL_disjointWith}[section]
+                for item_anns, d in items:
+                    self.axiom(self.ce(subject), p, self.ce(d), item_anns, doc.node_span(d))
+            elif section == "DisjointUnionOf":
+                if self.need_named(subject, kw_tok) and self.need_two(items, kw_tok):
+                    span = doc.span(kw_tok, items[-1][2])
+                    self.axiom(subject[3], OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
+                               sec_anns, span)
+            elif section == "HasKey":
+                span = doc.span(kw_tok, items[-1][2])
+                # the mapping lists object properties first, then data properties
+                ordered = ([p for p in items if p[0] == "inv" or self.kind(p[3]) != "DataProperty"]
+                           + [p for p in items if p[0] == "N" and self.kind(p[3]) == "DataProperty"])
+                self.axiom(self.ce(subject), OWL_hasKey, self.rdf_list([self.pe(p) for p in ordered], span),
+                           sec_anns, span)
+
+    def frame_ObjectProperty(self, kw, anns, subject, sections, kind="ObjectProperty") -> None:
+        doc = self.doc
+        if subject[0] != "N":
+            doc.warning("W0104", "an inverse property as the subject of a property frame is an OWL API extension",
+                        subject[1], subject[2])
+        allowed = PROPERTY_SECTIONS[kind]
+        for kw_tok, section, sec_anns, items in sections:
+            if section not in allowed:
+                doc.error("E0105", f"`{section}:` is not allowed in a {kind} frame "
+                          f"(allowed: {', '.join(s + ':' for s in sorted(allowed))})", kw_tok)
+                continue
+            if section == "Annotations":
+                if self.need_named(subject, kw_tok):
+                    self.annotation_assertions(subject[3], items)
+            elif section in ("Domain", "Range"):
+                p = RDFS_domain if section == "Domain" else RDFS_range
+                for item_anns, d in items:
+                    if kind == "AnnotationProperty":
+                        if d[0] != "N":
+                            doc.error("E0111", f"the {section.lower()} of an annotation property must be an IRI",
+                                      d[1], d[2])
+                            continue
+                        target = d[3]
+                    elif section == "Range" and kind == "DataProperty":
+                        target = self.dr(d)
+                    else:
+                        target = self.ce(d)
+                    self.axiom(self.pe(subject), p, target, item_anns, doc.node_span(d))
+            elif section == "Characteristics":
+                for item_anns, tok in items:
+                    name = str(tok)
+                    if kind == "DataProperty" and name != "Functional":
+                        doc.error("E0105", f"a data property can only be Functional, not {name}", tok)
+                        continue
+                    self.axiom(self.pe(subject), RDF_type, CHARACTERISTICS[name], item_anns, doc.span(tok))
+            elif section in ("SubPropertyOf", "EquivalentTo", "DisjointWith", "InverseOf"):
+                p = {"SubPropertyOf": RDFS_subPropertyOf, "EquivalentTo": OWL_equivalentProperty,
+                     "DisjointWith": OWL_propertyDisjointWith, "InverseOf": OWL_inverseOf}[section]
+                for item_anns, q in items:
+                    self.axiom(self.pe(subject), p, self.pe(q), item_anns, doc.node_span(q))
+            elif section == "SubPropertyChain":
+                span = doc.span(kw_tok, items[-1][2])
+                self.axiom(self.pe(subject), OWL_propertyChainAxiom,
+                           self.rdf_list([self.pe(q) for q in items], span), sec_anns, span)
+
+    def frame_DataProperty(self, kw, anns, subject, sections) -> None:
+        self.frame_ObjectProperty(kw, anns, subject, sections, kind="DataProperty")
+
+    def frame_AnnotationProperty(self, kw, anns, subject, sections) -> None:
+        self.frame_ObjectProperty(kw, anns, subject, sections, kind="AnnotationProperty")
+
+    def frame_Individual(self, kw, anns, subject, sections) -> None:
+        doc = self.doc
+        a = subject[3]
+        for kw_tok, section, sec_anns, items in sections:
+            if section == "Annotations":
+                self.annotation_assertions(a, items)
+            elif section == "Types":
+                for item_anns, d in items:
+                    self.axiom(a, RDF_type, self.ce(d), item_anns, doc.node_span(d))
+            elif section == "Facts":
+                for _, negative, prop, value, item_anns in items:
+                    self.fact(a, negative, prop, value, item_anns)
+            elif section in ("SameAs", "DifferentFrom"):
+                p = OWL_sameAs if section == "SameAs" else OWL_differentFrom
+                for item_anns, b in items:
+                    self.axiom(a, p, b[3], item_anns, doc.node_span(b))
+
+    def fact(self, a, negative: bool, prop, value, anns: list) -> None:
+        doc = self.doc
+        span = doc.span(prop[1], value[2])
+        p = prop[3]
+        is_literal = value[0] == "L"
+        kind = self.kind(p)
+        if kind == "DataProperty" and not is_literal:
+            doc.error("E0106", f"'{prop[1]}' is a data property: its value must be a literal", value[1], value[2])
+            return
+        if kind == "ObjectProperty" and is_literal:
+            doc.error("E0106", f"'{prop[1]}' is an object property: its value must be an individual",
+                      value[1], value[2])
+            return
+        if not negative:
+            self.axiom(a, p, value[3], anns, span)
+            return
+        x = self.bnode(span)
+        self.add(x, RDF_type, OWL_NegativePropertyAssertion)
+        self.add(x, OWL_sourceIndividual, a)
+        self.add(x, OWL_assertionProperty, p)
+        self.add(x, OWL_targetValue if is_literal else OWL_targetIndividual, value[3])
+        self.annotate(x, anns)
+
+    def frame_Datatype(self, kw, anns, subject, sections) -> None:
+        for kw_tok, section, sec_anns, items in sections:
+            if section == "Annotations":
+                self.annotation_assertions(subject[3], items)
+            else:
+                for item_anns, d in items:
+                    self.axiom(subject[3], OWL_equivalentClass, self.dr(d), item_anns, self.doc.node_span(d))
+
+    def frame_EquivalentClasses(self, kw, anns, _, items) -> None:
+        if self.need_two(items, kw):
+            for c, d in zip(items, items[1:]):
+                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.doc.span(kw, d[2]))
+
+    def frame_DisjointClasses(self, kw, anns, _, items) -> None:
+        self.nary(kw, anns, items, self.ce, OWL_disjointWith, OWL_AllDisjointClasses)
+
+    def frame_EquivalentProperties(self, kw, anns, _, items) -> None:
+        if self.need_two(items, kw):
+            for p, q in zip(items, items[1:]):
+                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.doc.span(kw, q[2]))
+
+    def frame_DisjointProperties(self, kw, anns, _, items) -> None:
+        self.nary(kw, anns, items, self.pe, OWL_propertyDisjointWith, OWL_AllDisjointProperties)
+
+    def frame_SameIndividual(self, kw, anns, _, items) -> None:
+        if self.need_two(items, kw):
+            for a, b in zip(items, items[1:]):
+                self.axiom(a[3], OWL_sameAs, b[3], anns, self.doc.span(kw, b[2]))
+
+    def frame_DifferentIndividuals(self, kw, anns, _, items) -> None:
+        self.nary(kw, anns, items, lambda n: n[3], OWL_differentFrom, OWL_AllDifferent)
+
+    def nary(self, kw, anns, items, translate, binary, all_type) -> None:
+        """Two members: one triple; more: an owl:All... node with owl:members."""
+        if not self.need_two(items, kw):
+            return
+        span = self.doc.span(kw, items[-1][2])
+        if len(items) == 2:
+            self.axiom(translate(items[0]), binary, translate(items[1]), anns, span)
+            return
+        x = self.bnode(span)
+        self.add(x, RDF_type, all_type)
+        self.add(x, OWL_members, self.rdf_list([translate(n) for n in items], span))
+        self.annotate(x, anns)
+
+    def annotation_assertions(self, subject, items) -> None:
+        for _, prop, target, nested in items:
+            self.axiom(subject, prop[3], target[3], nested, self.doc.span(prop[1], target[2]))
+
+    def need_named(self, subject, kw_tok) -> bool:
+        if subject[0] in ("N", "B"):
+            return True
+        self.doc.error("E0104", f"`{kw_tok}` needs a named subject, not an expression", kw_tok)
+        return False
+
+    def need_two(self, items, kw_tok) -> bool:
+        if len(items) >= 2:
+            return True
+        self.doc.error("E0109", f"`{kw_tok}` needs at least two items", kw_tok)
+        return False
+
+    # -------------------------------------------------------- expressions
+    def pe(self, node) -> Node:
+        """An object/data/annotation property expression."""
+        if node[0] == "inv":
+            x = self.bnode(self.doc.node_span(node))
+            self.add(x, OWL_inverseOf, node[3][3])
+            return x
+        return node[3]
+
+    def ce(self, node, depth: int = 0) -> Node:
+        """A class expression (Table 13)."""
+        return self.expr(node, False, depth)
+
+    def dr(self, node, depth: int = 0) -> Node:
+        """A data range (Table 12)."""
+        return self.expr(node, True, depth)
+
+    def data_shaped(self, node, depth: int = 0) -> bool:
+        """Does the expression look like a data range (literals, facets, datatypes)?"""
+        tag = node[0]
+        if depth > MAX_DEPTH:
+            raise TooDeep()
+        if tag == "N":
+            return self.is_datatype(node[3])
+        if tag in ("facets", "L"):
+            return True
+        if tag == "oneof":
+            return any(n[0] == "L" for n in node[3])
+        if tag in ("and", "or"):
+            return any(self.data_shaped(n, depth + 1) for n in node[3])
+        if tag == "not":
+            return self.data_shaped(node[3], depth + 1)
+        return False
+
+    def restriction_is_data(self, prop, filler) -> bool:
+        if prop[0] == "inv":
+            return False
+        kind = self.kind(prop[3])
+        if kind is not None:
+            return kind == "DataProperty"
+        return filler is not None and self.data_shaped(filler)
+
+    def expr(self, node, data: bool, depth: int) -> Node:
+        if depth > MAX_DEPTH:
+            raise TooDeep()
+        tag = node[0]
+        if tag == "N":
+            return node[3]
+        doc = self.doc
+        span = doc.node_span(node)
+        if tag in ("and", "or"):
+            members = [self.expr(n, data, depth + 1) for n in node[3]]
+            x = self.bnode(span)
+            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+            self.add(x, OWL_intersectionOf if tag == "and" else OWL_unionOf, self.rdf_list(members, span))
+            return x
+        if tag == "not":
+            inner = self.expr(node[3], data, depth + 1)
+            x = self.bnode(span)
+            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+            self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
+            return x
+        if tag == "oneof":
+            items = node[3]
+            literals = [n for n in items if n[0] == "L"]
+            if literals and len(literals) != len(items):
+                doc.error("E0106", "a {...} enumeration mixes literals and individuals", node[1], node[2])
+            elif data and not literals:
+                doc.error("E0106", "a data range enumerates literals, not individuals", node[1], node[2])
+            elif not data and literals:
+                doc.error("E0106", "a class expression was expected here, not an enumeration of literals",
+                          node[1], node[2])
+            x = self.bnode(span)
+            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+            self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
+            return x
+        if tag == "facets":
+            if not data:
+                doc.error("E0106", "a datatype restriction is a data range, not a class expression", node[1], node[2])
+            x = self.bnode(span)
+            self.add(x, RDF_type, RDFS_Datatype)
+            self.add(x, OWL_onDatatype, node[3][3])
+            restrictions = []
+            for facet, literal in node[4]:
+                y = self.bnode(doc.node_span(literal))
+                self.add(y, facet, literal[3])
+                restrictions.append(y)
+            self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
+            return x
+        # restrictions (Table 13): only in class expressions
+        if data:
+            doc.error("E0106", "a restriction is a class expression, not a data range", node[1], node[2])
+        prop = node[3]
+        x = self.bnode(span)
+        self.add(x, RDF_type, OWL_Restriction)
+        self.add(x, OWL_onProperty, self.pe(prop))
+        if tag in ("some", "only"):
+            filler = node[4]
+            is_data = self.restriction_is_data(prop, filler)
+            self.add(x, RESTRICTION_VALUE[tag], self.expr(filler, is_data, depth + 1))
+        elif tag == "value":
+            self.add(x, OWL_hasValue, node[4][3])
+        elif tag == "self":
+            self.add(x, OWL_hasSelf, Literal(True))
+        else:  # min / max / exactly
+            n_tok, filler = node[4], node[5]
+            if str(n_tok).startswith(("-", "+")):
+                doc.error("E0110", f"a cardinality is a non-negative integer without sign, not {n_tok}", n_tok)
+            n = Literal(str(n_tok).lstrip("+-"), datatype=XSD_nonNegativeInteger)
+            is_data = self.restriction_is_data(prop, filler)
+            top = RDFS_Literal if is_data else OWL_Thing
+            unqualified, qualified = CARDINALITY[tag]
+            if filler is None or (filler[0] == "N" and filler[3] == top):
+                self.add(x, unqualified, n)
+            else:
+                self.add(x, qualified, n)
+                self.add(x, OWL_onDataRange if is_data else OWL_onClass, self.expr(filler, is_data, depth + 1))
+        return x
+
+
+def _annotation_key(anns: list) -> tuple:
+    return tuple(sorted((a[1][3], a[2][3], _annotation_key(a[3])) for a in anns))

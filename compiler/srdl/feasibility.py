@@ -1,0 +1,155 @@
+"""Match -> diagnostics: `check_feasibility(session)` explains every gap.
+
+Each missing requirement of a step becomes one error at the step, with the
+chain that leads to it: the action class the step inherits the requirement
+from, the capabilities in between, the missing capability or component,
+what would satisfy it (its specialisations) and whether anything loaded
+offers it. Codes (stable; tests and users grep for them):
+
+- E0610  a step needs a capability the robot lacks
+- E0611  a step needs a component the robot lacks
+- E0612  a step acts on an object the robot has no recognition model for
+- E0613  the recipe refers to an environment map the robot lacks
+- W0614  a requirement names a class no loaded ontology defines
+- N0620  a requirement is met by an offered individual (a map, an object
+         model) that the robot would have to be given
+
+Robot model diagnostics (selfmodel.py): E0601 no robot, E0602 component
+cycle, W0603 unknown component classes, E0604 several robots; W0605 the
+bundled vocabulary could not be read.
+"""
+from __future__ import annotations
+
+from ..diagnostics import Abort, Reporter, Span
+from ..ir import local_name
+from .match import ACQUIRED, Gap, Match, Verdict, describe, match
+from .model import Knowledge, SelfModel
+from .requirements import RequirementTree, collect, map_references
+
+_CODES = {"capability": "E0610", "component": "E0611", "recognition": "E0612", "map": "E0613"}
+_WORDS = {"capability": "capability", "component": "component", "recognition": "an object recognition model for",
+          "map": "an environment map"}
+
+
+def match_knowledge(session, robot: SelfModel) -> Knowledge:
+    """The robot's knowledge plus the recipe's (see sources.py for the list)."""
+    from .sources import gather
+
+    maps = tuple(map_references(session.recipe))
+    recipe_side = gather([session.ontology], session.options.search_path, session.reporter,
+                         extra_iris=maps, near=session.options.path)
+    return (robot.knowledge or Knowledge()).merged(recipe_side)
+
+
+def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, Match | None, Knowledge]:
+    """The requirement tree and, with a robot (`robot`, else --robot), the
+    match (computed once per session and robot)."""
+    robot = robot if robot is not None else session.robot
+    cached = session.__dict__.get("_srdl_evaluation")
+    if cached is not None and cached[0] is robot:
+        return cached[1]
+    recipe = session.recipe
+    if robot is not None:
+        knowledge = match_knowledge(session, robot)
+        tree = collect(recipe, knowledge)
+        result = (tree, match(tree, robot, knowledge), knowledge)
+    else:
+        from .sources import gather
+
+        knowledge = gather([session.ontology], session.options.search_path, session.reporter,
+                           near=session.options.path)
+        result = (collect(recipe, knowledge), None, knowledge)
+    session.__dict__["_srdl_evaluation"] = (robot, result)
+    return result
+
+
+def check_feasibility(session, robot: SelfModel | None = None) -> Match:
+    """Match the session's recipe against `robot` (default: --robot); report
+    every gap; return the Match.
+
+    Reports only once per session and robot however often it is called.
+    Does not raise on gaps: the caller decides (`session.reporter.check()`)."""
+    robot = robot if robot is not None else session.robot
+    if robot is None:
+        raise ValueError("check_feasibility needs a robot (--robot)")
+    reported = session.__dict__.setdefault("_srdl_reported", [])
+    tree, m, knowledge = evaluate(session, robot)
+    if not any(r is robot for r in reported):
+        reported.append(robot)
+        report(m, tree, robot, knowledge, session.reporter)
+    return m
+
+
+def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+    _unknown(tree, knowledge, reporter)
+    for gap in m.gaps():
+        _gap(gap, robot, knowledge, reporter)
+    offer_spans = {o.iri: o.span for o in knowledge.offers if o.span is not None}
+    for v in m.acquired():
+        users = sorted({r.entry.name for r in m.results if _uses(r.verdict, v.provider)})
+        reporter.note("N0620", f"{_WORDS[v.kind]} {v.label()}: {v.how}".replace("  ", " "),
+                      offer_spans.get(v.provider or ""),
+                      notes=(f"provider: {v.provider}", "needed by " + ", ".join(users)))
+
+
+def _uses(v: Verdict, provider) -> bool:
+    if v.status == ACQUIRED and v.provider == provider:
+        return True
+    return any(_uses(d, provider) for d in v.deps)
+
+
+def _unknown(tree: RequirementTree, knowledge: Knowledge, reporter: Reporter) -> None:
+    seen = set()
+    for entry, need in tree.needs():
+        if need.kind == "recognition":
+            continue
+        for c in need.target.named_classes():
+            if c not in seen and not knowledge.known(c):
+                seen.add(c)
+                reporter.warning("W0614", f"requirement on {local_name(c)}, a class no loaded ontology defines",
+                                 need.span or entry.span, notes=(f"class: {c}", "add the folder of the ontology "
+                                                                 "that defines it with -I DIR"))
+
+
+def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+    entry, need, leaf = gap.entry, gap.need, gap.leaf
+    kind = leaf.kind if leaf.kind in _CODES else "component"
+    if need.kind in ("recognition", "map"):
+        kind = need.kind
+    what = f"{_WORDS[kind]} {describe(leaf.target)}" if kind != "map" else \
+        f"an environment map ({describe(leaf.target)}) of {local_name(need.subject or '')}"
+    if kind == "recognition":
+        what = f"an object recognition model for {describe(leaf.target)} ({local_name(need.subject or '')})"
+    who = "recipe" if entry.is_recipe else "step"
+    message = f"{who} {entry.name} needs {what}, which robot {robot.name} lacks"
+    notes = []
+    if need.origin:
+        notes.append(f"{entry.name} inherits the requirement from action class {local_name(need.origin)}")
+    if len(gap.chain) > 1:
+        notes.append("because: " + " -> ".join(_step(v) for v in gap.chain))
+    notes.append(f"{describe(leaf.target)}: {leaf.how}")
+    if leaf.specialisations:
+        shown = ", ".join(local_name(s) for s in leaf.specialisations[:8])
+        more = f" and {len(leaf.specialisations) - 8} more" if len(leaf.specialisations) > 8 else ""
+        notes.append(f"would be satisfied by any specialisation: {shown}{more}")
+    rejected = [a for a in leaf.alternatives if not a.chosen]
+    if rejected:
+        for a in rejected[:4]:
+            reason = "needs " + ", ".join(a.missing) if a.missing else "unusable"
+            notes.append(f"offered: {local_name(a.iri)} ({', '.join(local_name(t) for t in a.classes)}), "
+                         f"rejected: {reason}")
+    elif leaf.status != ACQUIRED:
+        notes.append("nothing loaded offers one")
+    if entry.path:
+        notes.append("in recipe " + " > ".join(entry.path))
+    related = ()
+    if need.origin and need.span is not None and need.span != entry.span:
+        related = ((need.span, f"requirement stated on {local_name(need.origin or '')}"),)
+    reporter.error(_CODES[kind], message, entry.span, notes=tuple(notes), related=related)
+
+
+def _step(v: Verdict) -> str:
+    return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
+
+
+__all__ = ["check_feasibility", "evaluate", "report", "Abort", "Span"]

@@ -1,0 +1,434 @@
+"""Requirements x self-model x knowledge -> Match. Pure: no RDF, no I/O.
+
+The rules are mod_srdl's (KnowRob srdl2.pl):
+- `cap_available_on_robot`: a capability is available when the robot
+  individual asserts `hasCapability` of it or of a subclass, when a class of
+  the robot does (`hasCapability some C` restrictions, never for the root
+  class Capability itself), or when it is a Capability and every component
+  and capability it depends on (stated or inherited) is available;
+- `comp_type_available`: a component type is available when some component
+  of the robot is an instance of it, through the class hierarchy and the
+  robot's defined classes (owl:equivalentClass restrictions), never by name.
+Beyond mod_srdl, as in the RoboEarth paper's Fig. 6: a component type the
+robot lacks is still met when a loaded ontology offers an individual of it
+(or of any specialisation) that a robot can be given (a software component:
+a map, an object recognition model) and whose own dependencies the robot
+meets; every offer is tried, the first (by IRI) whose dependencies are all
+met is chosen, the others are kept with the reason they were rejected.
+Availability is the least fixpoint of these rules, so dependency cycles
+make nothing available by themselves and the result does not depend on the
+order anything is listed in.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..ir import local_name
+from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel
+from .requirements import Need, RequirementTree, StepNeeds, dependency_kind
+
+AVAILABLE, ACQUIRED, MISSING = "available", "acquired", "missing"
+_PART = "part"  # pseudo-property: a component's parts, for `subComponent some X` definitions
+_PART_PROPERTIES = ("subComponent", "successorInKinematicChain", "succeedingLink", "succeedingJoint")
+
+
+@dataclass(frozen=True)
+class Alternative:
+    """An offered individual tried for a requirement: chosen, or rejected with `missing`."""
+
+    iri: str
+    classes: tuple[str, ...]
+    chosen: bool
+    missing: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Whether one requirement is met, how, and what it in turn needs.
+
+    `status` is AVAILABLE (the robot has it), ACQUIRED (an offered
+    individual is used, `provider`), or MISSING. `deps` are the verdicts of
+    its own dependencies (the requirement tree's closure); `alternatives` the
+    offers tried; `specialisations` the subclasses that would satisfy it."""
+
+    kind: str
+    target: ClassExpr
+    status: str
+    how: str
+    provider: str | None = None
+    deps: tuple["Verdict", ...] = ()
+    alternatives: tuple[Alternative, ...] = ()
+    specialisations: tuple[str, ...] = ()
+    subject: str | None = None
+    origin: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status != MISSING
+
+    def label(self) -> str:
+        return describe(self.target)
+
+
+@dataclass(frozen=True)
+class NeedResult:
+    entry: StepNeeds
+    need: Need
+    verdict: Verdict
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A missing requirement of a step, as a chain from the step's need down
+    to the missing leaf (what the robot lacks)."""
+
+    entry: StepNeeds
+    need: Need
+    chain: tuple[Verdict, ...]
+
+    @property
+    def leaf(self) -> Verdict:
+        return self.chain[-1]
+
+
+@dataclass(frozen=True)
+class Match:
+    robot: str
+    recipe: str
+    results: tuple[NeedResult, ...]
+
+    @property
+    def feasible(self) -> bool:
+        return all(r.verdict.ok for r in self.results)
+
+    def infeasible_steps(self) -> tuple[str, ...]:
+        return tuple(sorted({r.entry.iri for r in self.results if not r.verdict.ok}))
+
+    def missing(self) -> tuple[str, ...]:
+        """The missing leaves, as `kind:Label` strings, sorted and unique."""
+        return tuple(sorted({f"{g.leaf.kind}:{g.leaf.label()}" + (f"@{local_name(g.leaf.subject)}" if g.leaf.subject else "")
+                             for g in self.gaps()}))
+
+    def acquired(self) -> tuple[Verdict, ...]:
+        seen: dict[tuple, Verdict] = {}
+        for r in self.results:
+            for v in walk(r.verdict):
+                if v.status == ACQUIRED and v.provider:
+                    seen.setdefault((v.provider, v.label()), v)
+        return tuple(seen[k] for k in sorted(seen))
+
+    def gaps(self) -> tuple[Gap, ...]:
+        out = []
+        for r in self.results:
+            if not r.verdict.ok:
+                for chain in _missing_chains(r.verdict, ()):
+                    out.append(Gap(r.entry, r.need, chain))
+        return tuple(out)
+
+
+def walk(v: Verdict):
+    yield v
+    for d in v.deps:
+        yield from walk(d)
+
+
+def _missing_chains(v: Verdict, prefix: tuple[Verdict, ...]):
+    chain = prefix + (v,)
+    below = [d for d in v.deps if not d.ok]
+    if v.target.op in ("or", "and") or not below or len(chain) > 12:
+        yield chain
+        return
+    for d in below:
+        yield from _missing_chains(d, chain)
+
+
+def describe(expr: ClassExpr) -> str:
+    if expr.op == "class":
+        return local_name(expr.iri)
+    if expr.op in ("or", "and"):
+        return "(" + f" {expr.op} ".join(describe(a) for a in expr.args) + ")"
+    if expr.op == "some":
+        return f"({local_name(expr.iri)} some {describe(expr.args[0])})"
+    return f"({local_name(expr.iri)} value {local_name(expr.value)})"
+
+
+class Matcher:
+    """Availability of every class relevant to some requirements on one robot."""
+
+    def __init__(self, robot: SelfModel, knowledge: Knowledge):
+        self.robot = robot
+        self.k = knowledge
+        self._classes_of: dict[str, frozenset[str]] = {}
+        self.provider: dict[str, str] = {}  # class -> first robot component (by IRI) that is one
+        comps = sorted(robot.components, key=lambda c: c.iri)
+        self._by_iri = {c.iri: c for c in comps}
+        for c in comps:
+            for cls in self.classes_of(c.iri, c.types, c.facts + tuple((_PART, p) for p in c.parts)):
+                self.provider.setdefault(cls, c.iri)
+        self.asserted: dict[str, tuple[str, str]] = {}  # capability class -> (asserted by, asserted cap)
+        own = [(robot.iri, cap) for cap in robot.capabilities]
+        by_class = [pair for t in robot.types for pair in knowledge.capabilities_of_class(t)]
+        for who, cap in sorted(own) + sorted(by_class):
+            for sup in knowledge.ancestors(cap):
+                if who != robot.iri and sup == CAPABILITY:
+                    continue  # srdl2.pl: class assertions never scale up to Capability itself
+                self.asserted.setdefault(sup, (who, cap))
+        parts = {c.iri for c in robot.components} | {robot.iri}
+        self.offers: tuple[Offer, ...] = tuple(o for o in knowledge.offers
+                                                if o.iri not in parts and knowledge.is_acquirable(o.types))
+        self.models = [(c.iri, m) for c in comps if c.models_for for m in c.models_for]
+        self._cap: dict[str, bool] = {}
+        self._comp: dict[str, bool] = {}
+        self._offer_ok: dict[str, bool] = {}
+        self._solved = False
+        self._relevant_caps: set[str] = set()
+        self._relevant_comps: set[str] = set()
+
+    # -- classification ---------------------------------------------------
+    def classes_of(self, iri: str, types, facts=()) -> frozenset[str]:
+        """Every class `iri` is an instance of: its types, their ancestors,
+        and defined classes whose definition it satisfies."""
+        done = self._classes_of.get(iri)
+        if done is not None:
+            return done
+        out: set[str] = set()
+        for t in types:
+            out |= self.k.ancestors(t)
+        if self.k.definitions:
+            for cls, exprs in sorted(self.k.definitions.items()):
+                if cls not in out and any(self._satisfies(e, out, facts) for e in exprs):
+                    out |= self.k.ancestors(cls)
+        result = frozenset(out)
+        self._classes_of[iri] = result
+        return result
+
+    def _satisfies(self, e: ClassExpr, classes: set[str], facts) -> bool:
+        if e.op == "class":
+            return e.iri in classes
+        if e.op == "and":
+            return all(self._satisfies(a, classes, facts) for a in e.args)
+        if e.op == "or":
+            return any(self._satisfies(a, classes, facts) for a in e.args)
+        if e.op == "value":
+            return (e.iri, e.value) in facts
+        if e.op == "some":  # some value along the property (or some part) is an instance of the filler
+            along_parts = local_name(e.iri) in _PART_PROPERTIES
+            return any((prop == e.iri or (along_parts and prop == _PART)) and self._part_is(obj, e.args[0])
+                       for prop, obj in facts)
+        return False
+
+    def _part_is(self, iri: str, filler: ClassExpr) -> bool:
+        c = self._by_iri.get(iri)
+        if c is None:
+            return False
+        base: set[str] = set()
+        for t in c.types:
+            base |= self.k.ancestors(t)
+        return self._satisfies(filler, base, c.facts)
+
+    # -- the fixpoint -----------------------------------------------------
+    def _collect(self, kind: str, expr: ClassExpr) -> None:
+        stack = [(kind, expr)]
+        while stack:
+            kind, e = stack.pop()
+            if e.op != "class":
+                stack.extend((kind, a) for a in e.args)
+                continue
+            bucket = self._relevant_caps if kind == "capability" else self._relevant_comps
+            if e.iri in bucket:
+                continue
+            bucket.add(e.iri)
+            if kind == "capability":
+                for d in self.k.dependencies_of(e.iri):
+                    stack.append((dependency_kind(d, self.k), d.target))
+            else:
+                for o in self._offers_of(e.iri):
+                    for d in self._offer_deps(o):
+                        stack.append((dependency_kind(d, self.k), d.target))
+
+    def _offers_of(self, cls: str) -> list[Offer]:
+        return [o for o in self.offers if cls in self.classes_of(o.iri, o.types)]
+
+    def _offer_deps(self, o: Offer):
+        seen = {}
+        for t in o.types:
+            for d in self.k.dependencies_of(t):
+                seen.setdefault((d.kind, repr(d.target)), d)
+        return [seen[k] for k in sorted(seen)]
+
+    def solve(self, needs) -> None:
+        for kind, expr in needs:
+            self._collect("capability" if kind == "capability" else "component", expr)
+        for c in self._relevant_caps:
+            self._cap.setdefault(c, c in self.asserted)
+        for c in self._relevant_comps:
+            self._comp.setdefault(c, c in self.provider)
+        offers = {o.iri: o for c in self._relevant_comps for o in self._offers_of(c)}
+        for o in offers:
+            self._offer_ok.setdefault(o, False)
+        changed = True
+        while changed:
+            changed = False
+            for c in sorted(self._relevant_caps):
+                if not self._cap[c] and self.k.is_a(c, CAPABILITY) and c != CAPABILITY and \
+                        all(self._sat(dependency_kind(d, self.k), d.target) for d in self.k.dependencies_of(c)):
+                    self._cap[c] = changed = True
+            for iri in sorted(offers):
+                if not self._offer_ok[iri] and all(self._sat(dependency_kind(d, self.k), d.target)
+                                                   for d in self._offer_deps(offers[iri])):
+                    self._offer_ok[iri] = changed = True
+            for c in sorted(self._relevant_comps):
+                if not self._comp[c] and any(self._offer_ok.get(o.iri) for o in self._offers_of(c)):
+                    self._comp[c] = changed = True
+
+    def _sat(self, kind: str, e: ClassExpr) -> bool:
+        if e.op == "class":
+            table = self._cap if kind == "capability" else self._comp
+            return table.get(e.iri, False)
+        if e.op == "or":
+            return any(self._sat(kind, a) for a in e.args)
+        if e.op == "and":
+            return all(self._sat(kind, a) for a in e.args)
+        return False
+
+    # -- verdicts ---------------------------------------------------------
+    def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None) -> Verdict:
+        if kind == "recognition":
+            return self._recognition(e, subject)
+        kind = "capability" if kind == "capability" else ("map" if kind == "map" else "component")
+        if e.op in ("or", "and"):
+            subs = tuple(self.verdict(kind, a, path) for a in e.args)
+            ok = any(s.ok for s in subs) if e.op == "or" else all(s.ok for s in subs)
+            how = ("one of these is enough" if e.op == "or" else "all of these are needed")
+            return Verdict(kind, e, (AVAILABLE if ok else MISSING), how, deps=subs, subject=subject, origin=origin)
+        if e.op != "class":
+            return Verdict(kind, e, MISSING, "a class expression matching does not support", subject=subject)
+        cls = e.iri
+        if (kind, cls) in path:
+            return Verdict(kind, e, MISSING, "depends on itself (circular dependency)", subject=subject)
+        path = path + ((kind, cls),)
+        if kind == "capability":
+            return self._capability(e, path, subject, origin)
+        return self._component_verdict(kind, e, path, subject, origin)
+
+    def _capability(self, e: ClassExpr, path, subject, origin) -> Verdict:
+        cls = e.iri
+        deps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin)
+                     for d in self.k.dependencies_of(cls))
+        if cls in self.asserted:
+            who, cap = self.asserted[cls]
+            via = "" if cap == cls else f" {local_name(cap)}, a specialisation"
+            return Verdict("capability", e, AVAILABLE, f"asserted: {local_name(who)} hasCapability{via or ' it'}",
+                           provider=cap, deps=deps, subject=subject, origin=origin)
+        if self._cap.get(cls):
+            how = "every dependency is available" if deps else "it depends on nothing"
+            return Verdict("capability", e, AVAILABLE, how, deps=deps,
+                           subject=subject, origin=origin)
+        if not self.k.is_a(cls, CAPABILITY):
+            how = "no loaded ontology defines it as a Capability" if not self.k.known(cls) else \
+                "not a subclass of Capability, and the robot does not assert it"
+        else:
+            missing = [d.label() for d in deps if not d.ok]
+            how = "needs " + ", ".join(missing) if missing else "not available"
+        return Verdict("capability", e, MISSING, how, deps=deps, specialisations=self.k.specialisations(cls),
+                       subject=subject, origin=origin)
+
+    def _component_verdict(self, kind, e: ClassExpr, path, subject, origin) -> Verdict:
+        cls = e.iri
+        if cls in self.provider:
+            comp = self._by_iri[self.provider[cls]]
+            named = ", ".join(local_name(t) for t in comp.types) or "?"
+            return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is a {named}", provider=comp.iri,
+                           subject=subject, origin=origin)
+        alternatives, deps, chosen = [], (), None
+        for o in self._offers_of(cls):
+            odeps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin)
+                          for d in self._offer_deps(o))
+            ok = self._offer_ok.get(o.iri, False) and all(d.ok for d in odeps)
+            if ok and chosen is None:
+                chosen, deps = o, odeps
+                alternatives.append(Alternative(o.iri, o.types, True))
+            else:
+                alternatives.append(Alternative(o.iri, o.types, False,
+                                                tuple(d.label() for d in odeps if not d.ok)))
+        if chosen is not None:
+            named = ", ".join(local_name(t) for t in chosen.types)
+            return Verdict(kind, e, ACQUIRED, f"settles for {local_name(chosen.iri)} ({named}), offered by a loaded "
+                           "ontology, whose dependencies the robot meets", provider=chosen.iri, deps=deps,
+                           alternatives=tuple(alternatives), subject=subject, origin=origin)
+        if alternatives:
+            how = "the robot has none; every offered one lacks a dependency"
+        elif not self.k.known(cls):
+            how = "the robot has none, and no loaded ontology defines this class"
+        else:
+            how = "the robot has none, and nothing loaded offers one"
+        return Verdict(kind, e, MISSING, how, alternatives=tuple(alternatives),
+                       specialisations=self.k.specialisations(cls), subject=subject, origin=origin)
+
+    def _recognition(self, e: ClassExpr, subject) -> Verdict:
+        """A recognition model for an object of class C: one that providesModelFor
+        C or a superclass of it (a model of Bottle recognises a DrinkingBottle)."""
+        wanted = e.named_classes()
+        covers = set()
+        for c in wanted:
+            covers |= self.k.ancestors(c)
+        covers.discard(OWL_THING)
+        for c in wanted:  # the robot's own part (serve_drink acts on robotRightGripper): it knows its body
+            if c in self.provider:
+                return Verdict("recognition", e, AVAILABLE, f"{local_name(subject or c)} is the robot's own "
+                               f"{local_name(self.provider[c])}, a {local_name(c)}", provider=self.provider[c],
+                               subject=subject)
+        for comp, m in self.models:
+            if m in covers:
+                return Verdict("recognition", e, AVAILABLE, f"{local_name(comp)} provides a model for {local_name(m)}",
+                               provider=comp, subject=subject)
+        alternatives, chosen = [], None
+        for o in self.offers:
+            if not set(o.models_for) & covers or not self.k.is_acquirable(o.types):
+                continue
+            odeps = tuple(self.verdict(dependency_kind(d, self.k), d.target, ()) for d in self._offer_deps(o))
+            ok = all(d.ok for d in odeps)
+            alternatives.append(Alternative(o.iri, o.types, ok and chosen is None,
+                                            tuple(d.label() for d in odeps if not d.ok)))
+            if ok and chosen is None:
+                chosen = o
+        if chosen is not None:
+            return Verdict("recognition", e, ACQUIRED, f"settles for {local_name(chosen.iri)}, offered by a loaded "
+                           "ontology", provider=chosen.iri, alternatives=tuple(alternatives), subject=subject)
+        what = " or ".join(local_name(c) for c in wanted)
+        return Verdict("recognition", e, MISSING, f"no ObjectRecognitionModel on the robot or offered provides a "
+                       f"model for {what}", alternatives=tuple(alternatives), subject=subject)
+
+
+def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None = None) -> Match:
+    """Every need of `tree` judged against `robot`."""
+    knowledge = knowledge if knowledge is not None else (robot.knowledge or Knowledge())
+    m = Matcher(robot, knowledge)
+    needs = [(n.kind, n.target) for _, n in tree.needs()]
+    # Recognition models are components too (for offers' dependencies).
+    needs.append(("component", ClassExpr.named(RECOGNITION_MODEL)))
+    m.solve(needs)
+    memo: dict[tuple, Verdict] = {}
+    results = []
+    for entry, need in tree.needs():
+        key = (need.kind, need.target, need.subject)
+        if key not in memo:
+            memo[key] = m.verdict(need.kind, need.target, subject=need.subject)
+        v = memo[key]
+        if v.origin != need.origin:
+            v = Verdict(v.kind, v.target, v.status, v.how, v.provider, v.deps, v.alternatives,
+                        v.specialisations, v.subject, need.origin)
+        results.append(NeedResult(entry, need, v))
+    return Match(robot.iri, tree.recipe, tuple(results))
+
+
+def available_capabilities(robot: SelfModel, knowledge: Knowledge) -> tuple[tuple[str, str], ...]:
+    """(capability, how) for every capability class the knowledge defines that the robot has."""
+    m = Matcher(robot, knowledge)
+    caps = [c for c in sorted(knowledge.parents) if knowledge.is_a(c, CAPABILITY) and c != CAPABILITY]
+    m.solve([("capability", ClassExpr.named(c)) for c in caps])
+    out = []
+    for c in caps:
+        v = m.verdict("capability", ClassExpr.named(c))
+        out.append((c, v.how if v.ok else ""))
+    return tuple((c, how) for c, how in out if how)

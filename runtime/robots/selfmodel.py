@@ -1,0 +1,295 @@
+"""The SRDL self-model of the simulated robot, generated from its URDF.
+
+Components follow the kinematic structure the way SRDL models of real
+robots (PR2.owl, amigo.owl) describe it: the robot individual's
+`succeedingLink` is the URDF root link, every link `succeedingJoint` each
+joint whose parent it is, every joint `succeedingLink` its child; links are
+`UrdfLink`s, joints `RevoluteUrdfJoint`, `PrismaticUrdfJoint`, ... by type.
+Compositions are found from the structure alone (names are not trusted):
+- a base: the chain from the root of prismatic joints along x/y and
+  revolute joints about z (or one planar/floating joint) with at least two
+  planar degrees of freedom: a `HolonomicBase` from the root to its end;
+- an arm: every maximal chain of three or more consecutive revolute or
+  continuous joints not in the base: a `SerialArm`;
+- a gripper: a link with two or more movable child joints whose children
+  are leaves (the fingers): a `ParallelGripper`.
+Software the runtime provides comes with them: an `IKArmController` per arm
+(placo + ruckig), a `HolonomicBaseController` and `GroundTruthLocalization`
+for a base, and, for a given world (`selfmodel_for_sim`), the world's
+`SimulatedSemanticMap`, `GroundTruthObjectRecognition` and one
+`GroundTruthObjectModel` providing a model for every class of object in the
+world: the simulation perceives its world through ground truth. The robot
+asserts the capabilities its primitives implement (arm, gripper and base
+motion; navigation and localisation with a base; object recognition in a
+world). The vocabulary is ontology/srdl-base.omn.
+
+`python3 -m runtime.robots.selfmodel` rewrites `recompile_mm.owl` (RDF/XML),
+the world-independent self-model, beside the URDF.
+"""
+from __future__ import annotations
+
+import re
+import sys
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+URDF = HERE / "recompile_mm.urdf"
+OUT = HERE / "recompile_mm.owl"
+
+KB = "http://knowrob.org/kb/"
+PREFIXES = {
+    "rdf": "http://www.w3.org/1999/02/22-rdf-syntax-ns#",
+    "owl": "http://www.w3.org/2002/07/owl#",
+    "knowrob": KB + "knowrob.owl#",
+    "comp": KB + "srdl2-comp.owl#",
+    "cap": KB + "srdl2-cap.owl#",
+    "sim": KB + "recompile-srdl.owl#",
+}
+JOINT_CLASSES = {"revolute": "comp:RevoluteUrdfJoint", "continuous": "comp:ContinuousUrdfJoint",
+                 "prismatic": "comp:PrismaticUrdfJoint", "fixed": "comp:FixedUrdfJoint",
+                 "planar": "comp:PlanarUrdfJoint", "floating": "comp:FloatingUrdfJoint"}
+ROTARY = ("revolute", "continuous")
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    axis: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Urdf:
+    name: str
+    links: tuple[str, ...]  # in file order
+    joints: tuple[Joint, ...]
+
+    @property
+    def root(self) -> str:
+        children = {j.child for j in self.joints}
+        roots = [link for link in self.links if link not in children]
+        if len(roots) != 1:
+            raise ValueError(f"URDF {self.name} has {len(roots)} root links ({', '.join(roots)}); expected one")
+        return roots[0]
+
+    def below(self, link: str) -> list[Joint]:
+        return [j for j in self.joints if j.parent == link]
+
+
+def read_urdf(path: str | Path) -> Urdf:
+    root = ET.parse(str(path)).getroot()
+    joints = []
+    for j in root.findall("joint"):
+        axis_el = j.find("axis")
+        axis = tuple(float(x) for x in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split())
+        joints.append(Joint(j.get("name"), j.get("type"), j.find("parent").get("link"), j.find("child").get("link"),
+                            axis))  # type: ignore[arg-type]
+    return Urdf(root.get("name"), tuple(link.get("name") for link in root.findall("link")), tuple(joints))
+
+
+def _along(axis, index: int) -> bool:
+    return abs(axis[index]) > 0.99 and sum(abs(a) for a in axis) < 1.01
+
+
+def find_base(urdf: Urdf) -> tuple[str, str, tuple[Joint, ...]] | None:
+    """(base link, end link, joints) of a planar base from the root, or None."""
+    link, chain, used = urdf.root, [], set()
+    while True:
+        below = urdf.below(link)
+        movable = [j for j in below if j.type != "fixed"]
+        if len(movable) != 1:
+            break
+        j = movable[0]
+        if j.type in ("planar", "floating"):
+            dof = {"x", "y", "yaw"}
+        elif j.type == "prismatic" and _along(j.axis, 0):
+            dof = {"x"}
+        elif j.type == "prismatic" and _along(j.axis, 1):
+            dof = {"y"}
+        elif j.type in ROTARY and _along(j.axis, 2):
+            dof = {"yaw"}
+        else:
+            break
+        if dof & used:  # each planar degree of freedom once: a second yaw joint is the arm's
+            break
+        used |= dof
+        chain.append(j)
+        link = j.child
+    if len(used) < 2:
+        return None
+    return urdf.root, chain[-1].child, tuple(chain)
+
+
+def find_arms(urdf: Urdf, exclude: set[str]) -> list[tuple[Joint, ...]]:
+    """Maximal chains of >= 3 consecutive rotary joints (not in `exclude`)."""
+    rotary = [j for j in urdf.joints if j.type in ROTARY and j.name not in exclude]
+    by_parent: dict[str, list[Joint]] = {}
+    for j in rotary:
+        by_parent.setdefault(j.parent, []).append(j)
+    children = {j.child for j in rotary}
+    arms = []
+    for j in rotary:
+        if j.parent in children:
+            continue  # not the start of a chain
+        chain = [j]
+        while len(by_parent.get(chain[-1].child, [])) == 1:
+            chain.append(by_parent[chain[-1].child][0])
+        if len(chain) >= 3:
+            arms.append(tuple(chain))
+    return arms
+
+
+def find_grippers(urdf: Urdf) -> list[tuple[str, tuple[str, ...]]]:
+    """(palm link, finger links) for every link with >= 2 movable joints to leaf links."""
+    out = []
+    for link in urdf.links:
+        fingers = [j.child for j in urdf.below(link)
+                   if j.type != "fixed" and not [k for k in urdf.below(j.child) if k.type != "fixed"]]
+        if len(fingers) >= 2:
+            out.append((link, tuple(sorted(fingers))))
+    return out
+
+
+def _local(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_-]", "_", text)
+
+
+def self_model_rdfxml(urdf_path: str | Path = URDF, world_object_classes=(), world_map: str | None = None,
+                      with_world: bool = False) -> str:
+    """The self-model as RDF/XML text (deterministic: sorted statements)."""
+    urdf = read_urdf(urdf_path)
+    ns = f"{KB}{_local(urdf.name)}.owl#"
+    robot = f"{_local(urdf.name)}_robot1"
+    facts: dict[str, list[tuple[str, str]]] = {}
+
+    def say(subject: str, prop: str, obj: str) -> None:
+        facts.setdefault(subject, []).append((prop, obj))
+
+    urdf_names = set(urdf.links) | {j.name for j in urdf.joints}
+
+    def me(name: str, generated: bool = False) -> str:
+        # Generated parts are CamelCase; a URDF name taken already gets a prefix.
+        return f":{'srdl_' if generated and name in urdf_names else ''}{_local(name)}"
+
+    say(me(robot), "a", "knowrob:Robot")
+    say(me(robot), "comp:succeedingLink", me(urdf.root))
+    for link in urdf.links:
+        say(me(link), "a", "comp:UrdfLink")
+        say(me(link), "comp:urdfName", _literal(link))
+    for j in urdf.joints:
+        say(me(j.name), "a", JOINT_CLASSES.get(j.type, "comp:UrdfJoint"))
+        say(me(j.name), "comp:urdfName", _literal(j.name))
+        say(me(j.parent), "comp:succeedingJoint", me(j.name))
+        say(me(j.name), "comp:succeedingLink", me(j.child))
+
+    caps = []
+
+    def composition(name: str, cls: str, base: str, ends) -> None:
+        say(me(robot), "comp:subComponent", me(name, True))
+        say(me(name, True), "a", cls)
+        say(me(name, True), "comp:baseLinkOfComposition", me(base))
+        for e in ends:
+            say(me(name, True), "comp:endLinkOfComposition", me(e))
+
+    def software(name: str, cls: str) -> None:
+        say(me(robot), "comp:subComponent", me(name, True))
+        say(me(name, True), "a", cls)
+
+    base = find_base(urdf)
+    if base is not None:
+        composition("BaseComposition", "sim:HolonomicBase", base[0], [base[1]])
+        software("BaseController", "sim:HolonomicBaseController")
+        software("Localization", "sim:GroundTruthLocalization")
+        caps += ["cap:BaseMotionCapability", "cap:NavigationCapability", "cap:LocalizationCapability"]
+    arms = find_arms(urdf, {j.name for j in base[2]} if base else set())
+    for i, chain in enumerate(arms, 1):
+        suffix = "" if len(arms) == 1 else f"_{i}"
+        composition(f"ArmComposition{suffix}", "sim:SerialArm", chain[0].parent, [chain[-1].child])
+        software(f"ArmController{suffix}", "sim:IKArmController")
+        caps.append("cap:ArmMotionCapability")
+    for i, (palm, fingers) in enumerate(find_grippers(urdf), 1):
+        composition("GripperComposition" if i == 1 else f"GripperComposition_{i}", "sim:ParallelGripper", palm, fingers)
+        caps.append("cap:GripperMotionCapability")
+    if with_world:
+        software("WorldMap", "sim:SimulatedSemanticMap")
+        if world_map:
+            say(me("WorldMap", True), "comp:describesMap", f"<{world_map}>")
+        software("ObjectRecognition", "sim:GroundTruthObjectRecognition")
+        caps.append("cap:ObjectRecognitionCapability")
+        for cls in sorted(set(world_object_classes)):
+            model = f"ObjectModel_{_local(cls.rsplit('#', 1)[-1].rsplit('/', 1)[-1])}"
+            software(model, "sim:GroundTruthObjectModel")
+            say(me(model, True), "comp:providesModelFor", f"<{cls}>")
+    for c in sorted(set(caps)):
+        say(me(robot), "cap:hasCapability", c)
+
+    return _rdfxml(ns, facts)
+
+
+def _expand(term: str, ns: str) -> str:
+    if term.startswith("<"):
+        return term[1:-1]
+    prefix, _, name = term.partition(":")
+    return (ns if prefix == "" else PREFIXES[prefix]) + name
+
+
+def _rdfxml(ns: str, facts: dict[str, list[tuple[str, str]]]) -> str:
+    """RDF/XML, the syntax of the corpus's self-models; statements sorted."""
+    from xml.sax.saxutils import escape, quoteattr
+
+    out = ['<?xml version="1.0" encoding="utf-8"?>',
+           "<rdf:RDF " + "\n         ".join(f'xmlns:{p}="{iri}"' for p, iri in PREFIXES.items()) + ">",
+           f'  <owl:Ontology rdf:about="{ns[:-1]}"/>']
+    for subject in sorted(facts, key=lambda s: _expand(s, ns)):
+        pairs = sorted(set(facts[subject]), key=lambda po: (po[0] != "a", po))
+        out.append(f"  <rdf:Description rdf:about={quoteattr(_expand(subject, ns))}>")
+        for p, o in pairs:
+            tag = "rdf:type" if p == "a" else p
+            if o.startswith('"'):
+                out.append(f"    <{tag}>{escape(o[1:-1])}</{tag}>")
+            else:
+                out.append(f"    <{tag} rdf:resource={quoteattr(_expand(o, ns))}/>")
+        out.append("  </rdf:Description>")
+    out.append("</rdf:RDF>")
+    return "\n".join(out) + "\n"
+
+
+def _literal(text: str) -> str:
+    return '"' + text + '"'
+
+
+def selfmodel_for_sim(urdf_path: str | Path = URDF, world_object_classes=(), world_map: str | None = None):
+    """The SelfModel of the simulated robot in a world with objects of
+    `world_object_classes` (class IRIs): what `--run` matches against.
+    Raises ValueError for a URDF it cannot describe (no single root)."""
+    from rdflib import Graph
+
+    from compiler.diagnostics import Reporter
+    from compiler.srdl.selfmodel import extract_self_model
+    from compiler.srdl.sources import bundled_knowledge
+
+    reporter = Reporter()
+    text = self_model_rdfxml(urdf_path, world_object_classes, world_map, with_world=True)
+    graph = Graph()
+    graph.parse(data=text, format="xml")
+    model = extract_self_model(graph, bundled_knowledge(reporter), str(urdf_path), reporter)
+    if model is None or reporter.has_errors:
+        raise ValueError("; ".join(d.message for d in reporter.errors()) or "no robot")
+    return model
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    urdf = Path(argv[0]) if argv else URDF
+    out = Path(argv[1]) if len(argv) > 1 else urdf.with_suffix(".owl")
+    out.write_text(self_model_rdfxml(urdf), encoding="utf-8")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

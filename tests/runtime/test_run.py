@@ -1,0 +1,167 @@
+"""`--run`: the tick loop, progress lines, summary, exit status (runtime/run.py)."""
+from __future__ import annotations
+
+import io
+import re
+import textwrap
+
+import pytest
+
+from compiler.diagnostics import Reporter
+from runtime.backend import RUNNING
+from runtime.dryrun import DryRunBackend
+from runtime.run import run_tree
+from tests.emit.test_bt import BUNDLED, compile_, des, leaves_of, recipe, serve_a_drink, step
+
+LINE = re.compile(r"^\[ *\d+\.\d\d s\] (\S+)  (\w+)  (started|success|failure: .+|stopped)$")
+SUMMARY = re.compile(r"^success: (\w+) in (\d+\.\d) s simulated, (\d+\.\d) s wall \(real-time factor ([\d.]+|inf)\)$")
+
+
+def run(tree, backend) -> tuple[int, list[str]]:
+    out = io.StringIO()
+    status = run_tree(tree, backend, Reporter(), out=out)
+    return status, out.getvalue().splitlines()
+
+
+def test_dry_run_of_a_corpus_recipe_from_the_command_line(cli, corpus):
+    res = cli(str(corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"), "-I", str(corpus), "--run", "--dry-run")
+    assert res.status == 0, res.err
+    *progress, summary = res.out.splitlines()
+    assert all(LINE.match(line) for line in progress), progress
+    m = SUMMARY.match(summary)
+    assert m and m.group(1) == "ServeADrink"
+    started = [LINE.match(x).group(1) for x in progress if x.endswith("started")]
+    assert started[:3] == ["MoveBaseToGraspPose", "GraspObjectWithRightGripper/ReachToApproachPose",
+                           "GraspObjectWithRightGripper/OpenGripperForGrasping"]
+    assert len(started) == 10 and sum(x.endswith("success") for x in progress) == 10
+    assert "Traceback" not in res.err
+
+
+def test_run_prints_no_tree_unless_asked(cli):
+    if not BUNDLED.exists():
+        pytest.skip("no bundled recipe")
+    res = cli(str(BUNDLED), "--run", "--dry-run")
+    assert res.status == 0 and not any(line.startswith("[-]") for line in res.out.splitlines())
+    res = cli(str(BUNDLED), "--run", "--dry-run", "--emit", "tree")
+    assert res.status == 0 and "\n[-] ServeADrink  (recipe)\n" in res.out  # after the run's summary
+
+
+def test_progress_lines_give_simulated_time_path_and_primitive():
+    tree, _ = compile_(serve_a_drink())
+    status, lines = run(tree, DryRunBackend(default=2, dt=0.5))
+    assert status == 0
+    assert lines[:4] == ["[    0.00 s] MoveBaseToGraspPose  move_base  started",
+                         "[    1.00 s] MoveBaseToGraspPose  move_base  success",
+                         "[    1.00 s] GraspBottle/ReachToApproachPose  reach  started",
+                         "[    2.00 s] GraspBottle/ReachToApproachPose  reach  success"]
+    assert SUMMARY.match(lines[-1]).group(2) == "10.0"
+
+
+def test_a_failing_step_ends_the_run_with_its_reason():
+    tree, _ = compile_(serve_a_drink())
+    status, lines = run(tree, DryRunBackend(default=1, fail={"CloseGripperForGrasping"}))
+    assert status == 1
+    assert lines[-1] == ("failure: step GraspBottle/CloseGripperForGrasping (grasp): "
+                         "dry run: failure requested for CloseGripperForGrasping")
+    assert not any("HandoverObject" in line for line in lines)
+
+
+class Raising:
+    """An activity that raises while running (a simulator bug)."""
+
+    reason = ""
+
+    def poll(self):
+        raise RuntimeError("joint 7 exceeded its limit")
+
+    def stop(self):
+        pass
+
+
+class Exploding(DryRunBackend):
+    def start(self, request):
+        act = super().start(request)
+        if request.step == "HandoverObject":
+            return Raising()
+        if request.step == "Refuse":
+            raise ValueError("no such arm")
+        return act
+
+
+def test_an_exception_inside_an_activity_is_that_steps_failure():
+    tree, _ = compile_(serve_a_drink())
+    status, lines = run(tree, Exploding(default=1))
+    assert status == 1
+    assert "HandoverObject  reach  failure: joint 7 exceeded its limit" in lines[-2]
+    assert lines[-1] == "failure: step HandoverObject (reach): joint 7 exceeded its limit"
+
+
+def test_an_exception_when_starting_is_that_steps_failure():
+    tree, _ = compile_(recipe("R", [step("Refuse")]))
+    status, lines = run(tree, Exploding(default=1))
+    assert (status, lines[-1]) == (1, "failure: step Refuse (wait): no such arm")
+
+
+def test_a_primitive_timeout_counts_simulated_time_and_stops_the_step():
+    tree, _ = compile_(recipe("R", [step("Go", "move", [des("toLocation", "x")])]))
+    backend = DryRunBackend(durations={"Go": 5000}, dt=0.1)
+    status, lines = run(tree, backend)
+    assert status == 1
+    assert lines[-1] == "failure: step Go (move_base): timed out after 120 s"
+    assert backend.trace[0].outcome == "stopped" and 1200 <= backend.trace[0].end <= 1202
+
+
+def test_parallel_siblings_are_stopped_when_a_step_fails():
+    tree, _ = compile_(recipe("R", [step("Go", "move", [des("toLocation", "x")]), step("Bad")]))
+    backend = DryRunBackend(durations={"Go": 50, "Bad": 2}, fail={"Bad"})
+    status, lines = run(tree, backend)
+    assert status == 1 and "[    0.20 s] Go  move_base  stopped" in lines
+    assert {s.step: s.outcome for s in backend.trace} == {"Go": "stopped", "Bad": "failure"}
+
+
+def test_a_backend_that_breaks_between_ticks_fails_the_run():
+    class Broken(DryRunBackend):
+        def advance(self):
+            raise OSError("physics server died")
+
+    tree, _ = compile_(recipe("R", [step("A")]))
+    status, lines = run(tree, Broken(default=3))
+    assert (status, lines[-1]) == (1, "failure: the backend failed: physics server died")
+
+
+def test_running_abstract_steps_is_refused_before_the_first_tick(cli, tmp_path):
+    path = tmp_path / "juggle.owl"
+    path.write_text(textwrap.dedent("""\
+        Prefix: : <http://example.org/juggle.owl#>
+        Prefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>
+        Ontology: <http://example.org/juggle.owl>
+        Class: :Juggle
+            SubClassOf: knowrob:Action
+        Class: :WaitABit
+            SubClassOf: knowrob:Waiting
+        Class: :Show
+            SubClassOf: knowrob:Action,
+                knowrob:subAction some :Juggle,
+                knowrob:subAction some :WaitABit
+        """))
+    res = cli(str(path), "--run", "--dry-run")
+    assert res.status == 1
+    assert res.out == ""  # not a single tick
+    assert re.search(r"juggle\.owl:\d+:\d+: error: cannot run Show: no primitive performs step Juggle \[E0404\]",
+                     res.err)
+    assert "Traceback" not in res.err
+
+
+def test_a_run_that_never_ends_gives_up():
+    class Forever(Raising):
+        def poll(self):
+            return RUNNING
+
+    class Stuck(DryRunBackend):
+        def start(self, request):
+            return Forever()
+
+    tree, _ = compile_(recipe("R", [step("A")]))
+    out = io.StringIO()
+    status = run_tree(tree, Stuck(dt=1.0), Reporter(), out=out, max_seconds=30)
+    assert status == 1 and out.getvalue().splitlines()[-1] == "failure: R did not finish within 30 s simulated"
