@@ -14,6 +14,7 @@
 """
 from __future__ import annotations
 
+import gc
 import random
 import sys
 import time
@@ -67,6 +68,7 @@ def make_recipe(n: int, shape: str, seed: int = 1) -> Recipe:
 def best_of(fn, repeat: int) -> float:
     best = float("inf")
     for _ in range(repeat):
+        gc.collect()  # start clean: garbage of the previous size is not this one's cost
         t = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - t)
@@ -104,9 +106,12 @@ class HandLeaf(py_trees.behaviour.Behaviour):
 
 def chains_recipe(chains: int, length: int) -> Recipe:
     names = [[f"c{c:02d}s{i:03d}" for i in range(length)] for c in range(chains)]
-    steps = tuple(Step(B + nm, nm, None, (K + "Waiting",), (K + "Waiting", K + "Action"))
+    # Each step has a designator, so the compiled leaves read the blackboard.
+    duration = (Designator(K + "duration", "literal", "1"),)
+    steps = tuple(Step(B + nm, nm, None, (K + "Waiting",), (K + "Waiting", K + "Action"), duration)
                   for row in names for nm in row)
-    orderings = tuple(Ordering(B + row[i], B + row[i + 1], B + f"o{row[i]}") for row in names for i in range(length - 1))
+    orderings = tuple(Ordering(B + row[i], B + row[i + 1], B + f"o{row[i]}")
+                      for row in names for i in range(length - 1))
     return Recipe(B + "Chains", "Chains", None, (), (), tuple(sorted(steps, key=lambda s: s.iri)), orderings)
 
 
@@ -120,7 +125,7 @@ def run_to_end(tree, backend) -> int:
         backend.advance()
 
 
-def tick_table(chains: int = 10, length: int = 100, repeat: int = 5) -> list[str]:
+def tick_table(chains: int = 10, length: int = 100, repeat: int = 9) -> list[str]:
     recipe = chains_recipe(chains, length)
 
     def compiled():
@@ -137,15 +142,14 @@ def tick_table(chains: int = 10, length: int = 100, repeat: int = 5) -> list[str
         root = py_trees.composites.Parallel("Chains", policy=ParallelPolicy.SuccessOnAll(), children=seqs)
         return py_trees.trees.BehaviourTree(root), backend
 
-    results = {}
-    for label, make in (("hand-built", hand), ("compiled", compiled)):
-        best, ticks = float("inf"), 0
-        for _ in range(repeat):
+    results = {"hand-built": (float("inf"), 0), "compiled": (float("inf"), 0)}
+    for _ in range(repeat):  # interleaved, best of each: the machine's noise hits both alike
+        for label, make in (("hand-built", hand), ("compiled", compiled)):
             tree, backend = make()
+            gc.collect()
             t = time.perf_counter()
             ticks = run_to_end(tree, backend)
-            best = min(best, time.perf_counter() - t)
-        results[label] = (best, ticks)
+            results[label] = (min(results[label][0], time.perf_counter() - t), ticks)
     base = results["hand-built"][0]
     rows = ["| tree | leaves | ticks | run (s) | per tick (ms) | vs hand-built |", "|---|---:|---:|---:|---:|---:|"]
     for label, (t, ticks) in results.items():

@@ -13,6 +13,7 @@ horned-owl's ontology (it does not produce RDF).
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import tempfile
@@ -79,11 +80,17 @@ def generate(size: int) -> str:
 
 
 def best(fn, repeat: int) -> float:
+    """Best of `repeat` runs, each starting with no garbage left from the last
+    (a 10 MB graph freed by the collector inside the next run would be
+    charged to it)."""
     times = []
     for _ in range(repeat):
+        gc.collect()
         t = time.perf_counter()
-        fn()
+        result = fn()
         times.append(time.perf_counter() - t)
+        del result
+    gc.collect()
     return min(times)
 
 
@@ -102,6 +109,7 @@ def main(argv=None) -> int:
         import pyhornedowl
     except ImportError:
         pyhornedowl = None
+    load = os.getloadavg()
     t = time.perf_counter()
     parser()
     build = time.perf_counter() - t
@@ -111,7 +119,8 @@ def main(argv=None) -> int:
             text = generate(parse_size(label))
             path = os.path.join(tmp, f"bench-{label}.omn")
             Path(path).write_text(text, encoding="utf-8")
-            repeat = 1 if len(text) > 2_000_000 else args.repeat
+            # small files are quick and noisy: more runs; 10 MB: two
+            repeat = 2 if len(text) > 2_000_000 else args.repeat if len(text) > 200_000 else max(args.repeat, 10)
 
             def ours():
                 reporter = Reporter()
@@ -120,10 +129,12 @@ def main(argv=None) -> int:
                 return graph
 
             triples = len(ours())
+            gc.collect()
             t_ours = best(ours, repeat)
             t_theirs = best(lambda: pyhornedowl.open_ontology(path, "omn"), repeat) if pyhornedowl else float("nan")
             rows.append((label, len(text), triples, t_ours, t_theirs))
-    print(f"grammar load (lark cache): {build * 1000:.0f} ms\n")
+    print(f"grammar load (lark cache): {build * 1000:.0f} ms; load average before/after: "
+          f"{load[0]:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs\n")
     print("| size | bytes | triples | ours (s) | py-horned-owl (s) | ratio | ours MB/s | ours µs/KB |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for label, size, triples, a, b in rows:

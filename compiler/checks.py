@@ -25,6 +25,13 @@ from .ir import Ordering, Recipe, Step, local_name
 
 
 def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
+    from .extract import no_gc
+
+    with no_gc():
+        _check(recipe, ontology, reporter)
+
+
+def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
     from .extract.graph import view_of
 
     view = view_of(ontology) if ontology is not None else None
@@ -104,10 +111,16 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
         return
     # The KnowRob recipes state the full transitive closure; say which pairs
     # are implied, for users who want the short form.
+    notes = []
     for a, b in order.redundant(len(steps), edges):
         o = by_edge[(a, b)][0]
-        reporter.note("N0215", f"{local_name(o.constraint)} ({nm(o.before)} before {nm(o.after)}) "
-                               f"is implied by the other constraints of {recipe.name}", o.span or fallback)
+        notes.append((o, f"{local_name(o.constraint)} ({nm(o.before)} before {nm(o.after)}) "
+                         f"is implied by the other constraints of {recipe.name}"))
+    for same in by_edge.values():
+        notes.extend((o, f"{local_name(o.constraint)} ({nm(o.before)} before {nm(o.after)}) "
+                         f"states the same pair as {local_name(same[0].constraint)}") for o in same[1:])
+    for o, message in sorted(notes, key=lambda n: (n[0].before, n[0].after, n[0].constraint)):
+        reporter.note("N0215", message, o.span or fallback)
 
 
 def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
@@ -136,7 +149,7 @@ def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported:
     it when the step or a class between it and that ancestor restricts the
     same property (or a sub-property) too."""
     for s in recipe.steps:
-        for cls in (s.action_classes + s.ancestors):
+        for cls in dict.fromkeys(s.action_classes + s.ancestors):
             if cls in unknown_reported or view.is_defined(URIRef(cls)):
                 continue
             unknown_reported.add(cls)

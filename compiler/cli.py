@@ -16,6 +16,10 @@ from .driver import Options, Session
 from .emit import EMITTERS, emit
 
 
+# Formats that print a file or a robot as it is: nothing to match.
+NO_MATCH = frozenset({"robot", "requirements", "turtle", "rdfxml", "manchester"})
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # usage errors exit 2, in our format
         self.print_usage(sys.stderr)
@@ -67,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
     session = Session(options, reporter)
     status = 0
     try:
+        if options.robot and options.emit not in NO_MATCH:
+            session.feasibility  # a recipe this robot cannot perform is an error before anything is emitted
         data = emit(session, options.emit) if options.emit != "none" else None
         if options.run:
             from runtime.run import run_session

@@ -88,8 +88,8 @@ class Reporter:
             raise Abort()
 
     def render(self, color: bool = False) -> str:
-        shown = [d for d in self.diagnostics if d.severity != "note" or self.verbose or d.code.startswith("N0")]
-        return "".join(render(d, color=color) for d in shown)
+        # Stages add verbose-only notes (redundant constraints...) only when `verbose`.
+        return "".join(render(d, color=color) for d in self.diagnostics)
 
 
 _source_cache: dict[str, list[str] | None] = {}

@@ -78,3 +78,12 @@ class Session:
         tree = build_tree(self.recipe, self.reporter)
         self.reporter.check()
         return tree
+
+    @cached_property
+    def feasibility(self):
+        """The match of the recipe's requirements against --robot (srdl/)."""
+        from .srdl import check_feasibility
+
+        match = check_feasibility(self)
+        self.reporter.check()
+        return match

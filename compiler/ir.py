@@ -8,7 +8,8 @@ order or `PYTHONHASHSEED`.
 JSON schema (`recompile FILE --emit json`, `SCHEMA_VERSION`), documented in
 `docs/ir.md`: an object with `schema` (int) and `recipe` (a Recipe object);
 each dataclass below becomes an object with the same field names, tuples
-become arrays, `None` becomes null, `Span` becomes `{"path","line","col"}`.
+become arrays, `None` becomes null, `Span` becomes
+`{"path","line","col","end_line","end_col"}` (end 0 when unknown).
 """
 from __future__ import annotations
 
@@ -158,7 +159,8 @@ def local_name(iri: str) -> str:
 def to_data(value: Any) -> Any:
     """The JSON-ready form of an IR value."""
     if isinstance(value, Span):
-        return {"path": value.path, "line": value.line, "col": value.col}
+        return {"path": value.path, "line": value.line, "col": value.col,
+                "end_line": value.end_line, "end_col": value.end_col}
     if is_dataclass(value):
         return {f.name: to_data(getattr(value, f.name)) for f in fields(value)}
     if isinstance(value, (tuple, list)):
@@ -171,7 +173,9 @@ def to_json(recipe: Recipe) -> str:
 
 
 def _span(data: Any) -> Span | None:
-    return None if data is None else Span(data["path"], data["line"], data["col"])
+    if data is None:
+        return None
+    return Span(data["path"], data["line"], data["col"], data.get("end_line", 0), data.get("end_col", 0))
 
 
 def _designator(d: dict) -> Designator:

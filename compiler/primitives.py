@@ -183,6 +183,7 @@ class Registry:
     primitives: dict[str, Primitive] = field(default_factory=dict)
     rules: dict[str, list[Rule]] = field(default_factory=dict)
     hints: dict[str, str] = field(default_factory=dict)
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
     def default(cls) -> "Registry":
@@ -197,6 +198,7 @@ class Registry:
 
     def add_primitive(self, primitive: Primitive) -> None:
         self.primitives[primitive.name] = primitive
+        self._memo.clear()
 
     def add_rule(self, action_class: str, primitive: str, condition=None, when: str = "") -> None:
         """Ground `action_class` (IRI or `knowrob:`/`roboearth:` CURIE) and its
@@ -206,10 +208,12 @@ class Registry:
         rules = self.rules.setdefault(expand(action_class), [])
         rules.append(Rule(expand(action_class), primitive, condition, when))
         rules.sort(key=lambda r: r.condition is None)
+        self._memo.clear()
 
     def add_hint(self, value: str, primitive: str) -> None:
         """Ontology hint value (e.g. `"navigate"`) -> primitive name."""
         self.hints[value] = primitive
+        self._memo.clear()
 
     def _from_hints(self, step: Step) -> tuple[str, str] | None:
         for prop, value in step.hints:
@@ -222,17 +226,34 @@ class Registry:
     def ground(self, step: Step) -> Grounding:
         """The primitive that performs `step` (nearest class in the table wins;
         ontology hints when the table knows none of its classes)."""
+        # Steps of one class ground alike: remember the answer unless a
+        # condition on the step's designators decided it.
+        key = None if step.iri in self.rules else (step.action_classes, step.ancestors, step.hints)
+        if key is not None and key in self._memo:
+            return self._memo[key]
         hinted = self._from_hints(step)
+        found = Grounding(None)
+        if hinted is not None:
+            found = Grounding(self.primitives[hinted[0]], None, "ontology")
         for cls in (step.iri, *step.action_classes, *step.ancestors):
-            for rule in self.rules.get(cls, ()):
+            rules = self.rules.get(cls, ())
+            for rule in rules:
                 if rule.condition is None or rule.condition(step):
                     conflict = None
                     if hinted is not None and hinted[0] != rule.primitive:
                         conflict = hinted[1]
-                    return Grounding(self.primitives[rule.primitive], cls, "table", conflict)
-        if hinted is not None:
-            return Grounding(self.primitives[hinted[0]], None, "ontology")
-        return Grounding(None)
+                    found = Grounding(self.primitives[rule.primitive], cls, "table", conflict)
+                    break
+            else:
+                if any(r.condition is not None for r in rules):
+                    key = None
+                continue
+            if rule.condition is not None:
+                key = None
+            break
+        if key is not None:
+            self._memo[key] = found
+        return found
 
 
 def side_of(designators: tuple[Designator, ...]) -> str | None:

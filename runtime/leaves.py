@@ -57,9 +57,7 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
         self.defaults = {role: tuple(ds) for role, ds in sorted(designators.items())}
         self.roles = tuple(self.defaults)
         self.namespace = "/steps/" + "/".join(_key_part(p) for p in self.path.split("/"))
-        self.bb = self.attach_blackboard_client(name=self.path)
-        for role in self.roles:
-            self.bb.register_key(key=f"{self.namespace}/{role}", access=Access.WRITE)
+        self.bb = None  # the blackboard client, made in setup(): compiling 10,000 steps need not pay for it
         self.backend: Backend | None = None
         self.observer: Observer | None = None
         self.activity = None
@@ -68,15 +66,23 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs) -> None:
         self.backend = kwargs.get("backend", self.backend)
         self.observer = kwargs.get("observer", self.observer)
+        if self.roles and self.bb is None:
+            self.bb = self.attach_blackboard_client(name=self.path)
+            for role in self.roles:
+                self.bb.register_key(key=f"{self.namespace}/{role}", access=Access.WRITE)
         for role, value in self.defaults.items():
             self.bb.set(f"{self.namespace}/{role}", value, overwrite=True)
 
     def designators(self) -> dict[str, tuple[Designator, ...]]:
         """The current designators: the blackboard's, else the compiled ones."""
+        if self.bb is None:
+            return dict(self.defaults)
         out = {}
         for role in self.roles:
-            key = f"{self.namespace}/{role}"
-            out[role] = self.bb.get(key) if self.bb.exists(key) else self.defaults[role]
+            try:
+                out[role] = self.bb.get(f"{self.namespace}/{role}")
+            except KeyError:  # someone unset it: fall back to what the recipe said
+                out[role] = self.defaults[role]
         return out
 
     def initialise(self) -> None:

@@ -117,8 +117,25 @@ def run_session(session) -> int:
                                notes=("use --dry-run to run without physics",))
         return 1
     try:
+        if not session.options.dry_run and session.options.robot is None and not _feasible_in_sim(session, backend):
+            return 1
         return run_tree(tree, backend, session.reporter)
     finally:
         close = getattr(backend, "close", None)
         if close is not None:
             close()
+
+
+def _feasible_in_sim(session, backend) -> bool:
+    """Match the recipe against the simulated robot before the first tick.
+
+    That robot perceives its world through ground truth, so its self-model
+    offers a recognition model for every class of object in the world and
+    the world's own map (see compiler/srdl and runtime/robots/selfmodel.py).
+    """
+    from compiler.srdl import check_feasibility, selfmodel_for_sim
+
+    world_map = getattr(getattr(backend.world, "map", None), "iri", None)
+    robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map)
+    match = check_feasibility(session, robot=robot)
+    return bool(match.feasible) and not session.reporter.has_errors

@@ -278,3 +278,10 @@ Individual: :O1
     assert res.status == 1
     assert "names ReachP, which is not a step of R [E0211]" in res.err
     assert "steps of R: Reaching, Reaching-2" in res.err  # the generated names
+
+
+def test_duplicate_constraint_is_a_note_with_verbose(compile_text):
+    text = recipe_text(["A", "B"], [("O1", "A", "B"), ("O2", "A", "B")])
+    path, res = compile_text(text, "-v")
+    assert res.status == 0
+    assert f"{path}:{at(text, ':O2', 2)}: note: O2 (A before B) states the same pair as O1 [N0215]" in res.err

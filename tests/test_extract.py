@@ -320,3 +320,61 @@ def test_ir_is_identical_whatever_the_frame_order_and_hash_seed(tmp_path):
 def test_rdfxml_ir_is_identical_across_hash_seeds(corpus):
     owl = corpus / "roboearth/re_ontology/owl"
     assert extract_in_subprocess(owl / "serve_drink.owl", 1, owl) == extract_in_subprocess(owl / "serve_drink.owl", 99, owl)
+
+
+# --- the bundled recipe -----------------------------------------------------------
+
+MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
+SAD = "http://www.roboearth.org/kb/serve_a_drink.owl#"
+
+
+def test_bundled_serve_a_drink_needs_no_corpus(cli):
+    res = cli(str(ROOT / "recipes/serve_a_drink.owl"), "--emit", "json", "-v")
+    assert res.status == 0 and res.err == ""  # the bundled KnowRob base resolves the import
+    from compiler.ir import from_json
+
+    recipe = from_json(res.out)
+    chain = ["MoveBaseToCabinet", "OpenCabinetDoor", "MoveBaseToGraspPose", "GraspBottle", "MoveBaseToHandoverPose",
+             "HandoverObject", "OpenGripperForHandover"]
+    by_name = {s.name: s for s in recipe.steps}
+    assert sorted(by_name) == sorted(chain)
+    assert sorted((local_name(o.before), local_name(o.after)) for o in recipe.orderings) == sorted(zip(chain, chain[1:]))
+    grasp = by_name["GraspBottle"].recipe
+    assert [s.name for s in sorted(grasp.steps, key=lambda s: s.name)] == [
+        "CloseGripperForGrasping", "LiftObjectToApproachPose", "OpenGripperForGrasping", "ReachForObjectPose",
+        "ReachToApproachPose", "ReachToParkingPose"]
+    assert len(grasp.orderings) == 5
+    door = by_name["OpenCabinetDoor"]
+    (obj,) = [d for d in door.parameters if local_name(d.role) == "objectActedOn"]
+    assert obj.value == MAP + "door1" and obj.types == (K + "Door",)
+    assert (K + "hingedTo", MAP + "cabinet1") in obj.facts
+    assert door.ancestors[:3] == (K + "OpeningADoor", K + "OpeningAContainerArtifact", K + "OpeningSomething")
+    (pose,) = by_name["MoveBaseToGraspPose"].parameters
+    assert pose.value == SAD + "robotPose-grasping1" and pose.facts == ((K + "inReachOf", MAP + "bottle1"),)
+
+
+def test_bundled_recipe_uses_the_real_map_iris(corpus):
+    from rdflib import Graph
+
+    real = Graph().parse(corpus / "roboearth/re_ontology/owl/map_hospital_room.owl", format="xml")
+    subjects = {str(s) for s in real.subjects()}
+    text = (ROOT / "recipes/serve_a_drink.owl").read_text()
+    used = {MAP + m for m in re.findall(r"\bmap:([\w-]+)", text)}
+    assert used == {MAP + x for x in ("bottle1", "bed1", "cabinet1", "door1")}
+    assert used <= subjects
+
+
+def test_knowrob_base_agrees_with_the_real_knowrob(corpus):
+    # every class of the bundled base has the superclasses the real KnowRob gives it
+    from rdflib import RDFS, Graph, URIRef
+
+    real = Graph().parse(corpus / "knowrob@a1773154/knowrob_common/owl/knowrob.owl", format="xml")
+    rep = Reporter()
+    base = load(str(ROOT / "ontology/knowrob-base.omn"), [], rep)
+    assert not rep.has_errors
+    classes = sorted({s for s in base.own.subjects(RDFS.subClassOf, None) if str(s).startswith(K)})
+    assert len(classes) > 80
+    for c in classes:
+        mine = {o for o in base.own.objects(c, RDFS.subClassOf) if isinstance(o, URIRef)}
+        theirs = {o for o in real.objects(c, RDFS.subClassOf) if isinstance(o, URIRef) and str(o).startswith(K)}
+        assert mine == theirs, c

@@ -85,13 +85,20 @@ def _group(params) -> dict[str, tuple[Designator, ...]]:
     return {r: tuple(sorted(ds, key=lambda d: (d.value, d.kind))) for r, ds in sorted(out.items())}
 
 
+# Literal parameters (or hints) that ask the compiler for decorators rather
+# than telling the primitive anything: `:timeout value 30.0`, `:attempts value 3`.
+DIRECTIVES = {"attempts": ("attempts", "maxAttempts"), "timeout": ("timeout",)}
+DIRECTIVE_ROLES = {n for names in DIRECTIVES.values() for n in names}
+
+
 def _hint_number(step: Step, names: tuple[str, ...]) -> float | None:
-    for prop, value in step.hints:
-        if local_name(prop) in names:
-            try:
-                return float(value)
-            except ValueError:
-                return None
+    values = [v for p, v in step.hints if local_name(p) in names]
+    values += [d.value for d in step.parameters if d.kind == "literal" and local_name(d.role) in names]
+    for value in values:
+        try:
+            return float(value)
+        except ValueError:
+            continue
     return None
 
 
@@ -115,9 +122,9 @@ class _Planner:
 
     def step(self, step: Step, prefix: str, context: dict, stack) -> StepPlan:
         path = f"{prefix}/{step.name}" if prefix else step.name
-        own = _group(step.parameters)
-        attempts = _hint_number(step, ("attempts", "maxAttempts"))
-        timeout = _hint_number(step, ("timeout",))
+        own = _group(d for d in step.parameters if local_name(d.role) not in DIRECTIVE_ROLES)
+        attempts = _hint_number(step, DIRECTIVES["attempts"])
+        timeout = _hint_number(step, DIRECTIVES["timeout"])
         if step.recipe is not None:
             inner = dict(context)
             inner.update(own)
@@ -155,12 +162,20 @@ class _Planner:
                 "W0402", f"step {step.name} ({prim.name}) has no {' or '.join(missing)} designator", step.span,
                 notes=(f"{prim.name} needs {', '.join(prim.required)}; the backend will have to choose",))
         return StepPlan(step, path, g, designators, resources_for(prim, step.parameters),
-                        attempts=int(attempts or prim.attempts), timeout=timeout if timeout is not None else prim.timeout)
+                        attempts=int(attempts or prim.attempts),
+                        timeout=timeout if timeout is not None else prim.timeout)
 
     def order(self, plan: RecipePlan) -> None:
         recipe = plan.recipe
         n = len(plan.steps)
         index = {s.step.iri: i for i, s in enumerate(plan.steps)}
+        seen: dict[str, str] = {}
+        for s in plan.steps:
+            if s.name in seen:
+                self.reporter.warning("W0403", f"recipe {recipe.name} has two steps named {s.name} "
+                                      f"({seen[s.name]} and {s.step.iri}); the tree's names and WaitFor nodes "
+                                      "cannot tell them apart", s.step.span)
+            seen.setdefault(s.name, s.step.iri)
         edges = set()
         for o in recipe.orderings:
             bad = [x for x in (o.before, o.after) if x not in index]
@@ -169,27 +184,47 @@ class _Planner:
                                     f"{local_name(bad[0])}, which is not a step of the recipe", o.span or recipe.span)
                 continue
             edges.add((index[o.before], index[o.after]))
-        for cyc in po.cycles(n, edges):
-            names = " -> ".join(plan.steps[i].name for i in (*cyc, cyc[0]))
-            self.reporter.error("E0402", f"the ordering constraints of recipe {recipe.name} form a cycle: {names}",
-                                recipe.span)
+        linear = po.topological_order(n, edges)
+        if linear is None:
+            for cyc in po.cycles(n, edges):
+                names = " -> ".join(plan.steps[i].name for i in (*cyc, cyc[0]))
+                self.reporter.error("E0402", f"the ordering constraints of recipe {recipe.name} form a cycle: "
+                                    f"{names}", recipe.span)
         if self.reporter.has_errors:
             raise Abort()
-        stated = po.closure(n, edges)
-        linear = po.topological_order(n, edges)
         added = _serialise(plan.steps, linear, edges)
         final = edges | {(a, b) for a, b, _ in added}
         up = po.closure(n, final)
-        news = [(a, b, r) for a, b, r in added if not (stated[a] >> b) & 1]
-        reduced = set(po.reduction(n, final))
-        shown = [(a, b, r) for a, b, r in news if (a, b) in reduced]
+        reduced = _reduction(n, final, up)
+        shown = []
+        if added:
+            stated = po.closure(n, edges)
+            shown = [(a, b, r) for a, b, r in added if not (stated[a] >> b) & 1 and (a, b) in reduced]
         plan.added = tuple((plan.steps[a].name, plan.steps[b].name, r) for a, b, r in shown)
         if shown:
             pairs = "; ".join(f"{x} before {y} ({r})" for x, y, r in plan.added[:8])
             more = f"; and {len(shown) - 8} more" if len(shown) > 8 else ""
             self.reporter.note("N0401", f"unordered steps of {recipe.name} that need the same resource are "
                                f"serialised: {pairs}{more}", recipe.span)
-        plan.body = _Decomposer(plan.steps, up, linear, self.reporter, recipe).run()
+        down = po.closure(n, [(b, a) for a, b in final])  # predecessors: the closure of the reversed order
+        covering: list[list[int]] = [[] for _ in range(n)]
+        for a, b in sorted(reduced):
+            covering[b].append(a)
+        plan.body = _Decomposer(plan.steps, up, down, covering, linear, self.reporter, recipe).run()
+
+
+def _reduction(n: int, edges, up: list[int]) -> set[tuple[int, int]]:
+    """The covering pairs, given the closure `up` (order.reduction recomputes it)."""
+    succ: list[list[int]] = [[] for _ in range(n)]
+    for a, b in edges:
+        succ[a].append(b)
+    out = set()
+    for a in range(n):
+        covered = 0
+        for b in succ[a]:
+            covered |= up[b]
+        out.update((a, b) for b in succ[a] if not (covered >> b) & 1)
+    return out
 
 
 def _serialise(steps: list[StepPlan], linear: list[int], edges) -> list[tuple[int, int, str]]:
@@ -209,16 +244,20 @@ def _serialise(steps: list[StepPlan], linear: list[int], edges) -> list[tuple[in
             for p, q in zip(group, group[1:]):
                 a, b = linear[p], linear[q]
                 if (a, b) not in edges and (a, b) not in out:
-                    out[(a, b)] = conflicts(steps[a].resources, steps[b].resources)[0]
+                    out[(a, b)] = ", ".join(conflicts(steps[a].resources, steps[b].resources))
     return [(a, b, r) for (a, b), r in sorted(out.items())]
 
 
 def _bits(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
+    """The members of a bitset, smallest first (one pass over its binary text,
+    not one big-int operation per member: masks hold up to 10,000 steps)."""
+    if mask & (mask - 1) == 0:
+        return [mask.bit_length() - 1] if mask else []
+    text = bin(mask)[:1:-1]
+    out, i = [], text.find("1")
+    while i >= 0:
+        out.append(i)
+        i = text.find("1", i + 1)
     return out
 
 
@@ -226,16 +265,14 @@ class _Decomposer:
     """Series-parallel decomposition of an order given as closure bitsets;
     blocks that are neither (prime) become `sync` chains."""
 
-    def __init__(self, steps, up: list[int], linear: list[int], reporter: Reporter, recipe: Recipe):
-        self.steps, self.up, self.reporter, self.recipe = steps, up, reporter, recipe
+    def __init__(self, steps, up: list[int], down: list[int], covering: list[list[int]], linear: list[int],
+                 reporter: Reporter, recipe: Recipe):
+        self.steps, self.up, self.down, self.reporter, self.recipe = steps, up, down, reporter, recipe
+        self.covering = covering  # immediate predecessors (the transitive reduction)
         n = len(steps)
         self.pos = [0] * n
         for p, i in enumerate(linear):
             self.pos[i] = p
-        self.down = [0] * n
-        for a in range(n):
-            for b in _bits(up[a]):
-                self.down[b] |= 1 << a
         self.comparable = [up[i] | self.down[i] for i in range(n)]
         self.reported = False
 
@@ -294,11 +331,9 @@ class _Decomposer:
         items: dict[int, list[Plan]] = {}
         orders = []
         for v in members:
-            preds = self.down[v] & nodes
-            covered = 0
-            for u in _bits(preds):
-                covered |= self.down[u]
-            immediate = sorted(_bits(preds & ~covered), key=lambda u: self.pos[u])
+            # Blocks are modules of the order, so its covering pairs inside a
+            # block are the block's own.
+            immediate = sorted((u for u in self.covering[v] if (nodes >> u) & 1), key=lambda u: self.pos[u])
             orders.extend((self.steps[u].name, self.steps[v].name) for u in immediate)
             via = next((u for u in immediate if u in tail_of), None)
             if via is None:
@@ -346,7 +381,7 @@ class _Builder:
         if body.kind == "step":
             kind, kids = "seq", [self.node(body)]
         else:
-            kind, kids = ("par" if body.kind in ("par", "sync") else "seq"), [self.node(c) for c in body.children]
+            kind, kids = ("par" if body.kind in ("par", "sync") else "seq"), self.children(body)
         root = _composite(kind, name, kids)
         root.recipe_name = plan.name  # type: ignore[attr-defined]  # the BehaviorTree ID in XML
         root.recipe_iri = plan.recipe.iri  # type: ignore[attr-defined]
@@ -358,15 +393,26 @@ class _Builder:
     def node(self, plan: Plan) -> py_trees.behaviour.Behaviour:
         if plan.kind == "step":
             node = self.step(plan.step)
-            self.nodes[plan.step.name] = node
+            self.nodes.setdefault(plan.step.name, node)  # as the XML loader does: the first one
             return node
         if plan.kind == "wait":
             wait = self.leaves.WaitFor(plan.waits)
             self.waits.append(wait)
             return wait
-        kids = [self.node(c) for c in plan.children]
+        kids = self.children(plan)
         return _composite("par" if plan.kind in ("par", "sync") else "seq",
                           "Parallel" if plan.kind in ("par", "sync") else "Sequence", kids)
+
+    def children(self, plan: Plan) -> list:
+        """A parallel's children; the chains of a sync block inside a parallel
+        join it directly (one Parallel less, the same order)."""
+        out = []
+        for c in plan.children:
+            if plan.kind in ("par", "sync") and c.kind == "sync":
+                out.extend(self.node(chain) for chain in c.children)
+            else:
+                out.append(self.node(c))
+        return out
 
     def step(self, sp: StepPlan) -> py_trees.behaviour.Behaviour:
         leaves = self.leaves

@@ -33,7 +33,6 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
-from rdflib.compare import to_canonical_graph
 
 RESERVED = (str(RDF), str(RDFS), str(OWL), str(XSD))
 OWL_SUBCLASSOF = URIRef(str(OWL) + "subClassOf")  # a typo real files contain
@@ -89,22 +88,24 @@ def write_manchester(graph: Graph, kinds: dict[str, str] | None = None) -> Rende
 
 def emit_manchester(session) -> str:
     from ..frontend.imports import declarations
+    from ..frontend.rdf import file_span
 
     onto = session.ontology
     rendering = write_manchester(onto.own, declarations([onto.graph]))
     for code, message, node in rendering.findings:
+        # Findings name the entity they are about (blank nodes are relabelled by
+        # the writer and have no span); the file is the fallback location.
         span = onto.span_of(node) if node is not None else None
-        if span is None and node is not None:
-            # a blank node inside a named element: locate it at the file
-            span = None
-        session.reporter.warning(code, message, span)
+        session.reporter.warning(code, message, span or file_span(onto.path))
     return rendering.text
 
 
 class _Writer:
     def __init__(self, graph: Graph, kinds: dict[str, str]):
+        from .rdf import canonical_triples
+
         g = Graph(bind_namespaces="none")
-        for t in to_canonical_graph(graph):
+        for t in canonical_triples(graph):
             g.add(t)
         self.g = g
         self.kinds = kinds
@@ -635,7 +636,7 @@ class _Writer:
         for t in sorted(self.left):
             by_subject[t[0]].append(t)
         counts: Counter = Counter()
-        examples: dict = {}
+        reasons: dict = {}
         for s, triples in sorted(by_subject.items(), key=lambda kv: (isinstance(kv[0], BNode), str(kv[0]))):
             if isinstance(s, Literal):
                 self.findings.append(("W0203", f"triple with a literal subject dropped: {s!r}", None))
@@ -667,13 +668,25 @@ class _Writer:
                 if not self.is_annotation_property(p) and not builtin_declaration:
                     root = self._root(s)
                     counts[root] += 1
-                    examples.setdefault(root, (p, o))
+                    reasons[root] = min(reasons.get(root, (9, "")), self._reason(s, p, o))
         for root, n in sorted(counts.items(), key=lambda kv: (isinstance(kv[0], BNode), str(kv[0]))):
-            p, o = examples[root]
             what = self.name(root) if isinstance(root, URIRef) else "a blank node"
-            hint = " (did you mean rdfs:subClassOf?)" if p == OWL_SUBCLASSOF else ""
-            self.findings.append(("W0202", f"{n} triple(s) about {what} have no Manchester form (e.g. "
-                                  f"{self.name(p)}{hint}); kept as annotation assertions", root))
+            self.findings.append(("W0202", f"{n} triple(s) about {what} have no Manchester form ({reasons[root][1]}); "
+                                  "kept as annotation assertions", root))
+
+    def _reason(self, s, p, o) -> tuple[int, str]:
+        """Why a raw triple has no Manchester form, most telling first."""
+        if p == OWL_SUBCLASSOF:
+            return 0, "owl:subClassOf is not OWL; did you mean rdfs:subClassOf?"
+        if p in (OWL.intersectionOf, OWL.unionOf):
+            items = self.list_items(o)
+            if items is not None and len(items[0]) == 1:
+                return 1, f"an {self.name(p)} of a single class"
+        if p == RDF.type and o == RDF.List:
+            return 2, "list cells typed rdf:List"
+        if isinstance(s, URIRef) and not _reserved(p):
+            return 3, f"{self.name(p)} on a {self.frame_kinds(s)[0].lower()}, which has no such section"
+        return 4, f"e.g. {self.name(p)} {self.value(o)}"
 
     def _root(self, node):
         """The named subject a blank node hangs from (for locating warnings)."""

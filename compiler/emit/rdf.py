@@ -14,6 +14,7 @@ triples on list cells), so:
 """
 from __future__ import annotations
 
+import hashlib
 import re
 from xml.sax.saxutils import escape, quoteattr
 
@@ -24,11 +25,53 @@ CORE = {"rdf": str(RDF), "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
         "owl": "http://www.w3.org/2002/07/owl#", "xsd": "http://www.w3.org/2001/XMLSchema#"}
 
 
+def canonical_triples(graph: Graph) -> list:
+    """The triples of `graph`, blank nodes relabelled `cb<hash>` by content, sorted.
+
+    Labels come from iterated hashing of each blank node's neighbourhood
+    (edges in and out, as in Weisfeiler-Lehman colour refinement), which
+    tells apart every blank node of ordinary OWL files in a few rounds and
+    costs milliseconds. Only when two blank nodes stay alike does it fall
+    back to rdflib's complete but slow canonical labelling (seconds on
+    knowrob.owl), so labels never depend on parse order or hash seeds."""
+    triples = list(graph)
+    bnodes = {t for triple in triples for t in (triple[0], triple[2]) if isinstance(t, BNode)}
+    if not bnodes:
+        return sorted(triples)
+    out_edges: dict = {b: [] for b in bnodes}
+    in_edges: dict = {b: [] for b in bnodes}
+    for s, p, o in triples:
+        if s in out_edges:
+            out_edges[s].append((p, o))
+        if o in in_edges:
+            in_edges[o].append((p, s))
+    colour = {b: "" for b in bnodes}
+    distinct = 1
+    for _ in range(64):
+        def key(t):
+            return "_:" + colour[t] if isinstance(t, BNode) else t.n3()
+        new = {}
+        for b in bnodes:
+            parts = sorted(["+" + p.n3() + key(o) for p, o in out_edges[b]] +
+                           ["-" + p.n3() + key(s) for p, s in in_edges[b]])
+            new[b] = hashlib.sha256((colour[b] + "|" + "\n".join(parts)).encode("utf-8")).hexdigest()[:32]
+        colour = new
+        now = len(set(colour.values()))
+        if now == len(bnodes):
+            break
+        if now == distinct:  # stable but some alike: the slow exact algorithm decides
+            return sorted(to_canonical_graph(graph))
+        distinct = now
+    else:
+        return sorted(to_canonical_graph(graph))
+    label = {b: BNode("cb" + c) for b, c in colour.items()}
+    return sorted((label.get(s, s), p, label.get(o, o)) for s, p, o in triples)
+
+
 def canonical(graph: Graph) -> Graph:
     """A writable copy of `graph` whose blank node labels depend only on content."""
     out = Graph(bind_namespaces="none")
-    # to_canonical_graph gives a read-only aggregate; copy its triples out.
-    for triple in sorted(to_canonical_graph(graph)):
+    for triple in canonical_triples(graph):
         out.add(triple)
     used = _used_namespaces(graph)
     for prefix, ns in sorted(graph.namespaces()):

@@ -44,23 +44,33 @@ def _style(node) -> tuple[str, str]:
 def tree_dot_lines(tree, prefix: str = "bt") -> list[str]:
     """Node and edge statements of the tree (a BehaviourTree or its root)."""
     root = getattr(tree, "root", tree)
-    lines: list[str] = []
-    counter = [0]
+    nodes: list[str] = []
+    edges: list[str] = []
 
     def visit(node) -> str:
-        ident = f"{prefix}{counter[0]}"
-        counter[0] += 1
+        ident = f"{prefix}{len(nodes)}"
         label, style = _style(node)
-        lines.append(f"{ident} [label={_quote(label)}, {style}];")
+        order = ", ordering=out" if node.children else ""  # children left to right, as ticked
+        nodes.append(f"{ident} [label={_quote(label)}, {style}{order}];")
         for child in node.children:
-            lines.append(f"{ident} -> {visit(child)};")
+            edges.append(f"{ident} -> {visit(child)};")
         return ident
 
     visit(root)
-    return lines
+    return nodes + edges
 
 
 def tree_dot(tree, name: str = "tree") -> str:
     """A complete DOT digraph of the tree."""
     body = "\n".join("  " + line for line in tree_dot_lines(tree))
     return f'digraph {_quote(name)} {{\n  node [fontname="Helvetica"];\n{body}\n}}\n'
+
+
+def tree_cluster(tree, prefix: str = "bt", depth: int = 1, title: str = "behaviour tree") -> list[str]:
+    """The tree as a whole `subgraph cluster_PREFIX { ... }`, in the form
+    emit/dot.py's `digraph(name, clusters)` takes: `digraph(r.name,
+    [recipe_cluster(r, "r"), tree_cluster(session.tree)])`."""
+    pad = "  " * depth
+    return ([f'{pad}subgraph {_quote("cluster_" + prefix)} {{', f"{pad}  label={_quote(title)};",
+             f"{pad}  style=rounded; color=gray40;"]
+            + [f"{pad}  {line}" for line in tree_dot_lines(tree, prefix)] + [f"{pad}}}"])

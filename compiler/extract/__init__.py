@@ -10,7 +10,9 @@ The graph reading is in graph.py, the IR building in recipe.py.
 """
 from __future__ import annotations
 
+import contextlib
 import difflib
+import gc
 
 from rdflib import OWL, RDFS, URIRef
 
@@ -28,7 +30,26 @@ def recipe_classes(builder: RecipeBuilder, graph) -> list[URIRef]:
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 
+@contextlib.contextmanager
+def no_gc():
+    """Pause the cyclic garbage collector: extraction allocates millions of
+    small acyclic objects beside a large graph, and every full collection
+    would walk that whole graph again."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:
+    with no_gc():
+        return _extract(ontology, reporter, name)
+
+
+def _extract(ontology, reporter: Reporter, name: str | None) -> Recipe:
     builder = RecipeBuilder(ontology, reporter)
     try:
         own = recipe_classes(builder, ontology.own)
@@ -47,7 +68,7 @@ def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Rec
 def _report_local_names(builder: RecipeBuilder, reporter: Reporter) -> None:
     view = builder.view
     seen: set = set()
-    for role, expected, found in view.by_local_name:
+    for role, expected, found in sorted(view.by_local_name, key=lambda t: (str(t[2]), t[0])):
         if found in seen:
             continue
         seen.add(found)

@@ -18,7 +18,6 @@ from collections import deque
 from dataclasses import dataclass
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
-from rdflib.collection import Collection
 from rdflib.term import Node
 
 from ..frontend.vocab import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
@@ -98,10 +97,75 @@ def namespace_ontology(iri: str) -> str:
     return iri.rsplit("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
 
 
+class TripleIndex:
+    """The graph's triples as nested dicts: subject -> predicate -> objects,
+    and predicate -> object -> subjects.
+
+    rdflib answers each pattern through its context bookkeeping (~10 us a
+    call, and as much per triple when iterating); extraction asks hundreds of
+    thousands of questions of a 10,000-step recipe. The in-memory store keeps
+    exactly these two indexes, so they are used as they are (read-only);
+    any other store is copied into the same shape once.
+    """
+
+    def __init__(self, graph: Graph):
+        spo = getattr(graph.store, "_Memory__spo", None)
+        pos = getattr(graph.store, "_Memory__pos", None)
+        if graph.__class__ is Graph and isinstance(spo, dict) and isinstance(pos, dict):
+            self.out, self.pos = spo, pos
+            return
+        self.out, self.pos = {}, {}
+        for s, p, o in graph:
+            self.out.setdefault(s, {}).setdefault(p, {})[o] = 1
+            self.pos.setdefault(p, {}).setdefault(o, {})[s] = 1
+
+    def objects(self, s=None, p=None):
+        if s is None:
+            return list(self.pos.get(p, {}))
+        return list(self.out.get(s, {}).get(p, ()))
+
+    def subjects(self, p, o=None):
+        by_object = self.pos.get(p, {})
+        if o is not None:
+            return list(by_object.get(o, ()))
+        return [s for subjects in by_object.values() for s in subjects]
+
+    def subject_objects(self, p):
+        return [(s, o) for o, subjects in self.pos.get(p, {}).items() for s in subjects]
+
+    def predicate_objects(self, s):
+        return [(p, o) for p, os in self.out.get(s, {}).items() for o in os]
+
+    def value(self, s, p):
+        os = self.out.get(s, {}).get(p)
+        return next(iter(os)) if os else None
+
+    def __contains__(self, triple) -> bool:
+        s, p, o = triple
+        if s is None:
+            return bool(self.pos.get(p))
+        if p is None:
+            return bool(self.out.get(s))
+        os = self.out.get(s, {}).get(p)
+        return bool(os) if o is None else bool(os) and o in os
+
+    def items(self, head):
+        """An RDF list, as a Python list (stops at a broken or cyclic list)."""
+        out, seen = [], set()
+        while head is not None and head != RDF.nil and head not in seen:
+            seen.add(head)
+            first = self.value(head, RDF.first)
+            if first is None:
+                break
+            out.append(first)
+            head = self.value(head, RDF.rest)
+        return out
+
+
 def view_of(ontology) -> "OwlView":
     """The one OwlView of an ontology (extraction and checks share it)."""
     view = getattr(ontology, "_owl_view", None)
-    if view is None or view.g is not ontology.graph:
+    if view is None or view.graph is not ontology.graph:
         view = OwlView(ontology.graph)
         ontology._owl_view = view
     return view
@@ -111,11 +175,16 @@ class OwlView:
     """Recipe-relevant reading of one merged graph (memoised: it is read-only)."""
 
     def __init__(self, graph: Graph):
-        self.g = graph
+        self.graph = graph
+        self.g = TripleIndex(graph)
         self._conjuncts: dict[Node, tuple[list[URIRef], list[Restriction]]] = {}
         self._ancestors: dict[tuple[URIRef, ...], tuple[tuple[URIRef, int], ...]] = {}
         self.by_local_name: list[tuple[str, str, URIRef]] = []  # (role, expected, found)
-        self.ontologies = {str(o).rstrip("#/") for o in graph.subjects(RDF.type, OWL.Ontology) if isinstance(o, URIRef)}
+        self._end_role: dict[Node, str | None] = {}
+        self._names: dict[Node, str] = {}
+        self._defined: dict[Node, bool] = {}
+        self.ontologies = {str(o).rstrip("#/") for o in self.g.subjects(RDF.type, OWL.Ontology)
+                           if isinstance(o, URIRef)}
         self.step_props = self._role("step", STEP_ROOTS)
         self.ordering_props = self._role("ordering", (ORDERING_ROOT,))
         self.before_props = self._role("before", (BEFORE_ROOT,))
@@ -148,9 +217,9 @@ class OwlView:
                     found.add(q)
                     queue.append(q)
         for p in sorted(self._used_properties()):
-            if p not in found and local_name(str(p)) in _ROLE_NAMES.get(role, ()):
-                expected = next(r for r in roots if local_name(r) == local_name(str(p))) if any(
-                    local_name(r) == local_name(str(p)) for r in roots) else roots[0]
+            name = local_name(str(p))
+            if p not in found and name in _ROLE_NAMES.get(role, ()):
+                expected = next((r for r in roots if local_name(r) == name), roots[0])
                 found.add(p)
                 self.by_local_name.append((role, expected, p))
         return found
@@ -159,19 +228,27 @@ class OwlView:
         """The before and after steps an ordering individual names, sorted.
         A predicate named like occursBeforeInOrdering in another namespace
         counts too (joystick_drive.owl), and is remembered for W0207."""
-        befores: set[Node] = set()
-        afters: set[Node] = set()
-        for p, x in self.g.predicate_objects(o):
-            if not isinstance(p, URIRef):
-                continue
-            for role, props, out, root in (("before", self.before_props, befores, BEFORE_ROOT),
-                                           ("after", self.after_props, afters, AFTER_ROOT)):
-                if p not in props and local_name(str(p)) in _ROLE_NAMES[role]:
+        ends: dict[str, set[Node]] = {"before": set(), "after": set()}
+        for p, os in self.g.out.get(o, {}).items():
+            role = self._end_role.get(p, "")
+            if role == "":
+                role = self._classify_end(p)
+            if role is not None:
+                ends[role].update(os)
+        return sorted(ends["before"], key=str), sorted(ends["after"], key=str)
+
+    def _classify_end(self, p: Node) -> str | None:
+        role = None
+        if isinstance(p, URIRef):
+            for name, props, root in (("before", self.before_props, BEFORE_ROOT),
+                                      ("after", self.after_props, AFTER_ROOT)):
+                if p not in props and local_name(str(p)) in _ROLE_NAMES[name]:
                     props.add(p)
-                    self.by_local_name.append((role, root, p))
+                    self.by_local_name.append((name, root, p))
                 if p in props:
-                    out.add(x)
-        return sorted(befores, key=str), sorted(afters, key=str)
+                    role = name
+        self._end_role[p] = role
+        return role
 
     def role_of(self, prop: URIRef) -> str:
         for role, props in (("step", self.step_props), ("ordering", self.ordering_props),
@@ -184,19 +261,24 @@ class OwlView:
     # --- class axioms -------------------------------------------------------
 
     def restriction(self, node: Node) -> Restriction | None:
-        # One scan of the node's triples (rdflib look-ups dominate extraction).
-        facts = dict(self.g.predicate_objects(node)) if isinstance(node, BNode) else {}
-        prop = facts.get(OWL.onProperty)
+        # Straight from the index: this runs once per restriction of every
+        # class, 60,000 times for a 10,000-step recipe.
+        facts = self.g.out.get(node) if isinstance(node, BNode) else None
+        if not facts:
+            return None
+        props = facts.get(OWL.onProperty)
+        prop = next(iter(props)) if props else None
         if not isinstance(prop, URIRef):
             return None
         for pred, kind in _KINDS:
-            filler = facts.get(pred)
-            if filler is not None:
-                return Restriction(node, prop, kind, filler)
+            fillers = facts.get(pred)
+            if fillers:
+                return Restriction(node, prop, kind, next(iter(fillers)))
         for pred, kind in _CARDINALITIES:
-            n = facts.get(pred)
-            if n is not None:
-                filler = facts.get(OWL.onClass) or facts.get(OWL.onDataRange) or OWL.Thing
+            ns = facts.get(pred)
+            if ns:
+                n = next(iter(ns))
+                filler = self.g.value(node, OWL.onClass) or self.g.value(node, OWL.onDataRange) or OWL.Thing
                 try:
                     count = int(n)
                 except (TypeError, ValueError):
@@ -206,12 +288,7 @@ class OwlView:
 
     def members(self, node: Node, pred) -> list[Node]:
         head = self.g.value(node, pred)
-        if head is None:
-            return []
-        try:
-            return list(Collection(self.g, head))
-        except Exception:  # a broken list is bad input, not a crash
-            return []
+        return [] if head is None else self.g.items(head)
 
     def flatten(self, expr: Node, named: list[URIRef], restrictions: list[Restriction]) -> None:
         """Split an expression into named classes and restrictions it implies."""
@@ -267,6 +344,12 @@ class OwlView:
     def is_defined(self, cls: URIRef) -> bool:
         """Known to the loaded ontologies: it has axioms, or its ontology was
         loaded (roots of knowrob.owl have no superclass but are known)."""
+        known = self._defined.get(cls)
+        if known is None:
+            known = self._defined[cls] = self._is_defined(cls)
+        return known
+
+    def _is_defined(self, cls: URIRef) -> bool:
         if cls == OWL.Thing or (cls, RDFS.subClassOf, None) in self.g or (cls, OWL.equivalentClass, None) in self.g:
             return True
         return namespace_ontology(str(cls)) in self.ontologies
@@ -302,6 +385,12 @@ class OwlView:
     # --- printing -------------------------------------------------------------
 
     def name(self, node: Node) -> str:
+        text = self._names.get(node)
+        if text is None:
+            text = self._names[node] = self._name(node)
+        return text
+
+    def _name(self, node: Node) -> str:
         if isinstance(node, Literal):
             text = '"' + str(node).replace("\\", "\\\\").replace('"', '\\"') + '"'
             if node.language:

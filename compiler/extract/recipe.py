@@ -51,6 +51,7 @@ class RecipeBuilder:
         self.view = view or view_of(ontology)
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
+        self._contrib: dict[URIRef, tuple] = {}
         self._raw: dict[URIRef, tuple[list[RawStep], list[tuple[Node, Restriction, list, list]]]] = {}
 
     # --- locations ----------------------------------------------------------
@@ -209,40 +210,46 @@ class RecipeBuilder:
 
     def inherited(self, origin: str, own: list[Restriction], supers) -> tuple[tuple, tuple, tuple]:
         """Parameters, requirements and hints from a class's own restrictions
-        and every ancestor's, nearest first."""
-        v = self.view
-        levels: list[tuple[str, int, list[Restriction]]] = [(origin, 0, own)]
-        for c, depth in v.ancestors(supers):
-            levels.append((str(c), depth, v.conjuncts(c)[1]))
+        and every ancestor's, nearest first (depth, then property, then value)."""
         params: list[tuple] = []
         reqs: list[tuple] = []
         hints: list[tuple[str, str]] = []
-        for where, depth, rs in levels:
-            for r in rs:
-                role = v.role_of(r.property)
-                if role == "parameter":
-                    d = self.designator(r, where)
-                    params.append(((depth, d.role, d.kind, d.value, d.restriction, d.count or 0), d))
-                elif role == "dependency" and r.requires:
-                    target = str(r.filler) if isinstance(r.filler, URIRef) else v.render(r.filler)
-                    reqs.append(((depth, str(r.property), target),
-                                 Requirement(str(r.property), target, where, self.span(r.node, URIRef(where)))))
-                elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
-                    hints.append((str(r.property), str(r.filler)))
-            if depth > 0 or where == origin:
-                subject = URIRef(where)
-                for p in sorted(v.hint_props):
-                    for lit in sorted(str(o) for o in v.g.objects(subject, p) if isinstance(o, Literal)):
-                        hints.append((str(p), lit))
-        seen: set = set()
-        unique_hints = []
-        for h in hints:
-            if h not in seen:
-                seen.add(h)
-                unique_hints.append(h)
+        levels = [(0, self._contributions(origin, own))]
+        levels += [(depth, self._class_contributions(c)) for c, depth in self.view.ancestors(supers)]
+        for depth, (ps, rs, hs) in levels:
+            params.extend(((depth, *key), d) for key, d in ps)
+            reqs.extend(((depth, *key), r) for key, r in rs)
+            hints.extend(hs)
         params.sort(key=lambda x: x[0])
         reqs.sort(key=lambda x: x[0])
-        return tuple(d for _, d in params), tuple(r for _, r in reqs), tuple(unique_hints)
+        return tuple(d for _, d in params), tuple(r for _, r in reqs), tuple(dict.fromkeys(hints))
+
+    def _class_contributions(self, cls: URIRef):
+        # What an ancestor contributes is the same for every step below it.
+        if cls not in self._contrib:
+            self._contrib[cls] = self._contributions(str(cls), self.view.conjuncts(cls)[1])
+        return self._contrib[cls]
+
+    def _contributions(self, where: str, rs: list[Restriction]):
+        v = self.view
+        params, reqs, hints = [], [], []
+        for r in rs:
+            role = v.role_of(r.property)
+            if role == "parameter":
+                d = self.designator(r, where)
+                params.append(((d.role, d.kind, d.value, d.restriction, d.count or 0), d))
+            elif role == "dependency" and r.requires:
+                target = str(r.filler) if isinstance(r.filler, URIRef) else v.render(r.filler)
+                reqs.append(((str(r.property), target),
+                             Requirement(str(r.property), target, where, self.span(r.node, URIRef(where)))))
+            elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
+                hints.append((str(r.property), str(r.filler)))
+        subject = URIRef(where)
+        if subject in v.g.out:  # hints given as annotations on the class itself
+            for p in sorted(v.hint_props):
+                hints.extend((str(p), lit) for lit in sorted(str(o) for o in v.g.objects(subject, p)
+                                                            if isinstance(o, Literal)))
+        return params, reqs, hints
 
     def designator(self, r: Restriction, origin: str) -> Designator:
         v = self.view

@@ -250,6 +250,30 @@ def ontology_iri(graph: Graph) -> str | None:
     return iris[0] if iris else None
 
 
+# Imported files parsed in this process, by (path, size, mtime, declarations):
+# a compile that imports knowrob.owl twice (or a test session loading the
+# corpus) parses it once. The graphs are shared, so they are only ever merged
+# into new graphs, never handed out; the file's diagnostics are replayed.
+_parsed: dict[tuple, tuple[Graph, dict, list]] = {}
+
+
+def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, declared) -> tuple[Graph, dict]:
+    st = os.stat(path)
+    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns, display,
+           tuple(sorted(declared.items())) if declared else ())
+    if key not in _parsed:
+        local = Reporter()
+        try:
+            graph, spans = parse_file(display, local, declared=declared, data=data)
+        finally:
+            reporter.extend(local.diagnostics)
+        _parsed[key] = (graph, spans, list(local.diagnostics))
+        return graph, spans
+    graph, spans, diagnostics = _parsed[key]
+    reporter.extend(diagnostics)
+    return graph, spans
+
+
 class _Closure:
     """Loads a file and everything it imports, each file once."""
 
@@ -275,7 +299,10 @@ class _Closure:
                 for iri in prescan_manchester_imports(text):
                     self.load_import(iri, display)
                 declared = declarations(list(self.graphs.values()))
-            graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
+            if imported_at is None:  # the input itself: a fresh graph the caller may change
+                graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
+            else:
+                graph, spans = _parse_import(path, display, self.reporter, data, declared)
         except Abort:
             if imported_at is None:
                 raise

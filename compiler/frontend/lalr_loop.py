@@ -21,6 +21,11 @@ from lark.parsers.lalr_analysis import Shift
 EOF, STUCK = "eof", "stuck"
 
 
+class Unsupported(Exception):
+    """lark's internals are not what this loop expects (another lark
+    version): the caller uses lark's own loop instead."""
+
+
 @functools.lru_cache(maxsize=4)
 def _lexers(lark) -> dict:
     """For each parser state: its lexer's compiled regexes, the keywords a
@@ -36,7 +41,7 @@ def _lexers(lark) -> dict:
             inner = getattr(callback, "scanner", None)
             if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
                                         for t in inner.terminals):
-                raise TypeError("unexpected lexer callback")  # the caller falls back to lark's loop
+                raise Unsupported(f"lexer callback on {name}")
             keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
         out[state] = (tuple(scanner._mres), keywords, basic.newline_types)
     return out, ignore
@@ -46,7 +51,10 @@ def run(lark, state, thread) -> str:
     """Lex and parse from the lexer's position until the end of the text
     (returns EOF; the caller feeds `$END`) or a token this loop does not
     handle (returns STUCK with the lexer at that token)."""
-    lexers, ignore = _lexers(lark)
+    try:
+        lexers, ignore = _lexers(lark)
+    except (AttributeError, TypeError) as e:
+        raise Unsupported(str(e)) from None
     lexer_state = thread.state
     counter = lexer_state.line_ctr
     text, end = lexer_state.text.text, lexer_state.text.end

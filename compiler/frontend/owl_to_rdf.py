@@ -206,10 +206,8 @@ class _Mapper:
             if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
                 self.kinds.setdefault(subject[3], set()).add(KIND_OF_FRAME[kind])
                 declarations.append((kind, kw, anns, subject))
-        if doc.ontology:
+        if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
             self.guarded(self.header, doc.ontology[2])
-        elif doc.imports or doc.ontology_annotations:
-            self.guarded(self.header, (doc.imports or doc.ontology_annotations)[0][1])
         for uri, tok in doc.first_mention.items():
             self.spans[uri] = doc.span(tok)
         framed: set = set()

@@ -12,7 +12,8 @@ subclass that notes the reader's position whenever a subject is created:
   inside a recipe's `rdfs:subClassOf` are located exactly, not at their class.
 * Turtle / N-Triples: the subject of each statement and each `[ ... ]`.
 
-The first place a node is written wins (a class described in several
+RDF/XML triples are normalised to the new KnowRob vocabulary as they are
+added (the span keys are normalised by the caller). The first place a node is written wins (a class described in several
 elements is located at its first description).
 """
 from __future__ import annotations
@@ -25,6 +26,23 @@ from rdflib.plugins.parsers import notation3, rdfxml
 from rdflib.term import BNode, Node
 
 from ..diagnostics import Span
+from .vocab import normalise_iri, normalise_node
+
+
+class _NormalisingStore:
+    """What rdflib's RDF/XML handler writes to: the graph, with old KnowRob
+    IRIs rewritten as triples arrive (vocab.py), cheaper than a second pass."""
+
+    def __init__(self, graph: Graph):
+        self.graph = graph
+
+    def add(self, triple) -> None:
+        s, p, o = triple
+        self.graph.add((normalise_node(s), normalise_node(p), normalise_node(o)))
+
+    def bind(self, prefix, namespace, override=True, replace=False) -> None:
+        self.graph.bind(prefix, normalise_iri(str(namespace)) if namespace else namespace, override=override,
+                        replace=replace)
 
 
 class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
@@ -74,7 +92,7 @@ def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node
     source.setPublicId(public_id)
     source.setByteStream(io.BytesIO(data))
     parser = rdfxml.create_parser(source, graph)
-    handler = _SpanningRDFXMLHandler(graph, path)
+    handler = _SpanningRDFXMLHandler(_NormalisingStore(graph), path)
     handler.setDocumentLocator(source)  # replaced by expat's locator at parse start
     parser.setContentHandler(handler)
     parser.parse(source)

@@ -20,7 +20,7 @@ bundled vocabulary could not be read.
 """
 from __future__ import annotations
 
-from ..diagnostics import Abort, Reporter, Span
+from ..diagnostics import Reporter
 from ..ir import local_name
 from .match import ACQUIRED, Gap, Match, Verdict, describe, match
 from .model import Knowledge, SelfModel
@@ -128,7 +128,10 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -
     if len(gap.chain) > 1:
         notes.append("because: " + " -> ".join(_step(v) for v in gap.chain))
     notes.append(f"{describe(leaf.target)}: {leaf.how}")
-    if leaf.specialisations:
+    if leaf.specialisations and leaf.kind == "recognition":
+        shown = ", ".join(local_name(s) for s in leaf.specialisations)
+        notes.append(f"would be satisfied by an ObjectRecognitionModel that providesModelFor one of: {shown}")
+    elif leaf.specialisations:
         shown = ", ".join(local_name(s) for s in leaf.specialisations[:8])
         more = f" and {len(leaf.specialisations) - 8} more" if len(leaf.specialisations) > 8 else ""
         notes.append(f"would be satisfied by any specialisation: {shown}{more}")
@@ -138,7 +141,7 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -
             reason = "needs " + ", ".join(a.missing) if a.missing else "unusable"
             notes.append(f"offered: {local_name(a.iri)} ({', '.join(local_name(t) for t in a.classes)}), "
                          f"rejected: {reason}")
-    elif leaf.status != ACQUIRED:
+    elif leaf.status != ACQUIRED and "offers" not in leaf.how:
         notes.append("nothing loaded offers one")
     if entry.path:
         notes.append("in recipe " + " > ".join(entry.path))
@@ -152,4 +155,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "evaluate", "report", "Abort", "Span"]
+__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge"]

@@ -11,8 +11,8 @@ from __future__ import annotations
 from rdflib import OWL, RDF, RDFS, BNode, Graph, URIRef
 from rdflib.collection import Collection
 
-from .model import (CAP, COMP, DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY,
-                    PROVIDES_MODEL_FOR, SRDL2, ClassExpr, Dependency, Knowledge, Offer)
+from .model import (DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY,
+                    PROVIDES_MODEL_FOR, ClassExpr, Dependency, Knowledge, Offer)
 
 _SKIP_TYPES = (str(OWL), str(RDF), str(RDFS))
 
@@ -169,4 +169,4 @@ def _offers(graph: Graph, spans: dict) -> tuple[Offer, ...]:
     return tuple(out)
 
 
-__all__ = ["extract_knowledge", "class_expr", "CAP", "COMP", "SRDL2"]
+__all__ = ["extract_knowledge", "class_expr"]

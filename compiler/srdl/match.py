@@ -142,6 +142,12 @@ def _missing_chains(v: Verdict, prefix: tuple[Verdict, ...]):
         yield from _missing_chains(d, chain)
 
 
+def _where(offer: Offer) -> str:
+    if offer.span is None:
+        return "a loaded ontology"
+    return offer.span.path.rsplit("/", 1)[-1]
+
+
 def describe(expr: ClassExpr) -> str:
     if expr.op == "class":
         return local_name(expr.iri)
@@ -353,8 +359,8 @@ class Matcher:
                                                 tuple(d.label() for d in odeps if not d.ok)))
         if chosen is not None:
             named = ", ".join(local_name(t) for t in chosen.types)
-            return Verdict(kind, e, ACQUIRED, f"settles for {local_name(chosen.iri)} ({named}), offered by a loaded "
-                           "ontology, whose dependencies the robot meets", provider=chosen.iri, deps=deps,
+            return Verdict(kind, e, ACQUIRED, f"settles for {local_name(chosen.iri)} ({named}), offered by "
+                           f"{_where(chosen)}, whose dependencies the robot meets", provider=chosen.iri, deps=deps,
                            alternatives=tuple(alternatives), subject=subject, origin=origin)
         if alternatives:
             how = "the robot has none; every offered one lacks a dependency"
@@ -393,11 +399,14 @@ class Matcher:
             if ok and chosen is None:
                 chosen = o
         if chosen is not None:
-            return Verdict("recognition", e, ACQUIRED, f"settles for {local_name(chosen.iri)}, offered by a loaded "
-                           "ontology", provider=chosen.iri, alternatives=tuple(alternatives), subject=subject)
+            return Verdict("recognition", e, ACQUIRED, f"settles for {local_name(chosen.iri)}, offered by "
+                           f"{_where(chosen)}", provider=chosen.iri, alternatives=tuple(alternatives), subject=subject)
         what = " or ".join(local_name(c) for c in wanted)
+        # What would satisfy it: a model of the class or of any superclass, nearest first.
+        supers = sorted(covers, key=lambda c: (len(self.k.ancestors(c)) * -1, c))
         return Verdict("recognition", e, MISSING, f"no ObjectRecognitionModel on the robot or offered provides a "
-                       f"model for {what}", alternatives=tuple(alternatives), subject=subject)
+                       f"model for {what}", alternatives=tuple(alternatives), subject=subject,
+                       specialisations=tuple(supers[:6]))
 
 
 def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None = None) -> Match:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from ..diagnostics import Span
 from ..ir import Designator, Recipe, Step, local_name
-from .model import (CAP, COMP, DEPENDS_ON_CAPABILITY, KB, MAP, RECOGNITION_MODEL, ROBOEARTH, ClassExpr,
+from .model import (COMP, DEPENDS_ON_CAPABILITY, KB, MAP, ROBOEARTH, ClassExpr,
                     Dependency, Knowledge)
 
 OBJECT_ACTED_ON = "objectActedOn"
@@ -182,5 +182,4 @@ def collect(recipe: Recipe, knowledge: Knowledge) -> RequirementTree:
     return RequirementTree(recipe.iri, recipe.name, tuple(entries))
 
 
-__all__ = ["Need", "StepNeeds", "RequirementTree", "collect", "dependencies", "map_references",
-           "RECOGNITION_MODEL", "CAP"]
+__all__ = ["Need", "StepNeeds", "RequirementTree", "collect", "dependencies", "map_references"]

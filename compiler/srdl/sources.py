@@ -58,27 +58,14 @@ def _parse(path: str, reporter: Reporter):
         return parse_file(path, reporter)
     except Abort:
         return None, None
-    except ImportError:
-        # The project's Manchester front end is not importable: read the
-        # bundled .omn through horned-owl when it is installed.
-        return _parse_with_horned_owl(path, reporter)
-
-
-def _parse_with_horned_owl(path: str, reporter: Reporter):
-    try:
-        import pyhornedowl
-        from rdflib import Graph
-    except ImportError:
-        reporter.warning("W0605", "cannot read the bundled SRDL vocabulary (no Manchester reader available)")
-        return None, None
-    onto = pyhornedowl.open_ontology_from_file(path, "omn")
-    g = Graph()
-    g.parse(data=onto.save_to_string("owl"), format="xml")
-    return g, {}
 
 
 def bundled_knowledge(reporter: Reporter) -> Knowledge:
-    return file_knowledge(str(BUNDLED), reporter) or Knowledge()
+    k = file_knowledge(str(BUNDLED), reporter)
+    if k is None:
+        reporter.warning("W0605", f"cannot read the bundled SRDL vocabulary {BUNDLED}; matching without it")
+        return Knowledge()
+    return k
 
 
 def search(dirs: list[str]):

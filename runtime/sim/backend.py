@@ -6,7 +6,9 @@ runtime/robots). `start(request)` grounds and plans a primitive at once
 (primitives/) and returns it as the Activity; `advance()`, called by the tick
 loop after every tree tick, moves every running activity on by one control
 period (`DT` = 1/60 s: the activities set the controllers' targets, then
-physics takes `SUBSTEPS` steps of 1/240 s). `time` is simulated seconds.
+physics takes `SUBSTEPS` = 3 steps of 1/180 s, with 20 solver iterations:
+the cheapest setting under which every physical test still holds). `time`
+is simulated seconds.
 Nothing is random and every query sorts, so two runs end in the same state.
 
 Also kept here: what the robot holds (and where each held object was picked
@@ -31,7 +33,7 @@ from .grounding import Grounder
 from .world import build_world
 
 DT = 1.0 / 60.0
-SUBSTEPS = 4
+SUBSTEPS = 3
 BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
 DEFAULT_WORLD = Path(__file__).resolve().parent.parent / "worlds" / "hospital_room.owl"
 
@@ -78,9 +80,13 @@ class SimBackend:
         self.reporter = reporter if reporter is not None else Reporter()
         self.client = -1
         if gui:
-            self.client = p.connect(p.GUI)
-            if self.client < 0:
-                self.reporter.warning("W0704", "--gui: no display for PyBullet's window; running without it")
+            # PyBullet's window exits the whole process when there is no X server, so look first.
+            if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+                self.reporter.warning("W0704", "--gui: no display (DISPLAY is not set); running without the window")
+            else:
+                self.client = p.connect(p.GUI)
+                if self.client < 0:
+                    self.reporter.warning("W0704", "--gui: PyBullet could not open its window; running without it")
         if self.client < 0:
             self.client = p.connect(p.DIRECT)
         cid = self.client
@@ -234,6 +240,11 @@ class SimBackend:
             self.p.removeConstraint(self._door_grip, physicsClientId=self.client)
         self._door_grip = None
 
+    def object_classes(self) -> tuple[str, ...]:
+        """Every class of the world's bodies, sorted (for the simulated robot's self-model,
+        compiler.srdl.selfmodel_for_sim, which perceives the world through ground truth)."""
+        return tuple(sorted({t for b in self.world.bodies.values() for t in b.types}))
+
     def final_state(self) -> tuple:
         """Every body's pose, every door's angle and every robot joint (for comparing runs)."""
         return self.world.state() + (("robot", tuple(float(v) for v in self.robot.joint_state())),)
@@ -265,8 +276,9 @@ def _import_pybullet_quietly() -> None:
 
 def make_backend(session) -> SimBackend:
     """The simulation for `recompile RECIPE --run`: --world (default: the bundled hospital room),
-    --robot (a URDF; an SRDL self-model is for matching, the bundled robot runs), --gui,
-    --snapshot, --record. A bad world file is a diagnostic and `Abort`."""
+    --robot (a URDF, or an SRDL self-model with its URDF beside it under the same name; any
+    other self-model is for matching only and the bundled robot runs), --gui, --snapshot,
+    --record. A bad world file or URDF is a diagnostic and `Abort`."""
     from compiler.frontend import load
 
     from .grounding import subclass_index
@@ -286,7 +298,11 @@ def make_backend(session) -> SimBackend:
     world_onto = load(path, opts.search_path, reporter)
     reporter.check()
     semantic_map = read_map(world_onto, reporter)
-    urdf = opts.robot if opts.robot and opts.robot.lower().endswith(".urdf") else None
+    urdf = None
+    if opts.robot:
+        # A URDF runs as given; an SRDL self-model runs the URDF it was generated from, beside it.
+        beside = Path(opts.robot).with_suffix(".urdf")
+        urdf = opts.robot if opts.robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
     if urdf is not None:
         from runtime.robots import RobotDescriptionError, RobotSpec
 

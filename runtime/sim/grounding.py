@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compiler.frontend.vocab import KNOWROB
 from compiler.ir import Designator, local_name
 
 PRE_GRASP = 0.10  # m before the object's surface
@@ -75,16 +74,26 @@ def _relations(d: Designator) -> list[tuple[str, str]]:
     out = []
     for prop, obj in d.facts:
         name = local_name(prop)
-        if name in RELATIONS or name.startswith("inFrontOf") or name in ("toReach", "nextTo"):
+        if name in RELATIONS or name.startswith("inFrontOf"):
             out.append((name, obj))
     return sorted(out, key=lambda r: (RELATIONS.index(r[0]) if r[0] in RELATIONS else 99, r))
 
 
-def _side(d: Designator, options) -> str:
+def stated_side(d: Designator, options) -> str | None:
+    """'left', 'right' or 'front' when the designator (a `side` fact, as CPL's
+    `(a location (to reach) (side :right))` translates) or the request's
+    options say so, else None."""
     for prop, value in d.facts:
-        if local_name(prop).lower() in ("side", "toreachside") and str(value).lower().endswith("left"):
-            return "left"
-    return "left" if str(options.get("side", "")).lower() == "left" else "right"
+        if local_name(prop).lower() == "side":
+            for side in ("left", "right", "front"):
+                if local_name(str(value)).lower().endswith(side):
+                    return side
+    side = str(options.get("side", "")).lower()
+    return side if side in ("left", "right", "front") else None
+
+
+def _side(d: Designator, options) -> str:
+    return "left" if stated_side(d, options) == "left" else "right"
 
 
 class Grounder:
@@ -276,4 +285,4 @@ def subclass_index(graph) -> dict[str, frozenset[str]]:
     return out
 
 
-__all__ = ["Grounder", "GroundingFailure", "HandTarget", "ReachGoal", "subclass_index", "KNOWROB"]
+__all__ = ["Grounder", "GroundingFailure", "HandTarget", "ReachGoal", "horizontal", "stated_side", "subclass_index"]

@@ -72,7 +72,7 @@ class Body:
     carrier: str | None = None
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     handle: tuple[float, float, float] | None = None  # door: handle point in the door's link frame
-    hinge_sign: float = 1.0
+    hinge_sign: float = 1.0  # door: its joint axis is (0, 0, hinge_sign), so a positive angle opens it
     front: np.ndarray | None = None  # furniture: outward unit normal of its front (its +x), horizontal
     inertial: tuple[float, float, float] = (0.0, 0.0, 0.0)  # door: panel centre (its centre of mass) from the hinge
     types: tuple[str, ...] = ()
@@ -263,11 +263,11 @@ def _footprint(center, rot, size):
     return np.asarray(center) - half, np.asarray(center) + half
 
 
-def classify(o: MapObject, carriers: set[str]) -> str:
+def classify(o: MapObject) -> str:
     """'door', 'part' (handles, hinges: geometry of their door), 'object' or 'furniture'."""
-    if o.hinged_to or o.is_a("Door") or o.iri in carriers and o.is_a("Door"):
+    if o.hinged_to or o.is_a("Door"):
         return "door"
-    if o.is_a("Handle", "Hinge", "Knob", "Joint") or _PARTS.search(o.name) and max(o.size) < SMALL:
+    if o.is_a("Handle", "Hinge", "Knob", "Joint") or (_PARTS.search(o.name) and max(o.size) < SMALL):
         return "part"
     if max(o.size) < SMALL:
         return "object"
@@ -276,15 +276,13 @@ def classify(o: MapObject, carriers: set[str]) -> str:
 
 def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> World:
     """Create the scene in PyBullet client `client` (which must be empty but for a plane)."""
-    import pybullet as p
-
     world = World(client, semantic_map)
     posed = [o for o in semantic_map.objects if o.pose is not None]
     for o in semantic_map.objects:
         if o.pose is None and max(o.size) > 0 and not o.hinged_to:
             reporter.warning("W0701", f"{o.name} has no pose in the map (no SemanticMapPerception); not built", o.span)
     owners = {part: o.iri for o in semantic_map.objects for part in o.parts}
-    kinds = {o.iri: classify(o, set(owners)) for o in posed}
+    kinds = {o.iri: classify(o) for o in posed}
     parts_of: dict[str, list[MapObject]] = {}
     for o in posed:
         if kinds[o.iri] == "part" and o.iri in owners:
@@ -310,7 +308,8 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
         center = np.array([r[3] for r in o.pose[:3]])
         half_z = float((np.abs(rot) @ np.array(size))[2] / 2)
         gap = center[2] - half_z  # between the floor and the furniture's bottom
-        if -0.01 > gap or 0.01 < gap < MOUNTED:
+        # Parts of other furniture (drawers, shelves) stay where the map puts them, inside their owner.
+        if o.iri not in owners and not o.is_a("Drawer") and (-0.01 > gap or 0.01 < gap < MOUNTED):
             reporter.note("N0701", f"{o.name} stands on the floor: centre height {center[2]:.3f} m "
                           f"-> {half_z:.3f} m", o.span)
             center[2] = half_z
@@ -453,6 +452,13 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
         flo, fhi = world.aabb(iri)
         if flo[0] - 0.02 <= center[0] <= fhi[0] + 0.02 and flo[1] - 0.02 <= center[1] <= fhi[1] + 0.02 \
                 and fhi[2] <= center[2] + 0.01 and fhi[2] >= top:
+            support, top = iri, float(fhi[2])
+    for iri in sorted(world.bodies):  # inside a solid box (the corpus's open shelf): onto its top
+        b = world.bodies[iri]
+        flo, fhi = world.aabb(iri)
+        if b.kind == "furniture" and np.all(flo < center) and np.all(center < fhi) and fhi[2] > top:
+            reporter.warning("W0703", f"{o.name} is inside {local_name(iri)}, which is built as a solid box; "
+                             f"it is put on its top instead", o.span)
             support, top = iri, float(fhi[2])
     moved = center.copy()
     moved[2] = top + half_z + 0.0005

@@ -41,7 +41,9 @@ CLASSES = {
 
 
 def des(role: str, value: str, kind: str = "individual", types=(), facts=()) -> Designator:
-    return Designator(K + role, kind, value if "#" in value else T + value, "some", tuple(types), tuple(facts))
+    if kind != "literal" and "#" not in value:
+        value = T + value
+    return Designator(K + role, kind, value, "value" if kind == "literal" else "some", tuple(types), tuple(facts))
 
 
 def step(name: str, cls: str = "wait", params=(), recipe: Recipe | None = None, hints=()) -> Step:
@@ -289,6 +291,15 @@ def test_primitives_that_ask_for_retries_and_timeouts_get_decorators():
     assert "-^- Go: Timeout 120 s" in text and "-^- Look: Retry x2" in text
 
 
+def test_a_recipe_asks_for_a_timeout_with_a_literal_restriction():
+    r = recipe("R", [step("Go", "move", [des("toLocation", "x"), des("timeout", "30", kind="literal")]),
+                     step("Try", "reach", [des("toLocation", "y"), des("attempts", "4", kind="literal")])])
+    tree, _ = compile_(r)
+    text = render_tree(tree.root)
+    assert "-^- Go: Timeout 30 s" in text and "-^- Try: Retry x4" in text
+    assert "timeout=" not in text and "attempts=" not in text  # directives, not designators
+
+
 def test_a_retried_step_succeeds_on_a_later_attempt():
     class Flaky(DryRunBackend):
         def start(self, request):
@@ -503,3 +514,20 @@ def test_compiling_without_emit_prints_the_tree_and_diagnostics_only(cli):
     res = cli(str(BUNDLED))
     assert res.status == 0
     assert res.out == bundled_output(cli, "tree")
+
+
+def test_the_tree_drawn_beside_the_recipe_is_valid_graphviz():
+    import shutil
+    import subprocess
+
+    from compiler.emit.dot import digraph, recipe_cluster
+    from compiler.emit.tree_dot import tree_cluster
+
+    r = serve_a_drink()
+    text = digraph(r.name, [recipe_cluster(r, "r"), tree_cluster(compile_(r)[0])])
+    assert 'subgraph "cluster_bt" {' in text and "bt0 -> bt1;" in text
+    if shutil.which("dot") is None:
+        pytest.skip("Graphviz dot is not installed")
+    proc = subprocess.run(["dot", "-Tsvg"], input=text.encode(), capture_output=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert b"GraspBottle" in proc.stdout

@@ -8,14 +8,16 @@ import sys
 import xml.etree.ElementTree as ET
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from compiler.diagnostics import Abort, Reporter
 from compiler.emit.bt import render_tree
 from compiler.emit.btcpp_xml import check_xml, load_xml, tree_xml
 from runtime.dryrun import DryRunBackend
 from runtime.run import run_tree
-from tests.emit.test_bt import (BUNDLED, ROOT, check_golden, bundled_output, compile_, des, recipe, serve_a_drink,
-                                step)
+from tests.emit.test_bt import (BUNDLED, ROOT, bundled_output, check_golden, compile_, des, partial_orders, recipe,
+                                serve_a_drink, step)
 
 BUILTIN = {"Sequence", "Parallel", "RetryUntilSuccessful", "Timeout", "SubTree"}
 
@@ -188,3 +190,54 @@ def test_a_wait_for_an_unknown_step_is_reported():
 def test_the_format_version_must_be_4():
     text = tree_xml(compile_(n_shape())[0].root).replace('BTCPP_format="4"', 'BTCPP_format="3"')
     assert 'BTCPP_format="4"' in load_errors(text)
+
+
+# --- properties on random partial orders ------------------------------------------
+
+
+@settings(max_examples=40)
+@given(partial_orders(resources=True))
+def test_random_orders_give_identical_valid_xml_that_round_trips(example):
+    r, durations = example
+    text = tree_xml(compile_(r)[0].root)
+    assert text == tree_xml(compile_(r)[0].root)
+    validate(text, all_step_names(r))
+    loaded = load_xml(text)
+    assert tree_xml(loaded.root) == text
+    assert trace_of(loaded, durations=durations) == trace_of(compile_(r)[0], durations=durations)
+
+
+def test_a_sub_recipe_used_twice_is_defined_once():
+    grasp = recipe("Grasp", [step("Open", "open_gripper"), step("Close", "close_gripper", [des("objectActedOn", "b")])],
+                   [("Open", "Close")])
+    r = recipe("Twice", [step("First", "serve", recipe=grasp), step("Second", "serve", recipe=grasp)],
+               [("First", "Second")])
+    text = tree_xml(compile_(r)[0].root)
+    root = ET.fromstring(text)
+    assert [t.get("ID") for t in root.findall("BehaviorTree")] == ["Twice", "Grasp"]
+    assert [(s.get("ID"), s.get("name")) for s in root.iter("SubTree")] == [("Grasp", "First"), ("Grasp", "Second")]
+    status, trace = trace_of(load_xml(text), default=1)
+    assert status == 0 and [p for p, *_ in trace] == ["First/Open", "First/Close", "Second/Open", "Second/Close"]
+
+
+def test_output_file_holds_the_same_xml(cli, tmp_path):
+    text = bundled_output(cli, "xml")
+    out = tmp_path / "serve.xml"
+    res = cli(str(BUNDLED), "--emit", "xml", "-o", str(out))
+    assert res.status == 0 and res.out == "" and out.read_text(encoding="utf-8") == text
+
+
+@settings(max_examples=60)
+@given(st.data())
+def test_damaged_xml_is_reported_never_a_crash(data):
+    lines = tree_xml(compile_(n_shape())[0].root).splitlines()
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(lines) - 1))
+        j = data.draw(st.integers(0, len(lines[i])))
+        k = data.draw(st.integers(j, min(len(lines[i]), j + 12)))
+        lines[i] = lines[i][:j] + lines[i][k:]  # cut a piece out of a line
+    rep = Reporter()
+    try:
+        load_xml("\n".join(lines), "d.xml", rep)
+    except Abort:
+        assert rep.has_errors and all(d.span is not None and d.span.path == "d.xml" for d in rep.errors())

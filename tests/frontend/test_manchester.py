@@ -50,12 +50,14 @@ def line_of(body: str, needle: str) -> int:
 # ------------------------------------------------------------------ grammar
 
 def test_grammar_has_no_lalr_conflicts(caplog):
+    # lark logs each shift/reduce conflict it resolves (debug=True); it raises on reduce/reduce
+    level = lark_logger.level
     lark_logger.setLevel(logging.DEBUG)
     try:
         with caplog.at_level(logging.DEBUG, logger="lark"):
             Lark(GRAMMAR.read_text(), parser="lalr", lexer="contextual", start=["document", "frames"], debug=True)
     finally:
-        lark_logger.setLevel(logging.WARNING)
+        lark_logger.setLevel(level)
     assert not [r for r in caplog.records if "conflict" in r.getMessage().lower()]
 
 
@@ -471,3 +473,66 @@ def test_blank_node_ids_are_deterministic_and_per_file():
     assert sorted(g1) == sorted(g2)
     assert {n for t in g1 for n in t if n.__class__.__name__ == "BNode"}.isdisjoint(
         {n for t in g3 for n in t if n.__class__.__name__ == "BNode"})
+
+
+def test_deeply_nested_annotations_are_a_diagnostic():
+    reporter = fails("Annotations: " + "Annotations: " * 3000 + 'rdfs:comment "x" ' * 3001 + "\n")
+    assert [e.code for e in reporter.errors()] == ["E0108"]
+
+
+def test_ill_typed_literal_is_a_warning_not_a_traceback(capsys):
+    _, _, reporter = parse('Individual: i Facts: p "abc"^^xsd:integer\n')
+    assert [(d.code, d.span.line, d.span.col) for d in reporter.diagnostics] == [("W0105", 3, 24)]
+    assert capsys.readouterr().err == ""
+
+
+def test_anonymous_individual_has_a_span():
+    graph, spans, _ = parse("Individual: _:a Types: A\n")
+    (a,) = graph.subjects(RDF.type, URIRef(EX + "A"))
+    assert spans[a] == Span("t.omn", 3, 13, 3, 16)
+
+
+# ------------------------------------------------------------ through the CLI
+
+def test_cli_reports_every_error_and_exits_1(cli, tmp_path):
+    path = tmp_path / "bad.omn"
+    path.write_text(HEAD + "Class: A SubClassOf: and B\nClass: C SubClassOf: nope:D\n")
+    result = cli(str(path), "--emit", "turtle")
+    assert result.status == 1 and result.out == ""
+    assert f"{path}:3:22: error: expected a class expression, found 'and' [E0101]" in result.err
+    assert f"{path}:4:22: error: undefined prefix 'nope:'" in result.err
+    assert "Traceback" not in result.err
+
+
+def test_cli_paper_listing_converts_with_warnings(cli, tmp_path):
+    path = tmp_path / "paper.omn"
+    path.write_text(HEAD + PAPER)
+    result = cli(str(path), "--emit", "turtle")
+    assert result.status == 0
+    assert result.err.count("warning: missing ','") == 4
+    graph = Graph().parse(data=result.out, format="turtle")
+    assert (URIRef(EX + "ServeADrink"), RDFS.subClassOf, URIRef(EX + "ServingFoodOrDrink")) in graph
+
+
+# ------------------------------------------------------- the fast loop
+
+@pytest.mark.parametrize("body", [
+    PAPER,
+    "Class: A SubClassOf: and B\nClass: Good SubClassOf: C\nIndividual: i Facts: p and\n",
+    'DataProperty: d\nClass: A SubClassOf: d some xsd:integer[>= 0], d value "x"@en, B or\n',
+    "Class: A SubClassOf: B § C\nClass: D\n",
+])
+def test_fast_loop_changes_nothing_but_speed(monkeypatch, body):
+    from compiler.frontend import manchester
+
+    def run(fast):
+        monkeypatch.setattr(manchester, "FAST", fast)
+        reporter = Reporter()
+        try:
+            graph, spans = parse_manchester("t.omn", HEAD + body, reporter)
+        except Abort:
+            graph, spans = None, None
+        return (sorted(graph) if graph is not None else None, spans,
+                [(d.code, d.message, d.span) for d in reporter.diagnostics])
+
+    assert run(True) == run(False)

@@ -11,7 +11,7 @@ from compiler.diagnostics import Reporter
 from runtime.backend import RUNNING
 from runtime.dryrun import DryRunBackend
 from runtime.run import run_tree
-from tests.emit.test_bt import BUNDLED, compile_, des, leaves_of, recipe, serve_a_drink, step
+from tests.emit.test_bt import BUNDLED, compile_, des, recipe, serve_a_drink, step
 
 LINE = re.compile(r"^\[ *\d+\.\d\d s\] (\S+)  (\w+)  (started|success|failure: .+|stopped)$")
 SUMMARY = re.compile(r"^success: (\w+) in (\d+\.\d) s simulated, (\d+\.\d) s wall \(real-time factor ([\d.]+|inf)\)$")
@@ -165,3 +165,26 @@ def test_a_run_that_never_ends_gives_up():
     out = io.StringIO()
     status = run_tree(tree, Stuck(dt=1.0), Reporter(), out=out, max_seconds=30)
     assert status == 1 and out.getvalue().splitlines()[-1] == "failure: R did not finish within 30 s simulated"
+
+
+def test_designators_reach_the_backend_through_the_blackboard():
+    import py_trees
+
+    from compiler.ir import Designator
+
+    key = "/steps/GraspBottle/ReachForObjectPose/toLocation"
+    writer = py_trees.blackboard.Client(name="perception")
+    writer.register_key(key, access=py_trees.common.Access.WRITE)
+    got = {}
+
+    class Spy(DryRunBackend):
+        def start(self, request):
+            got[request.step] = [d.value for d in request.designators.get("toLocation", ())]
+            if request.step == "ReachToApproachPose":  # as perception would, while the recipe runs
+                writer.set(key, (Designator("toLocation", "individual", "seen-bottle-pose"),))
+            return super().start(request)
+
+    tree, _ = compile_(serve_a_drink())
+    assert run_tree(tree, Spy(default=1), Reporter(), out=io.StringIO()) == 0
+    assert got["ReachForObjectPose"] == ["seen-bottle-pose"]
+    assert got["HandoverObject"] == ["http://example.org/test.owl#handPose-handover1"]

@@ -156,3 +156,42 @@ def test_an_unwritable_picture_format_is_refused_before_the_run(cli, tmp_path):
     result = cli(RECIPE, "--run", "--record", str(tmp_path / "run.avi"))
     assert result.status == 1 and "unsupported picture format .avi" in result.err
     assert "started" not in result.out
+
+
+def test_gui_without_a_display_warns_and_runs_headless(cli, tmp_path, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT)
+    result = cli(str(recipe), "--run", "--gui")
+    assert result.status == 0, result.err
+    assert "warning: --gui: no display" in result.err and "[W0704]" in result.err
+    assert result.out.splitlines()[-1].startswith("success: VisitBed")
+
+
+def test_a_urdf_that_is_no_mobile_manipulator_is_refused_with_its_location(cli, tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text('<robot name="arm"><link name="base"/></robot>\n')
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT)
+    result = cli(str(recipe), "--run", "--robot", str(urdf))
+    assert result.status == 1
+    assert f"{urdf}:1:1: error:" in result.err and "[E0706]" in result.err and "base_x_joint" in result.err
+    assert "Traceback" not in result.err and "started" not in result.out
+
+
+def test_mp4_without_ffmpeg_is_refused_before_the_run(cli, tmp_path):
+    import shutil
+
+    if shutil.which("ffmpeg") is not None:
+        pytest.skip("ffmpeg is installed here: MP4 recording is available")
+    result = cli(RECIPE, "--run", "--record", str(tmp_path / "run.mp4"))
+    assert result.status == 1 and "needs ffmpeg" in result.err and "[E0704]" in result.err
+    assert "started" not in result.out and not (tmp_path / "run.mp4").exists()
+
+
+def test_serve_a_drink_also_runs_on_the_corpus_map(final, corpus):
+    world = corpus / "roboearth" / "re_ontology" / "owl" / "map_hospital_room.owl"
+    result, end = final(RECIPE, "--run", "--world", str(world))
+    assert result.status == 0, result.out + result.err
+    assert end["holding"] is None and end["support"] == MAP + "bed1"
+    assert end["door"] >= np.radians(60)

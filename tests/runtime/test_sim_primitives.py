@@ -293,3 +293,35 @@ def test_place_sets_the_bottle_down_beside_where_it_was(second):
 def test_place_with_an_empty_hand_fails(second):
     status, reason = second["place_empty"]
     assert status == FAILURE and reason == "nothing in the gripper to place"
+
+
+def test_a_side_fact_puts_the_target_beside_the_robot():
+    b = new_backend()
+    try:
+        d = Designator(K + "toLocation", "individual", R + "sidePose",
+                       facts=((K + "inReachOf", BOTTLE), (K + "side", R + "right")))
+        a = perform(b, "move_base", {"toLocation": (d,)})
+        assert a.poll() == SUCCESS, a.reason
+        shoulder, bottle = b.shoulder(), b.world.center(BOTTLE)
+        x, y, yaw = b.robot.base_pose()
+        bearing = math.atan2(bottle[1] - shoulder[1], bottle[0] - shoulder[0])
+        assert yaw_error(bearing, yaw - math.pi / 2) < math.radians(25)  # on its right
+    finally:
+        b.close()
+
+
+def test_a_primitive_running_past_its_timeout_fails_and_the_robot_stops():
+    b = new_backend()
+    try:
+        a = b.start(PrimitiveRequest("move_base", "Drive", loc("inReachOf", "bed1")))
+        a.timeout = 0.5  # simulated seconds; the drive needs several
+        while a.poll() == RUNNING and b.time < 5.0:
+            b.advance()
+        assert a.poll() == FAILURE and a.reason == "timed out after 0.5 s"
+        assert b.time == pytest.approx(0.5, abs=0.05)
+        here = np.array(b.robot.base_pose())
+        for _ in range(120):
+            b.advance()
+        assert np.linalg.norm(np.array(b.robot.base_pose())[:2] - here[:2]) < 0.05
+    finally:
+        b.close()

@@ -191,3 +191,17 @@ def test_a_file_that_is_no_map_fails_the_run_with_a_located_error(cli, tmp_path)
 def test_a_missing_world_file_is_exit_1_without_traceback(cli, tmp_path):
     result = cli(str(ROOT / "recipes" / "serve_a_drink.owl"), "--run", "--world", str(tmp_path / "nope.owl"))
     assert result.status == 1 and "error:" in result.err and "Traceback" not in result.err
+
+
+def test_an_object_inside_a_solid_box_is_put_on_top_with_a_warning(corpus):
+    world, reporter = build(corpus.joinpath(*OWL, "ias_hospital_room.owl"))
+    try:
+        ns = "http://ias.cs.tum.edu/kb/ias_hospital_room.owl#".replace("http://ias.cs.tum.edu/kb/", "http://knowrob.org/kb/")
+        bottle, cabinet = ns + "bottle1", ns + "cabinet1"
+        [warning] = [d for d in reporter.diagnostics if d.code == "W0703"]
+        assert "bottle1 is inside cabinet1" in warning.message and warning.span.line == 306
+        settle(world, 1.0)
+        assert world.support_of(bottle) == cabinet
+        assert world.aabb(bottle)[0][2] == pytest.approx(world.top(cabinet), abs=3e-3)
+    finally:
+        p.disconnect(physicsClientId=world.client)

@@ -211,7 +211,8 @@ def test_gap_explains_the_chain(corpus):
     assert "inherits the requirement from action class Translation-LocationChange" in d.notes[0]
     assert "capability BaseMotionCapability (missing) -> component MobileBase (missing)" in d.notes[1]
     assert any(n.startswith("would be satisfied by any specialisation: ") and "WheeledBase" in n for n in d.notes)
-    assert "nothing loaded offers one" in d.notes
+    assert "MobileBase: the robot has none, and nothing loaded offers one" in d.notes
+    assert d.related and d.related[0][1] == "requirement stated on Translation-LocationChange"
     assert d.span.path.endswith("serve_drink.owl") and d.span.line > 1
 
 
@@ -320,3 +321,51 @@ def test_results_do_not_depend_on_input_order(world, rnd: random.Random):
     k2 = Knowledge(parents=shuffled(k.parents), dependencies=shuffled(k.dependencies))
     r2 = SelfModel(robot.iri, robot.types, tuple(comps), robot.capabilities)
     assert match(collect(recipe, k2), r2, k2) == expected
+
+
+def test_recognition_model_on_robot_offered_or_own_part():
+    from compiler.srdl.model import RECOGNITION_MODEL, Offer
+
+    k = Knowledge(parents={RECOGNITION_MODEL: (COMP + "ObjectSpecification",), COMP + "ObjectSpecification":
+                           (COMP + "SoftwareComponent",), COMP + "SoftwareComponent": (COMPONENT,),
+                           K + "DrinkingBottle": (K + "Bottle",), K + "Bottle": (), K + "Cup": (),
+                           COMP + "Gripper": (COMPONENT,)})
+    bottle = Designator(K + "objectActedOn", "individual", EX + "bottle1", "value", (K + "DrinkingBottle",))
+    recipe = one_step(EX + "Act", params=[bottle])
+
+    def verdict(robot, kn=k):
+        return match(collect(recipe, kn), robot, kn).results[0].verdict
+
+    model_for_bottles = Component(EX + "m", (RECOGNITION_MODEL,), models_for=(K + "Bottle",))
+    v = verdict(SelfModel(EX + "r", (), (model_for_bottles,)))
+    assert v.status == AVAILABLE and v.provider == EX + "m"  # a Bottle model recognises a DrinkingBottle
+    cups = Component(EX + "m", (RECOGNITION_MODEL,), models_for=(K + "Cup",))
+    assert verdict(SelfModel(EX + "r", (), (cups,))).status == MISSING
+    offered = k.merged(Knowledge(offers=(Offer(EX + "download", (RECOGNITION_MODEL,), (K + "DrinkingBottle",)),)))
+    v = verdict(SelfModel(EX + "r", (), ()), offered)
+    assert (v.status, v.provider) == (ACQUIRED, EX + "download")
+    # acting on the robot's own kind of part (serve_drink's robotRightGripper) needs no model
+    grip = Designator(K + "objectActedOn", "individual", EX + "myGripper", "value", (COMP + "Gripper",))
+    own = match(collect(one_step(EX + "Act", params=[grip]), k),
+                SelfModel(EX + "r", (), (Component(EX + "g", (COMP + "Gripper",)),)), k).results[0].verdict
+    assert own.status == AVAILABLE and own.provider == EX + "g"
+
+
+def test_bundled_recipe_runs_on_the_simulated_robot_in_its_world():
+    import rdflib
+
+    from compiler.driver import Options, Session
+    from compiler.srdl import check_feasibility
+
+    recipe, world = ROOT / "recipes/serve_a_drink.owl", ROOT / "runtime/worlds/hospital_room.owl"
+    if not recipe.exists() or not world.exists():
+        pytest.skip("the bundled recipe or world is not there yet")
+    g = rdflib.Graph().parse(str(world), format="xml")
+    classes = sorted({str(o) for o in g.objects(None, rdflib.RDF.type) if str(o).startswith(K)})
+    urdf = ROOT / "runtime/robots/recompile_mm.urdf"
+    s = Session(Options(path=str(recipe)))
+    assert check_feasibility(s, selfmodel_for_sim(urdf, classes)).feasible, s.reporter.render()
+    # the same robot in an empty world cannot recognise the bottle it must grasp
+    s = Session(Options(path=str(recipe)))
+    m = check_feasibility(s, selfmodel_for_sim(urdf, []))
+    assert not m.feasible and "recognition:DrinkingBottle@bottle1" in m.missing()

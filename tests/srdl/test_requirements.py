@@ -68,12 +68,11 @@ def test_environment_map_the_recipe_refers_to():
     top = tree.entries[0]
     assert top.is_recipe and [(n.kind, n.target, n.subject) for n in top.needs] == \
         [("map", ClassExpr.named(MAP), "http://www.roboearth.org/kb/map_hospital_room.owl")]
-    assert map_references(tree_recipe := recipe("R", [step("Go", (), [pose])])) == \
+    assert map_references(recipe("R", [step("Go", (), [pose])])) == \
         {"http://www.roboearth.org/kb/map_hospital_room.owl": [MAPNS + "bed1"]}
     # Individuals of the recipe's own namespace or of the vocabularies are no map.
     own = Designator(K + "toLocation", "individual", EX + "pose2", "value", (), ((K + "inReachOf", K + "Thing"),))
     assert map_references(recipe("R", [step("Go", (), [own])])) == {}
-    assert tree_recipe.name == "R"
 
 
 def test_sub_recipes_are_walked_with_their_path():

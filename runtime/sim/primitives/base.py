@@ -22,7 +22,7 @@ from runtime.motion.placement import PlacementResult, base_pose_for, box_distanc
 from runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
 from runtime.sim.robot import yaw_error
 
-from ..grounding import GroundingFailure
+from ..grounding import GroundingFailure, stated_side
 from . import Failure, Primitive, _timed
 
 POSITION_TOL = 0.02
@@ -30,6 +30,9 @@ YAW_TOL = math.radians(2)
 
 
 class MoveBase(Primitive):
+    """RUNNING while driving; SUCCESS within 2 cm and 2 degrees of the placed pose; FAILURE when the
+    designator does not ground, no base pose reaches the target, the way is blocked or the base stalls."""
+
     timeout = 60.0
 
     def plan(self) -> None:
@@ -40,8 +43,7 @@ class MoveBase(Primitive):
             goal = sim.grounder.reach_goal(d, np.array(start[:2]), sim.held)
         except GroundingFailure as exc:
             raise Failure(str(exc)) from None
-        side = str(self.request.options.get("side", "front"))
-        side = side if side in ("front", "left", "right") else "front"
+        side = stated_side(d, self.request.options) or "front"
         result = self._place(goal, start, side)
         if not result.ok:
             raise Failure(f"{local_name(d.value)} ({goal.relation} {local_name(goal.reference)}): {result.reason}")

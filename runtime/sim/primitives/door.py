@@ -33,6 +33,9 @@ PRE = 0.10
 
 
 class OpenDoor(Primitive):
+    """SUCCESS when the hinge is at 60 degrees or more afterwards (at once if it already was); FAILURE
+    when there is no door, the hand is full, the handle or its arc is out of reach, or it slipped."""
+
     goal = OPEN_TO
     timeout = 60.0
 
@@ -128,6 +131,8 @@ class OpenDoor(Primitive):
 
 
 class CloseDoor(OpenDoor):
+    """As OpenDoor, towards 0; SUCCESS when the hinge is under 5 degrees afterwards."""
+
     goal = 0.0
 
     def _done(self, angle: float) -> bool:

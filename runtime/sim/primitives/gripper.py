@@ -19,6 +19,8 @@ CLOSE_TIMEOUT = 3.0
 
 
 class OpenGripper(Primitive):
+    """Lets go of what it holds, then opens; SUCCESS when open (at least 80 %), FAILURE when blocked."""
+
     def run(self):
         sim = self.sim
         if sim.holding is not None:
@@ -32,6 +34,9 @@ Release = OpenGripper
 
 
 class Grasp(Primitive):
+    """SUCCESS once both fingers touch the object for 0.1 s (it is then held); FAILURE when nothing is
+    between the fingers, the named object is not in the world, or the fingers close without it."""
+
     def plan(self) -> None:
         sim = self.sim
         tool, _ = sim.robot.tool_pose()

@@ -13,6 +13,8 @@ from . import Failure, Primitive
 
 
 class Perceive(Primitive):
+    """SUCCESS after one control period when the object is in the world; FAILURE when it is not."""
+
     def plan(self) -> None:
         sim = self.sim
         tool, _ = sim.robot.tool_pose()
@@ -28,6 +30,8 @@ class Perceive(Primitive):
 
 
 class Wait(Primitive):
+    """SUCCESS after `duration` simulated seconds; FAILURE when the duration is not a number."""
+
     def plan(self) -> None:
         try:
             self.duration = float(self.request.options.get("duration", 1.0))

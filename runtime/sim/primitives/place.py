@@ -24,6 +24,9 @@ SETTLE = 0.5  # s after letting go
 
 
 class Place(Primitive):
+    """SUCCESS when the released object settled within 3 cm of the pose (hand_over: 20 cm); FAILURE
+    when nothing (or another object) is held, the pose does not ground or is out of reach."""
+
     hand_over = False
     tolerance = 0.03
 
@@ -85,4 +88,6 @@ class Place(Primitive):
 
 
 class HandOver(Place):
+    """Place without setting down: the object is released where the pose says."""
+
     hand_over = True

@@ -31,6 +31,9 @@ LIFT = 0.12  # m
 
 
 class Reach(Primitive):
+    """RUNNING while the arm moves; SUCCESS with the tool within 1 cm and 5 degrees of the target;
+    FAILURE when the designator does not ground, the IK does not converge or the arm is blocked."""
+
     def plan(self) -> None:
         sim = self.sim
         designators = self.request.designators
@@ -76,6 +79,9 @@ def _check(sim, position, rotation) -> None:
 
 
 class Lift(Primitive):
+    """SUCCESS with the tool 12 cm higher; FAILURE when the named object is not the one held or the
+    way up is out of reach."""
+
     def plan(self) -> None:
         sim = self.sim
         if self.request.designators.get("objectActedOn"):

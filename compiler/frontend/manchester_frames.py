@@ -1,0 +1,332 @@
+"""Manchester syntax, the transformer: lark callbacks -> frames.
+
+The parser (manchester.py) runs with `BUILDER` as its inline transformer, so
+no lark tree is built: each rule's callback returns a tuple node as the LALR
+parser reduces, and each frame is appended to the `Document` in source order.
+Nodes are `(tag, first_token, last_token, ...)`, so any node's source span is
+known; owl_to_rdf.py turns the frames into triples.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+
+from lark import Token, Transformer
+from rdflib import BNode, Literal, URIRef
+from rdflib.namespace import XSD
+
+from ..diagnostics import Reporter, Span
+
+# The spec's default prefixes (section 2.1 of the Manchester syntax).
+DEFAULT_PREFIXES = {
+    "rdf": "http://www.w3.org/1999/02/22-rdf-syntax-ns#",
+    "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
+    "xsd": "http://www.w3.org/2001/XMLSchema#",
+    "owl": "http://www.w3.org/2002/07/owl#",
+}
+
+FACETS = {
+    "length": XSD.length, "minLength": XSD.minLength, "maxLength": XSD.maxLength,
+    "pattern": XSD.pattern, "langRange": URIRef(DEFAULT_PREFIXES["rdf"] + "langRange"),
+    "totalDigits": XSD.totalDigits, "fractionDigits": XSD.fractionDigits,
+    "<=": XSD.maxInclusive, "<": XSD.maxExclusive, ">=": XSD.minInclusive, ">": XSD.minExclusive,
+}
+
+FRAME_KEYWORDS = ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty", "Individual", "Datatype",
+                  "EquivalentClasses", "DisjointClasses", "EquivalentProperties", "DisjointProperties",
+                  "SameIndividual", "DifferentIndividuals")
+
+
+class Document:
+    """What parsing one file produces: frames in source order plus the
+    header, and the bookkeeping the RDF mapping needs (first mentions)."""
+
+    def __init__(self, path: str, text: str, reporter: Reporter):
+        self.path = path
+        self.text = text
+        self.reporter = reporter
+        self.prefixes = dict(DEFAULT_PREFIXES)
+        self.ontology: list = []          # [iri_node | None, version_node | None, header token]
+        self.imports: list = []
+        self.ontology_annotations: list = []
+        self.frames: list = []
+        self.first_mention: dict[URIRef, Token] = {}
+        self.bad_prefixes: set[str] = set()
+        self.iri_cache: dict[str, URIRef] = {}
+        digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+        self.bnode_prefix = f"mn{digest}"   # deterministic, distinct per file content
+        self.anonymous: dict[str, BNode] = {}
+
+    def span(self, first: Token, last: Token | None = None) -> Span:
+        last = last if last is not None else first
+        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+
+    def node_span(self, node) -> Span:
+        return self.span(node[1], node[2])
+
+    def error(self, code: str, message: str, first: Token, last: Token | None = None, **kw) -> None:
+        self.reporter.error(code, message, self.span(first, last), **kw)
+
+    def warning(self, code: str, message: str, first: Token, last: Token | None = None, **kw) -> None:
+        self.reporter.warning(code, message, self.span(first, last), **kw)
+
+
+def make_span(path: str, line: int, col: int, end_line: int, end_col: int) -> Span:
+    """`Span(...)` without the frozen dataclass's per-field `object.__setattr__`
+    (a fifth of the RDF mapping's time on big files); same value, same type."""
+    span = _new_span(Span)
+    span.__dict__.update(path=path, line=line, col=col, end_line=end_line, end_col=end_col)
+    return span
+
+
+_new_span = object.__new__
+
+
+class KeywordAsName(Exception):
+    """A keyword lexed as a name where the parser wanted a name."""
+
+    def __init__(self, token):
+        self.token = token
+
+
+KEYWORD_NAMES = {k + ":" for k in FRAME_KEYWORDS} | {
+    k + ":" for k in ("Prefix", "Ontology", "Import", "Annotations", "SubClassOf", "EquivalentTo", "DisjointWith",
+                      "DisjointUnionOf", "HasKey", "Domain", "Range", "Characteristics", "SubPropertyOf",
+                      "InverseOf", "SubPropertyChain", "Types", "Facts", "SameAs", "DifferentFrom", "Rule")}
+
+
+class Builder(Transformer):
+    """Inline LALR callbacks: one per rule, each returning a tuple node.
+
+    Expression nodes: ('N', tok, tok, URIRef) named entity; ('B', tok, tok,
+    BNode) anonymous individual; ('L', tok, tok, Literal); ('or'|'and', first,
+    last, [nodes]); ('not', NOT, last, node); ('some'|'only', first, last,
+    property, filler); ('value', first, last, property, value); ('self', first,
+    last, property); ('min'|'max'|'exactly', first, last, property, n, filler
+    or None); ('facets', first, last, datatype, [(facet IRI, literal node)]);
+    ('oneof', first, last, [nodes]); ('inv', INVERSE, last, named node).
+    Annotations: ('A', property node, value node, [nested annotations]).
+    """
+
+    doc: Document | None = None
+
+    # -- terminals
+    def NAME(self, tok):
+        doc = self.doc
+        if tok in KEYWORD_NAMES:
+            raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
+        uri = doc.iri_cache.get(tok)
+        if uri is None:
+            i = tok.find(":")
+            prefix, local = (tok[:i], tok[i + 1:]) if i >= 0 else ("", str(tok))
+            ns = doc.prefixes.get(prefix)
+            if ns is None:
+                if prefix not in doc.bad_prefixes:
+                    doc.bad_prefixes.add(prefix)
+                    if prefix:
+                        doc.error("E0103", f"undefined prefix '{prefix}:' in '{tok}'", tok,
+                                  notes=(f"declare it with `Prefix: {prefix}: <...>` before the ontology",))
+                    else:
+                        doc.error("E0103", f"undefined empty prefix ':' for the simple name '{tok}'", tok,
+                                  notes=("a bare name abbreviates ':name'; declare `Prefix: : <...>`",))
+                ns = f"urn:undefined-prefix:{prefix}:"
+            uri = URIRef(ns + local)
+            doc.iri_cache[str(tok)] = uri
+        if uri not in doc.first_mention:
+            doc.first_mention[uri] = tok
+        return ("N", tok, tok, uri)
+
+    def FULL_IRI(self, tok):
+        uri = URIRef(tok[1:-1])
+        doc = self.doc
+        if uri not in doc.first_mention:
+            doc.first_mention[uri] = tok
+        return ("N", tok, tok, uri)
+
+    def BLANK(self, tok):
+        doc = self.doc
+        label = tok[2:]
+        node = doc.anonymous.get(label)
+        if node is None:
+            node = doc.anonymous[label] = BNode(f"{doc.bnode_prefix}a{label.replace('.', '_')}")
+            doc.first_mention[node] = tok
+        return ("B", tok, tok, node)
+
+    # -- literals
+    def plain_literal(self, c):
+        return ("L", c[0], c[0], Literal(_unescape(c[0])))
+
+    def lang_literal(self, c):
+        return ("L", c[0], c[1], Literal(_unescape(c[0]), lang=c[1][1:]))
+
+    def typed_literal(self, c):
+        return ("L", c[0], c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
+
+    def integer_literal(self, c):
+        return ("L", c[0], c[0], Literal(str(c[0]), datatype=XSD_INTEGER))
+
+    def decimal_literal(self, c):
+        return ("L", c[0], c[0], Literal(str(c[0]), datatype=XSD_DECIMAL))
+
+    def float_literal(self, c):
+        return ("L", c[0], c[0], Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
+
+    def _typed(self, lexical: str, datatype: URIRef, first, last) -> Literal:
+        literal = Literal(lexical, datatype=datatype)
+        if literal.ill_typed:
+            self.doc.warning("W0105", f"ill-typed literal: {lexical!r} is not a valid <{datatype}>", first, last)
+        return literal
+
+    # -- expressions
+    def union(self, c):
+        return ("or", c[0][1], c[-1][2], c)
+
+    def intersection(self, c):
+        return ("and", c[0][1], c[-1][2], c)
+
+    def complement(self, c):
+        return ("not", c[0], c[1][2], c[1])
+
+    def some(self, c):
+        return ("some", c[0][1], c[2][2], c[0], c[2])
+
+    def only(self, c):
+        return ("only", c[0][1], c[2][2], c[0], c[2])
+
+    def has_value(self, c):
+        return ("value", c[0][1], c[2][2], c[0], c[2])
+
+    def has_self(self, c):
+        return ("self", c[0][1], c[1], c[0])
+
+    def cardinality(self, c):
+        filler = c[3] if len(c) > 3 else None
+        return (str(c[1]), c[0][1], filler[2] if filler else c[2], c[0], c[2], filler)
+
+    def datatype_restriction(self, c):
+        return ("facets", c[0][1], c[-1], c[0], c[1:-1])
+
+    def facet(self, c):
+        return (FACETS[str(c[0])], c[1])
+
+    def one_of(self, c):
+        return ("oneof", c[0], c[-1], c[1:-1])
+
+    def inverse(self, c):
+        return ("inv", c[0], c[1][2], c[1])
+
+    # -- annotations and lists
+    def annotations(self, c):
+        return c[1]
+
+    def annotation_list(self, c):
+        return c
+
+    def annotation(self, c):
+        if len(c) == 3:
+            return ("A", c[1], c[2], c[0])
+        return ("A", c[0], c[1], [])
+
+    def annotated_description(self, c):
+        return (c[0], c[1]) if len(c) == 2 else ([], c[0])
+
+    annotated_property = annotated_individual = annotated_description
+
+    def description_list(self, c):
+        return c
+
+    description_list2 = property_list = property_list2 = individual_list = individual_list2 = description_list
+
+    def characteristic(self, c):
+        return (c[0], c[1]) if len(c) == 2 else ([], c[0])
+
+    def fact(self, c):
+        anns, i = ([], 0) if not isinstance(c[0], list) else (c[0], 1)
+        negative = isinstance(c[i], Token)  # the NOT keyword
+        if negative:
+            i += 1
+        return ("fact", negative, c[i], c[i + 1], anns)
+
+    # -- sections: (keyword token, kind, annotations, payload)
+    def annotation_section(self, c):
+        return (c[0], "Annotations", [], c[1])
+
+    def description_section(self, c):
+        return (c[0], c[0][:-1], [], c[1])
+
+    property_section = individuals_section = description_section
+
+    def disjoint_union_section(self, c):
+        return (c[0], "DisjointUnionOf", c[1] if len(c) == 3 else [], c[-1])
+
+    def haskey_section(self, c):
+        anns = c[1] if isinstance(c[1], list) else []
+        return (c[0], "HasKey", anns, [x for x in c[1:] if not isinstance(x, list)])
+
+    def characteristics_section(self, c):
+        return (c[0], "Characteristics", [], c[1:])
+
+    def chain_section(self, c):
+        anns = c[1] if isinstance(c[1], list) else []
+        return (c[0], "SubPropertyChain", anns, [x for x in c[1:] if not isinstance(x, list)])
+
+    def facts_section(self, c):
+        return (c[0], "Facts", [], c[1:])
+
+    # -- frames: (kind, keyword token, declaration annotations, subject, sections)
+    def _frame(self, kind, c):
+        anns = c[1] if isinstance(c[1], list) else []
+        i = 2 if isinstance(c[1], list) else 1
+        self.doc.frames.append((kind, c[0], anns, c[i], c[i + 1:]))
+
+    def class_frame(self, c):
+        self._frame("Class", c)
+
+    def property_frame(self, c):
+        self._frame(str(c[0])[:-1], c)
+
+    def individual_frame(self, c):
+        self._frame("Individual", c)
+
+    def datatype_frame(self, c):
+        self._frame("Datatype", c)
+
+    def misc_frame(self, c):
+        anns = c[1] if len(c) == 3 else []
+        self.doc.frames.append((str(c[0])[:-1], c[0], anns, None, c[-1]))
+
+    # -- header
+    def prefix_decl(self, c):
+        self.doc.prefixes[str(c[1])[:-1]] = str(c[2][3])
+        if self.doc.first_mention.get(c[2][3]) is c[2][1]:
+            del self.doc.first_mention[c[2][3]]  # a namespace, not an entity
+        self.doc.iri_cache.clear()  # a redeclared prefix changes what names mean
+
+    def ontology_header(self, c):
+        iris = [x for x in c[1:] if isinstance(x, tuple) and x[0] == "N"]
+        self.doc.ontology = [iris[0] if iris else None, iris[1] if len(iris) > 1 else None, c[0]]
+
+    def import_decl(self, c):
+        self.doc.imports.append(c[1])
+
+    def ontology_annotations(self, c):
+        self.doc.ontology_annotations.extend(c[0])
+
+    def document(self, c):
+        return None
+
+    frames = document
+
+
+BUILDER = Builder()
+
+
+def _unescape(tok: str) -> str:
+    body = tok[1:-1]
+    if "\\" not in body:
+        return body
+    # Only \" and \\ are escapes (spec 2.1); any other backslash stays.
+    return re.sub(r'\\(["\\])', r"\1", body)
+
+
+XSD_INTEGER, XSD_DECIMAL, XSD_FLOAT = XSD.integer, XSD.decimal, XSD.float

@@ -1,0 +1,6 @@
+"""Bundled worlds: RoboEarth semantic environment maps the simulation can run in.
+
+`hospital_room.owl` is the default world of `recompile RECIPE --run` (see
+docs/simulation.md). This file makes the folder a package so the maps ship
+with the project as package data.
+"""

@@ -1,0 +1,135 @@
+"""Imports by ontology IRI against the search path; never the network."""
+from __future__ import annotations
+
+import os
+
+import pytest
+from rdflib import OWL, RDF, URIRef
+
+from compiler.diagnostics import Abort, Reporter
+from compiler.frontend import load
+from compiler.frontend.imports import BUNDLED, SearchPath, declared_iris, prescan_manchester_imports
+
+RDF_HEAD = ('<?xml version="1.0"?>\n<!DOCTYPE rdf:RDF [ <!ENTITY base "{base}" > ]>\n'
+            '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
+            'xmlns:owl="http://www.w3.org/2002/07/owl#" xml:base="{base}">\n'
+            '  <owl:Ontology rdf:about="{about}">\n{imports}  </owl:Ontology>\n'
+            '  <owl:Class rdf:about="{base}#{cls}"/>\n</rdf:RDF>\n')
+
+
+def rdf_file(path, base, cls, imports=(), about=""):
+    lines = "".join(f'    <owl:imports rdf:resource="{i}"/>\n' for i in imports)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(RDF_HEAD.format(base=base, about=about, imports=lines, cls=cls))
+    return str(path)
+
+
+def loaded(path, dirs=()):
+    r = Reporter(verbose=True)
+    return load(str(path), list(map(str, dirs)), r), r
+
+
+def test_import_resolves_by_declared_iri_not_location(tmp_path):
+    lib = tmp_path / "lib"
+    rdf_file(lib / "deep" / "whatever-name.owl", "http://e.org/base.owl", "Base")
+    main = rdf_file(tmp_path / "src" / "main.owl", "http://e.org/main.owl", "Main",
+                    imports=["http://e.org/base.owl"])
+    onto, r = loaded(main, [lib])
+    assert not [d for d in r.diagnostics if d.severity != "note"]
+    assert (URIRef("http://e.org/base.owl#Base"), RDF.type, OWL.Class) in onto.graph
+    assert (URIRef("http://e.org/base.owl#Base"), RDF.type, OWL.Class) not in onto.own
+    assert [os.path.basename(f) for f in onto.files] == ["main.owl", "whatever-name.owl"]
+
+
+def test_file_and_package_locations_fall_back_to_the_file_name(tmp_path):
+    # the real-file quirk: nobody declares the imported IRI, a file of that name exists
+    rdf_file(tmp_path / "knowrob_common" / "owl" / "knowrob.owl", "http://knowrob.org/kb/knowrob.owl", "Action")
+    rdf_file(tmp_path / "elsewhere" / "knowrob.owl.in", "http://other.org/knowrob.owl", "Other")
+    main = rdf_file(tmp_path / "r" / "recipe.owl", "http://e.org/r.owl", "R",
+                    imports=["package://knowrob_common/owl/knowrob.owl", "file://@SRDL_PACKAGE_PATH@/owl/srdl2.owl"])
+    rdf_file(tmp_path / "srdl" / "srdl2.owl.in", "http://e.org/srdl2-other.owl", "Srdl")
+    onto, r = loaded(main, [tmp_path])
+    assert (URIRef("http://knowrob.org/kb/knowrob.owl#Action"), RDF.type, OWL.Class) in onto.graph
+    assert (URIRef("http://other.org/knowrob.owl#Other"), RDF.type, OWL.Class) not in onto.graph  # fewer segments
+    assert (URIRef("http://e.org/srdl2-other.owl#Srdl"), RDF.type, OWL.Class) in onto.graph        # `.in` stripped
+    notes = [d for d in r.diagnostics if d.code == "N1003"]
+    assert len(notes) == 2 and "same file name" in notes[0].message
+
+
+def test_missing_import_is_a_warning_naming_the_iri(tmp_path):
+    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/nowhere.owl"])
+    onto, r = loaded(main)
+    (w,) = [d for d in r.diagnostics if d.severity == "warning"]
+    assert w.code == "W0003" and "<http://e.org/nowhere.owl>" in w.message
+    assert str(w.span) == main
+    assert not r.has_errors and onto.files == [main]
+
+
+def test_cycles_and_diamonds_load_each_file_once(tmp_path):
+    a = rdf_file(tmp_path / "a.owl", "http://e.org/a.owl", "A", imports=["http://e.org/b.owl", "http://e.org/c.owl"])
+    rdf_file(tmp_path / "b.owl", "http://e.org/b.owl", "B", imports=["http://e.org/a.owl", "http://e.org/c.owl"])
+    rdf_file(tmp_path / "c.owl", "http://e.org/c.owl", "C", imports=["http://e.org/b.owl"])
+    onto, r = loaded(a)
+    assert sorted(os.path.basename(f) for f in onto.files) == ["a.owl", "b.owl", "c.owl"]
+    assert not r.diagnostics
+
+
+def test_search_order_dash_i_before_own_folder_old_iris_normalised(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    rdf_file(first / "k.owl", "http://ias.cs.tum.edu/kb/knowrob.owl", "FromFirst")
+    rdf_file(second / "k.owl", "http://knowrob.org/kb/knowrob.owl", "FromSecond")
+    main = rdf_file(second / "main.owl", "http://e.org/m.owl", "M", imports=["http://knowrob.org/kb/knowrob.owl#"])
+    onto, _ = loaded(main, [first])
+    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromFirst") in set(onto.graph.subjects())
+    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromSecond") not in set(onto.graph.subjects())
+    onto, _ = loaded(main)  # without -I the file's own folder provides it
+    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromSecond") in set(onto.graph.subjects())
+
+
+def test_broken_import_is_reported_and_loading_goes_on(tmp_path):
+    (tmp_path / "broken.owl").write_text('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/'
+                                         '02/22-rdf-syntax-ns#" xml:base="http://e.org/broken.owl">\n<oops>\n')
+    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/broken.owl"])
+    _, r = loaded(main)
+    (e,) = r.errors()
+    assert e.code == "E0001" and e.span.path.endswith("broken.owl") and e.span.line == 4
+
+
+def test_missing_input_aborts(tmp_path):
+    with pytest.raises(Abort):
+        load(str(tmp_path / "nope.owl"), [], Reporter())
+
+
+def test_head_scan_finds_iris_of_every_syntax(tmp_path):
+    (tmp_path / "a.omn").write_text("Prefix: : <http://e.org/a#>\nOntology: <http://e.org/a.owl>\nClass: :A\n")
+    (tmp_path / "b.ttl").write_text("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix e: <http://e.org/> .\n"
+                                    "e:b.owl a owl:Ontology .\n")
+    rdf_file(tmp_path / "c.owl", "http://e.org/c.owl", "C", about="#")
+    assert declared_iris(str(tmp_path / "a.omn")) == ("http://e.org/a.owl",)
+    assert declared_iris(str(tmp_path / "b.ttl")) == ("http://e.org/b.owl",)
+    assert declared_iris(str(tmp_path / "c.owl")) == ("http://e.org/c.owl",)
+    search = SearchPath([str(tmp_path)])
+    assert search.find("http://e.org/c.owl") == str(tmp_path / "c.owl")
+
+
+def test_bundled_ontology_folder_is_always_searched(tmp_path):
+    assert str(BUNDLED) in SearchPath([str(tmp_path)]).dirs
+    assert SearchPath([str(tmp_path)]).dirs[0] == str(tmp_path)
+
+
+def test_manchester_imports_are_loaded_first_and_declare_kinds(tmp_path):
+    rdf = ('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '
+           'xmlns:owl="http://www.w3.org/2002/07/owl#" xml:base="http://e.org/kb.owl">\n'
+           '  <owl:Ontology rdf:about="http://e.org/kb.owl"/>\n'
+           '  <owl:DatatypeProperty rdf:about="http://e.org/kb.owl#width"/>\n</rdf:RDF>\n')
+    (tmp_path / "kb.owl").write_text(rdf)
+    omn = tmp_path / "recipe.omn"
+    omn.write_text("Prefix: kb: <http://e.org/kb.owl#>\nOntology: <http://e.org/recipe.owl>\n"
+                   "Import: <http://e.org/kb.owl>\nClass: kb:Box\n    SubClassOf: kb:width exactly 1 xsd:float\n")
+    assert prescan_manchester_imports(omn.read_text()) == ["http://e.org/kb.owl"]
+    onto, r = loaded(omn)
+    assert not r.has_errors, r.render()
+    restriction = onto.own.value(URIRef("http://e.org/kb.owl#Box"), URIRef("http://www.w3.org/2000/01/rdf-schema#subClassOf"))
+    # known as a data property from the import: a qualified *data* cardinality
+    assert onto.own.value(restriction, OWL.onDataRange) is not None
+    assert [os.path.basename(f) for f in onto.files] == ["kb.owl", "recipe.omn"]

@@ -1,0 +1,104 @@
+"""`recompile ROBOT --emit robot` and `recompile RECIPE --robot ROBOT --emit requirements`."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+PR2 = "knowrob/mod_srdl/owl/PR2.owl.in"
+SERVE = "knowrob/knowrob_actions/owl/serve_drink.owl"
+RE_SERVE = "roboearth/re_ontology/owl/serve_drink.owl"
+
+
+def test_emit_robot_text(corpus, cli):
+    result = cli(str(corpus / PR2), "-I", str(corpus), "--emit", "robot")
+    assert result.status == 0, result.err
+    lines = result.out.splitlines()
+    assert lines[0] == "robot PR2Robot1 (PR2)"
+    assert "158 components" in lines
+    assert "    76 UrdfLink" in lines and "     5 ComponentComposition" in lines
+    assert "  PR2_l_ArmComposition (ComponentComposition, Pr2Arm): base PR2_l_shoulder_pan_link, 2 end links, " \
+           "21 components" in lines
+    asserted = lines[lines.index("capabilities asserted:") + 1:lines.index("capabilities available:")]
+    assert asserted == ["  ClosingADoorCapability  (by PR2)", "  GraspingCapability  (by PR2)",
+                        "  OpeningADoorCapability  (by PR2)", "  move_arm  (by PR2)", "  move_base  (by PR2)"]
+    available = lines[lines.index("capabilities available:") + 1:]
+    assert "  ArmMotionCapability: asserted: PR2 hasCapability move_arm, a specialisation" in available
+    assert "  BaseMotionCapability: every dependency is available" in available
+    assert not any(a.startswith("  ObjectRecognitionCapability") for a in available)  # no object models
+    assert cli(str(corpus / PR2), "-I", str(corpus), "--emit", "robot").out == result.out
+
+
+def test_emit_robot_json(corpus, cli):
+    result = cli(str(corpus / "roboearth/re_ontology/owl/amigo.owl"), "-I", str(corpus), "--emit", "robot",
+                 "--format", "json")
+    assert result.status == 0, result.err
+    data = json.loads(result.out)["robot"]
+    assert data["name"] == "AmigoRobot1" and data["components"] == 164 == len(data["component_list"])
+    counts = {t["class"].rsplit("#", 1)[1]: t["count"] for t in data["component_types"]}
+    assert counts["UrdfLink"] == 82
+
+
+def test_emit_robot_of_the_simulated_robot(cli):
+    result = cli(str(ROOT / "runtime/robots/recompile_mm.owl"), "--emit", "robot")
+    assert result.status == 0, result.err
+    assert result.out.startswith("robot recompile_mm_robot1 (Robot)\n")
+    assert "  ArmMotionCapability: asserted: recompile_mm_robot1 hasCapability it" in result.out.splitlines()
+
+
+def test_requirements_feasible_with_a_given_map(corpus, cli):
+    result = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements")
+    assert result.status == 0, result.err
+    lines = result.out.splitlines()
+    assert lines[0] == "requirements of ServeADrink on robot PR2Robot1: feasible"
+    assert lines[-2:] == ["missing: nothing", "to be given: MapHospitalRoom (Map)"]
+    assert "[N0620]" in result.err and "error" not in result.err
+    reach = lines.index(next(line for line in lines if line.startswith("ServeADrink > HandoverObject")))
+    assert lines[reach + 1] == ("  [ok] capability ArmMotionCapability (from Reaching): "
+                                "asserted: PR2 hasCapability move_arm, a specialisation")
+
+
+def test_requirements_infeasible_explains_the_gap(corpus, cli):
+    result = cli(str(corpus / RE_SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements")
+    assert result.status == 1
+    assert "requirements of ServeADrink on robot PR2Robot1: infeasible, 1 missing" in result.out
+    assert "  [MISSING] recognition model for DrinkingBottle (DrinkingBottle): no ObjectRecognitionModel on the " \
+           "robot or offered provides a model for DrinkingBottle" in result.out
+    err = [line for line in result.err.splitlines() if "[E06" in line]
+    assert len(err) == 1 and err[0].endswith(
+        "error: step GraspBottle needs an object recognition model for DrinkingBottle (DrinkingBottle), "
+        "which robot PR2Robot1 lacks [E0612]")
+    assert err[0].startswith(str(corpus / RE_SERVE) + ":") or "serve_drink.owl:" in err[0]
+    assert "Traceback" not in result.err
+
+
+def test_requirements_json(corpus, cli):
+    result = cli(str(corpus / RE_SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements",
+                 "--format", "json")
+    data = json.loads(result.out)
+    assert data["feasible"] is False and data["missing"] == ["recognition:DrinkingBottle@DrinkingBottle"]
+    assert [e["name"] for e in data["entries"]][:2] == ["ServeADrink", "GraspBottle"]
+    grasp = data["entries"][1]
+    kinds = sorted((n["kind"], n["target"], n["match"]["status"]) for n in grasp["needs"])
+    assert kinds == [("capability", "GraspingCapability", "available"), ("recognition", "DrinkingBottle", "missing")]
+
+
+def test_requirements_without_robot_is_the_tree(corpus, cli):
+    result = cli(str(corpus / SERVE), "-I", str(corpus), "--emit", "requirements")
+    assert result.status == 0, result.err
+    lines = result.out.splitlines()
+    assert lines[0] == "requirements of ServeADrink"
+    i = lines.index(next(line for line in lines if line.startswith("ServeADrink > GraspObjectWithRightGripper")))
+    assert lines[i + 1] == "  capability GraspingCapability (from GraspingSomething)"
+    # closed over the capability's own dependencies, inherited from ObjectManipulationCapability
+    assert "    capability ArmMotionCapability (from ObjectManipulationCapability)" in lines[i + 2:i + 12]
+
+
+def test_bad_robot_files_are_diagnostics(corpus, cli, tmp_path):
+    missing = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(tmp_path / "nope.owl"),
+                  "--emit", "requirements")
+    assert missing.status == 1 and "Traceback" not in missing.err and "nope.owl" in missing.err
+    empty = tmp_path / "empty.omn"
+    empty.write_text("Prefix: : <http://example.org/e#>\nOntology: <http://example.org/e>\nClass: :Thing\n")
+    result = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(empty), "--emit", "requirements")
+    assert result.status == 1 and "[E0601]" in result.err and "Traceback" not in result.err

@@ -1,0 +1,151 @@
+"""`recompile FILE --emit turtle|rdfxml|manchester`: the file itself, any ontology,
+deterministic bytes, and located diagnostics with exit status 1 for bad input."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rdflib import Graph
+from rdflib.compare import isomorphic
+
+from compiler.diagnostics import Reporter
+from compiler.frontend import load
+
+ROOT = Path(__file__).resolve().parent.parent
+
+SMALL = """<?xml version="1.0"?>
+<!DOCTYPE rdf:RDF [ <!ENTITY kb "http://ias.cs.tum.edu/kb/" > ]>
+<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+         xmlns:rdfs="http://www.w3.org/2000/01/rdf-schema#"
+         xmlns:owl="http://www.w3.org/2002/07/owl#"
+         xmlns:knowrob="&kb;knowrob.owl#" xml:base="&kb;small.owl">
+  <owl:Ontology rdf:about=""/>
+  <owl:Class rdf:about="&kb;knowrob.owl#Cup">
+    <rdfs:subClassOf>
+      <owl:Restriction>
+        <owl:onProperty rdf:resource="&kb;knowrob.owl#madeOf"/>
+        <owl:someValuesFrom rdf:resource="&kb;knowrob.owl#Ceramic"/>
+      </owl:Restriction>
+    </rdfs:subClassOf>
+    <rdfs:label xml:lang="en">cup</rdfs:label>
+  </owl:Class>
+  <owl:ObjectProperty rdf:about="&kb;knowrob.owl#madeOf"/>
+  <owl:Class rdf:about="&kb;knowrob.owl#Ceramic"/>
+</rdf:RDF>
+"""
+
+
+@pytest.fixture
+def small(tmp_path) -> Path:
+    p = tmp_path / "small.owl"
+    p.write_text(SMALL)
+    return p
+
+
+def own_graph(path, dirs=()) -> Graph:
+    return load(str(path), list(dirs), Reporter()).own
+
+
+def test_each_format_prints_the_file_itself(cli, small):
+    own = own_graph(small)
+    for fmt, parse in (("turtle", "turtle"), ("rdfxml", "xml")):
+        res = cli(str(small), "--emit", fmt)
+        assert res.status == 0, res.err
+        assert isomorphic(Graph().parse(data=res.out, format=parse), own), fmt
+        assert "http://knowrob.org/kb/knowrob.owl#" in res.out and "ias.cs.tum.edu" not in res.out
+    res = cli(str(small), "--emit", "manchester")
+    assert res.status == 0 and res.err == ""
+    assert "Class: knowrob:Cup" in res.out
+    assert "knowrob:madeOf some knowrob:Ceramic" in res.out
+    assert 'rdfs:label "cup"@en' in res.out
+
+
+def test_converted_manchester_reads_back(cli, small, tmp_path):
+    pytest.importorskip("compiler.frontend.manchester")
+    out = tmp_path / "small.omn"
+    res = cli(str(small), "--emit", "manchester", "-o", str(out))
+    assert res.status == 0 and res.out == ""
+    assert isomorphic(own_graph(out), own_graph(small))
+    # and the Manchester file converts back to the same Turtle
+    assert cli(str(out), "--emit", "turtle").out == cli(str(small), "--emit", "turtle").out
+
+
+def test_imports_are_not_printed(cli, corpus):
+    recipe = corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"
+    res = cli(str(recipe), "-I", str(corpus), "--emit", "turtle")
+    assert res.status == 0
+    printed = Graph().parse(data=res.out, format="turtle")
+    assert len(printed) == len(Graph().parse(str(recipe), format="xml"))
+    assert "W0003" not in res.err
+
+
+def test_manchester_of_a_real_recipe_warns_with_locations(cli, corpus):
+    recipe = corpus / "roboearth/re_ontology/owl/serve_drink.owl"
+    res = cli(str(recipe), "-I", str(corpus), "--emit", "manchester")
+    assert res.status == 0
+    assert "Class: serve_drink:ServeADrink" in res.out
+    assert "knowrob:subAction some serve_drink:MoveBaseToGraspPose" in res.out
+    assert f"{recipe}:76:5: warning: 35 entities have no declaration" in res.err
+    assert (f"{recipe}:43:5: warning: 13 triple(s) about serve_drink:Patient have no Manchester form "
+            "(owl:subClassOf is not OWL; did you mean rdfs:subClassOf?)") in res.err
+    assert "    Annotations:\n        owl:subClassOf _:b" in res.out
+
+
+@pytest.mark.parametrize("fmt", ["turtle", "rdfxml", "manchester"])
+def test_output_is_byte_identical_across_hash_seeds(corpus, fmt):
+    recipe = corpus / "roboearth/re_ontology/owl/serve_drink.owl"
+    outs = set()
+    for seed in ("0", "12345"):
+        done = subprocess.run([sys.executable, "-m", "compiler.cli", str(recipe), "-I", str(corpus), "--emit", fmt],
+                              cwd=ROOT, capture_output=True, env={**os.environ, "PYTHONHASHSEED": seed})
+        assert done.returncode == 0, done.stderr
+        outs.add(done.stdout)
+    assert len(outs) == 1
+    assert len(outs.pop()) > 1000
+
+
+BAD = {
+    "mismatched.owl": ('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">\n'
+                       '  <rdf:Description>\n</rdf:RDF>\n', ":4:3: error: cannot read RDF/XML input: mismatched tag"),
+    "bad.ttl": ("@prefix : <http://e/> .\n:a :b :c .\n:a :b .\n", ":3:6: error: cannot read Turtle input"),
+    "empty.owl": ("", ": error: empty file"),
+    "binary.owl": (b"\x89PNG\r\n\x1a\n\x00\x00", ":3:1: error: not a text file"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input_is_a_located_diagnostic_with_status_1(cli, tmp_path, name):
+    data, expected = BAD[name]
+    path = tmp_path / name
+    (path.write_bytes if isinstance(data, bytes) else path.write_text)(data)
+    for fmt in ("turtle", "manchester"):
+        res = cli(str(path), "--emit", fmt)
+        assert res.status == 1 and res.out == ""
+        assert res.err.startswith(str(path) + expected), res.err
+        assert "Traceback" not in res.err
+
+
+def test_missing_file_and_directory(cli, tmp_path):
+    res = cli(str(tmp_path / "nope.owl"), "--emit", "turtle")
+    assert res.status == 1
+    assert res.err.startswith(f"{tmp_path / 'nope.owl'}: error: cannot read file: No such file or directory [E0002]")
+    res = cli(str(tmp_path), "--emit", "rdfxml")
+    assert res.status == 1 and "cannot read file: Is a directory" in res.err
+
+
+def test_bad_usage_is_status_2(cli, small):
+    res = cli(str(small), "--emit", "yaml")
+    assert res.status == 2 and "invalid choice" in res.err
+
+
+def test_a_missing_import_warns_but_converts(cli, tmp_path):
+    p = tmp_path / "lonely.ttl"
+    p.write_text("@prefix owl: <http://www.w3.org/2002/07/owl#> .\n<http://e.org/l> a owl:Ontology ;\n"
+                 "    owl:imports <http://e.org/not-here.owl> .\n")
+    res = cli(str(p), "--emit", "manchester")
+    assert res.status == 0
+    assert "Import: <http://e.org/not-here.owl>" in res.out
+    assert "warning: import not found: <http://e.org/not-here.owl> [W0003]" in res.err
