@@ -3,9 +3,10 @@
 Recipes of 10, 100, 1,000 and 10,000 steps with about 5 ordering constraints
 per step (random forward pairs, fixed seed, so a DAG with many implied
 pairs), written as Manchester files importing the bundled KnowRob base.
-Prints a markdown table; the last column is the growth of the total time
+Prints a markdown table; the "growth" columns are the growth of a time
 relative to the previous size divided by the n log n growth (<= 1 means no
-worse than n log n).
+worse than n log n), for the total and for extraction + checks alone (the
+recipe stages; load is the Manchester front end).
 
     python3 benchmarks/ordering.py [--sizes 10,100,1000,10000] [--repeat 3]
 """
@@ -80,17 +81,20 @@ def main() -> None:
             path.write_text(text)
             best = min((measure(str(path)) for _ in range(args.repeat)), key=sum)
             rows.append((n, m, len(text.splitlines()), *best))
-    print("| steps | constraints | lines | load (s) | extract (s) | checks (s) | total (s) | growth / n log n |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| steps | constraints | lines | load (s) | extract (s) | checks (s) | extract+checks (s) | total (s) "
+          "| growth/n log n (total) | growth/n log n (extract+checks) |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     prev = None
     for n, m, lines, load_s, ext_s, chk_s in rows:
-        total = load_s + ext_s + chk_s
-        ratio = ""
+        total, recipe = load_s + ext_s + chk_s, ext_s + chk_s
+        ratios = ["", ""]
         if prev is not None:
-            pn, pt = prev
-            ratio = f"{(total / pt) / ((n * math.log(n)) / (pn * math.log(pn))):.2f}"
-        print(f"| {n:,} | {m:,} | {lines:,} | {load_s:.3f} | {ext_s:.3f} | {chk_s:.3f} | {total:.3f} | {ratio} |")
-        prev = (n, total)
+            pn, pt, pr = prev
+            nlogn = (n * math.log(n)) / (pn * math.log(pn))
+            ratios = [f"{(total / pt) / nlogn:.2f}", f"{(recipe / pr) / nlogn:.2f}"]
+        print(f"| {n:,} | {m:,} | {lines:,} | {load_s:.3f} | {ext_s:.3f} | {chk_s:.3f} | {recipe:.3f} | {total:.3f} "
+              f"| {ratios[0]} | {ratios[1]} |")
+        prev = (n, total, recipe)
 
 
 if __name__ == "__main__":

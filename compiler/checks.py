@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import difflib
 
-from rdflib import URIRef
-
 from . import order
 from .diagnostics import Reporter, Span
 from .ir import Ordering, Recipe, Step, local_name
@@ -32,13 +30,13 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
 
 
 def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    from .extract.graph import view_of
+    from .extract.graph import classes_defined_in, view_of
 
     view = view_of(ontology) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
     # Required parameters are checked for the recipes the input defines;
     # recipes pulled in from imported libraries are taken as they are.
-    own = _defined_in(ontology.own) if ontology is not None else set()
+    own = classes_defined_in(ontology.own) if ontology is not None else set()
     unknown_reported: set[str] = set()
     seen: set[str] = set()
     for r in recipe.walk():
@@ -50,10 +48,7 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
             check_parameters(r, view, reporter, unknown_reported, fallback)
 
 
-def _defined_in(graph) -> set[str]:
-    from rdflib import OWL, RDFS
 
-    return {str(s) for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)}
 
 
 # --- ordering ---------------------------------------------------------------
@@ -129,8 +124,7 @@ def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
         if name in s.ancestors:
             related.append(f"did you mean {s.name}? it is a subclass of {local_name(name)}")
         elif view is not None:
-            ancestors = {str(c) for c, _ in view.ancestors(view.conjuncts(URIRef(name))[0])}
-            if s.iri in ancestors:
+            if s.iri in view.superclasses_of(name):
                 related.append(f"did you mean {s.name}? {local_name(name)} is a subclass of it")
     if related:
         return tuple(related)
@@ -150,19 +144,17 @@ def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported:
     same property (or a sub-property) too."""
     for s in recipe.steps:
         for cls in dict.fromkeys(s.action_classes + s.ancestors):
-            if cls in unknown_reported or view.is_defined(URIRef(cls)):
+            if cls in unknown_reported or view.defines(cls):
                 continue
             unknown_reported.add(cls)
             reporter.warning(
-                "W0221", f"class {view.name(URIRef(cls))} of step {s.name} is not defined in the loaded "
+                "W0221", f"class {view.prefixed(cls)} of step {s.name} is not defined in the loaded "
                          "ontologies, so the parameters it requires are not checked",
                 s.span or fallback, notes=("its ontology was not loaded: add its folder with -I DIR",))
         _missing(s, view, reporter, fallback)
 
 
 def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
-    depth = {c: i + 1 for i, c in enumerate(s.ancestors)}
-    depth[s.iri] = 0
     for need in s.parameters:
         if need.origin is None or need.origin == s.iri:
             continue
@@ -172,7 +164,7 @@ def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
             continue
         if need.role not in parameter_roles(view):
             continue  # fromState, eventOccursAt, ...: descriptive, not a parameter to give
-        roles = _subproperties(view, need.role)
+        roles = view.subproperties_of(need.role)
         provided = any(d is not need and d.role in roles and d.origin is not None
                        and _nearer(s, d.origin, need.origin, view)
                        for d in s.parameters)
@@ -183,7 +175,7 @@ def _missing(s: Step, view, reporter: Reporter, fallback: Span | None) -> None:
                          f"requires ({local_name(need.role)} {what}{_short(need.value)})",
                 s.span or fallback,
                 related=((need.span, f"{local_name(need.origin)} requires it here"),) if need.span else (),
-                notes=(f"add e.g. `{view.name(URIRef(need.role))} value INDIVIDUAL` to {s.name}",))
+                notes=(f"add e.g. `{view.prefixed(need.role)} value INDIVIDUAL` to {s.name}",))
 
 
 PARAMETER_ROOTS = tuple("http://knowrob.org/kb/knowrob.owl#" + p for p in (
@@ -196,7 +188,7 @@ def parameter_roles(view) -> set[str]:
     if not hasattr(view, "_parameter_roles"):
         roles: set[str] = set()
         for root in PARAMETER_ROOTS:
-            roles |= _subproperties(view, root)
+            roles |= view.subproperties_of(root)
         view._parameter_roles = roles
     return view._parameter_roles
 
@@ -207,22 +199,7 @@ def _nearer(s: Step, origin: str, required_by: str, view) -> bool:
         return True
     if origin == required_by:
         return False
-    ancestors = {str(c) for c, _ in view.ancestors(view.conjuncts(URIRef(origin))[0])}
-    return required_by in ancestors
-
-
-def _subproperties(view, role: str) -> set[str]:
-    from rdflib import RDFS
-
-    found = {role}
-    todo = [URIRef(role)]
-    while todo:
-        p = todo.pop()
-        for q in view.g.subjects(RDFS.subPropertyOf, p):
-            if str(q) not in found:
-                found.add(str(q))
-                todo.append(q)
-    return found
+    return required_by in view.superclasses_of(origin)
 
 
 def _short(value: str) -> str:

@@ -109,8 +109,8 @@ class Recipe:
 
     `steps` are sorted by IRI; `orderings` are the stated pairs (sorted by
     before, after, constraint), not their closure: unordered steps stay
-    unordered. `requirements` are those of the recipe class itself;
-    `all_requirements()` adds those of every step, recursively.
+    unordered. `requirements` are those of the recipe class itself (and
+    inherited); `all_requirements()` adds those of every step, recursively.
     """
 
     iri: str
@@ -138,12 +138,18 @@ class Recipe:
                 yield from s.recipe.walk()
 
     def all_requirements(self) -> tuple[tuple[Step | None, Requirement], ...]:
-        out: list[tuple[Step | None, Requirement]] = [(None, r) for r in self.requirements]
+        """The recipe's own requirements (step None), then every step's,
+        recursively. A sub-recipe's own requirements are not repeated: the
+        step that expands to it already carries them (it is of that class)."""
+        return tuple([(None, r) for r in self.requirements] + self._step_requirements())
+
+    def _step_requirements(self) -> list[tuple[Step, Requirement]]:
+        out: list[tuple[Step, Requirement]] = []
         for s in self.steps:
             out.extend((s, r) for r in s.requirements)
             if s.recipe is not None:
-                out.extend(s.recipe.all_requirements())
-        return tuple(out)
+                out.extend(s.recipe._step_requirements())
+        return out
 
 
 def local_name(iri: str) -> str:

@@ -149,3 +149,47 @@ def test_a_missing_import_warns_but_converts(cli, tmp_path):
     assert res.status == 0
     assert "Import: <http://e.org/not-here.owl>" in res.out
     assert "warning: import not found: <http://e.org/not-here.owl> [W0003]" in res.err
+
+
+def test_rdfxml_and_turtle_writers_lose_nothing_on_the_corpus(corpus):
+    from compiler.emit.rdf import canonical, canonical_triples, write_rdfxml, write_turtle
+    from compiler.frontend.imports import parse_file
+
+    files = sorted(p for p in corpus.rglob("*") if p.is_file() and p.name.endswith((".owl", ".owl.in"))
+                   and "manchester" not in p.parts)
+    for path in files:
+        graph, _ = parse_file(str(path), Reporter())
+        want = canonical_triples(graph)
+        fixed = canonical(graph)
+        for text, fmt in ((write_rdfxml(fixed), "xml"), (write_turtle(fixed), "turtle")):
+            back = Graph().parse(data=text, format=fmt)
+            assert canonical_triples(back) == want, (path, fmt)
+
+
+def test_rdfxml_writer_handles_odd_graphs():
+    from rdflib import BNode, Literal, URIRef
+
+    from compiler.emit.rdf import canonical, write_rdfxml
+
+    g = Graph()
+    a, b = BNode(), BNode()
+    g.add((a, URIRef("http://e.org/p"), b))               # a cycle of blank nodes used once each
+    g.add((b, URIRef("http://e.org/p"), a))
+    g.add((URIRef("http://e.org/x"), URIRef("http://e.org/q"), Literal("line\r\nbreak & <tag>", lang="en")))
+    g.add((URIRef("http://e.org/x"), URIRef("http://other.org/v#p1"), Literal("1", datatype=URIRef("http://e.org/t"))))
+    head = BNode()
+    g.add((URIRef("http://e.org/x"), URIRef("http://e.org/list"), head))
+    g.add((head, URIRef("http://www.w3.org/1999/02/22-rdf-syntax-ns#first"), Literal("a literal member")))
+    g.add((head, URIRef("http://www.w3.org/1999/02/22-rdf-syntax-ns#rest"),
+           URIRef("http://www.w3.org/1999/02/22-rdf-syntax-ns#nil")))
+    text = write_rdfxml(canonical(g))
+    assert isomorphic(Graph().parse(data=text, format="xml"), g), text
+
+
+def test_a_graph_rdfxml_cannot_write_is_an_error_not_a_crash(cli, tmp_path):
+    p = tmp_path / "slash.ttl"
+    p.write_text("<http://e.org/x> <http://e.org/v/1> <http://e.org/y> .\n")
+    res = cli(str(p), "--emit", "rdfxml")
+    assert res.status == 1 and res.out == ""
+    assert f"{p}: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
+    assert cli(str(p), "--emit", "turtle").status == 0

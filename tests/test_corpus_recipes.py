@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from compiler.checks import check_recipe
-from compiler.diagnostics import Abort, Reporter
+from compiler.diagnostics import Reporter
 from compiler.extract import extract_recipe
 from compiler.frontend import load
 from compiler.ir import local_name

@@ -28,7 +28,8 @@ def test_bundled_recipe_drawing(cli):
     # the sub-recipe is a cluster nested inside the recipe's
     outer = dot.index('subgraph "cluster_r" {')
     inner = dot.index('subgraph "cluster_r_0" {')
-    assert outer < inner and 'label="GraspBottle";' in dot
+    assert outer < inner
+    assert 'label="GraspBottle\\n(GraspingSomething)\\ndeviceUsed: robotRightGripper\\nobjectActedOn: bottle1";' in dot
     names = labels(dot)
     assert sorted(names.values()) == sorted([
         "CloseGripperForGrasping", "LiftObjectToApproachPose", "OpenGripperForGrasping", "ReachForObjectPose",

@@ -272,8 +272,24 @@ def test_no_acyclic_order_is_rejected(tmp_path_factory, fmt, graph):
     n, edges = graph
     recipe, rep = run_order(tmp_path_factory.mktemp("g"), fmt, n, edges)
     assert not rep.has_errors, rep.render()
-    assert sorted((int(local_name(o.before)[1:]), int(local_name(o.after)[1:])) for o in recipe.orderings) == sorted(edges)
+    got = sorted((int(local_name(o.before)[1:]), int(local_name(o.after)[1:])) for o in recipe.orderings)
+    assert got == sorted(edges)
     assert len(recipe.steps) == n
+    # the order the IR carries is the input's: same closure, and an SP tree
+    # exactly when it is N-free
+    from compiler import order
+
+    index = {s.iri: i for i, s in enumerate(recipe.steps)}
+    ir_edges = [(index[o.before], index[o.after]) for o in recipe.orderings]
+    relabel = {index[EX + f"S{i}"]: i for i in range(n)}
+    closure = {(relabel[a], relabel[b]) for a, r in enumerate(order.closure(n, ir_edges))
+               for b in range(n) if (r >> b) & 1}
+    expected = {(a, b) for a, r in enumerate(order.closure(n, edges)) for b in range(n) if (r >> b) & 1}
+    assert closure == expected
+    tree = order.series_parallel(n, ir_edges)
+    assert (tree is None) == (order.find_n(n, ir_edges) is not None)
+    if tree is not None:
+        assert {(relabel[a], relabel[b]) for a, b in tree.pairs()} == expected
 
 
 # --- determinism ----------------------------------------------------------------

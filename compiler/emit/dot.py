@@ -80,7 +80,9 @@ def recipe_cluster(recipe: Recipe, prefix: str = "r", depth: int = 1, title: str
     for i, s in enumerate(recipe.steps):
         node = f"{prefix}_{i}"
         if s.recipe is not None:
-            out.extend(recipe_cluster(s.recipe, node, depth + 1, title=s.name if s.name == s.recipe.name else f"{s.name}: {s.recipe.name}"))
+            # the step's own box is its cluster: name, classes, parameters
+            title = _label(s) if s.name == s.recipe.name else f"{s.name}: {s.recipe.name}\n" + _label(s)
+            out.extend(recipe_cluster(s.recipe, node, depth + 1, title=title))
         else:
             out.append(f"{pad}  {quote(node)} [label={quote(_label(s))}];")
     for a, b in edges:

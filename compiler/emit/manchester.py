@@ -101,6 +101,10 @@ def emit_manchester(session) -> str:
 
 
 class _Writer:
+    """One rendering. `left` holds the triples not yet written; each construct
+    takes exactly the triples its text stands for, and whatever is left at
+    the end goes to the fallback (annotation assertions, W0202)."""
+
     def __init__(self, graph: Graph, kinds: dict[str, str]):
         from .rdf import canonical_triples
 
@@ -124,7 +128,7 @@ class _Writer:
         for s, p, o in g:
             if isinstance(o, BNode) and not (s in self.reif_ok and p in (OWL.annotatedSource, OWL.annotatedTarget)):
                 self.refs[o] += 1
-        # frame -> section -> list of (sort key, text, triples)
+        # (kind, subject) -> section -> [(text, triples)]
         self.frames: dict = defaultdict(lambda: defaultdict(list))
         self.misc: list = []
 
@@ -202,7 +206,8 @@ class _Writer:
             props = list(self.g.objects(x, OWL.annotatedProperty))
             tgts = list(self.g.objects(x, OWL.annotatedTarget))
             types = set(self.g.objects(x, RDF.type))
-            if len(srcs) == len(props) == len(tgts) == 1 and len(types) == 1 and isinstance(props[0], URIRef):
+            if len(srcs) == len(props) == len(tgts) == 1 and len(types) == 1 and isinstance(props[0], URIRef) \
+                    and (srcs[0], props[0], tgts[0]) in self.g:  # a dangling reification stays plain triples
                 if self.g.value(None, None, x) is None or types == {OWL.Annotation}:
                     self.reif[(srcs[0], props[0], tgts[0])].append(x)
                     self.reif_ok.add(x)

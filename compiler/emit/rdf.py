@@ -6,7 +6,8 @@ triples on list cells), so:
 
 * the graph is first canonicalised: blank nodes renamed by content
   (rdflib.compare's canonical labelling), with only the prefixes it uses;
-* Turtle comes from rdflib's serializer, which sorts subjects and predicates;
+* Turtle comes from rdflib's serializer, which sorts subjects and predicates
+  (with numbers written bare only when that keeps their exact lexical form);
 * RDF/XML comes from the small writer below: subjects sorted, a blank node
   used once is nested where it is used (restrictions read like Protégé's),
   well-formed lists become `rdf:parseType="Collection"`, everything else is
@@ -15,11 +16,13 @@ triples on list cells), so:
 from __future__ import annotations
 
 import hashlib
+import io
 import re
 from xml.sax.saxutils import escape, quoteattr
 
 from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.compare import to_canonical_graph
+from rdflib.plugins.serializers.turtle import TurtleSerializer
 
 CORE = {"rdf": str(RDF), "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
         "owl": "http://www.w3.org/2002/07/owl#", "xsd": "http://www.w3.org/2001/XMLSchema#"}
@@ -87,12 +90,38 @@ def _used_namespaces(graph: Graph) -> set[str]:
     return {ns for ns in bound if any(text.startswith(ns) for text in terms)}
 
 
+class _ExactTurtle(TurtleSerializer):
+    """rdflib's Turtle, but a literal is written bare (`42`, `true`, `1.5e3`) only
+    when that is its exact lexical form: rdflib would print `"4.896589e-12"^^xsd:double`
+    as `4.896589e-12` only after reformatting it, which changes the literal."""
+
+    def label(self, node, position):
+        text = super().label(node, position)
+        if isinstance(node, Literal) and not text.startswith('"') and text != str(node):
+            return node._literal_n3(use_plain=False, qname_callback=lambda dt: self.get_pname(dt, True))
+        return text
+
+
+def write_turtle(graph: Graph) -> str:
+    out = io.BytesIO()
+    _ExactTurtle(graph).serialize(out, encoding="utf-8")
+    return out.getvalue().decode("utf-8")
+
+
 def emit_turtle(session) -> str:
-    return canonical(session.ontology.own).serialize(format="turtle")
+    return write_turtle(canonical(session.ontology.own))
 
 
 def emit_rdfxml(session) -> str:
-    return write_rdfxml(canonical(session.ontology.own))
+    from ..diagnostics import Abort
+    from ..frontend.rdf import file_span
+
+    try:
+        return write_rdfxml(canonical(session.ontology.own))
+    except ValueError as exc:  # a predicate IRI that cannot be an XML element name
+        session.reporter.error("E0010", f"cannot write RDF/XML: {exc}", file_span(session.ontology.path),
+                               notes=("--emit turtle can write every graph",))
+        raise Abort() from None
 
 
 # --- RDF/XML -----------------------------------------------------------------

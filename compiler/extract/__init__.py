@@ -18,7 +18,7 @@ from rdflib import OWL, RDFS, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
 from ..ir import Recipe
-from .graph import OwlView, local_name
+from .graph import local_name
 from .recipe import RecipeBuilder
 
 __all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
@@ -72,7 +72,8 @@ def _report_local_names(builder: RecipeBuilder, reporter: Reporter) -> None:
         if found in seen:
             continue
         seen.add(found)
-        where = sorted((builder.span(r) for r in view.g.subjects(OWL.onProperty, found)), key=lambda s: (s.line, s.col))
+        users = list(view.g.subjects(OWL.onProperty, found)) + [s for s, _ in view.g.subject_objects(found)]
+        where = sorted((builder.span(u) for u in users), key=lambda s: (s.path, s.line, s.col))
         reporter.warning(
             "W0207", f"<{found}> is not <{expected}>; treating it as that by its local name",
             where[0] if where else builder.span(found),

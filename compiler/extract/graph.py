@@ -162,6 +162,12 @@ class TripleIndex:
         return out
 
 
+def classes_defined_in(graph: Graph) -> set[str]:
+    """IRIs of the classes a graph gives axioms (a file's own recipes)."""
+    return {str(s) for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)
+            if isinstance(s, URIRef)}
+
+
 def view_of(ontology) -> "OwlView":
     """The one OwlView of an ontology (extraction and checks share it)."""
     view = getattr(ontology, "_owl_view", None)
@@ -381,6 +387,29 @@ class OwlView:
     def label(self, node: Node) -> str | None:
         labels = sorted(str(o) for o in self.g.objects(node, RDFS.label) if isinstance(o, Literal))
         return labels[0] if labels else None
+
+    # --- questions by IRI string (checks.py works on the IR, without rdflib) ---
+
+    def superclasses_of(self, iri: str) -> set[str]:
+        """Every named ancestor of a class, as IRIs."""
+        return {str(c) for c, _ in self.ancestors(self.conjuncts(URIRef(iri))[0])}
+
+    def defines(self, iri: str) -> bool:
+        return self.is_defined(URIRef(iri))
+
+    def subproperties_of(self, iri: str) -> set[str]:
+        """The property and all its sub-properties, transitively, as IRIs."""
+        found = {iri}
+        todo = [URIRef(iri)]
+        while todo:
+            for q in self.g.subjects(RDFS.subPropertyOf, todo.pop()):
+                if str(q) not in found:
+                    found.add(str(q))
+                    todo.append(q)
+        return found
+
+    def prefixed(self, iri: str) -> str:
+        return self.name(URIRef(iri))
 
     # --- printing -------------------------------------------------------------
 

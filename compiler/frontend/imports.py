@@ -32,7 +32,7 @@ import re
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-from rdflib import OWL, RDF, RDFS, Graph, URIRef
+from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
 from . import Ontology
@@ -242,7 +242,21 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
     else:
         graph, spans = parse_rdf_spans(path, data, fmt, reporter)
     normalise(graph)
-    return graph, normalise_spans(spans)
+    spans = normalise_spans(spans)
+    _check_literals(path, graph, spans, reporter)
+    return graph, spans
+
+
+def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter) -> None:
+    """W0004 for literals whose text is not of their datatype ("x"^^xsd:integer):
+    kept as written, but worth knowing before a step uses one as a number."""
+    bad = sorted({(s, o) for s, _, o in graph if isinstance(o, Literal) and o.ill_typed},
+                 key=lambda so: (str(so[0]), str(so[1])))
+    for s, o in bad[:5]:
+        reporter.warning("W0004", f"literal {o.n3(graph.namespace_manager)} is not a valid "
+                         f"{graph.namespace_manager.normalizeUri(o.datatype)}", spans.get(s) or file_span(path))
+    if len(bad) > 5:
+        reporter.warning("W0004", f"{len(bad) - 5} more ill-typed literals", file_span(path))
 
 
 def ontology_iri(graph: Graph) -> str | None:
@@ -319,7 +333,6 @@ class _Closure:
 
     def load_import(self, iri: str, importer: str) -> None:
         found, by_name = self.search.resolve(iri, importer)
-        at = Span(importer, 1, 1)
         if found is None:
             self.reporter.warning("W0003", f"import not found: <{iri}>", file_span(importer),
                                   notes=("searched: " + ", ".join(self.search.dirs),
@@ -329,7 +342,7 @@ class _Closure:
         if by_name and os.path.abspath(found) not in self.graphs:
             self.reporter.note("N1003", f"no ontology declares <{iri}>; using {shown} (same file name)",
                                file_span(importer))
-        self.load(found, shown, at)
+        self.load(found, shown, file_span(importer))
 
 
 def _display(path: str) -> str:
@@ -348,5 +361,6 @@ def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
         merged.bind(prefix, ns, override=False)
     for g in closure.graphs.values():
         merged += g
-    return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans,
-                    files=closure.files)
+    # the input first, then its imports in load order (a Manchester file loads its imports first)
+    files = [path] + [f for f in closure.files if f != path]
+    return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans, files=files)

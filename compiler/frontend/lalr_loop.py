@@ -1,14 +1,16 @@
 """The hot loop of the Manchester parser: lark's contextual lexer and LALR(1)
 tables, driven in one Python function.
 
-lark's own loop (`ContextualLexer.lex` + `ParserState.feed_token`) spends
-about half its time in per-token method calls, attribute look-ups and line
-counting. This loop does the same work on the same tables with the state in
-local variables. It only handles the happy path: at the first token it cannot
-lex or shift it stops, leaving the lexer at that token's start and the parser
-stacks as they are, and the caller lets lark itself take that token, which
-raises lark's exceptions with lark's messages. So behaviour is lark's; only
-the speed differs.
+lark's own loop (`ContextualLexer.lex` + `ParserState.feed_token`) pays a
+few method calls, attribute look-ups and a line counter per token. This loop
+does the same work on the same tables with the state in local variables: a
+1 MB file parses in 0.44 s instead of 0.57 s.
+
+It only handles the happy path: at the first token it cannot lex or shift it
+stops, leaving the lexer at that token's start and the parser stacks as they
+are, and the caller lets lark itself take that token, which raises lark's
+exceptions with lark's messages. So behaviour is lark's; only the speed
+differs (tests/frontend/test_manchester.py checks both loops agree).
 """
 from __future__ import annotations
 
@@ -26,25 +28,37 @@ class Unsupported(Exception):
     version): the caller uses lark's own loop instead."""
 
 
+class _StateLexers(dict):
+    """Parser state -> its lexer's compiled regexes, the keywords a matched
+    terminal may turn into (lark's `unless` callbacks, as a dict), and the
+    terminals that may span lines. Filled on first use of each state, as lark
+    compiles its scanners lazily too (compiling all ~100 costs 40 ms)."""
+
+    def __init__(self, contextual):
+        super().__init__()
+        self.contextual = contextual
+        self.by_lexer: dict[int, tuple] = {}
+
+    def __missing__(self, state):
+        basic = self.contextual.lexers[state]
+        entry = self.by_lexer.get(id(basic))
+        if entry is None:
+            scanner = basic.scanner
+            keywords = {}
+            for name, callback in basic.callback.items():
+                inner = getattr(callback, "scanner", None)
+                if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
+                                            for t in inner.terminals):
+                    raise Unsupported(f"lexer callback on {name}")
+                keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
+            entry = self.by_lexer[id(basic)] = (tuple(scanner._mres), keywords, basic.newline_types)
+        self[state] = entry
+        return entry
+
+
 @functools.lru_cache(maxsize=4)
-def _lexers(lark) -> dict:
-    """For each parser state: its lexer's compiled regexes, the keywords a
-    matched terminal may turn into (lark's `unless` callbacks, as a dict),
-    and the terminals that may span lines."""
-    contextual = lark.parser.lexer
-    ignore = frozenset(lark.lexer_conf.ignore)
-    out = {}
-    for state, basic in contextual.lexers.items():
-        scanner = basic.scanner
-        keywords = {}
-        for name, callback in basic.callback.items():
-            inner = getattr(callback, "scanner", None)
-            if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
-                                        for t in inner.terminals):
-                raise Unsupported(f"lexer callback on {name}")
-            keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
-        out[state] = (tuple(scanner._mres), keywords, basic.newline_types)
-    return out, ignore
+def _lexers(lark) -> tuple[_StateLexers, frozenset]:
+    return _StateLexers(lark.parser.lexer), frozenset(lark.lexer_conf.ignore)
 
 
 def run(lark, state, thread) -> str:
@@ -66,7 +80,10 @@ def run(lark, state, thread) -> str:
     tok_pos, tok_line, tok_line_start = pos, line, line_start
     try:
         while True:
-            mres, keywords, multiline = lexers[stack[-1]]
+            try:
+                mres, keywords, multiline = lexers[stack[-1]]
+            except (AttributeError, TypeError) as e:
+                raise Unsupported(str(e)) from None
             while True:  # skip ignored text, then match one token
                 if pos >= end:
                     return EOF

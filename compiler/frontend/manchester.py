@@ -33,7 +33,7 @@ from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
 from . import lalr_loop
-from .manchester_frames import BUILDER, FRAME_KEYWORDS, Document, KeywordAsName
+from .manchester_frames import BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
 
 GRAMMAR = Path(__file__).resolve().parent.parent.parent / "grammars" / "manchester.lark"
 FAST = True  # drive the parse with lalr_loop (False: lark's own loop; same results, slower)
@@ -83,6 +83,10 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
             gc.enable()
     if len(reporter.diagnostics) > shown_before:
         remember_source(path, text)
+        # syntax errors come from the parse, the others from the mapping
+        # after it: show them all in file order
+        reporter.diagnostics[shown_before:] = sorted(
+            reporter.diagnostics[shown_before:], key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
     if len(reporter.errors()) > errors_before:
         raise Abort()
     return graph, spans
@@ -240,7 +244,10 @@ def _report(doc: Document, e: UnexpectedInput) -> int:
         doc.error("E0107", "SWRL rules (`Rule:`) are an OWL API extension outside the W3C Manchester syntax; "
                   "not supported", token)
         return token.start_pos + 1
-    doc.error("E0101", f"expected {describe_expected(e.expected)}, found {_shown(token)}", token)
+    notes = ()
+    if f"{token}:" in KEYWORD_NAMES:
+        notes = (f"did you mean `{token}:`? keywords end with a colon",)
+    doc.error("E0101", f"expected {describe_expected(e.expected)}, found {_shown(token)}", token, notes=notes)
     return token.start_pos
 
 

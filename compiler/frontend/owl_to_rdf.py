@@ -125,7 +125,10 @@ def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
 class _Mapper:
     def __init__(self, doc, declared: dict):
         self.doc = doc
-        self.graph = Graph()
+        # SimpleMemory: rdflib's in-memory store without named-graph
+        # bookkeeping, which adds a triple in less than half the time of the
+        # default (context-aware) Memory store; a file's graph has no contexts.
+        self.graph = Graph(store="SimpleMemory")
         self._store_add = self.graph.store.add
         self.spans: dict = {}
         self.counter = 0

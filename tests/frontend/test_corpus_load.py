@@ -4,7 +4,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pytest
 from rdflib import OWL, Graph, URIRef
 
 from compiler.diagnostics import Reporter

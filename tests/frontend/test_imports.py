@@ -63,6 +63,9 @@ def test_missing_import_is_a_warning_naming_the_iri(tmp_path):
     assert w.code == "W0003" and "<http://e.org/nowhere.owl>" in w.message
     assert str(w.span) == main
     assert not r.has_errors and onto.files == [main]
+    assert str(onto.locate(URIRef("http://e.org/elsewhere#X"))) == main          # unknown: the file
+    line = onto.locate(URIRef("http://e.org/main.owl#Main")).line                # known: its element
+    assert '<owl:Class rdf:about="http://e.org/main.owl#Main"/>' in open(main).read().splitlines()[line - 1]
 
 
 def test_cycles_and_diamonds_load_each_file_once(tmp_path):
@@ -132,4 +135,4 @@ def test_manchester_imports_are_loaded_first_and_declare_kinds(tmp_path):
     restriction = onto.own.value(URIRef("http://e.org/kb.owl#Box"), URIRef("http://www.w3.org/2000/01/rdf-schema#subClassOf"))
     # known as a data property from the import: a qualified *data* cardinality
     assert onto.own.value(restriction, OWL.onDataRange) is not None
-    assert [os.path.basename(f) for f in onto.files] == ["kb.owl", "recipe.omn"]
+    assert [os.path.basename(f) for f in onto.files] == ["recipe.omn", "kb.owl"]

@@ -536,3 +536,14 @@ def test_fast_loop_changes_nothing_but_speed(monkeypatch, body):
                 [(d.code, d.message, d.span) for d in reporter.diagnostics])
 
     assert run(True) == run(False)
+
+
+def test_keyword_without_colon_gets_a_hint_and_diagnostics_are_in_file_order():
+    reporter = fails("Class: F EquivalentTo: {a, 3}\nClass: A SubClassOf B\n")
+    assert [(e.code, e.span.line) for e in reporter.errors()] == [("E0106", 3), ("E0101", 4)]
+    assert reporter.errors()[1].notes == ("did you mean `SubClassOf:`? keywords end with a colon",)
+
+
+def test_ontology_header_may_be_left_out():
+    graph, _, reporter = parse("Class: A\n", head="Prefix: : <http://example.org/x#>\n")
+    assert set(graph) == {(URIRef(EX + "A"), RDF.type, OWL.Class)} and reporter.diagnostics == []

@@ -144,3 +144,13 @@ def test_xml_declared_encoding_is_honoured(tmp_path):
             '<rdfs:label>caf\xe9</rdfs:label></rdf:Description></rdf:RDF>\n').encode("latin-1")
     (graph, _), r = parse(write(tmp_path, "l1.owl", data))
     assert str(graph.value(URIRef("http://e/a"), RDFS.label)) == "caf\xe9"
+
+
+def test_ill_typed_literals_warn_without_a_traceback(tmp_path, capfd):
+    path = write(tmp_path, "t.ttl", '@prefix : <http://e/> .\n\n  :a :b "x"^^<http://www.w3.org/2001/XMLSchema#integer> .\n')
+    (graph, _), r = parse(path)
+    (w,) = r.diagnostics
+    assert w.code == "W0004" and (w.span.line, w.span.col) == (3, 3)
+    assert '"x"^^xsd:integer' in w.message
+    assert len(graph) == 1                       # kept as written
+    assert "Traceback" not in capfd.readouterr().err

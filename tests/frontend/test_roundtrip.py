@@ -18,6 +18,7 @@ from compiler.diagnostics import Abort, Reporter
 from compiler.emit.manchester import write_manchester
 from compiler.emit.rdf import canonical_triples
 from compiler.frontend.imports import declarations, parse_file
+from compiler.frontend.rdf import sniff
 
 manchester = pytest.importorskip("compiler.frontend.manchester")
 
@@ -124,3 +125,21 @@ def test_an_independent_parser_accepts_the_output(corpus):
         assert len(ontology.get_axioms()) > 0
         checked += 1
     assert checked >= 8
+
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+BUNDLED = sorted(p for d in ("recipes", "ontology", "runtime/worlds") for p in (ROOT / d).glob("*")
+                 if p.suffix in (".owl", ".omn", ".ttl"))
+
+
+@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: str(p.relative_to(ROOT)))
+def test_bundled_files_round_trip(path):
+    from compiler.frontend import load
+
+    onto = load(str(path), [], Reporter())
+    kinds = declarations([onto.graph])
+    rendering, expected, back = round_trip(onto.own, kinds)
+    assert isomorphic(expected, back), explain(expected, back)
+    if sniff(path.read_text()) == "manchester":
+        # what was written in Manchester has a Manchester form
+        assert not [c for c, _, _ in rendering.findings if c == "W0202"], rendering.findings

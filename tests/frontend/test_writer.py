@@ -9,7 +9,7 @@ import sys
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, Namespace, URIRef
+from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.collection import Collection
 from rdflib.compare import graph_diff, isomorphic, to_isomorphic
 
@@ -19,6 +19,7 @@ from compiler.emit.manchester import write_manchester
 manchester = pytest.importorskip("compiler.frontend.manchester")
 
 EX = Namespace("http://example.org/kb#")
+XSD = Namespace("http://www.w3.org/2001/XMLSchema#")  # a plain Namespace: pytest's collection pokes at attributes
 CLASSES = [EX[f"C{i}"] for i in range(4)]
 OPROPS = [EX[f"p{i}"] for i in range(3)]
 DPROPS = [EX[f"d{i}"] for i in range(2)]
