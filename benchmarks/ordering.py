@@ -71,7 +71,7 @@ def measure(path: str) -> tuple[float, float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="10,100,1000,10000")
-    ap.add_argument("--repeat", type=int, default=3, help="best of N runs")
+    ap.add_argument("--repeat", type=int, default=3, help="best of N runs, per stage")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -79,7 +79,8 @@ def main() -> None:
             text, m = generate(n)
             path = Path(tmp) / f"bench{n}.omn"
             path.write_text(text)
-            best = min((measure(str(path)) for _ in range(args.repeat)), key=sum)
+            runs = [measure(str(path)) for _ in range(args.repeat)]
+            best = [min(column) for column in zip(*runs)]  # each stage's best run
             rows.append((n, m, len(text.splitlines()), *best))
     print("| steps | constraints | lines | load (s) | extract (s) | checks (s) | extract+checks (s) | total (s) "
           "| growth/n log n (total) | growth/n log n (extract+checks) |")

@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     session = Session(options, reporter)
     status = 0
     try:
-        if options.robot and options.emit not in NO_MATCH:
+        if options.robot and not options.run and options.emit not in NO_MATCH:
             session.feasibility  # a recipe this robot cannot perform is an error before anything is emitted
         data = emit(session, options.emit) if options.emit != "none" else None
         if options.run:

@@ -33,6 +33,21 @@ class Options:
     dry_run: bool = False
 
 
+def is_urdf(path: str) -> bool:
+    """A URDF robot description (by suffix, or a `<robot` root element)."""
+    if path.lower().endswith(".urdf"):
+        return True
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            head = f.read(4096)
+    except OSError:
+        return False
+    import re
+
+    body = re.sub(r"<\?.*?\?>|<!--.*?-->", "", head, flags=re.S).lstrip()
+    return body.startswith("<robot")
+
+
 class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None):
         self.options = options
@@ -64,6 +79,18 @@ class Session:
         """The robot self-model named by --robot (srdl.py), or None."""
         if self.options.robot is None:
             return None
+        if is_urdf(self.options.robot):
+            # A URDF describes a robot too: its self-model is generated from it.
+            from .srdl import selfmodel_for_sim
+
+            try:
+                return selfmodel_for_sim(self.options.robot)
+            except (ValueError, OSError) as exc:
+                from .diagnostics import Abort, Span
+
+                self.reporter.error("E0605", f"cannot describe this URDF as a robot: {exc}",
+                                    Span(self.options.robot, 1, 1))
+                raise Abort() from None
         from .srdl import load_self_model
 
         model = load_self_model(self.options.robot, self.options.search_path, self.reporter)

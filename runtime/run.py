@@ -117,7 +117,7 @@ def run_session(session) -> int:
                                notes=("use --dry-run to run without physics",))
         return 1
     try:
-        if not session.options.dry_run and session.options.robot is None and not _feasible_in_sim(session, backend):
+        if not _feasible(session, backend):
             return 1
         return run_tree(tree, backend, session.reporter)
     finally:
@@ -126,15 +126,25 @@ def run_session(session) -> int:
             close()
 
 
-def _feasible_in_sim(session, backend) -> bool:
-    """Match the recipe against the simulated robot before the first tick.
+def _feasible(session, backend) -> bool:
+    """Match the recipe against the robot before the first tick.
 
-    That robot perceives its world through ground truth, so its self-model
-    offers a recognition model for every class of object in the world and
-    the world's own map (see compiler/srdl and runtime/robots/selfmodel.py).
+    An SRDL `--robot` is matched as it is. Otherwise the robot that runs is
+    the simulated one (the bundled URDF or `--robot X.urdf`): it perceives its
+    world through ground truth, so its self-model offers a recognition model
+    for every class of object in the world and the world's own map (see
+    compiler/srdl and runtime/robots/selfmodel.py). The dry run matches
+    nothing unless `--robot` names a self-model.
     """
+    from compiler.driver import is_urdf
     from compiler.srdl import check_feasibility, selfmodel_for_sim
 
+    robot_file = session.options.robot
+    if robot_file is not None and not is_urdf(robot_file):
+        session.feasibility
+        return not session.reporter.has_errors
+    if session.options.dry_run:
+        return True
     world_map = getattr(getattr(backend.world, "map", None), "iri", None)
     robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map)
     match = check_feasibility(session, robot=robot)
