@@ -29,7 +29,8 @@ class Span:
     end_col: int = 0
 
     def __str__(self) -> str:
-        return f"{self.path}:{self.line}:{self.col}"
+        # line 0: the problem concerns the whole file (missing, unreadable...)
+        return self.path if self.line == 0 else f"{self.path}:{self.line}:{self.col}"
 
 
 @dataclass(frozen=True)

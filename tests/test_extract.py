@@ -394,3 +394,20 @@ def test_knowrob_base_agrees_with_the_real_knowrob(corpus):
         mine = {o for o in base.own.objects(c, RDFS.subClassOf) if isinstance(o, URIRef)}
         theirs = {o for o in real.objects(c, RDFS.subClassOf) if isinstance(o, URIRef) and str(o).startswith(K)}
         assert mine == theirs, c
+
+
+def test_anonymous_ordering_individual_is_named_by_content(tmp_path):
+    text = HEADER + """
+Class: :R
+    SubClassOf: knowrob:subAction some :A, knowrob:subAction some :B,
+        knowrob:orderingConstraints value _:o1
+Individual: _:o1
+    Facts: knowrob:occursBeforeInOrdering :A, knowrob:occursAfterInOrdering :B
+Class: :A
+    SubClassOf: knowrob:Reaching
+Class: :B
+    SubClassOf: knowrob:Reaching
+"""
+    recipe, rep = extract_text(tmp_path, text)
+    (o,) = recipe.orderings
+    assert (o.before, o.after, o.constraint) == (EX + "A", EX + "B", "[A before B]")

@@ -161,7 +161,8 @@ class RecipeBuilder:
                             self.span(o, r.node))
                 orderings.append(Ordering(
                     str(befores[0]) if befores else "", str(afters[0]) if afters else "",
-                    str(o) if isinstance(o, URIRef) else v.render(o), self.span(o, r.node)))
+                    str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
+                    self.span(o, r.node)))
             recipe = Recipe(
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
                 action_classes=tuple(str(n) for n in named),
@@ -269,3 +270,10 @@ class RecipeBuilder:
             return Designator(kind="individual", value=v.render(f), types=v.types_of(f), facts=v.facts_of(f), **common)
         return Designator(kind="expression", value=v.render(f), types=tuple(sorted(str(n) for n in set(named))),
                           **common)
+
+
+def _anonymous_constraint(befores, afters) -> str:
+    """A name for an ordering individual written as a blank node: by content,
+    never by the blank node's random id."""
+    ends = [", ".join(local_name(str(x)) for x in xs) or "?" for xs in (befores, afters)]
+    return f"[{ends[0]} before {ends[1]}]"

@@ -26,16 +26,9 @@ _XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
 _COMMENT_OR_BLANK = re.compile(r"(\s+|#[^\n]*)*")
 
 
-class FileSpan(Span):
-    """A span naming only the file (`PATH: error: ...`), for problems that
-    have no line: the file is missing, unreadable, a directory."""
-
-    def __str__(self) -> str:
-        return self.path if self.line == 0 else super().__str__()
-
-
 def file_span(path: str) -> Span:
-    return FileSpan(path, 0, 0)
+    """A span naming only the file (`PATH: error: ...`): missing, unreadable, a directory."""
+    return Span(path, 0, 0)
 
 
 def read_source(path: str, reporter: Reporter) -> bytes:

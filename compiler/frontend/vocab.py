@@ -66,5 +66,7 @@ def normalise_spans(spans: dict) -> dict:
     """The keys of a source map in the new vocabulary (first span wins)."""
     out: dict = {}
     for node, span in spans.items():
-        out.setdefault(normalise_node(node), span)
+        # Manchester spans also key axioms by their (s, p, o) triple.
+        key = tuple(normalise_node(x) for x in node) if isinstance(node, tuple) else normalise_node(node)
+        out.setdefault(key, span)
     return out
