@@ -23,6 +23,7 @@ from ..ir import Recipe, Step, local_name
 
 
 def quote(text: str) -> str:
+    """A DOT string literal."""
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
@@ -117,12 +118,20 @@ def recipe_dot(recipe: Recipe) -> str:
     return digraph(recipe.name, [recipe_cluster(recipe, "r")])
 
 
+def recipe_and_tree_dot(session) -> str:
+    """The recipe and, beside it, the behaviour tree it compiles to."""
+    from .tree_dot import tree_cluster
+
+    recipe = session.recipe
+    return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(session.tree)])
+
+
 def emit_dot(session) -> str:
-    return recipe_dot(session.recipe)
+    return recipe_and_tree_dot(session)
 
 
 def emit_svg(session) -> str:
-    text = recipe_dot(session.recipe)
+    text = recipe_and_tree_dot(session)
     dot = shutil.which("dot")
     if dot is None:
         session.reporter.error("E0230", "--emit svg needs Graphviz's `dot` program, which is not on PATH",

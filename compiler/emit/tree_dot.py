@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import py_trees
 
+from .dot import quote as _quote
 
-def _quote(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
 
 
 def _style(node) -> tuple[str, str]:
