@@ -107,7 +107,11 @@ def source_line(path: str, line: int) -> str | None:
     lines = _source_cache[path]
     if lines is None or not 1 <= line <= len(lines):
         return None
-    return lines[line - 1]
+    text = lines[line - 1]
+    # Binary or mis-decoded input: showing the line would only print garbage.
+    if "\ufffd" in text or any(ord(ch) < 32 and ch != "\t" for ch in text):
+        return None
+    return text
 
 
 def remember_source(path: str, text: str) -> None:

@@ -143,7 +143,7 @@ def test_snapshot_and_recording_are_written(final, tmp_path):
     assert result.status == 0, result.out + result.err
     with Image.open(png) as im:
         assert im.format == "PNG" and im.size == (480, 360)
-        assert len(set(im.convert("RGB").getdata())) > 20  # a scene, not a blank image
+        assert len(im.convert("RGB").getcolors(maxcolors=1 << 24)) > 20  # a scene, not a blank image
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames >= 10  # 10 frames a simulated second
         first = np.asarray(im.convert("RGB"))

@@ -108,15 +108,20 @@ def plan_arm(sim, q_goal):
         raise Failure(f"no arm trajectory: {exc}") from None
 
 
-def follow_arm(sim, q_goal, traj=None):
-    """Track a jerk-limited trajectory to `q_goal`, then wait until the arm is there."""
-    traj = traj or plan_arm(sim, q_goal)
+def track(sim, traj):
+    """Command the arm along `traj`, one control period per tick."""
     t = 0.0
     while t < traj.duration:
         t += sim.dt
         q, dq, _ = traj.at(t)
         sim.robot.set_arm_target(q, dq)
         yield
+
+
+def follow_arm(sim, q_goal, traj=None):
+    """Track a jerk-limited trajectory to `q_goal`, then wait until the arm is there."""
+    traj = traj or plan_arm(sim, q_goal)
+    yield from track(sim, traj)
     sim.robot.set_arm_target(traj.q1)
     waited = 0.0
     while float(np.max(np.abs(sim.robot.arm_q() - traj.q1))) > 0.004 and waited < SETTLE_TIME:
@@ -165,13 +170,7 @@ def line_waypoints(sim, start, goal, rotation, step=0.04):
 def follow_waypoints(sim, qs):
     """Joint waypoints one after the other (each a rest-to-rest ruckig segment)."""
     for q in qs[:-1]:
-        traj = plan_arm(sim, q)
-        t = 0.0
-        while t < traj.duration:
-            t += sim.dt
-            qq, dq, _ = traj.at(t)
-            sim.robot.set_arm_target(qq, dq)
-            yield
+        yield from track(sim, plan_arm(sim, q))
     yield from follow_arm(sim, qs[-1])
 
 
