@@ -17,7 +17,7 @@ import subprocess
 
 import numpy as np
 
-WIDTH, HEIGHT = 480, 360
+WIDTH, HEIGHT = 640, 480
 FPS = 10
 
 
@@ -51,7 +51,7 @@ class Camera:
         target = (lo + hi) / 2
         target[2] = 0.4
         extent = float(np.max(hi[:2] - lo[:2]))
-        self.view = p.computeViewMatrixFromYawPitchRoll(target.tolist(), max(3.0, 1.45 * extent), 30.0, -55.0, 0.0, 2,
+        self.view = p.computeViewMatrixFromYawPitchRoll(target.tolist(), max(2.0, 1.05 * extent), 30.0, -50.0, 0.0, 2,
                                                         physicsClientId=client)
         self.projection = p.computeProjectionMatrixFOV(55.0, WIDTH / HEIGHT, 0.05, 30.0, physicsClientId=client)
 
