@@ -142,7 +142,7 @@ def test_snapshot_and_recording_are_written(final, tmp_path):
     result, end = final(str(recipe), "--run", "--snapshot", str(png), "--record", str(gif))
     assert result.status == 0, result.out + result.err
     with Image.open(png) as im:
-        assert im.format == "PNG" and im.size == (480, 360)
+        assert im.format == "PNG" and im.size == (640, 480)
         assert len(im.convert("RGB").getcolors(maxcolors=1 << 24)) > 20  # a scene, not a blank image
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames >= 10  # 10 frames a simulated second
