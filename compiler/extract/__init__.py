@@ -18,7 +18,7 @@ from rdflib import OWL, RDFS, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
 from ..ir import Recipe
-from .graph import local_name
+from .graph import local_name, subjects_of
 from .recipe import RecipeBuilder
 
 __all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
@@ -26,7 +26,7 @@ __all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
 
 def recipe_classes(builder: RecipeBuilder, graph) -> list[URIRef]:
     """Named classes of `graph` that state steps of their own, sorted."""
-    subjects = {s for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)}
+    subjects = subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass))
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 

@@ -14,10 +14,12 @@ reported (W0207) when matched that way.
 """
 from __future__ import annotations
 
+import re
 from collections import deque
 from dataclasses import dataclass
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
+from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
 from ..frontend.vocab import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
@@ -54,6 +56,31 @@ PREFIXES = (
     ("rdf", str(RDF)),
     ("xsd", "http://www.w3.org/2001/XMLSchema#"),
 )
+
+# What may follow a prefix in a short name: characters for which
+# str.isalnum() holds, and - _ . (exactly \w plus - and .; checked for every
+# code point).
+_LOCAL = re.compile(r"[\w.\-]+")
+
+
+class _Terms:
+    """A namespace whose terms are looked up once: rdflib resolves `OWL.x`
+    through a Python `__getattr__` on every use, and extraction asks for
+    `OWL.onProperty` & co. a few times per restriction."""
+
+    def __init__(self, namespace):
+        self._namespace = namespace
+
+    def __getattr__(self, name):
+        term = getattr(self._namespace, name)
+        setattr(self, name, term)
+        return term
+
+    def __str__(self) -> str:
+        return str(self._namespace)
+
+
+OWL, RDFS, RDF = _Terms(OWL), _Terms(RDFS), _Terms(RDF)
 
 _KINDS = (
     (OWL.someValuesFrom, "some"),
@@ -164,8 +191,23 @@ class TripleIndex:
 
 def classes_defined_in(graph: Graph) -> set[str]:
     """IRIs of the classes a graph gives axioms (a file's own recipes)."""
-    return {str(s) for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)
-            if isinstance(s, URIRef)}
+    return {str(s) for s in subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass)) if isinstance(s, URIRef)}
+
+
+def subjects_of(graph: Graph, predicates) -> set[Node]:
+    """The subjects of any triple with one of `predicates`: read off the
+    in-memory stores' predicate index when the graph has one (rdflib's
+    `subjects()` costs a few microseconds per triple), else asked of rdflib."""
+    store = graph.store
+    pos = None
+    if graph.__class__ is Graph:
+        if type(store) is Memory:
+            pos = getattr(store, "_Memory__pos", None)
+        elif type(store) is SimpleMemory:
+            pos = getattr(store, "_SimpleMemory__pos", None)
+    if not isinstance(pos, dict):
+        return {s for p in predicates for s in graph.subjects(p, None)}
+    return {s for p in predicates for subjects in pos.get(p, {}).values() for s in subjects}
 
 
 def view_of(ontology) -> "OwlView":
@@ -257,9 +299,12 @@ class OwlView:
         return role
 
     def role_of(self, prop: URIRef) -> str:
-        for role, props in (("step", self.step_props), ("ordering", self.ordering_props),
-                            ("before", self.before_props), ("after", self.after_props),
-                            ("dependency", self.dependency_props), ("hint", self.hint_props)):
+        roles = self.__dict__.get("_roles")
+        if roles is None:  # the sets themselves: they grow (by local name), they are not replaced
+            roles = self._roles = (("step", self.step_props), ("ordering", self.ordering_props),
+                                   ("before", self.before_props), ("after", self.after_props),
+                                   ("dependency", self.dependency_props), ("hint", self.hint_props))
+        for role, props in roles:
             if prop in props:
                 return role
         return "parameter"
@@ -429,7 +474,7 @@ class OwlView:
             return text
         iri = str(node)
         for prefix, ns in PREFIXES:
-            if iri.startswith(ns) and iri[len(ns):] and all(c.isalnum() or c in "-_." for c in iri[len(ns):]):
+            if iri.startswith(ns) and _LOCAL.fullmatch(iri, len(ns)):
                 return f"{prefix}:{iri[len(ns):]}"
         return f"<{iri}>"
 

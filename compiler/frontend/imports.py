@@ -27,17 +27,20 @@ the imports loaded first; their declarations are passed to the parser.
 """
 from __future__ import annotations
 
+import gc
 import os
 import re
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
 from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
+from rdflib.plugins.stores.memory import Memory, SimpleMemory
 
 from ..diagnostics import Abort, Reporter, Span
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .vocab import normalise, normalise_iri, normalise_spans
+from .store import merge_graphs
+from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
 BUNDLED = Path(__file__).resolve().parent.parent.parent / "ontology"
@@ -202,11 +205,30 @@ def import_iris(graph: Graph) -> list[str]:
     return sorted({str(o) for o in graph.objects(None, OWL.imports) if isinstance(o, URIRef)})
 
 
+def _line_matches(pattern: re.Pattern, keyword: str, text: str):
+    """`pattern.finditer(text)` for a pattern `^\\s*KEYWORD...` (re.M), found
+    from the keyword's occurrences instead of trying `^\\s*` at every line
+    of a large file (a tenth of a second on 10 MB). Same matches: a match
+    can only start at the start of the keyword's line, after whitespace."""
+    find, end = text.find, 0
+    i = find(keyword)
+    while i >= 0:
+        line_start = text.rfind("\n", 0, i) + 1
+        if line_start >= end and text[line_start:i].isspace() or line_start == i:
+            m = pattern.match(text, line_start)
+            if m is not None:
+                yield m
+                end = m.end()
+                i = find(keyword, max(end, i + 1))
+                continue
+        i = find(keyword, i + 1)
+
+
 def prescan_manchester_imports(text: str) -> list[str]:
     """The IRIs of a Manchester file's `Import:` lines, without parsing it."""
-    prefixes = dict(_OMN_PREFIX.findall(text))
+    prefixes = {m.group(1): m.group(2) for m in _line_matches(_OMN_PREFIX, "Prefix:", text)}
     out = []
-    for m in _OMN_IMPORT.finditer(text):
+    for m in _line_matches(_OMN_IMPORT, "Import:", text):
         term = m.group(1)
         if term.startswith("<"):
             out.append(term[1:-1])
@@ -239,10 +261,17 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
 
         text = decode(path, data, reporter)
         graph, spans = parse_manchester(path, text, reporter, declared=declared)
+        # An old-namespace IRI can only come from the text: a full IRI or a
+        # prefix's namespace (local names hold no '/', so the namespace itself
+        # spells the whole old base). Without one there is nothing to rewrite,
+        # and the two passes over every triple and span are skipped.
+        stale = OLD_BASE in text
     else:
         graph, spans = parse_rdf_spans(path, data, fmt, reporter)
-    normalise(graph)
-    spans = normalise_spans(spans)
+        stale = True
+    if stale:
+        normalise(graph)
+        spans = normalise_spans(spans)
     _check_literals(path, graph, spans, reporter)
     return graph, spans
 
@@ -250,13 +279,25 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
 def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter) -> None:
     """W0004 for literals whose text is not of their datatype ("x"^^xsd:integer):
     kept as written, but worth knowing before a step uses one as a number."""
-    bad = sorted({(s, o) for s, _, o in graph if isinstance(o, Literal) and o.ill_typed},
+    bad = sorted({(s, o) for o in _literal_objects(graph) if o.ill_typed for s in graph.subjects(None, o)},
                  key=lambda so: (str(so[0]), str(so[1])))
     for s, o in bad[:5]:
         reporter.warning("W0004", f"literal {o.n3(graph.namespace_manager)} is not a valid "
                          f"{graph.namespace_manager.normalizeUri(o.datatype)}", spans.get(s) or file_span(path))
     if len(bad) > 5:
         reporter.warning("W0004", f"{len(bad) - 5} more ill-typed literals", file_span(path))
+
+
+def _literal_objects(graph: Graph):
+    """The distinct literal objects of `graph`: straight from the in-memory
+    stores' object index (one look per distinct object instead of per triple),
+    else by iterating the triples."""
+    store = graph.store
+    osp = getattr(store, "_SimpleMemory__osp", None) if type(store) is SimpleMemory else \
+        getattr(store, "_Memory__osp", None) if type(store) is Memory else None
+    if isinstance(osp, dict):
+        return [o for o in osp if isinstance(o, Literal)]
+    return {o for o in graph.objects() if isinstance(o, Literal)}
 
 
 def ontology_iri(graph: Graph) -> str | None:
@@ -325,8 +366,11 @@ class _Closure:
             self.loading.discard(key)
         self.graphs[key] = graph
         self.files.append(display)
-        for node, span in spans.items():
-            self.spans.setdefault(node, span)
+        known = self.spans
+        if known:
+            known.update([(node, span) for node, span in spans.items() if node not in known])
+        else:
+            known.update(spans)
         for iri in import_iris(graph):
             self.load_import(iri, display)
         return graph
@@ -354,13 +398,33 @@ def _display(path: str) -> str:
 
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
+    # Loading allocates millions of small objects (tokens, nodes, terms,
+    # spans, index dicts) and keeps most of them: the cyclic collector would
+    # rescan them again and again for nothing, so it is paused. Afterwards
+    # they are all in the youngest generation, and the first collections
+    # after the pause would walk all of them two or three times (a second
+    # each for a 10 MB file); freeze + unfreeze moves every tracked object
+    # to the oldest generation without walking it (they are collected, if
+    # garbage, at the next full collection as usual).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return _load_closure(path, dirs, reporter)
+    finally:
+        if not gc.get_freeze_count():  # never unfreeze what someone else froze
+            gc.freeze()
+            gc.unfreeze()
+        if collecting:
+            gc.enable()
+
+
+def _load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
     closure = _Closure(path, dirs, reporter)
     own = closure.load(path, path, None)
     merged = Graph()
     for prefix, ns in sorted(own.namespaces()):
         merged.bind(prefix, ns, override=False)
-    for g in closure.graphs.values():
-        merged += g
+    merge_graphs(merged, list(closure.graphs.values()))
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]
     return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans, files=files)

@@ -32,7 +32,7 @@ from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
-from . import lalr_loop
+from . import lalr_loop, manchester_split
 from .manchester_frames import BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
 
 GRAMMAR = Path(__file__).resolve().parent.parent.parent / "grammars" / "manchester.lark"
@@ -75,7 +75,9 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     term_log = logging.getLogger("rdflib.term")
     was_disabled, term_log.disabled = term_log.disabled, True
     try:
-        _parse(doc)
+        if not _parse_split(doc):
+            doc = Document(path, text, reporter)
+            _parse(doc)
         graph, spans = to_rdf(doc, declared or {})
     finally:
         term_log.disabled = was_disabled
@@ -119,6 +121,61 @@ def _parse(doc: Document) -> None:
                 return
             offset = last_resume = resumes[i]
             start = "frames"
+    finally:
+        BUILDER.doc = None
+
+
+def _parse_split(doc: Document) -> bool:
+    """The two-core parse of a large file (manchester_split.py): True if it
+    gave the frames, False (with nothing reported) if the caller must parse
+    serially."""
+    if not FAST or not manchester_split.available(doc.text):
+        return False
+    points = manchester_split.split_points(doc.text)
+    if points is None:
+        return False
+    header_end, child_start = points
+    diagnostics = doc.reporter.diagnostics
+    shown = len(diagnostics)
+    handle, done = None, False
+    try:
+        if not _parse_part(doc, "document", 0, header_end) or len(diagnostics) != shown:
+            return False
+        handle = manchester_split.fork_part(_parse_part, doc, child_start, len(doc.text))
+        if handle is None:
+            return False
+        ok = _parse_part(doc, "frames", header_end, child_start) and len(diagnostics) == shown
+        child, handle = manchester_split.join(handle), None
+        if not ok or child is None:
+            return False
+        frames, mentions, anonymous = child
+        doc.frames.extend(frames)
+        first_mention = doc.first_mention
+        for node, token in mentions:
+            if node not in first_mention:
+                first_mention[node] = token
+        for label, node in anonymous:
+            doc.anonymous.setdefault(label, node)
+        done = True
+        return True
+    finally:
+        if handle is not None:
+            manchester_split.join(handle)
+        if not done:
+            del diagnostics[shown:]  # the serial parse reports them again, in full
+        BUILDER.doc = None
+
+
+def _parse_part(doc: Document, start: str, begin: int, end: int) -> bool:
+    """Parse text[begin:end] from rule `start` into `doc`; True if it parsed
+    to its end without a syntax error."""
+    frontend = parser().parser
+    BUILDER.doc = doc
+    try:
+        ip = frontend.parse_interactive(TextSlice(doc.text, begin, end), start=start)
+        return _run(doc, ip.parser_state, ip.lexer_thread) is None
+    except Exception:  # anything unusual: the serial parse will report it properly
+        return False
     finally:
         BUILDER.doc = None
 

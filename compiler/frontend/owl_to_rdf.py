@@ -129,7 +129,7 @@ class _Mapper:
         # bookkeeping, which adds a triple in less than half the time of the
         # default (context-aware) Memory store; a file's graph has no contexts.
         self.graph = Graph(store="SimpleMemory")
-        self._store_add = self.graph.store.add
+        self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
         self.spans: dict = {}
         self.counter = 0
         self.kinds: dict[URIRef, set[str]] = {}
@@ -149,8 +149,7 @@ class _Mapper:
         return node
 
     def add(self, s, p, o) -> None:
-        # what Graph.add does, minus its type assertions (our nodes are rdflib terms)
-        self._store_add((s, p, o), self.graph, False)
+        self.triples.append((s, p, o))
 
     def rdf_list(self, items: list, span: Span | None) -> Node:
         head: Node = RDF_nil
@@ -227,6 +226,7 @@ class _Mapper:
                             "OWL API extension", kw)
         for frame in doc.frames:
             self.guarded(getattr(self, "frame_" + frame[0]), frame[1], *frame[1:])
+        fill_store(self.graph.store, self.triples)
 
     def guarded(self, fn, where, *args) -> None:
         """Run one translation step; nesting too deep for Python's stack
@@ -553,6 +553,50 @@ class _Mapper:
                 self.add(x, qualified, n)
                 self.add(x, OWL_onDataRange if is_data else OWL_onClass, self.expr(filler, is_data, depth + 1))
         return x
+
+
+def fill_store(store, triples: list) -> None:
+    """`store.add(t)` for each triple in order, for rdflib's SimpleMemory:
+    the same three nested-dict indexes (spo, pos, osp) with the same
+    insertion order. Its `add` finds missing keys by catching KeyError,
+    which for a fresh graph (nearly every subject and object new) costs
+    more than the rest of the mapping; `dict.get` does not."""
+    spo = getattr(store, "_SimpleMemory__spo", None)
+    pos = getattr(store, "_SimpleMemory__pos", None)
+    osp = getattr(store, "_SimpleMemory__osp", None)
+    if type(store).__name__ != "SimpleMemory" or not all(isinstance(d, dict) for d in (spo, pos, osp)):
+        for t in triples:  # another rdflib version's store: its own way
+            store.add(t, None, False)
+        return
+    spo_get, pos_get, osp_get = spo.get, pos.get, osp.get
+    for s, p, o in triples:
+        inner = spo_get(s)
+        if inner is None:
+            spo[s] = {p: {o: 1}}
+        else:
+            leaf = inner.get(p)
+            if leaf is None:
+                inner[p] = {o: 1}
+            else:
+                leaf[o] = 1
+        inner = pos_get(p)
+        if inner is None:
+            pos[p] = {o: {s: 1}}
+        else:
+            leaf = inner.get(o)
+            if leaf is None:
+                inner[o] = {s: 1}
+            else:
+                leaf[s] = 1
+        inner = osp_get(o)
+        if inner is None:
+            osp[o] = {s: {p: 1}}
+        else:
+            leaf = inner.get(s)
+            if leaf is None:
+                inner[s] = {p: 1}
+            else:
+                leaf[p] = 1
 
 
 def _annotation_key(anns: list) -> tuple:

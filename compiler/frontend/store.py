@@ -1,0 +1,76 @@
+"""Merging the loaded files' graphs into one: index by index, not triple by triple.
+
+`load()` hands on one graph holding the input and all its imports, on rdflib's
+default (context-aware) `Memory` store. Filling it with `merged += g` costs
+rdflib's per-triple `Store.add` path (an event object, context bookkeeping,
+three index updates): 4.6 s for the 900,000 triples of a 10,000-step recipe.
+A Manchester file's graph is on `SimpleMemory`, whose three indexes
+(spo, pos, osp: nested dicts) have exactly the shape of `Memory`'s, so they
+are copied over a subject (predicate, object) at a time with C-level dict
+copies and the context bookkeeping of a one-context store is filled in one
+go. The result is the store `+=` would have built: same triples, same
+indexes, same `len`, same contexts (a test compares them); only the order of
+keys within the pos and osp indexes may differ, and nothing may rely on that
+order (iterating a `Memory` graph goes through a set, whose order already
+varies between runs).
+
+Any other case (another store, subscribers to store events, a store that
+already holds other contexts) takes rdflib's own `+=`.
+"""
+from __future__ import annotations
+
+from rdflib import Graph
+from rdflib.plugins.stores.memory import Memory, SimpleMemory
+
+
+def merge_graphs(target: Graph, graphs: list[Graph]) -> None:
+    """`target += g` for each of `graphs`, in order."""
+    for g in graphs:
+        if not _bulk_merge(target, g):
+            target += g
+
+
+def _indexes(store, cls: str):
+    return (getattr(store, f"_{cls}__spo", None), getattr(store, f"_{cls}__pos", None),
+            getattr(store, f"_{cls}__osp", None))
+
+
+def _bulk_merge(target: Graph, source: Graph) -> bool:
+    store, src = target.store, source.store
+    if type(target) is not Graph or type(store) is not Memory or type(src) is not SimpleMemory:
+        return False
+    if getattr(store.dispatcher, "_dispatch_map", None):  # someone listens to TripleAddedEvent
+        return False
+    spo, pos, osp = _indexes(store, "Memory")
+    sspo, spos, sosp = _indexes(src, "SimpleMemory")
+    triple_contexts = getattr(store, "_Memory__tripleContexts", None)
+    context_triples = getattr(store, "_Memory__contextTriples", None)
+    all_contexts = getattr(store, "_Memory__all_contexts", None)
+    if not all(isinstance(d, dict) for d in (spo, pos, osp, sspo, spos, sosp, triple_contexts, context_triples)):
+        return False
+    if not isinstance(all_contexts, set) or triple_contexts or not all_contexts <= {target}:
+        return False  # triples in several contexts: only rdflib knows the bookkeeping
+    ctx = store._Memory__ctx_to_str(target)  # also maps ctx -> target, as add() does
+    if set(context_triples) - {None, ctx}:
+        return False
+    for mine, theirs in ((spo, sspo), (pos, spos), (osp, sosp)):
+        for a, inner in theirs.items():
+            have = mine.get(a)
+            if have is None:
+                mine[a] = {b: dict(leaf) for b, leaf in inner.items()}
+                continue
+            for b, leaf in inner.items():
+                existing = have.get(b)
+                if existing is None:
+                    have[b] = dict(leaf)
+                else:
+                    existing.update(leaf)
+    triples = {(s, p, o) for s, po in sspo.items() for p, os in po.items() for o in os}
+    if not triples:
+        return True
+    context_triples.setdefault(None, set()).update(triples)
+    context_triples.setdefault(ctx, set()).update(triples)
+    all_contexts.add(target)
+    if store._Memory__defaultContexts is None:
+        store._Memory__defaultContexts = {ctx: False, None: False}
+    return True
