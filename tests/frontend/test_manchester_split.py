@@ -1,0 +1,103 @@
+"""The two-core parse of large Manchester files gives exactly the serial result.
+
+`manchester_split` only switches on above `MIN_SIZE` (1 MB); here the
+threshold is lowered so that ordinary files take the forked path, and each
+result (triples with their blank node labels, spans, diagnostics) is compared
+with the serial parse of the same text.
+"""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+from compiler.diagnostics import Abort, Reporter
+from compiler.frontend import manchester_split
+from compiler.frontend.manchester import parse_manchester
+
+ROOT = Path(__file__).resolve().parents[2]
+REAL_FORK = manchester_split.fork_part
+
+
+def _generated_recipe(steps: int) -> str:
+    spec = importlib.util.spec_from_file_location("bench_ordering", ROOT / "benchmarks" / "ordering.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.generate(steps)[0]
+
+
+def _parse(text: str, *, split: bool, monkeypatch) -> tuple:
+    monkeypatch.setattr(manchester_split, "MIN_SIZE", 0 if split else 10**12)
+    monkeypatch.setattr(manchester_split, "_cores", lambda: 2)
+    forks = []
+
+    def counting_fork(*args):
+        forks.append(args[2:])
+        return REAL_FORK(*args)
+
+    monkeypatch.setattr(manchester_split, "fork_part", counting_fork)
+    reporter = Reporter()
+    try:
+        graph, spans = parse_manchester("input.omn", text, reporter)
+        triples = sorted(graph)
+    except Abort:
+        triples, spans = None, None
+    return triples, spans, [(d.severity, d.code, d.message, d.span) for d in reporter.diagnostics], forks
+
+
+def _same(text: str, monkeypatch) -> list:
+    serial = _parse(text, split=False, monkeypatch=monkeypatch)
+    forked = _parse(text, split=True, monkeypatch=monkeypatch)
+    assert serial[3] == [], "the serial parse must not fork"
+    assert forked[0] == serial[0]
+    assert forked[1] == serial[1]
+    assert forked[2] == serial[2]
+    return forked[3]
+
+
+def test_a_generated_recipe_parses_the_same_on_two_cores(monkeypatch):
+    text = _generated_recipe(300)
+    forks = _same(text, monkeypatch)
+    assert len(forks) == 1, "the split path was not taken"
+    graph = _parse(text, split=True, monkeypatch=monkeypatch)[0]
+    assert len(graph) > 3000
+
+
+def test_the_bundled_recipe_parses_the_same_on_two_cores(monkeypatch):
+    _same((ROOT / "recipes" / "serve_a_drink.owl").read_text(encoding="utf-8"), monkeypatch)
+
+
+HEADER = "Prefix: : <http://example.org/s#>\nOntology: <http://example.org/s>\n\n"
+
+
+def test_a_split_inside_a_multi_line_string_falls_back_to_the_serial_result(monkeypatch):
+    # The last third of the file is one long literal whose lines look like frames.
+    body = "".join(f"Class: C{i}\n    SubClassOf: D{i}\n" for i in range(40))
+    fake_frames = "".join(f"Class: X{i}\n" for i in range(200))
+    text = HEADER + body + 'Individual: i\n    Annotations: rdfs:comment "begin\n' + fake_frames + 'end"\n'
+    forks = _same(text, monkeypatch)
+    assert forks, "the split should have been tried"
+    triples = _parse(text, split=True, monkeypatch=monkeypatch)[0]
+    assert not any(str(s).endswith("#X3") for s, _, _ in triples)  # X3 is text, not a class
+
+
+def test_errors_in_either_part_are_reported_exactly_as_serially(monkeypatch):
+    good = "".join(f"Class: C{i}\n    SubClassOf: D{i}\n" for i in range(60))
+    text = HEADER + good + "Class: Bad1\n    SubClassOf: some and\n" + good.replace("C", "E") + \
+        "Class: Bad2\n    SubClassOf: p only\n"
+    serial = _parse(text, split=False, monkeypatch=monkeypatch)
+    assert serial[0] is None and [d[1] for d in serial[2] if d[0] == "error"] == ["E0101", "E0101"]
+    _same(text, monkeypatch)
+
+
+def test_missing_commas_warn_the_same_on_two_cores(monkeypatch):
+    items = "".join(f"Class: C{i}\n    SubClassOf:\n        A{i}\n        B{i}\n" for i in range(50))
+    forks = _same(HEADER + items, monkeypatch)
+    assert forks
+
+
+@pytest.mark.parametrize("name", ["and-complex", "annotation-on-equivalent-classes", "happy_person", "punning"])
+def test_conformance_fixtures_parse_the_same_on_two_cores(name, corpus, monkeypatch):
+    path = corpus / "manchester" / "horned-owl" / "src" / "ont" / "owl-manchester" / f"{name}.omn"
+    _same(path.read_text(encoding="utf-8"), monkeypatch)
