@@ -54,9 +54,12 @@ def run_in_process(*argv):
     finally:
         SimBackend.close = original
     last = out.getvalue().splitlines()[-1]
-    # the summary line says the tick loop's wall time: "... in 32.2 s simulated, 1.3 s wall (...)"
-    wall = float(last.split(" s wall")[0].rsplit(" ", 1)[1]) if " s wall" in last else float("nan")
-    return status, captured.get("time", 0.0), wall, captured.get("stats", []), last
+    # The summary ends "... 32.2 s simulated, 1.3 s wall (real-time factor 24.8)"; the factor is
+    # printed from unrounded times, so the tick loop's wall time is recovered from it.
+    sim = captured.get("time", 0.0)
+    factor = float(last.rsplit("real-time factor ", 1)[1].rstrip(")")) if "real-time factor" in last else 0.0
+    wall = sim / factor if factor > 0 else float("nan")
+    return status, sim, wall, captured.get("stats", []), last
 
 
 def process_wall(*argv) -> float:
