@@ -267,7 +267,7 @@ def _bits(mask: int) -> list[int]:
     return out
 
 
-def _components(nodes: int, adjacent) -> list[int]:
+def components(nodes: int, adjacent) -> list[int]:
     """Connected components (as bitsets) of the graph on `nodes` whose
     neighbourhoods are `adjacent(v) & nodes`; sorted by smallest member."""
     comps = []
@@ -319,13 +319,13 @@ def _decompose(order: _Order, nodes: int) -> SPTree | None:
     # chain of 10,000 steps is one series node with 10,000 leaves.
     if nodes & (nodes - 1) == 0:
         return SPTree("step", step=nodes.bit_length() - 1)
-    parts = _components(nodes, lambda v: order.comparable[v])
+    parts = components(nodes, lambda v: order.comparable[v])
     if len(parts) > 1:
         kids = [_decompose(order, p) for p in parts]
         if any(k is None for k in kids):
             return None
         return SPTree("parallel", tuple(_flatten("parallel", kids)))
-    parts = _components(nodes, lambda v: order.incomparable(v, nodes))
+    parts = components(nodes, lambda v: order.incomparable(v, nodes))
     if len(parts) > 1:
         # Series parts are totally ordered: sort by how many nodes precede.
         parts.sort(key=lambda p: (order.down[(p & -p).bit_length() - 1] & nodes).bit_count())

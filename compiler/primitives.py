@@ -30,9 +30,8 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .ir import Designator, Step, local_name
+from .namespaces import KNOWROB, ROBOEARTH
 
-KNOWROB = "http://knowrob.org/kb/knowrob.owl#"
-ROBOEARTH = "http://www.roboearth.org/kb/roboearth.owl#"
 PREFIXES = {"knowrob": KNOWROB, "roboearth": ROBOEARTH}
 
 

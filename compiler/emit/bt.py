@@ -285,29 +285,14 @@ class _Decomposer:
     def first(self, mask: int) -> int:
         return min(self.pos[v] for v in _bits(mask))
 
-    def components(self, nodes: int, adjacent) -> list[int]:
-        comps, rest = [], nodes
-        while rest:
-            comp = frontier = rest & -rest
-            while frontier:
-                nxt = 0
-                for v in _bits(frontier):
-                    nxt |= adjacent(v)
-                nxt &= rest & ~comp
-                comp |= nxt
-                frontier = nxt
-            comps.append(comp)
-            rest &= ~comp
-        return comps
-
     def block(self, nodes: int) -> Plan:
         if nodes & (nodes - 1) == 0:
             return Plan("step", step=self.steps[nodes.bit_length() - 1])
-        parts = self.components(nodes, lambda v: self.comparable[v])
+        parts = po.components(nodes, lambda v: self.comparable[v])
         if len(parts) > 1:
             parts.sort(key=self.first)
             return Plan("par", tuple(self.block(p) for p in parts))
-        parts = self.components(nodes, lambda v: nodes & ~self.comparable[v] & ~(1 << v))
+        parts = po.components(nodes, lambda v: nodes & ~self.comparable[v] & ~(1 << v))
         if len(parts) > 1:
             parts.sort(key=lambda p: (self.down[(p & -p).bit_length() - 1] & nodes).bit_count())
             kids = []

@@ -22,7 +22,7 @@ from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
-from ..frontend.vocab import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
+from ..namespaces import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
 
 K = KNOWROB
 

@@ -13,14 +13,9 @@ from __future__ import annotations
 
 from rdflib import Graph, Literal, URIRef
 
-OLD_BASE = "http://ias.cs.tum.edu/kb/"
-NEW_BASE = "http://knowrob.org/kb/"
+from ..namespaces import KB as NEW_BASE
 
-KNOWROB = NEW_BASE + "knowrob.owl#"
-SRDL2 = NEW_BASE + "srdl2.owl#"
-SRDL2_COMP = NEW_BASE + "srdl2-comp.owl#"
-SRDL2_CAP = NEW_BASE + "srdl2-cap.owl#"
-ROBOEARTH = "http://www.roboearth.org/kb/roboearth.owl#"
+OLD_BASE = "http://ias.cs.tum.edu/kb/"
 
 
 def normalise_iri(iri: str) -> str:

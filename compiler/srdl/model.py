@@ -12,13 +12,10 @@ from functools import cached_property
 
 from ..diagnostics import Span
 
-KB = "http://knowrob.org/kb/"
-KNOWROB = KB + "knowrob.owl#"
-SRDL2 = KB + "srdl2.owl#"
-COMP = KB + "srdl2-comp.owl#"
-CAP = KB + "srdl2-cap.owl#"
-ROBOEARTH = "http://www.roboearth.org/kb/roboearth.owl#"
-OWL_THING = "http://www.w3.org/2002/07/owl#Thing"
+from ..namespaces import KB, KNOWROB, OWL, ROBOEARTH, SRDL2  # noqa: F401
+from ..namespaces import SRDL2_CAP as CAP, SRDL2_COMP as COMP
+
+OWL_THING = OWL + "Thing"
 
 DEPENDS_ON = SRDL2 + "dependsOn"
 DEPENDS_ON_CAPABILITY = CAP + "dependsOnCapability"

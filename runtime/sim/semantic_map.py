@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 
 from compiler.diagnostics import Abort, Reporter, Span
-from compiler.frontend.vocab import KNOWROB
+from compiler.namespaces import KNOWROB
 from compiler.ir import local_name
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
