@@ -80,11 +80,13 @@ class Session:
         if self.options.robot is None:
             return None
         if is_urdf(self.options.robot):
-            # A URDF describes a robot too: its self-model is generated from it.
+            # A URDF describes a simulated robot: its self-model is generated from it, and it
+            # perceives the world it would run in (--world, or the bundled one) by ground truth.
             from .srdl import selfmodel_for_sim
 
+            classes, world_map = self.world_objects
             try:
-                return selfmodel_for_sim(self.options.robot)
+                return selfmodel_for_sim(self.options.robot, classes, world_map)
             except (ValueError, OSError) as exc:
                 from .diagnostics import Abort, Span
 
@@ -114,3 +116,18 @@ class Session:
         match = check_feasibility(self)
         self.reporter.check()
         return match
+
+    @cached_property
+    def world_objects(self) -> tuple[tuple[str, ...], str | None]:
+        """The classes of the objects in the world a run would use (--world, or the
+        bundled hospital room), and that map's IRI."""
+        from runtime.sim.semantic_map import read_map
+        from runtime.worlds import DEFAULT_WORLD
+
+        from .frontend import load
+
+        world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
+        self.reporter.check()
+        semantic_map = read_map(world, self.reporter)
+        classes = sorted({t for obj in semantic_map.objects for t in obj.types})
+        return tuple(classes), semantic_map.iri

@@ -35,7 +35,7 @@ from .world import build_world
 DT = 1.0 / 60.0
 SUBSTEPS = 3
 BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
-DEFAULT_WORLD = Path(__file__).resolve().parent.parent / "worlds" / "hospital_room.owl"
+from runtime.worlds import DEFAULT_WORLD  # noqa: E402  (one place names the bundled world)
 
 
 class Refused:
