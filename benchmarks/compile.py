@@ -47,7 +47,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=7)
     opts = ap.parse_args()
-    print(f"| command | median wall (s) | min (s) | exit |\n|---|---:|---:|---:|")
+    print("| command | median wall (s) | min (s) | exit |\n|---|---:|---:|---:|")
     for label, args in CASES:
         if args is not None and any(a.startswith(str(CORPUS)) for a in args) and not CORPUS.is_dir():
             print(f"| {label} | (no corpus) | | |")

@@ -12,7 +12,7 @@ from functools import cached_property
 
 from ..diagnostics import Span
 
-from ..namespaces import KB, KNOWROB, OWL, ROBOEARTH, SRDL2  # noqa: F401
+from ..namespaces import KB, KNOWROB, OWL, ROBOEARTH, SRDL2  # noqa: F401  (re-exported to the other srdl modules)
 from ..namespaces import SRDL2_CAP as CAP, SRDL2_COMP as COMP
 
 OWL_THING = OWL + "Thing"

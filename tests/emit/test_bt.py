@@ -499,8 +499,6 @@ def check_golden(name: str, text: str) -> None:
 
 
 def bundled_output(cli, fmt: str) -> str:
-    if not BUNDLED.exists():
-        pytest.skip("recipes/serve_a_drink.owl is not there")
     res = cli(str(BUNDLED), "--emit", fmt)
     assert res.status == 0, res.err
     return res.out

@@ -134,8 +134,6 @@ def test_golden_xml_of_serve_a_drink(cli):
 
 
 def test_outputs_are_byte_identical_across_hash_seeds():
-    if not BUNDLED.exists():
-        pytest.skip("recipes/serve_a_drink.owl is not there")
     outs = {}
     for seed in ("0", "4242"):
         env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=str(ROOT))

@@ -5,7 +5,6 @@ import io
 import re
 import textwrap
 
-import pytest
 
 from compiler.diagnostics import Reporter
 from runtime.backend import RUNNING
@@ -38,8 +37,6 @@ def test_dry_run_of_a_corpus_recipe_from_the_command_line(cli, corpus):
 
 
 def test_run_prints_no_tree_unless_asked(cli):
-    if not BUNDLED.exists():
-        pytest.skip("no bundled recipe")
     res = cli(str(BUNDLED), "--run", "--dry-run")
     assert res.status == 0 and not any(line.startswith("[-]") for line in res.out.splitlines())
     res = cli(str(BUNDLED), "--run", "--dry-run", "--emit", "tree")

@@ -358,8 +358,6 @@ def test_bundled_recipe_runs_on_the_simulated_robot_in_its_world():
     from compiler.srdl import check_feasibility
 
     recipe, world = ROOT / "recipes/serve_a_drink.owl", ROOT / "runtime/worlds/hospital_room.owl"
-    if not recipe.exists() or not world.exists():
-        pytest.skip("the bundled recipe or world is not there yet")
     g = rdflib.Graph().parse(str(world), format="xml")
     classes = sorted({str(o) for o in g.objects(None, rdflib.RDF.type) if str(o).startswith(K)})
     urdf = ROOT / "runtime/robots/recompile_mm.urdf"

@@ -192,8 +192,6 @@ def test_generated_file_round_trips_and_is_deterministic(tmp_path):
 
 def test_project_robot_self_model_is_up_to_date():
     urdf = ROOT / "runtime" / "robots" / "recompile_mm.urdf"
-    if not urdf.exists():
-        pytest.skip("the project's URDF is not there yet")
     committed = urdf.with_suffix(".owl")
     assert committed.read_text(encoding="utf-8") == sim.self_model_rdfxml(urdf), \
         "run `python3 -m runtime.robots.selfmodel` after changing the URDF"
