@@ -17,6 +17,12 @@ to an object; the relations the corpus recipes use become poses here:
 - `inReachOf X`: for the base, a base pose from which X is reachable (the
   casadi placement, in the backend); for the hand, X itself.
 
+An object inside a cabinet (hollow furniture, world.py) is approached
+through the cabinet's opening: the hand points straight in along the
+cabinet's axis (its -x, from its open front), "in front of" X is on that
+axis out of the front by OUTSIDE (so a pre-grasp pose is never inside the
+panels), and the base must stand where the arm reaches both poses so.
+
 A hand pose without any relation (the corpus's `parkingpose`) is the arm's
 park configuration. Poses refer to where X is now, except when the robot
 holds X: then "in front of the bottle" means where the bottle was picked up,
@@ -39,6 +45,7 @@ HELD_ABOVE = 0.04  # m between a held object's bottom and the top under it
 EDGE_INSET = 0.15  # m inside the edge of a large top
 DOOR_ARC_DEG = 70  # how far open_door turns a door (it succeeds from 60)
 LIFT_CLEARANCE = 0.06  # m: a held object's reference poses are raised by this
+OUTSIDE = 0.06  # m: the pre-grasp pose of an object inside a cabinet is this far out of its front
 OBJECT_ROLES = ("objectActedOn", "deviceUsed", "objectOfStateChange")
 RELATIONS = ("inCenterOf", "inFrontOf-Generally", "aboveOf", "toTheSideOf", "inReachOf")
 
@@ -56,6 +63,9 @@ class HandTarget:
     relation: str
     reference: str | None
     park: bool = False
+    # Inside a cabinet: a point out before its opening, on the approach line; the
+    # hand goes there first and then straight in (or out), never across the panels.
+    via: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -189,6 +199,22 @@ class Grounder:
         point[2] = float(hi[2])
         return point
 
+    def container(self, iri: str, held: dict) -> str | None:
+        """The cabinet an object is inside (for a held object: the one it was picked up from)."""
+        if self.world.bodies[iri].kind != "object":
+            return None
+        where = np.asarray(held[iri], dtype=float) if iri in held else self.world.center(iri)
+        return self.world.container_at(where)
+
+    def through_opening(self, cabinet: str, anchor, radius: float):
+        """(pre-grasp point, approach, point out before the opening) for an object at
+        `anchor` inside `cabinet`: along the cabinet's axis, out of its front."""
+        front = self.world.bodies[cabinet].front
+        approach = -front
+        to_face = float((self.world.front_face(cabinet) - anchor) @ front)
+        pre = anchor + front * max(radius + PRE_GRASP, to_face + OUTSIDE)
+        return pre, approach, pre + front * PRE_GRASP
+
     def hand_target(self, d: Designator, shoulder: np.ndarray, held: dict, options=None,
                     held_height: float = 0.0) -> HandTarget:
         """The tool pose a location designator means, seen from the shoulder at `shoulder`."""
@@ -211,6 +237,12 @@ class Grounder:
             return HandTarget(point, horizontal(point - shoulder), relation, obj)
         approach = horizontal(anchor - shoulder)
         radius = min(body.size[0], body.size[1]) / 2
+        cabinet = self.container(obj, held)
+        if cabinet is not None and relation != "toTheSideOf":
+            pre, approach, via = self.through_opening(cabinet, anchor, radius)
+            if relation == "inFrontOf-Generally" or relation.startswith("inFrontOf"):
+                return HandTarget(pre, approach, relation, obj, via=via)
+            return HandTarget(anchor.copy(), approach, relation, obj, via=pre)
         if relation == "inFrontOf-Generally" or relation.startswith("inFrontOf"):
             point = anchor - approach * (radius + PRE_GRASP)
         elif relation == "toTheSideOf":
@@ -250,8 +282,13 @@ class Grounder:
             toward = np.array([base_xy[0], base_xy[1], 0.0])
             point = self._top_point(obj, toward)
             point[2] += ABOVE
-        else:
-            point = self._anchor(obj, held)
+            return ReachGoal(point, obj, relation)
+        point = self._anchor(obj, held)
+        cabinet = self.container(obj, held)
+        if cabinet is not None:
+            # Inside a cabinet: stand where the arm reaches in through the opening, straight along its axis.
+            pre, approach, via = self.through_opening(cabinet, point, min(body.size[0], body.size[1]) / 2)
+            return ReachGoal(point, obj, relation, ((via, approach), (pre, approach), (point, approach)))
         return ReachGoal(point, obj, relation)
 
 

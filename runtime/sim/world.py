@@ -12,6 +12,13 @@ hangs off the cabinet's side), so each object is settled onto its support and
 each door onto its carrier's face; every such correction is a note, never a
 silent change.  Rooms and the address chain are not built (a room's box would
 enclose the robot).
+
+Furniture with a door is a cabinet: a hollow box of 2 cm panels (back, sides,
+top, bottom) whose front is open behind each door (the door's rectangle, 1 cm
+smaller all round, so the closed door covers it), with a compartment floor at
+each opening's lower edge; a small object inside stands on the floor or shelf
+under it and can only be taken through the opening, once the door is open.
+Other furniture is solid: an object inside it is put on its top (W0703).
 """
 from __future__ import annotations
 
@@ -32,6 +39,8 @@ DOOR_THICKNESS = 0.02  # maps give doors depth 0
 DOOR_OPEN_LIMIT = math.radians(110)
 HANDLE_BAR = (0.015, 0.10)  # m: thickness and length of a door's handle bar
 HANDLE_OUT = 0.045  # m from the panel's surface to the bar's centre
+WALL = 0.02  # m: panels of a cabinet (furniture with a door), which is a hollow box
+OPENING_INSET = 0.01  # m: a door overlaps the frame of the opening behind it by this on every side
 _ROUND = re.compile(r"bottle|cup|can\b|glass|mug|jug", re.I)
 _PARTS = re.compile(r"handle|hinge|knob|joint", re.I)
 
@@ -76,10 +85,19 @@ class Body:
     front: np.ndarray | None = None  # furniture: outward unit normal of its front (its +x), horizontal
     inertial: tuple[float, float, float] = (0.0, 0.0, 0.0)  # door: panel centre (its centre of mass) from the hinge
     types: tuple[str, ...] = ()
+    # furniture with a door: a hollow box. `inner` the interior's world AABB (lo, hi);
+    # `floors` the surfaces inside it things stand on: (top height, lo xy, hi xy), the
+    # bottom panel and each compartment's floor (a shelf at the lower edge of a door's opening).
+    inner: tuple | None = None
+    floors: tuple = ()
 
     @property
     def name(self) -> str:
         return local_name(self.iri)
+
+    @property
+    def hollow(self) -> bool:
+        return self.inner is not None
 
 
 class World:
@@ -180,10 +198,43 @@ class World:
             olo, ohi = self.aabb(other)
             if olo[0] <= c[0] <= ohi[0] and olo[1] <= c[1] <= ohi[1] and abs(ohi[2] - lo[2]) < 0.03:
                 best = other
+            for top, flo, fhi in b.floors:  # inside a cabinet, on its bottom or a shelf
+                if flo[0] <= c[0] <= fhi[0] and flo[1] <= c[1] <= fhi[1] and abs(top - lo[2]) < 0.03:
+                    best = other
         return best
 
+    def container_at(self, point) -> str | None:
+        """The hollow furniture (a cabinet) whose interior holds `point`, or None."""
+        for iri in sorted(self.bodies):
+            b = self.bodies[iri]
+            if b.kind == "furniture" and b.inner is not None and \
+                    np.all(np.asarray(b.inner[0]) < point) and np.all(np.asarray(point) < b.inner[1]):
+                return iri
+        return None
+
+    def floor_under(self, iri: str, point) -> float | None:
+        """Height of the highest surface inside hollow furniture `iri` at or below `point`."""
+        best = None
+        for top, lo, hi in self.bodies[iri].floors:
+            if lo[0] <= point[0] <= hi[0] and lo[1] <= point[1] <= hi[1] and top <= point[2] + 0.01:
+                best = top if best is None else max(best, top)
+        return best
+
+    def front_face(self, iri: str) -> np.ndarray:
+        """A point of furniture `iri`'s front face (its +x side), at its centre."""
+        b = self.bodies[iri]
+        pos, _ = self.pose(iri)
+        return pos + b.rotation[:, 0] * b.size[0] / 2
+
     def top_under(self, point, exclude: tuple[str, ...] = ()) -> float:
-        """Height of the highest furniture top under `point` (x, y), or 0 (the floor)."""
+        """Height of the highest furniture top under `point` (x, y), or 0 (the floor);
+        a 3-D point inside a cabinet: the cabinet's floor or shelf under it."""
+        if len(point) > 2:
+            inside = self.container_at(point)
+            if inside is not None and inside not in exclude:
+                floor = self.floor_under(inside, point)
+                if floor is not None:
+                    return floor
         top = 0.0
         for iri in sorted(self.bodies):
             b = self.bodies[iri]
@@ -203,8 +254,8 @@ class World:
     def obstacles(self, exclude: tuple[str, ...] = (), swing: bool = True) -> list[tuple[float, float, float, float, float]]:
         """Footprints the base must keep clear of, as placement wants them:
         (cx, cy, half_w, half_d, yaw). Furniture is its box; a door, with
-        `swing`, the whole area its panel sweeps from closed to fully open
-        (the robot should not stand where a door may swing), else the panel
+        `swing`, the whole area its panel sweeps from where it is now to fully
+        open (the robot should not stand where a door may swing), else the panel
         as it is now (what the base would bump into on its way). Same order
         as `obstacle_names()`."""
         return [box for _, box in self._obstacles(exclude, swing)]
@@ -224,8 +275,11 @@ class World:
                 out.append((iri, (float(pos[0]), float(pos[1]), b.size[0] / 2, b.size[1] / 2, yaw)))
             elif swing:
                 hinge, _ = self.hinge_frame(iri)
-                pts = [hinge] + [self.handle_point(iri, a) for a in np.linspace(0.0, DOOR_OPEN_LIMIT, 12)]
-                lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
+                # from where it is now: an open door only swings further open (shutting it is the robot's act)
+                now = min(max(self.door_angle(iri), 0.0), DOOR_OPEN_LIMIT)
+                pts = [hinge] + [self.handle_point(iri, a) for a in np.linspace(now, DOOR_OPEN_LIMIT, 12)]
+                plo, phi = self.aabb(iri)  # and the panel where it is now, beyond its handle
+                lo, hi = np.minimum(np.min(pts, axis=0), plo), np.maximum(np.max(pts, axis=0), phi)
                 c, h = (lo + hi) / 2, (hi - lo) / 2 + 0.02
                 out.append((iri, (float(c[0]), float(c[1]), float(h[0]), float(h[1]), 0.0)))
             else:
@@ -328,19 +382,19 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
     p, cid = world.p, world.client
     orn = quat_from_matrix(rot)
     half = [s / 2 for s in size]
-    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
-    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=_colour(o), physicsClientId=cid)
     front = rot[:, 0].copy()
     front[2] = 0.0
     front = front / (np.linalg.norm(front) or 1.0)
     links: dict[str, list] = {k: [] for k in ("mass", "col", "vis", "pos", "orn", "ipos", "iorn", "parent",
                                               "type", "axis")}
-    door_bodies = []
+    door_bodies, openings = [], []
     for door in sorted(doors, key=lambda d: d.iri):
         placed = _place_door(o, map_center, rot, size, door, parts_of.get(door.iri, []), reporter)
         if placed is None:
             continue
-        hinge_local, panel_local, dsize, sign, handle_local = placed
+        hinge_local, panel_local, dsize, sign, handle_local, axis, side = placed
+        centre_local = np.array(hinge_local) + np.array(panel_local)
+        openings.append((axis, side, centre_local, dsize))
         dhalf = [s / 2 for s in dsize]
         links["mass"].append(2.0)
         # The panel and a vertical handle bar the fingers can close around, one rigid link.
@@ -359,13 +413,35 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
         links["type"].append(p.JOINT_REVOLUTE)
         links["axis"].append((0, 0, sign))
         door_bodies.append((door, dsize, sign, handle_local, panel_local))
+    inner, floors = None, ()
+    if openings and not o.is_a("Drawer"):
+        # A cabinet: panels around its interior, its front open behind each door.
+        boxes, floor_boxes = _hollow_panels(size, openings)
+        col = p.createCollisionShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=[b[1] for b in boxes],
+                                          collisionFramePositions=[b[0] for b in boxes], physicsClientId=cid)
+        # Seen through an opening, the interior is shaded (a lining inside the back panel), so pictures show it.
+        shown = boxes + _lining(size, openings)
+        colours = [_colour(o)] * len(boxes) + [_INTERIOR] * (len(shown) - len(boxes))
+        vis = p.createVisualShapeArray([p.GEOM_BOX] * len(shown), halfExtents=[b[1] for b in shown],
+                                       visualFramePositions=[b[0] for b in shown],
+                                       rgbaColors=colours, physicsClientId=cid)
+        inner = _footprint(center, rot, [s - 2 * WALL for s in size])
+        floors = []
+        for c, ext in floor_boxes:
+            lo, hi = _footprint(center + rot @ np.array(c), rot, 2 * np.array(ext))
+            floors.append((float(hi[2]), tuple(float(v) for v in lo[:2]), tuple(float(v) for v in hi[:2])))
+        floors = tuple(sorted(floors))
+    else:
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=_colour(o), physicsClientId=cid)
     body_id = p.createMultiBody(0.0, col, vis, basePosition=center.tolist(), baseOrientation=orn,
                                 linkMasses=links["mass"], linkCollisionShapeIndices=links["col"],
                                 linkVisualShapeIndices=links["vis"], linkPositions=links["pos"],
                                 linkOrientations=links["orn"], linkInertialFramePositions=links["ipos"],
                                 linkInertialFrameOrientations=links["iorn"], linkParentIndices=links["parent"],
                                 linkJointTypes=links["type"], linkJointAxis=links["axis"], physicsClientId=cid)
-    world.bodies[o.iri] = Body(o.iri, "furniture", body_id, size, rotation=rot, front=front, types=o.types)
+    world.bodies[o.iri] = Body(o.iri, "furniture", body_id, size, rotation=rot, front=front, types=o.types,
+                               inner=inner, floors=floors)
     for j, (door, dsize, sign, handle_local, panel_local) in enumerate(door_bodies):
         # Doors stay where they are put (friction in the hinge) and stop at their limits.
         p.changeDynamics(body_id, j, jointLowerLimit=0.0, jointUpperLimit=DOOR_OPEN_LIMIT, jointDamping=0.5,
@@ -375,6 +451,82 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
                                       handle=tuple(handle_local), hinge_sign=sign, types=door.types,
                                       inertial=tuple(panel_local))
         world.doors[o.iri] = door.iri
+
+
+_INTERIOR = (0.33, 0.26, 0.2, 1)
+
+
+def _lining(size, openings):
+    """Thin visual plates just inside the panel opposite each opened face (no collision)."""
+    half = np.array(size, dtype=float) / 2
+    out = []
+    for axis, side in sorted({(a, s) for a, s, _, _ in openings}):
+        c, ext = np.zeros(3), half.copy() - WALL
+        c[axis] = -side * (half[axis] - WALL - 0.002)
+        ext[axis] = 0.001
+        out.append((c.tolist(), ext.tolist()))
+    return out
+
+
+def _hollow_panels(size, openings):
+    """The panels of a hollow box of `size` (in its own frame) whose faces are open
+    behind each door: [(centre, half extents)], and the floors among them.
+
+    Each face is a WALL-thick slab; a face with doors is cut into the pieces
+    around the openings (each door's rectangle, OPENING_INSET smaller, so the
+    closed door covers it); each opening gets a compartment floor at its lower
+    edge (a shelf as wide as the opening, the box's depth) unless it is the
+    bottom panel already.
+    """
+    half = np.array(size, dtype=float) / 2
+    boxes, floors = [], []
+    cuts: dict[tuple[int, float], list] = {}
+    for axis, side, centre, dsize in openings:
+        along = 1 - axis
+        u = (centre[along] - dsize[along] / 2 + OPENING_INSET, centre[along] + dsize[along] / 2 - OPENING_INSET)
+        z = (centre[2] - dsize[2] / 2 + OPENING_INSET, centre[2] + dsize[2] / 2 - OPENING_INSET)
+        cuts.setdefault((axis, side), []).append((u, z))
+    for axis in (0, 1, 2):
+        for side in (-1.0, 1.0):
+            rects = cuts.get((axis, side), [])
+            if not rects:
+                c = np.zeros(3)
+                c[axis] = side * (half[axis] - WALL / 2)
+                ext = half.copy()
+                ext[axis] = WALL / 2
+                boxes.append((c.tolist(), ext.tolist()))
+                if axis == 2 and side < 0:
+                    floors.append((c.tolist(), ext.tolist()))
+                continue
+            along = 1 - axis
+            us = sorted({-half[along], half[along], *(float(np.clip(v, -half[along], half[along]))
+                                                       for r in rects for v in r[0])})
+            zs = sorted({-half[2], half[2], *(float(np.clip(v, -half[2], half[2])) for r in rects for v in r[1])})
+            for z0, z1 in zip(zs, zs[1:]):
+                run = None  # merge the free cells of a row into one panel
+                for u0, u1 in list(zip(us, us[1:])) + [(None, None)]:
+                    free = u0 is not None and not any(r[0][0] <= (u0 + u1) / 2 <= r[0][1] and
+                                                      r[1][0] <= (z0 + z1) / 2 <= r[1][1] for r in rects)
+                    if free:
+                        run = (run[0], u1) if run else (u0, u1)
+                        continue
+                    if run and run[1] - run[0] > 1e-6 and z1 - z0 > 1e-6:
+                        c, ext = np.zeros(3), np.zeros(3)
+                        c[axis], ext[axis] = side * (half[axis] - WALL / 2), WALL / 2
+                        c[along], ext[along] = (run[0] + run[1]) / 2, (run[1] - run[0]) / 2
+                        c[2], ext[2] = (z0 + z1) / 2, (z1 - z0) / 2
+                        boxes.append((c.tolist(), ext.tolist()))
+                    run = None
+            for (u0, u1), (z0, _) in rects:
+                if z0 - WALL < -half[2] + WALL + 0.01:
+                    continue  # the opening starts at the bottom panel: that is its floor
+                c, ext = np.zeros(3), np.zeros(3)
+                c[axis], ext[axis] = side * WALL / 2, half[axis] - WALL / 2  # from the back panel to the face
+                c[along], ext[along] = (u0 + u1) / 2, (u1 - u0) / 2
+                c[2], ext[2] = z0 - WALL / 2, WALL / 2
+                boxes.append((c.tolist(), ext.tolist()))
+                floors.append((c.tolist(), ext.tolist()))
+    return boxes, floors
 
 
 def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, reporter):
@@ -431,7 +583,7 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
         h = panel.copy()
         h[along] = -edge * (width - 0.05)
         h[axis] = side * (DOOR_THICKNESS / 2 + HANDLE_OUT)
-    return hinge.tolist(), panel.tolist(), dsize, sign, h.tolist()
+    return hinge.tolist(), panel.tolist(), dsize, sign, h.tolist(), axis, side
 
 
 def _add_object(world: World, o: MapObject, reporter) -> None:
@@ -443,9 +595,18 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
     radius = min(size[0], size[1]) / 2
     lo, hi = _footprint(center, rot, size)
     half_z = (hi[2] - lo[2]) / 2
+    # Inside a cabinet (hollow furniture): on the floor or shelf under it, kept inside that surface.
+    support, top, bounds = world.container_at(center), 0.0, None
+    if support is not None:
+        b = world.bodies[support]
+        for ftop, flo, fhi in b.floors:
+            if flo[0] <= center[0] <= fhi[0] and flo[1] <= center[1] <= fhi[1] and ftop <= center[2] + 0.01:
+                if bounds is None or ftop >= top:
+                    top, bounds = ftop, (np.array(flo), np.array(fhi))
+        if bounds is None:
+            support = None
     # The support: the highest furniture whose footprint holds the object's centre and whose top is below its middle.
-    support, top = None, 0.0
-    for iri in sorted(world.bodies):
+    for iri in sorted(world.bodies) if bounds is None else ():
         b = world.bodies[iri]
         if b.kind != "furniture":
             continue
@@ -453,7 +614,7 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
         if flo[0] - 0.02 <= center[0] <= fhi[0] + 0.02 and flo[1] - 0.02 <= center[1] <= fhi[1] + 0.02 \
                 and fhi[2] <= center[2] + 0.01 and fhi[2] >= top:
             support, top = iri, float(fhi[2])
-    for iri in sorted(world.bodies):  # inside a solid box (the corpus's open shelf): onto its top
+    for iri in sorted(world.bodies) if bounds is None else ():  # inside a solid box: onto its top
         b = world.bodies[iri]
         flo, fhi = world.aabb(iri)
         if b.kind == "furniture" and np.all(flo < center) and np.all(center < fhi) and fhi[2] > top:
@@ -463,7 +624,7 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
     moved = center.copy()
     moved[2] = top + half_z + 0.0005
     if support is not None:
-        flo, fhi = world.aabb(support)
+        flo, fhi = bounds if bounds is not None else world.aabb(support)
         margin = (radius if round_ else max(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.01
         for i in (0, 1):
             moved[i] = float(np.clip(moved[i], flo[i] + margin, fhi[i] - margin))

@@ -25,14 +25,35 @@ MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
 R = "http://example.org/recipe#"
 
 
+BUNDLED = ROOT / "runtime" / "worlds" / "hospital_room.owl"
+
+
+def _build(path):
+    reporter = Reporter()
+    semantic_map = read_map(load(str(path), [], reporter), reporter)
+    client = p.connect(p.DIRECT)
+    return build_world(semantic_map, client, reporter)
+
+
 @pytest.fixture(scope="module")
 def world():
-    reporter = Reporter()
-    semantic_map = read_map(load(str(ROOT / "runtime" / "worlds" / "hospital_room.owl"), [], reporter), reporter)
-    client = p.connect(p.DIRECT)
-    w = build_world(semantic_map, client, reporter)
+    """The bundled room: bottle1 inside cabinet1, behind door1."""
+    w = _build(BUNDLED)
     yield w
-    p.disconnect(physicsClientId=client)
+    p.disconnect(physicsClientId=w.client)
+
+
+@pytest.fixture(scope="module")
+def on_top(tmp_path_factory):
+    """The bundled room with bottle1 standing on cabinet1's top instead (as in the corpus map)."""
+    text = BUNDLED.read_text()
+    assert text.count(">0.5151<") == 1
+    path = tmp_path_factory.mktemp("world") / "on_top.owl"
+    path.write_text(text.replace(">0.5151<", ">0.8751<"))
+    w = _build(path)
+    assert w.container_at(w.center(MAP + "bottle1")) is None
+    yield w
+    p.disconnect(physicsClientId=w.client)
 
 
 def obj(value, kind="individual", role="objectActedOn"):
@@ -80,7 +101,8 @@ def test_an_object_not_in_the_world_is_a_failure_with_its_name(world):
         Grounder(world).hand_target(place("pose", "inCenterOf", "cup7"), SHOULDER, {})
 
 
-def test_in_center_of_is_the_objects_centre_approached_from_the_shoulder(world):
+def test_in_center_of_is_the_objects_centre_approached_from_the_shoulder(on_top):
+    world = on_top
     t = Grounder(world).hand_target(place("grasp", "inCenterOf", "bottle1"), SHOULDER, {})
     centre = world.center(MAP + "bottle1")
     assert np.allclose(t.position, centre)
@@ -88,7 +110,36 @@ def test_in_center_of_is_the_objects_centre_approached_from_the_shoulder(world):
     assert np.allclose(t.approach[:2], expected) and t.approach[2] == 0.0
 
 
-def test_in_front_of_is_before_the_object_on_the_line_from_the_shoulder(world):
+def _cabinet_axis(world):
+    """cabinet1's inward axis (minus its front normal) and the y of its front face (it faces -y)."""
+    cab = MAP + "cabinet1"
+    return -world.bodies[cab].front, float(world.aabb(cab)[0][1])
+
+
+def test_inside_a_cabinet_the_grasp_pose_is_approached_straight_in_along_its_axis(world):
+    centre = world.center(MAP + "bottle1")
+    inward, face_y = _cabinet_axis(world)
+    assert world.container_at(centre) == MAP + "cabinet1" and centre[1] > face_y  # behind the front
+    # whatever the shoulder's bearing, the hand points into the cabinet
+    for shoulder in (SHOULDER, np.array([1.8, 0.1, 0.97])):
+        t = Grounder(world).hand_target(place("grasp", "inCenterOf", "bottle1"), shoulder, {})
+        assert np.allclose(t.position, centre) and np.allclose(t.approach, inward)
+        # it enters through the opening: first the pre-grasp pose out before the front
+        assert t.via is not None and t.via[1] < face_y and np.allclose(t.via[[0, 2]], centre[[0, 2]])
+
+
+def test_inside_a_cabinet_in_front_of_is_out_of_its_front_on_its_axis(world):
+    centre = world.center(MAP + "bottle1")
+    inward, face_y = _cabinet_axis(world)
+    t = Grounder(world).hand_target(place("pre", "inFrontOf-Generally", "bottle1"), SHOULDER, {})
+    assert np.allclose(t.approach, inward)
+    assert t.position[0] == pytest.approx(centre[0]) and t.position[2] == pytest.approx(centre[2])
+    assert t.position[1] <= face_y - 0.05  # outside the cabinet: the fingers clear the panels
+    assert t.via[1] < t.position[1]
+
+
+def test_in_front_of_is_before_the_object_on_the_line_from_the_shoulder(on_top):
+    world = on_top
     centre = world.center(MAP + "bottle1")
     t = Grounder(world).hand_target(place("pre", "inFrontOf-Generally", "bottle1"), SHOULDER, {})
     assert t.position[2] == pytest.approx(centre[2])
@@ -137,12 +188,18 @@ def test_a_pose_without_relation_is_the_park_pose_and_unknown_relations_fail(wor
         g.reach_goal(place("nowhere"), SHOULDER[:2], {})
 
 
-def test_poses_relative_to_a_held_object_use_where_it_was_picked_up(world):
-    g = Grounder(world)
-    picked = np.array([1.32, 0.83, 0.875])
+def test_poses_relative_to_a_held_object_use_where_it_was_picked_up(on_top, world):
+    g = Grounder(on_top)
+    picked = on_top.center(MAP + "bottle1")
     t = g.hand_target(place("pre", "inFrontOf-Generally", "bottle1"), SHOULDER, {MAP + "bottle1": picked})
     assert t.position[2] > picked[2] + 0.05  # lifted clear of the cabinet's top
     assert np.linalg.norm((t.position - picked)[:2]) == pytest.approx(0.125, abs=1e-6)
+    # picked up inside the cabinet: lifted off its floor and drawn out of its front, straight
+    picked = world.center(MAP + "bottle1")
+    inward, face_y = _cabinet_axis(world)
+    t = Grounder(world).hand_target(place("pre", "inFrontOf-Generally", "bottle1"), SHOULDER,
+                                    {MAP + "bottle1": picked})
+    assert t.position[2] > picked[2] + 0.05 and t.position[1] < face_y and np.allclose(t.approach, inward)
 
 
 def test_in_reach_of_a_door_asks_for_the_handles_whole_arc(world):
@@ -157,6 +214,16 @@ def test_in_reach_of_a_door_asks_for_the_handles_whole_arc(world):
     assert np.allclose(goal.point, goal2.point)
 
 
-def test_in_reach_of_an_object_is_its_centre(world):
+def test_in_reach_of_an_object_is_its_centre(on_top):
+    goal = Grounder(on_top).reach_goal(place("g", "inReachOf", "bottle1"), np.zeros(2), {})
+    assert np.allclose(goal.point, on_top.center(MAP + "bottle1")) and goal.checks == ()
+
+
+def test_in_reach_of_an_object_in_a_cabinet_asks_for_the_straight_way_in(world):
+    centre = world.center(MAP + "bottle1")
+    inward, face_y = _cabinet_axis(world)
     goal = Grounder(world).reach_goal(place("g", "inReachOf", "bottle1"), np.zeros(2), {})
-    assert np.allclose(goal.point, world.center(MAP + "bottle1")) and goal.checks == ()
+    assert np.allclose(goal.point, centre)
+    points = [c[0] for c in goal.checks]
+    assert all(np.allclose(c[1], inward) for c in goal.checks)
+    assert points[0][1] < face_y and np.allclose(points[-1], centre)  # from out before the front to the bottle

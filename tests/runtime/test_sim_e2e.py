@@ -34,6 +34,8 @@ def final(monkeypatch):
                 "state": self.final_state(),
                 "bottle": world.center(MAP + "bottle1") if MAP + "bottle1" in world.bodies else None,
                 "support": world.support_of(MAP + "bottle1") if MAP + "bottle1" in world.bodies else None,
+                "inside": world.container_at(world.center(MAP + "bottle1")) if MAP + "bottle1" in world.bodies
+                else None,
                 "holding": self.holding,
                 "bed": world.aabb(MAP + "bed1") if MAP + "bed1" in world.bodies else None,
                 "door": world.door_angle(MAP + "door1") if MAP + "door1" in world.bodies else None,
@@ -63,6 +65,7 @@ def test_serve_a_drink_runs_and_leaves_the_bottle_released_over_the_bed(final):
     assert "Traceback" not in result.err
     # the bottle is no longer held, and it stands on the bed
     assert end["holding"] is None and end["support"] == MAP + "bed1"
+    assert end["inside"] is None  # it has left cabinet1, where it stood behind the door
     lo, hi = end["bed"]
     assert lo[0] < end["bottle"][0] < hi[0] and lo[1] < end["bottle"][1] < hi[1]
     assert end["bottle"][2] == pytest.approx(hi[2] + 0.075, abs=0.01)
@@ -94,12 +97,12 @@ def test_the_corpus_serve_drink_recipe_runs_on_the_corpus_map(final, corpus):
 def test_an_unreachable_bottle_fails_its_step_with_the_reason_and_exit_1(final, tmp_path):
     # the same room with cabinet1 2 m tall: the bottle on it is out of the arm's reach
     text = BUNDLED.read_text()
+    assert text.count(">0.5151<") == 1  # the bottle's height, inside the cabinet
+    text = text.replace(">0.5151<", ">2.0751<")
     text = text.replace('<knowrob:heightOfObject rdf:datatype="&xsd;float">0.8</knowrob:heightOfObject>',
                         '<knowrob:heightOfObject rdf:datatype="&xsd;float">2.0</knowrob:heightOfObject>', 1)
     text = text.replace('<knowrob:m23 rdf:datatype="&xsd;float">0.4</knowrob:m23>',
                         '<knowrob:m23 rdf:datatype="&xsd;float">1.0</knowrob:m23>', 1)
-    text = text.replace('<knowrob:m23 rdf:datatype="&xsd;float">0.8751</knowrob:m23>',
-                        '<knowrob:m23 rdf:datatype="&xsd;float">2.0751</knowrob:m23>', 1)
     world = tmp_path / "tall_cabinet.owl"
     world.write_text(text)
     result, end = final(RECIPE, "--run", "--world", str(world))

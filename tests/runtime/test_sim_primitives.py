@@ -100,6 +100,8 @@ def episode():
     m["door_after"] = b.world.door_angle(DOOR)
     m["obstacles"] = b.world.obstacles(swing=False)
     m["spec"] = b.spec
+    m["inward"] = -b.world.bodies[MAP + "cabinet1"].front  # cabinet1's axis, from its open front in
+    m["face_y"] = float(b.world.aabb(MAP + "cabinet1")[0][1])  # it faces -y
     yield m
     b.close()
 
@@ -140,11 +142,12 @@ def test_open_door_turns_the_hinge_at_least_60_degrees(episode):
 def test_reach_ends_within_1cm_and_5deg_of_the_pose_in_front_of_the_bottle(episode):
     status, reason, (pos, rot), bottle, shoulder = episode["reach_front"]
     assert status == SUCCESS, reason
-    direction = (bottle - shoulder)[:2] / np.linalg.norm((bottle - shoulder)[:2])
-    # in front of the bottle: on the line from the shoulder, at its height, clear of it
+    # the bottle is inside cabinet1: in front of it is on the cabinet's axis through it, out of its front
+    direction = episode["inward"][:2]
     offset = (bottle - pos)[:2]
     assert abs(pos[2] - bottle[2]) <= 0.01
     assert abs(direction[0] * offset[1] - direction[1] * offset[0]) <= 0.01
+    assert pos[1] < episode["face_y"] < bottle[1]
     approach = rot[:, 2]
     assert math.degrees(math.acos(np.clip(approach[:2] @ direction, -1, 1))) <= 5 and abs(approach[2]) < 0.09
 
@@ -154,8 +157,8 @@ def test_reach_into_the_grasp_pose_ends_at_the_bottles_centre_without_pushing_it
     assert status == SUCCESS, reason
     assert np.linalg.norm(pos - bottle_now) <= 0.01
     assert np.linalg.norm(bottle_now - bottle_before) <= 0.005  # the open fingers slid around it
-    direction = (bottle_now - shoulder)[:2] / np.linalg.norm((bottle_now - shoulder)[:2])
-    angle = math.degrees(math.acos(np.clip(rot[:, 2] @ np.append(direction, 0.0), -1, 1)))
+    # in through the opening, straight along the cabinet's axis
+    angle = math.degrees(math.acos(np.clip(rot[:, 2] @ episode["inward"], -1, 1)))
     assert angle <= 5
 
 
@@ -190,6 +193,28 @@ def test_hand_over_leaves_the_bottle_released_upright_on_the_bed(episode):
     assert status == SUCCESS, reason
     assert holding is None and support == BED
     assert bottle[2] == pytest.approx(0.7 + 0.075, abs=0.01)  # standing on the mattress
+
+
+def test_with_the_door_closed_the_bottle_cannot_be_taken():
+    # bottle1 is inside cabinet1 behind door1: reaching in before opening the door is stopped by the door
+    b = new_backend()
+    try:
+        before = b.world.center(BOTTLE)
+        face_y = float(b.world.aabb(MAP + "cabinet1")[0][1])
+        for name, des in (("move_base", loc("inReachOf", "bottle1")), ("reach", loc("inFrontOf-Generally", "bottle1")),
+                          ("open_gripper", {})):
+            a = perform(b, name, des)
+            assert a.poll() == SUCCESS, (name, a.reason)
+        a = perform(b, "reach", loc("inCenterOf", "bottle1"))
+        assert a.poll() == FAILURE and "from the target (blocked?)" in a.reason
+        tool, _ = b.robot.tool_pose()
+        assert tool[1] < face_y  # the hand stayed outside the cabinet
+        a = perform(b, "grasp", thing(BOTTLE))
+        assert a.poll() == FAILURE and "without touching bottle1" in a.reason and b.holding is None
+        assert np.linalg.norm(b.world.center(BOTTLE) - before) < 0.005
+        assert b.world.support_of(BOTTLE) == MAP + "cabinet1" and b.world.door_angle(DOOR) < math.radians(5)
+    finally:
+        b.close()
 
 
 @pytest.fixture(scope="module")
@@ -251,7 +276,7 @@ def test_stop_halts_a_running_drive_where_it_is(fresh):
 
 @pytest.fixture(scope="module")
 def second():
-    """Open and close the door; take the bottle and set it down elsewhere on the cabinet."""
+    """Open and close the door, open it again; take the bottle out and set it down on the bed."""
     b = new_backend()
     m = {}
     perform(b, "move_base", loc("inReachOf", "door1"))
@@ -259,13 +284,15 @@ def second():
     m["opened"] = (a.poll(), a.reason, b.world.door_angle(DOOR))
     a = perform(b, "close_door", thing(DOOR))
     m["closed"] = (a.poll(), a.reason, b.world.door_angle(DOOR))
-    for name, des in (("move_base", loc("inReachOf", "bottle1")), ("reach", loc("inFrontOf-Generally", "bottle1")),
-                      ("open_gripper", {}), ("reach", loc("inCenterOf", "bottle1")), ("grasp", thing(BOTTLE)),
-                      ("lift", thing(BOTTLE))):
+    for name, des in (("open_door", thing(DOOR)), ("move_base", loc("inReachOf", "bottle1")),
+                      ("reach", loc("inFrontOf-Generally", "bottle1")), ("open_gripper", {}),
+                      ("reach", loc("inCenterOf", "bottle1")), ("grasp", thing(BOTTLE)),
+                      ("reach", loc("inFrontOf-Generally", "bottle1")), ("reach", loc()),
+                      ("move_base", loc("inReachOf", "bed1"))):
         a = perform(b, name, des)
         assert a.poll() == SUCCESS, (name, a.reason)
     picked = b.world.center(BOTTLE)
-    a = perform(b, "place", {**thing(BOTTLE), **loc("toTheSideOf", "bottle1")})
+    a = perform(b, "place", {**thing(BOTTLE), **loc("aboveOf", "bed1")})
     m["place"] = (a.poll(), a.reason, b.holding, picked, b.world.center(BOTTLE), b.world.support_of(BOTTLE), a)
     a = perform(b, "place", loc("aboveOf", "cabinet1"))
     m["place_empty"] = (a.poll(), a.reason)
@@ -281,13 +308,12 @@ def test_close_door_turns_an_open_door_shut(second):
     assert angle <= math.radians(5)
 
 
-def test_place_sets_the_bottle_down_beside_where_it_was(second):
+def test_place_sets_the_bottle_taken_out_of_the_cabinet_down_on_the_bed(second):
     status, reason, holding, picked, now, support, activity = second["place"]
     assert status == SUCCESS, reason
-    assert holding is None and support == MAP + "cabinet1"
+    assert holding is None and support == BED
     assert np.linalg.norm((now - activity.goal_obj)[:2]) <= 0.03
-    assert np.linalg.norm((now - picked)[:2]) >= 0.1  # beside its old place, not on it
-    assert now[2] == pytest.approx(0.8 + 0.075, abs=0.01)  # standing upright on the top
+    assert now[2] == pytest.approx(0.7 + 0.075, abs=0.01)  # standing upright on the mattress
 
 
 def test_place_with_an_empty_hand_fails(second):

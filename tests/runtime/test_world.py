@@ -118,7 +118,8 @@ def test_bundled_world_has_the_corpus_maps_individuals_and_needs_no_corrections(
     posed = {o.iri for o in corpus_map.objects if o.pose is not None}
     assert posed <= set(world.bodies)
     for o in corpus_map.objects:
-        if o.iri in world.bodies and o.name != "door1":
+        # cabinet1 and its door are sized to hold the bottle inside, reachable through the opening
+        if o.iri in world.bodies and o.name not in ("door1", "cabinet1"):
             assert world.bodies[o.iri].size == pytest.approx(o.size)
     assert set(world.doors) == {MAP + "cabinet1", MAP + "cabinet2"}
 
@@ -193,8 +194,57 @@ def test_a_missing_world_file_is_exit_1_without_traceback(cli, tmp_path):
     assert result.status == 1 and "error:" in result.err and "Traceback" not in result.err
 
 
-def test_an_object_inside_a_solid_box_is_put_on_top_with_a_warning(corpus):
+def _ray(world, start, end):
+    """The name of the body (a door: its link) the ray start -> end hits first, or None."""
+    body_id, link = p.rayTest(list(start), list(end), physicsClientId=world.client)[0][:2]
+    return next((b.name for b in world.bodies.values() if (b.body_id, b.link) == (body_id, link)), None)
+
+
+def test_a_cabinet_is_a_hollow_box_holding_the_bottle_behind_its_door(bundled_world):
+    world, _ = bundled_world
+    bottle, cabinet, door = MAP + "bottle1", MAP + "cabinet1", MAP + "door1"
+    settle(world, 1.0)
+    centre = world.center(bottle)
+    lo, hi = world.aabb(cabinet)
+    assert world.container_at(centre) == cabinet and world.support_of(bottle) == cabinet
+    assert np.all(lo < world.aabb(bottle)[0]) and np.all(world.aabb(bottle)[1] < hi)  # wholly inside
+    # it stands on the compartment's floor (a shelf at the opening's lower edge), not on the bottom
+    floor = world.floor_under(cabinet, centre)
+    assert floor > lo[2] + 0.3 and world.aabb(bottle)[0][2] == pytest.approx(floor, abs=3e-3)
+    # from in front (cabinet1 faces -y), the closed door hides it; from above, the top; from the side, a side
+    front = np.array([centre[0], lo[1] - 0.5, centre[2]])
+    assert _ray(world, front, centre) == "door1"
+    assert _ray(world, [centre[0], centre[1], hi[2] + 0.5], centre) == "cabinet1"
+    assert _ray(world, [hi[0] + 0.5, centre[1], centre[2]], centre) == "cabinet1"
+    body = world.bodies[door]
+    try:  # the door open: the way in is free, straight to the bottle
+        p.resetJointState(body.body_id, body.link, math.radians(70), physicsClientId=world.client)
+        assert _ray(world, front, centre) == "bottle1"
+    finally:
+        p.resetJointState(body.body_id, body.link, 0.0, physicsClientId=world.client)
+
+
+def test_an_object_inside_a_cabinet_stands_in_the_compartment_behind_its_door(corpus):
+    # the corpus's IKEA Expedit shelf keeps its bottle behind door1
     world, reporter = build(corpus.joinpath(*OWL, "ias_hospital_room.owl"))
+    try:
+        ns = "http://knowrob.org/kb/ias_hospital_room.owl#"
+        bottle, cabinet = ns + "bottle1", ns + "cabinet1"
+        assert not [d for d in reporter.diagnostics if d.code == "W0703"]
+        settle(world, 1.0)
+        assert world.container_at(world.center(bottle)) == cabinet and world.support_of(bottle) == cabinet
+        door_lo, door_hi = world.aabb(ns + "door1")
+        assert door_lo[2] < world.aabb(bottle)[0][2] < world.aabb(bottle)[1][2] < door_hi[2]  # behind the door
+    finally:
+        p.disconnect(physicsClientId=world.client)
+
+
+def test_an_object_inside_a_solid_box_is_put_on_top_with_a_warning(corpus, tmp_path):
+    # the same shelf without its door is built solid
+    text = corpus.joinpath(*OWL, "ias_hospital_room.owl").read_text()
+    path = tmp_path / "no_door.owl"
+    path.write_text(text.replace('<knowrob:properPhysicalParts rdf:resource="&ias_map;door1"/>', ""))
+    world, reporter = build(path)
     try:
         ns = "http://ias.cs.tum.edu/kb/ias_hospital_room.owl#".replace("http://ias.cs.tum.edu/kb/", "http://knowrob.org/kb/")
         bottle, cabinet = ns + "bottle1", ns + "cabinet1"

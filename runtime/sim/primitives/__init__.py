@@ -152,11 +152,12 @@ def arm_to(sim, position, rotation, q=None, check=True):
                           f"{_fmt(position)} (blocked?)")
 
 
-def line_waypoints(sim, start, goal, rotation, step=0.04):
-    """IK solutions along the straight tool path start -> goal (all solved before moving)."""
+def line_waypoints(sim, start, goal, rotation, step=0.04, q_start=None):
+    """IK solutions along the straight tool path start -> goal (all solved before moving),
+    from the arm's configuration now (or `q_start`, the configuration at `start`)."""
     start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     n = max(1, int(math.ceil(float(np.linalg.norm(goal - start)) / step)))
-    qs, q_prev = [], sim.robot.arm_q()
+    qs, q_prev = [], sim.robot.arm_q() if q_start is None else np.asarray(q_start)
     for k in range(1, n + 1):
         point = start + (goal - start) * k / n
         result = _timed(sim, "ik", sim.ik.solve, sim.robot.base_pose(), point, rotation, q_prev)

@@ -7,8 +7,9 @@ the robot stands, with the footprint clear of the furniture and of every
 door's swing. The base then follows a ruckig trajectory on (x, y, yaw), as
 one synchronised jerk-limited motion, and succeeds when it stands within
 2 cm and 2 degrees of the pose. There is no path planner: the straight way
-there must be free of furniture, otherwise the step fails with the obstacle's
-name before the base moves.
+there must be free of furniture, or a way with one detour point beside it
+(round the edge of an open door), otherwise the step fails with the
+obstacle's name before the base moves.
 """
 from __future__ import annotations
 
@@ -48,19 +49,43 @@ class MoveBase(Primitive):
         if not result.ok:
             raise Failure(f"{local_name(d.value)} ({goal.relation} {local_name(goal.reference)}): {result.reason}")
         self.goal = (result.x, result.y, unwrap_to(result.yaw, start[2]))
-        blocker = self._blocked(start, self.goal)
-        if blocker:
-            raise Failure(f"the straight way to {local_name(d.value)} is blocked by {blocker}")
+        way = self._way(start, self.goal)
+        if way is None:
+            raise Failure(f"the straight way to {local_name(d.value)} is blocked by {self._blocked(start, self.goal)}")
         v, a, j = sim.spec.limit_arrays(sim.spec.base_joints)
         try:
-            self.traj = _timed(sim, "trajectory", plan, start, self.goal, v, a, j)
+            self.trajs, here = [], start
+            for pose in way:
+                self.trajs.append(_timed(sim, "trajectory", plan, here, pose, v, a, j))
+                here = pose
         except TrajectoryError as exc:
             raise Failure(f"no base trajectory: {exc}") from None
+        self.traj = self.trajs[-1]
+
+    def _way(self, start, goal):
+        """The poses to drive through: [goal] when the straight way is free, else
+        [detour, goal] with one detour point behind the goal or beside the straight
+        way (an open door in between: round its edge), or None when neither is free."""
+        if not self._blocked(start, goal):
+            return [goal]
+        mid = (np.array(start[:2]) + np.array(goal[:2])) / 2
+        d = np.array(goal[:2]) - np.array(start[:2])
+        normal = np.array([-d[1], d[0]]) / (float(np.linalg.norm(d)) or 1.0)
+        back = -np.array([math.cos(goal[2]), math.sin(goal[2])])
+        # behind the goal (the last leg straight ahead, as into a narrow place), then beside the way
+        points = [np.array(goal[:2]) + back * off for off in (0.2, 0.35, 0.5)]
+        points += [mid + sign * off * normal for off in (0.15, 0.3, 0.45, 0.6) for sign in (-1.0, 1.0)]
+        for x, y in points:
+            via = (float(x), float(y), goal[2])
+            if not self._blocked(start, via) and not self._blocked(via, goal):
+                return [via, goal]
+        return None
 
     def _place(self, goal, start, side):
         """casadi placement; when the goal lists tool poses the arm must also reach
-        (a door's handle arc), the first candidate (margin growing, then the other
-        sides) from which the IK reaches them all."""
+        (a door's handle arc, the way into a cabinet), the first candidate (margin
+        growing, then the other sides) from which the IK reaches them all and
+        whose straight way from here is free."""
         sim = self.sim
         obstacles = sim.world.obstacles()
         if not goal.checks:
@@ -72,11 +97,12 @@ class MoveBase(Primitive):
                 result = _timed(sim, "placement", base_pose_for, goal.point, sim.spec, obstacles, start, s,
                                 margin=margin)
                 first = first or result
-                if result.ok and self._reaches_all(result.pose, goal.checks):
+                if result.ok and self._reaches_all(result.pose, goal.checks) and \
+                        self._way(start, result.pose) is not None:
                     return result
         if first.ok:
-            return PlacementResult(False, *start, reason="from no base pose near it does the arm reach the "
-                                                         "whole path of the handle")
+            return PlacementResult(False, *start, reason="from no base pose near it that the base can drive to "
+                                                         "does the arm reach the whole path of the hand")
         return first
 
     def _reaches_all(self, pose, checks) -> bool:
@@ -104,12 +130,14 @@ class MoveBase(Primitive):
         return ""
 
     def run(self):
-        sim, t = self.sim, 0.0
-        while t < self.traj.duration:
-            t += sim.dt
-            q, dq, _ = self.traj.at(t)
-            sim.robot.set_base_target(*q, velocity=dq)
-            yield
+        sim = self.sim
+        for traj in self.trajs:
+            t = 0.0
+            while t < traj.duration:
+                t += sim.dt
+                q, dq, _ = traj.at(t)
+                sim.robot.set_base_target(*q, velocity=dq)
+                yield
         sim.robot.set_base_target(*self.goal)
         waited = 0.0
         while waited < 2.0:

@@ -8,7 +8,10 @@ spatial relation (the corpus's `parkingpose`) is the arm's park pose, a
 joint target. When the target is close (under 20 cm, as from a pre-grasp
 pose to the grasp pose) the tool moves on a straight line, solved as short
 IK segments before anything moves, so the open fingers slide around the
-object instead of sweeping it away. Success when the tool is within 1 cm and
+object instead of sweeping it away. A target inside a cabinet (grounding's
+`via`) is approached from a point out before the opening, then straight in
+along the cabinet's axis, so the arm never swings across its panels; the
+park pose from inside a cabinet first backs the hand straight out. Success when the tool is within 1 cm and
 5 degrees of the target; IK that does not converge is a failure with the
 remaining error.
 
@@ -22,7 +25,7 @@ import math
 
 from runtime.motion.ik import as_rotation, tool_rotation
 
-from ..grounding import GroundingFailure, HandTarget, horizontal
+from ..grounding import OUTSIDE, GroundingFailure, HandTarget, horizontal
 from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, Primitive, arm_to, follow_arm, follow_waypoints,
                line_waypoints, solve_ik, tool_error)
 
@@ -51,18 +54,39 @@ class Reach(Primitive):
         if target.park:
             self.q = np.array(sim.spec.home_arm_q)
             self.waypoints = None
+            self.retreat = self._out_of_cabinet()
             return
         self.rotation = tool_rotation(target.approach)
         here, _ = sim.robot.tool_pose()
         if float(np.linalg.norm(target.position - here)) < STRAIGHT_BELOW:
             self.waypoints = line_waypoints(sim, here, target.position, self.rotation, step=0.03)
+        elif target.via is not None:
+            # Into a cabinet: to the point out before its opening, then straight in along its axis.
+            q_via = solve_ik(sim, target.via, self.rotation)
+            self.waypoints = [np.array(q_via)] + line_waypoints(sim, target.via, target.position, self.rotation,
+                                                                step=0.03, q_start=q_via)
         else:
             self.waypoints = None
             self.q = solve_ik(sim, target.position, self.rotation)
 
+    def _out_of_cabinet(self):
+        """Waypoints straight out of the cabinet the hand (or what it holds) is in, else []."""
+        sim = self.sim
+        here, quat = sim.robot.tool_pose()
+        inside = sim.world.container_at(here)
+        if inside is None and sim.holding is not None:
+            inside = sim.world.container_at(sim.world.center(sim.holding))
+        if inside is None:
+            return []
+        front = sim.world.bodies[inside].front
+        to_face = float((sim.world.front_face(inside) - here) @ front)
+        return line_waypoints(sim, here, here + front * (to_face + OUTSIDE), as_rotation(quat), step=0.03)
+
     def run(self):
         sim = self.sim
         if self.target.park:
+            if self.retreat:
+                yield from follow_waypoints(sim, self.retreat)
             yield from follow_arm(sim, self.q)
             return
         if self.waypoints is not None:
