@@ -30,13 +30,15 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
 
 
 def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    from .extract.graph import classes_defined_in, view_of
+    from rdflib import URIRef
+
+    from .extract.graph import defined_here, view_of
 
     view = view_of(ontology) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
     # Required parameters are checked for the recipes the input defines;
     # recipes pulled in from imported libraries are taken as they are.
-    own = classes_defined_in(ontology.own) if ontology is not None else set()
+    own = {str(s) for s in defined_here(ontology) if isinstance(s, URIRef)} if ontology is not None else set()
     unknown_reported: set[str] = set()
     seen: set[str] = set()
     for r in recipe.walk():

@@ -18,15 +18,16 @@ from rdflib import OWL, RDFS, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
 from ..ir import Recipe
-from .graph import local_name, subjects_of
+from .graph import defined_here, local_name, subjects_of
 from .recipe import RecipeBuilder
 
 __all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
 
 
-def recipe_classes(builder: RecipeBuilder, graph) -> list[URIRef]:
-    """Named classes of `graph` that state steps of their own, sorted."""
-    subjects = subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass))
+def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]:
+    """Named classes of `graph` (or among `subjects`) that state steps of their own, sorted."""
+    if subjects is None:
+        subjects = subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass))
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 
@@ -52,7 +53,7 @@ def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Rec
 def _extract(ontology, reporter: Reporter, name: str | None) -> Recipe:
     builder = RecipeBuilder(ontology, reporter)
     try:
-        own = recipe_classes(builder, ontology.own)
+        own = recipe_classes(builder, None, defined_here(ontology))
         if name is not None:
             root = _named(builder, ontology, reporter, own, name)
         else:

@@ -19,9 +19,9 @@ from collections import deque
 from dataclasses import dataclass
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
-from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from rdflib.term import Node
 
+from ..frontend.store import subjects_of  # noqa: F401  (re-exported: extraction's name for it)
 from ..namespaces import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
 
 K = KNOWROB
@@ -194,20 +194,13 @@ def classes_defined_in(graph: Graph) -> set[str]:
     return {str(s) for s in subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass)) if isinstance(s, URIRef)}
 
 
-def subjects_of(graph: Graph, predicates) -> set[Node]:
-    """The subjects of any triple with one of `predicates`: read off the
-    in-memory stores' predicate index when the graph has one (rdflib's
-    `subjects()` costs a few microseconds per triple), else asked of rdflib."""
-    store = graph.store
-    pos = None
-    if graph.__class__ is Graph:
-        if type(store) is Memory:
-            pos = getattr(store, "_Memory__pos", None)
-        elif type(store) is SimpleMemory:
-            pos = getattr(store, "_SimpleMemory__pos", None)
-    if not isinstance(pos, dict):
-        return {s for p in predicates for s in graph.subjects(p, None)}
-    return {s for p in predicates for subjects in pos.get(p, {}).values() for s in subjects}
+def defined_here(ontology) -> set[Node]:
+    """The subjects of the input file's own subClassOf / equivalentClass
+    triples, without building its own graph when the front end kept them."""
+    ask = getattr(ontology, "defined_here", None)
+    if ask is not None:
+        return ask()
+    return subjects_of(ontology.own, (RDFS.subClassOf, OWL.equivalentClass))
 
 
 def view_of(ontology) -> "OwlView":

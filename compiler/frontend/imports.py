@@ -39,7 +39,7 @@ from rdflib.plugins.stores.memory import Memory, SimpleMemory
 from ..diagnostics import Abort, Reporter, Span
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .store import merge_graphs
+from .store import fill_memory, merge_graphs, subjects_of
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
@@ -276,14 +276,59 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
     return graph, spans
 
 
-def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter) -> None:
+def parse_input(path: str, reporter: Reporter, declared=None, data: bytes | None = None
+                ) -> tuple[Graph, dict, tuple[Graph, list] | None]:
+    """The input file: `parse_file`, except that a Manchester file's triples
+    (when no old-vocabulary rewrite is due) are indexed straight into a fresh
+    default-store graph that becomes the merged graph, instead of into a
+    graph of its own that would then be copied. Returns that graph, the
+    spans, and (the file's own graph, still empty but with its prefixes
+    bound; its triples) to build `Ontology.own` from when asked; None for
+    the third when the graph returned is the file's own graph."""
+    if data is None:
+        data = read_source(path, reporter)
+    if sniff_bytes(data) == "manchester":
+        text = decode(path, data, reporter)
+        if OLD_BASE not in text:
+            from .manchester import parse_manchester_triples
+
+            own, spans, triples = parse_manchester_triples(path, text, reporter, declared=declared)
+            merged = _merged_graph(own)
+            if fill_memory(merged, triples):
+                _check_literals(path, merged, spans, reporter, names=own)
+                return merged, spans, (own, triples)
+            _fill_own(own, triples)
+            _check_literals(path, own, spans, reporter)
+            return own, spans, None
+    graph, spans = parse_file(path, reporter, declared=declared, data=data)
+    return graph, spans, None
+
+
+def _fill_own(own: Graph, triples: list) -> Graph:
+    from .owl_to_rdf import fill_store
+
+    fill_store(own.store, triples)
+    return own
+
+
+def _merged_graph(own: Graph) -> Graph:
+    """An empty graph for the merge, with the input's prefixes."""
+    merged = Graph()
+    for prefix, ns in sorted(own.namespaces()):
+        merged.bind(prefix, ns, override=False)
+    return merged
+
+
+def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter, names: Graph | None = None) -> None:
     """W0004 for literals whose text is not of their datatype ("x"^^xsd:integer):
-    kept as written, but worth knowing before a step uses one as a number."""
+    kept as written, but worth knowing before a step uses one as a number.
+    `names`: the graph whose prefixes print them (default `graph`)."""
+    nm = (names if names is not None else graph).namespace_manager
     bad = sorted({(s, o) for o in _literal_objects(graph) if o.ill_typed for s in graph.subjects(None, o)},
                  key=lambda so: (str(so[0]), str(so[1])))
     for s, o in bad[:5]:
-        reporter.warning("W0004", f"literal {o.n3(graph.namespace_manager)} is not a valid "
-                         f"{graph.namespace_manager.normalizeUri(o.datatype)}", spans.get(s) or file_span(path))
+        reporter.warning("W0004", f"literal {o.n3(nm)} is not a valid "
+                         f"{nm.normalizeUri(o.datatype)}", spans.get(s) or file_span(path))
     if len(bad) > 5:
         reporter.warning("W0004", f"{len(bad) - 5} more ill-typed literals", file_span(path))
 
@@ -339,6 +384,12 @@ class _Closure:
         self.spans: dict = {}
         self.files: list[str] = []
         self.loading: set[str] = set()
+        # For a Manchester input indexed straight into the merged graph
+        # (parse_input): the file's own graph still to be filled, its
+        # triples, and what is read off the file alone before imports join.
+        self.deferred: tuple[Graph, list] | None = None
+        self.root_iri: str | None = None
+        self.defined: set | None = None
 
     def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
         key = os.path.abspath(path)
@@ -355,7 +406,10 @@ class _Closure:
                     self.load_import(iri, display)
                 declared = declarations(list(self.graphs.values()))
             if imported_at is None:  # the input itself: a fresh graph the caller may change
-                graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
+                graph, spans, self.deferred = parse_input(display, self.reporter, declared=declared, data=data)
+                if self.deferred is not None:  # `graph` holds the file alone, until the imports are merged in
+                    self.root_iri = ontology_iri(graph)
+                    self.defined = subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass))
             else:
                 graph, spans = _parse_import(path, display, self.reporter, data, declared)
         except Abort:
@@ -421,10 +475,14 @@ def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
 def _load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
     closure = _Closure(path, dirs, reporter)
     own = closure.load(path, path, None)
-    merged = Graph()
-    for prefix, ns in sorted(own.namespaces()):
-        merged.bind(prefix, ns, override=False)
-    merge_graphs(merged, list(closure.graphs.values()))
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]
+    if closure.deferred is not None:
+        merged = own  # the input's triples are already in it: the imports join them
+        merge_graphs(merged, [g for g in closure.graphs.values() if g is not merged])
+        own_graph, triples = closure.deferred
+        return Ontology(path=path, iri=closure.root_iri, graph=merged, spans=closure.spans, files=files,
+                        own_factory=lambda: _fill_own(own_graph, triples), defined=closure.defined)
+    merged = _merged_graph(own)
+    merge_graphs(merged, list(closure.graphs.values()))
     return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans, files=files)

@@ -61,7 +61,20 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     ('Class', 'ObjectProperty', ...); it decides object versus data properties
     together with this file's own frames. Reports every problem of the file
     into `reporter`; raises `Abort` at the end if any was an error."""
-    from .owl_to_rdf import to_rdf
+    graph, spans, _ = _parse_manchester(path, text, reporter, declared, fill=True)
+    return graph, spans
+
+
+def parse_manchester_triples(path: str, text: str, reporter: Reporter, declared: dict | None = None
+                             ) -> tuple[Graph, dict[Node, Span], list]:
+    """`parse_manchester`, but the graph is left empty (prefixes bound) and
+    its triples are returned as a list in mapping order, for the caller to
+    index where it needs them (the front end: straight into the merged graph)."""
+    return _parse_manchester(path, text, reporter, declared, fill=False)
+
+
+def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None, fill: bool):
+    from .owl_to_rdf import fill_store, map_frames
 
     errors_before = len(reporter.errors())
     shown_before = len(reporter.diagnostics)
@@ -78,7 +91,9 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
         if not _parse_split(doc):
             doc = Document(path, text, reporter)
             _parse(doc)
-        graph, spans = to_rdf(doc, declared or {})
+        graph, spans, triples = map_frames(doc, declared or {})
+        if fill:
+            fill_store(graph.store, triples)
     finally:
         term_log.disabled = was_disabled
         if collecting:
@@ -91,7 +106,7 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
             reporter.diagnostics[shown_before:], key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
     if len(reporter.errors()) > errors_before:
         raise Abort()
-    return graph, spans
+    return graph, spans, triples
 
 
 # ---------------------------------------------------------------- the driver

@@ -117,9 +117,19 @@ class TooDeep(Exception):
 
 
 def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+    graph, spans, triples = map_frames(doc, declared)
+    fill_store(graph.store, triples)
+    return graph, spans
+
+
+def map_frames(doc, declared: dict) -> tuple[Graph, dict, list]:
+    """The mapping without indexing: an empty graph with the file's prefixes
+    bound, the spans, and the triples in the order added. `to_rdf` fills the
+    graph with them; the front end may instead put them straight into the
+    merged graph (imports.py) and fill the file's own graph only if asked."""
     mapper = _Mapper(doc, declared)
     mapper.run()
-    return mapper.graph, mapper.spans
+    return mapper.graph, mapper.spans, mapper.triples
 
 
 class _Mapper:
@@ -226,7 +236,6 @@ class _Mapper:
                             "OWL API extension", kw)
         for frame in doc.frames:
             self.guarded(getattr(self, "frame_" + frame[0]), frame[1], *frame[1:])
-        fill_store(self.graph.store, self.triples)
 
     def guarded(self, fn, where, *args) -> None:
         """Run one translation step; nesting too deep for Python's stack
@@ -568,6 +577,13 @@ def fill_store(store, triples: list) -> None:
         for t in triples:  # another rdflib version's store: its own way
             store.add(t, None, False)
         return
+    fill_indexes(spo, pos, osp, triples)
+
+
+def fill_indexes(spo: dict, pos: dict, osp: dict, triples: list) -> None:
+    """Add `triples`, in order, to three nested-dict indexes of the shape both
+    of rdflib's in-memory stores keep (empty or not: keys already there keep
+    their place, new ones are appended, as `add` would)."""
     spo_get, pos_get, osp_get = spo.get, pos.get, osp.get
     for s, p, o in triples:
         inner = spo_get(s)

@@ -74,3 +74,54 @@ def _bulk_merge(target: Graph, source: Graph) -> bool:
     if store._Memory__defaultContexts is None:
         store._Memory__defaultContexts = {ctx: False, None: False}
     return True
+
+
+def fill_memory(target: Graph, triples: list) -> bool:
+    """Index `triples` (a file's, in mapping order) straight into an empty
+    `Memory` graph: the store `target.add(t)` for each would build (same
+    indexes in the same order, one default context), without rdflib's
+    per-triple path and without first building the file's own graph to
+    copy from. False (nothing done) when the store is not one whose
+    bookkeeping this knows; the caller then fills a graph its own way."""
+    from .owl_to_rdf import fill_indexes
+
+    store = target.store
+    if type(target) is not Graph or type(store) is not Memory or len(store) or \
+            getattr(store.dispatcher, "_dispatch_map", None):
+        return False
+    spo, pos, osp = _indexes(store, "Memory")
+    triple_contexts = getattr(store, "_Memory__tripleContexts", None)
+    context_triples = getattr(store, "_Memory__contextTriples", None)
+    all_contexts = getattr(store, "_Memory__all_contexts", None)
+    if not all(isinstance(d, dict) for d in (spo, pos, osp, triple_contexts, context_triples)) or \
+            spo or pos or osp or triple_contexts or not isinstance(all_contexts, set) or all_contexts - {target}:
+        return False
+    ctx = store._Memory__ctx_to_str(target)
+    if set(context_triples) - {None, ctx}:
+        return False
+    fill_indexes(spo, pos, osp, triples)
+    if not triples:
+        return True
+    distinct = set(triples)
+    context_triples.setdefault(None, set()).update(distinct)
+    context_triples.setdefault(ctx, set()).update(distinct)
+    all_contexts.add(target)
+    if store._Memory__defaultContexts is None:
+        store._Memory__defaultContexts = {ctx: False, None: False}
+    return True
+
+
+def subjects_of(graph: Graph, predicates) -> set:
+    """The subjects of any triple with one of `predicates`: read off the
+    in-memory stores' predicate index when the graph has one (rdflib's
+    `subjects()` costs a few microseconds per triple), else asked of rdflib."""
+    store = graph.store
+    pos = None
+    if graph.__class__ is Graph:
+        if type(store) is Memory:
+            pos = getattr(store, "_Memory__pos", None)
+        elif type(store) is SimpleMemory:
+            pos = getattr(store, "_SimpleMemory__pos", None)
+    if not isinstance(pos, dict):
+        return {s for p in predicates for s in graph.subjects(p, None)}
+    return {s for p in predicates for subjects in pos.get(p, {}).values() for s in subjects}

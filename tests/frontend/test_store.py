@@ -61,3 +61,37 @@ def test_merging_into_a_graph_that_already_holds_triples():
     merged += first            # rdflib's own path first, then ours on top
     merge_graphs(merged, [second, second])
     assert set(merged) == set(expected) and len(merged) == len(expected)
+
+
+def test_manchester_input_indexed_once_gives_the_same_graphs():
+    """load() puts a Manchester input's triples straight into the merged
+    graph and builds the file's own graph only when asked: both hold what
+    parsing the file alone and merging it with its imports with rdflib give."""
+    from rdflib import OWL, RDFS
+
+    from compiler.frontend import load
+    from compiler.frontend.store import fill_memory, subjects_of
+
+    path = ROOT / "recipes" / "serve_a_drink.owl"
+    reporter = Reporter()
+    onto = load(str(path), [], reporter)
+    from compiler.checks import check_recipe
+    from compiler.extract import extract_recipe
+
+    check_recipe(extract_recipe(onto, reporter), onto, reporter)
+    assert [Path(f).name for f in onto.files] == ["serve_a_drink.owl", "knowrob-base.omn"]
+    alone, _ = parse_manchester(str(path), path.read_text(encoding="utf-8"), Reporter())
+    assert onto.defined_here() == subjects_of(alone, (RDFS.subClassOf, OWL.equivalentClass))
+    assert onto._own is None  # not built by load(), extraction or checks
+    assert set(onto.own) == set(alone) and len(onto.own) == len(alone)
+    assert sorted(onto.own.namespaces()) == sorted(alone.namespaces())
+    expected = Graph()
+    expected += alone
+    base = ROOT / "ontology" / "knowrob-base.omn"
+    imported, _ = parse_manchester(str(base), base.read_text(encoding="utf-8"), Reporter())
+    expected += imported
+    assert set(onto.graph) == set(expected) and len(onto.graph) == len(expected)
+    probe = sorted(alone)[:40]
+    assert _answers(onto.graph, probe) == _answers(expected, probe)
+    # a store that already holds triples is left to rdflib's own path
+    assert not fill_memory(expected, [probe[0]])
