@@ -421,10 +421,18 @@ class _Closure:
         self.graphs[key] = graph
         self.files.append(display)
         known = self.spans
-        if known:
-            known.update([(node, span) for node, span in spans.items() if node not in known])
-        else:
+        if not known:
             known.update(spans)
+        elif len(spans) > len(known):
+            # the big file after its small imports: copy it whole (C-level),
+            # then put back the earlier files' spans, which win; the key
+            # order is the same as adding the new nodes one by one
+            merged = dict(known)
+            merged.update(spans)
+            merged.update(known)
+            self.spans = merged
+        else:
+            known.update([(node, span) for node, span in spans.items() if node not in known])
         for iri in import_iris(graph):
             self.load_import(iri, display)
         return graph

@@ -115,7 +115,9 @@ class Builder(Transformer):
         doc = self.doc
         if tok in KEYWORD_NAMES:
             raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
-        uri = doc.iri_cache.get(tok)
+        # keyed by the plain string: a lookup with the Token itself would
+        # compare through Token.__eq__ (Python-level) on every hit
+        uri = doc.iri_cache.get(tok.value)
         if uri is None:
             i = tok.find(":")
             prefix, local = (tok[:i], tok[i + 1:]) if i >= 0 else ("", str(tok))

@@ -16,6 +16,14 @@ varies between runs).
 
 Any other case (another store, subscribers to store events, a store that
 already holds other contexts) takes rdflib's own `+=`.
+
+A Manchester input is not copied at all: its mapping's triple list is
+indexed straight into the fresh merged graph (`fill_memory`), and the
+imports are merged in after it; the file's own graph (`Ontology.own`) is
+built from the same list only if an emitter asks for it. So the merged
+graph holds the input's triples first, then the imports' (the same
+triples as merging in load order; only key order within the indexes
+differs, which, as above, nothing may rely on).
 """
 from __future__ import annotations
 
