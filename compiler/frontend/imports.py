@@ -36,7 +36,7 @@ from urllib.parse import unquote, urljoin, urlsplit
 from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 
-from ..diagnostics import Abort, Reporter, Span
+from ..diagnostics import Abort, Reporter, Span, display_path
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .store import fill_memory, merge_graphs, subjects_of
@@ -444,19 +444,11 @@ class _Closure:
                                   notes=("searched: " + ", ".join(self.search.dirs),
                                          "add the folder that holds it with -I DIR"))
             return
-        shown = _display(found)
+        shown = display_path(found)
         if by_name and os.path.abspath(found) not in self.graphs:
             self.reporter.note("N1003", f"no ontology declares <{iri}>; using {shown} (same file name)",
                                file_span(importer))
         self.load(found, shown, file_span(importer))
-
-
-def _display(path: str) -> str:
-    try:
-        rel = os.path.relpath(path)
-    except ValueError:
-        return path
-    return rel if len(rel) < len(path) else path
 
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:

@@ -367,6 +367,18 @@ def check_linear_extension(backend, pairs):
 
 
 @settings(max_examples=60)
+def assert_unordered_pairs_overlap(r, names, order):
+    """Every pair `order` leaves unordered overlaps when both steps are long."""
+    after = closure(names, order)
+    big = 4 * len(names) + 4
+    for a, b in itertools.combinations(names, 2):
+        if b in after[a] or a in after[b]:
+            continue
+        status, backend, _ = run(compile_(r)[0], durations={a: big, b: big}, default=1)
+        (sa, ea), (sb, eb) = backend.interval(a), backend.interval(b)
+        assert sa < eb and sb < ea, f"unordered {a} and {b} never overlap"
+
+
 @given(partial_orders(resources=False))
 def test_runs_are_linear_extensions_and_no_order_is_added(example):
     r, durations = example
@@ -376,15 +388,7 @@ def test_runs_are_linear_extensions_and_no_order_is_added(example):
     status, backend, _ = run(tree, durations=durations)
     assert status == 0
     check_linear_extension(backend, stated)
-    after = closure(names, stated)
-    big = 4 * len(names) + 4
-    for a, b in itertools.combinations(names, 2):
-        if b in after[a] or a in after[b]:
-            continue
-        # both long: unordered steps must overlap
-        status, backend, _ = run(compile_(r)[0], durations={a: big, b: big}, default=1)
-        (sa, ea), (sb, eb) = backend.interval(a), backend.interval(b)
-        assert sa < eb and sb < ea, f"unordered {a} and {b} never overlap"
+    assert_unordered_pairs_overlap(r, names, stated)
 
 
 @settings(max_examples=60)
@@ -406,14 +410,7 @@ def test_shared_resources_serialise_and_nothing_else_does(example):
         if conflicts(res[a], res[b]):
             (sa, ea), (sb, eb) = backend.interval(a), backend.interval(b)
             assert ea <= sb or eb <= sa
-    after = closure(names, effective)
-    big = 4 * len(names) + 4
-    for a, b in itertools.combinations(names, 2):
-        if b in after[a] or a in after[b]:
-            continue
-        status, backend, _ = run(compile_(r)[0], durations={a: big, b: big}, default=1)
-        (sa, ea), (sb, eb) = backend.interval(a), backend.interval(b)
-        assert sa < eb and sb < ea
+    assert_unordered_pairs_overlap(r, names, effective)
 
 
 @settings(max_examples=60)
