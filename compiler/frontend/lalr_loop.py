@@ -3,29 +3,41 @@ tables, driven in one Python function.
 
 lark's own loop (`ContextualLexer.lex` + `ParserState.feed_token`) pays a
 few method calls, attribute look-ups and a line counter per token. This loop
-does the same work on the same tables with the state in local variables, and
-three shortcuts with the same results: a run of whitespace and comments is
-skipped with one regex (only if no other terminal can start with those
-characters, checked on the grammar's patterns); tokens are built by setting
-their slots directly; and a unit rule whose lark callback just returns its
-only child (`?description: conjunction`) changes the state stack only. A
-10 MB file parses in 2.6 s instead of 3.4 s before these shortcuts (lark's own
-loop: 4.5 s).
+does the same work on the same tables, prepared once per parser
+(`_Tables`) so that each token costs one regex match and a few dict look-ups:
+
+* **one match per token.** Each parser state's lexer (lark's terminals for
+  that state, in lark's order) becomes one regex that first skips whitespace
+  and comments (only if no terminal can start with those characters,
+  checked on the grammar's patterns) and then tries only the terminals that
+  can start with the next character (a lookahead per first character, so
+  the order among the candidates, and so the match, is lark's);
+* **flat tables.** lark's `(Shift, state)` / `(Reduce, rule)` pairs become a
+  state number or `(length, nonterminal, callback)`, so no `Rule` is hashed
+  per reduction, and a unit rule whose callback returns its only child
+  (`?description: conjunction`) just replaces the top state;
+* **lists, not trees, for repetitions.** lark builds a `Tree` for each step of
+  its `__x_star_n` helper rules and splices its children into the parent;
+  `compiled_callbacks` gives those rules and their parents callbacks with the
+  same results that keep a plain list instead. They are installed as the
+  parser's own callbacks, so lark's loop, which takes over on errors, uses
+  them too.
 
 It only handles the happy path: at the first token it cannot lex or shift it
 stops, leaving the lexer at that token's start and the parser stacks as they
 are, and the caller lets lark itself take that token, which raises lark's
 exceptions with lark's messages. So behaviour is lark's; only the speed
-differs (tests/frontend/test_manchester.py checks both loops agree).
+differs (tests/frontend/test_lalr_loop.py checks both loops agree).
 """
 from __future__ import annotations
 
 import functools
 import re
+from functools import partial
 
 from lark import Token
 from lark.lexer import PatternStr
-from lark.parse_tree_builder import ExpandSingleChild
+from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift
 
 EOF, STUCK = "eof", "stuck"
@@ -33,44 +45,20 @@ EOF, STUCK = "eof", "stuck"
 
 class Unsupported(Exception):
     """lark's internals are not what this loop expects (another lark
-    version): the caller uses lark's own loop instead."""
+    version, another grammar's shape): the caller uses lark's own loop."""
 
 
-class _StateLexers(dict):
-    """Parser state -> its lexer's compiled regexes, the keywords a matched
-    terminal may turn into (lark's `unless` callbacks, as a dict), and the
-    terminals that may span lines. Filled on first use of each state, as lark
-    compiles its scanners lazily too (compiling all ~100 costs 40 ms)."""
+# ------------------------------------------------------------------ lexing
 
-    def __init__(self, contextual):
-        super().__init__()
-        self.contextual = contextual
-        self.by_lexer: dict[int, tuple] = {}
-
-    def __missing__(self, state):
-        basic = self.contextual.lexers[state]
-        entry = self.by_lexer.get(id(basic))
-        if entry is None:
-            scanner = basic.scanner
-            keywords = {}
-            for name, callback in basic.callback.items():
-                inner = getattr(callback, "scanner", None)
-                if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
-                                            for t in inner.terminals):
-                    raise Unsupported(f"lexer callback on {name}")
-                keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
-            entry = self.by_lexer[id(basic)] = (tuple(scanner._mres), keywords, basic.newline_types)
-        self[state] = entry
-        return entry
-
-
-# The ignored text of this grammar (its %ignore WS and COMMENT), matched in
-# one go: where the text has one of `_SKIP_FIRST` and no other terminal can
-# start with it (checked on the grammar's own patterns, `_may_start`), lark's
-# lexers would match WS or COMMENT, token after token, to the same end.
+# The ignored text of this grammar (its %ignore WS and COMMENT): skipped in
+# front of every token, inside the token's own match.
 _SKIP_FIRST = frozenset(" \t\f\r\n\ufeff#")
-_SKIP = re.compile(r"(?:[ \t\f\r\n\ufeff]+|#[^\n]*)+")
+# Possessive: lark's WS and COMMENT each match greedily, and what they took
+# is never given back to a later terminal (a comment may hide `Transitive`).
+_SKIP = r"(?:[ \t\f\r\n\ufeff]++|#[^\n]*+)*+"
+_skip_match = re.compile(_SKIP).match
 _IGNORED = {"WS": "[ \t\f\r\n\ufeff]+", "COMMENT": "#[^\n]*"}
+_ASCII = [chr(i) for i in range(128)]
 
 
 def _may_start(items, ch: str) -> bool | None:
@@ -127,154 +115,361 @@ def _in_set(items, ch: str) -> bool:
     return hit != negate
 
 
-def _skip_ignored(lark, ignore) -> frozenset:
-    """`_SKIP_FIRST` if skipping ignored text in one match is exact for this
-    grammar, else nothing (match ignored text as lark does)."""
+def _parsed(pattern: str):
     from re import _parser
 
+    try:
+        return _parser.parse(pattern).data
+    except Exception as e:
+        raise Unsupported(f"pattern {pattern!r}: {e}") from None
+
+
+def _check_ignored(lark) -> None:
+    """Skipping ignored text in front of each token is exact only if the
+    grammar ignores exactly WS and COMMENT as written here and no other
+    terminal can start with their characters."""
     patterns = {t.name: t.pattern for t in lark.lexer_conf.terminals}
-    if ignore != set(_IGNORED) or any(n not in patterns or patterns[n].value != v or patterns[n].flags
-                                      for n, v in _IGNORED.items()):
-        return frozenset()
+    if set(lark.lexer_conf.ignore) != set(_IGNORED) or any(
+            n not in patterns or patterns[n].value != v or patterns[n].flags for n, v in _IGNORED.items()):
+        raise Unsupported("ignored terminals differ")
     for name, pattern in patterns.items():
-        if name in ignore:
-            continue
-        try:
-            parsed = _parser.parse(pattern.to_regexp())
-        except Exception:
-            return frozenset()
-        if any(_may_start(parsed.data, ch) is not False for ch in _SKIP_FIRST):
-            return frozenset()
-    return _SKIP_FIRST
+        if name not in _IGNORED:
+            parsed = _parsed(pattern.to_regexp())
+            if any(_may_start(parsed, ch) is not False for ch in _SKIP_FIRST):
+                raise Unsupported(f"{name} may start like ignored text")
 
 
-class _RuleTable(dict):
-    """Rule -> (length, name of its nonterminal, callback), filled on first
-    use. The callback is None where lark's is `ExpandSingleChild` on a
-    one-symbol rule (`?description: conjunction`): it returns its only child
-    as it is, so the loop leaves the value stack alone."""
+def _state_regex(terminals) -> tuple:
+    """One regex for a state's lexer: skip ignored text, then its terminals
+    in lark's order, each a group, tried only where they can start. Returns
+    (bound match, terminal name by group number)."""
+    alternatives = [t for t in terminals if t.name not in _IGNORED]
+    parsed = {}
+    for t in alternatives:
+        if t.pattern.flags:
+            raise Unsupported(f"flags on {t.name}")
+        if re.compile(t.pattern.to_regexp()).groups:
+            raise Unsupported(f"capturing group in {t.name}")
+        parsed[t.name] = _parsed(t.pattern.to_regexp())
+    # first character -> the terminals that may start with it, in order;
+    # characters with the same candidates share one branch
+    by_candidates: dict[tuple, list[str]] = {}
+    for ch in _ASCII:
+        key = tuple(i for i, t in enumerate(alternatives) if _may_start(parsed[t.name], ch) is not False)
+        if key:
+            by_candidates.setdefault(key, []).append(ch)
+    branches, names = [], [None]
+    for key, chars in by_candidates.items():
+        group = "|".join(f"({alternatives[i].pattern.to_regexp()})" for i in key)
+        branches.append(f"(?=[{''.join(re.escape(c) for c in chars)}])(?:{group})")
+        names.extend(alternatives[i].name for i in key)
+    # anything else (non-ASCII): every terminal, which is always exact
+    branches.append("(?=[^\\x00-\\x7f])(?:%s)" % "|".join(f"({t.pattern.to_regexp()})" for t in alternatives))
+    names.extend(t.name for t in alternatives)
+    return re.compile(_SKIP + "(?:" + "|".join(branches) + ")").match, tuple(names)
 
-    def __init__(self, callbacks):
+
+class _StateLexers(dict):
+    """Parser state -> (match, terminal by group, keyword map, terminals that
+    may span lines). The keyword map is lark's `unless` callbacks as a dict
+    (a NAME whose text is `Class:` is CLASS). Filled on first use of each
+    state, as lark compiles its scanners lazily too."""
+
+    def __init__(self, contextual):
         super().__init__()
-        self.callbacks = callbacks
+        self.contextual = contextual
+        self.by_lexer: dict[int, tuple] = {}
 
-    def __missing__(self, rule):
-        callback = self.callbacks[rule]
-        size = len(rule.expansion)
-        if size == 1 and type(callback) is ExpandSingleChild:
-            callback = None
-        entry = self[rule] = (size, rule.origin.name, callback)
+    def __missing__(self, state):
+        basic = self.contextual.lexers[state]
+        entry = self.by_lexer.get(id(basic))
+        if entry is None:
+            scanner = basic.scanner
+            keywords = {}
+            for name, callback in basic.callback.items():
+                inner = getattr(callback, "scanner", None)
+                if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
+                                            for t in inner.terminals):
+                    raise Unsupported(f"lexer callback on {name}")
+                keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
+            match, names = _state_regex(scanner.terminals)
+            entry = self.by_lexer[id(basic)] = (match, names, keywords, basic.newline_types)
+        self[state] = entry
         return entry
 
 
+# ------------------------------------------------------------------ parsing
+
+class Run(list):
+    """The items of a repetition (lark's `__x_star_n` rules) so far: a list
+    lark would have kept as a Tree's children. `children` lets lark-shaped
+    code read it as it reads a Tree."""
+
+    __slots__ = ()
+
+    @property
+    def children(self):
+        return self
+
+
+def _is_default_builder(f, name: str) -> bool:
+    """Is `f` lark's own node builder for rule `name` (the transformer has no
+    method for it)? Then it only makes a Tree of the children."""
+    return isinstance(f, partial) and f.args == (name,) and \
+        getattr(f.func, "__name__", "") in ("default_callback", "Tree")
+
+
+def _filter(to_include, build, helper: bool):
+    """lark's ChildFilterLALR_NoPlaceholders(to_include, build), for children
+    that are Runs: the same items to `build` (a Run for a helper rule)."""
+    if to_include == [(1, False)]:
+        container = Run if helper else list
+        return lambda c: build(container((c[1],)))
+    if helper and to_include in ([(0, True), (1, False)], [(0, True), (2, False)]):
+        i = to_include[1][0]
+
+        def extend(c):  # left recursion: the run grows in place, as lark's filter does
+            run = c[0]
+            run.append(c[i])
+            return build(run)
+        return extend
+    if to_include == [(0, False), (1, True)]:
+        def prepend(c):
+            items = [c[0]]
+            items += c[1]
+            return build(items)
+        return prepend
+
+    def general(c):
+        items = []
+        for i, expand in to_include:
+            if expand:
+                items += c[i]
+            else:
+                items.append(c[i])
+        return build(items)
+    return general
+
+
+def compiled_callbacks(callbacks: dict) -> dict:
+    """Callbacks equivalent to lark's `callbacks` (rule -> callable), except
+    that the repetition helpers give `Run`s instead of Trees. Raises
+    Unsupported when any callback is of a shape this does not know."""
+    identity = Run  # a helper rule's own node: its (filtered) children
+    out = {}
+    for rule, cb in callbacks.items():
+        if isinstance(rule, str):  # terminal callbacks stay
+            continue
+        name = rule.origin.name
+        helper = name.startswith("_")
+        if type(cb) is ChildFilterLALR_NoPlaceholders:
+            build = cb.node_builder
+            if helper:
+                if not _is_default_builder(build, name):
+                    raise Unsupported(f"callback on {name}")
+                build = _unwrap_run
+            out[rule] = _filter(list(cb.to_include), build, helper)
+        elif helper:
+            if not _is_default_builder(cb, name):
+                raise Unsupported(f"callback on {name}")
+            out[rule] = identity
+        elif any(not s.is_term and s.name.startswith("_") for s in rule.expansion):
+            raise Unsupported(f"{name} splices a helper without a filter")
+    return out
+
+
+def _unwrap_run(items):
+    return items if type(items) is Run else Run(items)
+
+
 @functools.lru_cache(maxsize=4)
-def _lexers(lark) -> tuple[_StateLexers, frozenset, tuple]:
-    ignore = frozenset(lark.lexer_conf.ignore)
-    return _StateLexers(lark.parser.lexer), ignore, (_skip_ignored(lark, ignore), _SKIP.match)
+def _tables(lark) -> tuple:
+    """(state lexers, flat action table) of a parser, built once; installs the
+    compiled callbacks as the parser's own."""
+    try:
+        _check_ignored(lark)
+        conf = lark.parser.parser.parser
+        callbacks = conf.callbacks
+        callbacks.update(compiled_callbacks(callbacks))
+        rules = {}
+        flat = {}
+        for state, actions in conf.parse_table.states.items():
+            row = flat[state] = {}
+            for symbol, (kind, arg) in actions.items():
+                if kind is Shift:
+                    row[symbol] = arg
+                    continue
+                entry = rules.get(id(arg))
+                if entry is None:
+                    callback = callbacks[arg]
+                    size = len(arg.expansion)
+                    if size == 1 and type(callback) is ExpandSingleChild:
+                        callback = None  # its node is its only child's
+                    entry = rules[id(arg)] = (size, arg.origin.name, callback)
+                row[symbol] = entry
+        lexers = _StateLexers(lark.parser.lexer)
+        return lexers, flat, _Configurations(lexers)
+    except (AttributeError, TypeError, KeyError, ValueError) as e:
+        raise Unsupported(str(e)) from None
+
+
+def prepare(lark) -> bool:
+    """Build the tables (and install the compiled callbacks) before any
+    parse, so that lark's loop and this one always share callbacks. False
+    if this loop cannot run with this lark."""
+    try:
+        _tables(lark)
+        return True
+    except Unsupported:
+        return False
+
+
+MAX_CONFIGURATIONS = 100_000  # remembered parser stacks; past this the memo starts afresh
+
+
+class _Configurations(dict):
+    """The memo: a parser stack (as a tuple) -> its node
+    `[stack, match, terminal by group, keyword map, multi-line terminals, edges]`.
+    `edges` maps a terminal to `(reductions, terminal callback, next node)`:
+    what the LALR automaton does when that terminal comes next in that
+    configuration, which depends on nothing else. A repetitive file (a recipe
+    has thousands of frames of a few shapes) visits few configurations, so
+    most tokens are one look-up instead of a walk through the tables."""
+
+    def __init__(self, lexers):
+        super().__init__()
+        self.lexers = lexers
+
+    def node(self, stack: tuple) -> list:
+        node = self.get(stack)
+        if node is None:
+            if len(self) >= MAX_CONFIGURATIONS:
+                self.clear()  # a file of endlessly new nesting: keep memory bounded
+            node = self[stack] = [stack, *self.lexers[stack[-1]], {}]
+        return node
+
+
+def _advance(flat, stack: list, values: list, kind: str, token, callbacks) -> list | None:
+    """One token through the tables, on the real stacks: the reductions it
+    triggers, then its shift. Returns the reductions that called a callback
+    (`(length, callback)`, in order), or None if the token cannot be shifted
+    (the reductions before that are done, as lark would have done them)."""
+    done = []
+    action = flat[stack[-1]].get(kind)
+    while action is not None:
+        if action.__class__ is int:
+            stack.append(action)
+            callback = callbacks.get(kind)
+            values.append(callback(token) if callback is not None else token)
+            return done
+        size, origin, callback = action
+        if callback is None:  # a unit rule whose node is its child's
+            stack[-1] = flat[stack[-2]][origin]
+        else:
+            if size:
+                children = values[-size:]
+                del stack[-size:]
+                del values[-size:]
+            else:
+                children = []
+            values.append(callback(children))
+            stack.append(flat[stack[-1]][origin])
+            done.append((size, callback))
+        action = flat[stack[-1]].get(kind)
+    return None
 
 
 def run(lark, state, thread) -> str:
     """Lex and parse from the lexer's position until the end of the text
     (returns EOF; the caller feeds `$END`) or a token this loop does not
     handle (returns STUCK with the lexer at that token)."""
-    try:
-        lexers, ignore, skip = _lexers(lark)
-    except (AttributeError, TypeError) as e:
-        raise Unsupported(str(e)) from None
-    skip_first, skip_match = skip
+    lexers, flat, configurations = _tables(lark)
     new_str = str.__new__
     lexer_state = thread.state
     counter = lexer_state.line_ctr
     text, end = lexer_state.text.text, lexer_state.text.end
     pos, line, line_start = counter.char_pos, counter.line, counter.line_start_pos
     stack, values = state.state_stack, state.value_stack
-    table = state.parse_conf.states
     callbacks = state.parse_conf.callbacks
-    rules = _RuleTable(callbacks)
+    count, rfind = text.count, text.rfind
     token = None
-    tok_pos, tok_line, tok_line_start = pos, line, line_start
+    try:
+        node = configurations.node(tuple(stack))
+    except (AttributeError, TypeError, KeyError) as e:
+        raise Unsupported(str(e)) from None
+    config, match, names, keywords, multiline, edges = node
+    live = True  # is `stack` the real stack? (while replaying, `config` is)
     try:
         while True:
-            try:
-                mres, keywords, multiline = lexers[stack[-1]]
-            except (AttributeError, TypeError) as e:
-                raise Unsupported(str(e)) from None
-            while True:  # skip ignored text, then match one token
-                if pos >= end:
-                    return EOF
-                if text[pos] in skip_first:  # whitespace and comments, in one match
-                    m = skip_match(text, pos, end)
-                    if m is not None:
-                        value = m.group(0)
-                        newlines = value.count("\n")
-                        if newlines:
-                            line += newlines
-                            line_start = pos + value.rindex("\n") + 1
-                        pos = m.end()
-                        continue
-                for mre in mres:
-                    m = mre.match(text, pos, end)
-                    if m is not None:
-                        break
-                else:
-                    tok_pos, tok_line, tok_line_start = pos, line, line_start
-                    return STUCK
-                value = m.group(0)
-                kind = m.lastgroup
-                if kind in ignore:
-                    newlines = value.count("\n")
+            m = match(text, pos, end)
+            if m is None:  # nothing but ignored text left, or a token lark must take
+                if _skip_match(text, pos, end).end() == end:
+                    newlines = count("\n", pos, end)
                     if newlines:
                         line += newlines
-                        line_start = pos + value.rindex("\n") + 1
-                    pos += len(value)
-                    continue
-                break
-            tok_pos, tok_line, tok_line_start = pos, line, line_start
+                        line_start = rfind("\n", pos, end) + 1
+                    pos = end
+                    return EOF
+                return STUCK
+            group = m.lastindex
+            kind = names[group]
+            start = m.start(group)
+            if start != pos:
+                newlines = count("\n", pos, start)
+                if newlines:
+                    line += newlines
+                    line_start = rfind("\n", pos, start) + 1
+            value = m.group(group)
             if kind in keywords:
                 kind = keywords[kind].get(value, kind)
-            # Token(kind, value, pos, ...) without its two Python-level
+            edge = edges.get(kind)
+            if edge is None and kind not in flat[config[-1]]:  # lark raises its error from the token's start
+                pos = start
+                return STUCK
+            # Token(kind, value, start, ...) without its two Python-level
             # constructor calls: the same slots, set here
             token = new_str(Token, value)
             token.type = kind
             token.value = value
-            token.start_pos = pos
+            token.start_pos = start
             token.line = line
-            token.column = pos - line_start + 1
-            pos += len(value)
+            token.column = start - line_start + 1
+            pos = m.end()
             if kind in multiline:
                 newlines = value.count("\n")
                 if newlines:
                     line += newlines
-                    line_start = tok_pos + value.rindex("\n") + 1
+                    line_start = start + value.rindex("\n") + 1
             token.end_line = line
             token.end_column = pos - line_start + 1
             token.end_pos = pos
-            while True:  # reduce as needed, then shift
-                action = table[stack[-1]].get(kind)
-                if action is None:
-                    pos, line, line_start = tok_pos, tok_line, tok_line_start
+            if edge is None:  # first time here: walk the tables, remember the walk
+                if not live:
+                    stack[:] = config
+                    live = True
+                reductions = _advance(flat, stack, values, kind, token, callbacks)
+                if reductions is None:
+                    pos, line, line_start = start, token.line, start - token.column + 1
                     return STUCK
-                what, arg = action
-                if what is Shift:
-                    stack.append(arg)
-                    callback = callbacks.get(kind)
-                    values.append(callback(token) if callback is not None else token)
-                    break
-                size, origin, callback = rules[arg]
-                if callback is None:  # a unit rule whose node is its child's
-                    del stack[-1]
-                    stack.append(table[stack[-1]][origin][1])
-                    continue
+                nxt = configurations.node(tuple(stack))
+                edges[kind] = (tuple(reductions), callbacks.get(kind), nxt)
+                config, match, names, keywords, multiline, edges = nxt
+                continue
+            reductions, callback, nxt = edge
+            live = False
+            config = nxt[0]  # where an exception in a callback leaves the parser
+            for size, reduce in reductions:
                 if size:
                     children = values[-size:]
-                    del stack[-size:]
                     del values[-size:]
                 else:
                     children = []
-                result = callback(children)
-                stack.append(table[stack[-1]][origin][1])
-                values.append(result)
+                values.append(reduce(children))
+            values.append(callback(token) if callback is not None else token)
+            _, match, names, keywords, multiline, edges = nxt
     finally:
+        if not live:
+            stack[:] = config
         counter.char_pos, counter.line, counter.line_start_pos = pos, line, line_start
         counter.column = pos - line_start + 1
         if token is not None:

@@ -48,8 +48,10 @@ _RESUME = re.compile(r'"(?:[^"\\]|\\[\s\S])*"|<[^<>"{}|^`\\\x00-\x20]*>|#[^\n]*|
 def parser() -> Lark:
     """The LALR parser, built once per process; lark caches the analysed
     grammar on disk so a fresh process loads it in a few milliseconds."""
-    return Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual",
+    lark = Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual",
                 start=["document", "frames"], transformer=BUILDER, cache=True, maybe_placeholders=False)
+    lalr_loop.prepare(lark)  # its callbacks become the parser's own, for both loops
+    return lark
 
 
 def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None
