@@ -90,10 +90,12 @@ def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict |
     term_log = logging.getLogger("rdflib.term")
     was_disabled, term_log.disabled = term_log.disabled, True
     try:
-        if not _parse_split(doc):
+        mapped = _parse_split(doc, declared or {})
+        if mapped is None:
             doc = Document(path, text, reporter)
             _parse(doc)
-        graph, spans, triples = map_frames(doc, declared or {})
+            mapped = map_frames(doc, declared or {})
+        graph, spans, triples = mapped
         if fill:
             fill_store(graph.store, triples)
     finally:
@@ -142,42 +144,46 @@ def _parse(doc: Document) -> None:
         BUILDER.doc = None
 
 
-def _parse_split(doc: Document) -> bool:
-    """The two-core parse of a large file (manchester_split.py): True if it
-    gave the frames, False (with nothing reported) if the caller must parse
-    serially."""
+def _parse_split(doc: Document, declared: dict):
+    """The two-core parse and mapping of a large file (manchester_split.py):
+    (graph, spans, triples) as `map_frames` gives them, or None (with
+    nothing reported) if the caller must parse serially."""
+    from .owl_to_rdf import declared_kinds, map_part
+
     if not FAST or not manchester_split.available(doc.text):
-        return False
+        return None
     points = manchester_split.split_points(doc.text)
     if points is None:
-        return False
+        return None
     header_end, child_start = points
     diagnostics = doc.reporter.diagnostics
     shown = len(diagnostics)
-    handle, done = None, False
+    child, done = None, False
     try:
         if not _parse_part(doc, "document", 0, header_end) or len(diagnostics) != shown:
-            return False
-        handle = manchester_split.fork_part(_parse_part, doc, child_start, len(doc.text))
-        if handle is None:
-            return False
+            return None
+        child = manchester_split.fork_part(_parse_part, doc, child_start, len(doc.text), declared)
+        if child is None:
+            return None
         ok = _parse_part(doc, "frames", header_end, child_start) and len(diagnostics) == shown
-        child, handle = manchester_split.join(handle), None
-        if not ok or child is None:
-            return False
-        frames, mentions, anonymous = child
-        doc.frames.extend(frames)
-        first_mention = doc.first_mention
-        for node, token in mentions:
-            if node not in first_mention:
-                first_mention[node] = token
-        for label, node in anonymous:
-            doc.anonymous.setdefault(label, node)
+        theirs = child.declarations()
+        ok = ok and theirs is not None and theirs[0]
+        child.go(ok, declared_kinds(doc) if ok else None)
+        if not ok:
+            return None
+        mapper = map_part(doc, declared, theirs[1])
+        manchester_split.prepare_intern(doc)
+        result = child.result()
+        if result is None:
+            return None
+        triples = manchester_split.merge(mapper, result, doc.reporter)
+        if triples is None:
+            return None
         done = True
-        return True
+        return mapper.graph, mapper.spans, triples
     finally:
-        if handle is not None:
-            manchester_split.join(handle)
+        if child is not None:
+            child.close()
         if not done:
             del diagnostics[shown:]  # the serial parse reports them again, in full
         BUILDER.doc = None

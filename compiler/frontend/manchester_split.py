@@ -1,20 +1,31 @@
-"""Parsing a large Manchester file on two cores: the same frames, sooner.
+"""Parsing and mapping a large Manchester file on two cores: the same graph, sooner.
 
 For a file over `MIN_SIZE` on a machine with a second core, the driver
-(manchester.py) parses the header, then forks: the child parses the last
-`CHILD_SHARE` of the frames, the parent the rest, each with the same LALR
-parser starting at `frames` (as after an error), and the child's frames come
-back pickled through a pipe and are appended in source order. The RDF
-mapping then runs once over all frames, so blank node numbering, spans and
-triples are exactly those of the serial parse.
+(manchester.py) parses the header, then forks. The child takes the frames
+from a frame line about `CHILD_SHARE` from the end, the parent the ones
+before it, each with the same LALR parser starting at `frames` (as after an
+error). Then each part is mapped to RDF on its own core:
+
+1. child -> parent: did my part parse cleanly, and which entities do its
+   frames declare (the mapping tells object from data properties by them);
+2. parent -> child: the same for the parent's part;
+3. each maps its own frames knowing both parts' declarations; the child
+   sends its triples, spans and diagnostics, and the parent puts them where
+   the serial mapping would have put them: the declaration triples of the
+   child's part after the parent's, its frames' triples at the end; the span
+   of an entity is its first frame's, else its first mention's, in file
+   order. Blank nodes are named by their frame's offset (owl_to_rdf.py), so
+   the child names them as the whole-file mapping does.
 
 The split is at a line that starts with a frame keyword. That is a frame
 boundary unless it lies inside a multi-line string literal, and then the
 first part ends inside an unterminated string and fails. So the result is
 used only if every part parsed with no diagnostic at all (no error, no
-missing-comma warning, no ill-typed literal); otherwise, or if anything
-about the fork fails, it is thrown away and the file is parsed serially,
-which reports exactly what it always did.
+missing-comma warning, no ill-typed literal) and no symmetric axiom of the
+child's part repeats one of the parent's (the serial mapping writes such an
+axiom once); otherwise, or if anything about the fork fails, it is thrown
+away and the file is parsed serially, which reports exactly what it always
+did.
 """
 from __future__ import annotations
 
@@ -22,13 +33,15 @@ import io
 import os
 import pickle
 import re
+import struct
 
-from lark import Token
+from rdflib import BNode, URIRef
 
-from .manchester_frames import FRAME_KEYWORDS
+from ..diagnostics import Span
+from .manchester_frames import FRAME_KEYWORDS, make_span
 
-MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the pickling cost more than they save
-CHILD_SHARE = 0.35    # the child also pickles its frames (half as long as parsing them): 35% balances best
+MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
+CHILD_SHARE = 0.45    # the child also packs its result (the parent unpacks it): 45% balances best
 
 _FRAME_LINE = re.compile(r"^(?=(?:%s):)" % "|".join(FRAME_KEYWORDS), re.M)
 
@@ -56,65 +69,179 @@ def split_points(text: str) -> tuple[int, int] | None:
     return first.start(), second.start()
 
 
-def _token(type_, value, start_pos, line, column, end_line, end_column, end_pos):
-    token = str.__new__(Token, value)
-    token.type, token.value, token.start_pos, token.line, token.column = type_, value, start_pos, line, column
-    token.end_line, token.end_column, token.end_pos = end_line, end_column, end_pos
-    return token
+# ------------------------------------------------------------ the messages
+
+# Terms travel as their text and are rebuilt without rdflib's validation;
+# an IRI the parent already has becomes the parent's own object (dict
+# look-ups then find it by identity, without rdflib's Python-level __eq__).
+_INTERN: dict[str, URIRef] = {}
 
 
-def _reduce_token(t: Token):
-    # lark's own __reduce__ drops the end positions, which spans need
-    return _token, (t.type, t.value, t.start_pos, t.line, t.column, t.end_line, t.end_column, t.end_pos)
+def _uri(iri: str) -> URIRef:
+    node = _INTERN.get(iri)
+    if node is None:
+        node = _INTERN[iri] = str.__new__(URIRef, iri)
+    return node
 
 
-def fork_part(parse_part, doc, begin: int, end: int):
-    """Start parsing text[begin:end] in a child process. Returns a handle for
-    `join`, or None if no child could be started."""
+def _bnode(label: str) -> BNode:
+    return str.__new__(BNode, label)
+
+
+def _span(path: str, line: int, col: int, end_line: int, end_col: int) -> Span:
+    return make_span(path, line, col, end_line, end_col)
+
+
+_REDUCERS = {
+    URIRef: lambda node: (_uri, (str(node),)),
+    BNode: lambda node: (_bnode, (str(node),)),
+    Span: lambda s: (_span, (s.path, s.line, s.col, s.end_line, s.end_col)),
+}
+
+
+def _send(fd: int, message) -> None:
+    buf = io.BytesIO()
+    buf.write(b"\0" * 8)
+    pickler = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
+    pickler.dispatch_table = _REDUCERS
+    pickler.dump(message)
+    data = buf.getbuffer()
+    data[:8] = struct.pack("<Q", len(data) - 8)
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _receive(fd: int):
+    """The next message, or None if the other side is gone or it is broken."""
     try:
-        read_fd, write_fd = os.pipe()
+        head = _read(fd, 8)
+        if head is None:
+            return None
+        body = _read(fd, struct.unpack("<Q", head)[0])
+        return None if body is None else pickle.loads(body)
+    except Exception:  # a truncated or broken message: parse serially instead
+        return None
+
+
+def _read(fd: int, size: int) -> bytes | None:
+    chunks, left = [], size
+    while left:
+        chunk = os.read(fd, min(left, 1 << 20))
+        if not chunk:
+            return None
+        chunks.append(chunk)
+        left -= len(chunk)
+    return b"".join(chunks)
+
+
+# ------------------------------------------------------------- the child
+
+class Child:
+    """The child process and its two pipes."""
+
+    def __init__(self, pid: int, inbox: int, outbox: int):
+        self.pid, self.inbox, self.outbox = pid, inbox, outbox
+
+    def declarations(self):
+        """(parsed cleanly, its declarations) or None."""
+        return _receive(self.inbox)
+
+    def go(self, ok: bool, kinds) -> None:
+        """Tell the child whether to map its part, with our declarations."""
+        try:
+            _send(self.outbox, (ok, kinds))
+        except OSError:
+            pass
+
+    def result(self):
+        """The child's mapped part, or None."""
+        return _receive(self.inbox)
+
+    def close(self) -> None:
+        for fd in (self.inbox, self.outbox):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        os.waitpid(self.pid, 0)
+
+
+def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | None:
+    """Start parsing and mapping text[begin:end] in a child process, or
+    None if no child could be started."""
+    from .owl_to_rdf import declared_kinds, map_part
+
+    try:
+        up_read, up_write = os.pipe()
+        down_read, down_write = os.pipe()
     except OSError:
         return None
     try:
         pid = os.fork()
     except OSError:
-        os.close(read_fd)
-        os.close(write_fd)
+        for fd in (up_read, up_write, down_read, down_write):
+            os.close(fd)
         return None
-    if pid == 0:  # the child: parse, send the frames, leave without cleanup
+    if pid == 0:  # the child: parse, agree, map, send, leave without cleanup
         status = 1
         try:
-            os.close(read_fd)
+            os.close(up_read)
+            os.close(down_write)
             mentioned = len(doc.first_mention)
-            shown = len(doc.reporter.diagnostics)
-            ok = parse_part(doc, "frames", begin, end) and len(doc.reporter.diagnostics) == shown
-            result = (doc.frames, list(doc.first_mention.items())[mentioned:], list(doc.anonymous.items())) \
-                if ok else None
-            buf = io.BytesIO()
-            pickler = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
-            pickler.dispatch_table = {Token: _reduce_token}
-            pickler.dump(result)
-            with os.fdopen(write_fd, "wb") as out:
-                out.write(buf.getbuffer())
+            diagnostics = doc.reporter.diagnostics
+            shown = len(diagnostics)
+            ok = parse_part(doc, "frames", begin, end) and len(diagnostics) == shown
+            _send(up_write, (ok, declared_kinds(doc) if ok else None))
+            reply = _receive(down_read) if ok else None
+            if reply is not None and reply[0]:
+                mentions = list(doc.first_mention.items())[mentioned:]
+                mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions)
+                triples = mapper.triples
+                cut = mapper.declarations_end
+                framed = {k: v for k, v in mapper.spans.items() if k in mapper.framed}
+                others = {k: v for k, v in mapper.spans.items() if k not in mapper.framed}
+                _send(up_write, (triples[:cut], triples[cut:], framed, others, list(mapper.seen),
+                                 diagnostics[shown:]))
             status = 0
         finally:
             os._exit(status)
-    os.close(write_fd)
-    return pid, read_fd
+    os.close(up_write)
+    os.close(down_read)
+    return Child(pid, up_read, down_write)
 
 
-def join(handle):
-    """The child's (frames, new first mentions, anonymous individuals), or
-    None if it failed."""
-    pid, read_fd = handle
-    try:
-        with os.fdopen(read_fd, "rb") as f:
-            data = f.read()
-    finally:
-        _, status = os.waitpid(pid, 0)
-    if status != 0 or not data:
-        return None
-    try:
-        return pickle.loads(data)
-    except Exception:  # a truncated or broken message: parse serially instead
-        return None
+def merge(mapper, result, reporter) -> list | None:
+    """Put the child's part into the parent's `mapper` (triples, spans) and
+    its diagnostics into `reporter`. Returns the file's triples in the serial
+    mapping's order, or None if the parts cannot be put together exactly."""
+    declarations, frames, framed, others, seen, diagnostics = result
+    mine = mapper.seen
+    for s, p, o, key in seen:
+        if (o, p, s, key) in mine or (s, p, o, key) in mine:
+            return None  # written in both parts: the serial mapping keeps only the first
+    spans = mapper.spans
+    for node, span in others.items():
+        if node not in spans:
+            spans[node] = span
+    mine_framed = mapper.framed
+    for node, span in framed.items():
+        if node not in mine_framed:
+            spans[node] = span
+    reporter.diagnostics.extend(diagnostics)
+    triples = mapper.triples
+    cut = mapper.declarations_end
+    return triples[:cut] + declarations + triples[cut:] + frames
+
+
+def prepare_intern(doc) -> None:
+    """Let the child's IRIs become the parent's objects where it has them."""
+    from . import owl_to_rdf
+
+    _INTERN.clear()
+    for node in doc.first_mention:
+        if type(node) is URIRef:
+            _INTERN[str(node)] = node
+    for value in vars(owl_to_rdf).values():
+        if type(value) is URIRef:
+            _INTERN[str(value)] = value

@@ -122,30 +122,68 @@ def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
     return graph, spans
 
 
+def trusted_uri(iri: str) -> URIRef:
+    """`URIRef(iri)` for an IRI that already was one (sent from another
+    process): without rdflib's validation, which costs a microsecond."""
+    return str.__new__(URIRef, iri)
+
+
 def map_frames(doc, declared: dict) -> tuple[Graph, dict, list]:
     """The mapping without indexing: an empty graph with the file's prefixes
     bound, the spans, and the triples in the order added. `to_rdf` fills the
     graph with them; the front end may instead put them straight into the
     merged graph (imports.py) and fill the file's own graph only if asked."""
-    mapper = _Mapper(doc, declared)
-    mapper.run()
+    mapper = map_part(doc, declared)
     return mapper.graph, mapper.spans, mapper.triples
 
 
+def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None) -> "_Mapper":
+    """The mapping of `doc`'s frames, as a finished `_Mapper`: its `triples`,
+    `spans`, `framed`, `seen` and `declarations_end` are what the two-core
+    parse (manchester_split.py) puts together. Arguments as `_Mapper`'s."""
+    mapper = _Mapper(doc, declared, other_kinds, header, mentions)
+    mapper.run()
+    return mapper
+
+
+def declared_kinds(doc) -> list[tuple[str, str]]:
+    """(IRI, kind) of every entity a frame of `doc` declares: what the
+    mapping of the frames of another part of the same file needs to know
+    of these (manchester_split.py)."""
+    return [(str(subject[3]), KIND_OF_FRAME[kind]) for kind, _, _, subject, _ in doc.frames
+            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N"]
+
+
 class _Mapper:
-    def __init__(self, doc, declared: dict):
+    """The mapping of one document's frames. `other_kinds` are the entities
+    the frames of the rest of the file declare, when these frames are only a
+    part of it (manchester_split.py), as (IRI, kind) pairs; `header` is
+    False for a part that does not hold the file's header; `mentions`
+    replaces the document's first mentions (a part's own)."""
+
+    def __init__(self, doc, declared: dict, other_kinds=(), header: bool = True, mentions=None):
         self.doc = doc
+        self.with_header = header
+        self.mentions = mentions
         # SimpleMemory: rdflib's in-memory store without named-graph
         # bookkeeping, which adds a triple in less than half the time of the
         # default (context-aware) Memory store; a file's graph has no contexts.
         self.graph = Graph(store="SimpleMemory")
         self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
         self.spans: dict = {}
+        # Blank nodes are named by where they come from (the header, or the
+        # offset of their frame's keyword) and a count within it, so that a
+        # part of a file maps to the same nodes as the whole file.
+        self.tag = f"{doc.bnode_prefix}h"
         self.counter = 0
         self.kinds: dict[URIRef, set[str]] = {}
         for iri, kind in declared.items():
             self.kinds.setdefault(URIRef(str(iri)), set()).add(kind)
+        for iri, kind in other_kinds:
+            self.kinds.setdefault(trusted_uri(iri), set()).add(kind)
         self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
+        self.framed: set = set()  # entities whose span is their (first) frame's
+        self.declarations_end = 0  # len(triples) after the declarations pass
         for prefix, ns in sorted(doc.prefixes.items()):
             if not ns.startswith("urn:undefined-prefix:"):
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
@@ -153,7 +191,7 @@ class _Mapper:
     # ---------------------------------------------------------- utilities
     def bnode(self, span: Span | None) -> BNode:
         self.counter += 1
-        node = BNode(f"{self.doc.bnode_prefix}x{self.counter}")
+        node = BNode(f"{self.tag}{self.counter}")
         if span is not None:
             self.spans[node] = span
         return node
@@ -218,11 +256,12 @@ class _Mapper:
             if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
                 self.kinds.setdefault(subject[3], set()).add(KIND_OF_FRAME[kind])
                 declarations.append((kind, kw, anns, subject))
-        if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
+        if doc.ontology and self.with_header:  # imports and ontology annotations only come with `Ontology:`
             self.guarded(self.header, doc.ontology[2])
-        for uri, tok in doc.first_mention.items():
+        for uri, tok in (doc.first_mention.items() if self.mentions is None else self.mentions):
             self.spans[uri] = doc.span(tok)
-        framed: set = set()
+        framed = self.framed
+        prefix = doc.bnode_prefix
         for kind, kw, anns, subject in declarations:
             uri = subject[3]
             span = doc.node_span(subject)
@@ -230,11 +269,14 @@ class _Mapper:
                 framed.add(uri)
                 self.spans[uri] = span  # the frame, not a mention before it
             if not str(uri).startswith(RESERVED):
+                self.tag, self.counter = f"{prefix}d{kw.start_pos}_", 0
                 self.guarded(self.axiom, kw, uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
             if anns:
                 doc.warning("W0103", "annotations before a frame's subject (an annotated declaration) are an "
                             "OWL API extension", kw)
+        self.declarations_end = len(self.triples)
         for frame in doc.frames:
+            self.tag, self.counter = f"{prefix}x{frame[1].start_pos}_", 0
             self.guarded(getattr(self, "frame_" + frame[0]), frame[1], *frame[1:])
 
     def guarded(self, fn, where, *args) -> None:

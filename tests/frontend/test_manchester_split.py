@@ -101,3 +101,40 @@ def test_missing_commas_warn_the_same_on_two_cores(monkeypatch):
 def test_conformance_fixtures_parse_the_same_on_two_cores(name, corpus, monkeypatch):
     path = corpus / "manchester" / "horned-owl" / "src" / "ont" / "owl-manchester" / f"{name}.omn"
     _same(path.read_text(encoding="utf-8"), monkeypatch)
+
+
+def _filler(n: int, letter: str = "C") -> str:
+    return "".join(f"Class: {letter}{i}\n    SubClassOf: D{i}\n" for i in range(n))
+
+
+def test_a_declaration_in_the_other_part_decides_object_or_data(monkeypatch):
+    # `d` is declared a data property only at the end: the restriction at
+    # the start is a data restriction all the same (owl:onDataRange)
+    text = HEADER + "Class: A\n    SubClassOf: d min 1 :Foo\n" + _filler(150) + "DataProperty: d\n"
+    forks = _same(text, monkeypatch)
+    assert forks
+    triples = _parse(text, split=True, monkeypatch=monkeypatch)[0]
+    assert any(str(p).endswith("#onDataRange") for _, p, _ in triples)
+
+
+def test_an_entity_mentioned_first_and_framed_later_is_located_at_its_frame(monkeypatch):
+    text = HEADER + "Class: A\n    SubClassOf: Later\n" + _filler(150) + "Class: Later\n    SubClassOf: Z\n"
+    _same(text, monkeypatch)
+    spans = _parse(text, split=True, monkeypatch=monkeypatch)[1]
+    later = next(k for k in spans if str(k).endswith("#Later"))
+    assert spans[later].line == text.count("\n", 0, text.index("Class: Later")) + 1
+
+
+def test_a_symmetric_axiom_written_in_both_parts_is_one_axiom(monkeypatch):
+    text = HEADER + "Class: A\n    DisjointWith: B\n" + _filler(150) + "Class: B\n    DisjointWith: A\n"
+    forks = _same(text, monkeypatch)
+    assert forks
+    triples = _parse(text, split=True, monkeypatch=monkeypatch)[0]
+    assert sum(str(p).endswith("#disjointWith") for _, p, _ in triples) == 1
+
+
+def test_mapping_errors_in_the_child_part_are_reported_as_serially(monkeypatch):
+    text = HEADER + "DataProperty: d\n" + _filler(150) + "Individual: i\n    Facts: d j\n" + _filler(5, "E")
+    serial = _parse(text, split=False, monkeypatch=monkeypatch)
+    assert [d[1] for d in serial[2]] == ["E0106"]
+    assert _same(text, monkeypatch)
