@@ -37,7 +37,6 @@ import struct
 
 from rdflib import BNode, URIRef
 
-from ..diagnostics import Span
 from .manchester_frames import FRAME_KEYWORDS, make_span
 
 MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
@@ -88,15 +87,28 @@ def _bnode(label: str) -> BNode:
     return str.__new__(BNode, label)
 
 
-def _span(path: str, line: int, col: int, end_line: int, end_col: int) -> Span:
-    return make_span(path, line, col, end_line, end_col)
-
-
 _REDUCERS = {
     URIRef: lambda node: (_uri, (str(node),)),
     BNode: lambda node: (_bnode, (str(node),)),
-    Span: lambda s: (_span, (s.path, s.line, s.col, s.end_line, s.end_col)),
 }
+
+
+def _pack_spans(spans: dict) -> tuple[list, list]:
+    """Spans as their keys and a flat list of numbers, four per span: a
+    list of ints pickles at C speed, a Span object costs a Python call at
+    each end. (All of them are in the one file being parsed.)"""
+    numbers: list[int] = []
+    add = numbers.extend
+    for span in spans.values():
+        add((span.line, span.col, span.end_line, span.end_col))
+    return list(spans), numbers
+
+
+def _unpack_spans(path: str, keys: list, numbers: list, keep) -> None:
+    """`keep(key, span)` for each packed span, in order."""
+    it = iter(numbers)
+    for key, line, col, end_line, end_col in zip(keys, it, it, it, it):
+        keep(key, make_span(path, line, col, end_line, end_col))
 
 
 def _send(fd: int, message) -> None:
@@ -201,8 +213,8 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
                 cut = mapper.declarations_end
                 framed = {k: v for k, v in mapper.spans.items() if k in mapper.framed}
                 others = {k: v for k, v in mapper.spans.items() if k not in mapper.framed}
-                _send(up_write, (triples[:cut], triples[cut:], framed, others, list(mapper.seen),
-                                 diagnostics[shown:]))
+                _send(up_write, (triples[:cut], triples[cut:], _pack_spans(framed), _pack_spans(others),
+                                 list(mapper.seen), diagnostics[shown:]))
             status = 0
         finally:
             os._exit(status)
@@ -220,14 +232,18 @@ def merge(mapper, result, reporter) -> list | None:
     for s, p, o, key in seen:
         if (o, p, s, key) in mine or (s, p, o, key) in mine:
             return None  # written in both parts: the serial mapping keeps only the first
-    spans = mapper.spans
-    for node, span in others.items():
+    spans, path = mapper.spans, mapper.doc.path
+
+    def unless_known(node, span):
         if node not in spans:
             spans[node] = span
-    mine_framed = mapper.framed
-    for node, span in framed.items():
-        if node not in mine_framed:
+
+    def unless_framed(node, span, mine=mapper.framed):
+        if node not in mine:
             spans[node] = span
+
+    _unpack_spans(path, *others, unless_known)
+    _unpack_spans(path, *framed, unless_framed)
     reporter.diagnostics.extend(diagnostics)
     triples = mapper.triples
     cut = mapper.declarations_end
