@@ -22,14 +22,18 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
 from ..diagnostics import Span
+from .manchester_frames import FRAME_KEYWORDS, make_span
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
+XSD_NS = str(XSD)
 BUILTIN_DATATYPES = {RDFS.Literal, RDF.PlainLiteral, RDF.XMLLiteral, RDF.langString, RDF.HTML, OWL.real,
                      OWL.rational}
 DECLARATION_TYPES = {
     "Class": OWL.Class, "ObjectProperty": OWL.ObjectProperty, "DataProperty": OWL.DatatypeProperty,
     "AnnotationProperty": OWL.AnnotationProperty, "Datatype": RDFS.Datatype, "Individual": OWL.NamedIndividual,
 }
+SINGLE_KINDS = {kind: frozenset((kind,)) for kind in ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty",
+                                                    "Datatype", "NamedIndividual")}
 KIND_OF_FRAME = {"Class": "Class", "ObjectProperty": "ObjectProperty", "DataProperty": "DataProperty",
                  "AnnotationProperty": "AnnotationProperty", "Datatype": "Datatype", "Individual": "NamedIndividual"}
 CHARACTERISTICS = {
@@ -49,6 +53,9 @@ RESTRICTION_VALUE = {"some": OWL.someValuesFrom, "only": OWL.allValuesFrom}
 CARDINALITY = {"min": (OWL.minCardinality, OWL.minQualifiedCardinality),
                "max": (OWL.maxCardinality, OWL.maxQualifiedCardinality),
                "exactly": (OWL.cardinality, OWL.qualifiedCardinality)}
+CLASS_AXIOMS = {"SubClassOf": RDFS.subClassOf, "EquivalentTo": OWL.equivalentClass, "DisjointWith": OWL.disjointWith}
+PROPERTY_AXIOMS = {"SubPropertyOf": RDFS.subPropertyOf, "EquivalentTo": OWL.equivalentProperty,
+                   "DisjointWith": OWL.propertyDisjointWith, "InverseOf": OWL.inverseOf}
 SYMMETRIC = {OWL.equivalentClass, OWL.disjointWith, OWL.equivalentProperty, OWL.propertyDisjointWith,
              OWL.sameAs, OWL.differentFrom, OWL.inverseOf}
 
@@ -133,33 +140,61 @@ def map_frames(doc, declared: dict) -> tuple[Graph, dict, list]:
 
 
 class _Mapper:
+    """One file's frames to triples and spans.
+
+    A 10 MB file has some 50,000 frames, 450,000 triples and 390,000 spans,
+    so the hot paths (a named class or individual, a restriction, a fact)
+    avoid Python-level work that does not change the result: spans are made
+    in one call and once per place, a named class needs no call of `expr`,
+    an axiom's triple is one tuple for the list and the span key, property
+    kinds are looked up once per property."""
+
     def __init__(self, doc, declared: dict):
         self.doc = doc
+        self.path, self.bnode_prefix = doc.path, doc.bnode_prefix
         # SimpleMemory: rdflib's in-memory store without named-graph
         # bookkeeping, which adds a triple in less than half the time of the
         # default (context-aware) Memory store; a file's graph has no contexts.
         self.graph = Graph(store="SimpleMemory")
         self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
+        self.append = self.triples.append
         self.spans: dict = {}
         self.counter = 0
-        self.kinds: dict[URIRef, set[str]] = {}
+        self.kinds: dict[URIRef, frozenset[str]] = {}
         for iri, kind in declared.items():
-            self.kinds.setdefault(URIRef(str(iri)), set()).add(kind)
+            self.declare_kind(URIRef(str(iri)), kind)
+        self.property_kinds: dict = {}  # kind(), memoised: asked per fact and restriction, of few properties
         self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
+        self.frame_handlers = {kind: getattr(self, "frame_" + kind) for kind in FRAME_KEYWORDS}
+        self.expr_handlers = {"and": self.boolean, "or": self.boolean, "not": self.complement,
+                              "oneof": self.one_of, "facets": self.facets}
         for prefix, ns in sorted(doc.prefixes.items()):
             if not ns.startswith("urn:undefined-prefix:"):
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
 
     # ---------------------------------------------------------- utilities
+    def span(self, first, last=None) -> Span:
+        """`doc.span(first, last)`, in one call instead of two."""
+        if last is None:
+            last = first
+        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+
+    def node_span(self, node) -> Span:
+        """`doc.node_span(node)`, in one call instead of three."""
+        first, last = node[1], node[2]
+        if last is None:
+            last = first
+        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+
     def bnode(self, span: Span | None) -> BNode:
         self.counter += 1
-        node = BNode(f"{self.doc.bnode_prefix}x{self.counter}")
+        node = BNode(f"{self.bnode_prefix}x{self.counter}")
         if span is not None:
             self.spans[node] = span
         return node
 
     def add(self, s, p, o) -> None:
-        self.triples.append((s, p, o))
+        self.append((s, p, o))
 
     def rdf_list(self, items: list, span: Span | None) -> Node:
         head: Node = RDF_nil
@@ -176,8 +211,9 @@ class _Mapper:
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
             self.seen.add((s, p, o, key))
-        self.add(s, p, o)
-        self.spans.setdefault((s, p, o), span)
+        triple = (s, p, o)  # one tuple for the list and the span's key
+        self.append(triple)
+        self.spans.setdefault(triple, span)
         if anns:
             x = self.bnode(span)
             self.add(x, RDF_type, OWL_Axiom)
@@ -193,66 +229,108 @@ class _Mapper:
             value = target[3]
             self.add(subject, prop[3], value)
             if nested:
-                y = self.bnode(self.doc.node_span(prop))
+                y = self.bnode(self.node_span(prop))
                 self.add(y, RDF_type, OWL_Annotation)
                 self.add(y, OWL_annotatedSource, subject)
                 self.add(y, OWL_annotatedProperty, prop[3])
                 self.add(y, OWL_annotatedTarget, value)
                 self.annotate(y, nested)
 
+    def declare_kind(self, uri, kind: str) -> None:
+        """Note that `uri` is declared a `kind`. The sets are shared (one per
+        kind, not one per entity) until an entity is declared twice."""
+        kinds = self.kinds.get(uri)
+        if kinds is None:
+            self.kinds[uri] = SINGLE_KINDS.get(kind) or frozenset((kind,))
+        elif kind not in kinds:
+            self.kinds[uri] = kinds | {kind}
+
     def kind(self, uri) -> str | None:
+        """The property kind of `uri`, if declared. Kinds are complete once
+        the declaration pass has run, before anything asks."""
+        try:
+            return self.property_kinds[uri]
+        except KeyError:
+            pass
         kinds = self.kinds.get(uri, ())
-        for k in ("ObjectProperty", "DataProperty", "AnnotationProperty"):
-            if k in kinds:
-                return k
-        return None
+        found = next((k for k in ("ObjectProperty", "DataProperty", "AnnotationProperty") if k in kinds), None)
+        self.property_kinds[uri] = found
+        return found
 
     def is_datatype(self, uri) -> bool:
-        return uri in BUILTIN_DATATYPES or str(uri).startswith(str(XSD)) or "Datatype" in self.kinds.get(uri, ())
+        # str.startswith: rdflib's own URIRef.startswith copies both strings first
+        return uri in BUILTIN_DATATYPES or str.startswith(uri, XSD_NS) or "Datatype" in self.kinds.get(uri, ())
 
     # ------------------------------------------------------------- passes
     def run(self) -> None:
         doc = self.doc
-        declarations = []
-        for kind, kw, anns, subject, _ in doc.frames:
-            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
-                self.kinds.setdefault(subject[3], set()).add(KIND_OF_FRAME[kind])
-                declarations.append((kind, kw, anns, subject))
+        declarations = self.declare()
         if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
-            self.guarded(self.header, doc.ontology[2])
-        for uri, tok in doc.first_mention.items():
-            self.spans[uri] = doc.span(tok)
-        framed: set = set()
-        for kind, kw, anns, subject in declarations:
-            uri = subject[3]
-            span = doc.node_span(subject)
-            if uri not in framed:
-                framed.add(uri)
-                self.spans[uri] = span  # the frame, not a mention before it
-            if not str(uri).startswith(RESERVED):
-                self.guarded(self.axiom, kw, uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
-            if anns:
-                doc.warning("W0103", "annotations before a frame's subject (an annotated declaration) are an "
-                            "OWL API extension", kw)
-        for frame in doc.frames:
-            self.guarded(getattr(self, "frame_" + frame[0]), frame[1], *frame[1:])
+            try:
+                self.header()
+            except (RecursionError, TooDeep):
+                self.too_deep(doc.ontology[2])
+        self.declaration_axioms(declarations, self.entity_spans(declarations))
+        handlers = self.frame_handlers
+        for kind, kw, anns, subject, sections in doc.frames:
+            try:
+                handlers[kind](kw, anns, subject, sections)
+            except (RecursionError, TooDeep):
+                self.too_deep(kw)
 
-    def guarded(self, fn, where, *args) -> None:
-        """Run one translation step; nesting too deep for Python's stack
-        (expressions, annotations on annotations) becomes a diagnostic."""
-        try:
-            fn(*args)
-        except (RecursionError, TooDeep):
-            self.doc.error("E0108", "expression nests too deeply to translate", where)
+    def declare(self) -> list:
+        """The declaration pass: every frame with a named subject declares
+        it. Returns (kind, keyword, annotations, subject, the subject's span)
+        for each such frame, in order."""
+        declarations = []
+        for kind, kw, anns, subject, _ in self.doc.frames:
+            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
+                self.declare_kind(subject[3], KIND_OF_FRAME[kind])
+                declarations.append((kind, kw, anns, subject, self.node_span(subject)))
+        return declarations
+
+    def entity_spans(self, declarations: list) -> dict:
+        """Each entity's span: its first frame, else its first mention.
+        Returns entity -> its first frame's span (a frame's span is not made
+        twice, nor a mention's span that the frame's replaces)."""
+        first_frames: dict = {}
+        for _, _, _, subject, span in declarations:
+            first_frames.setdefault(subject[3], span)
+        spans, framed = self.spans, first_frames.get
+        for uri, tok in self.doc.first_mention.items():
+            span = framed(uri)
+            spans[uri] = span if span is not None else self.span(tok)
+        return first_frames
+
+    def declaration_axioms(self, declarations: list, first_frames: dict) -> None:
+        """The declaration triples (none for the built-in vocabularies)."""
+        for kind, kw, anns, subject, span in declarations:
+            uri = subject[3]
+            if first_frames[uri] is span:
+                self.spans[uri] = span  # (already so, unless the entity had no recorded mention)
+            if not str.startswith(uri, RESERVED):
+                try:
+                    self.axiom(uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
+                except (RecursionError, TooDeep):
+                    self.too_deep(kw)
+            if anns:
+                self.doc.warning("W0103", "annotations before a frame's subject (an annotated declaration) are an "
+                                 "OWL API extension", kw)
+
+    def too_deep(self, where) -> None:
+        """Each translation step (the header, a declaration, a frame) is run
+        so that nesting too deep for Python's stack (expressions, annotations
+        on annotations) becomes this diagnostic and the next step goes on."""
+        self.doc.error("E0108", "expression nests too deeply to translate", where)
 
     def header(self) -> None:
         doc = self.doc
         onto = None
         if doc.ontology:
             iri, version, kw = doc.ontology
-            onto = iri[3] if iri else self.bnode(doc.span(kw))
+            onto = iri[3] if iri else self.bnode(self.span(kw))
             self.add(onto, RDF_type, OWL_Ontology)
-            self.spans.setdefault(onto, doc.span(kw, iri[2] if iri else kw))
+            self.spans.setdefault(onto, self.span(kw, iri[2] if iri else kw))
             if version:
                 self.add(onto, OWL_versionIRI, version[3])
         if (doc.imports or doc.ontology_annotations) and onto is None:
@@ -271,21 +349,21 @@ class _Mapper:
             doc.warning("W0102", "a class expression as the subject of `Class:` (a general class axiom) is an "
                         "OWL API extension", subject[1], subject[2])
         for kw_tok, section, sec_anns, items in sections:
-            if section == "Annotations":
+            p = CLASS_AXIOMS.get(section)
+            if p is not None:
+                for item_anns, d in items:
+                    span = self.node_span(d)
+                    self.axiom(self.ce(subject), p, self.ce(d, span), item_anns, span)
+            elif section == "Annotations":
                 if self.need_named(subject, kw_tok):
                     self.annotation_assertions(subject[3], items)
-            elif section in ("SubClassOf", "EquivalentTo", "DisjointWith"):
-                p = {"SubClassOf": RDFS_subClassOf, "EquivalentTo": OWL_equivalentClass,
-                     "DisjointWith": OWL_disjointWith}[section]
-                for item_anns, d in items:
-                    self.axiom(self.ce(subject), p, self.ce(d), item_anns, doc.node_span(d))
             elif section == "DisjointUnionOf":
                 if self.need_named(subject, kw_tok) and self.need_two(items, kw_tok):
-                    span = doc.span(kw_tok, items[-1][2])
+                    span = self.span(kw_tok, items[-1][2])
                     self.axiom(subject[3], OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
                                sec_anns, span)
             elif section == "HasKey":
-                span = doc.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1][2])
                 # the mapping lists object properties first, then data properties
                 ordered = ([p for p in items if p[0] == "inv" or self.kind(p[3]) != "DataProperty"]
                            + [p for p in items if p[0] == "N" and self.kind(p[3]) == "DataProperty"])
@@ -319,21 +397,20 @@ class _Mapper:
                         target = self.dr(d)
                     else:
                         target = self.ce(d)
-                    self.axiom(self.pe(subject), p, target, item_anns, doc.node_span(d))
+                    self.axiom(self.pe(subject), p, target, item_anns, self.node_span(d))
             elif section == "Characteristics":
                 for item_anns, tok in items:
                     name = str(tok)
                     if kind == "DataProperty" and name != "Functional":
                         doc.error("E0105", f"a data property can only be Functional, not {name}", tok)
                         continue
-                    self.axiom(self.pe(subject), RDF_type, CHARACTERISTICS[name], item_anns, doc.span(tok))
-            elif section in ("SubPropertyOf", "EquivalentTo", "DisjointWith", "InverseOf"):
-                p = {"SubPropertyOf": RDFS_subPropertyOf, "EquivalentTo": OWL_equivalentProperty,
-                     "DisjointWith": OWL_propertyDisjointWith, "InverseOf": OWL_inverseOf}[section]
+                    self.axiom(self.pe(subject), RDF_type, CHARACTERISTICS[name], item_anns, self.span(tok))
+            elif section in PROPERTY_AXIOMS:
+                p = PROPERTY_AXIOMS[section]
                 for item_anns, q in items:
-                    self.axiom(self.pe(subject), p, self.pe(q), item_anns, doc.node_span(q))
+                    self.axiom(self.pe(subject), p, self.pe(q), item_anns, self.node_span(q))
             elif section == "SubPropertyChain":
-                span = doc.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1][2])
                 self.axiom(self.pe(subject), OWL_propertyChainAxiom,
                            self.rdf_list([self.pe(q) for q in items], span), sec_anns, span)
 
@@ -344,35 +421,35 @@ class _Mapper:
         self.frame_ObjectProperty(kw, anns, subject, sections, kind="AnnotationProperty")
 
     def frame_Individual(self, kw, anns, subject, sections) -> None:
-        doc = self.doc
         a = subject[3]
         for kw_tok, section, sec_anns, items in sections:
-            if section == "Annotations":
-                self.annotation_assertions(a, items)
-            elif section == "Types":
+            if section == "Types":
                 for item_anns, d in items:
-                    self.axiom(a, RDF_type, self.ce(d), item_anns, doc.node_span(d))
+                    span = self.node_span(d)
+                    self.axiom(a, RDF_type, self.ce(d, span), item_anns, span)
             elif section == "Facts":
                 for _, negative, prop, value, item_anns in items:
                     self.fact(a, negative, prop, value, item_anns)
+            elif section == "Annotations":
+                self.annotation_assertions(a, items)
             elif section in ("SameAs", "DifferentFrom"):
                 p = OWL_sameAs if section == "SameAs" else OWL_differentFrom
                 for item_anns, b in items:
-                    self.axiom(a, p, b[3], item_anns, doc.node_span(b))
+                    self.axiom(a, p, b[3], item_anns, self.node_span(b))
 
     def fact(self, a, negative: bool, prop, value, anns: list) -> None:
-        doc = self.doc
-        span = doc.span(prop[1], value[2])
         p = prop[3]
         is_literal = value[0] == "L"
         kind = self.kind(p)
         if kind == "DataProperty" and not is_literal:
-            doc.error("E0106", f"'{prop[1]}' is a data property: its value must be a literal", value[1], value[2])
+            self.doc.error("E0106", f"'{prop[1]}' is a data property: its value must be a literal",
+                           value[1], value[2])
             return
         if kind == "ObjectProperty" and is_literal:
-            doc.error("E0106", f"'{prop[1]}' is an object property: its value must be an individual",
-                      value[1], value[2])
+            self.doc.error("E0106", f"'{prop[1]}' is an object property: its value must be an individual",
+                           value[1], value[2])
             return
+        span = self.span(prop[1], value[2])
         if not negative:
             self.axiom(a, p, value[3], anns, span)
             return
@@ -389,12 +466,12 @@ class _Mapper:
                 self.annotation_assertions(subject[3], items)
             else:
                 for item_anns, d in items:
-                    self.axiom(subject[3], OWL_equivalentClass, self.dr(d), item_anns, self.doc.node_span(d))
+                    self.axiom(subject[3], OWL_equivalentClass, self.dr(d), item_anns, self.node_span(d))
 
     def frame_EquivalentClasses(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for c, d in zip(items, items[1:]):
-                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.doc.span(kw, d[2]))
+                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.span(kw, d[2]))
 
     def frame_DisjointClasses(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.ce, OWL_disjointWith, OWL_AllDisjointClasses)
@@ -402,7 +479,7 @@ class _Mapper:
     def frame_EquivalentProperties(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for p, q in zip(items, items[1:]):
-                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.doc.span(kw, q[2]))
+                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.span(kw, q[2]))
 
     def frame_DisjointProperties(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.pe, OWL_propertyDisjointWith, OWL_AllDisjointProperties)
@@ -410,7 +487,7 @@ class _Mapper:
     def frame_SameIndividual(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for a, b in zip(items, items[1:]):
-                self.axiom(a[3], OWL_sameAs, b[3], anns, self.doc.span(kw, b[2]))
+                self.axiom(a[3], OWL_sameAs, b[3], anns, self.span(kw, b[2]))
 
     def frame_DifferentIndividuals(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, lambda n: n[3], OWL_differentFrom, OWL_AllDifferent)
@@ -419,7 +496,7 @@ class _Mapper:
         """Two members: one triple; more: an owl:All... node with owl:members."""
         if not self.need_two(items, kw):
             return
-        span = self.doc.span(kw, items[-1][2])
+        span = self.span(kw, items[-1][2])
         if len(items) == 2:
             self.axiom(translate(items[0]), binary, translate(items[1]), anns, span)
             return
@@ -430,7 +507,7 @@ class _Mapper:
 
     def annotation_assertions(self, subject, items) -> None:
         for _, prop, target, nested in items:
-            self.axiom(subject, prop[3], target[3], nested, self.doc.span(prop[1], target[2]))
+            self.axiom(subject, prop[3], target[3], nested, self.span(prop[1], target[2]))
 
     def need_named(self, subject, kw_tok) -> bool:
         if subject[0] in ("N", "B"):
@@ -448,18 +525,19 @@ class _Mapper:
     def pe(self, node) -> Node:
         """An object/data/annotation property expression."""
         if node[0] == "inv":
-            x = self.bnode(self.doc.node_span(node))
+            x = self.bnode(self.node_span(node))
             self.add(x, OWL_inverseOf, node[3][3])
             return x
         return node[3]
 
-    def ce(self, node, depth: int = 0) -> Node:
-        """A class expression (Table 13)."""
-        return self.expr(node, False, depth)
+    def ce(self, node, span: Span | None = None) -> Node:
+        """A class expression (Table 13); `span`: the node's, when the
+        caller has made it already."""
+        return node[3] if node[0] == "N" else self.expr(node, False, 0, span)
 
-    def dr(self, node, depth: int = 0) -> Node:
+    def dr(self, node) -> Node:
         """A data range (Table 12)."""
-        return self.expr(node, True, depth)
+        return self.expr(node, True, 0)
 
     def data_shaped(self, node, depth: int = 0) -> bool:
         """Does the expression look like a data range (literals, facets, datatypes)?"""
@@ -486,57 +564,69 @@ class _Mapper:
             return kind == "DataProperty"
         return filler is not None and self.data_shaped(filler)
 
-    def expr(self, node, data: bool, depth: int) -> Node:
+    def expr(self, node, data: bool, depth: int, span: Span | None = None) -> Node:
+        """A class expression or (`data`) a data range: a named one is its
+        IRI, any other a blank node (`span`: the node's, if made already)."""
         if depth > MAX_DEPTH:
             raise TooDeep()
-        tag = node[0]
-        if tag == "N":
+        if node[0] == "N":
             return node[3]
+        if span is None:
+            span = self.node_span(node)
+        # anything else the grammar builds is a restriction
+        return self.expr_handlers.get(node[0], self.restriction)(node, data, depth, span)
+
+    def boolean(self, node, data: bool, depth: int, span: Span) -> Node:
+        members = [self.expr(n, data, depth + 1) for n in node[3]]
+        x = self.bnode(span)
+        self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+        self.add(x, OWL_intersectionOf if node[0] == "and" else OWL_unionOf, self.rdf_list(members, span))
+        return x
+
+    def complement(self, node, data: bool, depth: int, span: Span) -> Node:
+        inner = self.expr(node[3], data, depth + 1)
+        x = self.bnode(span)
+        self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+        self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
+        return x
+
+    def one_of(self, node, data: bool, depth: int, span: Span) -> Node:
         doc = self.doc
-        span = doc.node_span(node)
-        if tag in ("and", "or"):
-            members = [self.expr(n, data, depth + 1) for n in node[3]]
-            x = self.bnode(span)
-            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-            self.add(x, OWL_intersectionOf if tag == "and" else OWL_unionOf, self.rdf_list(members, span))
-            return x
-        if tag == "not":
-            inner = self.expr(node[3], data, depth + 1)
-            x = self.bnode(span)
-            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-            self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
-            return x
-        if tag == "oneof":
-            items = node[3]
-            literals = [n for n in items if n[0] == "L"]
-            if literals and len(literals) != len(items):
-                doc.error("E0106", "a {...} enumeration mixes literals and individuals", node[1], node[2])
-            elif data and not literals:
-                doc.error("E0106", "a data range enumerates literals, not individuals", node[1], node[2])
-            elif not data and literals:
-                doc.error("E0106", "a class expression was expected here, not an enumeration of literals",
-                          node[1], node[2])
-            x = self.bnode(span)
-            self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-            self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
-            return x
-        if tag == "facets":
-            if not data:
-                doc.error("E0106", "a datatype restriction is a data range, not a class expression", node[1], node[2])
-            x = self.bnode(span)
-            self.add(x, RDF_type, RDFS_Datatype)
-            self.add(x, OWL_onDatatype, node[3][3])
-            restrictions = []
-            for facet, literal in node[4]:
-                y = self.bnode(doc.node_span(literal))
-                self.add(y, facet, literal[3])
-                restrictions.append(y)
-            self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
-            return x
-        # restrictions (Table 13): only in class expressions
+        items = node[3]
+        literals = [n for n in items if n[0] == "L"]
+        if literals and len(literals) != len(items):
+            doc.error("E0106", "a {...} enumeration mixes literals and individuals", node[1], node[2])
+        elif data and not literals:
+            doc.error("E0106", "a data range enumerates literals, not individuals", node[1], node[2])
+        elif not data and literals:
+            doc.error("E0106", "a class expression was expected here, not an enumeration of literals",
+                      node[1], node[2])
+        x = self.bnode(span)
+        self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
+        self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
+        return x
+
+    def facets(self, node, data: bool, depth: int, span: Span) -> Node:
+        if not data:
+            self.doc.error("E0106", "a datatype restriction is a data range, not a class expression",
+                           node[1], node[2])
+        x = self.bnode(span)
+        self.add(x, RDF_type, RDFS_Datatype)
+        self.add(x, OWL_onDatatype, node[3][3])
+        restrictions = []
+        for facet, literal in node[4]:
+            y = self.bnode(self.node_span(literal))
+            self.add(y, facet, literal[3])
+            restrictions.append(y)
+        self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
+        return x
+
+    def restriction(self, node, data: bool, depth: int, span: Span) -> Node:
+        """Table 13: only in class expressions."""
+        doc = self.doc
         if data:
             doc.error("E0106", "a restriction is a class expression, not a data range", node[1], node[2])
-        prop = node[3]
+        tag, prop = node[0], node[3]
         x = self.bnode(span)
         self.add(x, RDF_type, OWL_Restriction)
         self.add(x, OWL_onProperty, self.pe(prop))
@@ -583,36 +673,31 @@ def fill_store(store, triples: list) -> None:
 def fill_indexes(spo: dict, pos: dict, osp: dict, triples: list) -> None:
     """Add `triples`, in order, to three nested-dict indexes of the shape both
     of rdflib's in-memory stores keep (empty or not: keys already there keep
-    their place, new ones are appended, as `add` would)."""
-    spo_get, pos_get, osp_get = spo.get, pos.get, osp.get
-    for s, p, o in triples:
-        inner = spo_get(s)
+    their place, new ones are appended, as `add` would). One index at a
+    time: a pass touches only its own index's memory, some 10% faster than
+    updating all three per triple."""
+    _fill_index(spo, triples, 0, 1, 2)
+    _fill_index(pos, triples, 1, 2, 0)
+    _fill_index(osp, triples, 2, 0, 1)
+
+
+def _fill_index(index: dict, triples: list, i: int, j: int, k: int) -> None:
+    """`index[t[i]][t[j]][t[k]] = 1` for each triple `t`, creating the
+    inner dicts where missing (`dict.get`: most keys of a fresh graph are
+    new, and a KeyError per new key would cost more than the rest)."""
+    get = index.get
+    for t in triples:
+        a = t[i]
+        inner = get(a)
         if inner is None:
-            spo[s] = {p: {o: 1}}
+            index[a] = {t[j]: {t[k]: 1}}
+            continue
+        b = t[j]
+        leaf = inner.get(b)
+        if leaf is None:
+            inner[b] = {t[k]: 1}
         else:
-            leaf = inner.get(p)
-            if leaf is None:
-                inner[p] = {o: 1}
-            else:
-                leaf[o] = 1
-        inner = pos_get(p)
-        if inner is None:
-            pos[p] = {o: {s: 1}}
-        else:
-            leaf = inner.get(o)
-            if leaf is None:
-                inner[o] = {s: 1}
-            else:
-                leaf[s] = 1
-        inner = osp_get(o)
-        if inner is None:
-            osp[o] = {s: {p: 1}}
-        else:
-            leaf = inner.get(s)
-            if leaf is None:
-                inner[s] = {p: 1}
-            else:
-                leaf[p] = 1
+            leaf[t[k]] = 1
 
 
 def _annotation_key(anns: list) -> tuple:

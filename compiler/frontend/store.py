@@ -73,14 +73,7 @@ def _bulk_merge(target: Graph, source: Graph) -> bool:
                     have[b] = dict(leaf)
                 else:
                     existing.update(leaf)
-    triples = {(s, p, o) for s, po in sspo.items() for p, os in po.items() for o in os}
-    if not triples:
-        return True
-    context_triples.setdefault(None, set()).update(triples)
-    context_triples.setdefault(ctx, set()).update(triples)
-    all_contexts.add(target)
-    if store._Memory__defaultContexts is None:
-        store._Memory__defaultContexts = {ctx: False, None: False}
+    _one_context(target, ctx, {(s, p, o) for s, po in sspo.items() for p, os in po.items() for o in os})
     return True
 
 
@@ -108,15 +101,29 @@ def fill_memory(target: Graph, triples: list) -> bool:
     if set(context_triples) - {None, ctx}:
         return False
     fill_indexes(spo, pos, osp, triples)
+    _one_context(target, ctx, set(triples))
+    return True
+
+
+def _one_context(target: Graph, ctx: str, triples: set) -> None:
+    """rdflib's context bookkeeping for `triples` added to `target`, a graph
+    whose store holds no other context: each triple is in the default
+    context's set (None) and in the graph's (`ctx`), and triples in exactly
+    these contexts need no entry of their own (`__tripleContexts`). The two
+    sets must be distinct objects (`remove` takes a triple out of each), but
+    a store without triples yet takes `triples` itself as one of them."""
     if not triples:
-        return True
-    distinct = set(triples)
-    context_triples.setdefault(None, set()).update(distinct)
-    context_triples.setdefault(ctx, set()).update(distinct)
-    all_contexts.add(target)
+        return
+    store = target.store
+    context_triples = store._Memory__contextTriples
+    if context_triples.get(None) or context_triples.get(ctx):
+        context_triples.setdefault(None, set()).update(triples)
+        context_triples.setdefault(ctx, set()).update(triples)
+    else:
+        context_triples[None], context_triples[ctx] = triples, triples.copy()
+    store._Memory__all_contexts.add(target)
     if store._Memory__defaultContexts is None:
         store._Memory__defaultContexts = {ctx: False, None: False}
-    return True
 
 
 def subjects_of(graph: Graph, predicates) -> set:
