@@ -65,35 +65,20 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
         return names.get(iri) or local_name(iri)
 
     edges: list[tuple[int, int]] = []
-    by_edge: dict[tuple[int, int], list[Ordering]] = {}
+    stated: list[Ordering] = []  # the constraint of each edge
     for o in recipe.orderings:
-        where = o.span or recipe.span or fallback
-        cname = local_name(o.constraint)
-        if not o.before or not o.after:
-            missing = "occursBeforeInOrdering" if not o.before else "occursAfterInOrdering"
-            if not o.before and not o.after:
-                missing = "occursBeforeInOrdering and occursAfterInOrdering"
-            reporter.error("E0212", f"ordering constraint {cname} of {recipe.name} has no {missing}", where,
-                           notes=("a PartialOrdering-Strict needs one occursBeforeInOrdering and one "
-                                  "occursAfterInOrdering step",))
+        a, b = index.get(o.before), index.get(o.after)
+        if a is None or b is None or a == b:
+            _check_constraint(o, recipe, index, reporter, view, fallback, nm)
             continue
-        bad = False
-        for end in (o.before, o.after):
-            if end not in index:
-                bad = True
-                reporter.error("E0211", f"ordering constraint {cname} names {local_name(end)}, "
-                                        f"which is not a step of {recipe.name}", where,
-                               notes=_did_you_mean(end, recipe, view))
-        if bad:
-            continue
-        if o.before == o.after:
-            reporter.error("E0213", f"step {nm(o.before)} is ordered before itself by {cname}", where,
-                           notes=("a strict partial order is irreflexive",))
-            continue
-        e = (index[o.before], index[o.after])
-        edges.append(e)
-        by_edge.setdefault(e, []).append(o)
+        edges.append((a, b))
+        stated.append(o)
     cyc = order.cycles(len(steps), edges)
+    if not cyc and not reporter.verbose:
+        return
+    by_edge: dict[tuple[int, int], list[Ordering]] = {}
+    for e, o in zip(edges, stated):
+        by_edge.setdefault(e, []).append(o)
     for c in cyc:
         if len(c) == 1:
             continue  # a step before itself, reported above
@@ -120,6 +105,32 @@ def check_ordering(recipe: Recipe, reporter: Reporter, view=None, fallback: Span
         reporter.note("N0215", message, o.span or fallback)
 
 
+def _check_constraint(o: Ordering, recipe: Recipe, index: dict[str, int], reporter: Reporter, view,
+                      fallback: Span | None, nm) -> None:
+    """E0211-E0213 for a constraint that does not order two distinct steps."""
+    where = o.span or recipe.span or fallback
+    cname = local_name(o.constraint)
+    if not o.before or not o.after:
+        missing = "occursBeforeInOrdering" if not o.before else "occursAfterInOrdering"
+        if not o.before and not o.after:
+            missing = "occursBeforeInOrdering and occursAfterInOrdering"
+        reporter.error("E0212", f"ordering constraint {cname} of {recipe.name} has no {missing}", where,
+                       notes=("a PartialOrdering-Strict needs one occursBeforeInOrdering and one "
+                              "occursAfterInOrdering step",))
+        return
+    bad = False
+    for end in (o.before, o.after):
+        if end not in index:
+            bad = True
+            reporter.error("E0211", f"ordering constraint {cname} names {local_name(end)}, "
+                                    f"which is not a step of {recipe.name}", where,
+                           notes=_did_you_mean(end, recipe, view))
+    if bad:
+        return
+    reporter.error("E0213", f"step {nm(o.before)} is ordered before itself by {cname}", where,
+                   notes=("a strict partial order is irreflexive",))
+
+
 def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
     related = []
     for s in recipe.steps:
@@ -144,8 +155,12 @@ def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported:
     an ancestor class, is a parameter that class requires; a step provides
     it when the step or a class between it and that ancestor restricts the
     same property (or a sub-property) too."""
+    checked: set[str] = set()  # steps share their classes: each is looked at once
     for s in recipe.steps:
-        for cls in dict.fromkeys(s.action_classes + s.ancestors):
+        for cls in s.action_classes + s.ancestors:
+            if cls in checked:
+                continue
+            checked.add(cls)
             if cls in unknown_reported or view.defines(cls):
                 continue
             unknown_reported.add(cls)

@@ -178,6 +178,8 @@ def cycles(n: int, edges: Iterable[Edge]) -> list[list[int]]:
     list starts at its smallest member. Components are listed by that member.
     """
     succ = successors(n, edges)
+    if _acyclic(n, succ):  # the common case, found at a fraction of Tarjan's cost
+        return []
     comp, members = _scc(n, succ)
     out: list[list[int]] = []
     for c, ms in enumerate(members):
@@ -202,6 +204,23 @@ def cycles(n: int, edges: Iterable[Edge]) -> list[list[int]]:
         out.append(best[k:] + best[:k])
     out.sort(key=lambda cyc: cyc[0])
     return out
+
+
+def _acyclic(n: int, succ: Sequence[Sequence[int]]) -> bool:
+    """Can every step be taken in some order (Kahn's algorithm, any order)?"""
+    indeg = [0] * n
+    for bs in succ:
+        for b in bs:
+            indeg[b] += 1
+    ready = [i for i in range(n) if indeg[i] == 0]
+    taken = 0
+    while ready:
+        taken += 1
+        for b in succ[ready.pop()]:
+            indeg[b] -= 1
+            if not indeg[b]:
+                ready.append(b)
+    return taken == n
 
 
 def _shortest_cycle_through(s: int, succ, comp, c: int, bound: int | None) -> list[int] | None:

@@ -15,8 +15,7 @@ reported (W0207) when matched that way.
 from __future__ import annotations
 
 import re
-from collections import deque
-from dataclasses import dataclass
+from collections import deque, namedtuple
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
@@ -62,6 +61,12 @@ PREFIXES = (
 # code point).
 _LOCAL = re.compile(r"[\w.\-]+")
 
+# Every namespace above ends in # or /, and a local name holds neither, so an
+# IRI with a short name has its namespace up to its last # or /: one lookup
+# instead of trying each prefix (the first listed wins, as in a scan).
+assert all(ns[-1] in "#/" for _, ns in PREFIXES)
+_PREFIX_OF = {ns: prefix for prefix, ns in reversed(PREFIXES)}
+
 
 class _Terms:
     """A namespace whose terms are looked up once: rdflib resolves `OWL.x`
@@ -94,20 +99,25 @@ _CARDINALITIES = (
 )
 
 
-@dataclass(frozen=True)
-class Restriction:
-    """`property kind filler` (`count` for cardinalities), at `node`."""
+class Restriction(namedtuple("Restriction", "node property kind filler count", defaults=(None,))):
+    """`property kind filler` (`count` for cardinalities), at `node`.
 
-    node: Node
-    property: URIRef
-    kind: str
-    filler: Node
-    count: int | None = None
+    A named tuple rather than a frozen dataclass: a 10,000-step recipe makes
+    60,000 of them, and a frozen dataclass pays `object.__setattr__` per
+    field. Equality and hashing are the tuple's (the same values a dataclass
+    would compare and hash)."""
+
+    __slots__ = ()
 
     @property
     def requires(self) -> bool:
         """Does it assert that a value exists (some, value, min/exactly n>0)?"""
         return self.kind in ("some", "value") or (self.kind in ("min", "exactly") and (self.count or 0) > 0)
+
+
+def _sorted_set(nodes: list[Node]) -> list[Node]:
+    """Distinct nodes sorted by IRI (most lists here have one element)."""
+    return nodes if len(nodes) < 2 else sorted(set(nodes), key=str)
 
 
 def local_name(iri: str) -> str:
@@ -222,8 +232,21 @@ class OwlView:
         self._ancestors: dict[tuple[URIRef, ...], tuple[tuple[URIRef, int], ...]] = {}
         self.by_local_name: list[tuple[str, str, URIRef]] = []  # (role, expected, found)
         self._end_role: dict[Node, str | None] = {}
+        self._role_of: dict[Node, str] = {}
+        self._superclasses: dict[str, frozenset[str]] = {}
+        self._defines: dict[str, bool] = {}
+        self._subproperties: dict[str, frozenset[str]] = {}
         self._names: dict[Node, str] = {}
         self._defined: dict[Node, bool] = {}
+        # Restrictions are read with the graph's own predicate objects: a dict
+        # hit on the very object skips rdflib's Python-level __eq__ (the
+        # Manchester front end makes one object per IRI; other graphs only
+        # take the slower path).
+        own_terms = {p: p for p in self.g.pos}
+        self._on_property = own_terms.get(OWL.onProperty, OWL.onProperty)
+        self._kinds = tuple((own_terms.get(p, p), kind) for p, kind in _KINDS)
+        self._axioms = tuple(own_terms.get(p, p) for p in (RDFS.subClassOf, OWL.equivalentClass))
+        self._label = own_terms.get(RDFS.label, RDFS.label)
         self.ontologies = {str(o).rstrip("#/") for o in self.g.subjects(RDF.type, OWL.Ontology)
                            if isinstance(o, URIRef)}
         self.step_props = self._role("step", STEP_ROOTS)
@@ -269,14 +292,14 @@ class OwlView:
         """The before and after steps an ordering individual names, sorted.
         A predicate named like occursBeforeInOrdering in another namespace
         counts too (joystick_drive.owl), and is remembered for W0207."""
-        ends: dict[str, set[Node]] = {"before": set(), "after": set()}
+        ends: dict[str, list[Node]] = {"before": [], "after": []}
         for p, os in self.g.out.get(o, {}).items():
             role = self._end_role.get(p, "")
             if role == "":
                 role = self._classify_end(p)
             if role is not None:
-                ends[role].update(os)
-        return sorted(ends["before"], key=str), sorted(ends["after"], key=str)
+                ends[role].extend(os)
+        return _sorted_set(ends["before"]), _sorted_set(ends["after"])
 
     def _classify_end(self, p: Node) -> str | None:
         role = None
@@ -286,21 +309,23 @@ class OwlView:
                 if p not in props and local_name(str(p)) in _ROLE_NAMES[name]:
                     props.add(p)
                     self.by_local_name.append((name, root, p))
+                    self._role_of.clear()  # p's role changed
                 if p in props:
                     role = name
         self._end_role[p] = role
         return role
 
     def role_of(self, prop: URIRef) -> str:
-        roles = self.__dict__.get("_roles")
-        if roles is None:  # the sets themselves: they grow (by local name), they are not replaced
-            roles = self._roles = (("step", self.step_props), ("ordering", self.ordering_props),
-                                   ("before", self.before_props), ("after", self.after_props),
-                                   ("dependency", self.dependency_props), ("hint", self.hint_props))
-        for role, props in roles:
-            if prop in props:
-                return role
-        return "parameter"
+        """What a restriction's property does in a recipe (memoised per
+        property: asked for every restriction; cleared when a role grows)."""
+        role = self._role_of.get(prop)
+        if role is None:
+            role = self._role_of[prop] = next(
+                (role for role, props in (("step", self.step_props), ("ordering", self.ordering_props),
+                                          ("before", self.before_props), ("after", self.after_props),
+                                          ("dependency", self.dependency_props), ("hint", self.hint_props))
+                 if prop in props), "parameter")
+        return role
 
     # --- class axioms -------------------------------------------------------
 
@@ -310,11 +335,11 @@ class OwlView:
         facts = self.g.out.get(node) if isinstance(node, BNode) else None
         if not facts:
             return None
-        props = facts.get(OWL.onProperty)
+        props = facts.get(self._on_property)
         prop = next(iter(props)) if props else None
         if not isinstance(prop, URIRef):
             return None
-        for pred, kind in _KINDS:
+        for pred, kind in self._kinds:
             fillers = facts.get(pred)
             if fillers:
                 return Restriction(node, prop, kind, next(iter(fillers)))
@@ -336,8 +361,9 @@ class OwlView:
 
     def flatten(self, expr: Node, named: list[URIRef], restrictions: list[Restriction]) -> None:
         """Split an expression into named classes and restrictions it implies."""
-        if isinstance(expr, URIRef):
-            named.append(expr)
+        if not isinstance(expr, BNode):  # asked first: most expressions are restrictions
+            if isinstance(expr, URIRef):
+                named.append(expr)
             return
         r = self.restriction(expr)
         if r is not None:
@@ -348,27 +374,42 @@ class OwlView:
 
     def conjuncts(self, cls: URIRef) -> tuple[list[URIRef], list[Restriction]]:
         """What a named class's own axioms say it is: named superclasses and
-        restrictions, from rdfs:subClassOf and owl:equivalentClass. Sorted."""
-        if cls not in self._conjuncts:
+        restrictions, from rdfs:subClassOf and owl:equivalentClass.
+
+        The superclasses are sorted; the restrictions are deduplicated, in
+        the order the graph lists them. Callers whose output shows that order
+        sort what they use by `restriction_key`: a 10,000-step recipe class
+        has 55,000 restrictions, and its steps and orderings are put in their
+        own order anyway."""
+        known = self._conjuncts.get(cls)
+        if known is None:
             named: list[URIRef] = []
             rs: list[Restriction] = []
-            for pred in (RDFS.subClassOf, OWL.equivalentClass):
-                for o in self.g.objects(cls, pred):
-                    self.flatten(o, named, rs)
-            if isinstance(cls, URIRef):
-                named = [n for n in named if n != cls]
-            self._conjuncts[cls] = (sorted(set(named)), sorted(set(rs), key=self.restriction_key))
-        return self._conjuncts[cls]
+            facts = self.g.out.get(cls)
+            if facts:
+                for pred in self._axioms:
+                    for o in facts.get(pred, ()):
+                        self.flatten(o, named, rs)
+            supers = set(named)
+            supers.discard(cls)
+            # Named classes sort by IRI (key=str: the same order as rdflib's
+            # Python-level __lt__ between URIRefs, at C speed). A restriction
+            # is read from its node alone, so one per node is one per value.
+            known = self._conjuncts[cls] = (sorted(supers, key=str), list({r.node: r for r in rs}.values()))
+        return known
 
     def restriction_key(self, r: Restriction):
+        """The order of restrictions wherever it shows (hints, ties between
+        parameters, diagnostics): by property, kind, Manchester text."""
         return (str(r.property), r.kind, self.render(r.filler), r.count or 0)
 
     def ancestors(self, start: list[URIRef] | tuple[URIRef, ...]) -> tuple[tuple[URIRef, int], ...]:
         """Named ancestors of the given classes (themselves included, at
         depth 1), breadth first, each level sorted by IRI, with their depth."""
-        key = tuple(sorted(set(start)))
+        key = tuple(sorted(set(start), key=str))
         if key not in self._ancestors:
             seen = set(key)
+            seen.add(OWL.Thing)  # never an ancestor (unless a start class)
             level = list(key)
             out: list[tuple[URIRef, int]] = []
             depth = 1
@@ -376,11 +417,10 @@ class OwlView:
                 out.extend((c, depth) for c in level)
                 nxt: set[URIRef] = set()
                 for c in level:
-                    for sup in self.conjuncts(c)[0]:
-                        if sup not in seen and sup != OWL.Thing:
-                            nxt.add(sup)
+                    nxt.update(self.conjuncts(c)[0])
+                nxt -= seen
                 seen |= nxt
-                level = sorted(nxt)
+                level = sorted(nxt, key=str)
                 depth += 1
             self._ancestors[key] = tuple(out)
         return self._ancestors[key]
@@ -410,11 +450,18 @@ class OwlView:
             return False
         return bool(types)
 
+    # The three below are asked once per step or designator, mostly of
+    # nodes the graph says nothing about: those return at once.
+
     def types_of(self, node: Node) -> tuple[str, ...]:
+        if node not in self.g.out:
+            return ()
         return tuple(sorted(str(t) for t in self.g.objects(node, RDF.type)
                             if isinstance(t, URIRef) and t != OWL.NamedIndividual))
 
     def facts_of(self, node: Node) -> tuple[tuple[str, str], ...]:
+        if node not in self.g.out:
+            return ()
         out = set()
         for p, o in self.g.predicate_objects(node):
             if p == RDF.type or isinstance(o, BNode):
@@ -423,20 +470,32 @@ class OwlView:
         return tuple(sorted(out))
 
     def label(self, node: Node) -> str | None:
-        labels = sorted(str(o) for o in self.g.objects(node, RDFS.label) if isinstance(o, Literal))
-        return labels[0] if labels else None
+        facts = self.g.out.get(node)
+        labels = facts.get(self._label) if facts else None
+        return min((str(o) for o in labels if isinstance(o, Literal)), default=None) if labels else None
 
     # --- questions by IRI string (checks.py works on the IR, without rdflib) ---
+    # Memoised by IRI: checks ask them per step, of the same few classes.
 
-    def superclasses_of(self, iri: str) -> set[str]:
+    def superclasses_of(self, iri: str) -> frozenset[str]:
         """Every named ancestor of a class, as IRIs."""
-        return {str(c) for c, _ in self.ancestors(self.conjuncts(URIRef(iri))[0])}
+        found = self._superclasses.get(iri)
+        if found is None:
+            found = self._superclasses[iri] = frozenset(
+                str(c) for c, _ in self.ancestors(self.conjuncts(URIRef(iri))[0]))
+        return found
 
     def defines(self, iri: str) -> bool:
-        return self.is_defined(URIRef(iri))
+        found = self._defines.get(iri)
+        if found is None:
+            found = self._defines[iri] = self.is_defined(URIRef(iri))
+        return found
 
-    def subproperties_of(self, iri: str) -> set[str]:
+    def subproperties_of(self, iri: str) -> frozenset[str]:
         """The property and all its sub-properties, transitively, as IRIs."""
+        known = self._subproperties.get(iri)
+        if known is not None:
+            return known
         found = {iri}
         todo = [URIRef(iri)]
         while todo:
@@ -444,6 +503,7 @@ class OwlView:
                 if str(q) not in found:
                     found.add(str(q))
                     todo.append(q)
+        found = self._subproperties[iri] = frozenset(found)
         return found
 
     def prefixed(self, iri: str) -> str:
@@ -466,9 +526,10 @@ class OwlView:
                 return f"{text}^^{self.name(node.datatype)}"
             return text
         iri = str(node)
-        for prefix, ns in PREFIXES:
-            if iri.startswith(ns) and _LOCAL.fullmatch(iri, len(ns)):
-                return f"{prefix}:{iri[len(ns):]}"
+        cut = max(iri.rfind("#"), iri.rfind("/")) + 1
+        prefix = _PREFIX_OF.get(iri[:cut])
+        if prefix is not None and _LOCAL.fullmatch(iri, cut):
+            return f"{prefix}:{iri[cut:]}"
         return f"<{iri}>"
 
     def render(self, node: Node, depth: int = 0) -> str:

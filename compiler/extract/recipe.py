@@ -29,7 +29,7 @@ from ..ir import Designator, Ordering, Recipe, Requirement, Step
 from .graph import OwlView, Restriction, local_name, view_of
 
 
-@dataclass
+@dataclass(slots=True)
 class RawStep:
     """A `subAction` restriction before it becomes a Step."""
 
@@ -40,6 +40,7 @@ class RawStep:
     iri: str = ""
     name: str = ""
     resolved_from: URIRef | None = None  # the ordering name an anonymous step took
+    node: URIRef | None = None  # `iri` as a node (the class itself for a named step)
 
 
 class RecipeBuilder:
@@ -52,6 +53,9 @@ class RecipeBuilder:
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
         self._contrib: dict[URIRef, tuple] = {}
+        self._inherit: dict[tuple, tuple] = {}
+        self._recipe_class: dict[Node, bool] = {}
+        self._hint_props = sorted(self.view.hint_props, key=str)  # fixed once the view is built
         self._raw: dict[URIRef, tuple[list[RawStep], list[tuple[Node, Restriction, list, list]]]] = {}
 
     # --- locations ----------------------------------------------------------
@@ -67,9 +71,13 @@ class RecipeBuilder:
     # --- what a class says ----------------------------------------------------
 
     def is_recipe(self, cls: Node) -> bool:
-        if not isinstance(cls, URIRef):
-            return False
-        return any(self.view.role_of(r.property) == "step" and r.requires for r in self.view.conjuncts(cls)[1])
+        # Memoised: asked of every class the file defines and of every step;
+        # the step properties are fixed once the view is built.
+        known = self._recipe_class.get(cls)
+        if known is None:
+            known = self._recipe_class[cls] = isinstance(cls, URIRef) and any(
+                self.view.role_of(r.property) == "step" and r.requires for r in self.view.conjuncts(cls)[1])
+        return known
 
     def raw(self, cls: URIRef):
         """Steps and ordering constraints a recipe class states, with the
@@ -84,20 +92,23 @@ class RecipeBuilder:
             if role == "step" and r.requires:
                 if isinstance(r.filler, URIRef):
                     steps.append(RawStep(r, [r.filler], list(v.conjuncts(r.filler)[1]), False, str(r.filler),
-                                         local_name(str(r.filler))))
+                                         local_name(str(r.filler)), node=r.filler))
                 else:
                     named: list[URIRef] = []
                     rs: list[Restriction] = []
                     v.flatten(r.filler, named, rs)
-                    steps.append(RawStep(r, sorted(set(named)), sorted(set(rs), key=v.restriction_key), True))
+                    steps.append(RawStep(r, sorted(set(named), key=str), list(dict.fromkeys(rs)), True))
             elif role == "ordering" and r.kind == "value":
                 befores, afters = v.ordering_ends(r.filler)
                 orders.append((r.filler, r, befores, afters))
-        # Deduplicate steps stated twice (same class, or same expression text).
+        # Deduplicate steps stated twice (same class, or same expression
+        # text): the first restriction in restriction_key order stands.
         unique: dict[str, RawStep] = {}
         for s in steps:
             key = str(s.restriction.filler) if not s.anonymous else "expr:" + v.render(s.restriction.filler)
-            unique.setdefault(key, s)
+            first = unique.setdefault(key, s)
+            if first is not s and v.restriction_key(s.restriction) < v.restriction_key(first.restriction):
+                unique[key] = s
         steps = [unique[k] for k in sorted(unique)]
         self._name_anonymous(cls, steps)
         self._resolve(cls, steps, orders)
@@ -115,20 +126,23 @@ class RecipeBuilder:
                 name = f"{base}-{k}"
             taken.add(name)
             s.iri, s.name = f"{cls}/{name}", name
+            s.node = URIRef(s.iri)
 
     def _resolve(self, cls: URIRef, steps: list[RawStep], orders) -> None:
+        anon = [s for s in steps if s.anonymous]
+        if len(anon) != 1:
+            return
         iris = {s.iri for s in steps}
         unknown = sorted({str(x) for _, _, bs, as_ in orders for x in bs + as_} - iris)
-        anon = [s for s in steps if s.anonymous]
-        if len(unknown) != 1 or len(anon) != 1:
+        if len(unknown) != 1:
             return
         s, name = anon[0], URIRef(unknown[0])
         text = self.view.render(s.restriction.filler)
-        s.resolved_from = name
+        s.resolved_from = s.node = name
         s.iri, s.name = str(name), local_name(str(name))
         if isinstance(name, URIRef) and (name, None, None) in self.view.g:
-            s.named = sorted(set(s.named) | set(self.view.conjuncts(name)[0]) - {name})
-            s.own = sorted(set(s.own) | set(self.view.conjuncts(name)[1]), key=self.view.restriction_key)
+            s.named = sorted(set(s.named) | set(self.view.conjuncts(name)[0]) - {name}, key=str)
+            s.own = list(dict.fromkeys(s.own + self.view.conjuncts(name)[1]))
         self.reporter.warning(
             "W0205",
             f"ordering constraints of {local_name(str(cls))} name {local_name(str(name))}, which is not a step; "
@@ -147,33 +161,44 @@ class RecipeBuilder:
             steps, orders = self.raw(cls)
             v = self.view
             named, _ = v.conjuncts(cls)
-            params, reqs, hints = self.inherited(str(cls), v.conjuncts(cls)[1], named)
+            params, reqs, hints = self.inherited(str(cls), cls, v.conjuncts(cls)[1], named)
             built_steps = tuple(sorted((self.step(cls, s) for s in steps), key=lambda st: st.iri))
-            orderings = []
-            for o, r, befores, afters in orders:
-                for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters)):
-                    if len(values) > 1:
-                        self.reporter.error(
-                            "E0206",
-                            f"ordering constraint {local_name(str(o))} has {len(values)} {role} values "
-                            f"({', '.join(local_name(str(x)) for x in values)}); a PartialOrdering-Strict orders "
-                            "exactly one step before one other",
-                            self.span(o, r.node))
-                orderings.append(Ordering(
-                    str(befores[0]) if befores else "", str(afters[0]) if afters else "",
-                    str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
-                    self.span(o, r.node)))
             recipe = Recipe(
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
-                action_classes=tuple(str(n) for n in named),
-                ancestors=tuple(str(c) for c, _ in v.ancestors(named)),
+                action_classes=self._from_ancestors(named)[0],
+                ancestors=self._from_ancestors(named)[1],
                 steps=built_steps,
-                orderings=tuple(sorted(set(orderings), key=lambda o: (o.before, o.after, o.constraint))),
+                orderings=self.orderings(orders),
                 requirements=reqs, parameters=params, span=self.span(cls))
         finally:
             self.chain.pop()
         self.built[cls] = recipe
         return recipe
+
+    def orderings(self, orders) -> tuple[Ordering, ...]:
+        """The stated constraints sorted by before, after and constraint, each
+        once; E0206 for one that names two steps on a side."""
+        rows: list[tuple[str, str, str, Span]] = []
+        several = []
+        for o, r, befores, afters in orders:
+            for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters)):
+                if len(values) > 1:
+                    several.append((r, o, role, values))
+            rows.append((str(befores[0]) if befores else "", str(afters[0]) if afters else "",
+                         str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
+                         self.span(o, r.node)))
+        several.sort(key=lambda e: self.view.restriction_key(e[0]))  # `orders` is in the graph's order
+        for r, o, role, values in several:
+            self.reporter.error(
+                "E0206",
+                f"ordering constraint {local_name(str(o))} has {len(values)} {role} values "
+                f"({', '.join(local_name(str(x)) for x in values)}); a PartialOrdering-Strict orders "
+                "exactly one step before one other",
+                self.span(o, r.node))
+        # Sorted and deduplicated as tuples, before any Ordering is made: a
+        # frozen dataclass hashes in Python, and there are 44,000 of them.
+        rows.sort()
+        return tuple(Ordering(*row) for i, row in enumerate(rows) if i == 0 or row != rows[i - 1])
 
     def sub_recipe_class(self, s: RawStep) -> URIRef | None:
         if s.resolved_from is not None and self.is_recipe(s.resolved_from):
@@ -189,7 +214,7 @@ class RecipeBuilder:
             action_classes = s.named
         else:
             action_classes = v.conjuncts(s.named[0])[0]
-        params, reqs, hints = self.inherited(s.iri, s.own, action_classes)
+        params, reqs, hints = self.inherited(s.iri, s.node, s.own, action_classes)
         sub = self.sub_recipe_class(s)
         sub_recipe = None
         if sub is not None:
@@ -201,75 +226,106 @@ class RecipeBuilder:
             else:
                 sub_recipe = self.recipe(sub)
         node = s.restriction.filler if not s.anonymous else None
-        label = v.label(URIRef(s.iri)) if not s.anonymous or s.resolved_from is not None else None
+        label = v.label(s.node) if not s.anonymous or s.resolved_from is not None else None
+        iris, ancestors = self._from_ancestors(action_classes)[:2]
         return Step(
-            iri=s.iri, name=s.name, label=label,
-            action_classes=tuple(str(c) for c in action_classes),
-            ancestors=tuple(str(c) for c, _ in v.ancestors(action_classes)),
+            iri=s.iri, name=s.name, label=label, action_classes=iris, ancestors=ancestors,
             parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
             span=self.span(s.restriction.node, node, recipe_cls))
 
-    def inherited(self, origin: str, own: list[Restriction], supers) -> tuple[tuple, tuple, tuple]:
+    def inherited(self, origin: str, subject: URIRef, own: list[Restriction], supers) -> tuple[tuple, tuple, tuple]:
         """Parameters, requirements and hints from a class's own restrictions
-        and every ancestor's, nearest first (depth, then property, then value)."""
-        params: list[tuple] = []
-        reqs: list[tuple] = []
-        hints: list[tuple[str, str]] = []
-        levels = [(0, self._contributions(origin, own))]
-        levels += [(depth, self._class_contributions(c)) for c, depth in self.view.ancestors(supers)]
-        for depth, (ps, rs, hs) in levels:
-            params.extend(((depth, *key), d) for key, d in ps)
-            reqs.extend(((depth, *key), r) for key, r in rs)
-            hints.extend(hs)
-        params.sort(key=lambda x: x[0])
-        reqs.sort(key=lambda x: x[0])
-        return tuple(d for _, d in params), tuple(r for _, r in reqs), tuple(dict.fromkeys(hints))
+        (`origin`, `subject` as a node) and every ancestor's, nearest first
+        (depth, then property, then value)."""
+        params, reqs, hints = self._contributions(origin, subject, own)
+        params.sort(key=_first)  # all at depth 0: before every ancestor's
+        reqs.sort(key=_first)
+        _, _, up_params, up_reqs, up_hints = self._from_ancestors(supers)
+        return (tuple(d for _, d in params) + up_params, tuple(r for _, r in reqs) + up_reqs,
+                tuple(dict.fromkeys(hints + up_hints)))
+
+    def _from_ancestors(self, supers: list[URIRef]) -> tuple[tuple[str, ...], tuple[str, ...], tuple, tuple, list]:
+        """`supers` (sorted) and their ancestors as IRIs, and the parameters,
+        requirements and hints the ancestors contribute, in order: the same
+        for every step of the same classes, so worked out once for them."""
+        key = tuple(supers)
+        known = self._inherit.get(key)
+        if known is None:
+            ancestors = self.view.ancestors(supers)
+            params: list[tuple] = []
+            reqs: list[tuple] = []
+            hints: list[tuple[str, str]] = []
+            for c, depth in ancestors:
+                ps, rs, hs = self._class_contributions(c)
+                params.extend(((depth, *key), d) for key, d in ps)
+                reqs.extend(((depth, *key), r) for key, r in rs)
+                hints.extend(hs)
+            params.sort(key=_first)
+            reqs.sort(key=_first)
+            known = self._inherit[key] = (tuple(str(c) for c in supers), tuple(str(c) for c, _ in ancestors),
+                                          tuple(d for _, d in params), tuple(r for _, r in reqs),
+                                          list(dict.fromkeys(hints)))
+        return known
 
     def _class_contributions(self, cls: URIRef):
         # What an ancestor contributes is the same for every step below it.
         if cls not in self._contrib:
-            self._contrib[cls] = self._contributions(str(cls), self.view.conjuncts(cls)[1])
+            self._contrib[cls] = self._contributions(str(cls), cls, self.view.conjuncts(cls)[1])
         return self._contrib[cls]
 
-    def _contributions(self, where: str, rs: list[Restriction]):
+    def _contributions(self, where: str, subject: URIRef, rs: list[Restriction]):
         v = self.view
         params, reqs, hints = [], [], []
-        for r in rs:
-            role = v.role_of(r.property)
+        # Only these restrictions are inherited: picked first, then sorted
+        # (their order is that of hints and of parameters that tie).
+        picked = [(r, role) for r in rs if (role := v.role_of(r.property)) in _INHERITED]
+        if len(picked) > 1:
+            picked.sort(key=lambda pair: v.restriction_key(pair[0]))
+        for r, role in picked:
             if role == "parameter":
-                d = self.designator(r, where)
+                d = self.designator(r, where, subject)
                 params.append(((d.role, d.kind, d.value, d.restriction, d.count or 0), d))
             elif role == "dependency" and r.requires:
                 target = str(r.filler) if isinstance(r.filler, URIRef) else v.render(r.filler)
                 reqs.append(((str(r.property), target),
-                             Requirement(str(r.property), target, where, self.span(r.node, URIRef(where)))))
+                             Requirement(str(r.property), target, where, self.span(r.node, subject))))
             elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
                 hints.append((str(r.property), str(r.filler)))
-        subject = URIRef(where)
-        if subject in v.g.out:  # hints given as annotations on the class itself
-            for p in sorted(v.hint_props):
-                hints.extend((str(p), lit) for lit in sorted(str(o) for o in v.g.objects(subject, p)
-                                                            if isinstance(o, Literal)))
+        facts = v.g.out.get(subject)
+        if facts:  # hints given as annotations on the class itself
+            for p in self._hint_props:
+                if p in facts:
+                    hints.extend((str(p), lit) for lit in sorted(str(o) for o in facts[p] if isinstance(o, Literal)))
         return params, reqs, hints
 
-    def designator(self, r: Restriction, origin: str) -> Designator:
+    def designator(self, r: Restriction, origin: str, subject: URIRef | None = None) -> Designator:
         v = self.view
         f = r.filler
-        span = self.span(r.node, URIRef(origin) if origin else None)
-        common = dict(role=str(r.property), restriction=r.kind, span=span, origin=origin, count=r.count)
-        if isinstance(f, Literal):
-            return Designator(kind="literal", value=str(f),
-                              types=(str(f.datatype),) if f.datatype is not None else (), **common)
-        if isinstance(f, URIRef) and (r.kind == "value" or v.is_individual(f)):
-            return Designator(kind="individual", value=str(f), types=v.types_of(f), facts=v.facts_of(f), **common)
+        span = self.span(r.node, subject if subject is not None else URIRef(origin) if origin else None)
+        facts: tuple = ()
         if isinstance(f, URIRef):
-            return Designator(kind="class", value=str(f), types=(str(f),), **common)
-        named: list[URIRef] = []
-        v.flatten(f, named, [])
-        if r.kind == "value":  # an anonymous individual
-            return Designator(kind="individual", value=v.render(f), types=v.types_of(f), facts=v.facts_of(f), **common)
-        return Designator(kind="expression", value=v.render(f), types=tuple(sorted(str(n) for n in set(named))),
-                          **common)
+            if r.kind == "value" or v.is_individual(f):
+                kind, value, types, facts = "individual", str(f), v.types_of(f), v.facts_of(f)
+            else:
+                kind, value, types = "class", str(f), (str(f),)
+        elif isinstance(f, Literal):
+            kind, value, types = "literal", str(f), (str(f.datatype),) if f.datatype is not None else ()
+        else:
+            named: list[URIRef] = []
+            v.flatten(f, named, [])
+            if r.kind == "value":  # an anonymous individual
+                kind, value, types, facts = "individual", v.render(f), v.types_of(f), v.facts_of(f)
+            else:
+                kind, value, types = "expression", v.render(f), tuple(sorted(str(n) for n in set(named)))
+        return Designator(role=str(r.property), kind=kind, value=value, restriction=r.kind, types=types,
+                          facts=facts, span=span, origin=origin, count=r.count)
+
+
+_INHERITED = frozenset({"parameter", "dependency", "hint"})
+
+
+def _first(item: tuple):
+    return item[0]
 
 
 def _anonymous_constraint(befores, afters) -> str:
