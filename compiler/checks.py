@@ -38,7 +38,7 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
     # Required parameters are checked for the recipes the input defines;
     # recipes pulled in from imported libraries are taken as they are.
-    own = {str(s) for s in defined_here(ontology) if isinstance(s, URIRef)} if ontology is not None else set()
+    own = defined_here(ontology) if ontology is not None else set()
     unknown_reported: set[str] = set()
     seen: set[str] = set()
     for r in recipe.walk():
@@ -46,7 +46,7 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
             continue
         seen.add(r.iri)
         check_ordering(r, reporter, view, fallback)
-        if view is not None and r.iri in own:
+        if view is not None and URIRef(r.iri) in own:
             check_parameters(r, view, reporter, unknown_reported, fallback)
 
 
@@ -157,17 +157,18 @@ def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported:
     same property (or a sub-property) too."""
     checked: set[str] = set()  # steps share their classes: each is looked at once
     for s in recipe.steps:
-        for cls in s.action_classes + s.ancestors:
-            if cls in checked:
-                continue
-            checked.add(cls)
-            if cls in unknown_reported or view.defines(cls):
-                continue
-            unknown_reported.add(cls)
-            reporter.warning(
-                "W0221", f"class {view.prefixed(cls)} of step {s.name} is not defined in the loaded "
-                         "ontologies, so the parameters it requires are not checked",
-                s.span or fallback, notes=("its ontology was not loaded: add its folder with -I DIR",))
+        if not (checked.issuperset(s.ancestors) and checked.issuperset(s.action_classes)):
+            for cls in s.action_classes + s.ancestors:
+                if cls in checked:
+                    continue
+                checked.add(cls)
+                if cls in unknown_reported or view.defines(cls):
+                    continue
+                unknown_reported.add(cls)
+                reporter.warning(
+                    "W0221", f"class {view.prefixed(cls)} of step {s.name} is not defined in the loaded "
+                             "ontologies, so the parameters it requires are not checked",
+                    s.span or fallback, notes=("its ontology was not loaded: add its folder with -I DIR",))
         _missing(s, view, reporter, fallback)
 
 

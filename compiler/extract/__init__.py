@@ -84,8 +84,7 @@ def _report_local_names(builder: RecipeBuilder, reporter: Reporter) -> None:
 def _used_as_steps(builder: RecipeBuilder, recipes: list[URIRef]) -> set[URIRef]:
     used: set[URIRef] = set()
     for r in recipes:
-        steps, _ = builder.raw(r)
-        for s in steps:
+        for s in builder.raw(r).steps:
             used.update(s.named)
             if s.resolved_from is not None:
                 used.add(s.resolved_from)

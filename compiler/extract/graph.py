@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from collections import deque, namedtuple
+from functools import partial
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
@@ -115,9 +116,11 @@ class Restriction(namedtuple("Restriction", "node property kind filler count", d
         return self.kind in ("some", "value") or (self.kind in ("min", "exactly") and (self.count or 0) > 0)
 
 
-def _sorted_set(nodes: list[Node]) -> list[Node]:
-    """Distinct nodes sorted by IRI (most lists here have one element)."""
-    return nodes if len(nodes) < 2 else sorted(set(nodes), key=str)
+# A named tuple's own __new__ is a Python function; tuple's is not.
+_restriction = partial(tuple.__new__, Restriction)
+
+
+_NO_FACTS: dict = {}
 
 
 def local_name(iri: str) -> str:
@@ -288,18 +291,24 @@ class OwlView:
                 self.by_local_name.append((role, expected, p))
         return found
 
-    def ordering_ends(self, o: Node) -> tuple[list[Node], list[Node]]:
+    def ordering_ends(self, o: Node) -> tuple[tuple[Node, ...], tuple[Node, ...]]:
         """The before and after steps an ordering individual names, sorted.
         A predicate named like occursBeforeInOrdering in another namespace
         counts too (joystick_drive.owl), and is remembered for W0207."""
-        ends: dict[str, list[Node]] = {"before": [], "after": []}
-        for p, os in self.g.out.get(o, {}).items():
+        before: tuple[Node, ...] = ()
+        after: tuple[Node, ...] = ()
+        for p, os in self.g.out.get(o, _NO_FACTS).items():
             role = self._end_role.get(p, "")
             if role == "":
                 role = self._classify_end(p)
-            if role is not None:
-                ends[role].extend(os)
-        return _sorted_set(ends["before"]), _sorted_set(ends["after"])
+            if role == "before":
+                before += tuple(os)
+            elif role == "after":
+                after += tuple(os)
+        # Mostly one each (tuples: 44,000 of them for a large recipe); more
+        # are deduplicated and sorted by IRI.
+        return (before if len(before) < 2 else tuple(sorted(set(before), key=str)),
+                after if len(after) < 2 else tuple(sorted(set(after), key=str)))
 
     def _classify_end(self, p: Node) -> str | None:
         role = None
@@ -314,6 +323,12 @@ class OwlView:
                     role = name
         self._end_role[p] = role
         return role
+
+    def roles(self, restrictions: list[Restriction]) -> list[str]:
+        """`role_of` each restriction's property, in one call (for the
+        tens of thousands of restrictions of a large recipe)."""
+        known = self._role_of
+        return [known.get(r.property) or self.role_of(r.property) for r in restrictions]
 
     def role_of(self, prop: URIRef) -> str:
         """What a restriction's property does in a recipe (memoised per
@@ -342,7 +357,7 @@ class OwlView:
         for pred, kind in self._kinds:
             fillers = facts.get(pred)
             if fillers:
-                return Restriction(node, prop, kind, next(iter(fillers)))
+                return _restriction((node, prop, kind, next(iter(fillers)), None))
         for pred, kind in _CARDINALITIES:
             ns = facts.get(pred)
             if ns:
@@ -352,7 +367,7 @@ class OwlView:
                     count = int(n)
                 except (TypeError, ValueError):
                     count = None
-                return Restriction(node, prop, kind, filler, count)
+                return _restriction((node, prop, kind, filler, count))
         return None
 
     def members(self, node: Node, pred) -> list[Node]:
@@ -450,18 +465,19 @@ class OwlView:
             return False
         return bool(types)
 
-    # The three below are asked once per step or designator, mostly of
-    # nodes the graph says nothing about: those return at once.
+    def describe(self, node: Node) -> tuple[tuple[str, ...], tuple[tuple[str, str], ...]]:
+        """An individual's named types and its facts (property, value),
+        sorted. Asked once per designator, mostly of individuals the graph
+        says nothing about: those are answered by one lookup."""
+        if node not in self.g.out:
+            return (), ()
+        return self.types_of(node), self.facts_of(node)
 
     def types_of(self, node: Node) -> tuple[str, ...]:
-        if node not in self.g.out:
-            return ()
         return tuple(sorted(str(t) for t in self.g.objects(node, RDF.type)
                             if isinstance(t, URIRef) and t != OWL.NamedIndividual))
 
     def facts_of(self, node: Node) -> tuple[tuple[str, str], ...]:
-        if node not in self.g.out:
-            return ()
         out = set()
         for p, o in self.g.predicate_objects(node):
             if p == RDF.type or isinstance(o, BNode):

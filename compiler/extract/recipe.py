@@ -20,6 +20,9 @@ Anything else is left for checks.py to report.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import starmap
+from sys import intern
+from typing import NamedTuple
 
 from rdflib import Literal, URIRef
 from rdflib.term import Node
@@ -43,6 +46,28 @@ class RawStep:
     node: URIRef | None = None  # `iri` as a node (the class itself for a named step)
 
 
+class Above(NamedTuple):
+    """What a set of action classes gives every step of them: the classes
+    and their ancestors as IRIs, and the parameters, requirements and hints
+    the ancestors contribute, nearest first."""
+
+    action_classes: tuple[str, ...]
+    ancestors: tuple[str, ...]
+    parameters: tuple[Designator, ...]
+    requirements: tuple[Requirement, ...]
+    hints: tuple[tuple[str, str], ...]
+
+
+class Raw(NamedTuple):
+    """What a recipe class states: its steps (sorted, named), its ordering
+    constraints `(individual, restriction, befores, afters)` in the graph's
+    order, and its other restrictions (for parameters and requirements)."""
+
+    steps: list[RawStep]
+    orders: list[tuple[Node, Restriction, tuple[Node, ...], tuple[Node, ...]]]
+    others: list[Restriction]
+
+
 class RecipeBuilder:
     """Extracts recipes from one ontology; each recipe class is built once."""
 
@@ -53,17 +78,18 @@ class RecipeBuilder:
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
         self._contrib: dict[URIRef, tuple] = {}
-        self._inherit: dict[tuple, tuple] = {}
+        self._above: dict[tuple[URIRef, ...], Above] = {}
         self._recipe_class: dict[Node, bool] = {}
         self._hint_props = sorted(self.view.hint_props, key=str)  # fixed once the view is built
-        self._raw: dict[URIRef, tuple[list[RawStep], list[tuple[Node, Restriction, list, list]]]] = {}
+        self._raw: dict[URIRef, Raw] = {}
+        self._span_of = ontology.span_of
 
     # --- locations ----------------------------------------------------------
 
     def span(self, *nodes: Node | None) -> Span:
         for n in nodes:
             if n is not None:
-                s = self.ontology.span_of(n)
+                s = self._span_of(n)
                 if s is not None:
                     return s
         return Span(self.ontology.path, 1, 1)
@@ -75,49 +101,66 @@ class RecipeBuilder:
         # the step properties are fixed once the view is built.
         known = self._recipe_class.get(cls)
         if known is None:
-            known = self._recipe_class[cls] = isinstance(cls, URIRef) and any(
-                self.view.role_of(r.property) == "step" and r.requires for r in self.view.conjuncts(cls)[1])
+            known = self._recipe_class[cls] = isinstance(cls, URIRef) and self._states_steps(cls)
         return known
 
-    def raw(self, cls: URIRef):
+    def _states_steps(self, cls: URIRef) -> bool:
+        role_of = self.view.role_of
+        for r in self.view.conjuncts(cls)[1]:
+            if role_of(r.property) == "step" and r.requires:
+                return True
+        return False
+
+    def raw(self, cls: URIRef) -> Raw:
         """Steps and ordering constraints a recipe class states, with the
         anonymous-step naming and resolution rule applied."""
-        if cls in self._raw:
-            return self._raw[cls]
+        known = self._raw.get(cls)
+        if known is not None:
+            return known
         v = self.view
         steps: list[RawStep] = []
-        orders: list[tuple[Node, Restriction, list, list]] = []
-        for r in v.conjuncts(cls)[1]:
-            role = v.role_of(r.property)
-            if role == "step" and r.requires:
-                if isinstance(r.filler, URIRef):
-                    steps.append(RawStep(r, [r.filler], list(v.conjuncts(r.filler)[1]), False, str(r.filler),
-                                         local_name(str(r.filler)), node=r.filler))
-                else:
-                    named: list[URIRef] = []
-                    rs: list[Restriction] = []
-                    v.flatten(r.filler, named, rs)
-                    steps.append(RawStep(r, sorted(set(named), key=str), list(dict.fromkeys(rs)), True))
-            elif role == "ordering" and r.kind == "value":
-                befores, afters = v.ordering_ends(r.filler)
-                orders.append((r.filler, r, befores, afters))
+        orders: list[tuple[Node, Restriction, tuple[Node, ...], tuple[Node, ...]]] = []
+        others: list[Restriction] = []
+        rs = v.conjuncts(cls)[1]
+        for r, role in zip(rs, v.roles(rs)):
+            if role == "step":
+                if r.requires:
+                    steps.append(self._raw_step(r))
+            elif role == "ordering":
+                if r.kind == "value":
+                    befores, afters = v.ordering_ends(r.filler)
+                    orders.append((r.filler, r, befores, afters))
+            else:
+                others.append(r)
         # Deduplicate steps stated twice (same class, or same expression
         # text): the first restriction in restriction_key order stands.
         unique: dict[str, RawStep] = {}
         for s in steps:
-            key = str(s.restriction.filler) if not s.anonymous else "expr:" + v.render(s.restriction.filler)
+            key = s.iri if not s.anonymous else "expr:" + v.render(s.restriction.filler)
             first = unique.setdefault(key, s)
             if first is not s and v.restriction_key(s.restriction) < v.restriction_key(first.restriction):
                 unique[key] = s
         steps = [unique[k] for k in sorted(unique)]
         self._name_anonymous(cls, steps)
         self._resolve(cls, steps, orders)
-        self._raw[cls] = (steps, orders)
-        return steps, orders
+        known = self._raw[cls] = Raw(steps, orders, others)
+        return known
+
+    def _raw_step(self, r: Restriction) -> RawStep:
+        if isinstance(r.filler, URIRef):
+            iri = intern(str(r.filler))
+            return RawStep(r, [r.filler], list(self.view.conjuncts(r.filler)[1]), False, iri, local_name(iri),
+                           node=r.filler)
+        named: list[URIRef] = []
+        rs: list[Restriction] = []
+        self.view.flatten(r.filler, named, rs)
+        return RawStep(r, sorted(set(named), key=str), list(dict.fromkeys(rs)), True)
 
     def _name_anonymous(self, cls: URIRef, steps: list[RawStep]) -> None:
-        taken = {local_name(s.iri) for s in steps if not s.anonymous}
         anon = sorted((s for s in steps if s.anonymous), key=lambda s: self.view.render(s.restriction.filler))
+        if not anon:
+            return
+        taken = {s.name for s in steps if not s.anonymous}
         for s in anon:
             base = "-".join(local_name(str(n)) for n in s.named) or "Step"
             name, k = base, 1
@@ -158,15 +201,14 @@ class RecipeBuilder:
             return self.built[cls]
         self.chain.append(cls)
         try:
-            steps, orders = self.raw(cls)
+            steps, orders, others = self.raw(cls)
             v = self.view
-            named, _ = v.conjuncts(cls)
-            params, reqs, hints = self.inherited(str(cls), cls, v.conjuncts(cls)[1], named)
+            above = self.above(v.conjuncts(cls)[0])
+            params, reqs, _ = self.inherited(str(cls), cls, others, above)
             built_steps = tuple(sorted((self.step(cls, s) for s in steps), key=lambda st: st.iri))
             recipe = Recipe(
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
-                action_classes=self._from_ancestors(named)[0],
-                ancestors=self._from_ancestors(named)[1],
+                action_classes=above.action_classes, ancestors=above.ancestors,
                 steps=built_steps,
                 orderings=self.orderings(orders),
                 requirements=reqs, parameters=params, span=self.span(cls))
@@ -178,15 +220,16 @@ class RecipeBuilder:
     def orderings(self, orders) -> tuple[Ordering, ...]:
         """The stated constraints sorted by before, after and constraint, each
         once; E0206 for one that names two steps on a side."""
-        rows: list[tuple[str, str, str, Span]] = []
-        several = []
-        for o, r, befores, afters in orders:
-            for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters)):
-                if len(values) > 1:
-                    several.append((r, o, role, values))
-            rows.append((str(befores[0]) if befores else "", str(afters[0]) if afters else "",
-                         str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
-                         self.span(o, r.node)))
+        span_of = self._span_of
+        # Step IRIs interned: one str per step however many orderings name it
+        # (they are compared and looked up by the checks).
+        rows = [(intern(str(befores[0])) if befores else "", intern(str(afters[0])) if afters else "",
+                 str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
+                 span_of(o) or self.span(r.node))  # = self.span(o, r.node), without its loop
+                for o, r, befores, afters in orders]
+        several = [(r, o, role, values) for o, r, befores, afters in orders if len(befores) > 1 or len(afters) > 1
+                   for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters))
+                   if len(values) > 1]
         several.sort(key=lambda e: self.view.restriction_key(e[0]))  # `orders` is in the graph's order
         for r, o, role, values in several:
             self.reporter.error(
@@ -198,7 +241,7 @@ class RecipeBuilder:
         # Sorted and deduplicated as tuples, before any Ordering is made: a
         # frozen dataclass hashes in Python, and there are 44,000 of them.
         rows.sort()
-        return tuple(Ordering(*row) for i, row in enumerate(rows) if i == 0 or row != rows[i - 1])
+        return tuple(starmap(Ordering, [row for i, row in enumerate(rows) if not i or row != rows[i - 1]]))
 
     def sub_recipe_class(self, s: RawStep) -> URIRef | None:
         if s.resolved_from is not None and self.is_recipe(s.resolved_from):
@@ -210,11 +253,8 @@ class RecipeBuilder:
 
     def step(self, recipe_cls: URIRef, s: RawStep) -> Step:
         v = self.view
-        if s.anonymous:
-            action_classes = s.named
-        else:
-            action_classes = v.conjuncts(s.named[0])[0]
-        params, reqs, hints = self.inherited(s.iri, s.node, s.own, action_classes)
+        above = self.above(s.named if s.anonymous else v.conjuncts(s.named[0])[0])
+        params, reqs, hints = self.inherited(s.iri, s.node, s.own, above)
         sub = self.sub_recipe_class(s)
         sub_recipe = None
         if sub is not None:
@@ -227,29 +267,29 @@ class RecipeBuilder:
                 sub_recipe = self.recipe(sub)
         node = s.restriction.filler if not s.anonymous else None
         label = v.label(s.node) if not s.anonymous or s.resolved_from is not None else None
-        iris, ancestors = self._from_ancestors(action_classes)[:2]
         return Step(
-            iri=s.iri, name=s.name, label=label, action_classes=iris, ancestors=ancestors,
+            iri=s.iri, name=s.name, label=label, action_classes=above.action_classes, ancestors=above.ancestors,
             parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
             span=self.span(s.restriction.node, node, recipe_cls))
 
-    def inherited(self, origin: str, subject: URIRef, own: list[Restriction], supers) -> tuple[tuple, tuple, tuple]:
+    def inherited(self, origin: str, subject: URIRef, own: list[Restriction], above: Above) -> tuple[tuple, tuple, tuple]:
         """Parameters, requirements and hints from a class's own restrictions
-        (`origin`, `subject` as a node) and every ancestor's, nearest first
-        (depth, then property, then value)."""
+        (`origin`, `subject` as a node) and then its ancestors' (`above`),
+        nearest first (depth, then property, then value)."""
         params, reqs, hints = self._contributions(origin, subject, own)
-        params.sort(key=_first)  # all at depth 0: before every ancestor's
-        reqs.sort(key=_first)
-        _, _, up_params, up_reqs, up_hints = self._from_ancestors(supers)
-        return (tuple(d for _, d in params) + up_params, tuple(r for _, r in reqs) + up_reqs,
-                tuple(dict.fromkeys(hints + up_hints)))
+        if len(params) > 1:
+            params.sort(key=_designator_key)  # all at depth 0: before every ancestor's
+        if len(reqs) > 1:
+            reqs.sort(key=_requirement_key)
+        return (tuple(params) + above.parameters if params else above.parameters,
+                tuple(reqs) + above.requirements if reqs else above.requirements,
+                tuple(dict.fromkeys(hints + list(above.hints))) if hints else above.hints)
 
-    def _from_ancestors(self, supers: list[URIRef]) -> tuple[tuple[str, ...], tuple[str, ...], tuple, tuple, list]:
-        """`supers` (sorted) and their ancestors as IRIs, and the parameters,
-        requirements and hints the ancestors contribute, in order: the same
-        for every step of the same classes, so worked out once for them."""
+    def above(self, supers: list[URIRef]) -> Above:
+        """What `supers` (sorted) give a step of theirs: the same for every
+        step of the same classes, so worked out once for them."""
         key = tuple(supers)
-        known = self._inherit.get(key)
+        known = self._above.get(key)
         if known is None:
             ancestors = self.view.ancestors(supers)
             params: list[tuple] = []
@@ -257,14 +297,14 @@ class RecipeBuilder:
             hints: list[tuple[str, str]] = []
             for c, depth in ancestors:
                 ps, rs, hs = self._class_contributions(c)
-                params.extend(((depth, *key), d) for key, d in ps)
-                reqs.extend(((depth, *key), r) for key, r in rs)
+                params.extend(((depth, *_designator_key(d)), d) for d in ps)
+                reqs.extend(((depth, *_requirement_key(r)), r) for r in rs)
                 hints.extend(hs)
             params.sort(key=_first)
             reqs.sort(key=_first)
-            known = self._inherit[key] = (tuple(str(c) for c in supers), tuple(str(c) for c, _ in ancestors),
-                                          tuple(d for _, d in params), tuple(r for _, r in reqs),
-                                          list(dict.fromkeys(hints)))
+            known = self._above[key] = Above(tuple(str(c) for c in supers), tuple(str(c) for c, _ in ancestors),
+                                             tuple(d for _, d in params), tuple(r for _, r in reqs),
+                                             tuple(dict.fromkeys(hints)))
         return known
 
     def _class_contributions(self, cls: URIRef):
@@ -283,12 +323,10 @@ class RecipeBuilder:
             picked.sort(key=lambda pair: v.restriction_key(pair[0]))
         for r, role in picked:
             if role == "parameter":
-                d = self.designator(r, where, subject)
-                params.append(((d.role, d.kind, d.value, d.restriction, d.count or 0), d))
+                params.append(self.designator(r, where, subject))
             elif role == "dependency" and r.requires:
                 target = str(r.filler) if isinstance(r.filler, URIRef) else v.render(r.filler)
-                reqs.append(((str(r.property), target),
-                             Requirement(str(r.property), target, where, self.span(r.node, subject))))
+                reqs.append(Requirement(str(r.property), target, where, self.span(r.node, subject)))
             elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
                 hints.append((str(r.property), str(r.filler)))
         facts = v.g.out.get(subject)
@@ -305,7 +343,7 @@ class RecipeBuilder:
         facts: tuple = ()
         if isinstance(f, URIRef):
             if r.kind == "value" or v.is_individual(f):
-                kind, value, types, facts = "individual", str(f), v.types_of(f), v.facts_of(f)
+                kind, value, (types, facts) = "individual", str(f), v.describe(f)
             else:
                 kind, value, types = "class", str(f), (str(f),)
         elif isinstance(f, Literal):
@@ -314,7 +352,7 @@ class RecipeBuilder:
             named: list[URIRef] = []
             v.flatten(f, named, [])
             if r.kind == "value":  # an anonymous individual
-                kind, value, types, facts = "individual", v.render(f), v.types_of(f), v.facts_of(f)
+                kind, value, (types, facts) = "individual", v.render(f), v.describe(f)
             else:
                 kind, value, types = "expression", v.render(f), tuple(sorted(str(n) for n in set(named)))
         return Designator(role=str(r.property), kind=kind, value=value, restriction=r.kind, types=types,
@@ -326,6 +364,14 @@ _INHERITED = frozenset({"parameter", "dependency", "hint"})
 
 def _first(item: tuple):
     return item[0]
+
+
+def _designator_key(d: Designator) -> tuple:
+    return (d.role, d.kind, d.value, d.restriction, d.count or 0)
+
+
+def _requirement_key(r: Requirement) -> tuple[str, str]:
+    return (r.property, r.target)
 
 
 def _anonymous_constraint(befores, afters) -> str:
