@@ -20,6 +20,9 @@ Anything else is left for checks.py to report.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import starmap
+from sys import intern
+from typing import NamedTuple
 
 from rdflib import Literal, URIRef
 from rdflib.term import Node
@@ -29,7 +32,7 @@ from ..ir import Designator, Ordering, Recipe, Requirement, Step
 from .graph import OwlView, Restriction, local_name, view_of
 
 
-@dataclass
+@dataclass(slots=True)
 class RawStep:
     """A `subAction` restriction before it becomes a Step."""
 
@@ -40,6 +43,29 @@ class RawStep:
     iri: str = ""
     name: str = ""
     resolved_from: URIRef | None = None  # the ordering name an anonymous step took
+    node: URIRef | None = None  # `iri` as a node (the class itself for a named step)
+
+
+class Above(NamedTuple):
+    """What a set of action classes gives every step of them: the classes
+    and their ancestors as IRIs, and the parameters, requirements and hints
+    the ancestors contribute, nearest first."""
+
+    action_classes: tuple[str, ...]
+    ancestors: tuple[str, ...]
+    parameters: tuple[Designator, ...]
+    requirements: tuple[Requirement, ...]
+    hints: tuple[tuple[str, str], ...]
+
+
+class Raw(NamedTuple):
+    """What a recipe class states: its steps (sorted, named), its ordering
+    constraints `(individual, restriction, befores, afters)` in the graph's
+    order, and its other restrictions (for parameters and requirements)."""
+
+    steps: list[RawStep]
+    orders: list[tuple[Node, Restriction, tuple[Node, ...], tuple[Node, ...]]]
+    others: list[Restriction]
 
 
 class RecipeBuilder:
@@ -52,14 +78,18 @@ class RecipeBuilder:
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
         self._contrib: dict[URIRef, tuple] = {}
-        self._raw: dict[URIRef, tuple[list[RawStep], list[tuple[Node, Restriction, list, list]]]] = {}
+        self._above: dict[tuple[URIRef, ...], Above] = {}
+        self._recipe_class: dict[Node, bool] = {}
+        self._hint_props = sorted(self.view.hint_props, key=str)  # fixed once the view is built
+        self._raw: dict[URIRef, Raw] = {}
+        self._span_of = ontology.span_of
 
     # --- locations ----------------------------------------------------------
 
     def span(self, *nodes: Node | None) -> Span:
         for n in nodes:
             if n is not None:
-                s = self.ontology.span_of(n)
+                s = self._span_of(n)
                 if s is not None:
                     return s
         return Span(self.ontology.path, 1, 1)
@@ -67,46 +97,70 @@ class RecipeBuilder:
     # --- what a class says ----------------------------------------------------
 
     def is_recipe(self, cls: Node) -> bool:
-        if not isinstance(cls, URIRef):
-            return False
-        return any(self.view.role_of(r.property) == "step" and r.requires for r in self.view.conjuncts(cls)[1])
+        # Memoised: asked of every class the file defines and of every step;
+        # the step properties are fixed once the view is built.
+        known = self._recipe_class.get(cls)
+        if known is None:
+            known = self._recipe_class[cls] = isinstance(cls, URIRef) and self._states_steps(cls)
+        return known
 
-    def raw(self, cls: URIRef):
+    def _states_steps(self, cls: URIRef) -> bool:
+        role_of = self.view.role_of
+        for r in self.view.conjuncts(cls)[1]:
+            if role_of(r.property) == "step" and r.requires:
+                return True
+        return False
+
+    def raw(self, cls: URIRef) -> Raw:
         """Steps and ordering constraints a recipe class states, with the
         anonymous-step naming and resolution rule applied."""
-        if cls in self._raw:
-            return self._raw[cls]
+        known = self._raw.get(cls)
+        if known is not None:
+            return known
         v = self.view
         steps: list[RawStep] = []
-        orders: list[tuple[Node, Restriction, list, list]] = []
-        for r in v.conjuncts(cls)[1]:
-            role = v.role_of(r.property)
-            if role == "step" and r.requires:
-                if isinstance(r.filler, URIRef):
-                    steps.append(RawStep(r, [r.filler], list(v.conjuncts(r.filler)[1]), False, str(r.filler),
-                                         local_name(str(r.filler))))
-                else:
-                    named: list[URIRef] = []
-                    rs: list[Restriction] = []
-                    v.flatten(r.filler, named, rs)
-                    steps.append(RawStep(r, sorted(set(named)), sorted(set(rs), key=v.restriction_key), True))
-            elif role == "ordering" and r.kind == "value":
-                befores, afters = v.ordering_ends(r.filler)
-                orders.append((r.filler, r, befores, afters))
-        # Deduplicate steps stated twice (same class, or same expression text).
+        orders: list[tuple[Node, Restriction, tuple[Node, ...], tuple[Node, ...]]] = []
+        others: list[Restriction] = []
+        rs = v.conjuncts(cls)[1]
+        for r, role in zip(rs, v.roles(rs)):
+            if role == "step":
+                if r.requires:
+                    steps.append(self._raw_step(r))
+            elif role == "ordering":
+                if r.kind == "value":
+                    befores, afters = v.ordering_ends(r.filler)
+                    orders.append((r.filler, r, befores, afters))
+            else:
+                others.append(r)
+        # Deduplicate steps stated twice (same class, or same expression
+        # text): the first restriction in restriction_key order stands.
         unique: dict[str, RawStep] = {}
         for s in steps:
-            key = str(s.restriction.filler) if not s.anonymous else "expr:" + v.render(s.restriction.filler)
-            unique.setdefault(key, s)
+            key = s.iri if not s.anonymous else "expr:" + v.render(s.restriction.filler)
+            first = unique.setdefault(key, s)
+            if first is not s and v.restriction_key(s.restriction) < v.restriction_key(first.restriction):
+                unique[key] = s
         steps = [unique[k] for k in sorted(unique)]
         self._name_anonymous(cls, steps)
         self._resolve(cls, steps, orders)
-        self._raw[cls] = (steps, orders)
-        return steps, orders
+        known = self._raw[cls] = Raw(steps, orders, others)
+        return known
+
+    def _raw_step(self, r: Restriction) -> RawStep:
+        if isinstance(r.filler, URIRef):
+            iri = intern(str(r.filler))
+            return RawStep(r, [r.filler], list(self.view.conjuncts(r.filler)[1]), False, iri, local_name(iri),
+                           node=r.filler)
+        named: list[URIRef] = []
+        rs: list[Restriction] = []
+        self.view.flatten(r.filler, named, rs)
+        return RawStep(r, sorted(set(named), key=str), list(dict.fromkeys(rs)), True)
 
     def _name_anonymous(self, cls: URIRef, steps: list[RawStep]) -> None:
-        taken = {local_name(s.iri) for s in steps if not s.anonymous}
         anon = sorted((s for s in steps if s.anonymous), key=lambda s: self.view.render(s.restriction.filler))
+        if not anon:
+            return
+        taken = {s.name for s in steps if not s.anonymous}
         for s in anon:
             base = "-".join(local_name(str(n)) for n in s.named) or "Step"
             name, k = base, 1
@@ -115,20 +169,23 @@ class RecipeBuilder:
                 name = f"{base}-{k}"
             taken.add(name)
             s.iri, s.name = f"{cls}/{name}", name
+            s.node = URIRef(s.iri)
 
     def _resolve(self, cls: URIRef, steps: list[RawStep], orders) -> None:
+        anon = [s for s in steps if s.anonymous]
+        if len(anon) != 1:
+            return
         iris = {s.iri for s in steps}
         unknown = sorted({str(x) for _, _, bs, as_ in orders for x in bs + as_} - iris)
-        anon = [s for s in steps if s.anonymous]
-        if len(unknown) != 1 or len(anon) != 1:
+        if len(unknown) != 1:
             return
         s, name = anon[0], URIRef(unknown[0])
         text = self.view.render(s.restriction.filler)
-        s.resolved_from = name
+        s.resolved_from = s.node = name
         s.iri, s.name = str(name), local_name(str(name))
         if isinstance(name, URIRef) and (name, None, None) in self.view.g:
-            s.named = sorted(set(s.named) | set(self.view.conjuncts(name)[0]) - {name})
-            s.own = sorted(set(s.own) | set(self.view.conjuncts(name)[1]), key=self.view.restriction_key)
+            s.named = sorted(set(s.named) | set(self.view.conjuncts(name)[0]) - {name}, key=str)
+            s.own = list(dict.fromkeys(s.own + self.view.conjuncts(name)[1]))
         self.reporter.warning(
             "W0205",
             f"ordering constraints of {local_name(str(cls))} name {local_name(str(name))}, which is not a step; "
@@ -144,36 +201,47 @@ class RecipeBuilder:
             return self.built[cls]
         self.chain.append(cls)
         try:
-            steps, orders = self.raw(cls)
+            steps, orders, others = self.raw(cls)
             v = self.view
-            named, _ = v.conjuncts(cls)
-            params, reqs, hints = self.inherited(str(cls), v.conjuncts(cls)[1], named)
+            above = self.above(v.conjuncts(cls)[0])
+            params, reqs, _ = self.inherited(str(cls), cls, others, above)
             built_steps = tuple(sorted((self.step(cls, s) for s in steps), key=lambda st: st.iri))
-            orderings = []
-            for o, r, befores, afters in orders:
-                for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters)):
-                    if len(values) > 1:
-                        self.reporter.error(
-                            "E0206",
-                            f"ordering constraint {local_name(str(o))} has {len(values)} {role} values "
-                            f"({', '.join(local_name(str(x)) for x in values)}); a PartialOrdering-Strict orders "
-                            "exactly one step before one other",
-                            self.span(o, r.node))
-                orderings.append(Ordering(
-                    str(befores[0]) if befores else "", str(afters[0]) if afters else "",
-                    str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
-                    self.span(o, r.node)))
             recipe = Recipe(
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
-                action_classes=tuple(str(n) for n in named),
-                ancestors=tuple(str(c) for c, _ in v.ancestors(named)),
+                action_classes=above.action_classes, ancestors=above.ancestors,
                 steps=built_steps,
-                orderings=tuple(sorted(set(orderings), key=lambda o: (o.before, o.after, o.constraint))),
+                orderings=self.orderings(orders),
                 requirements=reqs, parameters=params, span=self.span(cls))
         finally:
             self.chain.pop()
         self.built[cls] = recipe
         return recipe
+
+    def orderings(self, orders) -> tuple[Ordering, ...]:
+        """The stated constraints sorted by before, after and constraint, each
+        once; E0206 for one that names two steps on a side."""
+        span_of = self._span_of
+        # Step IRIs interned: one str per step however many orderings name it
+        # (they are compared and looked up by the checks).
+        rows = [(intern(str(befores[0])) if befores else "", intern(str(afters[0])) if afters else "",
+                 str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
+                 span_of(o) or self.span(r.node))  # = self.span(o, r.node), without its loop
+                for o, r, befores, afters in orders]
+        several = [(r, o, role, values) for o, r, befores, afters in orders if len(befores) > 1 or len(afters) > 1
+                   for role, values in (("occursBeforeInOrdering", befores), ("occursAfterInOrdering", afters))
+                   if len(values) > 1]
+        several.sort(key=lambda e: self.view.restriction_key(e[0]))  # `orders` is in the graph's order
+        for r, o, role, values in several:
+            self.reporter.error(
+                "E0206",
+                f"ordering constraint {local_name(str(o))} has {len(values)} {role} values "
+                f"({', '.join(local_name(str(x)) for x in values)}); a PartialOrdering-Strict orders "
+                "exactly one step before one other",
+                self.span(o, r.node))
+        # Sorted and deduplicated as tuples, before any Ordering is made: a
+        # frozen dataclass hashes in Python, and there are 44,000 of them.
+        rows.sort()
+        return tuple(starmap(Ordering, [row for i, row in enumerate(rows) if not i or row != rows[i - 1]]))
 
     def sub_recipe_class(self, s: RawStep) -> URIRef | None:
         if s.resolved_from is not None and self.is_recipe(s.resolved_from):
@@ -185,11 +253,8 @@ class RecipeBuilder:
 
     def step(self, recipe_cls: URIRef, s: RawStep) -> Step:
         v = self.view
-        if s.anonymous:
-            action_classes = s.named
-        else:
-            action_classes = v.conjuncts(s.named[0])[0]
-        params, reqs, hints = self.inherited(s.iri, s.own, action_classes)
+        above = self.above(s.named if s.anonymous else v.conjuncts(s.named[0])[0])
+        params, reqs, hints = self.inherited(s.iri, s.node, s.own, above)
         sub = self.sub_recipe_class(s)
         sub_recipe = None
         if sub is not None:
@@ -201,75 +266,112 @@ class RecipeBuilder:
             else:
                 sub_recipe = self.recipe(sub)
         node = s.restriction.filler if not s.anonymous else None
-        label = v.label(URIRef(s.iri)) if not s.anonymous or s.resolved_from is not None else None
+        label = v.label(s.node) if not s.anonymous or s.resolved_from is not None else None
         return Step(
-            iri=s.iri, name=s.name, label=label,
-            action_classes=tuple(str(c) for c in action_classes),
-            ancestors=tuple(str(c) for c, _ in v.ancestors(action_classes)),
+            iri=s.iri, name=s.name, label=label, action_classes=above.action_classes, ancestors=above.ancestors,
             parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
             span=self.span(s.restriction.node, node, recipe_cls))
 
-    def inherited(self, origin: str, own: list[Restriction], supers) -> tuple[tuple, tuple, tuple]:
+    def inherited(self, origin: str, subject: URIRef, own: list[Restriction], above: Above) -> tuple[tuple, tuple, tuple]:
         """Parameters, requirements and hints from a class's own restrictions
-        and every ancestor's, nearest first (depth, then property, then value)."""
-        params: list[tuple] = []
-        reqs: list[tuple] = []
-        hints: list[tuple[str, str]] = []
-        levels = [(0, self._contributions(origin, own))]
-        levels += [(depth, self._class_contributions(c)) for c, depth in self.view.ancestors(supers)]
-        for depth, (ps, rs, hs) in levels:
-            params.extend(((depth, *key), d) for key, d in ps)
-            reqs.extend(((depth, *key), r) for key, r in rs)
-            hints.extend(hs)
-        params.sort(key=lambda x: x[0])
-        reqs.sort(key=lambda x: x[0])
-        return tuple(d for _, d in params), tuple(r for _, r in reqs), tuple(dict.fromkeys(hints))
+        (`origin`, `subject` as a node) and then its ancestors' (`above`),
+        nearest first (depth, then property, then value)."""
+        params, reqs, hints = self._contributions(origin, subject, own)
+        if len(params) > 1:
+            params.sort(key=_designator_key)  # all at depth 0: before every ancestor's
+        if len(reqs) > 1:
+            reqs.sort(key=_requirement_key)
+        return (tuple(params) + above.parameters if params else above.parameters,
+                tuple(reqs) + above.requirements if reqs else above.requirements,
+                tuple(dict.fromkeys(hints + list(above.hints))) if hints else above.hints)
+
+    def above(self, supers: list[URIRef]) -> Above:
+        """What `supers` (sorted) give a step of theirs: the same for every
+        step of the same classes, so worked out once for them."""
+        key = tuple(supers)
+        known = self._above.get(key)
+        if known is None:
+            ancestors = self.view.ancestors(supers)
+            params: list[tuple] = []
+            reqs: list[tuple] = []
+            hints: list[tuple[str, str]] = []
+            for c, depth in ancestors:
+                ps, rs, hs = self._class_contributions(c)
+                params.extend(((depth, *_designator_key(d)), d) for d in ps)
+                reqs.extend(((depth, *_requirement_key(r)), r) for r in rs)
+                hints.extend(hs)
+            params.sort(key=_first)
+            reqs.sort(key=_first)
+            known = self._above[key] = Above(tuple(str(c) for c in supers), tuple(str(c) for c, _ in ancestors),
+                                             tuple(d for _, d in params), tuple(r for _, r in reqs),
+                                             tuple(dict.fromkeys(hints)))
+        return known
 
     def _class_contributions(self, cls: URIRef):
         # What an ancestor contributes is the same for every step below it.
         if cls not in self._contrib:
-            self._contrib[cls] = self._contributions(str(cls), self.view.conjuncts(cls)[1])
+            self._contrib[cls] = self._contributions(str(cls), cls, self.view.conjuncts(cls)[1])
         return self._contrib[cls]
 
-    def _contributions(self, where: str, rs: list[Restriction]):
+    def _contributions(self, where: str, subject: URIRef, rs: list[Restriction]):
         v = self.view
         params, reqs, hints = [], [], []
-        for r in rs:
-            role = v.role_of(r.property)
+        # Only these restrictions are inherited: picked first, then sorted
+        # (their order is that of hints and of parameters that tie).
+        picked = [(r, role) for r in rs if (role := v.role_of(r.property)) in _INHERITED]
+        if len(picked) > 1:
+            picked.sort(key=lambda pair: v.restriction_key(pair[0]))
+        for r, role in picked:
             if role == "parameter":
-                d = self.designator(r, where)
-                params.append(((d.role, d.kind, d.value, d.restriction, d.count or 0), d))
+                params.append(self.designator(r, where, subject))
             elif role == "dependency" and r.requires:
                 target = str(r.filler) if isinstance(r.filler, URIRef) else v.render(r.filler)
-                reqs.append(((str(r.property), target),
-                             Requirement(str(r.property), target, where, self.span(r.node, URIRef(where)))))
+                reqs.append(Requirement(str(r.property), target, where, self.span(r.node, subject)))
             elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
                 hints.append((str(r.property), str(r.filler)))
-        subject = URIRef(where)
-        if subject in v.g.out:  # hints given as annotations on the class itself
-            for p in sorted(v.hint_props):
-                hints.extend((str(p), lit) for lit in sorted(str(o) for o in v.g.objects(subject, p)
-                                                            if isinstance(o, Literal)))
+        facts = v.g.out.get(subject)
+        if facts:  # hints given as annotations on the class itself
+            for p in self._hint_props:
+                if p in facts:
+                    hints.extend((str(p), lit) for lit in sorted(str(o) for o in facts[p] if isinstance(o, Literal)))
         return params, reqs, hints
 
-    def designator(self, r: Restriction, origin: str) -> Designator:
+    def designator(self, r: Restriction, origin: str, subject: URIRef | None = None) -> Designator:
         v = self.view
         f = r.filler
-        span = self.span(r.node, URIRef(origin) if origin else None)
-        common = dict(role=str(r.property), restriction=r.kind, span=span, origin=origin, count=r.count)
-        if isinstance(f, Literal):
-            return Designator(kind="literal", value=str(f),
-                              types=(str(f.datatype),) if f.datatype is not None else (), **common)
-        if isinstance(f, URIRef) and (r.kind == "value" or v.is_individual(f)):
-            return Designator(kind="individual", value=str(f), types=v.types_of(f), facts=v.facts_of(f), **common)
+        span = self.span(r.node, subject if subject is not None else URIRef(origin) if origin else None)
+        facts: tuple = ()
         if isinstance(f, URIRef):
-            return Designator(kind="class", value=str(f), types=(str(f),), **common)
-        named: list[URIRef] = []
-        v.flatten(f, named, [])
-        if r.kind == "value":  # an anonymous individual
-            return Designator(kind="individual", value=v.render(f), types=v.types_of(f), facts=v.facts_of(f), **common)
-        return Designator(kind="expression", value=v.render(f), types=tuple(sorted(str(n) for n in set(named))),
-                          **common)
+            if r.kind == "value" or v.is_individual(f):
+                kind, value, (types, facts) = "individual", str(f), v.describe(f)
+            else:
+                kind, value, types = "class", str(f), (str(f),)
+        elif isinstance(f, Literal):
+            kind, value, types = "literal", str(f), (str(f.datatype),) if f.datatype is not None else ()
+        else:
+            named: list[URIRef] = []
+            v.flatten(f, named, [])
+            if r.kind == "value":  # an anonymous individual
+                kind, value, (types, facts) = "individual", v.render(f), v.describe(f)
+            else:
+                kind, value, types = "expression", v.render(f), tuple(sorted(str(n) for n in set(named)))
+        return Designator(role=str(r.property), kind=kind, value=value, restriction=r.kind, types=types,
+                          facts=facts, span=span, origin=origin, count=r.count)
+
+
+_INHERITED = frozenset({"parameter", "dependency", "hint"})
+
+
+def _first(item: tuple):
+    return item[0]
+
+
+def _designator_key(d: Designator) -> tuple:
+    return (d.role, d.kind, d.value, d.restriction, d.count or 0)
+
+
+def _requirement_key(r: Requirement) -> tuple[str, str]:
+    return (r.property, r.target)
 
 
 def _anonymous_constraint(befores, afters) -> str:
