@@ -292,9 +292,11 @@ def parse_input(path: str, reporter: Reporter, declared=None, data: bytes | None
         if OLD_BASE not in text:
             from .manchester import parse_manchester_triples
 
-            own, spans, triples = parse_manchester_triples(path, text, reporter, declared=declared)
-            merged = _merged_graph(own)
-            if fill_memory(merged, triples):
+            merged = Graph()
+            index = _Indexer(merged)
+            own, spans, triples = parse_manchester_triples(path, text, reporter, declared=declared, index=index)
+            if index.ok:
+                _bind_prefixes(merged, own)
                 _check_literals(path, merged, spans, reporter, names=own)
                 return merged, spans, (own, triples)
             _fill_own(own, triples)
@@ -313,10 +315,31 @@ def _fill_own(own: Graph, triples: list) -> Graph:
 
 def _merged_graph(own: Graph) -> Graph:
     """An empty graph for the merge, with the input's prefixes."""
-    merged = Graph()
+    return _bind_prefixes(Graph(), own)
+
+
+def _bind_prefixes(merged: Graph, own: Graph) -> Graph:
     for prefix, ns in sorted(own.namespaces()):
         merged.bind(prefix, ns, override=False)
     return merged
+
+
+class _Indexer:
+    """Indexes a Manchester input's triples into the merged graph as the
+    parser hands them over (the two-core load gives its own part while the
+    other core still maps the rest). `ok`: None before the first part, then
+    whether `fill_memory` took it (if not, the caller fills a graph its own
+    way from the full triple list)."""
+
+    def __init__(self, merged: Graph):
+        self.merged = merged
+        self.ok: bool | None = None
+
+    def __call__(self, triples: list) -> None:
+        if self.ok is None:
+            self.ok = fill_memory(self.merged, triples)
+        elif self.ok:
+            fill_memory(self.merged, triples, more=True)
 
 
 def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter, names: Graph | None = None) -> None:

@@ -67,15 +67,18 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     return graph, spans
 
 
-def parse_manchester_triples(path: str, text: str, reporter: Reporter, declared: dict | None = None
-                             ) -> tuple[Graph, dict[Node, Span], list]:
+def parse_manchester_triples(path: str, text: str, reporter: Reporter, declared: dict | None = None,
+                             index=None) -> tuple[Graph, dict[Node, Span], list]:
     """`parse_manchester`, but the graph is left empty (prefixes bound) and
     its triples are returned as a list in mapping order, for the caller to
-    index where it needs them (the front end: straight into the merged graph)."""
-    return _parse_manchester(path, text, reporter, declared, fill=False)
+    index where it needs them (the front end: straight into the merged graph).
+    `index(part)`, if given, is called with parts of that list as soon as
+    each is ready (together they are all of it, each triple once); if the
+    file has errors, what it was given is to be thrown away (`Abort`)."""
+    return _parse_manchester(path, text, reporter, declared, fill=False, index=index)
 
 
-def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None, fill: bool):
+def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None, fill: bool, index=None):
     from .owl_to_rdf import fill_store, map_frames
 
     errors_before = len(reporter.errors())
@@ -90,11 +93,13 @@ def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict |
     term_log = logging.getLogger("rdflib.term")
     was_disabled, term_log.disabled = term_log.disabled, True
     try:
-        mapped = _parse_split(doc, declared or {})
+        mapped = _parse_split(doc, declared or {}, index)
         if mapped is None:
             doc = Document(path, text, reporter)
             _parse(doc)
             mapped = map_frames(doc, declared or {})
+            if index is not None:
+                index(mapped[2])
         graph, spans, triples = mapped
         if fill:
             fill_store(graph.store, triples)
@@ -144,10 +149,12 @@ def _parse(doc: Document) -> None:
         BUILDER.doc = None
 
 
-def _parse_split(doc: Document, declared: dict):
+def _parse_split(doc: Document, declared: dict, index=None):
     """The two-core parse and mapping of a large file (manchester_split.py):
     (graph, spans, triples) as `map_frames` gives them, or None (with
-    nothing reported) if the caller must parse serially."""
+    nothing reported, `index` not called) if the caller must parse serially.
+    `index(part)`: the parent's part is handed over while the child is still
+    at work, the child's once merged."""
     from .owl_to_rdf import declared_kinds, map_part
 
     if not FAST or not manchester_split.available(doc.text):
@@ -173,12 +180,20 @@ def _parse_split(doc: Document, declared: dict):
             return None
         mapper = map_part(doc, declared, theirs[1])
         manchester_split.prepare_intern(doc)
+        if index is not None:
+            # While the child maps its part. Should the parts not fit after
+            # all, the serial triples include these (the parent's part maps
+            # the same either way), and indexing a triple again changes nothing.
+            index(mapper.triples)
         result = child.result()
         if result is None:
             return None
-        triples = manchester_split.merge(mapper, result, doc.reporter)
-        if triples is None:
+        merged = manchester_split.merge(mapper, result, doc.reporter)
+        if merged is None:
             return None
+        triples, theirs = merged
+        if index is not None:
+            index(theirs)
         done = True
         return mapper.graph, mapper.spans, triples
     finally:

@@ -223,10 +223,11 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
     return Child(pid, up_read, down_write)
 
 
-def merge(mapper, result, reporter) -> list | None:
+def merge(mapper, result, reporter) -> tuple[list, list] | None:
     """Put the child's part into the parent's `mapper` (triples, spans) and
     its diagnostics into `reporter`. Returns the file's triples in the serial
-    mapping's order, or None if the parts cannot be put together exactly."""
+    mapping's order and the child's among them, or None if the parts cannot
+    be put together exactly."""
     declarations, frames, framed, others, seen, diagnostics = result
     mine = mapper.seen
     for s, p, o, key in seen:
@@ -247,7 +248,7 @@ def merge(mapper, result, reporter) -> list | None:
     reporter.diagnostics.extend(diagnostics)
     triples = mapper.triples
     cut = mapper.declarations_end
-    return triples[:cut] + declarations + triples[cut:] + frames
+    return triples[:cut] + declarations + triples[cut:] + frames, declarations + frames
 
 
 def prepare_intern(doc) -> None:

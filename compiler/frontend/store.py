@@ -77,19 +77,26 @@ def _bulk_merge(target: Graph, source: Graph) -> bool:
     return True
 
 
-def fill_memory(target: Graph, triples: list) -> bool:
+def fill_memory(target: Graph, triples: list, more: bool = False) -> bool:
     """Index `triples` (a file's, in mapping order) straight into an empty
     `Memory` graph: the store `target.add(t)` for each would build (same
     indexes in the same order, one default context), without rdflib's
     per-triple path and without first building the file's own graph to
     copy from. False (nothing done) when the store is not one whose
-    bookkeeping this knows; the caller then fills a graph its own way."""
+    bookkeeping this knows; the caller then fills a graph its own way.
+    `more`: the graph already holds what earlier calls put in (a file's
+    triples, indexed part by part as they are ready)."""
     from .owl_to_rdf import fill_indexes
 
     store = target.store
-    if type(target) is not Graph or type(store) is not Memory or len(store) or \
+    if type(target) is not Graph or type(store) is not Memory or (len(store) and not more) or \
             getattr(store.dispatcher, "_dispatch_map", None):
         return False
+    if more:
+        spo, pos, osp = _indexes(store, "Memory")
+        fill_indexes(spo, pos, osp, triples)
+        _one_context(target, store._Memory__ctx_to_str(target), set(triples))
+        return True
     spo, pos, osp = _indexes(store, "Memory")
     triple_contexts = getattr(store, "_Memory__tripleContexts", None)
     context_triples = getattr(store, "_Memory__contextTriples", None)

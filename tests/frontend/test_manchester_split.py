@@ -138,3 +138,30 @@ def test_mapping_errors_in_the_child_part_are_reported_as_serially(monkeypatch):
     serial = _parse(text, split=False, monkeypatch=monkeypatch)
     assert [d[1] for d in serial[2]] == ["E0106"]
     assert _same(text, monkeypatch)
+
+
+def _load(path: Path, *, split: bool, monkeypatch):
+    from compiler.frontend import load
+
+    monkeypatch.setattr(manchester_split, "MIN_SIZE", 0 if split else 10**12)
+    monkeypatch.setattr(manchester_split, "_cores", lambda: 2)
+    onto = load(str(path), [], Reporter())
+    graph = onto.graph
+    return (set(graph), len(graph), sorted(graph.store.contexts()) == [graph], sorted(onto.own),
+            {str(k): v for k, v in onto.spans.items()})
+
+
+def test_load_indexes_the_parts_as_they_come_into_the_same_merged_graph(tmp_path, monkeypatch):
+    # the parent's part goes into the merged graph while the child maps its own
+    path = tmp_path / "recipe.omn"
+    path.write_text(_generated_recipe(200), encoding="utf-8")
+    assert _load(path, split=True, monkeypatch=monkeypatch) == _load(path, split=False, monkeypatch=monkeypatch)
+
+
+def test_parts_that_do_not_fit_after_indexing_still_give_the_serial_graph(tmp_path, monkeypatch):
+    # the symmetric axiom in both parts is found only after the parent's part
+    # was indexed; the serial triples then go in on top of it
+    path = tmp_path / "sym.omn"
+    path.write_text(HEADER + "Class: A\n    DisjointWith: B\n" + _filler(150) + "Class: B\n    DisjointWith: A\n",
+                    encoding="utf-8")
+    assert _load(path, split=True, monkeypatch=monkeypatch) == _load(path, split=False, monkeypatch=monkeypatch)
