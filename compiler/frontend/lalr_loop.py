@@ -170,9 +170,9 @@ def _state_regex(terminals) -> tuple:
 
 
 class _StateLexers(dict):
-    """Parser state -> (match, terminal by group, keyword map, terminals that
-    may span lines). The keyword map is lark's `unless` callbacks as a dict
-    (a NAME whose text is `Class:` is CLASS). Filled on first use of each
+    """Parser state -> (match, terminal by group, keywords by group, terminals
+    that may span lines). A group's keywords are lark's `unless` callback for
+    its terminal as a dict (a NAME whose text is `Class:` is CLASS), or None. Filled on first use of each
     state, as lark compiles its scanners lazily too."""
 
     def __init__(self, contextual):
@@ -193,7 +193,8 @@ class _StateLexers(dict):
                     raise Unsupported(f"lexer callback on {name}")
                 keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
             match, names = _state_regex(scanner.terminals)
-            entry = self.by_lexer[id(basic)] = (match, names, keywords, basic.newline_types)
+            by_group = tuple(keywords.get(name) for name in names)  # a tuple index beats a dict test
+            entry = self.by_lexer[id(basic)] = (match, names, by_group, basic.newline_types)
         self[state] = entry
         return entry
 
@@ -420,8 +421,9 @@ def run(lark, state, thread) -> str:
                     line += newlines
                     line_start = rfind("\n", pos, start) + 1
             value = m.group(group)
-            if kind in keywords:
-                kind = keywords[kind].get(value, kind)
+            spelled = keywords[group]
+            if spelled is not None:
+                kind = spelled.get(value, kind)
             edge = edges.get(kind)
             if edge is None and kind not in flat[config[-1]]:  # lark raises its error from the token's start
                 pos = start

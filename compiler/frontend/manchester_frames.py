@@ -113,12 +113,12 @@ class Builder(Transformer):
     # -- terminals
     def NAME(self, tok):
         doc = self.doc
-        if tok in KEYWORD_NAMES:
-            raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
         # keyed by the plain string: a lookup with the Token itself would
         # compare through Token.__eq__ (Python-level) on every hit
         uri = doc.iri_cache.get(tok.value)
         if uri is None:
+            if tok in KEYWORD_NAMES:  # never cached, so asked of every one
+                raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
             i = tok.find(":")
             prefix, local = (tok[:i], tok[i + 1:]) if i >= 0 else ("", str(tok))
             ns = doc.prefixes.get(prefix)
@@ -134,8 +134,7 @@ class Builder(Transformer):
                 ns = f"urn:undefined-prefix:{prefix}:"
             uri = URIRef(ns + local)
             doc.iri_cache[str(tok)] = uri
-        if uri not in doc.first_mention:
-            doc.first_mention[uri] = tok
+        doc.first_mention.setdefault(uri, tok)
         return ("N", tok, tok, uri)
 
     def FULL_IRI(self, tok):
