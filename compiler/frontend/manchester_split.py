@@ -93,22 +93,30 @@ _REDUCERS = {
 }
 
 
-def _pack_spans(spans: dict) -> tuple[list, list]:
-    """Spans as their keys and a flat list of numbers, four per span: a
-    list of ints pickles at C speed, a Span object costs a Python call at
-    each end. (All of them are in the one file being parsed.)"""
+def _pack_spans(spans: dict) -> tuple[list, list, list]:
+    """Spans as their keys, the number of each key's span, and a flat list of
+    numbers, four per distinct span: lists of ints pickle at C speed, a
+    Span object costs a Python call at each end, and the mapping gives a
+    restriction and the axiom that states it one span object. (All of them
+    are in the one file being parsed.)"""
     numbers: list[int] = []
     add = numbers.extend
+    number: dict[int, int] = {}
+    which = []
     for span in spans.values():
-        add((span.line, span.col, span.end_line, span.end_col))
-    return list(spans), numbers
+        i = number.get(id(span))
+        if i is None:
+            i = number[id(span)] = len(number)
+            add((span.line, span.col, span.end_line, span.end_col))
+        which.append(i)
+    return list(spans), which, numbers
 
 
-def _unpack_spans(path: str, keys: list, numbers: list, keep) -> None:
-    """`keep(key, span)` for each packed span, in order."""
+def _unpacked(path: str, keys: list, which: list, numbers: list):
+    """(key, span) for each packed span, in order."""
     it = iter(numbers)
-    for key, line, col, end_line, end_col in zip(keys, it, it, it, it):
-        keep(key, make_span(path, line, col, end_line, end_col))
+    made = [make_span(path, line, col, end_line, end_col) for line, col, end_line, end_col in zip(it, it, it, it)]
+    return zip(keys, map(made.__getitem__, which))
 
 
 def _send(fd: int, message) -> None:
@@ -233,18 +241,13 @@ def merge(mapper, result, reporter) -> tuple[list, list] | None:
     for s, p, o, key in seen:
         if (o, p, s, key) in mine or (s, p, o, key) in mine:
             return None  # written in both parts: the serial mapping keeps only the first
-    spans, path = mapper.spans, mapper.doc.path
-
-    def unless_known(node, span):
+    spans, path, mine_framed = mapper.spans, mapper.doc.path, mapper.framed
+    for node, span in _unpacked(path, *others):
         if node not in spans:
             spans[node] = span
-
-    def unless_framed(node, span, mine=mapper.framed):
-        if node not in mine:
+    for node, span in _unpacked(path, *framed):
+        if node not in mine_framed:
             spans[node] = span
-
-    _unpack_spans(path, *others, unless_known)
-    _unpack_spans(path, *framed, unless_framed)
     reporter.diagnostics.extend(diagnostics)
     triples = mapper.triples
     cut = mapper.declarations_end
