@@ -114,8 +114,6 @@ RDFS_Datatype = RDFS.Datatype
 RDFS_Literal = RDFS.Literal
 RDFS_domain = RDFS.domain
 RDFS_range = RDFS.range
-RDFS_subClassOf = RDFS.subClassOf
-RDFS_subPropertyOf = RDFS.subPropertyOf
 XSD_nonNegativeInteger = XSD.nonNegativeInteger
 
 
@@ -163,7 +161,7 @@ class _Mapper:
         self.kinds: dict[URIRef, frozenset[str]] = {}
         for iri, kind in declared.items():
             self.declare_kind(URIRef(str(iri)), kind)
-        self.property_kinds: dict = {}  # kind(), memoised: asked per fact and restriction, of few properties
+        self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
         self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
         self.frame_handlers = {kind: getattr(self, "frame_" + kind) for kind in FRAME_KEYWORDS}
         self.expr_handlers = {"and": self.boolean, "or": self.boolean, "not": self.complement,
@@ -246,15 +244,21 @@ class _Mapper:
             self.kinds[uri] = kinds | {kind}
 
     def kind(self, uri) -> str | None:
-        """The property kind of `uri`, if declared. Kinds are complete once
-        the declaration pass has run, before anything asks."""
+        """The property kind of `uri`, if declared. Asked for every fact and
+        restriction, of few properties, so memoised (kinds are complete once
+        the declaration pass has run, before anything asks). The memo is
+        keyed by the object's identity (the frames keep it alive): a file
+        parsed on two cores has two equal URIRef objects per IRI, and a
+        dict lookup that meets the other one calls rdflib's Python-level
+        `__eq__`."""
+        key = id(uri)
         try:
-            return self.property_kinds[uri]
+            return self.property_kinds[key]
         except KeyError:
             pass
         kinds = self.kinds.get(uri, ())
         found = next((k for k in ("ObjectProperty", "DataProperty", "AnnotationProperty") if k in kinds), None)
-        self.property_kinds[uri] = found
+        self.property_kinds[key] = found
         return found
 
     def is_datatype(self, uri) -> bool:
@@ -290,24 +294,33 @@ class _Mapper:
         return declarations
 
     def entity_spans(self, declarations: list) -> dict:
-        """Each entity's span: its first frame, else its first mention.
-        Returns entity -> its first frame's span (a frame's span is not made
-        twice, nor a mention's span that the frame's replaces)."""
+        """Each entity's span: its first frame, else its first mention (a
+        frame's span is not made twice, nor a mention's span that the frame's
+        replaces). Returns entity -> first frame's span for the entities
+        framed but never mentioned (as good as none: a frame's subject is a
+        mention), which the declaration pass adds in its order."""
         first_frames: dict = {}
         for _, _, _, subject, span in declarations:
             first_frames.setdefault(subject[3], span)
-        spans, framed = self.spans, first_frames.get
+        spans, framed, found = self.spans, first_frames.get, 0
         for uri, tok in self.doc.first_mention.items():
             span = framed(uri)
-            spans[uri] = span if span is not None else self.span(tok)
-        return first_frames
+            if span is None:
+                span = self.span(tok)
+            else:
+                found += 1
+            spans[uri] = span
+        if found == len(first_frames):
+            return {}
+        mentioned = self.doc.first_mention
+        return {uri: span for uri, span in first_frames.items() if uri not in mentioned}
 
-    def declaration_axioms(self, declarations: list, first_frames: dict) -> None:
+    def declaration_axioms(self, declarations: list, unmentioned: dict) -> None:
         """The declaration triples (none for the built-in vocabularies)."""
         for kind, kw, anns, subject, span in declarations:
             uri = subject[3]
-            if first_frames[uri] is span:
-                self.spans[uri] = span  # (already so, unless the entity had no recorded mention)
+            if unmentioned and unmentioned.get(uri) is span:
+                self.spans[uri] = span
             if not str.startswith(uri, RESERVED):
                 try:
                     self.axiom(uri, RDF_type, DECLARATION_TYPES[kind], anns, span)

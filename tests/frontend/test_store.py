@@ -95,3 +95,51 @@ def test_manchester_input_indexed_once_gives_the_same_graphs():
     assert _answers(onto.graph, probe) == _answers(expected, probe)
     # a store that already holds triples is left to rdflib's own path
     assert not fill_memory(expected, [probe[0]])
+
+
+def _state(store, cls: str) -> dict:
+    """A store's indexes with their key order, and (Memory) its context bookkeeping."""
+    def keys(d):
+        return [(k, keys(v)) for k, v in d.items()] if isinstance(d, dict) else d
+
+    state = {name: keys(getattr(store, f"_{cls}__{name}")) for name in ("spo", "pos", "osp")}
+    if cls == "Memory":
+        contexts = store._Memory__contextTriples
+        state.update(contexts=[(k, set(v)) for k, v in contexts.items()], separate=len({id(v) for v in contexts.values()}),
+                     triple_contexts=store._Memory__tripleContexts, default=store._Memory__defaultContexts,
+                     graphs=store._Memory__all_contexts, length=len(store))
+    return state
+
+
+def _mapped(path: Path) -> list:
+    from compiler.frontend.manchester import parse_manchester_triples
+
+    return parse_manchester_triples(str(path), path.read_text(encoding="utf-8"), Reporter())[2]
+
+
+def test_indexing_a_triple_list_builds_the_store_add_would():
+    """fill_store (SimpleMemory) and fill_memory (Memory) give the indexes,
+    key order included, and the context bookkeeping of adding the triples
+    one by one; the two context sets stay separate, so `remove` works."""
+    from rdflib.namespace import RDF
+
+    from compiler.frontend.owl_to_rdf import fill_store
+    from compiler.frontend.store import fill_memory
+
+    triples = _mapped(ROOT / "recipes" / "serve_a_drink.owl")
+    triples = triples + triples[:5] + [(triples[0][0], RDF.type, triples[1][0])]  # repeats, and a new branch
+    expected, own = SimpleMemory(), SimpleMemory()
+    for t in triples:
+        expected.add(t, None)
+    fill_store(own, triples)
+    assert _state(own, "SimpleMemory") == _state(expected, "SimpleMemory")
+    rdflib_graph, ours = Graph(identifier="g"), Graph(identifier="g")
+    for t in triples:
+        rdflib_graph.add(t)
+    assert fill_memory(ours, triples)
+    assert _state(ours.store, "Memory")["separate"] == 2
+    assert _state(ours.store, "Memory") == _state(rdflib_graph.store, "Memory") | {"graphs": {ours}}
+    for g in (rdflib_graph, ours):
+        g.remove(triples[3])
+        g.add((triples[3][0], RDF.type, RDF.Property))
+    assert _state(ours.store, "Memory") == _state(rdflib_graph.store, "Memory") | {"graphs": {ours}}
