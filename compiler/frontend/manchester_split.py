@@ -215,7 +215,7 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
             _send(up_write, (ok, declared_kinds(doc) if ok else None))
             reply = _receive(down_read) if ok else None
             if reply is not None and reply[0]:
-                mentions = list(doc.first_mention.items())[mentioned:]
+                mentions = dict(list(doc.first_mention.items())[mentioned:])
                 mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions)
                 triples = mapper.triples
                 cut = mapper.declarations_end

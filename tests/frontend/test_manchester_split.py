@@ -165,3 +165,12 @@ def test_parts_that_do_not_fit_after_indexing_still_give_the_serial_graph(tmp_pa
     path.write_text(HEADER + "Class: A\n    DisjointWith: B\n" + _filler(150) + "Class: B\n    DisjointWith: A\n",
                     encoding="utf-8")
     assert _load(path, split=True, monkeypatch=monkeypatch) == _load(path, split=False, monkeypatch=monkeypatch)
+
+
+def test_an_entity_named_in_the_header_and_framed_in_the_child_part_is_located_at_its_frame(monkeypatch):
+    head = "Prefix: : <http://example.org/s#>\nOntology: <http://example.org/s>\n    Annotations: rdfs:seeAlso :Late\n\n"
+    text = head + _filler(150) + "Class: Late\n    SubClassOf: Z\n"
+    _same(text, monkeypatch)
+    spans = _parse(text, split=True, monkeypatch=monkeypatch)[1]
+    late = next(k for k in spans if str(k).endswith("#Late"))
+    assert spans[late].line == text.count("\n", 0, text.index("Class: Late")) + 1
