@@ -40,7 +40,7 @@ from rdflib import BNode, URIRef
 from .manchester_frames import FRAME_KEYWORDS, make_span
 
 MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
-CHILD_SHARE = 0.45    # the child also packs its result (the parent unpacks it): 45% balances best
+CHILD_SHARE = 0.5    # the parent also indexes and merges; the child packs its part: half and half balances
 
 _FRAME_LINE = re.compile(r"^(?=(?:%s):)" % "|".join(FRAME_KEYWORDS), re.M)
 
