@@ -250,6 +250,7 @@ class OwlView:
         self._kinds = tuple((own_terms.get(p, p), kind) for p, kind in _KINDS)
         self._axioms = tuple(own_terms.get(p, p) for p in (RDFS.subClassOf, OWL.equivalentClass))
         self._label = own_terms.get(RDFS.label, RDFS.label)
+        self._labelled: set[Node] | None = None
         self.ontologies = {str(o).rstrip("#/") for o in self.g.subjects(RDF.type, OWL.Ontology)
                            if isinstance(o, URIRef)}
         self.step_props = self._role("step", STEP_ROOTS)
@@ -402,15 +403,21 @@ class OwlView:
             rs: list[Restriction] = []
             facts = self.g.out.get(cls)
             if facts:
+                restriction = self.restriction
                 for pred in self._axioms:
                     for o in facts.get(pred, ()):
-                        self.flatten(o, named, rs)
+                        r = restriction(o)  # most are; the rest are flattened
+                        if r is None:
+                            self.flatten(o, named, rs)
+                        else:
+                            rs.append(r)
             supers = set(named)
             supers.discard(cls)
             # Named classes sort by IRI (key=str: the same order as rdflib's
             # Python-level __lt__ between URIRefs, at C speed). A restriction
             # is read from its node alone, so one per node is one per value.
-            known = self._conjuncts[cls] = (sorted(supers, key=str), list({r.node: r for r in rs}.values()))
+            known = self._conjuncts[cls] = (sorted(supers, key=str),
+                                            rs if len(rs) < 2 else list({r.node: r for r in rs}.values()))
         return known
 
     def restriction_key(self, r: Restriction):
@@ -485,10 +492,19 @@ class OwlView:
             out.add((str(p), str(o)))
         return tuple(sorted(out))
 
+    def subjects_with(self, predicates) -> set[Node]:
+        """Every subject of a triple with one of these predicates: asking
+        this set is cheaper than reading every node's own triples when most
+        nodes have none (labels, hint annotations)."""
+        return {s for p in predicates for subjects in self.g.pos.get(p, {}).values() for s in subjects}
+
     def label(self, node: Node) -> str | None:
-        facts = self.g.out.get(node)
-        labels = facts.get(self._label) if facts else None
-        return min((str(o) for o in labels if isinstance(o, Literal)), default=None) if labels else None
+        if self._labelled is None:
+            self._labelled = self.subjects_with((self._label,))
+        if node not in self._labelled:
+            return None
+        labels = self.g.out[node][self._label]
+        return min((str(o) for o in labels if isinstance(o, Literal)), default=None)
 
     # --- questions by IRI string (checks.py works on the IR, without rdflib) ---
     # Memoised by IRI: checks ask them per step, of the same few classes.

@@ -81,6 +81,7 @@ class RecipeBuilder:
         self._above: dict[tuple[URIRef, ...], Above] = {}
         self._recipe_class: dict[Node, bool] = {}
         self._hint_props = sorted(self.view.hint_props, key=str)  # fixed once the view is built
+        self._hinted = self.view.subjects_with(self._hint_props)
         self._raw: dict[URIRef, Raw] = {}
         self._span_of = ontology.span_of
 
@@ -149,8 +150,8 @@ class RecipeBuilder:
     def _raw_step(self, r: Restriction) -> RawStep:
         if isinstance(r.filler, URIRef):
             iri = intern(str(r.filler))
-            return RawStep(r, [r.filler], list(self.view.conjuncts(r.filler)[1]), False, iri, local_name(iri),
-                           node=r.filler)
+            own = self.view.conjuncts(r.filler)[1]  # the view's list: read, never changed
+            return RawStep(r, [r.filler], own, False, iri, local_name(iri), node=r.filler)
         named: list[URIRef] = []
         rs: list[Restriction] = []
         self.view.flatten(r.filler, named, rs)
@@ -329,8 +330,8 @@ class RecipeBuilder:
                 reqs.append(Requirement(str(r.property), target, where, self.span(r.node, subject)))
             elif role == "hint" and r.kind == "value" and isinstance(r.filler, Literal):
                 hints.append((str(r.property), str(r.filler)))
-        facts = v.g.out.get(subject)
-        if facts:  # hints given as annotations on the class itself
+        if subject in self._hinted:  # hints given as annotations on the class itself
+            facts = v.g.out[subject]
             for p in self._hint_props:
                 if p in facts:
                     hints.extend((str(p), lit) for lit in sorted(str(o) for o in facts[p] if isinstance(o, Literal)))
