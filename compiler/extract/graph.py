@@ -406,11 +406,13 @@ class OwlView:
                 restriction = self.restriction
                 for pred in self._axioms:
                     for o in facts.get(pred, ()):
-                        r = restriction(o)  # most are; the rest are flattened
-                        if r is None:
-                            self.flatten(o, named, rs)
-                        else:
+                        r = restriction(o)  # most are
+                        if r is not None:
                             rs.append(r)
+                        elif isinstance(o, URIRef):
+                            named.append(o)
+                        else:
+                            self.flatten(o, named, rs)
             supers = set(named)
             supers.discard(cls)
             # Named classes sort by IRI (key=str: the same order as rdflib's
