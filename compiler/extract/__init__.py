@@ -35,12 +35,19 @@ def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]
 def no_gc():
     """Pause the cyclic garbage collector: extraction allocates millions of
     small acyclic objects beside a large graph, and every full collection
-    would walk that whole graph again."""
+    would walk that whole graph again. What survives (the IR, the view's
+    caches) lives as long as the graph; as the loader does
+    (frontend/imports.py), freeze + unfreeze moves it to the oldest
+    generation instead of letting the next young collection walk all of it
+    (garbage among it is collected at the next full collection as usual)."""
     enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
+        if not gc.get_freeze_count():  # never unfreeze what someone else froze
+            gc.freeze()
+            gc.unfreeze()
         if enabled:
             gc.enable()
 
