@@ -177,9 +177,10 @@ def cycles(n: int, edges: Iterable[Edge]) -> list[list[int]]:
     the shortest through any member, ties going to the smallest start; the
     list starts at its smallest member. Components are listed by that member.
     """
-    succ = successors(n, edges)
-    if _acyclic(n, succ):  # the common case, found at a fraction of Tarjan's cost
+    edges = list(edges)
+    if _acyclic(n, edges):  # the common case, found at a fraction of Tarjan's cost
         return []
+    succ = successors(n, edges)
     comp, members = _scc(n, succ)
     out: list[list[int]] = []
     for c, ms in enumerate(members):
@@ -206,12 +207,14 @@ def cycles(n: int, edges: Iterable[Edge]) -> list[list[int]]:
     return out
 
 
-def _acyclic(n: int, succ: Sequence[Sequence[int]]) -> bool:
-    """Can every step be taken in some order (Kahn's algorithm, any order)?"""
+def _acyclic(n: int, edges: list[Edge]) -> bool:
+    """Can every step be taken in some order? Kahn's algorithm, in any
+    order, on the edges as given (a repeated edge counts on both sides)."""
+    succ: list[list[int]] = [[] for _ in range(n)]
     indeg = [0] * n
-    for bs in succ:
-        for b in bs:
-            indeg[b] += 1
+    for a, b in edges:
+        succ[a].append(b)
+        indeg[b] += 1
     ready = [i for i in range(n) if indeg[i] == 0]
     taken = 0
     while ready:

@@ -255,10 +255,9 @@ class RecipeBuilder:
                 sub_recipe = self.recipe(sub)
         node = s.restriction.filler if not s.anonymous else None
         label = v.label(s.node) if not s.anonymous or s.resolved_from is not None else None
-        return Step(
-            iri=s.iri, name=s.name, label=label, action_classes=above.action_classes, ancestors=above.ancestors,
-            parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
-            span=self.span(s.restriction.node, node, recipe_cls))
+        # Positional (in field order): keywords cost a third more, 10,000 times.
+        return Step(s.iri, s.name, label, above.action_classes, above.ancestors, params, reqs, hints, sub_recipe,
+                    self.span(s.restriction.node, node, recipe_cls))
 
 def _anonymous_constraint(befores, afters) -> str:
     """A name for an ordering individual written as a blank node: by content,
