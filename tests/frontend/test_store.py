@@ -143,3 +143,17 @@ def test_indexing_a_triple_list_builds_the_store_add_would():
         g.remove(triples[3])
         g.add((triples[3][0], RDF.type, RDF.Property))
     assert _state(ours.store, "Memory") == _state(rdflib_graph.store, "Memory") | {"graphs": {ours}}
+
+
+def test_a_store_fill_memory_does_not_know_takes_the_file_graph_path(monkeypatch):
+    """If the merged graph's store is not one `fill_memory` knows (another
+    rdflib version), load() falls back to the file's own graph and rdflib's
+    merge, with the same triples."""
+    from compiler.frontend import imports, load
+
+    path = ROOT / "recipes" / "serve_a_drink.owl"
+    expected = set(load(str(path), [], Reporter()).graph)
+    calls = []
+    monkeypatch.setattr(imports, "fill_memory", lambda *a, **k: calls.append(a) or False)
+    onto = load(str(path), [], Reporter())
+    assert calls and set(onto.graph) == expected
