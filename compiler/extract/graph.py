@@ -401,25 +401,30 @@ class OwlView:
         if known is None:
             named: list[URIRef] = []
             rs: list[Restriction] = []
+            sources = 0  # axiom predicates and intersections read: with two, a node may come twice
             facts = self.g.out.get(cls)
             if facts:
                 restriction = self.restriction
                 for pred in self._axioms:
-                    for o in facts.get(pred, ()):
-                        r = restriction(o)  # most are
-                        if r is not None:
-                            rs.append(r)
-                        elif isinstance(o, URIRef):
-                            named.append(o)
-                        else:
-                            self.flatten(o, named, rs)
+                    objects = facts.get(pred)
+                    if objects:
+                        sources += 1
+                        for o in objects:
+                            r = restriction(o)  # most are
+                            if r is not None:
+                                rs.append(r)
+                            elif isinstance(o, URIRef):
+                                named.append(o)
+                            else:
+                                sources += 1
+                                self.flatten(o, named, rs)
             supers = set(named)
             supers.discard(cls)
             # Named classes sort by IRI (key=str: the same order as rdflib's
             # Python-level __lt__ between URIRefs, at C speed). A restriction
             # is read from its node alone, so one per node is one per value.
             known = self._conjuncts[cls] = (sorted(supers, key=str),
-                                            rs if len(rs) < 2 else list({r.node: r for r in rs}.values()))
+                                            rs if sources < 2 else list({r.node: r for r in rs}.values()))
         return known
 
     def restriction_key(self, r: Restriction):
