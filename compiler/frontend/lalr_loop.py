@@ -33,10 +33,11 @@ from __future__ import annotations
 
 import functools
 import re
+import string
 from functools import partial
 
 from lark import Token
-from lark.lexer import PatternStr
+from lark.lexer import PatternStr, _create_unless
 from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift
 
@@ -139,33 +140,45 @@ def _check_ignored(lark) -> None:
                 raise Unsupported(f"{name} may start like ignored text")
 
 
+# Characters whose candidates share one branch: a terminal that cannot start
+# with a character only fails there at once, so one branch for everything a
+# name may start with (keywords, names, prefixes, blank nodes) keeps the
+# regex small and quick to compile.
+_CLASSES = [string.ascii_letters + "_:", string.digits] + [c for c in _ASCII if not (c.isalnum() or c in "_:")]
+
+
+@functools.lru_cache(maxsize=None)
+def _first_characters(pattern: str) -> frozenset:
+    """The ASCII characters a text matching `pattern` may start with."""
+    if re.compile(pattern).groups:
+        raise Unsupported(f"capturing group in /{pattern}/")
+    parsed = _parsed(pattern)
+    return frozenset(ch for ch in _ASCII if _may_start(parsed, ch) is not False)
+
+
 def _state_regex(terminals) -> tuple:
     """One regex for a state's lexer: skip ignored text, then its terminals
     in lark's order, each a group, tried only where they can start. Returns
     (bound match, terminal name by group number)."""
     alternatives = [t for t in terminals if t.name not in _IGNORED]
-    parsed = {}
-    for t in alternatives:
-        if t.pattern.flags:
-            raise Unsupported(f"flags on {t.name}")
-        if re.compile(t.pattern.to_regexp()).groups:
-            raise Unsupported(f"capturing group in {t.name}")
-        parsed[t.name] = _parsed(t.pattern.to_regexp())
-    # first character -> the terminals that may start with it, in order;
-    # characters with the same candidates share one branch
+    if any(t.pattern.flags for t in alternatives):
+        raise Unsupported("flags on a terminal")
+    first = [_first_characters(t.pattern.to_regexp()) for t in alternatives]
+    # each class of characters -> the terminals, in order, that may start
+    # with one of them; classes with the same candidates share one branch
     by_candidates: dict[tuple, list[str]] = {}
-    for ch in _ASCII:
-        key = tuple(i for i, t in enumerate(alternatives) if _may_start(parsed[t.name], ch) is not False)
+    for chars in _CLASSES:
+        key = tuple(i for i, starts in enumerate(first) if not starts.isdisjoint(chars))
         if key:
-            by_candidates.setdefault(key, []).append(ch)
+            by_candidates.setdefault(key, []).append(chars)
     branches, names = [], [None]
-    for key, chars in by_candidates.items():
+    for key, classes in by_candidates.items():
         group = "|".join(f"({alternatives[i].pattern.to_regexp()})" for i in key)
-        branches.append(f"(?=[{''.join(re.escape(c) for c in chars)}])(?:{group})")
+        chars = "".join(re.escape(c) for c in "".join(classes))
+        branches.append(f"(?=[{chars}])(?:{group})")
         names.extend(alternatives[i].name for i in key)
-    # anything else (non-ASCII): every terminal, which is always exact
-    branches.append("(?=[^\\x00-\\x7f])(?:%s)" % "|".join(f"({t.pattern.to_regexp()})" for t in alternatives))
-    names.extend(t.name for t in alternatives)
+    # A token starting with a non-ASCII character matches no branch: the
+    # loop stops there and lark's own lexer takes that token.
     return re.compile(_SKIP + "(?:" + "|".join(branches) + ")").match, tuple(names)
 
 
@@ -184,15 +197,19 @@ class _StateLexers(dict):
         basic = self.contextual.lexers[state]
         entry = self.by_lexer.get(id(basic))
         if entry is None:
-            scanner = basic.scanner
+            # lark's own split of the terminals into scanned ones and keywords
+            # (`unless`), without compiling its scanner's regex as well
+            terminals, callbacks = _create_unless(basic.terminals, basic.g_regex_flags, basic.re, basic.use_bytes)
+            if basic.user_callbacks:
+                raise Unsupported("lexer callbacks")
             keywords = {}
-            for name, callback in basic.callback.items():
+            for name, callback in callbacks.items():
                 inner = getattr(callback, "scanner", None)
                 if inner is None or not all(isinstance(t.pattern, PatternStr) and not t.pattern.flags
                                             for t in inner.terminals):
                     raise Unsupported(f"lexer callback on {name}")
                 keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
-            match, names = _state_regex(scanner.terminals)
+            match, names = _state_regex(terminals)
             by_group = tuple(keywords.get(name) for name in names)  # a tuple index beats a dict test
             entry = self.by_lexer[id(basic)] = (match, names, by_group, basic.newline_types)
         self[state] = entry
