@@ -10,13 +10,12 @@ The graph reading is in graph.py, the IR building in recipe.py.
 """
 from __future__ import annotations
 
-import contextlib
 import difflib
-import gc
 
 from rdflib import OWL, RDFS, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
+from ..gc_pause import paused_gc
 from ..ir import Recipe
 from .graph import defined_here, local_name, subjects_of
 from .recipe import RecipeBuilder
@@ -31,25 +30,7 @@ def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 
-@contextlib.contextmanager
-def no_gc():
-    """Pause the cyclic garbage collector: extraction allocates millions of
-    small acyclic objects beside a large graph, and every full collection
-    would walk that whole graph again. What survives (the IR, the view's
-    caches) lives as long as the graph; as the loader does
-    (frontend/imports.py), freeze + unfreeze moves it to the oldest
-    generation instead of letting the next young collection walk all of it
-    (garbage among it is collected at the next full collection as usual)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if not gc.get_freeze_count():  # never unfreeze what someone else froze
-            gc.freeze()
-            gc.unfreeze()
-        if enabled:
-            gc.enable()
+no_gc = paused_gc  # extraction's name for it (checks.py uses it too)
 
 
 def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:

@@ -27,7 +27,6 @@ the imports loaded first; their declarations are passed to the parser.
 """
 from __future__ import annotations
 
-import gc
 import os
 import re
 from pathlib import Path
@@ -37,6 +36,7 @@ from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 from rdflib.plugins.stores.memory import Memory, SimpleMemory
 
 from ..diagnostics import Abort, Reporter, Span, display_path
+from ..gc_pause import paused_gc
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .store import fill_memory, merge_graphs, subjects_of
@@ -475,24 +475,8 @@ class _Closure:
 
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    # Loading allocates millions of small objects (tokens, nodes, terms,
-    # spans, index dicts) and keeps most of them: the cyclic collector would
-    # rescan them again and again for nothing, so it is paused. Afterwards
-    # they are all in the youngest generation, and the first collections
-    # after the pause would walk all of them two or three times (a second
-    # each for a 10 MB file); freeze + unfreeze moves every tracked object
-    # to the oldest generation without walking it (they are collected, if
-    # garbage, at the next full collection as usual).
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
+    with paused_gc():  # millions of small objects, most of them kept (gc_pause.py)
         return _load_closure(path, dirs, reporter)
-    finally:
-        if not gc.get_freeze_count():  # never unfreeze what someone else froze
-            gc.freeze()
-            gc.unfreeze()
-        if collecting:
-            gc.enable()
 
 
 def _load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
