@@ -220,14 +220,10 @@ class _StateLexers(dict):
 
 class Run(list):
     """The items of a repetition (lark's `__x_star_n` rules) so far: a list
-    lark would have kept as a Tree's children. `children` lets lark-shaped
-    code read it as it reads a Tree."""
+    lark would have kept as a Tree's children. Only the compiled callbacks
+    ever see one (they are installed as lark's own too)."""
 
     __slots__ = ()
-
-    @property
-    def children(self):
-        return self
 
 
 def _is_default_builder(f, name: str) -> bool:

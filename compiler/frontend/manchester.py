@@ -191,9 +191,9 @@ def _parse_split(doc: Document, declared: dict, index=None):
         merged = manchester_split.merge(mapper, result, doc.reporter)
         if merged is None:
             return None
-        triples, theirs = merged
+        triples, childs_part = merged
         if index is not None:
-            index(theirs)
+            index(childs_part)
         done = True
         return mapper.graph, mapper.spans, triples
     finally:
