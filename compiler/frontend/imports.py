@@ -40,6 +40,7 @@ from ..gc_pause import paused_gc
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .store import fill_memory, merge_graphs, subjects_of
+from .positions import Spans
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
@@ -404,7 +405,7 @@ class _Closure:
         self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
         self.reporter = reporter
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
-        self.spans: dict = {}
+        self.spans = Spans()
         self.files: list[str] = []
         self.loading: set[str] = set()
         # For a Manchester input indexed straight into the merged graph
@@ -443,19 +444,7 @@ class _Closure:
             self.loading.discard(key)
         self.graphs[key] = graph
         self.files.append(display)
-        known = self.spans
-        if not known:
-            known.update(spans)
-        elif len(spans) > len(known):
-            # the big file after its small imports: copy it whole (C-level),
-            # then put back the earlier files' spans, which win; the key
-            # order is the same as adding the new nodes one by one
-            merged = dict(known)
-            merged.update(spans)
-            merged.update(known)
-            self.spans = merged
-        else:
-            known.update([(node, span) for node, span in spans.items() if node not in known])
+        self.spans.add(spans)  # the earlier files' spans win
         for iri in import_iris(graph):
             self.load_import(iri, display)
         return graph

@@ -183,8 +183,7 @@ def _state_regex(terminals) -> tuple:
 
 
 class _StateLexers(dict):
-    """Parser state -> (match, terminal by group, keywords by group, terminals
-    that may span lines). A group's keywords are lark's `unless` callback for
+    """Parser state -> (match, terminal by group, keywords by group). A group's keywords are lark's `unless` callback for
     its terminal as a dict (a NAME whose text is `Class:` is CLASS), or None. Filled on first use of each
     state, as lark compiles its scanners lazily too."""
 
@@ -211,7 +210,7 @@ class _StateLexers(dict):
                 keywords[name] = {t.pattern.value: t.name for t in inner.terminals}
             match, names = _state_regex(terminals)
             by_group = tuple(keywords.get(name) for name in names)  # a tuple index beats a dict test
-            entry = self.by_lexer[id(basic)] = (match, names, by_group, basic.newline_types)
+            entry = self.by_lexer[id(basic)] = (match, names, by_group)
         self[state] = entry
         return entry
 
@@ -343,7 +342,7 @@ MAX_CONFIGURATIONS = 100_000  # remembered parser stacks; past this the memo sta
 
 class _Configurations(dict):
     """The memo: a parser stack (as a tuple) -> its node
-    `[stack, match, terminal by group, keyword map, multi-line terminals, edges]`.
+    `[stack, match, terminal by group, keyword map, edges]`.
     `edges` maps a terminal to `(reductions, terminal callback, next node)`:
     what the LALR automaton does when that terminal comes next in that
     configuration, which depends on nothing else. A repetitive file (a recipe
@@ -402,38 +401,28 @@ def run(lark, state, thread) -> str:
     lexer_state = thread.state
     counter = lexer_state.line_ctr
     text, end = lexer_state.text.text, lexer_state.text.end
-    pos, line, line_start = counter.char_pos, counter.line, counter.line_start_pos
+    pos = begin = counter.char_pos
     stack, values = state.state_stack, state.value_stack
     callbacks = state.parse_conf.callbacks
-    count, rfind = text.count, text.rfind
     token = None
     try:
         node = configurations.node(tuple(stack))
     except (AttributeError, TypeError, KeyError) as e:
         raise Unsupported(str(e)) from None
-    config, match, names, keywords, multiline, edges = node
+    config, match, names, keywords, edges = node
     live = True  # is `stack` the real stack? (while replaying, `config` is)
     try:
         while True:
             m = match(text, pos, end)
             if m is None:  # nothing but ignored text left, or a token lark must take
                 if _skip_match(text, pos, end).end() == end:
-                    newlines = count("\n", pos, end)
-                    if newlines:
-                        line += newlines
-                        line_start = rfind("\n", pos, end) + 1
                     pos = end
                     return EOF
                 return STUCK
             group = m.lastindex
             kind = names[group]
-            start = m.start(group)
-            if start != pos:
-                newlines = count("\n", pos, start)
-                if newlines:
-                    line += newlines
-                    line_start = rfind("\n", pos, start) + 1
-            value = m.group(group)
+            start, stop = m.span(group)
+            value = text[start:stop]
             spelled = keywords[group]
             if spelled is not None:
                 kind = spelled.get(value, kind)
@@ -442,33 +431,24 @@ def run(lark, state, thread) -> str:
                 pos = start
                 return STUCK
             # Token(kind, value, start, ...) without its two Python-level
-            # constructor calls: the same slots, set here
+            # constructor calls, and with offsets only: lines and columns
+            # are found when a place is read (positions.py), not per token
             token = new_str(Token, value)
             token.type = kind
             token.value = value
             token.start_pos = start
-            token.line = line
-            token.column = start - line_start + 1
-            pos = m.end()
-            if kind in multiline:
-                newlines = value.count("\n")
-                if newlines:
-                    line += newlines
-                    line_start = start + value.rindex("\n") + 1
-            token.end_line = line
-            token.end_column = pos - line_start + 1
-            token.end_pos = pos
+            token.end_pos = pos = stop
             if edge is None:  # first time here: walk the tables, remember the walk
                 if not live:
                     stack[:] = config
                     live = True
                 reductions = _advance(flat, stack, values, kind, token, callbacks)
                 if reductions is None:
-                    pos, line, line_start = start, token.line, start - token.column + 1
+                    pos = start
                     return STUCK
                 nxt = configurations.node(tuple(stack))
                 edges[kind] = (tuple(reductions), callbacks.get(kind), nxt)
-                config, match, names, keywords, multiline, edges = nxt
+                config, match, names, keywords, edges = nxt
                 continue
             reductions, callback, nxt = edge
             live = False
@@ -481,11 +461,16 @@ def run(lark, state, thread) -> str:
                     children = []
                 values.append(reduce(children))
             values.append(callback(token) if callback is not None else token)
-            _, match, names, keywords, multiline, edges = nxt
+            _, match, names, keywords, edges = nxt
     finally:
         if not live:
             stack[:] = config
-        counter.char_pos, counter.line, counter.line_start_pos = pos, line, line_start
-        counter.column = pos - line_start + 1
+        # lark's line counter, where lark's own lexer goes on
+        newlines = text.count("\n", begin, pos)
+        if newlines:
+            counter.line += newlines
+            counter.line_start_pos = text.rfind("\n", begin, pos) + 1
+        counter.char_pos = pos
+        counter.column = pos - counter.line_start_pos + 1
         if token is not None:
             lexer_state.last_token = token

@@ -34,6 +34,7 @@ from rdflib.term import Node
 from ..diagnostics import Abort, Reporter, Span, remember_source
 from . import lalr_loop, manchester_split
 from .manchester_frames import BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
+from .positions import FileSpans
 
 GRAMMAR = Path(__file__).resolve().parent.parent.parent / "grammars" / "manchester.lark"
 FAST = True  # drive the parse with lalr_loop (False: lark's own loop; same results, slower)
@@ -195,7 +196,7 @@ def _parse_split(doc: Document, declared: dict, index=None):
         if index is not None:
             index(childs_part)
         done = True
-        return mapper.graph, mapper.spans, triples
+        return mapper.graph, FileSpans(doc.lines, mapper.spans), triples
     finally:
         if child is not None:
             child.close()
@@ -264,7 +265,7 @@ def _run(doc: Document, state, thread) -> UnexpectedInput | None:
             return e
         except KeywordAsName as k:
             stack = state.state_stack[:-1]  # the shift was pushed before the callback ran
-            return UnexpectedToken(k.token, _expected(state, stack), state=state)
+            return UnexpectedToken(doc.located(k.token), _expected(state, stack), state=state)
 
 
 def _comma_fits(doc: Document, state, token: Token) -> bool:

@@ -3,8 +3,10 @@
 The parser (manchester.py) runs with `BUILDER` as its inline transformer, so
 no lark tree is built: each rule's callback returns a tuple node as the LALR
 parser reduces, and each frame is appended to the `Document` in source order.
-Nodes are `(tag, first_token, last_token, ...)`, so any node's source span is
-known; owl_to_rdf.py turns the frames into triples.
+Nodes are `(tag, start, end, ...)`, with the character offsets of their
+source text (positions.py turns them into lines and columns when a span is
+read); owl_to_rdf.py turns the frames into triples. Keywords stay lark
+tokens, which carry the same offsets (`start_pos`, `end_pos`).
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from rdflib import BNode, Literal, URIRef
 from rdflib.namespace import XSD
 
 from ..diagnostics import Reporter, Span
+from .positions import LineTable
 
 # The spec's default prefixes (section 2.1 of the Manchester syntax).
 DEFAULT_PREFIXES = {
@@ -56,30 +59,33 @@ class Document:
         digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
         self.bnode_prefix = f"mn{digest}"   # deterministic, distinct per file content
         self.anonymous: dict[str, BNode] = {}
+        self.lines = LineTable(path, text)
 
-    def span(self, first: Token, last: Token | None = None) -> Span:
-        last = last if last is not None else first
-        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+    def span(self, first, last=None) -> Span:
+        """The span from `first` to `last` (each a token or, as in nodes, an
+        offset: a node's first offset, or its last's end)."""
+        lo = first if first.__class__ is int else first.start_pos
+        if last is None:
+            last = first
+        hi = last if last.__class__ is int else last.end_pos
+        return self.lines.span(lo, hi)
 
     def node_span(self, node) -> Span:
-        return self.span(node[1], node[2])
+        return self.lines.span(node[1], node[2])
 
-    def error(self, code: str, message: str, first: Token, last: Token | None = None, **kw) -> None:
+    def error(self, code: str, message: str, first, last=None, **kw) -> None:
         self.reporter.error(code, message, self.span(first, last), **kw)
 
-    def warning(self, code: str, message: str, first: Token, last: Token | None = None, **kw) -> None:
+    def warning(self, code: str, message: str, first, last=None, **kw) -> None:
         self.reporter.warning(code, message, self.span(first, last), **kw)
 
-
-def make_span(path: str, line: int, col: int, end_line: int, end_col: int) -> Span:
-    """`Span(...)` without the frozen dataclass's per-field `object.__setattr__`
-    (a fifth of the RDF mapping's time on big files); same value, same type."""
-    span = _new_span(Span)
-    span.__dict__.update(path=path, line=line, col=col, end_line=end_line, end_col=end_col)
-    return span
-
-
-_new_span = object.__new__
+    def located(self, token: Token) -> Token:
+        """`token` with lark's line and column fields set (the fast loop
+        makes tokens with offsets only), for lark's own error objects."""
+        if getattr(token, "line", None) is None:
+            token.line, token.column = self.lines.position(token.start_pos)
+            token.end_line, token.end_column = self.lines.position(token.end_pos)
+        return token
 
 
 class KeywordAsName(Exception):
@@ -98,13 +104,14 @@ KEYWORD_NAMES = {k + ":" for k in FRAME_KEYWORDS} | {
 class Builder(Transformer):
     """Inline LALR callbacks: one per rule, each returning a tuple node.
 
-    Expression nodes: ('N', tok, tok, URIRef) named entity; ('B', tok, tok,
-    BNode) anonymous individual; ('L', tok, tok, Literal); ('or'|'and', first,
-    last, [nodes]); ('not', NOT, last, node); ('some'|'only', first, last,
-    property, filler); ('value', first, last, property, value); ('self', first,
-    last, property); ('min'|'max'|'exactly', first, last, property, n, filler
-    or None); ('facets', first, last, datatype, [(facet IRI, literal node)]);
-    ('oneof', first, last, [nodes]); ('inv', INVERSE, last, named node).
+    Expression nodes, `start` and `end` the offsets of their text:
+    ('N', start, end, URIRef) named entity; ('B', start, end, BNode)
+    anonymous individual; ('L', start, end, Literal); ('or'|'and', start,
+    end, [nodes]); ('not', start, end, node); ('some'|'only', start, end,
+    property, filler); ('value', start, end, property, value); ('self', start,
+    end, property); ('min'|'max'|'exactly', start, end, property, n token,
+    filler or None); ('facets', start, end, datatype, [(facet IRI, literal
+    node)]); ('oneof', start, end, [nodes]); ('inv', start, end, named node).
     Annotations: ('A', property node, value node, [nested annotations]).
     """
 
@@ -135,14 +142,14 @@ class Builder(Transformer):
             uri = URIRef(ns + local)
             doc.iri_cache[str(tok)] = uri
         doc.first_mention.setdefault(uri, tok)
-        return ("N", tok, tok, uri)
+        return ("N", tok.start_pos, tok.end_pos, uri)
 
     def FULL_IRI(self, tok):
         uri = URIRef(tok[1:-1])
         doc = self.doc
         if uri not in doc.first_mention:
             doc.first_mention[uri] = tok
-        return ("N", tok, tok, uri)
+        return ("N", tok.start_pos, tok.end_pos, uri)
 
     def BLANK(self, tok):
         doc = self.doc
@@ -151,26 +158,26 @@ class Builder(Transformer):
         if node is None:
             node = doc.anonymous[label] = BNode(f"{doc.bnode_prefix}a{label.replace('.', '_')}")
             doc.first_mention[node] = tok
-        return ("B", tok, tok, node)
+        return ("B", tok.start_pos, tok.end_pos, node)
 
     # -- literals
     def plain_literal(self, c):
-        return ("L", c[0], c[0], Literal(_unescape(c[0])))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(_unescape(c[0])))
 
     def lang_literal(self, c):
-        return ("L", c[0], c[1], Literal(_unescape(c[0]), lang=c[1][1:]))
+        return ("L", c[0].start_pos, c[1].end_pos, Literal(_unescape(c[0]), lang=c[1][1:]))
 
     def typed_literal(self, c):
-        return ("L", c[0], c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
+        return ("L", c[0].start_pos, c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
 
     def integer_literal(self, c):
-        return ("L", c[0], c[0], Literal(str(c[0]), datatype=XSD_INTEGER))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_INTEGER))
 
     def decimal_literal(self, c):
-        return ("L", c[0], c[0], Literal(str(c[0]), datatype=XSD_DECIMAL))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_DECIMAL))
 
     def float_literal(self, c):
-        return ("L", c[0], c[0], Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
 
     def _typed(self, lexical: str, datatype: URIRef, first, last) -> Literal:
         literal = Literal(lexical, datatype=datatype)
@@ -186,7 +193,7 @@ class Builder(Transformer):
         return ("and", c[0][1], c[-1][2], c)
 
     def complement(self, c):
-        return ("not", c[0], c[1][2], c[1])
+        return ("not", c[0].start_pos, c[1][2], c[1])
 
     def some(self, c):
         return ("some", c[0][1], c[2][2], c[0], c[2])
@@ -198,23 +205,23 @@ class Builder(Transformer):
         return ("value", c[0][1], c[2][2], c[0], c[2])
 
     def has_self(self, c):
-        return ("self", c[0][1], c[1], c[0])
+        return ("self", c[0][1], c[1].end_pos, c[0])
 
     def cardinality(self, c):
         filler = c[3] if len(c) > 3 else None
-        return (str(c[1]), c[0][1], filler[2] if filler else c[2], c[0], c[2], filler)
+        return (str(c[1]), c[0][1], filler[2] if filler else c[2].end_pos, c[0], c[2], filler)
 
     def datatype_restriction(self, c):
-        return ("facets", c[0][1], c[-1], c[0], c[1:-1])
+        return ("facets", c[0][1], c[-1].end_pos, c[0], c[1:-1])
 
     def facet(self, c):
         return (FACETS[str(c[0])], c[1])
 
     def one_of(self, c):
-        return ("oneof", c[0], c[-1], c[1:-1])
+        return ("oneof", c[0].start_pos, c[-1].end_pos, c[1:-1])
 
     def inverse(self, c):
-        return ("inv", c[0], c[1][2], c[1])
+        return ("inv", c[0].start_pos, c[1][2], c[1])
 
     # -- annotations and lists
     def annotations(self, c):
@@ -299,7 +306,8 @@ class Builder(Transformer):
     # -- header
     def prefix_decl(self, c):
         self.doc.prefixes[str(c[1])[:-1]] = str(c[2][3])
-        if self.doc.first_mention.get(c[2][3]) is c[2][1]:
+        mention = self.doc.first_mention.get(c[2][3])
+        if mention is not None and mention.start_pos == c[2][1]:
             del self.doc.first_mention[c[2][3]]  # a namespace, not an entity
         self.doc.iri_cache.clear()  # a redeclared prefix changes what names mean
 

@@ -37,7 +37,7 @@ import struct
 
 from rdflib import BNode, URIRef
 
-from .manchester_frames import FRAME_KEYWORDS, make_span
+from .manchester_frames import FRAME_KEYWORDS
 
 MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
 CHILD_SHARE = 0.5    # the parent also indexes and merges; the child packs its part: half and half balances
@@ -91,32 +91,6 @@ _REDUCERS = {
     URIRef: lambda node: (_uri, (str(node),)),
     BNode: lambda node: (_bnode, (str(node),)),
 }
-
-
-def _pack_spans(spans: dict) -> tuple[list, list, list]:
-    """Spans as their keys, the number of each key's span, and a flat list of
-    numbers, four per distinct span: lists of ints pickle at C speed, a
-    Span object costs a Python call at each end, and the mapping gives a
-    restriction and the axiom that states it one span object. (All of them
-    are in the one file being parsed.)"""
-    numbers: list[int] = []
-    add = numbers.extend
-    number: dict[int, int] = {}
-    which = []
-    for span in spans.values():
-        i = number.get(id(span))
-        if i is None:
-            i = number[id(span)] = len(number)
-            add((span.line, span.col, span.end_line, span.end_col))
-        which.append(i)
-    return list(spans), which, numbers
-
-
-def _unpacked(path: str, keys: list, which: list, numbers: list):
-    """(key, span) for each packed span, in order."""
-    it = iter(numbers)
-    made = [make_span(path, line, col, end_line, end_col) for line, col, end_line, end_col in zip(it, it, it, it)]
-    return zip(keys, map(made.__getitem__, which))
 
 
 def _send(fd: int, message) -> None:
@@ -219,9 +193,8 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
                 mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions)
                 triples = mapper.triples
                 cut = mapper.declarations_end
-                framed = {k: v for k, v in mapper.spans.items() if k in mapper.framed}
-                others = {k: v for k, v in mapper.spans.items() if k not in mapper.framed}
-                _send(up_write, (triples[:cut], triples[cut:], _pack_spans(framed), _pack_spans(others),
+                # places are ints (positions.py): the dict pickles at C speed
+                _send(up_write, (triples[:cut], triples[cut:], mapper.spans, mapper.framed,
                                  list(mapper.seen), diagnostics[shown:]))
             status = 0
         finally:
@@ -236,18 +209,21 @@ def merge(mapper, result, reporter) -> tuple[list, list] | None:
     its diagnostics into `reporter`. Returns the file's triples in the serial
     mapping's order and the child's among them, or None if the parts cannot
     be put together exactly."""
-    declarations, frames, framed, others, seen, diagnostics = result
+    declarations, frames, theirs, their_framed, seen, diagnostics = result
     mine = mapper.seen
     for s, p, o, key in seen:
         if (o, p, s, key) in mine or (s, p, o, key) in mine:
             return None  # written in both parts: the serial mapping keeps only the first
-    spans, path, mine_framed = mapper.spans, mapper.doc.path, mapper.framed
-    for node, span in _unpacked(path, *others):
-        if node not in spans:
-            spans[node] = span
-    for node, span in _unpacked(path, *framed):
-        if node not in mine_framed:
-            spans[node] = span
+    # The parent's part comes first in the file, so its places win, except
+    # that an entity framed only in the child's part has its frame's place.
+    # (dict.update keeps a key's position: the parent's keys stay first, the
+    # child's new ones follow in its order, as the serial mapping adds them.)
+    spans = mapper.spans
+    parents = spans.copy()
+    spans.update(theirs)
+    spans.update(parents)
+    for node in their_framed - mapper.framed:
+        spans[node] = theirs[node]
     reporter.diagnostics.extend(diagnostics)
     triples = mapper.triples
     cut = mapper.declarations_end

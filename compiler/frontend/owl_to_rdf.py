@@ -21,8 +21,11 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
-from ..diagnostics import Span
-from .manchester_frames import FRAME_KEYWORDS, make_span
+from .manchester_frames import FRAME_KEYWORDS
+from .positions import SHIFT, FileSpans
+
+# A place in the file: `positions.pack(start, end)`, made a Span when read.
+Place = int
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
 XSD_NS = str(XSD)
@@ -121,7 +124,7 @@ class TooDeep(Exception):
     pass
 
 
-def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+def to_rdf(doc, declared: dict) -> tuple[Graph, FileSpans]:
     graph, spans, triples = map_frames(doc, declared)
     fill_store(graph.store, triples)
     return graph, spans
@@ -133,13 +136,13 @@ def trusted_uri(iri: str) -> URIRef:
     return str.__new__(URIRef, iri)
 
 
-def map_frames(doc, declared: dict) -> tuple[Graph, dict, list]:
+def map_frames(doc, declared: dict) -> tuple[Graph, FileSpans, list]:
     """The mapping without indexing: an empty graph with the file's prefixes
     bound, the spans, and the triples in the order added. `to_rdf` fills the
     graph with them; the front end may instead put them straight into the
     merged graph (imports.py) and fill the file's own graph only if asked."""
     mapper = map_part(doc, declared)
-    return mapper.graph, mapper.spans, mapper.triples
+    return mapper.graph, FileSpans(doc.lines, mapper.spans), mapper.triples
 
 
 def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None) -> "_Mapper":
@@ -164,8 +167,9 @@ class _Mapper:
 
     A 10 MB file has some 50,000 frames, 450,000 triples and 390,000 spans,
     so the hot paths (a named class or individual, a restriction, a fact)
-    avoid Python-level work that does not change the result: spans are made
-    in one call and once per place, a named class needs no call of `expr`,
+    avoid Python-level work that does not change the result: a span is a
+    packed place (positions.py), made once per place and kept in `spans` as
+    such until read, a named class needs no call of `expr`,
     an axiom's triple is one tuple for the list and the span key, property
     kinds are looked up once per property.
 
@@ -177,7 +181,7 @@ class _Mapper:
 
     def __init__(self, doc, declared: dict, other_kinds=(), header: bool = True, mentions=None):
         self.doc = doc
-        self.path, self.bnode_prefix = doc.path, doc.bnode_prefix
+        self.path, self.bnode_prefix, self.text = doc.path, doc.bnode_prefix, doc.text
         self.with_header = header
         self.mentions = mentions
         # SimpleMemory: rdflib's in-memory store without named-graph
@@ -209,20 +213,18 @@ class _Mapper:
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
 
     # ---------------------------------------------------------- utilities
-    def span(self, first, last=None) -> Span:
-        """`doc.span(first, last)`, in one call instead of two."""
+    def span(self, first, last=None) -> Place:
+        """The place from `first` to `last`, each a token or an offset (as
+        `doc.span`)."""
+        lo = first if first.__class__ is int else first.start_pos
         if last is None:
             last = first
-        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+        return lo << SHIFT | (last if last.__class__ is int else last.end_pos)
 
-    def node_span(self, node) -> Span:
-        """`doc.node_span(node)`, in one call instead of three."""
-        first, last = node[1], node[2]
-        if last is None:
-            last = first
-        return make_span(self.path, first.line, first.column, last.end_line, last.end_column)
+    def node_span(self, node) -> Place:
+        return node[1] << SHIFT | node[2]
 
-    def bnode(self, span: Span | None) -> BNode:
+    def bnode(self, span: Place | None) -> BNode:
         self.counter += 1
         node = BNode(f"{self.tag}{self.counter}")
         if span is not None:
@@ -232,7 +234,7 @@ class _Mapper:
     def add(self, s, p, o) -> None:
         self.append((s, p, o))
 
-    def rdf_list(self, items: list, span: Span | None) -> Node:
+    def rdf_list(self, items: list, span: Place | None) -> Node:
         head: Node = RDF_nil
         nodes = [self.bnode(span) for _ in items]
         for i, node in enumerate(nodes):
@@ -240,7 +242,7 @@ class _Mapper:
             self.add(node, RDF_rest, nodes[i + 1] if i + 1 < len(nodes) else RDF_nil)
         return nodes[0] if nodes else head
 
-    def axiom(self, s, p, o, anns: list, span: Span) -> None:
+    def axiom(self, s, p, o, anns: list, span: Place) -> None:
         """An axiom's main triple, reified with owl:Axiom when annotated."""
         if p in SYMMETRIC and not isinstance(s, BNode) and not isinstance(o, BNode):
             key = _annotation_key(anns)
@@ -360,7 +362,7 @@ class _Mapper:
         """The declaration triples (none for the built-in vocabularies)."""
         for kind, kw, anns, subject, span in declarations:
             uri = subject[3]
-            if unmentioned and unmentioned.get(uri) is span:
+            if unmentioned and unmentioned.get(uri) == span:
                 self.spans[uri] = span
             if not str.startswith(uri, RESERVED):
                 self.tag, self.counter = f"{self.bnode_prefix}d{kw.start_pos}_", 0
@@ -497,11 +499,12 @@ class _Mapper:
         is_literal = value[0] == "L"
         kind = self.kind(p)
         if kind == "DataProperty" and not is_literal:
-            self.doc.error("E0106", f"'{prop[1]}' is a data property: its value must be a literal",
+            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is a data property: its value must be a literal",
                            value[1], value[2])
             return
         if kind == "ObjectProperty" and is_literal:
-            self.doc.error("E0106", f"'{prop[1]}' is an object property: its value must be an individual",
+            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is an object property: its value must be "
+                           "an individual",
                            value[1], value[2])
             return
         span = self.span(prop[1], value[2])
@@ -585,7 +588,7 @@ class _Mapper:
             return x
         return node[3]
 
-    def ce(self, node, span: Span | None = None) -> Node:
+    def ce(self, node, span: Place | None = None) -> Node:
         """A class expression (Table 13); `span`: the node's, when the
         caller has made it already."""
         return node[3] if node[0] == "N" else self.expr(node, False, 0, span)
@@ -619,7 +622,7 @@ class _Mapper:
             return kind == "DataProperty"
         return filler is not None and self.data_shaped(filler)
 
-    def expr(self, node, data: bool, depth: int, span: Span | None = None) -> Node:
+    def expr(self, node, data: bool, depth: int, span: Place | None = None) -> Node:
         """A class expression or (`data`) a data range: a named one is its
         IRI, any other a blank node (`span`: the node's, if made already)."""
         if depth > MAX_DEPTH:
@@ -631,21 +634,21 @@ class _Mapper:
         # anything else the grammar builds is a restriction
         return self.expr_handlers.get(node[0], self.restriction)(node, data, depth, span)
 
-    def boolean(self, node, data: bool, depth: int, span: Span) -> Node:
+    def boolean(self, node, data: bool, depth: int, span: Place) -> Node:
         members = [self.expr(n, data, depth + 1) for n in node[3]]
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_intersectionOf if node[0] == "and" else OWL_unionOf, self.rdf_list(members, span))
         return x
 
-    def complement(self, node, data: bool, depth: int, span: Span) -> Node:
+    def complement(self, node, data: bool, depth: int, span: Place) -> Node:
         inner = self.expr(node[3], data, depth + 1)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
         return x
 
-    def one_of(self, node, data: bool, depth: int, span: Span) -> Node:
+    def one_of(self, node, data: bool, depth: int, span: Place) -> Node:
         doc = self.doc
         items = node[3]
         literals = [n for n in items if n[0] == "L"]
@@ -661,7 +664,7 @@ class _Mapper:
         self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
         return x
 
-    def facets(self, node, data: bool, depth: int, span: Span) -> Node:
+    def facets(self, node, data: bool, depth: int, span: Place) -> Node:
         if not data:
             self.doc.error("E0106", "a datatype restriction is a data range, not a class expression",
                            node[1], node[2])
@@ -676,7 +679,7 @@ class _Mapper:
         self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
         return x
 
-    def restriction(self, node, data: bool, depth: int, span: Span) -> Node:
+    def restriction(self, node, data: bool, depth: int, span: Place) -> Node:
         """Table 13: only in class expressions."""
         doc = self.doc
         if data:

@@ -80,7 +80,7 @@ def test_each_state_lexer_matches_what_lark_scanner_matches(text):
     lexers = lalr_loop._tables(lark)[0]
     contextual = lark.parser.lexer
     for state in sorted(contextual.lexers)[::7]:
-        match, names, keywords, _ = lexers[state]
+        match, names, keywords = lexers[state]
         basic = contextual.lexers[state]
         pos = lalr_loop._skip_match(text, 0).end()
         m = match(text, 0)

@@ -4,6 +4,7 @@ or these tests would not finish)."""
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 from hypothesis import given, settings, strategies as st
@@ -60,7 +61,7 @@ def _check(text: str) -> None:
             assert d.span is not None and d.span.line >= 1 and d.span.col >= 1
         return
     assert not reporter.has_errors
-    assert len(graph) >= 0 and isinstance(spans, dict)
+    assert len(graph) >= 0 and isinstance(spans, Mapping)
 
 
 @settings(max_examples=300)
