@@ -39,8 +39,8 @@ from ..diagnostics import Abort, Reporter, Span, display_path
 from ..gc_pause import paused_gc
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .store import fill_memory, merge_graphs, subjects_of
 from .positions import Spans
+from .store import fill_memory, merge_graphs, subjects_of
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
@@ -226,7 +226,14 @@ def _line_matches(pattern: re.Pattern, keyword: str, text: str):
 
 
 def prescan_manchester_imports(text: str) -> list[str]:
-    """The IRIs of a Manchester file's `Import:` lines, without parsing it."""
+    """The IRIs of a Manchester file's `Import:` lines, without parsing it.
+    Only the header may have them, so the scan stops at the first line that
+    starts a frame (a 10 MB recipe is not read twice more)."""
+    from .manchester_frames import FRAME_KEYWORDS  # a Manchester file: lark is loaded anyway
+
+    first = re.search(r"^(?:%s):" % "|".join(FRAME_KEYWORDS), text, re.M)
+    if first is not None:
+        text = text[:first.start()]
     prefixes = {m.group(1): m.group(2) for m in _line_matches(_OMN_PREFIX, "Prefix:", text)}
     out = []
     for m in _line_matches(_OMN_IMPORT, "Import:", text):

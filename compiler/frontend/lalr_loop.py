@@ -297,8 +297,8 @@ def _unwrap_run(items):
 
 @functools.lru_cache(maxsize=4)
 def _tables(lark) -> tuple:
-    """(state lexers, flat action table) of a parser, built once; installs the
-    compiled callbacks as the parser's own."""
+    """(state lexers, flat action table, memo, terminals no rule keeps) of a
+    parser, built once; installs the compiled callbacks as the parser's own."""
     try:
         _check_ignored(lark)
         conf = lark.parser.parser.parser
@@ -321,7 +321,14 @@ def _tables(lark) -> tuple:
                     entry = rules[id(arg)] = (size, arg.origin.name, callback)
                 row[symbol] = entry
         lexers = _StateLexers(lark.parser.lexer)
-        return lexers, flat, _Configurations(lexers)
+        # terminals that every rule filters out of its children (`_COMMA`)
+        kept: dict[str, bool] = {}
+        for rule in lark.rules:
+            for symbol in rule.expansion:
+                if symbol.is_term:
+                    kept[symbol.name] = kept.get(symbol.name, False) or not symbol.filter_out
+        dropped = frozenset(name for name, keep in kept.items() if not keep)
+        return lexers, flat, _Configurations(lexers), dropped
     except (AttributeError, TypeError, KeyError, ValueError) as e:
         raise Unsupported(str(e)) from None
 
@@ -392,11 +399,28 @@ def _advance(flat, stack: list, values: list, kind: str, token, callbacks) -> li
     return None
 
 
-def run(lark, state, thread) -> str:
+_DROP = object()  # the edge's token is filtered out of every rule it is in: push nothing worth making
+
+
+def _new_token(new_str, kind: str, value: str, start: int, end: int) -> Token:
+    token = new_str(Token, value)
+    token.type = kind
+    token.value = value
+    token.start_pos = start
+    token.end_pos = end
+    return token
+
+
+def run(lark, state, thread, at_offsets: dict | None = None) -> str:
     """Lex and parse from the lexer's position until the end of the text
     (returns EOF; the caller feeds `$END`) or a token this loop does not
-    handle (returns STUCK with the lexer at that token)."""
-    lexers, flat, configurations = _tables(lark)
+    handle (returns STUCK with the lexer at that token).
+
+    `at_offsets`: terminal -> a function of (text, start, end) that gives
+    what its callback gives for the token; such terminals, and those every
+    rule filters out (`_COMMA`), get no Token object on the known path."""
+    lexers, flat, configurations, dropped = _tables(lark)
+    at_offsets = at_offsets or {}
     new_str = str.__new__
     lexer_state = thread.state
     counter = lexer_state.line_ctr
@@ -404,7 +428,7 @@ def run(lark, state, thread) -> str:
     pos = begin = counter.char_pos
     stack, values = state.state_stack, state.value_stack
     callbacks = state.parse_conf.callbacks
-    token = None
+    token = shifted = None
     try:
         node = configurations.node(tuple(stack))
     except (AttributeError, TypeError, KeyError) as e:
@@ -430,15 +454,9 @@ def run(lark, state, thread) -> str:
             if edge is None and kind not in flat[config[-1]]:  # lark raises its error from the token's start
                 pos = start
                 return STUCK
-            # Token(kind, value, start, ...) without its two Python-level
-            # constructor calls, and with offsets only: lines and columns
-            # are found when a place is read (positions.py), not per token
-            token = new_str(Token, value)
-            token.type = kind
-            token.value = value
-            token.start_pos = start
-            token.end_pos = pos = stop
+            pos = stop
             if edge is None:  # first time here: walk the tables, remember the walk
+                token = _new_token(new_str, kind, value, start, stop)
                 if not live:
                     stack[:] = config
                     live = True
@@ -446,11 +464,13 @@ def run(lark, state, thread) -> str:
                 if reductions is None:
                     pos = start
                     return STUCK
+                shifted, shifted_kind = m, kind
                 nxt = configurations.node(tuple(stack))
-                edges[kind] = (tuple(reductions), callbacks.get(kind), nxt)
+                direct = _DROP if kind in dropped else at_offsets.get(kind)
+                edges[kind] = (tuple(reductions), callbacks.get(kind), direct, nxt)
                 config, match, names, keywords, edges = nxt
                 continue
-            reductions, callback, nxt = edge
+            reductions, callback, direct, nxt = edge
             live = False
             config = nxt[0]  # where an exception in a callback leaves the parser
             for size, reduce in reductions:
@@ -460,7 +480,21 @@ def run(lark, state, thread) -> str:
                 else:
                     children = []
                 values.append(reduce(children))
-            values.append(callback(token) if callback is not None else token)
+            shifted, shifted_kind = m, kind
+            if direct is None:
+                # Token(kind, value, start) without its two Python-level
+                # constructor calls, and with offsets only: lines and
+                # columns are found when a place is read (positions.py)
+                token = new_str(Token, value)
+                token.type = kind
+                token.value = value
+                token.start_pos = start
+                token.end_pos = stop
+                values.append(callback(token) if callback is not None else token)
+            elif direct is _DROP:
+                values.append(None)
+            else:
+                values.append(direct(value, start, stop))
             _, match, names, keywords, edges = nxt
     finally:
         if not live:
@@ -472,5 +506,10 @@ def run(lark, state, thread) -> str:
             counter.line_start_pos = text.rfind("\n", begin, pos) + 1
         counter.char_pos = pos
         counter.column = pos - counter.line_start_pos + 1
+        if shifted is not None and (token is None or token.start_pos != shifted.start(shifted.lastindex)):
+            # the last token shifted had no Token made for it: lark's lexer
+            # state holds one all the same
+            group = shifted.lastindex
+            token = _new_token(new_str, shifted_kind, shifted.group(group), *shifted.span(group))
         if token is not None:
             lexer_state.last_token = token

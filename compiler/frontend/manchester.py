@@ -33,8 +33,7 @@ from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
 from . import lalr_loop, manchester_split
-from .manchester_frames import BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
-from .positions import FileSpans
+from .manchester_frames import AT_OFFSETS, BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
 
 GRAMMAR = Path(__file__).resolve().parent.parent.parent / "grammars" / "manchester.lark"
 FAST = True  # drive the parse with lalr_loop (False: lark's own loop; same results, slower)
@@ -174,12 +173,20 @@ def _parse_split(doc: Document, declared: dict, index=None):
         if child is None:
             return None
         ok = _parse_part(doc, "frames", header_end, child_start) and len(diagnostics) == shown
-        theirs = child.declarations()
-        ok = ok and theirs is not None and theirs[0]
         child.go(ok, declared_kinds(doc) if ok else None)
         if not ok:
             return None
-        mapper = map_part(doc, declared, theirs[1])
+        # Mapped before the child's declarations are known (the child is
+        # still parsing, most often): if one of them would have changed a
+        # decision, mapped again knowing them.
+        mapped_at = len(diagnostics)
+        mapper = map_part(doc, declared)
+        theirs = child.declarations()
+        if theirs is None or not theirs[0]:
+            return None
+        if mapper.depends_on(theirs[1]):
+            del diagnostics[mapped_at:]
+            mapper = map_part(doc, declared, theirs[1])
         manchester_split.prepare_intern(doc)
         if index is not None:
             # While the child maps its part. Should the parts not fit after
@@ -192,11 +199,11 @@ def _parse_split(doc: Document, declared: dict, index=None):
         merged = manchester_split.merge(mapper, result, doc.reporter)
         if merged is None:
             return None
-        triples, childs_part = merged
+        triples, childs_part, spans = merged
         if index is not None:
             index(childs_part)
         done = True
-        return mapper.graph, FileSpans(doc.lines, mapper.spans), triples
+        return mapper.graph, spans, triples
     finally:
         if child is not None:
             child.close()
@@ -232,7 +239,7 @@ def _run(doc: Document, state, thread) -> UnexpectedInput | None:
         try:
             if fast:
                 try:
-                    finished = lalr_loop.run(lark, state, thread) == lalr_loop.EOF
+                    finished = lalr_loop.run(lark, state, thread, AT_OFFSETS) == lalr_loop.EOF
                 except lalr_loop.Unsupported:
                     fast = False
                     continue

@@ -18,7 +18,7 @@ from rdflib import BNode, Literal, URIRef
 from rdflib.namespace import XSD
 
 from ..diagnostics import Reporter, Span
-from .positions import LineTable
+from .positions import SHIFT, LineTable
 
 # The spec's default prefixes (section 2.1 of the Manchester syntax).
 DEFAULT_PREFIXES = {
@@ -53,7 +53,7 @@ class Document:
         self.imports: list = []
         self.ontology_annotations: list = []
         self.frames: list = []
-        self.first_mention: dict[URIRef, Token] = {}
+        self.first_mention: dict[URIRef, int] = {}  # node -> the place of its first mention
         self.bad_prefixes: set[str] = set()
         self.iri_cache: dict[str, URIRef] = {}
         digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
@@ -117,48 +117,57 @@ class Builder(Transformer):
 
     doc: Document | None = None
 
-    # -- terminals
+    # -- terminals: lark calls these with a token; the fast loop
+    # (lalr_loop.py) calls the `_at` forms with the text and its offsets,
+    # and makes no token for them (`AT_OFFSETS`)
     def NAME(self, tok):
+        return self.name_at(tok.value, tok.start_pos, tok.end_pos)
+
+    def name_at(self, text: str, start: int, end: int):
         doc = self.doc
-        # keyed by the plain string: a lookup with the Token itself would
-        # compare through Token.__eq__ (Python-level) on every hit
-        uri = doc.iri_cache.get(tok.value)
+        uri = doc.iri_cache.get(text)
         if uri is None:
-            if tok in KEYWORD_NAMES:  # never cached, so asked of every one
-                raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
-            i = tok.find(":")
-            prefix, local = (tok[:i], tok[i + 1:]) if i >= 0 else ("", str(tok))
+            if text in KEYWORD_NAMES:  # never cached, so asked of every one
+                raise KeywordAsName(_token("NAME", text, start, end))  # e.g. `Class:` right after `A or`
+            i = text.find(":")
+            prefix, local = (text[:i], text[i + 1:]) if i >= 0 else ("", text)
             ns = doc.prefixes.get(prefix)
             if ns is None:
                 if prefix not in doc.bad_prefixes:
                     doc.bad_prefixes.add(prefix)
                     if prefix:
-                        doc.error("E0103", f"undefined prefix '{prefix}:' in '{tok}'", tok,
+                        doc.error("E0103", f"undefined prefix '{prefix}:' in '{text}'", start, end,
                                   notes=(f"declare it with `Prefix: {prefix}: <...>` before the ontology",))
                     else:
-                        doc.error("E0103", f"undefined empty prefix ':' for the simple name '{tok}'", tok,
+                        doc.error("E0103", f"undefined empty prefix ':' for the simple name '{text}'", start, end,
                                   notes=("a bare name abbreviates ':name'; declare `Prefix: : <...>`",))
                 ns = f"urn:undefined-prefix:{prefix}:"
             uri = URIRef(ns + local)
-            doc.iri_cache[str(tok)] = uri
-        doc.first_mention.setdefault(uri, tok)
-        return ("N", tok.start_pos, tok.end_pos, uri)
+            doc.iri_cache[text] = uri
+        doc.first_mention.setdefault(uri, start << SHIFT | end)
+        return ("N", start, end, uri)
 
     def FULL_IRI(self, tok):
-        uri = URIRef(tok[1:-1])
-        doc = self.doc
-        if uri not in doc.first_mention:
-            doc.first_mention[uri] = tok
-        return ("N", tok.start_pos, tok.end_pos, uri)
+        return self.full_iri_at(tok.value, tok.start_pos, tok.end_pos)
+
+    def full_iri_at(self, text: str, start: int, end: int):
+        uri = URIRef(text[1:-1])
+        mentions = self.doc.first_mention
+        if uri not in mentions:
+            mentions[uri] = start << SHIFT | end
+        return ("N", start, end, uri)
 
     def BLANK(self, tok):
+        return self.blank_at(tok.value, tok.start_pos, tok.end_pos)
+
+    def blank_at(self, text: str, start: int, end: int):
         doc = self.doc
-        label = tok[2:]
+        label = text[2:]
         node = doc.anonymous.get(label)
         if node is None:
             node = doc.anonymous[label] = BNode(f"{doc.bnode_prefix}a{label.replace('.', '_')}")
-            doc.first_mention[node] = tok
-        return ("B", tok.start_pos, tok.end_pos, node)
+            doc.first_mention[node] = start << SHIFT | end
+        return ("B", start, end, node)
 
     # -- literals
     def plain_literal(self, c):
@@ -307,7 +316,7 @@ class Builder(Transformer):
     def prefix_decl(self, c):
         self.doc.prefixes[str(c[1])[:-1]] = str(c[2][3])
         mention = self.doc.first_mention.get(c[2][3])
-        if mention is not None and mention.start_pos == c[2][1]:
+        if mention is not None and mention >> SHIFT == c[2][1]:
             del self.doc.first_mention[c[2][3]]  # a namespace, not an entity
         self.doc.iri_cache.clear()  # a redeclared prefix changes what names mean
 
@@ -328,6 +337,14 @@ class Builder(Transformer):
 
 
 BUILDER = Builder()
+# Terminal -> its callback taking (text, start, end) instead of a token.
+AT_OFFSETS = {"NAME": BUILDER.name_at, "FULL_IRI": BUILDER.full_iri_at, "BLANK": BUILDER.blank_at}
+
+
+def _token(kind: str, text: str, start: int, end: int) -> Token:
+    token = Token(kind, text, start)
+    token.end_pos = end
+    return token
 
 
 def _unescape(tok: str) -> str:

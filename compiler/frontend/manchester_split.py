@@ -34,10 +34,12 @@ import os
 import pickle
 import re
 import struct
+import threading
 
 from rdflib import BNode, URIRef
 
 from .manchester_frames import FRAME_KEYWORDS
+from .positions import FileSpans
 
 MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
 CHILD_SHARE = 0.5    # the parent also indexes and merges; the child packs its part: half and half balances
@@ -93,7 +95,8 @@ _REDUCERS = {
 }
 
 
-def _send(fd: int, message) -> None:
+def _message(message) -> memoryview:
+    """`message` pickled, after its length."""
     buf = io.BytesIO()
     buf.write(b"\0" * 8)
     pickler = pickle.Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL)
@@ -101,9 +104,16 @@ def _send(fd: int, message) -> None:
     pickler.dump(message)
     data = buf.getbuffer()
     data[:8] = struct.pack("<Q", len(data) - 8)
-    view = memoryview(data)
+    return memoryview(data)
+
+
+def _write(fd: int, view: memoryview) -> None:
     while view:
         view = view[os.write(fd, view):]
+
+
+def _send(fd: int, message) -> None:
+    _write(fd, _message(message))
 
 
 def _receive(fd: int):
@@ -136,23 +146,34 @@ class Child:
 
     def __init__(self, pid: int, inbox: int, outbox: int):
         self.pid, self.inbox, self.outbox = pid, inbox, outbox
+        self.writer: threading.Thread | None = None
 
     def declarations(self):
         """(parsed cleanly, its declarations) or None."""
         return _receive(self.inbox)
 
     def go(self, ok: bool, kinds) -> None:
-        """Tell the child whether to map its part, with our declarations."""
-        try:
-            _send(self.outbox, (ok, kinds))
-        except OSError:
-            pass
+        """Tell the child whether to map its part, with our declarations,
+        without waiting for it to read them (a thread writes: the child may
+        itself still be writing its declarations, which we read later, and
+        both messages can be larger than a pipe holds)."""
+        view = _message((ok, kinds))
+
+        def write():
+            try:
+                _write(self.outbox, view)
+            except OSError:
+                pass
+        self.writer = threading.Thread(target=write, daemon=True)
+        self.writer.start()
 
     def result(self):
         """The child's mapped part, or None."""
         return _receive(self.inbox)
 
     def close(self) -> None:
+        if self.writer is not None:
+            self.writer.join()
         for fd in (self.inbox, self.outbox):
             try:
                 os.close(fd)
@@ -191,10 +212,11 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
             if reply is not None and reply[0]:
                 mentions = dict(list(doc.first_mention.items())[mentioned:])
                 mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions)
-                triples = mapper.triples
-                cut = mapper.declarations_end
-                # places are ints (positions.py): the dict pickles at C speed
+                triples, cut = mapper.triples, mapper.declarations_end
+                axioms, places, at = mapper.axioms, mapper.places, mapper.declaration_axioms_end
+                # places are ints (positions.py): they pickle at C speed
                 _send(up_write, (triples[:cut], triples[cut:], mapper.spans, mapper.framed,
+                                 (axioms[:at], places[:at], axioms[at:], places[at:]),
                                  list(mapper.seen), diagnostics[shown:]))
             status = 0
         finally:
@@ -204,30 +226,33 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
     return Child(pid, up_read, down_write)
 
 
-def merge(mapper, result, reporter) -> tuple[list, list] | None:
-    """Put the child's part into the parent's `mapper` (triples, spans) and
-    its diagnostics into `reporter`. Returns the file's triples in the serial
-    mapping's order and the child's among them, or None if the parts cannot
-    be put together exactly."""
-    declarations, frames, theirs, their_framed, seen, diagnostics = result
+def merge(mapper, result, reporter) -> tuple[list, list, FileSpans] | None:
+    """Put the child's part together with the parent's `mapper`, and its
+    diagnostics into `reporter`. Returns the file's triples in the serial
+    mapping's order, the child's among them, and the file's spans; None if
+    the parts cannot be put together exactly."""
+    declarations, frames, theirs, their_framed, (their_axioms, their_places, their_frame_axioms,
+                                                  their_frame_places), seen, diagnostics = result
     mine = mapper.seen
     for s, p, o, key in seen:
         if (o, p, s, key) in mine or (s, p, o, key) in mine:
             return None  # written in both parts: the serial mapping keeps only the first
-    # The parent's part comes first in the file, so its places win, except
-    # that an entity framed only in the child's part has its frame's place.
-    # (dict.update keeps a key's position: the parent's keys stay first, the
-    # child's new ones follow in its order, as the serial mapping adds them.)
-    spans = mapper.spans
-    parents = spans.copy()
-    spans.update(theirs)
-    spans.update(parents)
-    for node in their_framed - mapper.framed:
-        spans[node] = theirs[node]
+    # An entity's place is its first frame's, else its first mention's, in
+    # file order. The parent's part comes first, so its places win, except
+    # for an entity framed only in the child's part: the three dicts are
+    # chained, not merged (a lookup tries each).
+    ours = mapper.spans
+    framed_there = {node: theirs[node] for node in their_framed - mapper.framed if node in ours}
+    # The serial mapping writes all declarations before any frame.
+    at = mapper.declaration_axioms_end
+    axioms, places = mapper.axioms, mapper.places
+    spans = FileSpans(mapper.doc.lines, [framed_there, ours, theirs],
+                      axioms[:at] + their_axioms + axioms[at:] + their_frame_axioms,
+                      places[:at] + their_places + places[at:] + their_frame_places)
     reporter.diagnostics.extend(diagnostics)
     triples = mapper.triples
     cut = mapper.declarations_end
-    return triples[:cut] + declarations + triples[cut:] + frames, declarations + frames
+    return triples[:cut] + declarations + triples[cut:] + frames, declarations + frames, spans
 
 
 def prepare_intern(doc) -> None:

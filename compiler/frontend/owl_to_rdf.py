@@ -37,6 +37,8 @@ DECLARATION_TYPES = {
 }
 SINGLE_KINDS = {kind: frozenset((kind,)) for kind in ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty",
                                                     "Datatype", "NamedIndividual")}
+# The declarations the mapping's decisions look at (object vs data property, datatype or class).
+_DECIDING = {"ObjectProperty", "DataProperty", "AnnotationProperty", "Datatype"}
 KIND_OF_FRAME = {"Class": "Class", "ObjectProperty": "ObjectProperty", "DataProperty": "DataProperty",
                  "AnnotationProperty": "AnnotationProperty", "Datatype": "Datatype", "Individual": "NamedIndividual"}
 CHARACTERISTICS = {
@@ -142,7 +144,7 @@ def map_frames(doc, declared: dict) -> tuple[Graph, FileSpans, list]:
     graph with them; the front end may instead put them straight into the
     merged graph (imports.py) and fill the file's own graph only if asked."""
     mapper = map_part(doc, declared)
-    return mapper.graph, FileSpans(doc.lines, mapper.spans), mapper.triples
+    return mapper.graph, mapper.file_spans(), mapper.triples
 
 
 def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None) -> "_Mapper":
@@ -155,11 +157,13 @@ def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=
 
 
 def declared_kinds(doc) -> list[tuple[str, str]]:
-    """(IRI, kind) of every entity a frame of `doc` declares: what the
-    mapping of the frames of another part of the same file needs to know
-    of these (manchester_split.py)."""
+    """(IRI, kind) of every property and datatype a frame of `doc` declares:
+    what the mapping of the frames of another part of the same file needs to
+    know of these (manchester_split.py). Declared classes and individuals
+    decide nothing (`kind`, `is_datatype`), and a recipe has tens of
+    thousands of them."""
     return [(str(subject[3]), KIND_OF_FRAME[kind]) for kind, _, _, subject, _ in doc.frames
-            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N"]
+            if KIND_OF_FRAME.get(kind) in _DECIDING and subject is not None and subject[0] == "N"]
 
 
 class _Mapper:
@@ -176,7 +180,7 @@ class _Mapper:
     `other_kinds` are the entities the frames of the rest of the file
     declare, when these frames are only a part of it (manchester_split.py),
     as (IRI, kind) pairs; `header` is False for a part that does not hold
-    the file's header; `mentions` (IRI -> token) replaces the document's
+    the file's header; `mentions` (IRI -> place) replaces the document's
     first mentions (a part's own)."""
 
     def __init__(self, doc, declared: dict, other_kinds=(), header: bool = True, mentions=None):
@@ -190,7 +194,9 @@ class _Mapper:
         self.graph = Graph(store="SimpleMemory")
         self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
         self.append = self.triples.append
-        self.spans: dict = {}
+        self.spans: dict = {}  # node -> place
+        self.axioms: list = []  # the main triple of each axiom, and its place (positions.FileSpans)
+        self.places: list = []
         # Blank nodes are named by where they come from (the header, or the
         # offset of their frame's keyword) and a count within it, so that a
         # part of a file maps to the same nodes as the whole file.
@@ -202,15 +208,20 @@ class _Mapper:
         for iri, kind in other_kinds:
             self.declare_kind(trusted_uri(iri), kind)
         self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
+        self.asked: set[str] = set()  # the entities whose declared kind a decision looked at
         self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
         self.framed: set = set()  # entities whose span is their (first) frame's
         self.declarations_end = 0  # len(triples) after the declarations pass
+        self.declaration_axioms_end = 0  # len(axioms) after it
         self.frame_handlers = {kind: getattr(self, "frame_" + kind) for kind in FRAME_KEYWORDS}
         self.expr_handlers = {"and": self.boolean, "or": self.boolean, "not": self.complement,
                               "oneof": self.one_of, "facets": self.facets}
         for prefix, ns in sorted(doc.prefixes.items()):
             if not ns.startswith("urn:undefined-prefix:"):
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
+
+    def file_spans(self) -> FileSpans:
+        return FileSpans(self.doc.lines, self.spans, self.axioms, self.places)
 
     # ---------------------------------------------------------- utilities
     def span(self, first, last=None) -> Place:
@@ -249,9 +260,10 @@ class _Mapper:
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
             self.seen.add((s, p, o, key))
-        triple = (s, p, o)  # one tuple for the list and the span's key
+        triple = (s, p, o)  # one tuple for the list and the axioms
         self.append(triple)
-        self.spans.setdefault(triple, span)
+        self.axioms.append(triple)
+        self.places.append(span)
         if anns:
             x = self.bnode(span)
             self.add(x, RDF_type, OWL_Axiom)
@@ -296,6 +308,7 @@ class _Mapper:
             return self.property_kinds[key]
         except KeyError:
             pass
+        self.asked.add(str(uri))
         kinds = self.kinds.get(uri, ())
         found = next((k for k in ("ObjectProperty", "DataProperty", "AnnotationProperty") if k in kinds), None)
         self.property_kinds[key] = found
@@ -303,7 +316,17 @@ class _Mapper:
 
     def is_datatype(self, uri) -> bool:
         # str.startswith: rdflib's own URIRef.startswith copies both strings first
-        return uri in BUILTIN_DATATYPES or str.startswith(uri, XSD_NS) or "Datatype" in self.kinds.get(uri, ())
+        if uri in BUILTIN_DATATYPES or str.startswith(uri, XSD_NS):
+            return True
+        self.asked.add(str(uri))
+        return "Datatype" in self.kinds.get(uri, ())
+
+    def depends_on(self, kinds) -> bool:
+        """Would declarations `kinds` ((IRI, kind) pairs, say of another part
+        of the file) have changed what this mapping decided? Only a
+        property or datatype declaration of an entity it asked about can."""
+        asked = self.asked
+        return any(kind in _DECIDING and iri in asked for iri, kind in kinds)
 
     # ------------------------------------------------------------- passes
     def run(self) -> None:
@@ -316,6 +339,7 @@ class _Mapper:
                 self.too_deep(doc.ontology[2])
         self.declaration_axioms(declarations, self.entity_spans(declarations))
         self.declarations_end = len(self.triples)
+        self.declaration_axioms_end = len(self.axioms)
         handlers, prefix = self.frame_handlers, self.bnode_prefix
         for kind, kw, anns, subject, sections in doc.frames:
             self.tag, self.counter = f"{prefix}x{kw.start_pos}_", 0
@@ -347,10 +371,10 @@ class _Mapper:
         self.framed.update(first_frames)
         mentioned = self.doc.first_mention if self.mentions is None else self.mentions
         spans, framed, found = self.spans, first_frames.get, 0
-        for uri, tok in mentioned.items():
+        for uri, place in mentioned.items():
             span = framed(uri)
             if span is None:
-                span = self.span(tok)
+                span = place
             else:
                 found += 1
             spans[uri] = span

@@ -129,33 +129,73 @@ def placed_span(lines: LineTable, place: int) -> Span:
 
 
 class FileSpans(Mapping):
-    """Node (or axiom triple) -> `Span`, for one file whose places are kept
-    packed (`raw`, shared, not copied) and made into spans when read."""
+    """Node or axiom triple -> `Span`, for one file whose places are kept
+    packed and made into spans when read.
 
-    __slots__ = ("lines", "raw")
+    `nodes`: dicts node -> place, the first that has a node wins (one dict;
+    the two-core load chains its parts' instead of merging them). `axioms`
+    and `places`: the main triple of each axiom in mapping order and its
+    place; a triple written twice is at its first place. They are turned
+    into a dict only when a triple is first looked up (few ever are; a
+    10,000-step recipe has 260,000 axioms)."""
 
-    def __init__(self, lines: LineTable, raw: dict):
+    __slots__ = ("lines", "nodes", "axioms", "places", "_by_triple")
+
+    def __init__(self, lines: LineTable, nodes, axioms: list = (), places: list = ()):
         self.lines = lines
-        self.raw = raw
+        self.nodes: list[dict] = [nodes] if isinstance(nodes, dict) else [n for n in nodes if n]
+        self.axioms, self.places = axioms, places
+        self._by_triple: dict | None = None
+
+    def _triples(self) -> dict:
+        if self._by_triple is None:
+            # first occurrences in order (C-level: fromkeys keeps the first
+            # position, the reversed update leaves the first place)
+            table = dict.fromkeys(self.axioms)
+            table.update(zip(reversed(self.axioms), reversed(self.places)))
+            self._by_triple = table
+        return self._by_triple
+
+    def _place(self, key):
+        if key.__class__ is tuple:
+            return self._triples().get(key)
+        for nodes in self.nodes:
+            place = nodes.get(key)
+            if place is not None:
+                return place
+        return None
 
     def __getitem__(self, key) -> Span:
-        return placed_span(self.lines, self.raw[key])
+        place = self._place(key)
+        if place is None:
+            raise KeyError(key)
+        return placed_span(self.lines, place)
 
     def get(self, key, default=None):
-        place = self.raw.get(key)
+        place = self._place(key)
         return default if place is None else placed_span(self.lines, place)
 
     def __contains__(self, key) -> bool:
-        return key in self.raw
+        return self._place(key) is not None
 
     def __iter__(self) -> Iterator:
-        return iter(self.raw)
+        if len(self.nodes) == 1:
+            yield from self.nodes[0]
+        else:
+            seen: set = set()
+            for nodes in self.nodes:
+                for key in nodes:
+                    if key not in seen:
+                        seen.add(key)
+                        yield key
+        yield from self._triples()
 
     def __len__(self) -> int:
-        return len(self.raw)
+        nodes = len(self.nodes[0]) if len(self.nodes) == 1 else len(set().union(*self.nodes))
+        return nodes + len(self._triples())
 
     def __repr__(self) -> str:
-        return f"FileSpans({self.lines.path!r}, {len(self.raw)} places)"
+        return f"FileSpans({self.lines.path!r}, {len(self)} places)"
 
 
 class Spans(Mapping):

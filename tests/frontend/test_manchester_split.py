@@ -117,6 +117,38 @@ def test_a_declaration_in_the_other_part_decides_object_or_data(monkeypatch):
     assert any(str(p).endswith("#onDataRange") for _, p, _ in triples)
 
 
+def _parent_mappings(monkeypatch) -> list:
+    """Record the parent's calls of `map_part` (the child's are in its own process)."""
+    from compiler.frontend import owl_to_rdf
+
+    calls, real = [], owl_to_rdf.map_part
+
+    def counting(doc, declared, other_kinds=(), *args, **kw):
+        calls.append(list(other_kinds))
+        return real(doc, declared, other_kinds, *args, **kw)
+
+    monkeypatch.setattr(owl_to_rdf, "map_part", counting)
+    return calls
+
+
+def test_the_parent_maps_its_part_once_when_the_child_s_declarations_decide_nothing(monkeypatch):
+    _same(_generated_recipe(40), monkeypatch)
+    calls = _parent_mappings(monkeypatch)
+    _parse(_generated_recipe(40), split=True, monkeypatch=monkeypatch)
+    assert calls == [[]]  # mapped while the child parsed, and kept
+
+
+def test_a_kind_declared_in_the_child_s_part_has_the_parent_map_its_part_again(monkeypatch):
+    # `p` is an object property, declared at the end: its literal value at
+    # the start is an error (E0106), reported once, as serially
+    text = HEADER + "Individual: a\n    Facts: p 5\n" + _filler(150) + "ObjectProperty: p\n"
+    calls = _parent_mappings(monkeypatch)
+    forked = _parse(text, split=True, monkeypatch=monkeypatch)
+    assert forked[3] and len(calls) == 2 and ("http://example.org/s#p", "ObjectProperty") in calls[1]
+    assert [d[1] for d in forked[2]] == ["E0106"]
+    assert _parse(text, split=False, monkeypatch=monkeypatch)[2] == forked[2]
+
+
 def test_an_entity_mentioned_first_and_framed_later_is_located_at_its_frame(monkeypatch):
     text = HEADER + "Class: A\n    SubClassOf: Later\n" + _filler(150) + "Class: Later\n    SubClassOf: Z\n"
     _same(text, monkeypatch)

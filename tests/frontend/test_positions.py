@@ -84,6 +84,22 @@ def test_file_spans_read_as_a_dict_of_spans():
     assert dict(spans) == {"A": Span("f.omn", 1, 8, 1, 9), "B": Span("f.omn", 2, 8, 2, 9)}
 
 
+def test_an_axiom_triple_written_twice_is_at_its_first_place():
+    lines = LineTable("f.omn", "0123456789")
+    t, u = ("s", "p", "o"), ("s", "p", "u")
+    spans = FileSpans(lines, {"n": pack(0, 1)}, [t, u, t], [pack(2, 3), pack(4, 5), pack(6, 7)])
+    assert spans[t] == Span("f.omn", 1, 3, 1, 4) and spans.get(u) == Span("f.omn", 1, 5, 1, 6)
+    assert spans.get(("s", "p", "x")) is None and t in spans
+    assert list(spans) == ["n", t, u] and len(spans) == 3
+
+
+def test_chained_node_tables_keep_the_first_table_s_place():
+    lines = LineTable("f.omn", "0123456789")
+    spans = FileSpans(lines, [{"a": pack(0, 1)}, {"a": pack(2, 3), "b": pack(4, 5)}, {}, {"c": pack(6, 7), "b": 0}])
+    assert spans["a"] == Span("f.omn", 1, 1, 1, 2) and spans["b"] == Span("f.omn", 1, 5, 1, 6)
+    assert list(spans) == ["a", "b", "c"] and len(spans) == 3 and "c" in spans and "d" not in spans
+
+
 def test_spans_of_several_files_keep_the_first_file_s():
     first = {"x": Span("a.owl", 1, 1), "y": Span("a.owl", 2, 1)}
     second = FileSpans(LineTable("b.omn", "x y z"), {"y": pack(2, 3), "z": pack(4, 5), "x": pack(0, 1)})
