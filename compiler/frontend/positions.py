@@ -128,6 +128,19 @@ def placed_span(lines: LineTable, place: int) -> Span:
     return span
 
 
+def _keys(tables: list) -> Iterator:
+    """The keys of chained tables, each once, where it first occurs."""
+    if len(tables) == 1:
+        yield from tables[0]
+        return
+    seen: set = set()
+    for table in tables:
+        for key in table:
+            if key not in seen:
+                seen.add(key)
+                yield key
+
+
 class FileSpans(Mapping):
     """Node or axiom triple -> `Span`, for one file whose places are kept
     packed and made into spans when read.
@@ -179,15 +192,7 @@ class FileSpans(Mapping):
         return self._place(key) is not None
 
     def __iter__(self) -> Iterator:
-        if len(self.nodes) == 1:
-            yield from self.nodes[0]
-        else:
-            seen: set = set()
-            for nodes in self.nodes:
-                for key in nodes:
-                    if key not in seen:
-                        seen.add(key)
-                        yield key
+        yield from _keys(self.nodes)
         yield from self._triples()
 
     def __len__(self) -> int:
@@ -231,15 +236,7 @@ class Spans(Mapping):
         return any(key in layer for layer in self.layers)
 
     def __iter__(self) -> Iterator:
-        if len(self.layers) == 1:
-            yield from self.layers[0]
-            return
-        seen: set = set()
-        for layer in self.layers:
-            for key in layer:
-                if key not in seen:
-                    seen.add(key)
-                    yield key
+        return _keys(self.layers)
 
     def __len__(self) -> int:
         if len(self.layers) == 1:
