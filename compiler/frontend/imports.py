@@ -33,13 +33,12 @@ from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
 from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
-from rdflib.plugins.stores.memory import Memory, SimpleMemory
 
 from ..diagnostics import Abort, Reporter, Span, display_path
 from ..gc_pause import paused_gc
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .store import fill_memory, merge_graphs, subjects_of
+from .store import fill_memory, literal_objects, merge_graphs, merged_graph, subjects_of
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
@@ -292,7 +291,7 @@ def parse_input(path: str, reporter: Reporter, declared=None, data: bytes | None
         if OLD_BASE not in text:
             from .manchester import parse_manchester_triples
 
-            merged = Graph()
+            merged = merged_graph()
             index = _Indexer(merged)
             own, spans, triples = parse_manchester_triples(path, text, reporter, declared=declared, index=index)
             if index.ok:
@@ -315,7 +314,7 @@ def _fill_own(own: Graph, triples: list) -> Graph:
 
 def _merged_graph(own: Graph) -> Graph:
     """An empty graph for the merge, with the input's prefixes."""
-    return _bind_prefixes(Graph(), own)
+    return _bind_prefixes(merged_graph(), own)
 
 
 def _bind_prefixes(merged: Graph, own: Graph) -> Graph:
@@ -357,15 +356,10 @@ def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter, na
 
 
 def _literal_objects(graph: Graph):
-    """The distinct literal objects of `graph`: straight from the in-memory
-    stores' object index (one look per distinct object instead of per triple),
-    else by iterating the triples."""
-    store = graph.store
-    osp = getattr(store, "_SimpleMemory__osp", None) if type(store) is SimpleMemory else \
-        getattr(store, "_Memory__osp", None) if type(store) is Memory else None
-    if isinstance(osp, dict):
-        return [o for o in osp if isinstance(o, Literal)]
-    return {o for o in graph.objects() if isinstance(o, Literal)}
+    """The distinct literal objects of `graph`: off the in-memory stores'
+    indexes (`store.literal_objects`), else by iterating the triples."""
+    objects = literal_objects(graph)
+    return objects if objects is not None else {o for o in graph.objects() if isinstance(o, Literal)}
 
 
 def ontology_iri(graph: Graph) -> str | None:
