@@ -185,8 +185,22 @@ class FileSpans(Mapping):
         return placed_span(self.lines, place)
 
     def get(self, key, default=None):
-        place = self._place(key)
-        return default if place is None else placed_span(self.lines, place)
+        # asked of every step and ordering of a recipe: `_place` and
+        # `placed_span` inlined
+        if key.__class__ is tuple:
+            place = self._triples().get(key)
+            if place is None:
+                return default
+        else:
+            for nodes in self.nodes:
+                place = nodes.get(key)
+                if place is not None:
+                    break
+            else:
+                return default
+        span = _placed_span(PlacedSpan)
+        _set_at(span, (self.lines, place))
+        return span
 
     def __contains__(self, key) -> bool:
         return self._place(key) is not None
@@ -199,6 +213,9 @@ class FileSpans(Mapping):
         nodes = len(self.nodes[0]) if len(self.nodes) == 1 else len(set().union(*self.nodes))
         return nodes + len(self._triples())
 
+    def __bool__(self) -> bool:  # without counting (which makes the triples' dict)
+        return any(self.nodes) or bool(self.axioms)
+
     def __repr__(self) -> str:
         return f"FileSpans({self.lines.path!r}, {len(self)} places)"
 
@@ -206,28 +223,47 @@ class FileSpans(Mapping):
 class Spans(Mapping):
     """The spans of several files, in load order: a node's span is the one
     of the first file that has one (as when the files' dicts were merged
-    with the earlier ones winning), without copying any of them."""
+    with the earlier ones winning), without copying the big ones: files of
+    fewer than `SMALL` spans in a row are merged into one dict, the others
+    are chained."""
 
-    __slots__ = ("layers",)
+    SMALL = 20_000
+
+    __slots__ = ("layers", "_gets")
 
     def __init__(self, layers=()):
-        self.layers: list[Mapping] = [layer for layer in layers if layer]
+        self.layers: list[Mapping] = []
+        self._gets: list = []  # each layer's bound `get`
+        for layer in layers:
+            self.add(layer)
 
     def add(self, layer: Mapping) -> None:
         """Spans of the next file loaded (known nodes keep theirs)."""
-        if layer:
-            self.layers.append(layer)
+        if not layer:
+            return
+        # (a file's size by its nodes: counting its axioms would make their dict)
+        size = sum(map(len, layer.nodes)) + len(layer.axioms) if isinstance(layer, FileSpans) else len(layer)
+        if size < self.SMALL:
+            last = self.layers[-1] if self.layers else None
+            if type(last) is not dict or len(last) >= self.SMALL:
+                last = {}
+                self.layers.append(last)
+                self._gets.append(last.get)
+            for key, span in layer.items():
+                last.setdefault(key, span)
+            return
+        self.layers.append(layer)
+        self._gets.append(layer.get)
 
     def __getitem__(self, key) -> Span:
-        for layer in self.layers:
-            span = layer.get(key)
-            if span is not None:
-                return span
-        raise KeyError(key)
+        span = self.get(key)
+        if span is None:
+            raise KeyError(key)
+        return span
 
     def get(self, key, default=None):
-        for layer in self.layers:
-            span = layer.get(key)
+        for get in self._gets:
+            span = get(key)
             if span is not None:
                 return span
         return default

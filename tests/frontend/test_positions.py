@@ -91,6 +91,9 @@ def test_an_axiom_triple_written_twice_is_at_its_first_place():
     assert spans[t] == Span("f.omn", 1, 3, 1, 4) and spans.get(u) == Span("f.omn", 1, 5, 1, 6)
     assert spans.get(("s", "p", "x")) is None and t in spans
     assert list(spans) == ["n", t, u] and len(spans) == 3
+    fresh = FileSpans(lines, {}, [t], [pack(2, 3)])
+    assert fresh and fresh._by_triple is None  # telling it is not empty makes no dict of the triples
+    assert not FileSpans(lines, [{}, {}])
 
 
 def test_chained_node_tables_keep_the_first_table_s_place():
@@ -100,7 +103,9 @@ def test_chained_node_tables_keep_the_first_table_s_place():
     assert list(spans) == ["a", "b", "c"] and len(spans) == 3 and "c" in spans and "d" not in spans
 
 
-def test_spans_of_several_files_keep_the_first_file_s():
+@pytest.mark.parametrize("small", [20_000, 0], ids=["small files merged", "files chained"])
+def test_spans_of_several_files_keep_the_first_file_s(small, monkeypatch):
+    monkeypatch.setattr(Spans, "SMALL", small)
     first = {"x": Span("a.owl", 1, 1), "y": Span("a.owl", 2, 1)}
     second = FileSpans(LineTable("b.omn", "x y z"), {"y": pack(2, 3), "z": pack(4, 5), "x": pack(0, 1)})
     spans = Spans()
