@@ -69,7 +69,7 @@ class RecipeBuilder:
         self.chain: list[URIRef] = []
         self._recipe_class: dict[Node, bool] = {}
         self._raw: dict[URIRef, Raw] = {}
-        self._span_of = ontology.span_of
+        self._span_of = ontology.spans.get  # = ontology.span_of, one call less (asked 64,000 times)
         self.inherit = Inheritance(self.view, self.span)
 
     # --- locations ----------------------------------------------------------
@@ -229,7 +229,7 @@ class RecipeBuilder:
         # Sorted and deduplicated as tuples, before any Ordering is made: a
         # frozen dataclass hashes in Python, and there are 44,000 of them.
         rows.sort()
-        return tuple(starmap(Ordering, [row for i, row in enumerate(rows) if not i or row != rows[i - 1]]))
+        return tuple(starmap(_ordering, [row for i, row in enumerate(rows) if not i or row != rows[i - 1]]))
 
     def sub_recipe_class(self, s: RawStep) -> URIRef | None:
         if s.resolved_from is not None and self.is_recipe(s.resolved_from):
@@ -258,6 +258,18 @@ class RecipeBuilder:
         # Positional (in field order): keywords cost a third more, 10,000 times.
         return Step(s.iri, s.name, label, above.action_classes, above.ancestors, params, reqs, hints, sub_recipe,
                     self.span(s.restriction.node, node, recipe_cls))
+
+_new = object.__new__
+
+
+def _ordering(before: str, after: str, constraint: str, span: Span) -> Ordering:
+    """`Ordering(before, after, constraint, span)` without the frozen
+    dataclass's `object.__setattr__` per field: a recipe may have 44,000."""
+    ordering = _new(Ordering)
+    fields = ordering.__dict__
+    fields["before"], fields["after"], fields["constraint"], fields["span"] = before, after, constraint, span
+    return ordering
+
 
 def _anonymous_constraint(befores, afters) -> str:
     """A name for an ordering individual written as a blank node: by content,
