@@ -193,15 +193,22 @@ def _parse_split(doc: Document, declared: dict, index=None):
             # all, the serial triples include these (the parent's part maps
             # the same either way), and indexing a triple again changes nothing.
             index(mapper.triples)
-        result = child.result()
-        if result is None:
+        # The child's triples as it sends them, indexed as they come unless
+        # the parts do not fit: every triple indexed is then one of the
+        # serial mapping's too (see above).
+        parts, end = [], None
+        for message in child.messages():
+            if message[0] == "end":
+                end = message
+                break
+            if manchester_split.collides(mapper, message[4]):
+                return None
+            parts.append(message)
+            if index is not None:
+                index(message[1])
+        if end is None:
             return None
-        merged = manchester_split.merge(mapper, result, doc.reporter)
-        if merged is None:
-            return None
-        triples, childs_part, spans = merged
-        if index is not None:
-            index(childs_part)
+        triples, spans = manchester_split.merge(mapper, parts, end, doc.reporter)
         done = True
         return mapper.graph, spans, triples
     finally:

@@ -2,20 +2,28 @@
 
 For a file over `MIN_SIZE` on a machine with a second core, the driver
 (manchester.py) parses the header, then forks. The child takes the frames
-from a frame line about `CHILD_SHARE` from the end, the parent the ones
+from the first frame line after half of the text, the parent the ones
 before it, each with the same LALR parser starting at `frames` (as after an
 error). Then each part is mapped to RDF on its own core:
 
-1. child -> parent: did my part parse cleanly, and which entities do its
-   frames declare (the mapping tells object from data properties by them);
-2. parent -> child: the same for the parent's part;
-3. each maps its own frames knowing both parts' declarations; the child
-   sends its triples, spans and diagnostics, and the parent puts them where
-   the serial mapping would have put them: the declaration triples of the
-   child's part after the parent's, its frames' triples at the end; the span
-   of an entity is its first frame's, else its first mention's, in file
-   order. Blank nodes are named by their frame's offset (owl_to_rdf.py), so
-   the child names them as the whole-file mapping does.
+1. the parent tells the child whether its part parsed cleanly and which
+   properties and datatypes it declares (from a thread: it does not wait to
+   be read), and maps its part at once; the child, done parsing, tells the
+   parent the same of its part. Only if one of the child's declarations
+   would have changed a decision of the parent's mapping (object or data
+   property, datatype or class) does the parent map its part again;
+2. the child maps its frames knowing both parts' declarations and sends
+   what it has made as it goes: its declarations' triples first, then every
+   `CHUNK_FRAMES` frames the triples, spans and symmetric axioms added
+   since (written by a thread, so the child never waits for the busy
+   parent), then its diagnostics;
+3. the parent indexes its own triples into the merged graph, then each of
+   the child's messages as it arrives, and puts the parts where the serial
+   mapping would have put them: the child's declaration triples after the
+   parent's, its frames' triples at the end; the span of an entity is its
+   first frame's, else its first mention's, in file order. Blank nodes are
+   named by their frame's offset (owl_to_rdf.py), so the child names them
+   as the whole-file mapping does.
 
 The split is at a line that starts with a frame keyword. That is a frame
 boundary unless it lies inside a multi-line string literal, and then the
@@ -23,18 +31,22 @@ first part ends inside an unterminated string and fails. So the result is
 used only if every part parsed with no diagnostic at all (no error, no
 missing-comma warning, no ill-typed literal) and no symmetric axiom of the
 child's part repeats one of the parent's (the serial mapping writes such an
-axiom once); otherwise, or if anything about the fork fails, it is thrown
-away and the file is parsed serially, which reports exactly what it always
-did.
+axiom once: checked for each message before it is indexed, so every triple
+indexed is also one of the serial mapping's); otherwise, or if anything
+about the fork fails, it is thrown away and the file is parsed serially,
+which reports exactly what it always did, and its triples go into the
+merged graph on top of those already there.
 """
 from __future__ import annotations
 
 import io
 import os
 import pickle
+import queue
 import re
 import struct
 import threading
+from itertools import islice
 
 from rdflib import BNode, URIRef
 
@@ -42,7 +54,8 @@ from .manchester_frames import FRAME_KEYWORDS
 from .positions import FileSpans
 
 MIN_SIZE = 1_000_000  # bytes of text; below this the fork and the messages cost more than they save
-CHILD_SHARE = 0.5    # the parent also indexes and merges; the child packs its part: half and half balances
+CHUNK_FRAMES = 4000  # frames the child maps between two messages of triples
+CHILD_SHARE = 0.5    # the parent indexes the child's part as it arrives: half and half measured best (0.46: 0.07 s slower)
 
 _FRAME_LINE = re.compile(r"^(?=(?:%s):)" % "|".join(FRAME_KEYWORDS), re.M)
 
@@ -85,8 +98,15 @@ def _uri(iri: str) -> URIRef:
     return node
 
 
+_BNODES: dict[str, BNode] = {}
+
+
 def _bnode(label: str) -> BNode:
-    return str.__new__(BNode, label)
+    # one object per label across the child's messages (see _INTERN)
+    node = _BNODES.get(label)
+    if node is None:
+        node = _BNODES[label] = str.__new__(BNode, label)
+    return node
 
 
 _REDUCERS = {
@@ -114,6 +134,32 @@ def _write(fd: int, view: memoryview) -> None:
 
 def _send(fd: int, message) -> None:
     _write(fd, _message(message))
+
+
+class _Outbox:
+    """Messages pickled here and written by a thread, so that the child
+    maps on while the parent, still busy with its own part, does not read
+    (a pipe holds 64 KB)."""
+
+    def __init__(self, fd: int):
+        self.fd = fd
+        self.queue: queue.SimpleQueue = queue.SimpleQueue()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def put(self, message) -> None:
+        self.queue.put(_message(message))
+
+    def _run(self) -> None:
+        while (view := self.queue.get()) is not None:
+            try:
+                _write(self.fd, view)
+            except OSError:
+                return
+
+    def close(self) -> None:
+        self.queue.put(None)
+        self.thread.join()
 
 
 def _receive(fd: int):
@@ -167,9 +213,20 @@ class Child:
         self.writer = threading.Thread(target=write, daemon=True)
         self.writer.start()
 
-    def result(self):
-        """The child's mapped part, or None."""
-        return _receive(self.inbox)
+    def messages(self):
+        """The child's mapped part as it comes: ("triples", triples, axioms,
+        their places, symmetric axioms, (node, place) pairs, the entities
+        framed or None) for its declarations (with the entities framed),
+        then for every `CHUNK_FRAMES` frames; then ("end", diagnostics).
+        Stops early (without "end") if the child is gone or a message is
+        broken."""
+        while True:
+            message = _receive(self.inbox)
+            if message is None:
+                return
+            yield message
+            if message[0] == "end":
+                return
 
     def close(self) -> None:
         if self.writer is not None:
@@ -211,13 +268,26 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
             reply = _receive(down_read) if ok else None
             if reply is not None and reply[0]:
                 mentions = dict(list(doc.first_mention.items())[mentioned:])
-                mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions)
-                triples, cut = mapper.triples, mapper.declarations_end
-                axioms, places, at = mapper.axioms, mapper.places, mapper.declaration_axioms_end
-                # places are ints (positions.py): they pickle at C speed
-                _send(up_write, (triples[:cut], triples[cut:], mapper.spans, mapper.framed,
-                                 (axioms[:at], places[:at], axioms[at:], places[at:]),
-                                 list(mapper.seen), diagnostics[shown:]))
+                outbox = _Outbox(up_write)
+                sent = [0, 0, 0, 0]
+
+                def progress(mapper):
+                    # what was added since the last message: triples, with
+                    # the axioms and places among them (pickled together:
+                    # each triple once), spans (places are ints: they pickle
+                    # at C speed), symmetric axioms; the entities framed
+                    # are known from the first (the declarations)
+                    t, a, n, k = sent
+                    outbox.put(("triples", mapper.triples[t:], mapper.axioms[a:], mapper.places[a:],
+                                mapper.seen_order[k:], list(islice(mapper.spans.items(), n, None)),
+                                None if t else mapper.framed))
+                    sent[:] = len(mapper.triples), len(mapper.axioms), len(mapper.spans), len(mapper.seen_order)
+
+                mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions,
+                                  progress=progress, every=CHUNK_FRAMES)
+                progress(mapper)
+                outbox.put(("end", diagnostics[shown:]))
+                outbox.close()
             status = 0
         finally:
             os._exit(status)
@@ -226,17 +296,24 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
     return Child(pid, up_read, down_write)
 
 
-def merge(mapper, result, reporter) -> tuple[list, list, FileSpans] | None:
-    """Put the child's part together with the parent's `mapper`, and its
-    diagnostics into `reporter`. Returns the file's triples in the serial
-    mapping's order, the child's among them, and the file's spans; None if
-    the parts cannot be put together exactly."""
-    declarations, frames, theirs, their_framed, (their_axioms, their_places, their_frame_axioms,
-                                                  their_frame_places), seen, diagnostics = result
+def collides(mapper, seen: list) -> bool:
+    """Is one of the child's symmetric axioms `seen` also written in the
+    parent's part? (The serial mapping writes it once: the parts do not fit.)"""
     mine = mapper.seen
-    for s, p, o, key in seen:
-        if (o, p, s, key) in mine or (s, p, o, key) in mine:
-            return None  # written in both parts: the serial mapping keeps only the first
+    return any((o, p, s, key) in mine or (s, p, o, key) in mine for s, p, o, key in seen)
+
+
+def merge(mapper, parts: list, end, reporter) -> tuple[list, FileSpans]:
+    """Put the child's part together with the parent's `mapper`: `parts`,
+    its ("triples", ...) messages in order (the first holds its
+    declarations), `end` its ("end", ...) message, whose diagnostics go to
+    `reporter`. Returns the file's triples in the serial mapping's order
+    and the file's spans."""
+    _, diagnostics = end
+    theirs: dict = {}
+    for part in parts:
+        theirs.update(part[5])
+    their_framed = parts[0][6] if parts else set()
     # An entity's place is its first frame's, else its first mention's, in
     # file order. The parent's part comes first, so its places win, except
     # for an entity framed only in the child's part: the three dicts are
@@ -244,15 +321,24 @@ def merge(mapper, result, reporter) -> tuple[list, list, FileSpans] | None:
     ours = mapper.spans
     framed_there = {node: theirs[node] for node in their_framed - mapper.framed if node in ours}
     # The serial mapping writes all declarations before any frame.
-    at = mapper.declaration_axioms_end
-    axioms, places = mapper.axioms, mapper.places
-    spans = FileSpans(mapper.doc.lines, [framed_there, ours, theirs],
-                      axioms[:at] + their_axioms + axioms[at:] + their_frame_axioms,
-                      places[:at] + their_places + places[at:] + their_frame_places)
+    at, cut = mapper.declaration_axioms_end, mapper.declarations_end
+    axioms, places, triples = mapper.axioms, mapper.places, mapper.triples
+    all_axioms, all_places, all_triples = axioms[:at], places[:at], triples[:cut]
+    for i, (_, their_triples, their_axioms, their_places, *_) in enumerate(parts):
+        if i == 1:
+            all_axioms += axioms[at:]
+            all_places += places[at:]
+            all_triples += triples[cut:]
+        all_axioms += their_axioms
+        all_places += their_places
+        all_triples += their_triples
+    if len(parts) < 2:
+        all_axioms += axioms[at:]
+        all_places += places[at:]
+        all_triples += triples[cut:]
+    spans = FileSpans(mapper.doc.lines, [framed_there, ours, theirs], all_axioms, all_places)
     reporter.diagnostics.extend(diagnostics)
-    triples = mapper.triples
-    cut = mapper.declarations_end
-    return triples[:cut] + declarations + triples[cut:] + frames, declarations + frames, spans
+    return all_triples, spans
 
 
 def prepare_intern(doc) -> None:
@@ -260,6 +346,7 @@ def prepare_intern(doc) -> None:
     from . import owl_to_rdf
 
     _INTERN.clear()
+    _BNODES.clear()
     for node in doc.first_mention:
         if type(node) is URIRef:
             _INTERN[str(node)] = node

@@ -147,12 +147,14 @@ def map_frames(doc, declared: dict) -> tuple[Graph, FileSpans, list]:
     return mapper.graph, mapper.file_spans(), mapper.triples
 
 
-def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None) -> "_Mapper":
+def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None,
+             progress=None, every: int = 0) -> "_Mapper":
     """The mapping of `doc`'s frames, as a finished `_Mapper`: its `triples`,
     `spans`, `framed`, `seen` and `declarations_end` are what the two-core
-    parse (manchester_split.py) puts together. Arguments as `_Mapper`'s."""
+    parse (manchester_split.py) puts together. Arguments as `_Mapper`'s and
+    its `run`'s."""
     mapper = _Mapper(doc, declared, other_kinds, header, mentions)
-    mapper.run()
+    mapper.run(progress, every)
     return mapper
 
 
@@ -210,6 +212,7 @@ class _Mapper:
         self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
         self.asked: set[str] = set()  # the entities whose declared kind a decision looked at
         self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
+        self.seen_order: list = []  # the same, in the order written
         self.framed: set = set()  # entities whose span is their (first) frame's
         self.declarations_end = 0  # len(triples) after the declarations pass
         self.declaration_axioms_end = 0  # len(axioms) after it
@@ -260,6 +263,7 @@ class _Mapper:
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
             self.seen.add((s, p, o, key))
+            self.seen_order.append((s, p, o, key))
         triple = (s, p, o)  # one tuple for the list and the axioms
         self.append(triple)
         self.axioms.append(triple)
@@ -329,7 +333,10 @@ class _Mapper:
         return any(kind in _DECIDING and iri in asked for iri, kind in kinds)
 
     # ------------------------------------------------------------- passes
-    def run(self) -> None:
+    def run(self, progress=None, every: int = 0) -> None:
+        """Both passes. `progress(mapper)`, if given, is called after the
+        declarations and after every `every` frames (the two-core load sends
+        the triples so far while it maps the rest)."""
         doc = self.doc
         declarations = self.declare()
         if doc.ontology and self.with_header:  # imports and ontology annotations only come with `Ontology:`
@@ -341,12 +348,16 @@ class _Mapper:
         self.declarations_end = len(self.triples)
         self.declaration_axioms_end = len(self.axioms)
         handlers, prefix = self.frame_handlers, self.bnode_prefix
-        for kind, kw, anns, subject, sections in doc.frames:
+        if progress is not None:
+            progress(self)
+        for i, (kind, kw, anns, subject, sections) in enumerate(doc.frames, 1):
             self.tag, self.counter = f"{prefix}x{kw.start_pos}_", 0
             try:
                 handlers[kind](kw, anns, subject, sections)
             except (RecursionError, TooDeep):
                 self.too_deep(kw)
+            if progress is not None and i % every == 0:
+                progress(self)
 
     def declare(self) -> list:
         """The declaration pass: every frame with a named subject declares

@@ -190,6 +190,45 @@ def test_load_indexes_the_parts_as_they_come_into_the_same_merged_graph(tmp_path
     assert _load(path, split=True, monkeypatch=monkeypatch) == _load(path, split=False, monkeypatch=monkeypatch)
 
 
+def _counting_index(monkeypatch) -> list:
+    """The sizes of the parts handed to the load's indexer, in order."""
+    from compiler.frontend import imports
+
+    sizes, real = [], imports._Indexer.__call__
+
+    def counting(self, triples):
+        sizes.append(len(triples))
+        return real(self, triples)
+
+    monkeypatch.setattr(imports._Indexer, "__call__", counting)
+    return sizes
+
+
+def test_the_child_s_triples_are_indexed_as_they_come(tmp_path, monkeypatch):
+    # the child sends its part every few frames; each message is indexed
+    # on arrival, and the graph, contexts, own graph and spans are the serial ones
+    monkeypatch.setattr(manchester_split, "CHUNK_FRAMES", 7)
+    path = tmp_path / "recipe.omn"
+    path.write_text(_generated_recipe(60), encoding="utf-8")
+    sizes = _counting_index(monkeypatch)
+    forked = _load(path, split=True, monkeypatch=monkeypatch)
+    assert len(sizes) > 10  # the parent's part, the child's declarations, then a message every 7 frames
+    assert forked == _load(path, split=False, monkeypatch=monkeypatch)
+
+
+def test_a_symmetric_axiom_found_in_a_later_message_gives_the_serial_graph(tmp_path, monkeypatch):
+    # the child's earlier messages are indexed before the repeated axiom
+    # shows; what they hold is the serial mapping's too
+    monkeypatch.setattr(manchester_split, "CHUNK_FRAMES", 5)
+    path = tmp_path / "sym.omn"
+    path.write_text(HEADER + "Class: A\n    DisjointWith: B\n" + _filler(150) + _filler(40, "E")
+                    + "Class: B\n    DisjointWith: A\n", encoding="utf-8")
+    sizes = _counting_index(monkeypatch)
+    forked = _load(path, split=True, monkeypatch=monkeypatch)
+    assert len(sizes) > 3  # some of the child's part went in before the parts turned out not to fit
+    assert forked == _load(path, split=False, monkeypatch=monkeypatch)
+
+
 def test_parts_that_do_not_fit_after_indexing_still_give_the_serial_graph(tmp_path, monkeypatch):
     # the symmetric axiom in both parts is found only after the parent's part
     # was indexed; the serial triples then go in on top of it
