@@ -91,22 +91,15 @@ def split_points(text: str) -> tuple[int, int] | None:
 _INTERN: dict[str, URIRef] = {}
 
 
+_BNODES: dict[str, BNode] = {}  # likewise, one object per label across the child's messages
+
+
 def _uri(iri: str) -> URIRef:
-    node = _INTERN.get(iri)
-    if node is None:
-        node = _INTERN[iri] = str.__new__(URIRef, iri)
-    return node
-
-
-_BNODES: dict[str, BNode] = {}
+    return _INTERN.get(iri) or _INTERN.setdefault(iri, str.__new__(URIRef, iri))
 
 
 def _bnode(label: str) -> BNode:
-    # one object per label across the child's messages (see _INTERN)
-    node = _BNODES.get(label)
-    if node is None:
-        node = _BNODES[label] = str.__new__(BNode, label)
-    return node
+    return _BNODES.get(label) or _BNODES.setdefault(label, str.__new__(BNode, label))
 
 
 _REDUCERS = {

@@ -5,9 +5,9 @@ lines and columns for a message), the lexer and the RDF mapping carry a place
 as two character offsets packed into one int (`pack`), and only a place that
 someone reads (a diagnostic, a step's span in the IR) becomes a `Span` with
 lines and columns, by counting newlines (a block's count, made once, and a
-few characters more). A 10 MB file has
-some 740,000 tokens and 390,000 places; few are ever read, and an int costs
-nothing to make, to keep or to send to another process.
+few characters more). A 10 MB file has some 740,000 tokens and 390,000
+places; few are ever read, and an int costs nothing to make, to keep or to
+send to another process.
 
 Lines and columns are lark's: lines end at "\\n" only, columns count
 characters from 1, and an end column is the column just past the place.
@@ -22,7 +22,7 @@ from ..diagnostics import Span
 SHIFT = 32
 LOW = (1 << SHIFT) - 1  # a file is far below 4 G characters
 
-_new_span = object.__new__
+_new = object.__new__
 
 
 def pack(lo: int, hi: int) -> int:
@@ -33,7 +33,7 @@ def pack(lo: int, hi: int) -> int:
 def make_span(path: str, line: int, col: int, end_line: int, end_col: int) -> Span:
     """`Span(...)` without the frozen dataclass's per-field `object.__setattr__`:
     same value, same type."""
-    span = _new_span(Span)
+    span = _new(Span)
     span.__dict__.update(path=path, line=line, col=col, end_line=end_line, end_col=end_col)
     return span
 
@@ -118,12 +118,11 @@ class PlacedSpan(Span):
         return self._real().__reduce__()
 
 
-_placed_span = object.__new__
 _set_at = PlacedSpan._at.__set__  # the slot itself, past the frozen dataclass's __setattr__
 
 
 def placed_span(lines: LineTable, place: int) -> Span:
-    span = _placed_span(PlacedSpan)
+    span = _new(PlacedSpan)
     _set_at(span, (lines, place))
     return span
 
@@ -198,7 +197,7 @@ class FileSpans(Mapping):
                     break
             else:
                 return default
-        span = _placed_span(PlacedSpan)
+        span = _new(PlacedSpan)
         _set_at(span, (self.lines, place))
         return span
 
