@@ -130,9 +130,9 @@ def _send(fd: int, message) -> None:
 
 
 class _Outbox:
-    """Messages pickled here and written by a thread, so that the child
-    maps on while the parent, still busy with its own part, does not read
-    (a pipe holds 64 KB)."""
+    """Messages pickled here and written by a thread, so that the sender
+    goes on while the other side, busy with its own part, does not read (a
+    pipe holds 64 KB)."""
 
     def __init__(self, fd: int):
         self.fd = fd
@@ -185,7 +185,7 @@ class Child:
 
     def __init__(self, pid: int, inbox: int, outbox: int):
         self.pid, self.inbox, self.outbox = pid, inbox, outbox
-        self.writer: threading.Thread | None = None
+        self.writer: _Outbox | None = None
 
     def declarations(self):
         """(parsed cleanly, its declarations) or None."""
@@ -196,15 +196,8 @@ class Child:
         without waiting for it to read them (a thread writes: the child may
         itself still be writing its declarations, which we read later, and
         both messages can be larger than a pipe holds)."""
-        view = _message((ok, kinds))
-
-        def write():
-            try:
-                _write(self.outbox, view)
-            except OSError:
-                pass
-        self.writer = threading.Thread(target=write, daemon=True)
-        self.writer.start()
+        self.writer = _Outbox(self.outbox)
+        self.writer.put((ok, kinds))
 
     def messages(self):
         """The child's mapped part as it comes: ("triples", triples, axioms,
@@ -223,7 +216,7 @@ class Child:
 
     def close(self) -> None:
         if self.writer is not None:
-            self.writer.join()
+            self.writer.close()
         for fd in (self.inbox, self.outbox):
             try:
                 os.close(fd)
@@ -272,9 +265,9 @@ def fork_part(parse_part, doc, begin: int, end: int, declared: dict) -> Child | 
                     # are known from the first (the declarations)
                     t, a, n, k = sent
                     outbox.put(("triples", mapper.triples[t:], mapper.axioms[a:], mapper.places[a:],
-                                mapper.seen_order[k:], list(islice(mapper.spans.items(), n, None)),
+                                list(islice(mapper.seen, k, None)), list(islice(mapper.spans.items(), n, None)),
                                 None if t else mapper.framed))
-                    sent[:] = len(mapper.triples), len(mapper.axioms), len(mapper.spans), len(mapper.seen_order)
+                    sent[:] = len(mapper.triples), len(mapper.axioms), len(mapper.spans), len(mapper.seen)
 
                 mapper = map_part(doc, declared, reply[1], header=False, mentions=mentions,
                                   progress=progress, every=CHUNK_FRAMES)
@@ -306,32 +299,29 @@ def merge(mapper, parts: list, end, reporter) -> tuple[list, FileSpans]:
     theirs: dict = {}
     for part in parts:
         theirs.update(part[5])
-    their_framed = parts[0][6] if parts else set()
+    their_framed = parts[0][6]
     # An entity's place is its first frame's, else its first mention's, in
     # file order. The parent's part comes first, so its places win, except
     # for an entity framed only in the child's part: the three dicts are
     # chained, not merged (a lookup tries each).
     ours = mapper.spans
     framed_there = {node: theirs[node] for node in their_framed - mapper.framed if node in ours}
-    # The serial mapping writes all declarations before any frame.
-    at, cut = mapper.declaration_axioms_end, mapper.declarations_end
-    axioms, places, triples = mapper.axioms, mapper.places, mapper.triples
-    all_axioms, all_places, all_triples = axioms[:at], places[:at], triples[:cut]
-    for i, (_, their_triples, their_axioms, their_places, *_) in enumerate(parts):
-        if i == 1:
-            all_axioms += axioms[at:]
-            all_places += places[at:]
-            all_triples += triples[cut:]
-        all_axioms += their_axioms
-        all_places += their_places
-        all_triples += their_triples
-    if len(parts) < 2:
-        all_axioms += axioms[at:]
-        all_places += places[at:]
-        all_triples += triples[cut:]
-    spans = FileSpans(mapper.doc.lines, [framed_there, ours, theirs], all_axioms, all_places)
+    # The serial mapping writes all declarations before any frame: ours,
+    # the child's (its first message), our frames', the child's.
+    declarations, frames = parts[0], parts[1:]
+
+    def serial(mine: list, cut: int, field: int) -> list:
+        out = mine[:cut] + declarations[field] + mine[cut:]
+        for part in frames:
+            out += part[field]
+        return out
+
+    at = mapper.declaration_axioms_end
+    triples = serial(mapper.triples, mapper.declarations_end, 1)
+    spans = FileSpans(mapper.doc.lines, [framed_there, ours, theirs],
+                      serial(mapper.axioms, at, 2), serial(mapper.places, at, 3))
     reporter.diagnostics.extend(diagnostics)
-    return all_triples, spans
+    return triples, spans
 
 
 def prepare_intern(doc) -> None:

@@ -211,8 +211,9 @@ class _Mapper:
             self.declare_kind(trusted_uri(iri), kind)
         self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
         self.asked: set[str] = set()  # the entities whose declared kind a decision looked at
-        self.seen: set = set()  # (s, p, o, annotations) of symmetric axioms already written
-        self.seen_order: list = []  # the same, in the order written
+        # (s, p, o, annotations) of symmetric axioms already written, in
+        # order (a dict: the two-core load sends the new ones as it goes)
+        self.seen: dict = {}
         self.framed: set = set()  # entities whose span is their (first) frame's
         self.declarations_end = 0  # len(triples) after the declarations pass
         self.declaration_axioms_end = 0  # len(axioms) after it
@@ -262,8 +263,7 @@ class _Mapper:
             key = _annotation_key(anns)
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
-            self.seen.add((s, p, o, key))
-            self.seen_order.append((s, p, o, key))
+            self.seen[(s, p, o, key)] = None
         triple = (s, p, o)  # one tuple for the list and the axioms
         self.append(triple)
         self.axioms.append(triple)

@@ -121,12 +121,6 @@ class PlacedSpan(Span):
 _set_at = PlacedSpan._at.__set__  # the slot itself, past the frozen dataclass's __setattr__
 
 
-def placed_span(lines: LineTable, place: int) -> Span:
-    span = _new(PlacedSpan)
-    _set_at(span, (lines, place))
-    return span
-
-
 def _keys(tables: list) -> Iterator:
     """The keys of chained tables, each once, where it first occurs."""
     if len(tables) == 1:
@@ -168,24 +162,14 @@ class FileSpans(Mapping):
             self._by_triple = table
         return self._by_triple
 
-    def _place(self, key):
-        if key.__class__ is tuple:
-            return self._triples().get(key)
-        for nodes in self.nodes:
-            place = nodes.get(key)
-            if place is not None:
-                return place
-        return None
-
     def __getitem__(self, key) -> Span:
-        place = self._place(key)
-        if place is None:
+        span = self.get(key)
+        if span is None:
             raise KeyError(key)
-        return placed_span(self.lines, place)
+        return span
 
     def get(self, key, default=None):
-        # asked of every step and ordering of a recipe: `_place` and
-        # `placed_span` inlined
+        # asked of every step and ordering of a recipe: kept to one call
         if key.__class__ is tuple:
             place = self._triples().get(key)
             if place is None:
@@ -202,7 +186,7 @@ class FileSpans(Mapping):
         return span
 
     def __contains__(self, key) -> bool:
-        return self._place(key) is not None
+        return self.get(key) is not None
 
     def __iter__(self) -> Iterator:
         yield from _keys(self.nodes)
