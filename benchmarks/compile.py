@@ -2,7 +2,7 @@
 
     python3 benchmarks/compile.py [--runs 7]
 
-Each row starts a fresh Python process (`python3 -m compiler.cli ...`, the
+Each row starts a fresh Python process (`python3 -m recompile.cli ...`, the
 same code as the `recompile` script) and reports the median wall time of
 `--runs` runs, so interpreter start-up, imports, parsing the file and its
 imports, and the emitter are all included. The target is the first row:
@@ -37,7 +37,7 @@ CASES = [
 
 
 def run(args: list[str] | None) -> tuple[float, int]:
-    cmd = [sys.executable, "-m", "compiler.cli", *args] if args is not None else [sys.executable, "-c", "import rdflib"]
+    cmd = [sys.executable, "-m", "recompile.cli", *args] if args is not None else [sys.executable, "-c", "import rdflib"]
     start = time.perf_counter()
     done = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.perf_counter() - start, done.returncode

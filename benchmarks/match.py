@@ -26,14 +26,13 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
-from compiler.diagnostics import Reporter  # noqa: E402
-from compiler.driver import Options, Session  # noqa: E402
-from compiler.srdl import load_self_model  # noqa: E402
-from compiler.srdl.feasibility import match_knowledge  # noqa: E402
-from compiler.srdl.match import match  # noqa: E402
-from compiler.srdl.requirements import collect  # noqa: E402
+from recompile.compiler.diagnostics import Reporter  # noqa: E402
+from recompile.session import Options, Session  # noqa: E402
+from recompile.compiler.srdl import load_self_model  # noqa: E402
+from recompile.compiler.srdl.feasibility import match_knowledge  # noqa: E402
+from recompile.compiler.srdl.match import match  # noqa: E402
+from recompile.compiler.srdl.requirements import collect  # noqa: E402
 
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))
 SERVE = CORPUS / "knowrob/knowrob_actions/owl/serve_drink.owl"
@@ -52,7 +51,7 @@ def median_ms(fn, n: int) -> float:
 
 def serve_session(robot: str | None = str(PR2)) -> Session:
     s = Session(Options(path=str(SERVE), search_path=[str(CORPUS)], robot=robot), Reporter())
-    from compiler.extract import extract_recipe
+    from recompile.compiler.extract import extract_recipe
 
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)
     return s
@@ -84,7 +83,7 @@ def process_table() -> list[str]:
         for _ in range(3):
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t = time.perf_counter()
-            proc = subprocess.run([sys.executable, "-m", "compiler.cli", str(SERVE), "-I", str(CORPUS),
+            proc = subprocess.run([sys.executable, "-m", "recompile.cli", str(SERVE), "-I", str(CORPUS),
                                    "--robot", str(PR2), *extra], cwd=ROOT, capture_output=True)
             wall = time.perf_counter() - t
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -149,7 +148,7 @@ def scaling_table() -> list[str]:
             t = time.perf_counter()
             robot = load_self_model(str(path), [], Reporter())
             t_load = time.perf_counter() - t
-            from compiler.srdl.sources import gather
+            from recompile.compiler.srdl.sources import gather
 
             knowledge = robot.knowledge.merged(gather([s.ontology], [str(CORPUS)], Reporter(), near=str(SERVE)))
             tree = collect(recipe, knowledge)

@@ -13,16 +13,15 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import numpy as np  # noqa: E402
 import pybullet as p  # noqa: E402
 
-from runtime.motion.ik import ArmIK, tool_rotation  # noqa: E402
-from runtime.motion.placement import base_pose_for  # noqa: E402
-from runtime.motion.trajectory import plan  # noqa: E402
-from runtime.robots import default_spec  # noqa: E402
-from runtime.sim.robot import SimRobot  # noqa: E402
+from recompile.runtime.motion.ik import ArmIK, tool_rotation  # noqa: E402
+from recompile.runtime.motion.placement import base_pose_for  # noqa: E402
+from recompile.runtime.motion.trajectory import plan  # noqa: E402
+from recompile.runtime.robots import default_spec  # noqa: E402
+from recompile.runtime.sim.robot import SimRobot  # noqa: E402
 
 
 def timed(fn, inputs, repeat=1):

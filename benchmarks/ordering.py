@@ -20,12 +20,11 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from compiler.checks import check_recipe  # noqa: E402
-from compiler.diagnostics import Reporter  # noqa: E402
-from compiler.extract import extract_recipe  # noqa: E402
-from compiler.frontend import load  # noqa: E402
+from recompile.compiler.checks import check_recipe  # noqa: E402
+from recompile.compiler.diagnostics import Reporter  # noqa: E402
+from recompile.compiler.extract import extract_recipe  # noqa: E402
+from recompile.compiler.frontend import load  # noqa: E402
 
 
 def generate(n: int, per_step: int = 5, seed: int = 0) -> str:

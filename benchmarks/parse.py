@@ -20,10 +20,9 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from compiler.diagnostics import Reporter  # noqa: E402
-from compiler.frontend.manchester import parse_manchester, parser  # noqa: E402
+from recompile.compiler.diagnostics import Reporter  # noqa: E402
+from recompile.compiler.frontend.manchester import parse_manchester, parser  # noqa: E402
 
 HEADER = """Prefix: : <http://knowrob.org/kb/bench.owl#>
 Prefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>

@@ -23,9 +23,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
-from runtime.sim.backend import SimBackend  # noqa: E402
+from recompile.runtime.sim.backend import SimBackend  # noqa: E402
 
 CORPUS = ROOT.parent / "shared" / "corpus"
 RECIPE = ROOT / "recipes" / "serve_a_drink.owl"
@@ -36,7 +35,7 @@ def run_in_process(*argv):
     import contextlib
     import io
 
-    from compiler.cli import main
+    from recompile.cli import main
 
     captured = {}
     original = SimBackend.close
@@ -64,7 +63,7 @@ def run_in_process(*argv):
 
 def process_wall(*argv) -> float:
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "compiler.cli", *argv], cwd=ROOT, capture_output=True, check=False)
+    subprocess.run([sys.executable, "-m", "recompile.cli", *argv], cwd=ROOT, capture_output=True, check=False)
     return time.perf_counter() - t0
 
 

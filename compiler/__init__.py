@@ -1,8 +1,7 @@
-"""recompile: RoboEarth OWL action recipes to behaviour trees.
+"""The compiler: files -> graph -> recipe IR -> checked IR -> plan -> outputs.
 
-The pipeline, one module (or package) a phase:
-frontend/ (files -> one rdflib graph) -> extract (graph -> recipe IR) ->
-checks (ordering, parameters) -> srdl (requirements vs. self-model) ->
-emit/ (behaviour trees, BT.CPP XML, CPL, pictures, RDF).  runtime/ runs trees.
+One module (or package) a phase: frontend/ (files -> one rdflib graph),
+extract/ (graph -> recipe IR), checks.py (ordering, parameters), srdl/
+(requirements vs. a robot's self-model), emit/ (behaviour trees, BT.CPP XML,
+CPL, pictures, RDF). Nothing here imports recompile.runtime.
 """
-__version__ = "0.1.0"

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping, Protocol
 
-from compiler.ir import Designator
+from recompile.compiler.ir import Designator
 
 RUNNING, SUCCESS, FAILURE = "running", "success", "failure"
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 
 
 @dataclass
@@ -89,7 +89,7 @@ class DryRunBackend:
             return int(self.durations[request.name])
         if self.default is not None:
             return self.default
-        from compiler.primitives import DEFAULT
+        from recompile.compiler.primitives import DEFAULT
 
         prim = DEFAULT.primitives.get(request.name)
         return max(1, round(prim.seconds / self.dt)) if prim is not None else 1

@@ -24,8 +24,8 @@ from typing import Callable, Mapping
 import py_trees
 from py_trees.common import Access, Status
 
-from compiler.ir import Designator
-from runtime.backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
+from recompile.compiler.ir import Designator
+from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
 
 _STATUS = {RUNNING: Status.RUNNING, SUCCESS: Status.SUCCESS, FAILURE: Status.FAILURE}
 

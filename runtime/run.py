@@ -19,7 +19,7 @@ import time as wallclock
 
 from py_trees.common import Status
 
-from compiler.diagnostics import Reporter
+from recompile.compiler.diagnostics import Reporter
 
 from .leaves import AbstractAction, bind, steps_of
 
@@ -136,8 +136,8 @@ def _feasible(session, backend) -> bool:
     compiler/srdl and runtime/robots/selfmodel.py). The dry run matches
     nothing unless `--robot` names a self-model.
     """
-    from compiler.driver import is_urdf
-    from compiler.srdl import check_feasibility, selfmodel_for_sim
+    from recompile.session import is_urdf
+    from recompile.compiler.srdl import check_feasibility, selfmodel_for_sim
 
     robot_file = session.options.robot
     if robot_file is not None and not is_urdf(robot_file):

@@ -11,8 +11,8 @@ import pytest
 from rdflib import Graph
 from rdflib.compare import isomorphic
 
-from compiler.diagnostics import Reporter
-from compiler.frontend import load
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend import load
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -64,7 +64,7 @@ def test_each_format_prints_the_file_itself(cli, small):
 
 
 def test_converted_manchester_reads_back(cli, small, tmp_path):
-    pytest.importorskip("compiler.frontend.manchester")
+    pytest.importorskip("recompile.compiler.frontend.manchester")
     out = tmp_path / "small.omn"
     res = cli(str(small), "--emit", "manchester", "-o", str(out))
     assert res.status == 0 and res.out == ""
@@ -99,7 +99,7 @@ def test_output_is_byte_identical_across_hash_seeds(corpus, fmt):
     recipe = corpus / "roboearth/re_ontology/owl/serve_drink.owl"
     outs = set()
     for seed in ("0", "12345"):
-        done = subprocess.run([sys.executable, "-m", "compiler.cli", str(recipe), "-I", str(corpus), "--emit", fmt],
+        done = subprocess.run([sys.executable, "-m", "recompile.cli", str(recipe), "-I", str(corpus), "--emit", fmt],
                               cwd=ROOT, capture_output=True, env={**os.environ, "PYTHONHASHSEED": seed})
         assert done.returncode == 0, done.stderr
         outs.add(done.stdout)
@@ -152,8 +152,8 @@ def test_a_missing_import_warns_but_converts(cli, tmp_path):
 
 
 def test_rdfxml_and_turtle_writers_lose_nothing_on_the_corpus(corpus):
-    from compiler.emit.rdf import canonical, canonical_triples, write_rdfxml, write_turtle
-    from compiler.frontend.imports import parse_file
+    from recompile.compiler.emit.rdf import canonical, canonical_triples, write_rdfxml, write_turtle
+    from recompile.compiler.frontend.imports import parse_file
 
     files = sorted(p for p in corpus.rglob("*") if p.is_file() and p.name.endswith((".owl", ".owl.in"))
                    and "manchester" not in p.parts)
@@ -169,7 +169,7 @@ def test_rdfxml_and_turtle_writers_lose_nothing_on_the_corpus(corpus):
 def test_rdfxml_writer_handles_odd_graphs():
     from rdflib import BNode, Literal, URIRef
 
-    from compiler.emit.rdf import canonical, write_rdfxml
+    from recompile.compiler.emit.rdf import canonical, write_rdfxml
 
     g = Graph()
     a, b = BNode(), BNode()

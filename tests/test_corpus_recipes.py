@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from compiler.checks import check_recipe
-from compiler.diagnostics import Reporter
-from compiler.extract import extract_recipe
-from compiler.frontend import load
-from compiler.ir import local_name
+from recompile.compiler.checks import check_recipe
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.extract import extract_recipe
+from recompile.compiler.frontend import load
+from recompile.compiler.ir import local_name
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 

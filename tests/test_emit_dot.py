@@ -63,8 +63,8 @@ def test_unordered_recipe_has_no_arrows(corpus, cli):
 
 
 def test_cluster_lines_compose():
-    from compiler.emit.dot import digraph, recipe_cluster
-    from compiler.ir import Recipe, Step
+    from recompile.compiler.emit.dot import digraph, recipe_cluster
+    from recompile.compiler.ir import Recipe, Step
 
     r = Recipe("http://e/R", "R", None, (), (), (Step("http://e/A", "A", None, (), ()),), ())
     text = digraph("both", [recipe_cluster(r, "r"), ['  subgraph "cluster_t" { "t_0" [label="tree"]; }']])
@@ -79,7 +79,7 @@ def test_svg(cli):
 
 
 def test_svg_without_graphviz(cli, monkeypatch):
-    import compiler.emit.dot as dot
+    import recompile.compiler.emit.dot as dot
 
     monkeypatch.setattr(dot.shutil, "which", lambda name: None)
     res = cli(RECIPE, "--emit", "svg")

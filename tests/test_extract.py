@@ -14,11 +14,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler.checks import check_recipe
-from compiler.diagnostics import Abort, Reporter
-from compiler.extract import extract_recipe
-from compiler.frontend import load
-from compiler.ir import local_name, to_data
+from recompile.compiler.checks import check_recipe
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.extract import extract_recipe
+from recompile.compiler.frontend import load
+from recompile.compiler.ir import local_name, to_data
 
 ROOT = Path(__file__).resolve().parent.parent
 K = "http://knowrob.org/kb/knowrob.owl#"
@@ -277,7 +277,7 @@ def test_no_acyclic_order_is_rejected(tmp_path_factory, fmt, graph):
     assert len(recipe.steps) == n
     # the order the IR carries is the input's: same closure, and an SP tree
     # exactly when it is N-free
-    from compiler import order
+    from recompile.compiler import order
 
     index = {s.iri: i for i, s in enumerate(recipe.steps)}
     ir_edges = [(index[o.before], index[o.after]) for o in recipe.orderings]
@@ -296,10 +296,10 @@ def test_no_acyclic_order_is_rejected(tmp_path_factory, fmt, graph):
 
 EXTRACT = """
 import sys
-from compiler.diagnostics import Reporter
-from compiler.extract import extract_recipe
-from compiler.frontend import load
-from compiler.ir import to_json
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.extract import extract_recipe
+from recompile.compiler.frontend import load
+from recompile.compiler.ir import to_json
 rep = Reporter()
 print(to_json(extract_recipe(load(sys.argv[1], sys.argv[2:], rep), rep)), end="")
 """
@@ -347,7 +347,7 @@ SAD = "http://www.roboearth.org/kb/serve_a_drink.owl#"
 def test_bundled_serve_a_drink_needs_no_corpus(cli):
     res = cli(str(ROOT / "recipes/serve_a_drink.owl"), "--emit", "json", "-v")
     assert res.status == 0 and res.err == ""  # the bundled KnowRob base resolves the import
-    from compiler.ir import from_json
+    from recompile.compiler.ir import from_json
 
     recipe = from_json(res.out)
     chain = ["MoveBaseToCabinet", "OpenCabinetDoor", "MoveBaseToGraspPose", "GraspBottle", "MoveBaseToHandoverPose",

@@ -9,16 +9,16 @@ from pathlib import Path
 
 import pytest
 
-from compiler import ir
+from recompile.compiler import ir
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
 def serve(tmp_path_factory):
-    from compiler.diagnostics import Reporter
-    from compiler.extract import extract_recipe
-    from compiler.frontend import load
+    from recompile.compiler.diagnostics import Reporter
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.frontend import load
 
     rep = Reporter()
     return extract_recipe(load(str(ROOT / "recipes/serve_a_drink.owl"), [], rep), rep)
@@ -57,7 +57,7 @@ def test_every_field_is_documented():
 
 
 def test_ir_order_and_dot_do_not_need_rdflib():
-    code = ("import sys; import compiler.ir, compiler.order, compiler.emit.dot; "
+    code = ("import sys; import recompile.compiler.ir, recompile.compiler.order, recompile.compiler.emit.dot; "
             "print('rdflib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

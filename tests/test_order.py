@@ -6,7 +6,7 @@ import itertools
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler import order
+from recompile.compiler import order
 
 
 def naive_closure(n, edges):

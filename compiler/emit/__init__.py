@@ -9,20 +9,20 @@ import importlib
 
 EMITTERS: dict[str, str] = {
     # the loaded ontology itself (frontend only)
-    "turtle": "compiler.emit.rdf:emit_turtle",
-    "rdfxml": "compiler.emit.rdf:emit_rdfxml",
-    "manchester": "compiler.emit.manchester:emit_manchester",
+    "turtle": "recompile.compiler.emit.rdf:emit_turtle",
+    "rdfxml": "recompile.compiler.emit.rdf:emit_rdfxml",
+    "manchester": "recompile.compiler.emit.manchester:emit_manchester",
     # the recipe IR
-    "json": "compiler.emit.json:emit_json",
-    "dot": "compiler.emit.dot:emit_dot",
-    "svg": "compiler.emit.dot:emit_svg",
+    "json": "recompile.compiler.emit.json:emit_json",
+    "dot": "recompile.compiler.emit.dot:emit_dot",
+    "svg": "recompile.compiler.emit.dot:emit_svg",
     # behaviour trees
-    "tree": "compiler.emit.bt:emit_tree",
-    "xml": "compiler.emit.btcpp_xml:emit_xml",
-    "cpl": "compiler.emit.cpl:emit_cpl",
+    "tree": "recompile.compiler.emit.bt:emit_tree",
+    "xml": "recompile.compiler.emit.btcpp_xml:emit_xml",
+    "cpl": "recompile.compiler.emit.cpl:emit_cpl",
     # robots and requirements
-    "robot": "compiler.emit.robot:emit_robot",
-    "requirements": "compiler.emit.robot:emit_requirements",
+    "robot": "recompile.compiler.emit.robot:emit_robot",
+    "requirements": "recompile.compiler.emit.robot:emit_requirements",
 }
 
 

@@ -352,7 +352,7 @@ def _composite(kind: str, name: str, children) -> py_trees.behaviour.Behaviour:
 
 class _Builder:
     def __init__(self):
-        from runtime import leaves
+        from recompile.runtime import leaves
 
         self.leaves = leaves
         self.nodes: dict[str, py_trees.behaviour.Behaviour] = {}
@@ -436,7 +436,7 @@ def _designator_text(ds: tuple[Designator, ...]) -> str:
 
 def describe(node) -> str:
     """One line for a behaviour: what it is and what it is given."""
-    from runtime import leaves
+    from recompile.runtime import leaves
 
     if isinstance(node, leaves.PrimitiveAction):
         args = " ".join(f"{r}={_designator_text(ds)}" for r, ds in node.defaults.items())

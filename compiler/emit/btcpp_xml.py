@@ -35,7 +35,7 @@ CUSTOM_PORTS = {"WaitFor": ("steps",), "AbstractAction": ("action_class",)}
 
 class _Writer:
     def __init__(self, registry: Registry):
-        from runtime import leaves
+        from recompile.runtime import leaves
 
         self.leaves = leaves
         self.registry = registry
@@ -183,7 +183,7 @@ def parse(text: str, path: str, reporter: Reporter) -> Element:
 
 class _Loader:
     def __init__(self, root: Element, path: str, reporter: Reporter, registry: Registry):
-        from runtime import leaves
+        from recompile.runtime import leaves
 
         self.leaves, self.path, self.reporter, self.registry = leaves, path, reporter, registry
         self.root = root

@@ -19,7 +19,7 @@ from .dot import quote as _quote
 
 
 def _style(node) -> tuple[str, str]:
-    from runtime import leaves
+    from recompile.runtime import leaves
 
     if isinstance(node, leaves.PrimitiveAction):
         args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"

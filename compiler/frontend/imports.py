@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import os
 import re
+from importlib.resources import files
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
@@ -43,7 +44,7 @@ from .store import fill_memory, literal_objects, merge_graphs, merged_graph, sub
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
-BUNDLED = Path(__file__).resolve().parent.parent.parent / "ontology"
+BUNDLED = Path(str(files("recompile.ontology")))  # package data: the bundled vocabulary
 HEAD = 65536  # bytes scanned for the ontology IRI
 
 _ENTITY = re.compile(r"<!ENTITY\s+([\w.-]+)\s+(?:\"([^\"]*)\"|'([^']*)')\s*>")

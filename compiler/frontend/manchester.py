@@ -22,6 +22,7 @@ import functools
 import gc
 import logging
 import re
+from importlib.resources import files
 from pathlib import Path
 
 from lark import Lark, Token
@@ -35,7 +36,8 @@ from ..diagnostics import Abort, Reporter, Span, remember_source
 from . import lalr_loop, manchester_split
 from .manchester_frames import AT_OFFSETS, BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
 
-GRAMMAR = Path(__file__).resolve().parent.parent.parent / "grammars" / "manchester.lark"
+# Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
+GRAMMAR = Path(str(files("recompile.grammars").joinpath("manchester.lark")))
 FAST = True  # drive the parse with lalr_loop (False: lark's own loop; same results, slower)
 
 # Where to resume after a syntax error: the next frame keyword outside strings,

@@ -50,7 +50,7 @@ def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | 
     """The self-model of the simulated robot built from `urdf_path`, with a
     recognition model for every class in `world_object_classes` (the world
     is perceived through ground truth) and the world's semantic map."""
-    from runtime.robots.selfmodel import selfmodel_for_sim as build
+    from recompile.runtime.robots.selfmodel import selfmodel_for_sim as build
 
     return build(urdf_path, world_object_classes, world_map)
 

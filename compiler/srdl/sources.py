@@ -18,13 +18,14 @@ and modification time).
 from __future__ import annotations
 
 import os
+from importlib.resources import files
 from pathlib import Path
 
 from ..diagnostics import Abort, Reporter
 from .knowledge import extract_knowledge
 from .model import KB, Knowledge
 
-BUNDLED = Path(__file__).resolve().parent.parent.parent / "ontology" / "srdl-base.omn"
+BUNDLED = Path(str(files("recompile.ontology").joinpath("srdl-base.omn")))
 SRDL_ONTOLOGIES = tuple(KB + name for name in ("srdl2.owl", "srdl2-comp.owl", "srdl2-cap.owl", "srdl2-action.owl"))
 
 _cache: dict[tuple, Knowledge] = {}

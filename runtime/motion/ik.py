@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import placo
 
-from runtime.robots import URDF_PATH, RobotSpec
+from recompile.runtime.robots import URDF_PATH, RobotSpec
 
 POSITION_TOL = 1e-3             # m
 ORIENTATION_TOL = math.radians(1.0)

@@ -40,7 +40,7 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
-from runtime.robots import RobotSpec
+from recompile.runtime.robots import RobotSpec
 
 SIDES = {"front": 0.0, "left": math.pi / 2, "right": -math.pi / 2}
 FACING_CONE = math.radians(20.0)     # the target within +-20 deg of the facing direction

@@ -23,11 +23,12 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 
-URDF_PATH = Path(__file__).resolve().parent / "recompile_mm.urdf"
+URDF_PATH = Path(str(files(__name__).joinpath("recompile_mm.urdf")))
 
 BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
 FINGER_JOINTS = ("left_finger_joint", "right_finger_joint")

@@ -3,7 +3,7 @@
 Why generate it: the masses, inertias and link offsets of a 7-joint arm are
 easier to keep consistent (and to change) as numbers in one table than as
 hand-edited XML. The URDF is committed too, so nothing runs this at load time:
-`python3 -m runtime.robots.make_urdf` rewrites it after a change here.
+`python3 -m recompile.runtime.robots.make_urdf` rewrites it after a change here.
 
 The robot ("recompile_mm"):
 - a holonomic planar base modelled as three joints from a fixed `world` link

@@ -23,7 +23,7 @@ asserts the capabilities its primitives implement (arm, gripper and base
 motion; navigation and localisation with a base; object recognition in a
 world). The vocabulary is ontology/srdl-base.omn.
 
-`python3 -m runtime.robots.selfmodel` rewrites `recompile_mm.owl` (RDF/XML),
+`python3 -m recompile.runtime.robots.selfmodel` rewrites `recompile_mm.owl` (RDF/XML),
 the world-independent self-model, beside the URDF.
 """
 from __future__ import annotations
@@ -268,9 +268,9 @@ def selfmodel_for_sim(urdf_path: str | Path = URDF, world_object_classes=(), wor
     Raises ValueError for a URDF it cannot describe (no single root)."""
     from rdflib import Graph
 
-    from compiler.diagnostics import Reporter
-    from compiler.srdl.selfmodel import extract_self_model
-    from compiler.srdl.sources import bundled_knowledge
+    from recompile.compiler.diagnostics import Reporter
+    from recompile.compiler.srdl.selfmodel import extract_self_model
+    from recompile.compiler.srdl.sources import bundled_knowledge
 
     reporter = Reporter()
     text = self_model_rdfxml(urdf_path, world_object_classes, world_map, with_world=True)

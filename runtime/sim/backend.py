@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from compiler.diagnostics import Abort, Reporter, Span
-from compiler.ir import local_name
-from runtime.backend import FAILURE, RUNNING, PrimitiveRequest
+from recompile.compiler.diagnostics import Abort, Reporter, Span
+from recompile.compiler.ir import local_name
+from recompile.runtime.backend import FAILURE, RUNNING, PrimitiveRequest
 
 from .grounding import Grounder
 from .world import build_world
@@ -35,7 +35,7 @@ from .world import build_world
 DT = 1.0 / 60.0
 SUBSTEPS = 3
 BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
-from runtime.worlds import DEFAULT_WORLD  # noqa: E402  (one place names the bundled world)
+from recompile.runtime.worlds import DEFAULT_WORLD  # noqa: E402  (one place names the bundled world)
 
 
 class Refused:
@@ -71,8 +71,8 @@ class SimBackend:
                  gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None):
         import pybullet as p
 
-        from runtime.motion.ik import ArmIK
-        from runtime.robots import URDF_PATH, RobotSpec
+        from recompile.runtime.motion.ik import ArmIK
+        from recompile.runtime.robots import URDF_PATH, RobotSpec
 
         from .robot import SimRobot
 
@@ -125,7 +125,7 @@ class SimBackend:
 
     def _check_start(self) -> None:
         x, y, _ = self.robot.base_pose()
-        from runtime.motion.placement import box_distance
+        from recompile.runtime.motion.placement import box_distance
 
         for name, box in zip(self.world.obstacle_names(), self.world.obstacles()):
             if box_distance(x, y, box) < self.spec.footprint_radius:
@@ -279,7 +279,7 @@ def make_backend(session) -> SimBackend:
     --robot (a URDF, or an SRDL self-model with its URDF beside it under the same name; any
     other self-model is for matching only and the bundled robot runs), --gui, --snapshot,
     --record. A bad world file or URDF is a diagnostic and `Abort`."""
-    from compiler.frontend import load
+    from recompile.compiler.frontend import load
 
     from .grounding import subclass_index
     from .record import PictureError, check_target
@@ -304,7 +304,7 @@ def make_backend(session) -> SimBackend:
         beside = Path(opts.robot).with_suffix(".urdf")
         urdf = opts.robot if opts.robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
     if urdf is not None:
-        from runtime.robots import RobotDescriptionError, RobotSpec
+        from recompile.runtime.robots import RobotDescriptionError, RobotSpec
 
         try:
             RobotSpec.from_urdf(urdf)

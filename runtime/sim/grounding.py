@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compiler.ir import Designator, local_name
+from recompile.compiler.ir import Designator, local_name
 
 PRE_GRASP = 0.10  # m before the object's surface
 ABOVE = 0.15  # m over a top

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-from runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec
+from recompile.runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec
 
 FINGER_FRICTION = 1.5
 CONTACT_DISTANCE = 1e-3   # m: a contact point this close (or penetrating) is a touch

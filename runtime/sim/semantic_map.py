@@ -14,9 +14,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from compiler.diagnostics import Abort, Reporter, Span
-from compiler.namespaces import KNOWROB
-from compiler.ir import local_name
+from recompile.compiler.diagnostics import Abort, Reporter, Span
+from recompile.compiler.namespaces import KNOWROB
+from recompile.compiler.ir import local_name
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 _OWL = "http://www.w3.org/2002/07/owl#"

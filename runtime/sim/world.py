@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from compiler.diagnostics import Reporter
-from compiler.ir import local_name
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.ir import local_name
 
 from .semantic_map import MapObject, SemanticMap
 

@@ -4,6 +4,7 @@
 docs/simulation.md). This file makes the folder a package so the maps ship
 with the project as package data.
 """
+from importlib.resources import files
 from pathlib import Path
 
-DEFAULT_WORLD = Path(__file__).resolve().parent / "hospital_room.owl"
+DEFAULT_WORLD = Path(str(files(__name__).joinpath("hospital_room.owl")))

@@ -13,99 +13,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.emit.bt import build_tree, plan_recipe, render_tree
-from compiler.emit.tree_dot import tree_dot, tree_dot_lines
-from compiler.ir import Designator, Ordering, Recipe, Step
-from compiler.primitives import DEFAULT, Registry, conflicts
-from runtime.dryrun import DryRunBackend
-from runtime.leaves import AbstractAction, PrimitiveAction, WaitFor
-from runtime.run import run_tree
-
-K = "http://knowrob.org/kb/knowrob.owl#"
-R = "http://www.roboearth.org/kb/roboearth.owl#"
-T = "http://example.org/test.owl#"
-
-# Action classes with their ancestor chains (nearest first), as extraction gives them.
-CLASSES = {
-    "move": (R + "Translation-LocationChange", K + "Translation-LocationChange", K + "Translocation"),
-    "reach": (R + "Reaching", K + "Reaching", K + "VoluntaryBodyMovement"),
-    "open_gripper": (R + "OpeningAGripper", K + "OpeningAGripper", K + "OpeningSomething"),
-    "close_gripper": (R + "ClosingAGripper", K + "ClosingAGripper", K + "ClosingSomething"),
-    "open": (K + "OpeningSomething", K + "ActionOnObject"),
-    "wait": (K + "Waiting", K + "Action"),
-    "bake": (K + "Baking", K + "PreparingFoodOrDrink"),
-    "serve": (R + "ServingFoodOrDrink", K + "ServingFoodOrDrink", K + "Action"),
-    "unknown": (T + "Juggling", K + "Action"),
-}
-
-
-def des(role: str, value: str, kind: str = "individual", types=(), facts=()) -> Designator:
-    if kind != "literal" and "#" not in value:
-        value = T + value
-    return Designator(K + role, kind, value, "value" if kind == "literal" else "some", tuple(types), tuple(facts))
-
-
-def step(name: str, cls: str = "wait", params=(), recipe: Recipe | None = None, hints=()) -> Step:
-    anc = CLASSES[cls]
-    return Step(T + name, name, None, anc[:1], anc, tuple(params), (), tuple(hints), recipe)
-
-
-def recipe(name: str, steps, order=(), params=(), cls: str = "serve") -> Recipe:
-    steps = tuple(sorted(steps, key=lambda s: s.iri))
-    orderings = tuple(sorted((Ordering(T + a, T + b, T + f"{name}Order{i}") for i, (a, b) in enumerate(order)),
-                             key=lambda o: (o.before, o.after, o.constraint)))
-    anc = CLASSES[cls]
-    return Recipe(T + name, name, None, anc[:1], anc, steps, orderings, (), tuple(params))
-
-
-def chain(*names):
-    return list(zip(names, names[1:]))
-
-
-def serve_a_drink() -> Recipe:
-    """The paper's ServeADrink (knowrob_actions/owl/serve_drink.owl), by hand."""
-    right = des("deviceUsed", "robotRightGripper", types=(K + "HolderGripper",))
-    grasp = recipe("GraspBottle", [
-        step("ReachToApproachPose", "reach", [des("toLocation", "handPose-approachObject")]),
-        step("OpenGripperForGrasping", "open_gripper", [right]),
-        step("ReachForObjectPose", "reach", [des("toLocation", "handPose-graspObject")]),
-        step("CloseGripperForGrasping", "close_gripper", [right]),
-        step("LiftObjectToApproachPose", "reach", [des("toLocation", "handPose-approachObject")]),
-        step("ReachToParkingPose", "reach", [des("toLocation", "parkingpose")]),
-    ], chain("ReachToApproachPose", "OpenGripperForGrasping", "ReachForObjectPose", "CloseGripperForGrasping",
-             "LiftObjectToApproachPose", "ReachToParkingPose"),
-        params=[des("objectActedOn", K + "DrinkingBottle", kind="class")])
-    return recipe("ServeADrink", [
-        step("MoveBaseToGraspPose", "move", [des("toLocation", "robotPose-grasping1",
-                                                 facts=((K + "inReachOf", T + "bottle1"),))]),
-        step("GraspBottle", "serve", recipe=grasp),
-        step("MoveBaseToHandoverPose", "move", [des("toLocation", "robotPose-handover1",
-                                                    facts=((K + "inReachOf", T + "bed1"),))]),
-        step("HandoverObject", "reach", [des("toLocation", "handPose-handover1",
-                                             facts=((K + "aboveOf", T + "bed1"),))]),
-        step("OpenGripperForHandover", "open_gripper", [right]),
-    ], chain("MoveBaseToGraspPose", "GraspBottle", "MoveBaseToHandoverPose", "HandoverObject",
-             "OpenGripperForHandover"))
-
-
-def run(tree, **backend_args) -> tuple[int, DryRunBackend, str]:
-    """Run a compiled tree on a fresh dry-run backend: (status, backend, output)."""
-    import io
-
-    backend = DryRunBackend(**backend_args)
-    out = io.StringIO()
-    status = run_tree(tree, backend, Reporter(), out=out)
-    return status, backend, out.getvalue()
-
-
-def compile_(r: Recipe, registry: Registry | None = None):
-    reporter = Reporter()
-    return build_tree(r, reporter, registry), reporter
-
-
-def codes(reporter: Reporter) -> list[str]:
-    return [d.code for d in reporter.diagnostics]
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.emit.bt import build_tree, plan_recipe, render_tree
+from recompile.compiler.emit.tree_dot import tree_dot, tree_dot_lines
+from recompile.compiler.ir import Designator, Ordering, Recipe, Step
+from recompile.compiler.primitives import DEFAULT, Registry, conflicts
+from recompile.runtime.dryrun import DryRunBackend
+from recompile.runtime.leaves import AbstractAction, PrimitiveAction, WaitFor
+from recompile.runtime.run import run_tree
+from support import (BUNDLED, CLASSES, GOLDEN, K, KINDS, R, T, bundled_output, chain, check_golden, codes, compile_,
+                     des, partial_orders, recipe, run, serve_a_drink, step)
 
 
 def leaves_of(tree):
@@ -330,25 +247,6 @@ def test_tree_dot_is_a_cluster_body_with_deterministic_ids():
 
 # --- properties on random partial orders ----------------------------------------
 
-# Step kinds with their resources: none, base, arm, right/left gripper, any gripper.
-KINDS = [("wait", []), ("move", [des("toLocation", "x")]), ("reach", [des("toLocation", "y")]),
-         ("open_gripper", [des("deviceUsed", "rightGripper")]), ("open_gripper", [des("deviceUsed", "leftGripper")]),
-         ("open_gripper", [])]
-
-
-@st.composite
-def partial_orders(draw, resources: bool):
-    n = draw(st.integers(2, 7))
-    names = draw(st.permutations([f"s{i}" for i in range(n)]))  # names sort unlike the order
-    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
-    edges = [p for p in pairs if draw(st.booleans()) and draw(st.booleans())]
-    kinds = [draw(st.sampled_from(KINDS)) if resources else KINDS[0] for _ in range(n)]
-    steps = [step(names[i], k, params) for i, (k, params) in enumerate(kinds)]
-    order = [(names[a], names[b]) for a, b in edges]
-    durations = {names[i]: draw(st.integers(1, 4)) for i in range(n)}
-    return recipe("Random", steps, order), durations
-
-
 def closure(names, pairs):
     after = {x: set() for x in names}
     for a, b in pairs:
@@ -444,8 +342,8 @@ CORPUS_RECIPES = [
 
 
 def corpus_recipe(corpus, rel):
-    from compiler.extract import extract_recipe
-    from compiler.frontend import load
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.frontend import load
 
     rep = Reporter()
     onto = load(str(corpus / rel), [str(corpus)], rep)
@@ -478,28 +376,6 @@ def test_corpus_recipes_compile_and_runs_respect_their_orderings(corpus, rel):
 
 # --- golden files ---------------------------------------------------------------
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
-GOLDEN = ROOT / "tests" / "emit" / "golden"
-BUNDLED = ROOT / "recipes" / "serve_a_drink.owl"
-
-
-def check_golden(name: str, text: str) -> None:
-    """Compare with tests/emit/golden/NAME; RECOMPILE_UPDATE_GOLDEN=1 rewrites it."""
-    import os
-
-    path = GOLDEN / name
-    if os.environ.get("RECOMPILE_UPDATE_GOLDEN"):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    assert path.exists(), f"missing golden file {path} (run with RECOMPILE_UPDATE_GOLDEN=1)"
-    assert text == path.read_text(encoding="utf-8"), f"{name} differs from the golden file"
-
-
-def bundled_output(cli, fmt: str) -> str:
-    res = cli(str(BUNDLED), "--emit", fmt)
-    assert res.status == 0, res.err
-    return res.out
-
 
 def test_golden_tree_text_of_serve_a_drink(cli):
     check_golden("serve_a_drink.tree.txt", bundled_output(cli, "tree"))
@@ -515,8 +391,8 @@ def test_the_tree_drawn_beside_the_recipe_is_valid_graphviz():
     import shutil
     import subprocess
 
-    from compiler.emit.dot import digraph, recipe_cluster
-    from compiler.emit.tree_dot import tree_cluster
+    from recompile.compiler.emit.dot import digraph, recipe_cluster
+    from recompile.compiler.emit.tree_dot import tree_cluster
 
     r = serve_a_drink()
     text = digraph(r.name, [recipe_cluster(r, "r"), tree_cluster(compile_(r)[0])])

@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.emit.bt import render_tree
-from compiler.emit.btcpp_xml import check_xml, load_xml, tree_xml
-from runtime.dryrun import DryRunBackend
-from runtime.run import run_tree
-from tests.emit.test_bt import (BUNDLED, ROOT, bundled_output, check_golden, compile_, des, partial_orders, recipe,
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.emit.bt import render_tree
+from recompile.compiler.emit.btcpp_xml import check_xml, load_xml, tree_xml
+from recompile.runtime.dryrun import DryRunBackend
+from recompile.runtime.run import run_tree
+from support import (BUNDLED, ROOT, bundled_output, check_golden, compile_, des, partial_orders, recipe,
                                 serve_a_drink, step)
 
 BUILTIN = {"Sequence", "Parallel", "RetryUntilSuccessful", "Timeout", "SubTree"}
@@ -138,7 +138,7 @@ def test_outputs_are_byte_identical_across_hash_seeds():
     for seed in ("0", "4242"):
         env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=str(ROOT))
         for fmt in ("xml", "tree", "cpl"):
-            res = subprocess.run([sys.executable, "-m", "compiler.cli", str(BUNDLED), "--emit", fmt],
+            res = subprocess.run([sys.executable, "-m", "recompile.cli", str(BUNDLED), "--emit", fmt],
                                  cwd=ROOT, env=env, capture_output=True, timeout=120)
             assert res.returncode == 0, res.stderr.decode()
             outs.setdefault(fmt, set()).add(res.stdout)

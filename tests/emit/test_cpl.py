@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import re
 
-from compiler.emit.cpl import kebab, plan_cpl
-from tests.emit.test_bt import bundled_output, check_golden, compile_, des, recipe, serve_a_drink, step
+from recompile.compiler.emit.cpl import kebab, plan_cpl
+from support import bundled_output, check_golden, compile_, des, recipe, serve_a_drink, step
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 

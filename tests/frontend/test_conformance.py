@@ -15,8 +15,8 @@ import pytest
 from rdflib import Graph
 from rdflib.compare import graph_diff, isomorphic, to_isomorphic
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend.manchester import parse_manchester
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend.manchester import parse_manchester
 
 pyhornedowl = pytest.importorskip("pyhornedowl")
 

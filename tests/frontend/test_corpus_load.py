@@ -6,9 +6,9 @@ from pathlib import Path
 
 from rdflib import OWL, Graph, URIRef
 
-from compiler.diagnostics import Reporter
-from compiler.frontend import load
-from compiler.frontend.vocab import OLD_BASE
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend import load
+from recompile.compiler.frontend.vocab import OLD_BASE
 
 # corpus file -> the files its import closure must pull in (beyond itself)
 EXPECTED_IMPORTS = {

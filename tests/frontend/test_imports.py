@@ -6,9 +6,9 @@ import os
 import pytest
 from rdflib import OWL, RDF, URIRef
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend import load
-from compiler.frontend.imports import BUNDLED, SearchPath, declared_iris, prescan_manchester_imports
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend import load
+from recompile.compiler.frontend.imports import BUNDLED, SearchPath, declared_iris, prescan_manchester_imports
 
 RDF_HEAD = ('<?xml version="1.0"?>\n<!DOCTYPE rdf:RDF [ <!ENTITY base "{base}" > ]>\n'
             '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#" '

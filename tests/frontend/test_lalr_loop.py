@@ -11,9 +11,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from lark.utils import TextSlice
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend import lalr_loop, manchester
-from compiler.frontend.manchester import parse_manchester
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend import lalr_loop, manchester
+from recompile.compiler.frontend.manchester import parse_manchester
 
 from .test_manchester_fuzz import SEED, TOKENS
 

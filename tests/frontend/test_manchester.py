@@ -11,8 +11,8 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.compare import isomorphic
 from rdflib.namespace import OWL, RDF, RDFS
 
-from compiler.diagnostics import Abort, Reporter, Span
-from compiler.frontend.manchester import GRAMMAR, parse_manchester
+from recompile.compiler.diagnostics import Abort, Reporter, Span
+from recompile.compiler.frontend.manchester import GRAMMAR, parse_manchester
 
 EX = "http://example.org/x#"
 HEAD = "Prefix: : <http://example.org/x#>\nOntology: <http://example.org/x>\n"
@@ -523,7 +523,7 @@ def test_cli_paper_listing_converts_with_warnings(cli, tmp_path):
     "Class: A SubClassOf: B § C\nClass: D\n",
 ])
 def test_fast_loop_changes_nothing_but_speed(monkeypatch, body):
-    from compiler.frontend import manchester
+    from recompile.compiler.frontend import manchester
 
     def run(fast):
         monkeypatch.setattr(manchester, "FAST", fast)

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from hypothesis import given, settings, strategies as st
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend.manchester import parse_manchester
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend.manchester import parse_manchester
 
 SEED = """Prefix: : <http://example.org/x#>
 Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>

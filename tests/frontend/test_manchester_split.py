@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend import manchester_split
-from compiler.frontend.manchester import parse_manchester
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend import manchester_split
+from recompile.compiler.frontend.manchester import parse_manchester
 
 ROOT = Path(__file__).resolve().parents[2]
 REAL_FORK = manchester_split.fork_part
@@ -119,7 +119,7 @@ def test_a_declaration_in_the_other_part_decides_object_or_data(monkeypatch):
 
 def _parent_mappings(monkeypatch) -> list:
     """Record the parent's calls of `map_part` (the child's are in its own process)."""
-    from compiler.frontend import owl_to_rdf
+    from recompile.compiler.frontend import owl_to_rdf
 
     calls, real = [], owl_to_rdf.map_part
 
@@ -173,7 +173,7 @@ def test_mapping_errors_in_the_child_part_are_reported_as_serially(monkeypatch):
 
 
 def _load(path: Path, *, split: bool, monkeypatch):
-    from compiler.frontend import load
+    from recompile.compiler.frontend import load
 
     monkeypatch.setattr(manchester_split, "MIN_SIZE", 0 if split else 10**12)
     monkeypatch.setattr(manchester_split, "_cores", lambda: 2)
@@ -192,7 +192,7 @@ def test_load_indexes_the_parts_as_they_come_into_the_same_merged_graph(tmp_path
 
 def _counting_index(monkeypatch) -> list:
     """The sizes of the parts handed to the load's indexer, in order."""
-    from compiler.frontend import imports
+    from recompile.compiler.frontend import imports
 
     sizes, real = [], imports._Indexer.__call__
 

@@ -8,9 +8,9 @@ import pickle
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from compiler.diagnostics import Span
-from compiler.frontend import manchester
-from compiler.frontend.positions import FileSpans, LineTable, Spans, pack
+from recompile.compiler.diagnostics import Span
+from recompile.compiler.frontend import manchester
+from recompile.compiler.frontend.positions import FileSpans, LineTable, Spans, pack
 
 from .test_lalr_loop import PIECES
 

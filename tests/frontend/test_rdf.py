@@ -4,9 +4,9 @@ from __future__ import annotations
 import pytest
 from rdflib import OWL, RDF, RDFS, BNode, URIRef
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend.imports import parse_file
-from compiler.frontend.rdf import sniff
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend.imports import parse_file
+from recompile.compiler.frontend.rdf import sniff
 
 EX = "http://example.org/onto#"
 

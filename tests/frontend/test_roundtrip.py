@@ -14,13 +14,13 @@ import pytest
 from rdflib import Graph
 from rdflib.compare import graph_diff, isomorphic, to_isomorphic
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.emit.manchester import write_manchester
-from compiler.emit.rdf import canonical_triples
-from compiler.frontend.imports import declarations, parse_file
-from compiler.frontend.rdf import sniff
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.emit.manchester import write_manchester
+from recompile.compiler.emit.rdf import canonical_triples
+from recompile.compiler.frontend.imports import declarations, parse_file
+from recompile.compiler.frontend.rdf import sniff
 
-manchester = pytest.importorskip("compiler.frontend.manchester")
+manchester = pytest.importorskip("recompile.compiler.frontend.manchester")
 
 RECIPES = [
     "knowrob/knowrob_actions/owl/pancake-making.owl.in",
@@ -85,7 +85,7 @@ def test_every_corpus_file_round_trips(corpus):
 
 
 def test_round_trip_with_import_declarations(corpus):
-    from compiler.frontend import load
+    from recompile.compiler.frontend import load
 
     path = corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"
     onto = load(str(path), [str(corpus)], Reporter())
@@ -134,7 +134,7 @@ BUNDLED = sorted(p for d in ("recipes", "ontology", "runtime/worlds") for p in (
 
 @pytest.mark.parametrize("path", BUNDLED, ids=lambda p: str(p.relative_to(ROOT)))
 def test_bundled_files_round_trip(path):
-    from compiler.frontend import load
+    from recompile.compiler.frontend import load
 
     onto = load(str(path), [], Reporter())
     kinds = declarations([onto.graph])

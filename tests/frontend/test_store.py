@@ -10,9 +10,9 @@ from hypothesis import given, settings, strategies as st
 from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.plugins.stores.memory import SimpleMemory
 
-from compiler.diagnostics import Reporter
-from compiler.frontend.manchester import parse_manchester
-from compiler.frontend.store import merge_graphs
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend.manchester import parse_manchester
+from recompile.compiler.frontend.store import merge_graphs
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -73,14 +73,14 @@ def test_manchester_input_indexed_once_gives_the_same_graphs():
     parsing the file alone and merging it with its imports with rdflib give."""
     from rdflib import OWL, RDFS
 
-    from compiler.frontend import load
-    from compiler.frontend.store import fill_memory, subjects_of
+    from recompile.compiler.frontend import load
+    from recompile.compiler.frontend.store import fill_memory, subjects_of
 
     path = ROOT / "recipes" / "serve_a_drink.owl"
     reporter = Reporter()
     onto = load(str(path), [], reporter)
-    from compiler.checks import check_recipe
-    from compiler.extract import extract_recipe
+    from recompile.compiler.checks import check_recipe
+    from recompile.compiler.extract import extract_recipe
 
     check_recipe(extract_recipe(onto, reporter), onto, reporter)
     assert [Path(f).name for f in onto.files] == ["serve_a_drink.owl", "knowrob-base.omn"]
@@ -116,7 +116,7 @@ def _state(store, cls: str) -> dict:
 
 
 def _mapped(path: Path) -> list:
-    from compiler.frontend.manchester import parse_manchester_triples
+    from recompile.compiler.frontend.manchester import parse_manchester_triples
 
     return parse_manchester_triples(str(path), path.read_text(encoding="utf-8"), Reporter())[2]
 
@@ -127,8 +127,8 @@ def test_indexing_a_triple_list_builds_the_store_add_would():
     one by one; the two context sets stay separate, so `remove` works."""
     from rdflib.namespace import RDF
 
-    from compiler.frontend.owl_to_rdf import fill_store
-    from compiler.frontend.store import fill_memory
+    from recompile.compiler.frontend.owl_to_rdf import fill_store
+    from recompile.compiler.frontend.store import fill_memory
 
     triples = _mapped(ROOT / "recipes" / "serve_a_drink.owl")
     triples = triples + triples[:5] + [(triples[0][0], RDF.type, triples[1][0])]  # repeats, and a new branch
@@ -153,7 +153,7 @@ def test_a_store_fill_memory_does_not_know_takes_the_file_graph_path(monkeypatch
     """If the merged graph's store is not one `fill_memory` knows (another
     rdflib version), load() falls back to the file's own graph and rdflib's
     merge, with the same triples."""
-    from compiler.frontend import imports, load
+    from recompile.compiler.frontend import imports, load
 
     path = ROOT / "recipes" / "serve_a_drink.owl"
     expected = set(load(str(path), [], Reporter()).graph)
@@ -168,8 +168,8 @@ def test_a_store_fill_memory_does_not_know_takes_the_file_graph_path(monkeypatch
 def _lazy_fill(triples: list, parts: int = 2) -> Graph:
     """A LazyMemory graph filled the way load() fills one: the triples part
     by part (`fill_memory`), the last part merged in from a SimpleMemory graph."""
-    from compiler.frontend.owl_to_rdf import fill_store
-    from compiler.frontend.store import LazyMemory, fill_memory
+    from recompile.compiler.frontend.owl_to_rdf import fill_store
+    from recompile.compiler.frontend.store import LazyMemory, fill_memory
 
     g = Graph(store=LazyMemory(), identifier="g")
     cut = [len(triples) * i // (parts + 1) for i in range(parts + 2)]
@@ -212,7 +212,7 @@ def _everything(g: Graph, terms: list, other: Graph) -> dict:
 def _indexes_as_triples(store) -> dict:
     """The three indexes and the two context sets, as sets of triples (key
     order aside, what `Memory` keeps), plus spo's and pos's key order."""
-    from compiler.frontend.store import LazyMemory
+    from recompile.compiler.frontend.store import LazyMemory
 
     if isinstance(store, LazyMemory):
         store.osp(), store.context_triples()
@@ -240,7 +240,7 @@ FIRST = {
 
 
 def _compare(triples: list, terms: list, first: str, probe) -> None:
-    from compiler.frontend.owl_to_rdf import fill_store
+    from recompile.compiler.frontend.owl_to_rdf import fill_store
 
     lazy, expected = _lazy_fill(triples), _rdflib_fill(triples)
     FIRST[first](lazy, probe)
@@ -292,10 +292,10 @@ def test_the_object_index_and_context_sets_are_built_only_when_asked():
     """load() leaves osp and the context sets unbuilt, and extraction and the
     checks do not build them; a query by object builds osp (only), `len`
     the context sets (only)."""
-    from compiler.checks import check_recipe
-    from compiler.extract import extract_recipe
-    from compiler.frontend import load
-    from compiler.frontend.store import LazyMemory, literal_objects
+    from recompile.compiler.checks import check_recipe
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.frontend import load
+    from recompile.compiler.frontend.store import LazyMemory, literal_objects
 
     reporter = Reporter()
     onto = load(str(ROOT / "recipes" / "serve_a_drink.owl"), [], reporter)
@@ -327,8 +327,8 @@ def test_a_loaded_graph_answers_like_memory(case, monkeypatch, request):
 
     from rdflib.plugins.stores.memory import Memory
 
-    from compiler.frontend import imports, load
-    from compiler.frontend.store import LazyMemory
+    from recompile.compiler.frontend import imports, load
+    from recompile.compiler.frontend.store import LazyMemory
 
     if case == "bundled recipe":
         path, dirs = ROOT / "recipes" / "serve_a_drink.owl", []

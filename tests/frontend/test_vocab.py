@@ -3,9 +3,9 @@ from __future__ import annotations
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 
-from compiler.diagnostics import Reporter
-from compiler.frontend.imports import parse_file
-from compiler.frontend.vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend.imports import parse_file
+from recompile.compiler.frontend.vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
 
 OLD = Namespace(OLD_BASE + "knowrob.owl#")
 NEW = Namespace(NEW_BASE + "knowrob.owl#")

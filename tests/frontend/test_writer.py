@@ -13,10 +13,10 @@ from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, Namespace, URIRef
 from rdflib.collection import Collection
 from rdflib.compare import graph_diff, isomorphic, to_isomorphic
 
-from compiler.diagnostics import Reporter
-from compiler.emit.manchester import write_manchester
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.emit.manchester import write_manchester
 
-manchester = pytest.importorskip("compiler.frontend.manchester")
+manchester = pytest.importorskip("recompile.compiler.frontend.manchester")
 
 EX = Namespace("http://example.org/kb#")
 XSD = Namespace("http://www.w3.org/2001/XMLSchema#")  # a plain Namespace: pytest's collection pokes at attributes
@@ -349,7 +349,7 @@ def test_output_is_deterministic_across_hash_seeds(tmp_path):
         g.add((CLASSES[i % 4], RDFS.subClassOf, b))
     path = tmp_path / "g.ttl"
     g.serialize(path, format="turtle")
-    script = ("import sys; from rdflib import Graph; from compiler.emit.manchester import write_manchester;"
+    script = ("import sys; from rdflib import Graph; from recompile.compiler.emit.manchester import write_manchester;"
               f"sys.stdout.write(write_manchester(Graph().parse({str(path)!r})).text)")
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     outs = {subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=root,

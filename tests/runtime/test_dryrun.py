@@ -1,8 +1,8 @@
 """The dry-run backend (runtime/dryrun.py)."""
 from __future__ import annotations
 
-from runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
-from runtime.dryrun import DryRunBackend
+from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.runtime.dryrun import DryRunBackend
 
 
 def req(step: str, name: str = "reach") -> PrimitiveRequest:

@@ -12,12 +12,12 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from compiler.diagnostics import Reporter
-from compiler.frontend import load
-from compiler.ir import Designator
-from runtime.sim.grounding import Grounder, GroundingFailure, subclass_index
-from runtime.sim.semantic_map import read_map
-from runtime.sim.world import build_world
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend import load
+from recompile.compiler.ir import Designator
+from recompile.runtime.sim.grounding import Grounder, GroundingFailure, subclass_index
+from recompile.runtime.sim.semantic_map import read_map
+from recompile.runtime.sim.world import build_world
 
 ROOT = Path(__file__).resolve().parents[2]
 K = "http://knowrob.org/kb/knowrob.owl#"

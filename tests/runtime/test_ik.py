@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from runtime.motion.ik import ArmIK, as_quaternion, as_rotation, rotation_angle, tool_rotation
-from runtime.motion.placement import horizontal_reach
-from runtime.robots import default_spec
-from runtime.sim.robot import SimRobot
+from recompile.runtime.motion.ik import ArmIK, as_quaternion, as_rotation, rotation_angle, tool_rotation
+from recompile.runtime.motion.placement import horizontal_reach
+from recompile.runtime.robots import default_spec
+from recompile.runtime.sim.robot import SimRobot
 
 
 @pytest.fixture(scope="module")

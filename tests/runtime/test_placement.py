@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from runtime.motion.ik import ArmIK, tool_rotation
-from runtime.motion.placement import base_pose_for, box_distance, check_pose, horizontal_reach
-from runtime.robots import default_spec
+from recompile.runtime.motion.ik import ArmIK, tool_rotation
+from recompile.runtime.motion.placement import base_pose_for, box_distance, check_pose, horizontal_reach
+from recompile.runtime.robots import default_spec
 
 SPEC = default_spec()
 TABLE = (2.0, 0.0, 0.4, 0.6, 0.0)          # cx, cy, half width, half depth, yaw
@@ -149,7 +149,7 @@ def test_any_pose_found_is_exactly_valid_and_really_reaches(ik, cx, cy, yaw, u, 
 
 def _brute_force_least_travel(target, obstacles, start, side):
     """The least travel cost over a dense grid of exactly valid poses (2.5 cm, 2 deg)."""
-    from runtime.motion.placement import _valid_mask
+    from recompile.runtime.motion.placement import _valid_mask
 
     span = SPEC.reach_max + SPEC.shoulder_offset[0]
     xs = np.arange(target[0] - span, target[0] + span, 0.025)

@@ -15,10 +15,10 @@ import placo
 import pybullet as p
 import pytest
 
-from runtime.motion.ik import ArmIK, as_rotation, rotation_angle, tool_rotation
-from runtime.motion.trajectory import plan, unwrap_to
-from runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec, default_spec, make_urdf
-from runtime.sim.robot import SimRobot, yaw_error
+from recompile.runtime.motion.ik import ArmIK, as_rotation, rotation_angle, tool_rotation
+from recompile.runtime.motion.trajectory import plan, unwrap_to
+from recompile.runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec, default_spec, make_urdf
+from recompile.runtime.sim.robot import SimRobot, yaw_error
 
 PHYSICS_DT, SUBSTEPS = 1 / 240, 4          # control at 60 Hz
 BOTTLE_RADIUS, BOTTLE_HEIGHT = 0.0325, 0.22
@@ -250,7 +250,7 @@ def test_two_identical_runs_give_the_same_final_state():
 # -- the description ---------------------------------------------------------
 
 def test_committed_urdf_is_what_make_urdf_writes():
-    assert URDF_PATH.read_text() == make_urdf.urdf(), "run python3 -m runtime.robots.make_urdf"
+    assert URDF_PATH.read_text() == make_urdf.urdf(), "run python3 -m recompile.runtime.robots.make_urdf"
 
 
 def test_pybullet_placo_and_spec_agree_on_joints_and_limits(scene):

@@ -6,11 +6,11 @@ import re
 import textwrap
 
 
-from compiler.diagnostics import Reporter
-from runtime.backend import RUNNING
-from runtime.dryrun import DryRunBackend
-from runtime.run import run_tree
-from tests.emit.test_bt import BUNDLED, compile_, des, recipe, serve_a_drink, step
+from recompile.compiler.diagnostics import Reporter
+from recompile.runtime.backend import RUNNING
+from recompile.runtime.dryrun import DryRunBackend
+from recompile.runtime.run import run_tree
+from support import BUNDLED, compile_, des, recipe, serve_a_drink, step
 
 LINE = re.compile(r"^\[ *\d+\.\d\d s\] (\S+)  (\w+)  (started|success|failure: .+|stopped)$")
 SUMMARY = re.compile(r"^success: (\w+) in (\d+\.\d) s simulated, (\d+\.\d) s wall \(real-time factor ([\d.]+|inf)\)$")
@@ -167,7 +167,7 @@ def test_a_run_that_never_ends_gives_up():
 def test_designators_reach_the_backend_through_the_blackboard():
     import py_trees
 
-    from compiler.ir import Designator
+    from recompile.compiler.ir import Designator
 
     key = "/steps/GraspBottle/ReachForObjectPose/toLocation"
     writer = py_trees.blackboard.Client(name="perception")

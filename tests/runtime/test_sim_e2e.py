@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from runtime.sim.backend import SimBackend
+from recompile.runtime.sim.backend import SimBackend
 
 ROOT = Path(__file__).resolve().parents[2]
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
@@ -22,7 +22,7 @@ MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
 @pytest.fixture
 def final(monkeypatch):
     """Runs `cli(...)` and returns (result, final state dict) of the simulation."""
-    from tests.conftest import run_cli
+    from support import run_cli
 
     states = []
     original = SimBackend.close

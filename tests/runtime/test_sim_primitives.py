@@ -19,15 +19,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compiler.diagnostics import Reporter
-from compiler.frontend import load
-from compiler.ir import Designator
-from runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
-from runtime.motion.ik import as_rotation
-from runtime.motion.placement import box_distance, horizontal_reach
-from runtime.sim.backend import SimBackend
-from runtime.sim.robot import yaw_error
-from runtime.sim.semantic_map import read_map
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.frontend import load
+from recompile.compiler.ir import Designator
+from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.runtime.motion.ik import as_rotation
+from recompile.runtime.motion.placement import box_distance, horizontal_reach
+from recompile.runtime.sim.backend import SimBackend
+from recompile.runtime.sim.robot import yaw_error
+from recompile.runtime.sim.semantic_map import read_map
 
 ROOT = Path(__file__).resolve().parents[2]
 K = "http://knowrob.org/kb/knowrob.owl#"

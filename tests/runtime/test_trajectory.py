@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from runtime.motion.trajectory import TrajectoryError, plan, unwrap_to, wrap_angle
-from runtime.robots import default_spec
+from recompile.runtime.motion.trajectory import TrajectoryError, plan, unwrap_to, wrap_angle
+from recompile.runtime.robots import default_spec
 
 SAMPLES = 400
 

@@ -13,10 +13,10 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from compiler.diagnostics import Abort, Reporter
-from compiler.frontend import load
-from runtime.sim.semantic_map import read_map
-from runtime.sim.world import build_world
+from recompile.compiler.diagnostics import Abort, Reporter
+from recompile.compiler.frontend import load
+from recompile.runtime.sim.semantic_map import read_map
+from recompile.runtime.sim.world import build_world
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "runtime" / "worlds" / "hospital_room.owl"
@@ -41,7 +41,7 @@ def settle(world, seconds=2.0):
 
 @pytest.fixture(scope="module")
 def corpus_world():
-    from tests.conftest import corpus_or_skip
+    from support import corpus_or_skip
 
     world, reporter = build(corpus_or_skip().joinpath(*OWL, "map_hospital_room.owl"))
     yield world, reporter

@@ -8,13 +8,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compiler.diagnostics import Reporter, Span
-from compiler.ir import Designator, Recipe, Step
-from compiler.srdl import load_self_model, selfmodel_for_sim
-from compiler.srdl.match import ACQUIRED, AVAILABLE, MISSING, match
-from compiler.srdl.model import (CAP, CAPABILITY, COMP, COMPONENT, KNOWROB, ClassExpr, Component, Dependency,
+from recompile.compiler.diagnostics import Reporter, Span
+from recompile.compiler.ir import Designator, Recipe, Step
+from recompile.compiler.srdl import load_self_model, selfmodel_for_sim
+from recompile.compiler.srdl.match import ACQUIRED, AVAILABLE, MISSING, match
+from recompile.compiler.srdl.model import (CAP, CAPABILITY, COMP, COMPONENT, KNOWROB, ClassExpr, Component, Dependency,
                                  Knowledge, SelfModel)
-from compiler.srdl.requirements import collect
+from recompile.compiler.srdl.requirements import collect
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -108,7 +108,7 @@ def test_capability_asserted_on_instance_or_class_of_a_subclass():
     on_class = SelfModel(EX + "r", (EX + "Bot",), ())
     assert status(k2, on_class).status == AVAILABLE
     # a capability of the class never makes the root class Capability itself available by assertion
-    from compiler.srdl.match import Matcher
+    from recompile.compiler.srdl.match import Matcher
 
     assert CAPABILITY not in Matcher(on_class, k2).asserted
 
@@ -171,9 +171,9 @@ ROBOTS = {"PR2": "knowrob/mod_srdl/owl/PR2.owl.in", "amigo": "roboearth/re_ontol
 
 @pytest.mark.parametrize("case", sorted(CASES), ids="-".join)
 def test_corpus_recipes_on_robots(corpus, case):
-    from compiler.driver import Options, Session
-    from compiler.extract import extract_recipe
-    from compiler.srdl.feasibility import check_feasibility
+    from recompile.session import Options, Session
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.srdl.feasibility import check_feasibility
 
     recipe, robot = case
     s = Session(Options(path=str(corpus / RECIPES[recipe]), search_path=[str(corpus)],
@@ -193,9 +193,9 @@ def test_corpus_recipes_on_robots(corpus, case):
 
 
 def test_gap_explains_the_chain(corpus):
-    from compiler.driver import Options, Session
-    from compiler.extract import extract_recipe
-    from compiler.srdl.feasibility import check_feasibility
+    from recompile.session import Options, Session
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.srdl.feasibility import check_feasibility
 
     s = Session(Options(path=str(corpus / RECIPES["roboearth-serve"]), search_path=[str(corpus)],
                         robot=str(corpus / ROBOTS["PR2"])))
@@ -324,7 +324,7 @@ def test_results_do_not_depend_on_input_order(world, rnd: random.Random):
 
 
 def test_recognition_model_on_robot_offered_or_own_part():
-    from compiler.srdl.model import RECOGNITION_MODEL, Offer
+    from recompile.compiler.srdl.model import RECOGNITION_MODEL, Offer
 
     k = Knowledge(parents={RECOGNITION_MODEL: (COMP + "ObjectSpecification",), COMP + "ObjectSpecification":
                            (COMP + "SoftwareComponent",), COMP + "SoftwareComponent": (COMPONENT,),
@@ -354,8 +354,8 @@ def test_recognition_model_on_robot_offered_or_own_part():
 def test_bundled_recipe_runs_on_the_simulated_robot_in_its_world():
     import rdflib
 
-    from compiler.driver import Options, Session
-    from compiler.srdl import check_feasibility
+    from recompile.session import Options, Session
+    from recompile.compiler.srdl import check_feasibility
 
     recipe, world = ROOT / "recipes/serve_a_drink.owl", ROOT / "runtime/worlds/hospital_room.owl"
     g = rdflib.Graph().parse(str(world), format="xml")

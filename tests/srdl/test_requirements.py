@@ -1,11 +1,11 @@
 """Requirements of a recipe: stated, inherited, recognition models, maps, sub-recipes."""
 from __future__ import annotations
 
-from compiler.diagnostics import Reporter, Span
-from compiler.ir import Designator, Recipe, Requirement, Step
-from compiler.srdl.model import CAP, COMP, KNOWROB, MAP, ClassExpr, Dependency, Knowledge
-from compiler.srdl.requirements import collect, dependencies, map_references
-from compiler.srdl.sources import bundled_knowledge
+from recompile.compiler.diagnostics import Reporter, Span
+from recompile.compiler.ir import Designator, Recipe, Requirement, Step
+from recompile.compiler.srdl.model import CAP, COMP, KNOWROB, MAP, ClassExpr, Dependency, Knowledge
+from recompile.compiler.srdl.requirements import collect, dependencies, map_references
+from recompile.compiler.srdl.sources import bundled_knowledge
 
 K = KNOWROB
 EX = "http://example.org/r.owl#"
@@ -97,9 +97,9 @@ def test_closure_over_capability_dependencies():
 
 
 def test_corpus_serve_drink_requirements(corpus):
-    from compiler.driver import Options, Session
-    from compiler.extract import extract_recipe
-    from compiler.srdl.feasibility import evaluate
+    from recompile.session import Options, Session
+    from recompile.compiler.extract import extract_recipe
+    from recompile.compiler.srdl.feasibility import evaluate
 
     s = Session(Options(path=str(corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"), search_path=[str(corpus)]))
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)

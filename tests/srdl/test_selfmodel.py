@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 import rdflib
 
-from compiler.diagnostics import Reporter
-from compiler.srdl import load_self_model, selfmodel_for_sim
-from compiler.srdl.model import KNOWROB
-from runtime.robots import selfmodel as sim
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.srdl import load_self_model, selfmodel_for_sim
+from recompile.compiler.srdl.model import KNOWROB
+from recompile.runtime.robots import selfmodel as sim
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -194,7 +194,7 @@ def test_project_robot_self_model_is_up_to_date():
     urdf = ROOT / "runtime" / "robots" / "recompile_mm.urdf"
     committed = urdf.with_suffix(".owl")
     assert committed.read_text(encoding="utf-8") == sim.self_model_rdfxml(urdf), \
-        "run `python3 -m runtime.robots.selfmodel` after changing the URDF"
+        "run `python3 -m recompile.runtime.robots.selfmodel` after changing the URDF"
     model = load_self_model(str(committed), [], Reporter())
     parsed = sim.read_urdf(urdf)
     names = {c.urdf_name for c in model.components if c.urdf_name}
@@ -215,7 +215,7 @@ def test_bundled_vocabulary_is_valid_manchester():
 def test_emit_robot_is_identical_across_hash_seeds(corpus):
     outs = set()
     for seed in ("1", "2"):
-        proc = subprocess.run([sys.executable, "-m", "compiler.cli", str(corpus / "roboearth/re_ontology/owl/amigo.owl"),
+        proc = subprocess.run([sys.executable, "-m", "recompile.cli", str(corpus / "roboearth/re_ontology/owl/amigo.owl"),
                                "-I", str(corpus), "--emit", "robot"], cwd=ROOT, capture_output=True,
                               env={"PYTHONHASHSEED": seed, "PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)})
         assert proc.returncode == 0, proc.stderr

@@ -22,9 +22,9 @@ import time as _time
 
 import numpy as np
 
-from runtime.backend import FAILURE, RUNNING, SUCCESS
-from runtime.motion.ik import as_rotation, rotation_angle
-from runtime.motion.trajectory import TrajectoryError, plan
+from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS
+from recompile.runtime.motion.ik import as_rotation, rotation_angle
+from recompile.runtime.motion.trajectory import TrajectoryError, plan
 
 REACH_POSITION_TOL = 0.01  # m: a reach that ends further away failed
 REACH_ANGLE_TOL = math.radians(5)

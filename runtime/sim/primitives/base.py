@@ -17,11 +17,11 @@ import math
 
 import numpy as np
 
-from compiler.ir import local_name
-from runtime.motion.ik import tool_rotation
-from runtime.motion.placement import PlacementResult, base_pose_for, box_distance
-from runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
-from runtime.sim.robot import yaw_error
+from recompile.compiler.ir import local_name
+from recompile.runtime.motion.ik import tool_rotation
+from recompile.runtime.motion.placement import PlacementResult, base_pose_for, box_distance
+from recompile.runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
+from recompile.runtime.sim.robot import yaw_error
 
 from ..grounding import GroundingFailure, stated_side
 from . import Failure, Primitive, _timed

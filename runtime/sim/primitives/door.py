@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from compiler.ir import local_name
-from runtime.motion.ik import as_rotation, tool_rotation
+from recompile.compiler.ir import local_name
+from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import DOOR_ARC_DEG, GroundingFailure
 from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik

@@ -10,7 +10,7 @@ it (the corpus's OpenGripperForHandover); release is the same.
 """
 from __future__ import annotations
 
-from compiler.ir import local_name
+from recompile.compiler.ir import local_name
 
 from ..grounding import GroundingFailure
 from . import Failure, Primitive, gripper_to

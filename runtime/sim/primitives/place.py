@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compiler.ir import local_name
-from runtime.motion.ik import as_rotation, tool_rotation
+from recompile.compiler.ir import local_name
+from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import GroundingFailure
 from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik, tool_error

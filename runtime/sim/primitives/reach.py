@@ -23,7 +23,7 @@ import numpy as np
 
 import math
 
-from runtime.motion.ik import as_rotation, tool_rotation
+from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import OUTSIDE, GroundingFailure, HandTarget, horizontal
 from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, Primitive, arm_to, follow_arm, follow_waypoints,

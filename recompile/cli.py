@@ -11,9 +11,9 @@ import os
 import sys
 import tempfile
 
-from .diagnostics import Abort, Reporter
-from .driver import Options, Session
-from .emit import EMITTERS, emit
+from .compiler.diagnostics import Abort, Reporter
+from .session import Options, Session
+from .compiler.emit import EMITTERS, emit
 
 
 # Formats that print a file or a robot as it is: nothing to match.
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
             session.feasibility  # a recipe this robot cannot perform is an error before anything is emitted
         data = emit(session, options.emit) if options.emit != "none" else None
         if options.run:
-            from runtime.run import run_session
+            from recompile.runtime.run import run_session
 
             status = run_session(session)
         if data is not None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from .diagnostics import Reporter
+from .compiler.diagnostics import Reporter
 
 
 @dataclass
@@ -56,7 +56,7 @@ class Session:
     @cached_property
     def ontology(self):
         """The input file and its imports as one graph (frontend/)."""
-        from .frontend import load
+        from .compiler.frontend import load
 
         onto = load(self.options.path, self.options.search_path, self.reporter)
         self.reporter.check()
@@ -65,8 +65,8 @@ class Session:
     @cached_property
     def recipe(self):
         """The checked recipe IR (extract.py, checks.py)."""
-        from .checks import check_recipe
-        from .extract import extract_recipe
+        from .compiler.checks import check_recipe
+        from .compiler.extract import extract_recipe
 
         recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe)
         self.reporter.check()
@@ -82,18 +82,18 @@ class Session:
         if is_urdf(self.options.robot):
             # A URDF describes a simulated robot: its self-model is generated from it, and it
             # perceives the world it would run in (--world, or the bundled one) by ground truth.
-            from .srdl import selfmodel_for_sim
+            from .compiler.srdl import selfmodel_for_sim
 
             classes, world_map = self.world_objects
             try:
                 return selfmodel_for_sim(self.options.robot, classes, world_map)
             except (ValueError, OSError) as exc:
-                from .diagnostics import Abort, Span
+                from .compiler.diagnostics import Abort, Span
 
                 self.reporter.error("E0605", f"cannot describe this URDF as a robot: {exc}",
                                     Span(self.options.robot, 1, 1))
                 raise Abort() from None
-        from .srdl import load_self_model
+        from .compiler.srdl import load_self_model
 
         model = load_self_model(self.options.robot, self.options.search_path, self.reporter)
         self.reporter.check()
@@ -102,7 +102,7 @@ class Session:
     @cached_property
     def tree(self):
         """The behaviour tree of the recipe (emit/bt.py)."""
-        from .emit.bt import build_tree
+        from .compiler.emit.bt import build_tree
 
         tree = build_tree(self.recipe, self.reporter)
         self.reporter.check()
@@ -111,7 +111,7 @@ class Session:
     @cached_property
     def feasibility(self):
         """The match of the recipe's requirements against --robot (srdl/)."""
-        from .srdl import check_feasibility
+        from .compiler.srdl import check_feasibility
 
         match = check_feasibility(self)
         self.reporter.check()
@@ -121,10 +121,10 @@ class Session:
     def world_objects(self) -> tuple[tuple[str, ...], str | None]:
         """The classes of the objects in the world a run would use (--world, or the
         bundled hospital room), and that map's IRI."""
-        from runtime.sim.semantic_map import read_map
-        from runtime.worlds import DEFAULT_WORLD
+        from recompile.runtime.sim.semantic_map import read_map
+        from recompile.runtime.worlds import DEFAULT_WORLD
 
-        from .frontend import load
+        from .compiler.frontend import load
 
         world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
         self.reporter.check()
