@@ -7,11 +7,11 @@ is replaced atomically, so a failed run never leaves a half-written file.
 from __future__ import annotations
 
 import argparse
-import os
+import signal
 import sys
-import tempfile
 
-from .compiler.diagnostics import Abort, Reporter
+from .compiler.diagnostics import Abort, Reporter, Span
+from .output import OutputError, write_output
 from .session import Options, Session
 from .compiler.emit import EMITTERS, emit
 
@@ -48,23 +48,29 @@ def make_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _write(path: str, data: str | bytes) -> None:
-    mode = "wb" if isinstance(data, bytes) else "w"
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".recompile-")
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an output file gets the usual mode
-    try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": "\n"})) as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+class Terminated(BaseException):
+    """SIGTERM, as an exception: `-o`'s temporary file is removed on the way out."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
 
 
 def main(argv: list[str] | None = None) -> int:
+    # Process-wide effects belong here and nowhere else: the SIGTERM handler
+    # (SIGINT is Python's KeyboardInterrupt already), put back on return.
+    try:
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        return _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     args = make_parser().parse_args(argv)
     options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
@@ -83,15 +89,20 @@ def main(argv: list[str] | None = None) -> int:
             status = run_session(session)
         if data is not None:
             if options.output:
-                _write(options.output, data)
+                write_output(options.output, data)
             elif isinstance(data, bytes):
                 sys.stdout.buffer.write(data)
             else:
                 sys.stdout.write(data)
     except Abort:
         status = 1
+    except OutputError as exc:
+        reporter.error("E0011", str(exc), Span(options.output, 0, 0))
+        status = 1
     except KeyboardInterrupt:
         status = 130
+    except Terminated:
+        status = 143
     except RecursionError:
         reporter.error("E0009", "input nests too deeply to process")
         status = 1
