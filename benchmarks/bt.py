@@ -25,11 +25,12 @@ import py_trees  # noqa: E402
 from py_trees.common import ParallelPolicy, Status  # noqa: E402
 
 from recompile.compiler.diagnostics import Reporter  # noqa: E402
-from recompile.compiler.emit.bt import build_tree, plan_recipe, tree_of  # noqa: E402
+from recompile.compiler.backend import PrimitiveRequest  # noqa: E402
+from recompile.compiler.emit.bt import build_tree, tree_of  # noqa: E402
+from recompile.compiler.emit.leaves import bind  # noqa: E402
 from recompile.compiler.ir import Designator, Ordering, Recipe, Step  # noqa: E402
-from recompile.runtime.backend import PrimitiveRequest  # noqa: E402
+from recompile.compiler.plan import plan_recipe  # noqa: E402
 from recompile.runtime.dryrun import DryRunBackend  # noqa: E402
-from recompile.runtime.leaves import bind  # noqa: E402
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 B = "http://example.org/bench.owl#"

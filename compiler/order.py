@@ -11,10 +11,12 @@ What later stages need from an order, and why it lives here:
   drawing and the behaviour tree want only the covering pairs;
 - `cycles`: an ordering with a cycle cannot run; one shortest cycle per
   strongly connected component is the witness users can fix;
-- `series_parallel` / `find_n`: a partial order is series-parallel iff it has
-  no induced N (a<c, b<c, b<d, all other pairs incomparable); such an order
-  maps onto nested Sequence/Parallel nodes exactly, others need
-  synchronisation.
+- `decompose`: the nesting of an order into series and parallel blocks,
+  with "chains" (parallel chains that wait for each other) where a block is
+  neither; the plan (compiler/plan.py) maps it onto Sequence/Parallel nodes
+  and WaitFor synchronisation. An order is series-parallel (`series_parallel`)
+  iff it has no induced N (a<c, b<c, b<d, all other pairs incomparable;
+  `find_n` finds one).
 """
 from __future__ import annotations
 
@@ -248,18 +250,30 @@ def _shortest_cycle_through(s: int, succ, comp, c: int, bound: int | None) -> li
     return None
 
 
-# --- series-parallel orders -------------------------------------------------
+# --- decomposition -----------------------------------------------------------
 
 
 @dataclass(frozen=True)
-class SPTree:
-    """A series-parallel decomposition: `kind` is "step" (a leaf, `step` set),
-    "series" (children one after another) or "parallel" (children unordered).
-    Series children are in their order; parallel children by smallest step."""
+class Decomposition:
+    """How an acyclic order nests into sequence and parallel blocks.
+
+    `kind` is one of:
+    - "step": one step (`step`); inside a "chains" block, `waits` are the
+      steps it must also wait for, besides the one before it in its chain;
+    - "series": the children run one after another, in their order;
+    - "parallel": the children are unordered, listed by their first step in
+      the canonical linear extension (`topological_order`);
+    - "chains": a block that is neither (it holds an induced N): its children
+      are "series" chains of steps in canonical order; each step starts after
+      the step before it in its chain and after its `waits`. `orders` are the
+      block's covering pairs, which the chains and waits state exactly.
+    """
 
     kind: str
-    children: tuple["SPTree", ...] = ()
+    children: tuple["Decomposition", ...] = ()
     step: int | None = None
+    waits: tuple[int, ...] = ()
+    orders: tuple[Edge, ...] = ()
 
     def steps(self) -> list[int]:
         if self.kind == "step":
@@ -267,7 +281,7 @@ class SPTree:
         return [s for c in self.children for s in c.steps()]
 
     def pairs(self) -> set[Edge]:
-        """The order this tree stands for (every implied pair)."""
+        """The order this decomposition stands for (every implied pair)."""
         if self.kind == "step":
             return set()
         out: set[Edge] = set()
@@ -277,15 +291,30 @@ class SPTree:
             for i, a in enumerate(self.children):
                 for b in self.children[i + 1:]:
                     out.update((x, y) for x in a.steps() for y in b.steps())
+        if self.kind == "chains":
+            stated = [(a.step, b.step) for chain in self.children for a, b in zip(chain.children, chain.children[1:])]
+            stated += [(w, s.step) for chain in self.children for s in chain.children for w in s.waits]
+            members = sorted({v for e in stated for v in e} | set(self.steps()))
+            local = {v: i for i, v in enumerate(members)}
+            reach = closure(len(members), [(local[a], local[b]) for a, b in stated])
+            out |= {(members[i], members[j]) for i, r in enumerate(reach) for j in _bits(r)}
         return out
+
+    def series_parallel(self) -> bool:
+        """True when no block of it is "chains"."""
+        return self.kind != "chains" and all(c.series_parallel() for c in self.children)
 
 
 def _bits(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
+    """The members of a bitset, smallest first (one pass over its binary text,
+    not one big-int operation per member: masks can hold thousands of steps)."""
+    if mask & (mask - 1) == 0:
+        return [mask.bit_length() - 1] if mask else []
+    text = bin(mask)[:1:-1]
+    out, i = [], text.find("1")
+    while i >= 0:
+        out.append(i)
+        i = text.find("1", i + 1)
     return out
 
 
@@ -310,77 +339,104 @@ def components(nodes: int, adjacent) -> list[int]:
     return comps
 
 
-class _Order:
-    """Closure of an acyclic order, both directions, as bitsets."""
+def decompose(n: int, edges: Iterable[Edge]) -> Decomposition:
+    """The decomposition of an acyclic order (see `Decomposition`): parallel
+    where the comparability graph falls apart, series where the
+    incomparability graph does, chains where neither does. An empty order is
+    an empty series. Raises ValueError on a cycle."""
+    edges = list(edges)
+    linear = topological_order(n, edges)
+    if linear is None:
+        raise ValueError("order has a cycle")
+    if n == 0:
+        return Decomposition("series")
+    return _Decomposer(n, edges, linear).block((1 << n) - 1)
 
-    def __init__(self, n: int, edges: Iterable[Edge]):
-        edges = list(edges)
-        self.n = n
+
+def series_parallel(n: int, edges: Iterable[Edge]) -> Decomposition | None:
+    """`decompose`, or None when the order is not series-parallel (it holds
+    an induced N; `find_n` names one). Raises ValueError on a cycle."""
+    tree = decompose(n, edges)
+    return tree if tree.series_parallel() else None
+
+
+class _Decomposer:
+    def __init__(self, n: int, edges: list[Edge], linear: list[int]):
         self.up = closure(n, edges)  # strictly after
         self.down = closure(n, [(b, a) for a, b in edges])  # strictly before
         self.comparable = [self.up[i] | self.down[i] for i in range(n)]
+        self.pos = [0] * n
+        for p, i in enumerate(linear):
+            self.pos[i] = p
+        self.covering: list[list[int]] = [[] for _ in range(n)]  # immediate predecessors
+        for a, b in reduction(n, edges):
+            self.covering[b].append(a)
 
-    def incomparable(self, v: int, within: int) -> int:
-        return within & ~self.comparable[v] & ~(1 << v)
+    def first(self, mask: int) -> int:
+        return min(self.pos[v] for v in _bits(mask))
 
+    def block(self, nodes: int) -> Decomposition:
+        # Recursion depth is the nesting depth of the decomposition, not n: a
+        # chain of 10,000 steps is one series node with 10,000 leaves.
+        if nodes & (nodes - 1) == 0:
+            return Decomposition("step", step=nodes.bit_length() - 1)
+        parts = components(nodes, lambda v: self.comparable[v])
+        if len(parts) > 1:
+            parts.sort(key=self.first)
+            return Decomposition("parallel", tuple(self.block(p) for p in parts))
+        parts = components(nodes, lambda v: nodes & ~self.comparable[v] & ~(1 << v))
+        if len(parts) > 1:
+            # Series parts are totally ordered: sort by how many steps precede.
+            parts.sort(key=lambda p: (self.down[(p & -p).bit_length() - 1] & nodes).bit_count())
+            kids: list[Decomposition] = []
+            for p in parts:
+                k = self.block(p)
+                kids.extend(k.children if k.kind == "series" else (k,))
+            return Decomposition("series", tuple(kids))
+        return self.chains(nodes)
 
-def series_parallel(n: int, edges: Iterable[Edge]) -> SPTree | None:
-    """The series-parallel decomposition of an acyclic order, or None when it
-    contains an N (then `find_n` names one). Raises ValueError on a cycle."""
-    edges = list(edges)
-    if topological_order(n, edges) is None:
-        raise ValueError("order has a cycle")
-    if n == 0:
-        return SPTree("parallel")
-    order = _Order(n, edges)
-    return _decompose(order, (1 << n) - 1)
-
-
-def _decompose(order: _Order, nodes: int) -> SPTree | None:
-    # Recursion depth is the nesting depth of the decomposition, not n: a
-    # chain of 10,000 steps is one series node with 10,000 leaves.
-    if nodes & (nodes - 1) == 0:
-        return SPTree("step", step=nodes.bit_length() - 1)
-    parts = components(nodes, lambda v: order.comparable[v])
-    if len(parts) > 1:
-        kids = [_decompose(order, p) for p in parts]
-        if any(k is None for k in kids):
-            return None
-        return SPTree("parallel", tuple(_flatten("parallel", kids)))
-    parts = components(nodes, lambda v: order.incomparable(v, nodes))
-    if len(parts) > 1:
-        # Series parts are totally ordered: sort by how many nodes precede.
-        parts.sort(key=lambda p: (order.down[(p & -p).bit_length() - 1] & nodes).bit_count())
-        kids = [_decompose(order, p) for p in parts]
-        if any(k is None for k in kids):
-            return None
-        return SPTree("series", tuple(_flatten("series", kids)))
-    return None
-
-
-def _flatten(kind: str, kids) -> list[SPTree]:
-    out: list[SPTree] = []
-    for k in kids:
-        out.extend(k.children if k.kind == kind else (k,))
-    return out
+    def chains(self, nodes: int) -> Decomposition:
+        """Chains along the canonical order; each step waits for its immediate
+        predecessors other than the one before it in its chain."""
+        chains: list[list[Decomposition]] = []
+        tail_of: dict[int, int] = {}  # step -> chain whose last step it is
+        orders: list[Edge] = []
+        for v in sorted(_bits(nodes), key=lambda v: self.pos[v]):
+            # Blocks are modules of the order, so its covering pairs inside a
+            # block are the block's own.
+            immediate = sorted((u for u in self.covering[v] if (nodes >> u) & 1), key=lambda u: self.pos[u])
+            orders.extend((u, v) for u in immediate)
+            via = next((u for u in immediate if u in tail_of), None)
+            if via is None:
+                chains.append([])
+                c = len(chains) - 1
+            else:
+                c = tail_of.pop(via)
+            chains[c].append(Decomposition("step", step=v, waits=tuple(u for u in immediate if u != via)))
+            tail_of[v] = c
+        return Decomposition("chains", tuple(Decomposition("series", tuple(c)) for c in chains), orders=tuple(orders))
 
 
 def find_n(n: int, edges: Iterable[Edge]) -> tuple[int, int, int, int] | None:
     """An induced N (a, b, c, d): a<c, b<c, b<d, and a||b, a||d, c||d.
     The lexicographically smallest (b, c, a, d); None for series-parallel
     orders. Acyclic input only."""
-    order = _Order(n, edges)
+    edges = list(edges)
+    up = closure(n, edges)
+    down = closure(n, [(b, a) for a, b in edges])
     every = (1 << n) - 1
+
+    def incomparable(v: int) -> int:
+        return every & ~(up[v] | down[v]) & ~(1 << v)
+
     for b in range(n):
-        for c in _bits(order.up[b]):
-            inc_b = order.incomparable(b, every)
-            inc_c = order.incomparable(c, every)
-            a_set = order.down[c] & inc_b
-            d_set = order.up[b] & inc_c
+        for c in _bits(up[b]):
+            a_set = down[c] & incomparable(b)
+            d_set = up[b] & incomparable(c)
             if not a_set or not d_set:
                 continue
             for a in _bits(a_set):
-                ds = d_set & order.incomparable(a, every)
+                ds = d_set & incomparable(a)
                 if ds:
                     d = (ds & -ds).bit_length() - 1
                     return a, b, c, d

@@ -11,10 +11,12 @@ when no table rule applies, because the table is the reviewed part (the
 RoboEarth file gives ClosingAGripper "open_gripper", a known bug).
 
 Everything here is data users extend: `Registry.add_primitive`,
-`Registry.add_rule`, `Registry.add_hint`. The primitive names and their
-designator roles are the contract with the backends (runtime/dryrun.py,
-runtime/sim): a backend receives `PrimitiveRequest(name=...)` with exactly
-these names.
+`Registry.add_rule`, `Registry.add_hint`. `PRIMITIVES` declares, once, each
+primitive's name, designator roles and resources: the py_trees leaves
+(compiler/emit/leaves.py) and the XML's TreeNodesModel (emit/btcpp_xml.py)
+read them from here, and the backends (runtime/dryrun.py, runtime/sim)
+implement them: a backend receives `PrimitiveRequest(name=...)`
+(compiler/backend.py) with exactly these names.
 
 Resources: each primitive occupies robot resources (`base`, `arm`,
 `gripper`, `head`) for its whole duration; unordered steps that need the same
@@ -43,7 +45,6 @@ class Primitive:
     it cannot run without; `resources` what it occupies; `seconds` its nominal
     duration (the dry-run backend's default); `attempts`/`timeout` ask the
     compiler for a Retry / Timeout decorator (timeout in simulated seconds).
-    `simulated` is False for primitives the PyBullet backend does not perform.
     """
 
     name: str
@@ -54,7 +55,6 @@ class Primitive:
     doc: str
     attempts: int = 1
     timeout: float | None = None
-    simulated: bool = True
 
 
 def _p(name, roles, required, resources, seconds, doc, **kw) -> Primitive:
@@ -87,14 +87,14 @@ PRIMITIVES: tuple[Primitive, ...] = (
     _p("wait", ["duration"], [], [], 1.0, "do nothing for a while"),
     # The corpus recipes need these too; the simulation does not perform them yet.
     _p("drive", ["linearVelocity", "angularVelocity"], [], ["base"], 1.0,
-       "command a base velocity", simulated=False),
+       "command a base velocity"),
     _p("pour", ["objectActedOn", "toLocation"], ["objectActedOn"], ["arm", "gripper"], 3.0,
-       "pour from the held container", simulated=False),
+       "pour from the held container"),
     _p("flip", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 3.0,
-       "flip an object over with a tool", simulated=False),
-    _p("mix", ["objectActedOn"], [], ["arm", "gripper"], 5.0, "stir ingredients together", simulated=False),
+       "flip an object over with a tool"),
+    _p("mix", ["objectActedOn"], [], ["arm", "gripper"], 5.0, "stir ingredients together"),
     _p("crack", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 2.0,
-       "crack an egg", simulated=False),
+       "crack an egg"),
 )
 
 # Objects with joints: what OpeningSomething / ClosingSomething can act on as a door.

@@ -17,7 +17,7 @@ from .compiler.emit import EMITTERS, emit
 
 
 # Formats that print a file or a robot as it is: nothing to match.
-NO_MATCH = frozenset({"robot", "requirements", "turtle", "rdfxml", "manchester"})
+NO_MATCH = frozenset(fmt for fmt, emitter in EMITTERS.items() if not emitter.matches)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -100,13 +100,20 @@ class Session:
         return model
 
     @cached_property
-    def tree(self):
-        """The behaviour tree of the recipe (emit/bt.py)."""
-        from .compiler.emit.bt import build_tree
+    def plan(self):
+        """The Plan of the recipe: grounded steps, resources, order (plan.py)."""
+        from .compiler.plan import plan_recipe
 
-        tree = build_tree(self.recipe, self.reporter)
+        plan = plan_recipe(self.recipe, self.reporter)
         self.reporter.check()
-        return tree
+        return plan
+
+    @cached_property
+    def tree(self):
+        """The py_trees behaviour tree of the Plan (emit/bt.py)."""
+        from .compiler.emit.bt import tree_of
+
+        return tree_of(self.plan)
 
     @cached_property
     def feasibility(self):

@@ -21,7 +21,7 @@ from py_trees.common import Status
 
 from recompile.compiler.diagnostics import Reporter
 
-from .leaves import AbstractAction, bind, steps_of
+from recompile.compiler.emit.leaves import AbstractAction, bind, steps_of
 
 MAX_SECONDS = 3600.0
 
@@ -60,7 +60,7 @@ def run_tree(tree, backend, reporter: Reporter, out=None, max_seconds: float = M
         return 1
     progress = Progress(backend, out)
     bind(tree.root, backend, progress)
-    name = getattr(tree.root, "recipe_name", tree.root.name)
+    name = tree.root.name  # the recipe's
     started = wallclock.perf_counter()
     failure: str | None = None
     while True:

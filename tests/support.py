@@ -13,8 +13,9 @@ import pytest
 from hypothesis import strategies as st
 
 from recompile.compiler.diagnostics import Reporter
-from recompile.compiler.emit.bt import build_tree
+from recompile.compiler.emit.bt import tree_of
 from recompile.compiler.ir import Designator, Ordering, Recipe, Step
+from recompile.compiler.plan import plan_recipe
 from recompile.compiler.primitives import Registry
 from recompile.runtime.dryrun import DryRunBackend
 from recompile.runtime.run import run_tree
@@ -131,9 +132,16 @@ def run(tree, **backend_args) -> tuple[int, DryRunBackend, str]:
     return status, backend, out.getvalue()
 
 
-def compile_(r: Recipe, registry: Registry | None = None):
+def plan_(r: Recipe, registry: Registry | None = None):
+    """The Plan of `r` and the reporter that heard about it."""
     reporter = Reporter()
-    return build_tree(r, reporter, registry), reporter
+    return plan_recipe(r, reporter, registry), reporter
+
+
+def compile_(r: Recipe, registry: Registry | None = None):
+    """The py_trees tree of `r` (from its Plan) and the reporter."""
+    plan, reporter = plan_(r, registry)
+    return tree_of(plan), reporter
 
 
 def codes(reporter: Reporter) -> list[str]:

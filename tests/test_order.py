@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import itertools
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -118,14 +119,39 @@ def test_series_parallel_exactly_when_n_free(dag):
     assert (tree is None) == n_present
     witness = order.find_n(n, edges)
     assert (witness is not None) == n_present
-    if tree is not None:
-        assert sorted(tree.steps()) == list(range(n))
-        assert tree.pairs() == naive_closure(n, edges)
     if witness is not None:
         a, b, c, d = witness
         lt = naive_closure(n, edges)
         assert {(a, c), (b, c), (b, d)} <= lt
         assert not {(a, b), (b, a), (a, d), (d, a), (c, d), (d, c)} & lt
+
+
+@settings(max_examples=200)
+@given(dags(max_n=9))
+def test_the_decomposition_states_exactly_the_order(dag):
+    # Every order, series-parallel or not: the blocks, chains and waits imply
+    # every pair of the order and no other (the tree adds no order).
+    n, edges = dag
+    tree = order.decompose(n, edges)
+    assert sorted(tree.steps()) == list(range(n))
+    assert tree.pairs() == naive_closure(n, edges)
+    topo = order.topological_order(n, edges)
+
+    def check(block):
+        if block.kind == "parallel":  # by first step in the canonical linear extension
+            firsts = [min(topo.index(v) for v in c.steps()) for c in block.children]
+            assert firsts == sorted(firsts)
+        if block.kind == "chains":
+            assert set(block.orders) == {(a, b) for a, b in order.reduction(n, edges)
+                                         if a in block.steps() and b in block.steps()}
+            for chain in block.children:
+                assert chain.kind == "series" and all(s.kind == "step" for s in chain.children)
+                positions = [topo.index(s.step) for s in chain.children]
+                assert positions == sorted(positions)
+        for c in block.children:
+            check(c)
+
+    check(tree)
 
 
 def test_n_is_the_smallest_non_series_parallel_order():
@@ -134,15 +160,32 @@ def test_n_is_the_smallest_non_series_parallel_order():
     assert order.find_n(4, [(0, 2), (1, 2), (1, 3)]) == (0, 1, 2, 3)
 
 
+def test_an_n_decomposes_into_chains_with_one_wait():
+    D = order.Decomposition
+    assert order.decompose(4, [(0, 2), (1, 2), (1, 3)]) == D("chains", (
+        D("series", (D("step", step=0), D("step", step=2, waits=(1,)))),
+        D("series", (D("step", step=1), D("step", step=3)))), orders=((0, 2), (1, 2), (1, 3)))
+
+
 def test_series_parallel_tree_shape():
     # (0 ; (1 || 2) ; 3) || 4
+    D = order.Decomposition
     tree = order.series_parallel(5, [(0, 1), (0, 2), (1, 3), (2, 3)])
-    assert tree == order.SPTree("parallel", (
-        order.SPTree("series", (
-            order.SPTree("step", step=0),
-            order.SPTree("parallel", (order.SPTree("step", step=1), order.SPTree("step", step=2))),
-            order.SPTree("step", step=3))),
-        order.SPTree("step", step=4)))
+    assert tree == D("parallel", (
+        D("series", (D("step", step=0), D("parallel", (D("step", step=1), D("step", step=2))), D("step", step=3))),
+        D("step", step=4)))
+
+
+def test_parallel_blocks_come_in_canonical_order_not_by_number():
+    # 2 < 0, and 1 alone: the canonical linear extension is 1, 2, 0
+    tree = order.decompose(3, [(2, 0)])
+    assert tree.kind == "parallel" and [c.steps() for c in tree.children] == [[1], [2, 0]]
+
+
+def test_a_cycle_cannot_be_decomposed():
+    with pytest.raises(ValueError):
+        order.decompose(2, [(0, 1), (1, 0)])
+    assert order.decompose(0, []) == order.Decomposition("series")
 
 
 def test_knowrob_style_full_closure_reduces_to_a_chain():

@@ -10,14 +10,15 @@ which the plan `perform`s. A `move_base` step and the steps after it in the
 same sequence become `(at-location (loc) ...)`, CRAM's way of saying "be
 there, then do this". Sequences are `seq`, parallel blocks `par`, blocks that
 are not series-parallel `partial-order` over tagged steps. Everything is
-written from the compiled plan (emit/bt.py), so CPL and tree agree.
+written from the Plan (compiler/plan.py), as the trees are, so CPL and
+tree agree.
 """
 from __future__ import annotations
 
 import re
 
 from ..ir import Designator, local_name
-from .bt import Plan, RecipePlan, StepPlan
+from ..plan import Block, RecipePlan, StepPlan
 
 LOCATION_ROLES = ("toLocation", "fromLocation")
 LOCATION_TYPES = re.compile(r"Point2D|Point3D|Location|Pose|Place", re.IGNORECASE)
@@ -146,7 +147,7 @@ class _Writer:
         lines[-1] += ")"
         return lines
 
-    def forms(self, plan: Plan, desig: _Designators, indent: str) -> list[str]:
+    def forms(self, plan: Block, desig: _Designators, indent: str) -> list[str]:
         if plan.kind == "step":
             return [*_comment(plan.step, indent), indent + self.step(plan.step, desig)]
         if plan.kind == "seq":
@@ -178,7 +179,7 @@ class _Writer:
         lines[-1] += ")"
         return lines
 
-    def sequence(self, children: list[Plan], desig, indent: str) -> list[str]:
+    def sequence(self, children: list[Block], desig, indent: str) -> list[str]:
         """Steps in order; from each move_base on, the rest is `at-location`."""
         lines: list[str] = []
         for i, c in enumerate(children):
@@ -214,7 +215,7 @@ def _comment(sp: StepPlan, indent: str) -> list[str]:
     return []
 
 
-def _is_move(p: Plan) -> bool:
+def _is_move(p: Block) -> bool:
     sp = p.step if p.kind == "step" else None
     return sp is not None and sp.grounding.primitive is not None and sp.grounding.primitive.name == "move_base"
 
@@ -236,7 +237,4 @@ def plan_cpl(plan: RecipePlan) -> str:
 
 def emit_cpl(session) -> str:
     """`--emit cpl`."""
-    plan = getattr(session.tree, "plan", None)
-    if plan is None:  # a tree that was not compiled here (cannot happen from the CLI)
-        raise ValueError("this tree has no recipe plan to write as CPL")
-    return plan_cpl(plan)
+    return plan_cpl(session.plan)

@@ -113,17 +113,12 @@ def digraph(name: str, clusters: list[list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def recipe_dot(recipe: Recipe) -> str:
-    """A DOT digraph of the recipe, its steps, ordering and sub-recipes."""
-    return digraph(recipe.name, [recipe_cluster(recipe, "r")])
-
-
 def recipe_and_tree_dot(session) -> str:
-    """The recipe and, beside it, the behaviour tree it compiles to."""
+    """The recipe and, beside it, the behaviour tree it compiles to (from its Plan)."""
     from .tree_dot import tree_cluster
 
     recipe = session.recipe
-    return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(session.tree)])
+    return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(session.plan)])
 
 
 def emit_dot(session) -> str:

@@ -1,9 +1,11 @@
-"""The behaviour tree as Graphviz DOT, for `--emit dot|svg` beside the recipe.
+"""The behaviour tree of a Plan as Graphviz DOT, for `--emit dot|svg` beside
+the recipe.
 
-`tree_dot_lines(tree)` returns the body of a DOT cluster (node and edge
+`tree_dot_lines(plan)` returns the body of a DOT cluster (node and edge
 statements, no braces), so emit/dot.py can place it in a `subgraph
-cluster_tree { ... }` next to the recipe's own graph; `tree_dot(tree)` is a
-complete digraph of the tree alone. Node ids are numbered in tree order with
+cluster_tree { ... }` next to the recipe's own graph; `tree_dot(plan)` is a
+complete digraph of the tree alone. The nodes are those emit/bt.py builds
+from the same Plan. Node ids are numbered in tree order with
 a prefix, so the text is deterministic and cannot clash with the recipe's.
 Shapes follow py_trees' dot rendering: sequences boxes (->), parallels
 parallelograms (=>), decorators ellipses, primitives rounded boxes, WaitFor
@@ -11,66 +13,87 @@ notes, abstract actions dashed red.
 """
 from __future__ import annotations
 
-import py_trees
-
+from ..plan import Block, RecipePlan, StepPlan
 from .dot import quote as _quote
 
+_PRIMITIVE = 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
+_ABSTRACT = 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
+_WAIT = 'shape=note, style=filled, fillcolor="#fff4d0"'
+_PARALLEL = 'shape=parallelogram, style=filled, fillcolor="#ffd9b3"'
+_SEQUENCE = 'shape=box, style=filled, fillcolor="#d9e5ff"'
 
 
+class _Graph:
+    def __init__(self, prefix: str):
+        self.prefix = prefix
+        self.nodes: list[str] = []
+        self.edges: list[str] = []
 
-def _style(node) -> tuple[str, str]:
-    from recompile.runtime import leaves
-
-    if isinstance(node, leaves.PrimitiveAction):
-        args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
-                         for r, ds in node.defaults.items())
-        label = f"{node.name}\n{node.primitive}" + (f"\n{args}" if args else "")
-        return label, 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
-    if isinstance(node, leaves.AbstractAction):
-        return f"{node.name}\n(abstract)", 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
-    if isinstance(node, leaves.WaitFor):
-        return f"WaitFor\n{';'.join(node.steps)}", 'shape=note, style=filled, fillcolor="#fff4d0"'
-    if isinstance(node, leaves.SimTimeout):
-        return f"Timeout {node.seconds:g} s", "shape=ellipse"
-    if isinstance(node, py_trees.decorators.Retry):
-        return f"Retry x{node.num_failures}", "shape=ellipse"
-    recipe = getattr(node, "recipe_name", None)
-    suffix = "" if recipe is None or recipe == node.name else f"\n(recipe {recipe})"
-    if isinstance(node, py_trees.composites.Parallel):
-        return f"=> {node.name}{suffix}", 'shape=parallelogram, style=filled, fillcolor="#ffd9b3"'
-    return f"-> {node.name}{suffix}", 'shape=box, style=filled, fillcolor="#d9e5ff"'
-
-
-def tree_dot_lines(tree, prefix: str = "bt") -> list[str]:
-    """Node and edge statements of the tree (a BehaviourTree or its root)."""
-    root = getattr(tree, "root", tree)
-    nodes: list[str] = []
-    edges: list[str] = []
-
-    def visit(node) -> str:
-        ident = f"{prefix}{len(nodes)}"
-        label, style = _style(node)
-        order = ", ordering=out" if node.children else ""  # children left to right, as ticked
-        nodes.append(f"{ident} [label={_quote(label)}, {style}{order}];")
-        for child in node.children:
-            edges.append(f"{ident} -> {visit(child)};")
+    def node(self, label: str, style: str, children=()) -> str:
+        """Add a node, then its children (callables adding theirs); its id."""
+        ident = f"{self.prefix}{len(self.nodes)}"
+        order = ", ordering=out" if children else ""  # children left to right, as ticked
+        self.nodes.append(f"{ident} [label={_quote(label)}, {style}{order}];")
+        for child in children:
+            self.edges.append(f"{ident} -> {child()};")
         return ident
 
-    visit(root)
-    return nodes + edges
+    def recipe(self, plan: RecipePlan, name: str) -> str:
+        root = plan.root
+        suffix = "" if plan.name == name else f"\n(recipe {plan.name})"
+        return self.composite(root, name, suffix)
+
+    def composite(self, block: Block, name: str, suffix: str = "") -> str:
+        kids = [lambda c=c: self.block(c) for c in block.tree_children()]
+        if block.parallel:
+            return self.node(f"=> {name}{suffix}", _PARALLEL, kids)
+        return self.node(f"-> {name}{suffix}", _SEQUENCE, kids)
+
+    def block(self, block: Block) -> str:
+        if block.kind == "step":
+            return self.step(block.step)  # type: ignore[arg-type]
+        if block.kind == "wait":
+            return self.node(f"WaitFor\n{';'.join(block.waits)}", _WAIT)
+        return self.composite(block, "Parallel" if block.parallel else "Sequence")
+
+    def step(self, sp: StepPlan) -> str:
+        prim = sp.grounding.primitive
+        if sp.recipe is None and prim is None:  # an abstract action gets no decorators
+            return self.node(f"{sp.name}\n(abstract)", _ABSTRACT)
+
+        def inner() -> str:
+            if sp.recipe is not None:
+                return self.recipe(sp.recipe, sp.name)
+            args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
+                             for r, ds in sorted(sp.designators.items()))
+            return self.node(f"{sp.name}\n{prim.name}" + (f"\n{args}" if args else ""), _PRIMITIVE)
+
+        timed = inner
+        if sp.timeout is not None:
+            timed = lambda: self.node(f"Timeout {sp.timeout:g} s", "shape=ellipse", [inner])  # noqa: E731
+        if sp.attempts > 1:
+            return self.node(f"Retry x{sp.attempts}", "shape=ellipse", [timed])
+        return timed()
 
 
-def tree_dot(tree, name: str = "tree") -> str:
+def tree_dot_lines(plan: RecipePlan, prefix: str = "bt") -> list[str]:
+    """Node and edge statements of the tree of a planned recipe."""
+    graph = _Graph(prefix)
+    graph.recipe(plan, plan.name)
+    return graph.nodes + graph.edges
+
+
+def tree_dot(plan: RecipePlan, name: str = "tree") -> str:
     """A complete DOT digraph of the tree."""
-    body = "\n".join("  " + line for line in tree_dot_lines(tree))
+    body = "\n".join("  " + line for line in tree_dot_lines(plan))
     return f'digraph {_quote(name)} {{\n  node [fontname="Helvetica"];\n{body}\n}}\n'
 
 
-def tree_cluster(tree, prefix: str = "bt", depth: int = 1, title: str = "behaviour tree") -> list[str]:
+def tree_cluster(plan: RecipePlan, prefix: str = "bt", depth: int = 1, title: str = "behaviour tree") -> list[str]:
     """The tree as a whole `subgraph cluster_PREFIX { ... }`, in the form
     emit/dot.py's `digraph(name, clusters)` takes: `digraph(r.name,
-    [recipe_cluster(r, "r"), tree_cluster(session.tree)])`."""
+    [recipe_cluster(r, "r"), tree_cluster(session.plan)])`."""
     pad = "  " * depth
     return ([f'{pad}subgraph {_quote("cluster_" + prefix)} {{', f"{pad}  label={_quote(title)};",
              f"{pad}  style=rounded; color=gray40;"]
-            + [f"{pad}  {line}" for line in tree_dot_lines(tree, prefix)] + [f"{pad}}}"])
+            + [f"{pad}  {line}" for line in tree_dot_lines(plan, prefix)] + [f"{pad}}}"])

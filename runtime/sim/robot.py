@@ -81,9 +81,6 @@ class SimRobot:
         """(x, y, yaw) of the base; yaw is the joint angle, not wrapped."""
         return tuple(float(v) for v in self._q(self._base_idx))
 
-    def base_velocity(self) -> np.ndarray:
-        return self._dq(self._base_idx)
-
     def arm_q(self) -> np.ndarray:
         return self._q(self._arm_idx)
 

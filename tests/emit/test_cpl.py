@@ -4,7 +4,7 @@ from __future__ import annotations
 import re
 
 from recompile.compiler.emit.cpl import kebab, plan_cpl
-from support import bundled_output, check_golden, compile_, des, recipe, serve_a_drink, step
+from support import bundled_output, check_golden, des, plan_, recipe, serve_a_drink, step
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 
@@ -38,7 +38,7 @@ def read(text: str) -> list:
 
 
 def cpl_of(r) -> str:
-    return plan_cpl(compile_(r)[0].plan)
+    return plan_cpl(plan_(r)[0])
 
 
 def find(forms, head):

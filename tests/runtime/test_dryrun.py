@@ -1,7 +1,7 @@
 """The dry-run backend (runtime/dryrun.py)."""
 from __future__ import annotations
 
-from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 from recompile.runtime.dryrun import DryRunBackend
 
 

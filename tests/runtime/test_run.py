@@ -7,7 +7,7 @@ import textwrap
 
 
 from recompile.compiler.diagnostics import Reporter
-from recompile.runtime.backend import RUNNING
+from recompile.compiler.backend import RUNNING
 from recompile.runtime.dryrun import DryRunBackend
 from recompile.runtime.run import run_tree
 from support import BUNDLED, compile_, des, recipe, serve_a_drink, step

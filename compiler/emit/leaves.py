@@ -1,4 +1,5 @@
-"""The py_trees behaviours a compiled recipe is made of.
+"""The py_trees behaviours a compiled recipe is made of (emit/bt.py builds
+them from the Plan; the runtime binds a backend to them and ticks them).
 
 - `PrimitiveAction`: one step performed by a primitive. It never blocks: it
   asks the backend to start the primitive in `initialise()`, polls the
@@ -15,7 +16,8 @@
 
 Behaviours learn their backend and progress observer through
 `setup(backend=..., observer=...)` (see `bind`), the py_trees way of handing
-resources to a tree, so a compiled tree runs on any backend.
+resources to a tree, so a compiled tree runs on any backend that implements
+compiler/backend.py.
 """
 from __future__ import annotations
 
@@ -24,8 +26,9 @@ from typing import Callable, Mapping
 import py_trees
 from py_trees.common import Access, Status
 
-from recompile.compiler.ir import Designator
-from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
+from ..backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
+from ..ir import Designator
+from ..primitives import Primitive
 
 _STATUS = {RUNNING: Status.RUNNING, SUCCESS: Status.SUCCESS, FAILURE: Status.FAILURE}
 
@@ -46,11 +49,11 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
     message is the reason); FAILURE too when no backend was bound by setup().
     """
 
-    def __init__(self, step: str, primitive: str, designators: Mapping[str, tuple[Designator, ...]],
+    def __init__(self, step: str, primitive: Primitive, designators: Mapping[str, tuple[Designator, ...]],
                  resources: tuple[str, ...] = (), path: str | None = None, action_class: str = ""):
         super().__init__(name=step)
         self.step = step
-        self.primitive = primitive
+        self.primitive = primitive.name  # what the backend is asked for, and progress lines say
         self.path = path or step
         self.action_class = action_class
         self.resources = tuple(resources)
@@ -90,7 +93,7 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
         if self.observer is not None:
             self.observer("started", self, "")
         if self.backend is None:
-            self.reason = "no backend bound to the tree (call runtime.leaves.bind)"
+            self.reason = "no backend bound to the tree (call bind)"
             return
         request = PrimitiveRequest(self.primitive, self.step, self.designators(), self.resources,
                                    {"path": self.path})
@@ -181,16 +184,17 @@ class SimTimeout(py_trees.decorators.Decorator):
     SUCCESS when the child succeeds in time; RUNNING otherwise.
     """
 
-    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, seconds: float):
+    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, seconds: float, path: str | None = None,
+                 primitive: str = "recipe"):
         super().__init__(name=name, child=child)
         self.seconds = float(seconds)
         self.backend: Backend | None = None
         self.observer: Observer | None = None
         self.started = 0.0
         self.reason = ""
-        # Progress lines name the step and its primitive, as the leaf's do.
-        self.path = getattr(child, "path", name)
-        self.primitive = getattr(child, "primitive", "recipe")
+        # Progress lines name the step and its primitive ("recipe" for a sub-recipe), as the leaf's do.
+        self.path = path or name
+        self.primitive = primitive
 
     def setup(self, **kwargs) -> None:
         self.backend = kwargs.get("backend", self.backend)

@@ -1,0 +1,72 @@
+"""`--emit tree`: the behaviour tree of a Plan as indented text.
+
+One line a node: `[-]` sequence, `[=]` parallel (a recipe's root composite
+says `(recipe)`, or `(recipe NAME)` when its step is named otherwise), `-^-`
+decorator (Retry, Timeout), `-->` primitive or abstract action, `...` wait.
+The nodes are those emit/bt.py builds from the same Plan.
+"""
+from __future__ import annotations
+
+from ..ir import Designator, local_name
+from ..plan import Block, RecipePlan, StepPlan
+
+
+def _designator_text(ds: tuple[Designator, ...]) -> str:
+    return ",".join(local_name(d.value) if d.kind in ("individual", "class") else d.value for d in ds)
+
+
+class _Lines:
+    def __init__(self):
+        self.lines: list[str] = []
+
+    def add(self, label: str, prefix: str, last: bool, top: bool) -> str:
+        """Write one node's line; returns the prefix of its children."""
+        self.lines.append(label if top else prefix + ("└── " if last else "├── ") + label)
+        return "" if top else prefix + ("    " if last else "│   ")
+
+    def recipe(self, plan: RecipePlan, name: str, prefix: str, last: bool, top: bool) -> None:
+        root = plan.root
+        label = ("[=] " if root.parallel else "[-] ") + name
+        label += "  (recipe)" if plan.name == name else f"  (recipe {plan.name})"
+        self.children(root, self.add(label, prefix, last, top))
+
+    def children(self, block: Block, prefix: str) -> None:
+        kids = block.tree_children()
+        for i, child in enumerate(kids):
+            self.block(child, prefix, i == len(kids) - 1)
+
+    def block(self, block: Block, prefix: str, last: bool) -> None:
+        if block.kind == "step":
+            self.step(block.step, prefix, last)  # type: ignore[arg-type]
+        elif block.kind == "wait":
+            self.add(f"... WaitFor {';'.join(block.waits)}", prefix, last, False)
+        else:
+            label = "[=] Parallel" if block.parallel else "[-] Sequence"
+            self.children(block, self.add(label, prefix, last, False))
+
+    def step(self, sp: StepPlan, prefix: str, last: bool) -> None:
+        prim = sp.grounding.primitive
+        if sp.recipe is None and prim is None:  # an abstract action gets no decorators
+            self.add(f"--> {sp.name}: ABSTRACT ({local_name(sp.step.iri)})", prefix, last, False)
+            return
+        if sp.attempts > 1:
+            prefix, last = self.add(f"-^- {sp.name}: Retry x{sp.attempts}", prefix, last, False), True
+        if sp.timeout is not None:
+            prefix, last = self.add(f"-^- {sp.name}: Timeout {sp.timeout:g} s", prefix, last, False), True
+        if sp.recipe is not None:
+            self.recipe(sp.recipe, sp.name, prefix, last, False)
+        else:
+            args = " ".join(f"{r}={_designator_text(ds)}" for r, ds in sorted(sp.designators.items()))
+            res = f" [{' '.join(sp.resources)}]" if sp.resources else ""
+            self.add(f"--> {sp.name}: {prim.name}{' ' + args if args else ''}{res}", prefix, last, False)
+
+def render_tree(plan: RecipePlan) -> str:
+    """The tree of a planned recipe as indented unicode text."""
+    out = _Lines()
+    out.recipe(plan, plan.name, "", True, True)
+    return "\n".join(out.lines) + "\n"
+
+
+def emit_tree(session) -> str:
+    """`--emit tree`."""
+    return render_tree(session.plan)

@@ -1,0 +1,294 @@
+"""Checked recipe IR -> Plan: what each step does, and in which order.
+
+`plan_recipe` grounds every step (a primitive from compiler/primitives.py, a
+sub-recipe, or neither: abstract), gives each primitive step its designators
+(its own, and what its enclosing recipes act on) and its robot resources,
+serialises unordered steps that need the same resource (in the recipe's
+canonical linear extension, so no cycle can appear), and decomposes the
+order (order.decompose): nested `seq` / `par` blocks where it is
+series-parallel, and where it is not (an N: a<c, b<c, b<d) a `sync` block of
+parallel chains whose `wait` blocks wait for named steps (PlanSys2's
+WaitAction idea), so nothing adds an order the recipe does not state.
+
+The Plan is the one thing every tree emitter reads: py_trees (emit/bt.py),
+BT.CPP XML (emit/btcpp_xml.py), CPL (emit/cpl.py), the tree picture
+(emit/tree_dot.py) and the tree text (emit/tree_text.py). The tree emitters
+share how a Plan maps onto a tree: `RecipePlan.root` and `Block.tree_children`.
+
+Diagnostics: W0401 abstract step, W0402 missing required designator, N0402
+table overrides an ontology hint, E0403 a recipe contains itself, W0403 two
+steps share a name, N0401 serialised steps, N0403 an order that is not
+series-parallel. An order that checks.py would reject (a recipe planned
+without the checks, e.g. through the API) is refused with the checks' own
+codes (E0211-E0214).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+from . import order as po
+from .checks import check_ordering
+from .diagnostics import Abort, Reporter
+from .ir import Designator, Recipe, Step, local_name
+from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, conflicts, resources_for
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """A grounded step: performed by `grounding.primitive`, expanded by
+    `recipe` (a sub-recipe), or neither (abstract).
+
+    `path` names it from the top recipe (`GraspBottle/CloseGripper`);
+    `designators` are what the primitive is given, by role local name;
+    `resources` what it occupies (a sub-recipe: all its steps'); `attempts`
+    above 1 asks for a retry, `timeout` (simulated seconds) for a timeout.
+    """
+
+    step: Step
+    path: str
+    grounding: Grounding
+    designators: Mapping[str, tuple[Designator, ...]]
+    resources: tuple[str, ...]
+    recipe: "RecipePlan | None" = None
+    attempts: int = 1
+    timeout: float | None = None
+
+    @property
+    def name(self) -> str:
+        return self.step.name
+
+
+@dataclass(frozen=True)
+class Block:
+    """A node of a recipe's order: `kind` is "step" (`step` set), "seq"
+    (children one after another), "par" (children unordered), "wait" (wait
+    until the steps named in `waits` have succeeded) or "sync" (children are
+    `seq` chains run in parallel, synchronised by their `wait`s; `orders` are
+    the covering pairs it realises, by step name)."""
+
+    kind: str
+    children: tuple["Block", ...] = ()
+    step: StepPlan | None = None
+    waits: tuple[str, ...] = ()
+    orders: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def parallel(self) -> bool:
+        """Does this block become a parallel composite in a tree?"""
+        return self.kind in ("par", "sync")
+
+    def tree_children(self) -> tuple["Block", ...]:
+        """The children of this block's composite in a tree: the chains of a
+        sync block inside a parallel one join it directly (one parallel
+        composite less, the same order)."""
+        if not self.parallel:
+            return self.children
+        out: list[Block] = []
+        for c in self.children:
+            out.extend(c.children if c.kind == "sync" else (c,))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class RecipePlan:
+    """A planned recipe: its grounded `steps` (in the recipe's step order),
+    its order as a `body` block, and `added`, the serialised pairs a user is
+    told about: (before, after, shared resources), by step name."""
+
+    recipe: Recipe
+    body: Block
+    steps: tuple[StepPlan, ...] = ()
+    added: tuple[tuple[str, str, str], ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.recipe.name
+
+    @property
+    def root(self) -> Block:
+        """The body as the root composite of the recipe's (sub)tree: a lone
+        step is a sequence of one."""
+        return Block("seq", (self.body,)) if self.body.kind == "step" else self.body
+
+
+def _role(d: Designator) -> str:
+    return local_name(d.role)
+
+
+def _group(params) -> dict[str, tuple[Designator, ...]]:
+    out: dict[str, list[Designator]] = {}
+    for d in params:
+        out.setdefault(_role(d), []).append(d)
+    return {r: tuple(sorted(ds, key=lambda d: (d.value, d.kind))) for r, ds in sorted(out.items())}
+
+
+# Literal parameters (or hints) that ask the compiler for decorators rather
+# than telling the primitive anything: `:timeout value 30.0`, `:attempts value 3`.
+DIRECTIVES = {"attempts": ("attempts", "maxAttempts"), "timeout": ("timeout",)}
+DIRECTIVE_ROLES = {n for names in DIRECTIVES.values() for n in names}
+
+
+def _hint_number(step: Step, names: tuple[str, ...]) -> float | None:
+    values = [v for p, v in step.hints if local_name(p) in names]
+    values += [d.value for d in step.parameters if d.kind == "literal" and local_name(d.role) in names]
+    for value in values:
+        try:
+            return float(value)
+        except ValueError:
+            continue
+    return None
+
+
+class _Planner:
+    def __init__(self, reporter: Reporter, registry: Registry):
+        self.reporter = reporter
+        self.registry = registry
+
+    def recipe(self, recipe: Recipe, prefix: str, inherited: dict, stack: tuple[str, ...]) -> RecipePlan:
+        if recipe.iri in stack:
+            chain = " -> ".join(local_name(i) for i in (*stack, recipe.iri))
+            self.reporter.error("E0403", f"recipe {recipe.name} contains itself ({chain}); it cannot be expanded",
+                                recipe.span)
+            raise Abort()
+        context = dict(inherited)
+        context.update(_group(recipe.parameters))
+        steps = tuple(self.step(s, prefix, context, (*stack, recipe.iri)) for s in recipe.steps)
+        body, added = self.order(recipe, steps)
+        return RecipePlan(recipe, body, steps, added)
+
+    def step(self, step: Step, prefix: str, context: dict, stack) -> StepPlan:
+        path = f"{prefix}/{step.name}" if prefix else step.name
+        own = _group(d for d in step.parameters if local_name(d.role) not in DIRECTIVE_ROLES)
+        attempts = _hint_number(step, DIRECTIVES["attempts"])
+        timeout = _hint_number(step, DIRECTIVES["timeout"])
+        if step.recipe is not None:
+            inner = dict(context)
+            inner.update(own)
+            sub = self.recipe(step.recipe, path, inner, stack)
+            res = sorted({r for s in sub.steps for r in s.resources})
+            return StepPlan(step, path, Grounding(None), own, tuple(res), sub, int(attempts or 1), timeout)
+        g = self.registry.ground(step)
+        if g.primitive is None:
+            chain = " <- ".join(local_name(c) for c in (step.iri, *step.ancestors))
+            self.reporter.warning(
+                "W0401", f"step {step.name} has no primitive and no sub-recipe; it compiles to an abstract action",
+                step.span, notes=(f"its classes: {chain}",
+                                  "add a rule to compiler.primitives (Registry.add_rule) or a "
+                                  "roboearth:providedByMotionPrimitive annotation; running this tree is an error"))
+            return StepPlan(step, path, g, own, ())
+        prim = g.primitive
+        if g.conflict is not None:
+            self.reporter.note(
+                "N0402", f"step {step.name}: the ontology says providedByMotionPrimitive \"{g.conflict}\", "
+                f"but {local_name(g.via or '')} is performed by {prim.name}; using {prim.name}", step.span)
+        designators = dict(own)
+        devices = {d.value for r in COMMON_ROLES for d in own.get(r, ())}
+        for role in prim.required:
+            # A leaf takes what its enclosing step or recipe says it acts on
+            # (the grasp of GraspBottle closes on the bottle of GraspBottle),
+            # but never the device it acts with (serve_drink.owl swaps them).
+            inherited = tuple(d for d in context.get(role, ()) if d.value not in devices)
+            if role not in designators and inherited:
+                designators[role] = inherited
+        designators = dict(sorted(designators.items()))
+        missing = [r for r in prim.required if r not in designators]
+        if missing:
+            self.reporter.warning(
+                "W0402", f"step {step.name} ({prim.name}) has no {' or '.join(missing)} designator", step.span,
+                notes=(f"{prim.name} needs {', '.join(prim.required)}; the backend will have to choose",))
+        return StepPlan(step, path, g, designators, resources_for(prim, step.parameters),
+                        attempts=int(attempts or prim.attempts),
+                        timeout=timeout if timeout is not None else prim.timeout)
+
+    def order(self, recipe: Recipe, steps: tuple[StepPlan, ...]) -> tuple[Block, tuple[tuple[str, str, str], ...]]:
+        n = len(steps)
+        index = {s.step.iri: i for i, s in enumerate(steps)}
+        seen: dict[str, str] = {}
+        for s in steps:
+            if s.name in seen:
+                self.reporter.warning("W0403", f"recipe {recipe.name} has two steps named {s.name} "
+                                      f"({seen[s.name]} and {s.step.iri}); the tree's names and WaitFor nodes "
+                                      "cannot tell them apart", s.step.span)
+            seen.setdefault(s.name, s.step.iri)
+        edges = {(index.get(o.before), index.get(o.after)) for o in recipe.orderings}
+        linear = None
+        if not any(a is None or b is None or a == b for a, b in edges):
+            linear = po.topological_order(n, edges)
+        if linear is None:
+            # Only a recipe that skipped checks.py gets here: refuse it as the checks would.
+            check_ordering(recipe, self.reporter)
+            raise Abort()
+        added = _serialise(steps, linear, edges)
+        final = edges | {(a, b) for a, b, _ in added}
+        shown = []
+        if added:
+            stated = po.closure(n, edges)
+            reduced = set(po.reduction(n, final))
+            shown = [(a, b, r) for a, b, r in added if not (stated[a] >> b) & 1 and (a, b) in reduced]
+        told = tuple((steps[a].name, steps[b].name, r) for a, b, r in shown)
+        if shown:
+            pairs = "; ".join(f"{x} before {y} ({r})" for x, y, r in told[:8])
+            more = f"; and {len(shown) - 8} more" if len(shown) > 8 else ""
+            self.reporter.note("N0401", f"unordered steps of {recipe.name} that need the same resource are "
+                               f"serialised: {pairs}{more}", recipe.span)
+        tree = po.decompose(n, final)
+        prime = _first_chains(tree)
+        if prime is not None:
+            members = set(prime.steps())
+            self.reporter.note("N0403", f"the order of recipe {recipe.name} is not series-parallel; "
+                               f"steps {', '.join(steps[v].name for v in linear if v in members)} run as parallel chains "
+                               "that wait for their predecessors (WaitFor)", recipe.span)
+        return _block(tree, steps), told
+
+
+def _serialise(steps: tuple[StepPlan, ...], linear: list[int], edges) -> list[tuple[int, int, str]]:
+    """Edges that put the users of each resource one after another, in the
+    recipe's canonical linear extension (so no cycle can appear). "arm"
+    (unsided) clashes with "arm:left" and "arm:right", which do not clash."""
+    by_kind: dict[str, dict[str, list[int]]] = {}
+    for pos, i in enumerate(linear):
+        for r in steps[i].resources:
+            kind, _, side = r.partition(":")
+            by_kind.setdefault(kind, {}).setdefault(side, []).append(pos)
+    out: dict[tuple[int, int], str] = {}
+    for kind, sides in sorted(by_kind.items()):
+        unsided = sides.get("", [])
+        groups = [sorted(set(unsided) | set(v)) for s, v in sorted(sides.items()) if s] or [unsided]
+        for group in groups:
+            for p, q in zip(group, group[1:]):
+                a, b = linear[p], linear[q]
+                if (a, b) not in edges and (a, b) not in out:
+                    out[(a, b)] = ", ".join(conflicts(steps[a].resources, steps[b].resources))
+    return [(a, b, r) for (a, b), r in sorted(out.items())]
+
+
+def _first_chains(tree: po.Decomposition) -> po.Decomposition | None:
+    """The first block that is not series-parallel, in tree order."""
+    if tree.kind == "chains":
+        return tree
+    return next((found for c in tree.children if (found := _first_chains(c)) is not None), None)
+
+
+_KINDS = {"series": "seq", "parallel": "par", "chains": "sync"}
+
+
+def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> Block:
+    if tree.kind == "step":
+        return Block("step", step=steps[tree.step])  # type: ignore[index]
+    if tree.kind == "chains":
+        chains = []
+        for chain in tree.children:
+            items: list[Block] = []
+            for s in chain.children:
+                if s.waits:
+                    items.append(Block("wait", waits=tuple(steps[u].name for u in s.waits)))
+                items.append(Block("step", step=steps[s.step]))  # type: ignore[index]
+            chains.append(Block("seq", tuple(items)))
+        return Block("sync", tuple(chains), orders=tuple((steps[a].name, steps[b].name) for a, b in tree.orders))
+    return Block(_KINDS[tree.kind], tuple(_block(c, steps) for c in tree.children))
+
+
+def plan_recipe(recipe: Recipe, reporter: Reporter, registry: Registry | None = None) -> RecipePlan:
+    """Ground and order a recipe and its sub-recipes. Raises Abort on errors."""
+    return _Planner(reporter, registry or DEFAULT).recipe(recipe, "", {}, ())

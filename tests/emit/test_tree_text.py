@@ -1,0 +1,63 @@
+"""`--emit tree` (compiler/emit/tree_text.py): the tree of a Plan as text."""
+from __future__ import annotations
+
+from recompile.compiler.emit.tree_text import render_tree
+from support import BUNDLED, T, bundled_output, check_golden, des, plan_, recipe, serve_a_drink, step
+
+
+def test_series_parallel_orders_nest_sequence_and_parallel():
+    # A ; (B || (C ; D)) ; E
+    r = recipe("R", [step(x) for x in "ABCDE"], [("A", "B"), ("A", "C"), ("C", "D"), ("B", "E"), ("D", "E")])
+    assert render_tree(plan_(r)[0]) == (
+        "[-] R  (recipe)\n"
+        "├── --> A: wait\n"
+        "├── [=] Parallel\n"
+        "│   ├── --> B: wait\n"
+        "│   └── [-] Sequence\n"
+        "│       ├── --> C: wait\n"
+        "│       └── --> D: wait\n"
+        "└── --> E: wait\n")
+
+
+def test_an_n_shaped_order_shows_its_chains_and_wait():
+    text = render_tree(plan_(recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")]))[0])
+    assert text == ("[=] N  (recipe)\n"
+                    "├── [-] Sequence\n"
+                    "│   ├── --> a: wait\n"
+                    "│   ├── ... WaitFor b\n"
+                    "│   └── --> c: wait\n"
+                    "└── [-] Sequence\n"
+                    "    ├── --> b: wait\n"
+                    "    └── --> d: wait\n")
+
+
+def test_decorators_and_abstract_actions_are_shown():
+    r = recipe("R", [step("Go", "move", [des("toLocation", "x"), des("timeout", "30", kind="literal")]),
+                     step("Try", "reach", [des("toLocation", "y"), des("attempts", "4", kind="literal")]),
+                     step("Look", "wait", hints=[(T + "attempts", "2")]), step("Bake", "bake")])
+    text = render_tree(plan_(r)[0])
+    assert "-^- Go: Timeout 30 s" in text and "-^- Try: Retry x4" in text and "-^- Look: Retry x2" in text
+    assert "--> Bake: ABSTRACT (Bake)" in text
+    assert "timeout=" not in text and "attempts=" not in text  # directives, not designators
+
+
+def test_a_sub_recipe_named_otherwise_than_its_step_says_so():
+    inner = recipe("Grasp", [step("A")])
+    text = render_tree(plan_(recipe("R", [step("First", "serve", recipe=inner)]))[0])
+    assert "└── [-] First  (recipe Grasp)\n" in text
+
+
+def test_text_is_deterministic_and_free_of_ids():
+    a = render_tree(plan_(serve_a_drink())[0])
+    b = render_tree(plan_(serve_a_drink())[0])
+    assert a == b and "0x" not in a and "uuid" not in a
+
+
+def test_golden_tree_text_of_serve_a_drink(cli):
+    check_golden("serve_a_drink.tree.txt", bundled_output(cli, "tree"))
+
+
+def test_compiling_without_emit_prints_the_tree_and_diagnostics_only(cli):
+    res = cli(str(BUNDLED))
+    assert res.status == 0
+    assert res.out == bundled_output(cli, "tree")
