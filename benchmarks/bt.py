@@ -18,7 +18,6 @@ import gc
 import random
 import sys
 import time
-from pathlib import Path
 
 
 import py_trees  # noqa: E402

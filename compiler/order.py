@@ -104,14 +104,17 @@ def reduction(n: int, edges: Iterable[Edge]) -> list[Edge]:
     """The covering pairs of an acyclic order: a stated pair (a, b) is kept
     unless b also follows some other successor of a. Sorted."""
     edges = list(edges)
-    succ = successors(n, edges)
-    reach = closure(n, edges)
+    return _covering(successors(n, edges), closure(n, edges))
+
+
+def _covering(succ: Sequence[Sequence[int]], reach: list[int]) -> list[Edge]:
+    """The covering pairs among the stated ones, given the closure `reach`."""
     out: list[Edge] = []
-    for a in range(n):
+    for a, after in enumerate(succ):
         covered = 0
-        for b in succ[a]:
+        for b in after:
             covered |= reach[b]
-        out.extend((a, b) for b in succ[a] if b != a and not (covered >> b) & 1)
+        out.extend((a, b) for b in after if b != a and not (covered >> b) & 1)
     return out
 
 
@@ -369,7 +372,7 @@ class _Decomposer:
         for p, i in enumerate(linear):
             self.pos[i] = p
         self.covering: list[list[int]] = [[] for _ in range(n)]  # immediate predecessors
-        for a, b in reduction(n, edges):
+        for a, b in _covering(successors(n, edges), self.up):
             self.covering[b].append(a)
 
     def first(self, mask: int) -> int:

@@ -1,7 +1,8 @@
-"""The leaf<->backend contract, as the runtime's backends implement it.
+"""The leaf<->backend contract under its old name.
 
-It is declared on the compiler side (compiler/backend.py), where the
-compiled leaves call it; this module names it for the runtime.
+It is declared on the compiler side (compiler/backend.py), where the compiled
+leaves call it, and the runtime's backends import it from there; this module
+only keeps `recompile.runtime.backend` imports working.
 """
 from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, Activity, Backend, PrimitiveRequest
 

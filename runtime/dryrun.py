@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 
 
 @dataclass

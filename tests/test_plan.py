@@ -27,12 +27,6 @@ def leaves_of(plan):
     return out
 
 
-def blocks(block):
-    yield block
-    for c in block.children:
-        yield from blocks(c)
-
-
 # --- grounding ------------------------------------------------------------------
 
 

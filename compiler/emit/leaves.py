@@ -1,7 +1,8 @@
 """The py_trees behaviours a compiled recipe is made of (emit/bt.py builds
 them from the Plan; the runtime binds a backend to them and ticks them).
 
-- `PrimitiveAction`: one step performed by a primitive. It never blocks: it
+- `PrimitiveAction`: one step performed by a primitive, as compiler/primitives.py
+  declares it. It never blocks: it
   asks the backend to start the primitive in `initialise()`, polls the
   activity in `update()` and stops it in `terminate()` when interrupted.
   Its designators reach it through a blackboard client with declared keys
@@ -42,7 +43,8 @@ def _key_part(name: str) -> str:
 
 
 class PrimitiveAction(py_trees.behaviour.Behaviour):
-    """Perform one step with a primitive.
+    """Perform one step with a primitive (its declaration: `primitive`; the
+    backend is asked for it by name).
 
     RUNNING while the backend's activity runs; SUCCESS when it succeeded;
     FAILURE when it failed, could not be started, or raised (the exception's

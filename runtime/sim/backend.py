@@ -1,4 +1,4 @@
-"""`SimBackend`: the primitives performed in PyBullet (runtime/backend.py's Backend).
+"""`SimBackend`: the primitives performed in PyBullet (compiler/backend.py's Backend).
 
 One backend is one PyBullet client (DIRECT unless --gui) holding the world
 built from a semantic map (world.py) and the robot (robot.py, the URDF of
@@ -27,7 +27,7 @@ import numpy as np
 
 from recompile.compiler.diagnostics import Abort, Reporter, Span
 from recompile.compiler.ir import local_name
-from recompile.runtime.backend import FAILURE, RUNNING, PrimitiveRequest
+from recompile.compiler.backend import FAILURE, RUNNING, PrimitiveRequest
 
 from .grounding import Grounder
 from .world import build_world
@@ -52,6 +52,9 @@ class Refused:
 
 
 def _registry():
+    """The simulation's implementation of each primitive it performs, keyed by
+    the names compiler/primitives.py declares (what `PrimitiveRequest.name`
+    carries); a declared primitive missing here is refused at run time."""
     from .primitives.base import MoveBase
     from .primitives.door import CloseDoor, OpenDoor
     from .primitives.gripper import Grasp, OpenGripper, Release

@@ -1,9 +1,6 @@
-"""The py_trees emitter (compiler/emit/bt.py): the behaviours a Plan becomes,
-and how they run on the dry-run backend.
-
-Also the IR-building helpers the other behaviour-tree tests import live in
-tests/support.py.
-"""
+"""The py_trees emitter (compiler/emit/bt.py) and its leaves
+(compiler/emit/leaves.py): the behaviours a Plan becomes, and how they run on
+the dry-run backend. The IR-building helpers are in tests/support.py."""
 from __future__ import annotations
 
 import io

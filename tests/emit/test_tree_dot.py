@@ -4,11 +4,51 @@ from __future__ import annotations
 import shutil
 import subprocess
 
+import py_trees
 import pytest
+from hypothesis import given, settings
 
-from recompile.compiler.emit.dot import digraph, recipe_cluster
+from recompile.compiler.emit import leaves
+from recompile.compiler.emit.bt import tree_of
+from recompile.compiler.emit.dot import digraph, quote, recipe_cluster
 from recompile.compiler.emit.tree_dot import tree_cluster, tree_dot, tree_dot_lines
-from support import plan_, recipe, serve_a_drink, step
+from support import partial_orders, plan_, recipe, serve_a_drink, step
+
+
+def behaviours_dot(root, prefix: str = "bt") -> list[str]:
+    """The same statements, made from the py_trees behaviours emit/bt.py
+    builds (every sub-recipe here is named as its step is)."""
+    nodes: list[str] = []
+    edges: list[str] = []
+
+    def style(node):
+        if isinstance(node, leaves.PrimitiveAction):
+            args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
+                             for r, ds in node.defaults.items())
+            label = f"{node.name}\n{node.primitive}" + (f"\n{args}" if args else "")
+            return label, 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
+        if isinstance(node, leaves.AbstractAction):
+            return f"{node.name}\n(abstract)", 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
+        if isinstance(node, leaves.WaitFor):
+            return f"WaitFor\n{';'.join(node.steps)}", 'shape=note, style=filled, fillcolor="#fff4d0"'
+        if isinstance(node, leaves.SimTimeout):
+            return f"Timeout {node.seconds:g} s", "shape=ellipse"
+        if isinstance(node, py_trees.decorators.Retry):
+            return f"Retry x{node.num_failures}", "shape=ellipse"
+        if isinstance(node, py_trees.composites.Parallel):
+            return f"=> {node.name}", 'shape=parallelogram, style=filled, fillcolor="#ffd9b3"'
+        return f"-> {node.name}", 'shape=box, style=filled, fillcolor="#d9e5ff"'
+
+    def visit(node) -> str:
+        ident = f"{prefix}{len(nodes)}"
+        label, shape = style(node)
+        nodes.append(f"{ident} [label={quote(label)}, {shape}{', ordering=out' if node.children else ''}];")
+        for child in node.children:
+            edges.append(f"{ident} -> {visit(child)};")
+        return ident
+
+    visit(root)
+    return nodes + edges
 
 
 def n_plan():
@@ -21,6 +61,24 @@ def test_tree_dot_is_a_cluster_body_with_deterministic_ids():
     assert any("WaitFor\\nb" in line for line in lines)
     assert "t0 -> t1;" in lines
     assert tree_dot(n_plan()) == tree_dot(n_plan())
+
+
+def test_the_picture_shows_the_nodes_the_py_trees_emitter_builds_for_the_same_plan():
+    plan, _ = plan_(serve_a_drink())
+    assert tree_dot_lines(plan) == behaviours_dot(tree_of(plan).root)
+
+
+@settings(max_examples=60)
+@given(partial_orders(resources=True))
+def test_on_random_orders_the_picture_and_the_py_trees_tree_agree(example):
+    plan, _ = plan_(example[0])
+    assert tree_dot_lines(plan) == behaviours_dot(tree_of(plan).root)
+
+
+def test_a_sub_recipe_named_otherwise_than_its_step_says_so():
+    inner = recipe("Grasp", [step("A")])
+    lines = tree_dot_lines(plan_(recipe("R", [step("First", "serve", recipe=inner)]))[0])
+    assert lines[1].startswith('bt1 [label="-> First\\n(recipe Grasp)"')
 
 
 def test_the_tree_drawn_beside_the_recipe_is_valid_graphviz():

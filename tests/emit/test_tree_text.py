@@ -1,8 +1,47 @@
 """`--emit tree` (compiler/emit/tree_text.py): the tree of a Plan as text."""
 from __future__ import annotations
 
+import py_trees
+from hypothesis import given, settings
+
+from recompile.compiler.emit import leaves
+from recompile.compiler.emit.bt import tree_of
 from recompile.compiler.emit.tree_text import render_tree
-from support import BUNDLED, T, bundled_output, check_golden, des, plan_, recipe, serve_a_drink, step
+from support import BUNDLED, T, bundled_output, check_golden, des, partial_orders, plan_, recipe, serve_a_drink, step
+
+
+def behaviours_text(root) -> str:
+    """The same text, made from the py_trees behaviours emit/bt.py builds
+    (recipe roots are the composites named after a step, not "Sequence" or
+    "Parallel"; here every sub-recipe is named as its step is)."""
+    lines: list[str] = []
+
+    def label(node, top):
+        if isinstance(node, leaves.PrimitiveAction):
+            args = " ".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
+                            for r, ds in node.defaults.items())
+            res = f" [{' '.join(node.resources)}]" if node.resources else ""
+            return f"--> {node.name}: {node.primitive}{' ' + args if args else ''}{res}"
+        if isinstance(node, leaves.AbstractAction):
+            return f"--> {node.name}: ABSTRACT ({node.action_class.rsplit('#', 1)[-1]})"
+        if isinstance(node, leaves.WaitFor):
+            return f"... WaitFor {';'.join(node.steps)}"
+        if isinstance(node, leaves.SimTimeout):
+            return f"-^- {node.name}: Timeout {node.seconds:g} s"
+        if isinstance(node, py_trees.decorators.Retry):
+            return f"-^- {node.name}: Retry x{node.num_failures}"
+        kind = "[=] " if isinstance(node, py_trees.composites.Parallel) else "[-] "
+        recipe_root = top or node.name not in ("Sequence", "Parallel")
+        return kind + node.name + ("  (recipe)" if recipe_root else "")
+
+    def walk(node, prefix, last, top):
+        lines.append(label(node, top) if top else prefix + ("└── " if last else "├── ") + label(node, top))
+        inner = "" if top else prefix + ("    " if last else "│   ")
+        for i, child in enumerate(node.children):
+            walk(child, inner, i == len(node.children) - 1, False)
+
+    walk(root, "", True, True)
+    return "\n".join(lines) + "\n"
 
 
 def test_series_parallel_orders_nest_sequence_and_parallel():
@@ -45,6 +84,18 @@ def test_a_sub_recipe_named_otherwise_than_its_step_says_so():
     inner = recipe("Grasp", [step("A")])
     text = render_tree(plan_(recipe("R", [step("First", "serve", recipe=inner)]))[0])
     assert "└── [-] First  (recipe Grasp)\n" in text
+
+
+def test_the_text_shows_the_nodes_the_py_trees_emitter_builds_for_the_same_plan():
+    plan, _ = plan_(serve_a_drink())
+    assert render_tree(plan) == behaviours_text(tree_of(plan).root)
+
+
+@settings(max_examples=60)
+@given(partial_orders(resources=True))
+def test_on_random_orders_the_text_and_the_py_trees_tree_agree(example):
+    plan, _ = plan_(example[0])
+    assert render_tree(plan) == behaviours_text(tree_of(plan).root)
 
 
 def test_text_is_deterministic_and_free_of_ids():

@@ -22,7 +22,7 @@ import time as _time
 
 import numpy as np
 
-from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS
+from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS
 from recompile.runtime.motion.ik import as_rotation, rotation_angle
 from recompile.runtime.motion.trajectory import TrajectoryError, plan
 
