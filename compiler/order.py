@@ -11,7 +11,7 @@ What later stages need from an order, and why it lives here:
   drawing and the behaviour tree want only the covering pairs;
 - `cycles`: an ordering with a cycle cannot run; one shortest cycle per
   strongly connected component is the witness users can fix;
-- `decompose`: the nesting of an order into series and parallel blocks,
+- `Poset` / `decompose`: the nesting of an order into series and parallel blocks,
   with "chains" (parallel chains that wait for each other) where a block is
   neither; the plan (compiler/plan.py) maps it onto Sequence/Parallel nodes
   and WaitFor synchronisation. An order is series-parallel (`series_parallel`)
@@ -65,14 +65,9 @@ def closure(n: int, edges: Iterable[Edge]) -> list[int]:
     edges = list(edges)
     succ = successors(n, edges)
     order = topological_order(n, edges)
-    reach = [0] * n
     if order is not None:
-        for a in reversed(order):
-            r = 0
-            for b in succ[a]:
-                r |= reach[b] | (1 << b)
-            reach[a] = r
-        return reach
+        return _sweep(succ, order)
+    reach = [0] * n
     # Cyclic: collapse strongly connected components, then the same sweep.
     comp, members = _scc(n, succ)
     k = len(members)
@@ -97,6 +92,17 @@ def closure(n: int, edges: Iterable[Edge]) -> list[int]:
         creach[c] = r
     for a in range(n):
         reach[a] = creach[comp[a]]
+    return reach
+
+
+def _sweep(succ: Sequence[Sequence[int]], order: Sequence[int]) -> list[int]:
+    """The closure of an acyclic graph, given a topological `order` of it."""
+    reach = [0] * len(succ)
+    for a in reversed(order):
+        r = 0
+        for b in succ[a]:
+            r |= reach[b] | (1 << b)
+        reach[a] = r
     return reach
 
 
@@ -342,18 +348,43 @@ def components(nodes: int, adjacent) -> list[int]:
     return comps
 
 
+@dataclass(frozen=True)
+class Poset:
+    """An acyclic order on steps 0..n-1, analysed once: `linear` its canonical
+    linear extension (`topological_order`), `up[i]` / `down[i]` the bitsets
+    of the steps strictly after / before step i, `covering` its covering
+    pairs (sorted)."""
+
+    n: int
+    linear: tuple[int, ...]
+    up: tuple[int, ...]
+    down: tuple[int, ...]
+    covering: tuple[Edge, ...]
+
+    @classmethod
+    def of(cls, n: int, edges: Iterable[Edge]) -> "Poset":
+        """Raises ValueError on a cycle."""
+        edges = list(edges)
+        linear = topological_order(n, edges)
+        if linear is None:
+            raise ValueError("order has a cycle")
+        succ = successors(n, edges)
+        up = _sweep(succ, linear)
+        down = _sweep(successors(n, [(b, a) for a, b in edges]), linear[::-1])  # the reversed order's closure
+        return cls(n, tuple(linear), tuple(up), tuple(down), tuple(_covering(succ, up)))
+
+    def decompose(self) -> Decomposition:
+        """Parallel where the comparability graph falls apart, series where
+        the incomparability graph does, chains where neither does (see
+        `Decomposition`). An empty order is an empty series."""
+        if self.n == 0:
+            return Decomposition("series")
+        return _Decomposer(self).block((1 << self.n) - 1)
+
+
 def decompose(n: int, edges: Iterable[Edge]) -> Decomposition:
-    """The decomposition of an acyclic order (see `Decomposition`): parallel
-    where the comparability graph falls apart, series where the
-    incomparability graph does, chains where neither does. An empty order is
-    an empty series. Raises ValueError on a cycle."""
-    edges = list(edges)
-    linear = topological_order(n, edges)
-    if linear is None:
-        raise ValueError("order has a cycle")
-    if n == 0:
-        return Decomposition("series")
-    return _Decomposer(n, edges, linear).block((1 << n) - 1)
+    """`Poset.of(n, edges).decompose()`. Raises ValueError on a cycle."""
+    return Poset.of(n, edges).decompose()
 
 
 def series_parallel(n: int, edges: Iterable[Edge]) -> Decomposition | None:
@@ -364,15 +395,14 @@ def series_parallel(n: int, edges: Iterable[Edge]) -> Decomposition | None:
 
 
 class _Decomposer:
-    def __init__(self, n: int, edges: list[Edge], linear: list[int]):
-        self.up = closure(n, edges)  # strictly after
-        self.down = closure(n, [(b, a) for a, b in edges])  # strictly before
-        self.comparable = [self.up[i] | self.down[i] for i in range(n)]
-        self.pos = [0] * n
-        for p, i in enumerate(linear):
+    def __init__(self, order: Poset):
+        self.up, self.down = order.up, order.down
+        self.comparable = [u | d for u, d in zip(order.up, order.down)]
+        self.pos = [0] * order.n
+        for p, i in enumerate(order.linear):
             self.pos[i] = p
-        self.covering: list[list[int]] = [[] for _ in range(n)]  # immediate predecessors
-        for a, b in _covering(successors(n, edges), self.up):
+        self.covering: list[list[int]] = [[] for _ in range(order.n)]  # immediate predecessors
+        for a, b in order.covering:
             self.covering[b].append(a)
 
     def first(self, mask: int) -> int:

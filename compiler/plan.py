@@ -5,7 +5,7 @@ sub-recipe, or neither: abstract), gives each primitive step its designators
 (its own, and what its enclosing recipes act on) and its robot resources,
 serialises unordered steps that need the same resource (in the recipe's
 canonical linear extension, so no cycle can appear), and decomposes the
-order (order.decompose): nested `seq` / `par` blocks where it is
+order (order.Poset.decompose): nested `seq` / `par` blocks where it is
 series-parallel, and where it is not (an N: a<c, b<c, b<d) a `sync` block of
 parallel chains whose `wait` blocks wait for named steps (PlanSys2's
 WaitAction idea), so nothing adds an order the recipe does not state.
@@ -220,11 +220,11 @@ class _Planner:
             check_ordering(recipe, self.reporter)
             raise Abort()
         added = _serialise(steps, linear, edges)
-        final = edges | {(a, b) for a, b, _ in added}
+        final = po.Poset.of(n, edges | {(a, b) for a, b, _ in added})
         shown = []
         if added:
             stated = po.closure(n, edges)
-            reduced = set(po.reduction(n, final))
+            reduced = set(final.covering)
             shown = [(a, b, r) for a, b, r in added if not (stated[a] >> b) & 1 and (a, b) in reduced]
         told = tuple((steps[a].name, steps[b].name, r) for a, b, r in shown)
         if shown:
@@ -232,13 +232,13 @@ class _Planner:
             more = f"; and {len(shown) - 8} more" if len(shown) > 8 else ""
             self.reporter.note("N0401", f"unordered steps of {recipe.name} that need the same resource are "
                                f"serialised: {pairs}{more}", recipe.span)
-        tree = po.decompose(n, final)
+        tree = final.decompose()
         prime = _first_chains(tree)
         if prime is not None:
             members = set(prime.steps())
-            self.reporter.note("N0403", f"the order of recipe {recipe.name} is not series-parallel; "
-                               f"steps {', '.join(steps[v].name for v in linear if v in members)} run as parallel chains "
-                               "that wait for their predecessors (WaitFor)", recipe.span)
+            names = ", ".join(steps[v].name for v in linear if v in members)
+            self.reporter.note("N0403", f"the order of recipe {recipe.name} is not series-parallel; steps {names} "
+                               "run as parallel chains that wait for their predecessors (WaitFor)", recipe.span)
         return _block(tree, steps), told
 
 

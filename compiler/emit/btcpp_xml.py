@@ -96,7 +96,9 @@ class _Writer:
         timed = inner
         if sp.timeout is not None:
             msec = str(round(float(sp.timeout) * 1000))
-            timed = lambda d, o: self.element("Timeout", [("name", sp.name), ("msec", msec)], d, o, [inner])  # noqa: E731
+
+            def timed(d: int, o: list[str]) -> None:
+                self.element("Timeout", [("name", sp.name), ("msec", msec)], d, o, [inner])
         if sp.attempts > 1:
             self.element("RetryUntilSuccessful", [("name", sp.name), ("num_attempts", str(sp.attempts))],
                          depth, out, [timed])
