@@ -58,6 +58,10 @@ def test_closure_and_reduction_agree_with_naive(dag):
     topo = order.topological_order(n, edges)
     pos = {v: i for i, v in enumerate(topo)}
     assert all(pos[a] < pos[b] for a, b in edges)
+    poset = order.Poset.of(n, edges)  # the same, analysed once
+    assert list(poset.linear) == topo and list(poset.up) == reach
+    assert as_pairs(poset.down) == {(b, a) for a, b in naive_closure(n, edges)}
+    assert list(poset.covering) == red
 
 
 @settings(max_examples=150)
