@@ -22,7 +22,7 @@ import pytest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import Designator
-from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 from recompile.runtime.motion.ik import as_rotation
 from recompile.runtime.motion.placement import box_distance, horizontal_reach
 from recompile.runtime.sim.backend import SimBackend
