@@ -30,15 +30,13 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
 
 
 def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    from rdflib import URIRef
-
     from .extract.graph import defined_here, view_of
 
     view = view_of(ontology) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
     # Required parameters are checked for the recipes the input defines;
     # recipes pulled in from imported libraries are taken as they are.
-    own = defined_here(ontology) if ontology is not None else set()
+    own = {str(node) for node in defined_here(ontology)} if ontology is not None else set()
     unknown_reported: set[str] = set()
     seen: set[str] = set()
     for r in recipe.walk():
@@ -46,7 +44,7 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
             continue
         seen.add(r.iri)
         check_ordering(r, reporter, view, fallback)
-        if view is not None and URIRef(r.iri) in own:
+        if view is not None and r.iri in own:
             check_parameters(r, view, reporter, unknown_reported, fallback)
 
 

@@ -1,8 +1,127 @@
-"""recompile: RoboEarth OWL action recipes to behaviour trees.
+"""recompile: RoboEarth OWL action recipes to behaviour trees, as a library.
 
-The pipeline, one module (or package) a phase:
+    import recompile
+
+    recipe = recompile.load_recipe("recipes/serve_a_drink.owl")   # the checked recipe IR
+    xml = recompile.emit("recipes/serve_a_drink.owl", "xml")        # what `--emit xml` prints
+    recompile.match("recipes/serve_a_drink.owl", "robot.owl")       # raises CompileError if infeasible
+    status = recompile.run("recipes/serve_a_drink.owl", dry_run=True)
+
+Every function takes a file path and keyword options (the fields of
+`Options`: `search_path`, `recipe`, `robot`, `world`, ...), or a `Session`
+built by the caller, who then reads its warnings and notes from
+`session.reporter`. Each returns a value or raises `CompileError`, which
+carries the diagnostics, when the input is bad. Nothing here touches
+process-wide state (colour, exit codes, warnings filters, logging: those
+belong to the command line, cli.py, which is built on these functions), so
+several sessions can run in one process, or in threads at once. See
+docs/api.md.
+
+The pipeline, one module (or package) a phase, under recompile.compiler:
 frontend/ (files -> one rdflib graph) -> extract (graph -> recipe IR) ->
 checks (ordering, parameters) -> srdl (requirements vs. self-model) ->
-emit/ (behaviour trees, BT.CPP XML, CPL, pictures, RDF).  runtime/ runs trees.
+emit/ (behaviour trees, BT.CPP XML, CPL, pictures, RDF); recompile.runtime
+runs trees.
 """
+from __future__ import annotations
+
+import os
+from contextlib import contextmanager
+
+from .compiler.diagnostics import Abort, Diagnostic, render
+from .session import Options, Session
+
 __version__ = "0.1.0"
+
+
+class CompileError(Exception):
+    """Bad input: `diagnostics` holds everything reported (errors, and the
+    warnings and notes before them); str() is the errors, rendered."""
+
+    def __init__(self, diagnostics):
+        self.diagnostics: tuple[Diagnostic, ...] = tuple(diagnostics)
+        super().__init__("".join(render(d) for d in self.diagnostics if d.severity == "error").rstrip())
+
+
+def _session(source: str | os.PathLike | Session, **options) -> Session:
+    """`source` if it is a Session (then no options), else a new Session of
+    the file `source` with `options` (the fields of `Options`)."""
+    if isinstance(source, Session):
+        if options:
+            raise TypeError(f"options go into the Session: {', '.join(sorted(options))}")
+        return source
+    if "search_path" in options:
+        options["search_path"] = [str(d) for d in options["search_path"]]
+    return Session(Options(path=os.fspath(source), **options))
+
+
+@contextmanager
+def _stage(session: Session):
+    """Turn a stage's `Abort` (and input nested too deeply to process) into CompileError."""
+    try:
+        yield
+    except Abort:
+        raise CompileError(session.reporter.diagnostics) from None
+    except RecursionError:
+        session.reporter.error("E0009", "input nests too deeply to process")
+        raise CompileError(session.reporter.diagnostics) from None
+
+
+def load_recipe(source, **options):
+    """The checked recipe IR (recompile.compiler.ir.Recipe) of a recipe file;
+    `recipe=NAME` picks one when the file has several."""
+    s = _session(source, **options)
+    with _stage(s):
+        return s.recipe
+
+
+def plan(source, **options):
+    """The recipe's Plan: steps grounded to primitives, resources, order decomposed."""
+    s = _session(source, **options)
+    with _stage(s):
+        return s.plan
+
+
+def tree(source, **options):
+    """The recipe's py_trees behaviour tree (py_trees.trees.BehaviourTree)."""
+    s = _session(source, **options)
+    with _stage(s):
+        return s.tree
+
+
+def emit(source, fmt: str = "tree", **options) -> str | bytes:
+    """What `recompile FILE --emit FMT` prints (a format of
+    recompile.compiler.emit.EMITTERS): str, or bytes for pictures."""
+    from .compiler.emit import emit as emit_format
+
+    s = _session(source, **options)
+    with _stage(s):
+        return emit_format(s, fmt)
+
+
+def match(source, robot=None, **options):
+    """Match a recipe against a robot self-model (SRDL, or a URDF described
+    in its world): the Match when the robot can perform the recipe; raises
+    CompileError whose diagnostics explain each gap when it cannot."""
+    s = _session(source, **options) if robot is None else _session(source, robot=os.fspath(robot), **options)
+    if s.options.robot is None:
+        raise TypeError("match needs a robot")
+    with _stage(s):
+        return s.feasibility
+
+
+def run(source, out=None, **options) -> int:
+    """Run the recipe (on the dry-run backend with `dry_run=True`, else in
+    PyBullet, in `world`, with `robot`); progress lines and the summary go to
+    `out` (default: standard output). Returns 0 when the recipe ran to
+    success, 1 when it failed or was refused (abstract steps, an infeasible
+    recipe, no backend: the session's diagnostics say why); raises
+    CompileError when the inputs cannot be read."""
+    from .runner import run_session
+
+    s = _session(source, **options)
+    with _stage(s):
+        return run_session(s, out)
+
+
+__all__ = ["CompileError", "Options", "Session", "emit", "load_recipe", "match", "plan", "run", "tree"]

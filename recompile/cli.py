@@ -1,4 +1,8 @@
-"""`recompile FILE [options]`: argument parsing and exit codes, nothing else.
+"""`recompile FILE [options]`: argument parsing and exit codes, on the public API.
+
+The compilation itself is recompile's public API (recompile/__init__.py);
+this module adds what belongs to a process: parsing argv, colour on a
+terminal, writing the output, the exit status.
 
 Exit status: 0 success, 1 bad input / infeasible recipe / failed run, 2 usage.
 Output is written only when the whole compilation succeeded, and `-o FILE`
@@ -11,9 +15,10 @@ import os
 import sys
 import tempfile
 
-from .compiler.diagnostics import Abort, Reporter
+from . import CompileError, emit, match, run
+from .compiler.diagnostics import Reporter
+from .compiler.emit import EMITTERS
 from .session import Options, Session
-from .compiler.emit import EMITTERS, emit
 
 
 # Formats that print a file or a robot as it is: nothing to match.
@@ -75,12 +80,10 @@ def main(argv: list[str] | None = None) -> int:
     status = 0
     try:
         if options.robot and not options.run and options.emit not in NO_MATCH:
-            session.feasibility  # a recipe this robot cannot perform is an error before anything is emitted
+            match(session)  # a recipe this robot cannot perform is an error before anything is emitted
         data = emit(session, options.emit) if options.emit != "none" else None
         if options.run:
-            from recompile.runtime.run import run_session
-
-            status = run_session(session)
+            status = run(session)
         if data is not None:
             if options.output:
                 _write(options.output, data)
@@ -88,13 +91,10 @@ def main(argv: list[str] | None = None) -> int:
                 sys.stdout.buffer.write(data)
             else:
                 sys.stdout.write(data)
-    except Abort:
+    except CompileError:
         status = 1
     except KeyboardInterrupt:
         status = 130
-    except RecursionError:
-        reporter.error("E0009", "input nests too deeply to process")
-        status = 1
     except Exception as exc:  # a bug of ours: say so in one line, never a traceback
         reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
         status = 1

@@ -84,9 +84,9 @@ class Session:
             # perceives the world it would run in (--world, or the bundled one) by ground truth.
             from .compiler.srdl import selfmodel_for_sim
 
-            classes, world_map = self.world_objects
+            world = self.world
             try:
-                return selfmodel_for_sim(self.options.robot, classes, world_map)
+                return selfmodel_for_sim(self.options.robot, world.object_classes(), world.iri)
             except (ValueError, OSError) as exc:
                 from .compiler.diagnostics import Abort, Span
 
@@ -118,16 +118,14 @@ class Session:
         return match
 
     @cached_property
-    def world_objects(self) -> tuple[tuple[str, ...], str | None]:
-        """The classes of the objects in the world a run would use (--world, or the
-        bundled hospital room), and that map's IRI."""
-        from recompile.runtime.sim.semantic_map import read_map
+    def world(self):
+        """The world a run would use (--world, or the bundled hospital room),
+        read into a world description (compiler/world.py)."""
         from recompile.runtime.worlds import DEFAULT_WORLD
 
         from .compiler.frontend import load
+        from .compiler.semantic_map import read_map
 
         world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
         self.reporter.check()
-        semantic_map = read_map(world, self.reporter)
-        classes = sorted({t for obj in semantic_map.objects for t in obj.types})
-        return tuple(classes), semantic_map.iri
+        return read_map(world, self.reporter)

@@ -1,4 +1,4 @@
-"""`recompile FILE --run [--dry-run]`: tick the compiled tree to the end.
+"""The tick loop of `recompile FILE --run [--dry-run]`: tick a compiled tree to the end.
 
 One progress line per step start and end, on standard output:
 
@@ -10,7 +10,8 @@ then a summary, `success: ServeADrink in 43.2 s simulated, 2.1 s wall
 (real-time factor 20.6)` or `failure: step PATH (primitive): reason`, and
 the exit status (0 success, 1 failure). A tree with abstract actions is
 refused before the first tick. The loop calls `backend.advance()` after every
-tree tick; it gives up after `MAX_SECONDS` of simulated time.
+tree tick; it gives up after `MAX_SECONDS` of simulated time. The driver
+that compiles, matches and picks the backend is recompile/runner.py.
 """
 from __future__ import annotations
 
@@ -92,60 +93,3 @@ def run_tree(tree, backend, reporter: Reporter, out=None, max_seconds: float = M
             failure = f"failure: {name} failed"
     out.write(failure + "\n")
     return 1
-
-
-def make_backend(session):
-    """The dry-run backend with --dry-run, else the PyBullet simulation."""
-    if session.options.dry_run:
-        from .dryrun import DryRunBackend
-
-        return DryRunBackend()
-    from .sim import make_backend as make_sim
-
-    return make_sim(session)
-
-
-def run_session(session) -> int:
-    """Called by the CLI for --run: compile, refuse abstract steps, run."""
-    tree = session.tree
-    if refuse_abstract(tree.root, session.reporter):
-        return 1
-    try:
-        backend = make_backend(session)
-    except ImportError as exc:
-        session.reporter.error("E0406", f"the simulation backend is not available: {exc}",
-                               notes=("use --dry-run to run without physics",))
-        return 1
-    try:
-        if not _feasible(session, backend):
-            return 1
-        return run_tree(tree, backend, session.reporter)
-    finally:
-        close = getattr(backend, "close", None)
-        if close is not None:
-            close()
-
-
-def _feasible(session, backend) -> bool:
-    """Match the recipe against the robot before the first tick.
-
-    An SRDL `--robot` is matched as it is. Otherwise the robot that runs is
-    the simulated one (the bundled URDF or `--robot X.urdf`): it perceives its
-    world through ground truth, so its self-model offers a recognition model
-    for every class of object in the world and the world's own map (see
-    compiler/srdl and runtime/robots/selfmodel.py). The dry run matches
-    nothing unless `--robot` names a self-model.
-    """
-    from recompile.session import is_urdf
-    from recompile.compiler.srdl import check_feasibility, selfmodel_for_sim
-
-    robot_file = session.options.robot
-    if robot_file is not None and not is_urdf(robot_file):
-        session.feasibility
-        return not session.reporter.has_errors
-    if session.options.dry_run:
-        return True
-    world_map = getattr(getattr(backend.world, "map", None), "iri", None)
-    robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map)
-    match = check_feasibility(session, robot=robot)
-    return bool(match.feasible) and not session.reporter.has_errors

@@ -4,6 +4,7 @@ The pipeline of this package, one module per phase:
 - `sources.py`     which ontologies the capability knowledge is read from
 - `knowledge.py`   graph -> Knowledge (class hierarchy, dependsOn restrictions)
 - `selfmodel.py`   graph -> SelfModel (the robot and its components)
+- `urdf.py`        URDF -> SRDL self-model (the simulated robot's, with its world)
 - `requirements.py` recipe IR -> requirement tree (what each step needs)
 - `match.py`       requirements x self-model x knowledge -> Match (pure)
 - `feasibility.py` Match -> diagnostics; `check_feasibility(session)`
@@ -50,7 +51,7 @@ def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | 
     """The self-model of the simulated robot built from `urdf_path`, with a
     recognition model for every class in `world_object_classes` (the world
     is perceived through ground truth) and the world's semantic map."""
-    from recompile.runtime.robots.selfmodel import selfmodel_for_sim as build
+    from .urdf import selfmodel_for_sim as build
 
     return build(urdf_path, world_object_classes, world_map)
 

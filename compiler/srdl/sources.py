@@ -13,7 +13,8 @@ the union of:
 5. always the bundled `ontology/srdl-base.omn`, so a recipe can be matched
    without the corpus.
 Each file is parsed and extracted once per process (cached by path, size
-and modification time).
+and modification time, with the diagnostics its reading reported, which a
+later session gets again: a cached read looks like a fresh one).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ from .model import KB, Knowledge
 BUNDLED = Path(str(files("recompile.ontology").joinpath("srdl-base.omn")))
 SRDL_ONTOLOGIES = tuple(KB + name for name in ("srdl2.owl", "srdl2-comp.owl", "srdl2-cap.owl", "srdl2-action.owl"))
 
-_cache: dict[tuple, Knowledge] = {}
+_cache: dict[tuple, tuple[Knowledge | None, tuple]] = {}
 
 
 def _key(path: str) -> tuple:
@@ -39,17 +40,16 @@ def _key(path: str) -> tuple:
 def file_knowledge(path: str, reporter: Reporter) -> Knowledge | None:
     """The knowledge of one file (not its imports), or None if it cannot be read."""
     try:
-        key = _key(path)
+        key = (*_key(path), reporter.verbose)  # verbose reading adds notes
     except OSError:
         return None
-    if key in _cache:
-        return _cache[key]
-    graph, spans = _parse(path, reporter)
-    if graph is None:
-        return None
-    k = extract_knowledge(graph, spans, path)
-    _cache[key] = k
-    return k
+    if key not in _cache:
+        own = Reporter(verbose=reporter.verbose)
+        graph, spans = _parse(path, own)
+        _cache[key] = (None if graph is None else extract_knowledge(graph, spans, path), tuple(own.diagnostics))
+    knowledge, diagnostics = _cache[key]
+    reporter.extend(diagnostics)
+    return knowledge
 
 
 def _parse(path: str, reporter: Reporter):

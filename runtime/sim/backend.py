@@ -27,6 +27,7 @@ import numpy as np
 
 from recompile.compiler.diagnostics import Abort, Reporter, Span
 from recompile.compiler.ir import local_name
+from recompile.compiler.world import SemanticMap, merge_subclasses
 from recompile.runtime.backend import FAILURE, RUNNING, PrimitiveRequest
 
 from .grounding import Grounder
@@ -35,7 +36,6 @@ from .world import build_world
 DT = 1.0 / 60.0
 SUBSTEPS = 3
 BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
-from recompile.runtime.worlds import DEFAULT_WORLD  # noqa: E402  (one place names the bundled world)
 
 
 class Refused:
@@ -65,7 +65,8 @@ def _registry():
 
 
 class SimBackend:
-    """The simulation. `semantic_map` from semantic_map.read_map; `urdf` None for the bundled robot."""
+    """The simulation in the world `semantic_map` (compiler/world.py); `urdf` None for
+    the bundled robot; `subclasses` the recipe's class ancestry, added to the world's."""
 
     def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=(0.0, 0.0, 0.0),
                  gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None):
@@ -103,7 +104,7 @@ class SimBackend:
         self.robot = SimRobot(cid, spec.urdf_path, base_pose=start_pose, spec=spec)
         self.spec = spec
         self.ik = ArmIK(spec.urdf_path, spec)
-        self.grounder = Grounder(self.world, subclasses)
+        self.grounder = Grounder(self.world, merge_subclasses(semantic_map.subclasses, subclasses or {}))
         self.activities: list = []
         self.steps = 0
         self.holding: str | None = None
@@ -274,35 +275,33 @@ def _import_pybullet_quietly() -> None:
             os.close(fd)
 
 
-def make_backend(session) -> SimBackend:
-    """The simulation for `recompile RECIPE --run`: --world (default: the bundled hospital room),
-    --robot (a URDF, or an SRDL self-model with its URDF beside it under the same name; any
-    other self-model is for matching only and the bundled robot runs), --gui, --snapshot,
-    --record. A bad world file or URDF is a diagnostic and `Abort`."""
-    from recompile.compiler.frontend import load
-
-    from .grounding import subclass_index
+def prepare(snapshot: str | None, record: str | None, reporter: Reporter) -> None:
+    """Before the world is read for `--run`: PyBullet imported quietly, and
+    --snapshot / --record checked (a bad target is E0704 and `Abort`)."""
     from .record import PictureError, check_target
-    from .semantic_map import read_map
 
     _import_pybullet_quietly()
-    opts, reporter = session.options, session.reporter
-    for picture in (opts.snapshot, opts.record):
+    for picture, suffixes in ((snapshot, (".png",)), (record, (".gif", ".mp4"))):
         if picture:
             try:
-                check_target(picture, (".png",) if picture == opts.snapshot else (".gif", ".mp4"))
+                check_target(picture, suffixes)
             except PictureError as exc:
                 reporter.error("E0704", str(exc))
                 raise Abort() from None
-    path = opts.world or str(DEFAULT_WORLD)
-    world_onto = load(path, opts.search_path, reporter)
-    reporter.check()
-    semantic_map = read_map(world_onto, reporter)
+
+
+def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | None = None, gui: bool = False,
+                 subclasses=None, snapshot: str | None = None, record: str | None = None) -> SimBackend:
+    """The simulation for `recompile RECIPE --run` in the world `semantic_map`
+    (read by the compiler side), with `robot` (--robot: a URDF, or an SRDL
+    self-model with its URDF beside it under the same name; any other
+    self-model is for matching only and the bundled robot runs). A bad URDF
+    is a diagnostic and `Abort`."""
     urdf = None
-    if opts.robot:
+    if robot:
         # A URDF runs as given; an SRDL self-model runs the URDF it was generated from, beside it.
-        beside = Path(opts.robot).with_suffix(".urdf")
-        urdf = opts.robot if opts.robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
+        beside = Path(robot).with_suffix(".urdf")
+        urdf = robot if robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
     if urdf is not None:
         from recompile.runtime.robots import RobotDescriptionError, RobotSpec
 
@@ -311,13 +310,5 @@ def make_backend(session) -> SimBackend:
         except RobotDescriptionError as exc:
             reporter.error("E0706", str(exc), Span(urdf, 1, 1))
             raise Abort() from None
-    subclasses = subclass_index(world_onto.graph)
-    try:
-        recipe_graph = session.ontology.graph
-    except Abort:
-        recipe_graph = None
-    if recipe_graph is not None:
-        for cls, subs in subclass_index(recipe_graph).items():
-            subclasses[cls] = subclasses.get(cls, frozenset()) | subs
-    return SimBackend(semantic_map, reporter, urdf=urdf, gui=opts.gui, subclasses=subclasses,
-                      snapshot=opts.snapshot, record=opts.record)
+    return SimBackend(semantic_map, reporter, urdf=urdf, gui=gui, subclasses=subclasses,
+                      snapshot=snapshot, record=record)

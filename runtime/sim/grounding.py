@@ -110,8 +110,10 @@ class Grounder:
     """Grounds the designators of one request against the world and the robot's state.
 
     `held` maps an object IRI the robot holds to the centre it had when grasped;
-    `subclasses` maps a class IRI to the IRIs of its known subclasses (from the
-    recipe's ontology), so `objectActedOn some Bottle` finds a DrinkingBottle.
+    `subclasses` maps a class IRI to the IRIs of its known subclasses (the
+    world's and the recipe's class ancestry, computed on the compiler side
+    when their files were read), so `objectActedOn some Bottle` finds a
+    DrinkingBottle.
     """
 
     def __init__(self, world, subclasses: dict[str, frozenset[str]] | None = None):
@@ -301,25 +303,4 @@ def horizontal(v) -> np.ndarray:
     return v / n
 
 
-def subclass_index(graph) -> dict[str, frozenset[str]]:
-    """class IRI -> every named subclass (transitive), from an rdflib graph."""
-    from rdflib import RDFS, URIRef
-
-    direct: dict[str, set[str]] = {}
-    for sub, sup in graph.subject_objects(RDFS.subClassOf):
-        if isinstance(sub, URIRef) and isinstance(sup, URIRef):
-            direct.setdefault(str(sup), set()).add(str(sub))
-    out = {}
-    for cls in sorted(direct):
-        seen: set[str] = set()
-        todo = [cls]
-        while todo:
-            for s in sorted(direct.get(todo.pop(), ())):
-                if s not in seen:
-                    seen.add(s)
-                    todo.append(s)
-        out[cls] = frozenset(seen)
-    return out
-
-
-__all__ = ["Grounder", "GroundingFailure", "HandTarget", "ReachGoal", "horizontal", "stated_side", "subclass_index"]
+__all__ = ["Grounder", "GroundingFailure", "HandTarget", "ReachGoal", "horizontal", "stated_side"]

@@ -1,8 +1,8 @@
 """Semantic environment map -> PyBullet scene.
 
-Every posed object of the map (semantic_map.py) becomes a body: furniture a
-static box standing on the floor (or, 60 cm or more above it, wall-mounted
-where the map puts it), a small object (all sides under 35 cm) a
+Every posed object of the map (the world description of compiler/world.py)
+becomes a body: furniture a static box standing on the floor (or, 60 cm or
+more above it, wall-mounted where the map puts it), a small object (all sides under 35 cm) a
 dynamic body (a cylinder when its class names a bottle, cup, can, glass or
 mug) resting on whatever furniture is under it, and a door a thin panel on a
 revolute joint of the furniture it is `hingedTo` (or a part of).  Maps are
@@ -31,7 +31,7 @@ import numpy as np
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.ir import local_name
 
-from .semantic_map import MapObject, SemanticMap
+from recompile.compiler.world import MapObject, SemanticMap
 
 SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
 MOUNTED = 0.6  # m: furniture whose bottom is higher above the floor is wall-mounted and stays up

@@ -15,8 +15,8 @@ import pytest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import Designator
-from recompile.runtime.sim.grounding import Grounder, GroundingFailure, subclass_index
-from recompile.runtime.sim.semantic_map import read_map
+from recompile.compiler.semantic_map import read_map, subclass_index
+from recompile.runtime.sim.grounding import Grounder, GroundingFailure
 from recompile.runtime.sim.world import build_world
 
 ROOT = Path(__file__).resolve().parents[2]

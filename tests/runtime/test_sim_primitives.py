@@ -22,12 +22,12 @@ import pytest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import Designator
+from recompile.compiler.semantic_map import read_map
 from recompile.runtime.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 from recompile.runtime.motion.ik import as_rotation
 from recompile.runtime.motion.placement import box_distance, horizontal_reach
 from recompile.runtime.sim.backend import SimBackend
 from recompile.runtime.sim.robot import yaw_error
-from recompile.runtime.sim.semantic_map import read_map
 
 ROOT = Path(__file__).resolve().parents[2]
 K = "http://knowrob.org/kb/knowrob.owl#"

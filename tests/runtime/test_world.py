@@ -15,7 +15,7 @@ import pytest
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend import load
-from recompile.runtime.sim.semantic_map import read_map
+from recompile.compiler.semantic_map import read_map
 from recompile.runtime.sim.world import build_world
 
 ROOT = Path(__file__).resolve().parents[2]

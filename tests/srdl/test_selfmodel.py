@@ -10,8 +10,8 @@ import rdflib
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.srdl import load_self_model, selfmodel_for_sim
+from recompile.compiler.srdl import urdf as srdl_urdf
 from recompile.compiler.srdl.model import KNOWROB
-from recompile.runtime.robots import selfmodel as sim
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -179,9 +179,12 @@ def test_generated_self_model_of_a_small_urdf(tmp_path):
 def test_generated_file_round_trips_and_is_deterministic(tmp_path):
     urdf = _write(tmp_path, "tiny.urdf", SMALL_URDF)
     out = tmp_path / "tiny.owl"
-    sim.main([urdf, str(out)])
+    srdl_urdf.main([urdf, str(out)])
     first = out.read_bytes()
-    sim.main([urdf, str(out)])
+    out.unlink()
+    # The command the project's own robot is regenerated with; OUT defaults to beside the URDF.
+    proc = subprocess.run([sys.executable, "-m", "recompile.compiler.srdl.urdf", urdf], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
     assert out.read_bytes() == first
     loaded = load_self_model(str(out), [], Reporter())
     in_world = selfmodel_for_sim(urdf, [])
@@ -193,10 +196,10 @@ def test_generated_file_round_trips_and_is_deterministic(tmp_path):
 def test_project_robot_self_model_is_up_to_date():
     urdf = ROOT / "runtime" / "robots" / "recompile_mm.urdf"
     committed = urdf.with_suffix(".owl")
-    assert committed.read_text(encoding="utf-8") == sim.self_model_rdfxml(urdf), \
-        "run `python3 -m recompile.runtime.robots.selfmodel` after changing the URDF"
+    assert committed.read_text(encoding="utf-8") == srdl_urdf.self_model_rdfxml(urdf), \
+        "run `python3 -m recompile.compiler.srdl.urdf runtime/robots/recompile_mm.urdf` after changing the URDF"
     model = load_self_model(str(committed), [], Reporter())
-    parsed = sim.read_urdf(urdf)
+    parsed = srdl_urdf.read_urdf(urdf)
     names = {c.urdf_name for c in model.components if c.urdf_name}
     assert names == set(parsed.links) | {j.name for j in parsed.joints}
     assert {c.iri.rsplit("#")[1] for c in model.compositions} == {"ArmComposition", "BaseComposition",

@@ -1,4 +1,4 @@
-"""The SRDL self-model of the simulated robot, generated from its URDF.
+"""A URDF described as an SRDL self-model (the simulated robot's, and any other).
 
 Components follow the kinematic structure the way SRDL models of real
 robots (PR2.owl, amigo.owl) describe it: the robot individual's
@@ -23,8 +23,10 @@ asserts the capabilities its primitives implement (arm, gripper and base
 motion; navigation and localisation with a base; object recognition in a
 world). The vocabulary is ontology/srdl-base.omn.
 
-`python3 -m recompile.runtime.robots.selfmodel` rewrites `recompile_mm.owl` (RDF/XML),
-the world-independent self-model, beside the URDF.
+`python3 -m recompile.compiler.srdl.urdf URDF [OUT]` writes the
+world-independent self-model as RDF/XML (default: beside the URDF, `.owl`);
+the bundled robot's is runtime/robots/recompile_mm.owl, rewritten with
+`python3 -m recompile.compiler.srdl.urdf runtime/robots/recompile_mm.urdf`.
 """
 from __future__ import annotations
 
@@ -33,10 +35,6 @@ import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
-
-HERE = Path(__file__).resolve().parent
-URDF = HERE / "recompile_mm.urdf"
-OUT = HERE / "recompile_mm.owl"
 
 KB = "http://knowrob.org/kb/"
 PREFIXES = {
@@ -158,7 +156,7 @@ def _local(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", text)
 
 
-def self_model_rdfxml(urdf_path: str | Path = URDF, world_object_classes=(), world_map: str | None = None,
+def self_model_rdfxml(urdf_path: str | Path, world_object_classes=(), world_map: str | None = None,
                       with_world: bool = False) -> str:
     """The self-model as RDF/XML text (deterministic: sorted statements)."""
     urdf = read_urdf(urdf_path)
@@ -262,15 +260,15 @@ def _literal(text: str) -> str:
     return '"' + text + '"'
 
 
-def selfmodel_for_sim(urdf_path: str | Path = URDF, world_object_classes=(), world_map: str | None = None):
+def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map: str | None = None):
     """The SelfModel of the simulated robot in a world with objects of
     `world_object_classes` (class IRIs): what `--run` matches against.
     Raises ValueError for a URDF it cannot describe (no single root)."""
     from rdflib import Graph
 
-    from recompile.compiler.diagnostics import Reporter
-    from recompile.compiler.srdl.selfmodel import extract_self_model
-    from recompile.compiler.srdl.sources import bundled_knowledge
+    from ..diagnostics import Reporter
+    from .selfmodel import extract_self_model
+    from .sources import bundled_knowledge
 
     reporter = Reporter()
     text = self_model_rdfxml(urdf_path, world_object_classes, world_map, with_world=True)
@@ -284,7 +282,10 @@ def selfmodel_for_sim(urdf_path: str | Path = URDF, world_object_classes=(), wor
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    urdf = Path(argv[0]) if argv else URDF
+    if not 1 <= len(argv) <= 2:
+        sys.stderr.write("usage: python3 -m recompile.compiler.srdl.urdf URDF [OUT]\n")
+        return 2
+    urdf = Path(argv[0])
     out = Path(argv[1]) if len(argv) > 1 else urdf.with_suffix(".owl")
     out.write_text(self_model_rdfxml(urdf), encoding="utf-8")
     print(f"wrote {out}")

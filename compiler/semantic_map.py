@@ -1,65 +1,28 @@
-"""Semantic environment map -> plain object records (no physics yet).
+"""Semantic environment map -> the world description (compiler/world.py).
 
 RoboEarth maps (`map_hospital_room.owl`, `environment_map.owl`) describe each
 object by its classes, `depthOfObject`/`widthOfObject`/`heightOfObject`
-(along the object's x, y, z axes; KnowRob puts an object's front on +x), its
-parts (`properPhysicalParts`), doors' `hingedTo`, and its pose as the
-`eventOccursAt` RotationMatrix3D (`m00`..`m33`) of the latest
-`SemanticMapPerception` whose `objectActedOn` it is.  This module reads those
-facts out of the front end's graph into `MapObject` records, so world.py
-builds a scene from data and never touches RDF.
+(along the object's x, y, z axes), its parts (`properPhysicalParts`), doors'
+`hingedTo`, and its pose as the `eventOccursAt` RotationMatrix3D
+(`m00`..`m33`) of the latest `SemanticMapPerception` whose `objectActedOn`
+it is.  This module reads those facts, and the map's class hierarchy, out of
+the front end's graph into `MapObject` records and a `SemanticMap`, so the
+runtime builds a scene from data and never touches RDF.
 """
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
-from recompile.compiler.diagnostics import Abort, Reporter, Span
-from recompile.compiler.namespaces import KNOWROB
-from recompile.compiler.ir import local_name
+from .diagnostics import Abort, Reporter, Span
+from .ir import local_name
+from .namespaces import KNOWROB
+from .world import MapObject, SemanticMap
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 _OWL = "http://www.w3.org/2002/07/owl#"
 _MATRIX = tuple(f"m{i}{j}" for i in range(4) for j in range(4))
 # Whole rooms and the address chain are map structure, not things in the room.
 _NOT_BODIES = re.compile(r"(Room|Level|Building|Street|City|Map|Construction)", re.I)
-
-
-@dataclass(frozen=True)
-class MapObject:
-    """One object of the map. `size` is (depth, width, height) in metres along
-    the object's own x, y, z; `pose` is the 4x4 homogeneous matrix, row major,
-    or None when the map gives no perception of it."""
-
-    iri: str
-    types: tuple[str, ...]
-    size: tuple[float, float, float]
-    pose: tuple[tuple[float, ...], ...] | None
-    parts: tuple[str, ...] = ()
-    hinged_to: str | None = None
-    span: Span | None = None
-
-    @property
-    def name(self) -> str:
-        return local_name(self.iri)
-
-    def is_a(self, *words: str) -> bool:
-        """True when a class's local name contains one of `words` (case-insensitive)."""
-        names = [local_name(t).lower() for t in self.types]
-        return any(w.lower() in n for w in words for n in names)
-
-
-@dataclass(frozen=True)
-class SemanticMap:
-    path: str
-    iri: str | None
-    objects: tuple[MapObject, ...]  # sorted by IRI
-
-    def get(self, iri: str) -> MapObject | None:
-        for o in self.objects:
-            if o.iri == iri:
-                return o
-        return None
 
 
 def _span_finder(path: str):
@@ -90,7 +53,8 @@ def _span_finder(path: str):
 
 
 def read_map(ontology, reporter: Reporter) -> SemanticMap:
-    """The objects of a semantic map; errors (bad matrices, no objects) abort."""
+    """The objects of a semantic map (a front-end Ontology) and its class
+    hierarchy; errors (bad matrices, no objects) abort."""
     from rdflib import URIRef
     from rdflib.term import Literal
 
@@ -159,4 +123,25 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
                        "(SemanticMapPerception objectActedOn X; eventOccursAt a RotationMatrix3D)",
                        Span(ontology.path, 1, 1))
         raise Abort()
-    return SemanticMap(ontology.path, ontology.iri, tuple(objects))
+    return SemanticMap(ontology.path, ontology.iri, tuple(objects), subclass_index(g))
+
+
+def subclass_index(graph) -> dict[str, frozenset[str]]:
+    """class IRI -> every named subclass (transitive), from an rdflib graph."""
+    from rdflib import RDFS, URIRef
+
+    direct: dict[str, set[str]] = {}
+    for sub, sup in graph.subject_objects(RDFS.subClassOf):
+        if isinstance(sub, URIRef) and isinstance(sup, URIRef):
+            direct.setdefault(str(sup), set()).add(str(sub))
+    out = {}
+    for cls in sorted(direct):
+        seen: set[str] = set()
+        todo = [cls]
+        while todo:
+            for s in sorted(direct.get(todo.pop(), ())):
+                if s not in seen:
+                    seen.add(s)
+                    todo.append(s)
+        out[cls] = frozenset(seen)
+    return out

@@ -1,0 +1,85 @@
+"""`recompile FILE --run`: compile, match against the robot that runs, tick.
+
+The driver above both layers: it takes the tree and the world description
+from the session (the compiler side), picks the backend (the dry run, or the
+PyBullet simulation) and hands both to the runtime's tick loop
+(runtime/run.py).
+"""
+from __future__ import annotations
+
+from recompile.runtime.run import refuse_abstract, run_tree
+
+from .session import Session, is_urdf
+
+
+def run_session(session: Session, out=None) -> int:
+    """Compile, refuse abstract steps, match, run; the exit status (0 or 1).
+    Progress lines and the summary go to `out` (default: standard output)."""
+    tree = session.tree
+    if refuse_abstract(tree.root, session.reporter):
+        return 1
+    try:
+        backend = make_backend(session)
+    except ImportError as exc:
+        session.reporter.error("E0406", f"the simulation backend is not available: {exc}",
+                               notes=("use --dry-run to run without physics",))
+        return 1
+    try:
+        if not _feasible(session, backend):
+            return 1
+        return run_tree(tree, backend, session.reporter, out)
+    finally:
+        close = getattr(backend, "close", None)
+        if close is not None:
+            close()
+
+
+def make_backend(session: Session):
+    """The dry-run backend with --dry-run, else the PyBullet simulation in the
+    session's world (a bad world, picture target or URDF is a diagnostic and
+    `Abort`)."""
+    opts = session.options
+    if opts.dry_run:
+        from recompile.runtime.dryrun import DryRunBackend
+
+        return DryRunBackend()
+    from recompile.runtime import sim
+
+    sim.prepare(opts.snapshot, opts.record, session.reporter)
+    return sim.make_backend(session.world, session.reporter, robot=opts.robot, gui=opts.gui,
+                            subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record)
+
+
+def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:
+    """The class ancestry of the recipe's ontology, for grounding class designators."""
+    from .compiler.diagnostics import Abort
+    from .compiler.semantic_map import subclass_index
+
+    try:
+        return subclass_index(session.ontology.graph)
+    except Abort:
+        return {}
+
+
+def _feasible(session: Session, backend) -> bool:
+    """Match the recipe against the robot before the first tick.
+
+    An SRDL `--robot` is matched as it is. Otherwise the robot that runs is
+    the simulated one (the bundled URDF or `--robot X.urdf`): it perceives its
+    world through ground truth, so its self-model offers a recognition model
+    for every class of object in the world and the world's own map (see
+    compiler/srdl/urdf.py). The dry run matches nothing unless `--robot`
+    names a self-model.
+    """
+    from .compiler.srdl import check_feasibility, selfmodel_for_sim
+
+    robot_file = session.options.robot
+    if robot_file is not None and not is_urdf(robot_file):
+        session.feasibility
+        return not session.reporter.has_errors
+    if session.options.dry_run:
+        return True
+    world_map = getattr(getattr(backend.world, "map", None), "iri", None)
+    robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map)
+    match = check_feasibility(session, robot=robot)
+    return bool(match.feasible) and not session.reporter.has_errors

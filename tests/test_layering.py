@@ -1,0 +1,197 @@
+"""One-way layering, read from the source: every import statement (those
+inside functions too) of compiler/, runtime/ and recompile/, and the
+package list of pyproject.toml.
+
+The layers, bottom up:
+- `recompile.compiler` (compiler/) reads files and compiles; it imports no
+  `recompile.runtime`, no `recompile.cli` / `recompile.session` /
+  `recompile.runner`, and not the public API of the `recompile` package itself;
+- `recompile.runtime` (runtime/) runs trees; of the compiler it imports only
+  the data modules (rank 0 below: the IR, diagnostics, the declared
+  primitives, the world description), and nothing of the drivers;
+- `recompile` (recompile/: the API, cli.py, session.py, runner.py) drives both.
+
+Within the compiler, a phase imports only its own or earlier phases:
+
+    rank 0  diagnostics, ir, namespaces, primitives, world, gc_pause   data and declarations
+    rank 1  frontend/                                                  files -> one rdflib graph
+    rank 2  extract/, semantic_map                                     graph -> recipe IR / world description
+    rank 3  order, checks                                              ordering and parameter checks
+    rank 4  srdl/                                                      self-models (also from a URDF), matching
+    rank 5  plan                                                       checked IR -> Plan
+    rank 6  emit/                                                      every output format
+
+The graph emitters (emit/rdf.py, emit/manchester.py) read the front end's
+graph directly and so branch off before extraction; emit/robot.py prints
+self-models and requirements (srdl). Both are earlier ranks, so allowed.
+"""
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# Folder -> the package name it installs as (pyproject's package-dir).
+FOLDERS = {"recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
+           "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
+RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "world": 0, "gc_pause": 0,
+        "frontend": 1, "extract": 2, "semantic_map": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "emit": 6}
+DATA = {name for name, rank in RANK.items() if rank == 0}
+DRIVERS = ("recompile.cli", "recompile.session", "recompile.runner")
+
+
+def _module_name(path: Path) -> tuple[str, bool]:
+    """(dotted name, is a package's __init__) of a source file."""
+    rel = path.relative_to(ROOT)
+    parts = [FOLDERS[rel.parts[0]], *rel.with_suffix("").parts[1:]]
+    if parts[-1] == "__init__":
+        return ".".join(parts[:-1]), True
+    return ".".join(parts), False
+
+
+def _imports(path: Path) -> list[tuple[int, str]]:
+    """(line, absolute module name) of every import in a file; `from X import
+    y` counts as X and as X.y (y may be a module)."""
+    name, is_package = _module_name(path)
+    package = name if is_package else name.rpartition(".")[0]
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            out.append((node.lineno, module))
+            out += [(node.lineno, f"{module}.{alias.name}") for alias in node.names]
+    return out
+
+
+def _sources(folder: str) -> list[Path]:
+    return sorted((ROOT / folder).rglob("*.py"))
+
+
+def _phase(module: str) -> str | None:
+    """The compiler phase of `recompile.compiler.X...`: X."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[:2] == ["recompile", "compiler"] else None
+
+
+def _in(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
+
+
+def _violations(folder: str, rule) -> list[str]:
+    """One line per offending import statement: `path:line: ... imports ...: why`."""
+    found: dict[tuple[str, int], tuple[str, str]] = {}
+    for path in _sources(folder):
+        name, _ = _module_name(path)
+        for line, target in _imports(path):
+            reason = rule(name, target)
+            where = (str(path.relative_to(ROOT)), line)
+            if reason and len(target) > len(found.get(where, ("", ""))[0]):
+                found[where] = (target, f"{name} imports {target}: {reason}")
+    return [f"{path}:{line}: {message}" for (path, line), (_, message) in sorted(found.items())]
+
+
+def _compiler_rule(name: str, target: str) -> str | None:
+    if _in(target, "recompile.runtime"):
+        return "the compiler never imports the runtime"
+    if any(_in(target, d) for d in DRIVERS):
+        return "the compiler never imports the drivers above it"
+    if target == "recompile" or (_in(target, "recompile") and target.split(".")[1] not in
+                                 ("compiler", "grammars", "ontology")):
+        return "the compiler never imports the public API above it"
+    own, theirs = _phase(name), _phase(target)
+    if own is None or theirs is None:
+        return None
+    if own not in RANK:
+        return f"phase {own} is not in the table of test_layering.py"
+    if theirs in RANK and RANK[theirs] > RANK[own]:
+        return f"phase {own} (rank {RANK[own]}) imports a later phase {theirs} (rank {RANK[theirs]})"
+    return None
+
+
+def _runtime_rule(name: str, target: str) -> str | None:
+    if any(_in(target, d) for d in DRIVERS) or target == "recompile":
+        return "the runtime never imports the drivers above it"
+    phase = _phase(target)
+    if phase is not None and phase not in DATA:
+        return f"the runtime imports only the compiler's data modules ({', '.join(sorted(DATA))})"
+    return None
+
+
+def test_the_compiler_imports_neither_the_runtime_nor_later_phases():
+    assert _violations("compiler", _compiler_rule) == []
+
+
+def test_every_compiler_phase_is_in_the_table():
+    phases = {p.name.removesuffix(".py") for p in (ROOT / "compiler").iterdir()
+              if (p.suffix == ".py" and p.name != "__init__.py") or (p / "__init__.py").is_file()}
+    assert phases - set(RANK) == set()
+
+
+def test_the_runtime_imports_only_compiler_data_and_no_driver():
+    assert _violations("runtime", _runtime_rule) == []
+
+
+def test_the_walker_sees_imports_inside_functions_and_relative_ones(tmp_path):
+    """The rules are only as good as the walk: a late relative import is an import."""
+    imports = dict((t, line) for line, t in _imports(ROOT / "recompile" / "session.py"))
+    assert "recompile.compiler.frontend.load" in imports  # `from .compiler.frontend import load`, in a method
+    runtime = {t for _, t in _imports(ROOT / "runtime" / "sim" / "backend.py")}
+    assert "recompile.runtime.sim.grounding" in runtime  # `from .grounding import Grounder`
+    assert _compiler_rule("recompile.compiler.checks", "recompile.compiler.emit.bt")
+    assert _compiler_rule("recompile.compiler.srdl.urdf", "recompile.runtime.robots")
+    assert _compiler_rule("recompile.compiler.emit.bt", "recompile.session")
+    assert _compiler_rule("recompile.compiler.emit.rdf", "recompile.compiler.frontend.rdf") is None
+    assert _runtime_rule("recompile.runtime.run", "recompile.session.is_urdf")
+    assert _runtime_rule("recompile.runtime.sim.backend", "recompile.compiler.frontend")
+    assert _runtime_rule("recompile.runtime.sim.world", "recompile.compiler.world.MapObject") is None
+
+
+def _packages_on_disk() -> set[str]:
+    return {_module_name(init)[0] for folder in FOLDERS for init in (ROOT / folder).rglob("__init__.py")}
+
+
+def test_pyproject_lists_every_package():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    assert config["package-dir"] == {pkg: folder for folder, pkg in FOLDERS.items()}
+    assert sorted(config["packages"]) == sorted(_packages_on_disk())
+
+
+@pytest.mark.parametrize("folder", sorted(FOLDERS))
+def test_every_folder_with_sources_is_a_package(folder):
+    """A folder of modules without __init__.py would install nothing (setuptools lists packages)."""
+    for path in _sources(folder):
+        assert (path.parent / "__init__.py").is_file(), path.relative_to(ROOT)
+
+
+# The front end, extraction and the readers (srdl's, the semantic map's) read
+# graphs; the graph emitters print them. Everything else works on their data.
+READS_RDF = ("recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+             "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
+             "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
+             "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")
+
+
+def test_nothing_after_extraction_imports_rdflib():
+    """The README's promise: the runtime, checks, plan, the tree emitters and
+    the drivers load without rdflib (a fresh interpreter imports them all)."""
+    modules = sorted(_module_name(path)[0] for folder in ("compiler", "runtime", "recompile")
+                     for path in _sources(folder)
+                     if not any(_in(_module_name(path)[0], r) for r in READS_RDF))
+    assert "recompile.runtime.sim.world" in modules and "recompile.compiler.checks" in modules
+    code = ("import importlib, sys\n"
+            f"for name in {modules!r}:\n"
+            "    importlib.import_module(name)\n"
+            "    assert 'rdflib' not in sys.modules, name\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
