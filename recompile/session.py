@@ -15,7 +15,8 @@ from .compiler.diagnostics import Reporter
 
 @dataclass
 class Options:
-    """What the command line asked for (see cli.py for the flags)."""
+    """What to compile and how: the command line's flags (cli.py), and the
+    keyword options of the public API (recompile/__init__.py)."""
 
     path: str
     emit: str = "tree"
