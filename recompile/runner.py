@@ -80,6 +80,7 @@ def _feasible(session: Session, backend) -> bool:
     if session.options.dry_run:
         return True
     world_map = getattr(getattr(backend.world, "map", None), "iri", None)
-    robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map)
+    robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map,
+                              cache=session.knowledge_cache)
     match = check_feasibility(session, robot=robot)
     return bool(match.feasible) and not session.reporter.has_errors

@@ -53,6 +53,8 @@ class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None):
         self.options = options
         self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
+        # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
+        self.knowledge_cache: dict = {}
 
     @cached_property
     def ontology(self):
@@ -87,7 +89,8 @@ class Session:
 
             world = self.world
             try:
-                return selfmodel_for_sim(self.options.robot, world.object_classes(), world.iri)
+                return selfmodel_for_sim(self.options.robot, world.object_classes(), world.iri,
+                                         cache=self.knowledge_cache)
             except (ValueError, OSError) as exc:
                 from .compiler.diagnostics import Abort, Span
 
@@ -96,7 +99,8 @@ class Session:
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 
-        model = load_self_model(self.options.robot, self.options.search_path, self.reporter)
+        model = load_self_model(self.options.robot, self.options.search_path, self.reporter,
+                                cache=self.knowledge_cache)
         self.reporter.check()
         return model
 

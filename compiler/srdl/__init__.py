@@ -18,12 +18,14 @@ from ..diagnostics import Reporter
 from .model import ClassExpr, Component, Composition, Dependency, Knowledge, Offer, SelfModel
 
 
-def load_self_model(path: str, search_path=(), reporter: Reporter | None = None) -> SelfModel | None:
+def load_self_model(path: str, search_path=(), reporter: Reporter | None = None,
+                    cache: dict | None = None) -> SelfModel | None:
     """Read the robot described by the SRDL file `path` (any input syntax).
 
     Reports problems into `reporter` (the caller checks it); returns None
     when the file describes no robot. The model carries the capability
-    knowledge it was read with (`model.knowledge`).
+    knowledge it was read with (`model.knowledge`); with `cache` (a
+    session's `knowledge_cache`) each file of it is read once per session.
     """
     from ..frontend import load
     from .selfmodel import extract_self_model
@@ -31,7 +33,7 @@ def load_self_model(path: str, search_path=(), reporter: Reporter | None = None)
 
     reporter = reporter if reporter is not None else Reporter()
     onto = load(path, list(search_path), reporter)
-    knowledge = gather([onto], list(search_path), reporter, near=path)
+    knowledge = gather([onto], list(search_path), reporter, near=path, cache=cache)
     return extract_self_model(onto.graph, knowledge, path, reporter, onto.spans)
 
 
@@ -47,13 +49,14 @@ def check_feasibility(session, robot: SelfModel | None = None):
     return check(session, robot)
 
 
-def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | None = None) -> SelfModel:
+def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | None = None,
+                      cache: dict | None = None) -> SelfModel:
     """The self-model of the simulated robot built from `urdf_path`, with a
     recognition model for every class in `world_object_classes` (the world
     is perceived through ground truth) and the world's semantic map."""
     from .urdf import selfmodel_for_sim as build
 
-    return build(urdf_path, world_object_classes, world_map)
+    return build(urdf_path, world_object_classes, world_map, cache)
 
 
 __all__ = ["load_self_model", "check_feasibility", "selfmodel_for_sim", "SelfModel", "Component",

@@ -37,7 +37,7 @@ def match_knowledge(session, robot: SelfModel) -> Knowledge:
 
     maps = tuple(map_references(session.recipe))
     recipe_side = gather([session.ontology], session.options.search_path, session.reporter,
-                         extra_iris=maps, near=session.options.path)
+                         extra_iris=maps, near=session.options.path, cache=session.knowledge_cache)
     return (robot.knowledge or Knowledge()).merged(recipe_side)
 
 
@@ -57,7 +57,7 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
         from .sources import gather
 
         knowledge = gather([session.ontology], session.options.search_path, session.reporter,
-                           near=session.options.path)
+                           near=session.options.path, cache=session.knowledge_cache)
         result = (collect(recipe, knowledge), None, knowledge)
     session.__dict__["_srdl_evaluation"] = (robot, result)
     return result

@@ -12,9 +12,11 @@ the union of:
    its map individuals, e.g. map_hospital_room.owl), looked up the same way;
 5. always the bundled `ontology/srdl-base.omn`, so a recipe can be matched
    without the corpus.
-Each file is parsed and extracted once per process (cached by path, size
-and modification time, with the diagnostics its reading reported, which a
-later session gets again: a cached read looks like a fresh one).
+With a `cache` (a dict the caller keeps: each Session has one,
+`session.knowledge_cache`), each file is parsed and extracted once, keyed by
+path, size and modification time, together with the diagnostics its reading
+reported, which a later read gets again: a cached read looks like a fresh
+one. Without one, every read parses.
 """
 from __future__ import annotations
 
@@ -29,25 +31,23 @@ from .model import KB, Knowledge
 BUNDLED = Path(str(files("recompile.ontology").joinpath("srdl-base.omn")))
 SRDL_ONTOLOGIES = tuple(KB + name for name in ("srdl2.owl", "srdl2-comp.owl", "srdl2-cap.owl", "srdl2-action.owl"))
 
-_cache: dict[tuple, tuple[Knowledge | None, tuple]] = {}
-
-
 def _key(path: str) -> tuple:
     st = os.stat(path)
     return (os.path.realpath(path), st.st_size, st.st_mtime_ns)
 
 
-def file_knowledge(path: str, reporter: Reporter) -> Knowledge | None:
+def file_knowledge(path: str, reporter: Reporter, cache: dict | None = None) -> Knowledge | None:
     """The knowledge of one file (not its imports), or None if it cannot be read."""
     try:
         key = (*_key(path), reporter.verbose)  # verbose reading adds notes
     except OSError:
         return None
-    if key not in _cache:
+    cache = {} if cache is None else cache
+    if key not in cache:
         own = Reporter(verbose=reporter.verbose)
         graph, spans = _parse(path, own)
-        _cache[key] = (None if graph is None else extract_knowledge(graph, spans, path), tuple(own.diagnostics))
-    knowledge, diagnostics = _cache[key]
+        cache[key] = (None if graph is None else extract_knowledge(graph, spans, path), tuple(own.diagnostics))
+    knowledge, diagnostics = cache[key]
     reporter.extend(diagnostics)
     return knowledge
 
@@ -61,8 +61,8 @@ def _parse(path: str, reporter: Reporter):
         return None, None
 
 
-def bundled_knowledge(reporter: Reporter) -> Knowledge:
-    k = file_knowledge(str(BUNDLED), reporter)
+def bundled_knowledge(reporter: Reporter, cache: dict | None = None) -> Knowledge:
+    k = file_knowledge(str(BUNDLED), reporter, cache)
     if k is None:
         reporter.warning("W0605", f"cannot read the bundled SRDL vocabulary {BUNDLED}; matching without it")
         return Knowledge()
@@ -76,7 +76,7 @@ def search(dirs: list[str]):
 
 
 def gather(ontologies, search_path: list[str], reporter: Reporter, extra_iris: tuple[str, ...] = (),
-           near: str | None = None) -> Knowledge:
+           near: str | None = None, cache: dict | None = None) -> Knowledge:
     """The knowledge of loaded `ontologies` (frontend.Ontology values) plus
     the SRDL ontologies, `extra_iris` and the bundled vocabulary."""
     knowledge = Knowledge()
@@ -91,9 +91,9 @@ def gather(ontologies, search_path: list[str], reporter: Reporter, extra_iris: t
         if found is None or os.path.realpath(found) in read:
             continue
         read.add(os.path.realpath(found))
-        k = file_knowledge(found, reporter)
+        k = file_knowledge(found, reporter, cache)
         if k is not None:
             knowledge = knowledge.merged(k)
     if os.path.realpath(BUNDLED) not in read:
-        knowledge = knowledge.merged(bundled_knowledge(reporter))
+        knowledge = knowledge.merged(bundled_knowledge(reporter, cache))
     return knowledge

@@ -260,7 +260,8 @@ def _literal(text: str) -> str:
     return '"' + text + '"'
 
 
-def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map: str | None = None):
+def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map: str | None = None,
+                      cache: dict | None = None):
     """The SelfModel of the simulated robot in a world with objects of
     `world_object_classes` (class IRIs): what `--run` matches against.
     Raises ValueError for a URDF it cannot describe (no single root)."""
@@ -274,7 +275,7 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     text = self_model_rdfxml(urdf_path, world_object_classes, world_map, with_world=True)
     graph = Graph()
     graph.parse(data=text, format="xml")
-    model = extract_self_model(graph, bundled_knowledge(reporter), str(urdf_path), reporter)
+    model = extract_self_model(graph, bundled_knowledge(reporter, cache), str(urdf_path), reporter)
     if model is None or reporter.has_errors:
         raise ValueError("; ".join(d.message for d in reporter.errors()) or "no robot")
     return model
