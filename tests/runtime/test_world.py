@@ -124,6 +124,25 @@ def test_bundled_world_has_the_corpus_maps_individuals_and_needs_no_corrections(
     assert set(world.doors) == {MAP + "cabinet1", MAP + "cabinet2"}
 
 
+def test_the_world_description_is_plain_data_with_the_maps_class_ancestry(tmp_path):
+    """What the compiler side hands the runtime: strings, numbers and tuples, no RDF terms."""
+    k = "http://knowrob.org/kb/knowrob.owl#"
+    text = BUNDLED.read_text(encoding="utf-8").replace("</rdf:RDF>", f"""
+    <owl:Class rdf:about="{k}DrinkingBottle"><rdfs:subClassOf rdf:resource="{k}Bottle"/></owl:Class>
+    <owl:Class rdf:about="{k}Bottle"><rdfs:subClassOf rdf:resource="{k}Container"/></owl:Class>
+</rdf:RDF>""")
+    path = tmp_path / "room.owl"
+    path.write_text(text, encoding="utf-8")
+    reporter = Reporter()
+    world = read_map(load(str(path), [], reporter), reporter)
+    assert world.subclasses[k + "Container"] == {k + "Bottle", k + "DrinkingBottle"}
+    assert world.object_classes() == tuple(sorted({t for o in world.objects for t in o.types}))
+    for o in world.objects:
+        assert type(o.iri) is str and all(type(t) is str for t in o.types + o.parts)
+        assert all(type(v) is float for v in o.size + sum(o.pose or (), ()))
+    assert all(type(c) is str and all(type(s) is str for s in subs) for c, subs in world.subclasses.items())
+
+
 def test_kitchen_map_builds_every_door_on_its_furniture(corpus):
     world, reporter = build(corpus.joinpath(*OWL, "environment_map.owl"))
     try:
