@@ -27,9 +27,16 @@ from __future__ import annotations
 
 import os
 from contextlib import contextmanager
+from typing import TYPE_CHECKING, Union
 
 from .compiler.diagnostics import Abort, Diagnostic, render
 from .session import Options, Session
+
+if TYPE_CHECKING:
+    from .compiler.ir import Recipe
+    from .compiler.srdl.match import Match
+
+Source = Union[str, "os.PathLike[str]", Session]  # a file, or a Session built by the caller
 
 __version__ = "0.1.0"
 
@@ -43,7 +50,7 @@ class CompileError(Exception):
         super().__init__("".join(render(d) for d in self.diagnostics if d.severity == "error").rstrip())
 
 
-def _session(source: str | os.PathLike | Session, **options) -> Session:
+def _session(source: Source, **options) -> Session:
     """`source` if it is a Session (then no options), else a new Session of
     the file `source` with `options` (the fields of `Options`)."""
     if isinstance(source, Session):
@@ -67,7 +74,7 @@ def _stage(session: Session):
         raise CompileError(session.reporter.diagnostics) from None
 
 
-def load_recipe(source, **options):
+def load_recipe(source: Source, **options) -> Recipe:
     """The checked recipe IR (recompile.compiler.ir.Recipe) of a recipe file;
     `recipe=NAME` picks one when the file has several."""
     s = _session(source, **options)
@@ -75,21 +82,21 @@ def load_recipe(source, **options):
         return s.recipe
 
 
-def plan(source, **options):
+def plan(source: Source, **options):
     """The recipe's Plan: steps grounded to primitives, resources, order decomposed."""
     s = _session(source, **options)
     with _stage(s):
         return s.plan
 
 
-def tree(source, **options):
+def tree(source: Source, **options):
     """The recipe's py_trees behaviour tree (py_trees.trees.BehaviourTree)."""
     s = _session(source, **options)
     with _stage(s):
         return s.tree
 
 
-def emit(source, fmt: str = "tree", **options) -> str | bytes:
+def emit(source: Source, fmt: str = "tree", **options) -> str | bytes:
     """What `recompile FILE --emit FMT` prints (a format of
     recompile.compiler.emit.EMITTERS): str, or bytes for pictures."""
     from .compiler.emit import emit as emit_format
@@ -99,7 +106,7 @@ def emit(source, fmt: str = "tree", **options) -> str | bytes:
         return emit_format(s, fmt)
 
 
-def match(source, robot=None, **options):
+def match(source: Source, robot: str | os.PathLike[str] | None = None, **options) -> Match:
     """Match a recipe against a robot self-model (SRDL, or a URDF described
     in its world): the Match when the robot can perform the recipe; raises
     CompileError whose diagnostics explain each gap when it cannot."""
@@ -110,7 +117,7 @@ def match(source, robot=None, **options):
         return s.feasibility
 
 
-def run(source, out=None, **options) -> int:
+def run(source: Source, out=None, **options) -> int:
     """Run the recipe (on the dry-run backend with `dry_run=True`, else in
     PyBullet, in `world`, with `robot`); progress lines and the summary go to
     `out` (default: standard output). Returns 0 when the recipe ran to

@@ -142,9 +142,9 @@ def test_the_runtime_imports_only_compiler_data_and_no_driver():
     assert _violations("runtime", _runtime_rule) == []
 
 
-def test_the_walker_sees_imports_inside_functions_and_relative_ones(tmp_path):
+def test_the_walker_sees_imports_inside_functions_and_relative_ones():
     """The rules are only as good as the walk: a late relative import is an import."""
-    imports = dict((t, line) for line, t in _imports(ROOT / "recompile" / "session.py"))
+    imports = {t for _, t in _imports(ROOT / "recompile" / "session.py")}
     assert "recompile.compiler.frontend.load" in imports  # `from .compiler.frontend import load`, in a method
     runtime = {t for _, t in _imports(ROOT / "runtime" / "sim" / "backend.py")}
     assert "recompile.runtime.sim.grounding" in runtime  # `from .grounding import Grounder`
