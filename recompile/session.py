@@ -15,7 +15,8 @@ from .compiler.diagnostics import Reporter
 
 @dataclass
 class Options:
-    """What the command line asked for (see cli.py for the flags)."""
+    """What to compile and how: the command line's flags (cli.py), and the
+    keyword options of the public API (recompile/__init__.py)."""
 
     path: str
     emit: str = "tree"
@@ -52,6 +53,8 @@ class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None):
         self.options = options
         self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
+        # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
+        self.knowledge_cache: dict = {}
 
     @cached_property
     def ontology(self):
@@ -84,9 +87,10 @@ class Session:
             # perceives the world it would run in (--world, or the bundled one) by ground truth.
             from .compiler.srdl import selfmodel_for_sim
 
-            classes, world_map = self.world_objects
+            world = self.world
             try:
-                return selfmodel_for_sim(self.options.robot, classes, world_map)
+                return selfmodel_for_sim(self.options.robot, world.object_classes(), world.iri,
+                                         cache=self.knowledge_cache)
             except (ValueError, OSError) as exc:
                 from .compiler.diagnostics import Abort, Span
 
@@ -95,7 +99,8 @@ class Session:
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 
-        model = load_self_model(self.options.robot, self.options.search_path, self.reporter)
+        model = load_self_model(self.options.robot, self.options.search_path, self.reporter,
+                                cache=self.knowledge_cache)
         self.reporter.check()
         return model
 
@@ -125,16 +130,14 @@ class Session:
         return match
 
     @cached_property
-    def world_objects(self) -> tuple[tuple[str, ...], str | None]:
-        """The classes of the objects in the world a run would use (--world, or the
-        bundled hospital room), and that map's IRI."""
-        from recompile.runtime.sim.semantic_map import read_map
+    def world(self):
+        """The world a run would use (--world, or the bundled hospital room),
+        read into a world description (compiler/world.py)."""
         from recompile.runtime.worlds import DEFAULT_WORLD
 
         from .compiler.frontend import load
+        from .compiler.semantic_map import read_map
 
         world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
         self.reporter.check()
-        semantic_map = read_map(world, self.reporter)
-        classes = sorted({t for obj in semantic_map.objects for t in obj.types})
-        return tuple(classes), semantic_map.iri
+        return read_map(world, self.reporter)
