@@ -118,15 +118,23 @@ class Session:
         return match
 
     @cached_property
+    def world(self):
+        """The map a run uses (runtime/worlds: --world, else the map the recipe's
+        objects belong to when it is found, else the bundled hospital room).
+        Printing a robot has no recipe to look at: the bundled room then."""
+        from recompile.runtime.worlds import choose_world
+
+        recipe = self.recipe if self.options.emit != "robot" else None
+        return choose_world(self.options.world, recipe, self.options.path, self.options.search_path)
+
+    @cached_property
     def world_objects(self) -> tuple[tuple[str, ...], str | None]:
-        """The classes of the objects in the world a run would use (--world, or the
-        bundled hospital room), and that map's IRI."""
+        """The classes of the objects in the world a run would use, and that map's IRI."""
         from recompile.runtime.sim.semantic_map import read_map
-        from recompile.runtime.worlds import DEFAULT_WORLD
 
         from .compiler.frontend import load
 
-        world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
+        world = load(self.world.path, self.options.search_path, self.reporter)
         self.reporter.check()
         semantic_map = read_map(world, self.reporter)
         classes = sorted({t for obj in semantic_map.objects for t in obj.types})

@@ -35,7 +35,6 @@ from .world import build_world
 DT = 1.0 / 60.0
 SUBSTEPS = 3
 BETWEEN = 0.06  # m: an object this close to the tool frame is between the fingers
-from recompile.runtime.worlds import DEFAULT_WORLD  # noqa: E402  (one place names the bundled world)
 
 
 class Refused:
@@ -274,8 +273,23 @@ def _import_pybullet_quietly() -> None:
             os.close(fd)
 
 
+def _refuse_missing_objects(recipe, semantic_map, reporter: Reporter) -> None:
+    """Every object the recipe names must be in the world, before the robot moves (E0707)."""
+    from recompile.runtime.worlds import missing_objects
+
+    missing = missing_objects(recipe, semantic_map)
+    if not missing:
+        return
+    present = ", ".join(o.name for o in semantic_map.objects if o.pose is not None)
+    for iri, span in missing:
+        reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}", span,
+                       notes=(f"<{iri}>; the map has {present}",
+                              "run it in the map that has it with --world MAP"))
+    raise Abort()
+
+
 def make_backend(session) -> SimBackend:
-    """The simulation for `recompile RECIPE --run`: --world (default: the bundled hospital room),
+    """The simulation for `recompile RECIPE --run`: the world `session.world` chose (runtime/worlds),
     --robot (a URDF, or an SRDL self-model with its URDF beside it under the same name; any
     other self-model is for matching only and the bundled robot runs), --gui, --snapshot,
     --record. A bad world file or URDF is a diagnostic and `Abort`."""
@@ -294,10 +308,13 @@ def make_backend(session) -> SimBackend:
             except PictureError as exc:
                 reporter.error("E0704", str(exc))
                 raise Abort() from None
-    path = opts.world or str(DEFAULT_WORLD)
-    world_onto = load(path, opts.search_path, reporter)
+    choice = session.world
+    world_onto = load(choice.path, opts.search_path, reporter)
     reporter.check()
     semantic_map = read_map(world_onto, reporter)
+    _refuse_missing_objects(session.recipe, semantic_map, reporter)
+    if choice.reason is not None:  # the one line saying which map runs, and why
+        sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
     urdf = None
     if opts.robot:
         # A URDF runs as given; an SRDL self-model runs the URDF it was generated from, beside it.

@@ -1,10 +1,104 @@
-"""Bundled worlds: RoboEarth semantic environment maps the simulation can run in.
+"""Bundled worlds, and which map a run uses.
 
-`hospital_room.owl` is the default world of `recompile RECIPE --run` (see
-docs/simulation.md). This file makes the folder a package so the maps ship
-with the project as package data.
+`hospital_room.owl` is the bundled default world of `recompile RECIPE --run`
+(see docs/simulation.md); this file makes the folder a package so the maps
+ship as package data.
+
+Which map a run uses (`choose_world`): `--world MAP` when given; else the map
+the recipe was written for, when it can be found: the recipe's objects (what
+its steps act on and what its locations are relative to) are individuals of
+some map's document, e.g. `map:bottle1` of
+`<http://www.roboearth.org/kb/map_hospital_room.owl>`, and that document is
+looked for as an import would be (the recipe's folder, then the `-I` folders),
+so the real recipes run in the real room they name; else the bundled world.
+`missing_objects` lists the recipe's objects a map lacks, so that a run
+refuses them before the robot moves.
 """
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
+from recompile.compiler.diagnostics import Abort, Reporter, Span
+from recompile.compiler.ir import local_name
+
 DEFAULT_WORLD = Path(str(files(__name__).joinpath("hospital_room.owl")))
+# Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
+OBJECT_ROLES = ("objectActedOn", "objectOfStateChange")
+# Facts of a location designator that name the object it is relative to (runtime/sim/grounding.py).
+RELATIONS = ("inCenterOf", "aboveOf", "toTheSideOf", "inReachOf")
+
+
+@dataclass(frozen=True)
+class WorldChoice:
+    """The map a run uses. `reason` says why a map other than the bundled one
+    was taken without `--world` (printed when the run starts), else None."""
+
+    path: str
+    reason: str | None = None
+
+
+def recipe_objects(recipe) -> dict[str, Span | None]:
+    """The individuals of other documents (a map's) that a recipe acts on or
+    locates relative to, each with the place of the first designator naming
+    it; sorted by IRI. The recipe's own individuals (`robotRightGripper`) are
+    designators grounded by perception or the robot itself, not map objects."""
+    own = _document(recipe.iri)
+    found: dict[str, Span | None] = {}
+    for r in recipe.walk():
+        for designators in [r.parameters] + [s.parameters for s in r.steps]:
+            for d in designators:
+                if d.kind == "individual" and local_name(d.role) in OBJECT_ROLES:
+                    found.setdefault(d.value, d.span)
+                for prop, value in d.facts:
+                    name = local_name(prop)
+                    if name in RELATIONS or name.startswith("inFrontOf"):
+                        found.setdefault(value, d.span)
+    return {iri: span for iri, span in sorted(found.items()) if _document(iri) != own}
+
+
+def _document(iri: str) -> str:
+    """The document an individual's IRI belongs to (before `#`, else before the last `/`)."""
+    return iri.split("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
+
+
+def choose_world(world: str | None, recipe, recipe_path: str, search_path) -> WorldChoice:
+    """See the module docstring. Candidate maps are read with a scratch reporter:
+    a file that is not a map with the recipe's objects is simply not chosen."""
+    if world is not None:
+        return WorldChoice(world)
+    by_document: dict[str, list[str]] = {}
+    for iri in recipe_objects(recipe) if recipe is not None else ():
+        by_document.setdefault(_document(iri), []).append(iri)
+    if not by_document:
+        return WorldChoice(str(DEFAULT_WORLD))
+    from recompile.compiler.frontend import load
+    from recompile.compiler.frontend.imports import SearchPath
+    from recompile.runtime.sim.semantic_map import read_map
+
+    search = SearchPath([str(Path(recipe_path).resolve().parent)] + list(search_path))
+    # The document most of the objects belong to first, ties by IRI.
+    for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
+        found, _ = search.resolve(document, recipe_path)
+        if found is None or os.path.abspath(found) == os.path.abspath(recipe_path):
+            continue
+        try:
+            semantic_map = read_map(load(found, [], Reporter()), Reporter())
+        except Abort:
+            continue
+        posed = {o.iri for o in semantic_map.objects if o.pose is not None}
+        named = [local_name(i) for i in iris if i in posed]
+        if named:
+            from recompile.compiler.diagnostics import display_path
+
+            return WorldChoice(display_path(found), f"the map of the recipe's objects {', '.join(named)} "
+                                                    f"(<{document}>); --world MAP runs elsewhere")
+    return WorldChoice(str(DEFAULT_WORLD))
+
+
+def missing_objects(recipe, semantic_map) -> list[tuple[str, Span | None]]:
+    """The recipe's objects (IRI, place) the map has no posed object for."""
+    posed = {o.iri for o in semantic_map.objects if o.pose is not None}
+    return [(iri, span) for iri, span in recipe_objects(recipe).items() if iri not in posed]

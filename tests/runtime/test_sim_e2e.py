@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from recompile.compiler.diagnostics import display_path
 from recompile.runtime.sim.backend import SimBackend
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -92,6 +93,44 @@ def test_the_corpus_serve_drink_recipe_runs_on_the_corpus_map(final, corpus):
     # the map's notes say what the simulation had to correct
     assert "N0701" in result.err and "bed1 stands on the floor" in result.err
     assert end["holding"] is None and end["support"] == MAP + "bed1"
+
+
+SERVE_DRINK = ("knowrob/knowrob_actions/owl/serve_drink.owl", "knowrob@a1773154/knowrob_actions/owl/serve_drink.owl",
+               "roboearth/re_ontology/owl/serve_drink.owl")
+
+
+@pytest.mark.parametrize("recipe", SERVE_DRINK)
+def test_the_corpus_serve_drink_recipes_run_in_the_map_they_name_under_plain_run(final, corpus, recipe):
+    # Their bottle1 stands on cabinet1 (the bundled room keeps it behind door1, which they
+    # never open): the map their objects belong to is found on the search path and used.
+    result, end = final(str(corpus / recipe), "-I", str(corpus), "--run")
+    assert result.status == 0, result.out + result.err
+    lines = result.out.splitlines()
+    assert lines[0] == ("world: " + display_path(str(corpus / "roboearth/re_ontology/owl/map_hospital_room.owl"))
+                        + ": the map of the recipe's objects bed1, bottle1 "
+                        "(<http://www.roboearth.org/kb/map_hospital_room.owl>); --world MAP runs elsewhere")
+    assert lines[-1].startswith("success: ServeADrink")
+    assert end["holding"] is None and end["support"] == MAP + "bed1"
+
+
+def test_the_bundled_world_runs_when_the_recipes_map_is_not_on_the_search_path(final):
+    result, _ = final(RECIPE, "--run", "--dry-run")
+    assert not result.out.startswith("world:")
+    result, end = final(RECIPE, "--run")
+    assert result.status == 0 and not result.out.startswith("world:")
+    assert end["door"] >= np.radians(60)  # the bundled room: the bottle was behind door1
+
+
+def test_an_object_the_world_lacks_is_a_located_error_before_the_robot_moves(cli, tmp_path):
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT.replace("map:bed1", "map:bed7"))
+    result = cli(str(recipe), "--run")
+    assert result.status == 1
+    # at the step's designator that is relative to bed7, naming the map it looked in
+    line = SHORT.splitlines().index("        knowrob:toLocation value :nearBed") + 1
+    assert f"{recipe}:{line}:9: error: object bed7 is not in the world {BUNDLED} [E0707]" in result.err
+    assert "the map has bed1, bottle1, cabinet1" in result.err and "--world MAP" in result.err
+    assert "started" not in result.out and "Traceback" not in result.err
 
 
 def test_an_unreachable_bottle_fails_its_step_with_the_reason_and_exit_1(final, tmp_path):
