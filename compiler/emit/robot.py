@@ -17,7 +17,7 @@ from collections import Counter
 
 from ..diagnostics import Abort
 from ..ir import local_name, to_data
-from ..srdl.match import Verdict, available_capabilities, describe
+from ..srdl.match import Verdict, available_capabilities, describe, labels
 from ..srdl.model import SelfModel
 
 SCHEMA = 1
@@ -128,7 +128,7 @@ def emit_requirements(session) -> str:
 
 
 def _mark(v: Verdict) -> str:
-    return {"available": "ok", "acquired": "given", "missing": "MISSING"}[v.status]
+    return {"available": "ok", "acquired": "given", "missing": "MISSING", "waived": "not needed"}[v.status]
 
 
 def _need_text(need) -> str:
@@ -144,8 +144,8 @@ def _verdicts(v: Verdict, out: list[str], indent: str) -> None:
     for a in v.alternatives:
         state = "chosen" if a.chosen else ("rejected: needs " + ", ".join(a.missing) if a.missing else "rejected")
         out.append(f"{indent}offer {local_name(a.iri)} ({', '.join(local_name(t) for t in a.classes)}): {state}")
-    for d in v.deps:
-        out.append(f"{indent}[{_mark(d)}] {d.kind} {d.label()}: {d.how}")
+    for d, label in zip(v.deps, labels(v.deps)):
+        out.append(f"{indent}[{_mark(d)}] {d.kind} {label}: {d.how}")
         _verdicts(d, out, indent + "    ")
 
 

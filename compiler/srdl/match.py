@@ -24,10 +24,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..ir import local_name
-from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel
+from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel, side_of
 from .requirements import Need, RequirementTree, StepNeeds, dependency_kind
 
 AVAILABLE, ACQUIRED, MISSING = "available", "acquired", "missing"
+# Not met, and not needed: a dependency of an asserted capability, or the other
+# branches of an `or` that is met. Never counted as missing.
+WAIVED = "waived"
 _PART = "part"  # pseudo-property: a component's parts, for `subComponent some X` definitions
 _PART_PROPERTIES = ("subComponent", "successorInKinematicChain", "succeedingLink", "succeedingJoint")
 
@@ -47,7 +50,9 @@ class Verdict:
     """Whether one requirement is met, how, and what it in turn needs.
 
     `status` is AVAILABLE (the robot has it), ACQUIRED (an offered
-    individual is used, `provider`), or MISSING. `deps` are the verdicts of
+    individual is used, `provider`), MISSING, or WAIVED (not met, but what
+    depends on it is met otherwise: the capability is asserted, or another
+    branch of an `or` is met). `deps` are the verdicts of
     its own dependencies (the requirement tree's closure); `alternatives` the
     offers tried; `specialisations` the subclasses that would satisfy it."""
 
@@ -126,6 +131,31 @@ class Match:
         return tuple(out)
 
 
+def _prefix(iri: str) -> str:
+    """`knowrob` of `http://knowrob.org/kb/knowrob.owl#X`: the document's name, as a prefix."""
+    doc = iri.split("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
+    name = doc.rstrip("/").rsplit("/", 1)[-1]
+    return name[:-4] if name.endswith(".owl") else name
+
+
+def labels(verdicts) -> list[str]:
+    """The verdicts' labels, prefixed where two of them share a local name
+    (`knowrob:ObjectRecognitionModel`, `srdl2-comp:ObjectRecognitionModel`)."""
+    plain = [v.label() for v in verdicts]
+    return [f"{_prefix(v.target.iri)}:{text}" if v.target.op == "class" and plain.count(text) > 1 else text
+            for v, text in zip(verdicts, plain)]
+
+
+def _waived(v: Verdict) -> Verdict:
+    """`v` with everything missing in it marked WAIVED (what needs it is met otherwise)."""
+    if v.ok and not v.deps:
+        return v
+    deps = tuple(_waived(d) for d in v.deps)
+    status = WAIVED if v.status == MISSING else v.status
+    return Verdict(v.kind, v.target, status, v.how, v.provider, deps, v.alternatives, v.specialisations,
+                   v.subject, v.origin)
+
+
 def walk(v: Verdict):
     yield v
     for d in v.deps:
@@ -166,11 +196,13 @@ class Matcher:
         self.k = knowledge
         self._classes_of: dict[str, frozenset[str]] = {}
         self.provider: dict[str, str] = {}  # class -> first robot component (by IRI) that is one
+        self.members: dict[str, list[str]] = {}  # class -> every robot component that is one, by IRI
         comps = sorted(robot.components, key=lambda c: c.iri)
         self._by_iri = {c.iri: c for c in comps}
         for c in comps:
             for cls in self.classes_of(c.iri, c.types, c.facts + tuple((_PART, p) for p in c.parts)):
                 self.provider.setdefault(cls, c.iri)
+                self.members.setdefault(cls, []).append(c.iri)
         self.asserted: dict[str, tuple[str, str]] = {}  # capability class -> (asserted by, asserted cap)
         own = [(robot.iri, cap) for cap in robot.capabilities]
         by_class = [pair for t in robot.types for pair in knowledge.capabilities_of_class(t)]
@@ -306,6 +338,9 @@ class Matcher:
             subs = tuple(self.verdict(kind, a, path) for a in e.args)
             ok = any(s.ok for s in subs) if e.op == "or" else all(s.ok for s in subs)
             how = ("one of these is enough" if e.op == "or" else "all of these are needed")
+            if e.op == "or" and ok and not all(s.ok for s in subs):
+                how += ": " + ", ".join(s.label() for s in subs if s.ok) + " is met, so the others are not needed"
+                subs = tuple(_waived(s) for s in subs)
             return Verdict(kind, e, (AVAILABLE if ok else MISSING), how, deps=subs, subject=subject, origin=origin)
         if e.op != "class":
             return Verdict(kind, e, MISSING, "a class expression matching does not support", subject=subject)
@@ -324,8 +359,12 @@ class Matcher:
         if cls in self.asserted:
             who, cap = self.asserted[cls]
             via = "" if cap == cls else f" {local_name(cap)}, a specialisation"
-            return Verdict("capability", e, AVAILABLE, f"asserted: {local_name(who)} hasCapability{via or ' it'}",
-                           provider=cap, deps=deps, subject=subject, origin=origin)
+            how = f"asserted: {local_name(who)} hasCapability{via or ' it'}"
+            unmet = [text for d, text in zip(deps, labels(deps)) if not d.ok]
+            if unmet:  # mod_srdl: an asserted capability stands, whatever its dependencies
+                how += f", so it does not need {', '.join(unmet)}, which the robot lacks"
+                deps = tuple(_waived(d) for d in deps)
+            return Verdict("capability", e, AVAILABLE, how, provider=cap, deps=deps, subject=subject, origin=origin)
         if self._cap.get(cls):
             how = "every dependency is available" if deps else "it depends on nothing"
             return Verdict("capability", e, AVAILABLE, how, deps=deps,
@@ -334,7 +373,7 @@ class Matcher:
             how = "no loaded ontology defines it as a Capability" if not self.k.known(cls) else \
                 "not a subclass of Capability, and the robot does not assert it"
         else:
-            missing = [d.label() for d in deps if not d.ok]
+            missing = [text for d, text in zip(deps, labels(deps)) if not d.ok]
             how = "needs " + ", ".join(missing) if missing else "not available"
         return Verdict("capability", e, MISSING, how, deps=deps, specialisations=self.k.specialisations(cls),
                        subject=subject, origin=origin)
@@ -379,11 +418,24 @@ class Matcher:
         for c in wanted:
             covers |= self.k.ancestors(c)
         covers.discard(OWL_THING)
-        for c in wanted:  # the robot's own part (serve_drink acts on robotRightGripper): it knows its body
-            if c in self.provider:
+        # The robot's own part (serve_drink acts on robotRightGripper): it knows its body, on the
+        # side the designator names (a right gripper is never the left one; a part of no stated side
+        # will do).
+        side = side_of(local_name(subject or "")) or side_of(*(local_name(c) for c in wanted))
+        for c in wanted:
+            parts = self.members.get(c, ())
+            if not parts:
+                continue
+            fitting = [p for p in parts if self._by_iri[p].side == side] if side else list(parts)
+            fitting = fitting or [p for p in parts if self._by_iri[p].side is None]
+            if fitting:
+                on = self._by_iri[fitting[0]].side
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(subject or c)} is the robot's own "
-                               f"{local_name(self.provider[c])}, a {local_name(c)}", provider=self.provider[c],
-                               subject=subject)
+                               f"{local_name(fitting[0])}, a {local_name(c)}" + (f" on the {on}" if on else ""),
+                               provider=fitting[0], subject=subject)
+            others = ", ".join(f"{local_name(p)} ({self._by_iri[p].side})" for p in parts)
+            return Verdict("recognition", e, MISSING, f"{local_name(subject or c)} is a {side} {local_name(c)}; "
+                           f"the robot's are on the other side: {others}", subject=subject)
         for comp, m in self.models:
             if m in covers:
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(comp)} provides a model for {local_name(m)}",

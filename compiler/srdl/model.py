@@ -7,6 +7,7 @@ property tests can build robots and capability graphs without any RDF.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -37,6 +38,18 @@ END_LINK = COMP + "endLinkOfComposition"
 # does with maps and object models) rather than built: only these are
 # "offered" by loaded ontologies.
 ACQUIRABLE_ROOTS = (SOFTWARE_COMPONENT, MAP, COMP + "ObjectSpecification")
+
+
+_WORDS = re.compile(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])|[0-9]+")
+_SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
+
+
+def side_of(*names: str) -> str | None:
+    """'left' or 'right' when the words of `names` (local names of an individual
+    or its classes: `PR2_r_GripperComposition`, `robotRightGripper`, `LeftHand`)
+    name one side only, else None (`pr2_r_gripper_l_finger_joint` names both)."""
+    sides = {_SIDES[w.lower()] for n in names for w in _WORDS.findall(n) if w.lower() in _SIDES}
+    return sides.pop() if len(sides) == 1 else None
 
 
 @dataclass(frozen=True)
@@ -216,6 +229,13 @@ class Component:
     models_for: tuple[str, ...] = ()
     facts: tuple[tuple[str, str], ...] = ()
     span: Span | None = None
+
+    @property
+    def side(self) -> str | None:
+        """The body side its name says, else the one its classes say (`LeftHand`)."""
+        from ..ir import local_name
+
+        return side_of(local_name(self.iri)) or side_of(*(local_name(t) for t in self.types))
 
 
 @dataclass(frozen=True)

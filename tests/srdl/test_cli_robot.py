@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PR2 = "knowrob/mod_srdl/owl/PR2.owl.in"
 SERVE = "knowrob/knowrob_actions/owl/serve_drink.owl"
@@ -102,3 +104,38 @@ def test_bad_robot_files_are_diagnostics(corpus, cli, tmp_path):
     empty.write_text("Prefix: : <http://example.org/e#>\nOntology: <http://example.org/e>\nClass: :Thing\n")
     result = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(empty), "--emit", "requirements")
     assert result.status == 1 and "[E0601]" in result.err and "Traceback" not in result.err
+
+
+OLD_SERVE = "knowrob@a1773154/knowrob_actions/owl/serve_drink.owl"
+OLD_PR2 = "knowrob@a1773154/knowrob_srdl/owl/PR2.owl"
+
+
+@pytest.mark.parametrize("recipe, robot, right", [(SERVE, PR2, "PR2_r_GripperComposition"),
+                                                  (OLD_SERVE, OLD_PR2, "pr2_right_gripper")])
+def test_requirements_report_agrees_with_itself_on_the_pr2_of_both_eras(corpus, cli, recipe, robot, right):
+    args = (str(corpus / recipe), "-I", str(corpus), "--robot", str(corpus / robot), "--emit", "requirements")
+    result = cli(*args)
+    assert result.status == 0, result.err
+    lines = result.out.splitlines()
+    assert lines[0] == "requirements of ServeADrink on robot PR2Robot1: feasible" and "missing: nothing" in lines
+    assert not any("MISSING" in line for line in lines)  # feasible: nothing is listed as missing
+    # the asserted capability says in its own line what it stands in for
+    waived = [line for line in lines if "so it does not need" in line]
+    assert waived and all(line.lstrip().startswith("[ok] capability ") for line in waived)
+    assert any("[not needed]" in line for line in lines)
+    # the recipe's right gripper is the robot's right one
+    assert (f"  [ok] recognition model for HolderGripper (robotRightGripper): robotRightGripper is the robot's own "
+            f"{right}, a HolderGripper on the right") in lines
+    data = json.loads(cli(*args, "--format", "json").out)
+    assert data["feasible"] is True and data["missing"] == []
+
+    def statuses(v):
+        yield v["status"]
+        for d in v["deps"]:
+            yield from statuses(d)
+
+    matches = [n["match"] for e in data["entries"] for n in e["needs"]]
+    assert "missing" not in {s for m in matches for s in statuses(m)} and "waived" in {s for m in matches
+                                                                                        for s in statuses(m)}
+    grip = next(m for m in matches if m["kind"] == "recognition")
+    assert grip["provider"].endswith("#" + right)

@@ -351,6 +351,42 @@ def test_recognition_model_on_robot_offered_or_own_part():
     assert own.status == AVAILABLE and own.provider == EX + "g"
 
 
+def test_a_sided_part_is_matched_by_its_side():
+    k = Knowledge(parents={COMP + "Gripper": (COMPONENT,), K + "LeftHand": (COMP + "Gripper",)})
+    grip = Designator(K + "objectActedOn", "individual", EX + "robotRightGripper", "value", (COMP + "Gripper",))
+
+    def verdict(*components):
+        return match(collect(one_step(EX + "Act", params=[grip]), k), SelfModel(EX + "r", (), components),
+                     k).results[0].verdict
+
+    left = Component(EX + "PR2_l_GripperComposition", (COMP + "Gripper",))
+    right = Component(EX + "PR2_r_GripperComposition", (COMP + "Gripper",))
+    v = verdict(left, right)  # the left one sorts first; the right one is meant
+    assert (v.status, v.provider) == (AVAILABLE, EX + "PR2_r_GripperComposition")
+    assert v.how.endswith("a Gripper on the right")
+    only_left = verdict(left, Component(EX + "pr2_left_hand", (K + "LeftHand",)))
+    assert only_left.status == MISSING and "robotRightGripper is a right Gripper" in only_left.how
+    assert verdict(Component(EX + "gripper", (COMP + "Gripper",))).provider == EX + "gripper"  # no side: it will do
+
+
+def test_a_feasible_match_lists_nothing_as_missing():
+    from recompile.compiler.srdl.match import WAIVED
+
+    # A is asserted, so its unmet dependency on an Arm is waived, never missing
+    k = knowledge(A=[COMP + "Arm"])
+    v = status(k, SelfModel(EX + "r", (), (), capabilities=(CAP + "A",)))
+    assert v.status == AVAILABLE and v.deps[0].status == WAIVED and v.deps[0].ok
+    assert v.how == "asserted: r hasCapability it, so it does not need Arm, which the robot lacks"
+    # one branch of an `or` is met: the other is waived, and the line says which one is met
+    k.dependencies[CAP + "A"] = (Dependency("component", "p", ClassExpr("or", "", (ClassExpr.named(COMP + "Arm"),
+                                                                                     ClassExpr.named(EX + "Laser"))),
+                                            CAP + "A"),)
+    v = status(k, SelfModel(EX + "r", (), (Component(EX + "l", (EX + "Laser",)),)))
+    union = v.deps[0]
+    assert union.how == "one of these is enough: Laser is met, so the others are not needed"
+    assert [d.status for d in union.deps] == [WAIVED, AVAILABLE]
+
+
 def test_bundled_recipe_runs_on_the_simulated_robot_in_its_world():
     import rdflib
 
