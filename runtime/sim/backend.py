@@ -77,13 +77,14 @@ class SimBackend:
 
         self.p = p
         self.reporter = reporter if reporter is not None else Reporter()
-        self.client = -1
+        self.client, windowed = -1, False
         if gui:
             # PyBullet's window exits the whole process when there is no X server, so look first.
             if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
                 self.reporter.warning("W0704", "--gui: no display (DISPLAY is not set); running without the window")
             else:
                 self.client = p.connect(p.GUI)
+                windowed = self.client >= 0
                 if self.client < 0:
                     self.reporter.warning("W0704", "--gui: PyBullet could not open its window; running without it")
         if self.client < 0:
@@ -97,6 +98,8 @@ class SimBackend:
         floor_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[6, 6, 0.001], rgbaColor=(0.93, 0.93, 0.9, 1),
                                         physicsClientId=cid)
         self.floor = p.createMultiBody(0, plane, floor_vis, physicsClientId=cid)
+        if not windowed:  # offscreen, the floor is the pictures' white background: a third of the cost (record.py)
+            p.changeVisualShape(self.floor, -1, rgbaColor=(0, 0, 0, 0), physicsClientId=cid)
         self.world = build_world(semantic_map, cid, self.reporter)
         spec = RobotSpec.from_urdf(urdf or URDF_PATH)
         self.robot = SimRobot(cid, spec.urdf_path, base_pose=start_pose, spec=spec)
@@ -112,14 +115,14 @@ class SimBackend:
         self._door_grip: int | None = None
         self._primitives = _registry()
         self.snapshot, self.recorder = snapshot, None
-        self._camera = None
+        self._camera, self._caption = None, ""
         if snapshot or record:
             from .record import Camera, Recorder
 
             self._camera = Camera(p, cid, [b.body_id for b in self.world.bodies.values()] + [self.robot.body_id])
             if record:
                 self.recorder = Recorder(record, self._camera)
-                self.recorder.capture(0.0)
+                self._capture()
         self._check_start()
 
     def _check_start(self) -> None:
@@ -154,8 +157,39 @@ class SimBackend:
         for _ in range(SUBSTEPS):
             self.p.stepSimulation(physicsClientId=self.client)
         self.steps += 1
-        if self.recorder is not None:
-            self.recorder.capture(self.time)
+        if self.recorder is not None and self.steps % self.recorder.every == 0:
+            self._capture()
+
+    def _capture(self) -> None:
+        """A frame of the recording: the running steps captioned, the camera on the
+        robot and what they act on (the last caption stays between two steps)."""
+        running = self.activities
+        if running:
+            self._caption = "  |  ".join(f"{a.request.options.get('path', a.request.step)}  {a.request.name}"
+                                         for a in running)
+        x, y, _ = self.robot.base_pose()
+        points = [(x, y, 0.5)]
+        for a in running:
+            focus = self._focus(a.request)
+            if focus is not None:
+                points.append(tuple(self.world.center(focus)))
+        self.recorder.capture(self._caption, points)
+
+    def _focus(self, request) -> str | None:
+        """The body a request is about: what it acts on, else what its location is relative to."""
+        from .grounding import GroundingFailure
+
+        try:
+            found = self.grounder.object(request.designators, required=False)
+            if found is None:
+                for role in sorted(request.designators):
+                    for d in request.designators[role]:
+                        ref = self.grounder.reference(d) if d.facts else None
+                        if ref is not None:
+                            return ref[1]
+            return found
+        except GroundingFailure:
+            return None
 
     def close(self) -> None:
         """After the run (runtime/run.py calls it): write the snapshot and the
@@ -315,6 +349,10 @@ def make_backend(session) -> SimBackend:
     _refuse_missing_objects(session.recipe, semantic_map, reporter)
     if choice.reason is not None:  # the one line saying which map runs, and why
         sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
+    if opts.record:
+        from .record import announcement
+
+        sys.stdout.write(announcement(opts.record) + "\n")
     urdf = None
     if opts.robot:
         # A URDF runs as given; an SRDL self-model runs the URDF it was generated from, beside it.

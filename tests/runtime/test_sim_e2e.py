@@ -187,11 +187,47 @@ def test_snapshot_and_recording_are_written(final, tmp_path):
         assert im.format == "PNG" and im.size == (640, 480)
         assert len(im.convert("RGB").getcolors(maxcolors=1 << 24)) > 20  # a scene, not a blank image
     with Image.open(gif) as im:
-        assert im.format == "GIF" and im.n_frames >= 10  # 10 frames a simulated second
+        assert im.format == "GIF" and im.n_frames >= 3  # a frame every 0.4 s simulated (identical ones merged)
         first = np.asarray(im.convert("RGB"))
         im.seek(im.n_frames - 1)
         last = np.asarray(im.convert("RGB"))
     assert np.any(first != last)  # the robot moved between the first and the last frame
+
+
+def test_a_recording_keeps_the_bottles_colour_follows_the_steps_and_says_it_slows_the_run(final, tmp_path):
+    from PIL import Image
+
+    from recompile.compiler.namespaces import KNOWROB
+    from recompile.runtime.sim.semantic_map import MapObject
+    from recompile.runtime.sim.world import _colour
+
+    gif = tmp_path / "run.gif"
+    result, _ = final(RECIPE, "--run", "--record", str(gif))
+    assert result.status == 0, result.out + result.err
+    first = result.out.splitlines()[0]
+    assert first.startswith(f"recording {gif}: ") and "slows the run" in first
+    # the bottle's colour, as world.py gives it, shaded by the renderer's light
+    bottle = _colour(MapObject(MAP + "bottle1", (KNOWROB + "DrinkingBottle",), (0.05, 0.05, 0.15), None))
+    r, g, b = (np.array(bottle[:3]) * 255).astype(int)
+    assert b > g > r  # blue
+
+    def bottle_pixels(frame):
+        rgb = frame.astype(int)
+        # the bottle's hue: blue well above green above red, whatever the shading
+        return int(np.sum((rgb[:, :, 2] - rgb[:, :, 0] > (b - r) // 2) & (rgb[:, :, 2] > rgb[:, :, 1] + 15)))
+
+    with Image.open(gif) as im:
+        frames = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            frames.append(np.asarray(im.convert("RGB")))
+    assert frames[0].shape == (240, 320, 3)
+    seen = [i for i, f in enumerate(frames) if bottle_pixels(f[16:]) >= 4]
+    assert len(seen) >= len(frames) // 4, (len(seen), len(frames))  # once the door is open, the bottle is blue
+    # the caption (the top band) names the running step: it changes as the steps do
+    captions = {(f[:16] > 128).tobytes() for f in frames}
+    assert len(captions) >= 6
+    assert all(np.any(f[:16] > 200) for f in frames[1:])  # white text on the dark band
 
 
 def test_an_unwritable_picture_format_is_refused_before_the_run(cli, tmp_path):
