@@ -330,12 +330,15 @@ class Matcher:
         return False
 
     # -- verdicts ---------------------------------------------------------
-    def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None) -> Verdict:
+    def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None,
+                side: str | None = None) -> Verdict:
+        """How `e` is met. `side` ("left", "right") is the body side the step names
+        (`GraspObjectWithRightGripper`): a component of that side is preferred."""
         if kind == "recognition":
             return self._recognition(e, subject)
         kind = "capability" if kind == "capability" else ("map" if kind == "map" else "component")
         if e.op in ("or", "and"):
-            subs = tuple(self.verdict(kind, a, path) for a in e.args)
+            subs = tuple(self.verdict(kind, a, path, side=side) for a in e.args)
             ok = any(s.ok for s in subs) if e.op == "or" else all(s.ok for s in subs)
             how = ("one of these is enough" if e.op == "or" else "all of these are needed")
             if e.op == "or" and ok and not all(s.ok for s in subs):
@@ -349,12 +352,12 @@ class Matcher:
             return Verdict(kind, e, MISSING, "depends on itself (circular dependency)", subject=subject)
         path = path + ((kind, cls),)
         if kind == "capability":
-            return self._capability(e, path, subject, origin)
-        return self._component_verdict(kind, e, path, subject, origin)
+            return self._capability(e, path, subject, origin, side)
+        return self._component_verdict(kind, e, path, subject, origin, side)
 
-    def _capability(self, e: ClassExpr, path, subject, origin) -> Verdict:
+    def _capability(self, e: ClassExpr, path, subject, origin, side=None) -> Verdict:
         cls = e.iri
-        deps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin)
+        deps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin, side=side)
                      for d in self.k.dependencies_of(cls))
         if cls in self.asserted:
             who, cap = self.asserted[cls]
@@ -378,10 +381,12 @@ class Matcher:
         return Verdict("capability", e, MISSING, how, deps=deps, specialisations=self.k.specialisations(cls),
                        subject=subject, origin=origin)
 
-    def _component_verdict(self, kind, e: ClassExpr, path, subject, origin) -> Verdict:
+    def _component_verdict(self, kind, e: ClassExpr, path, subject, origin, side=None) -> Verdict:
         cls = e.iri
         if cls in self.provider:
-            comp = self._by_iri[self.provider[cls]]
+            members = self.members[cls]
+            sided = [c for c in members if self._by_iri[c].side == side] if side else []
+            comp = self._by_iri[sided[0] if sided else self.provider[cls]]
             named = ", ".join(local_name(t) for t in comp.types) or "?"
             return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is a {named}", provider=comp.iri,
                            subject=subject, origin=origin)
@@ -470,11 +475,15 @@ def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None =
     needs.append(("component", ClassExpr.named(RECOGNITION_MODEL)))
     m.solve(needs)
     memo: dict[tuple, Verdict] = {}
+    # The body side a step names (GraspObjectWithRightGripper, and the steps inside it), else the
+    # one side the whole recipe names (its robotRightGripper): the hand it works with throughout.
+    hand = side_of(*(e.name for e in tree.entries), *(local_name(n.subject) for _, n in tree.needs() if n.subject))
     results = []
     for entry, need in tree.needs():
-        key = (need.kind, need.target, need.subject)
+        side = side_of(entry.name, *entry.path) or hand
+        key = (need.kind, need.target, need.subject, side)
         if key not in memo:
-            memo[key] = m.verdict(need.kind, need.target, subject=need.subject)
+            memo[key] = m.verdict(need.kind, need.target, subject=need.subject, side=side)
         v = memo[key]
         if v.origin != need.origin:
             v = Verdict(v.kind, v.target, v.status, v.how, v.provider, v.deps, v.alternatives,

@@ -316,7 +316,8 @@ def _refuse_missing_objects(recipe, semantic_map, reporter: Reporter) -> None:
         return
     present = ", ".join(o.name for o in semantic_map.objects if o.pose is not None)
     for iri, span in missing:
-        reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}", span,
+        unposed = " without a pose, so it is not built" if semantic_map.get(iri) is not None else ""
+        reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}{unposed}", span,
                        notes=(f"<{iri}>; the map has {present}",
                               "run it in the map that has it with --world MAP"))
     raise Abort()

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
-from recompile.compiler.diagnostics import Abort, Reporter, Span
+from recompile.compiler.diagnostics import Abort, Reporter, Span, display_path
 from recompile.compiler.ir import local_name
 
 DEFAULT_WORLD = Path(str(files(__name__).joinpath("hospital_room.owl")))
@@ -64,6 +64,17 @@ def _document(iri: str) -> str:
     return iri.split("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
 
 
+def _may_be_map(path: str, iris) -> bool:
+    """A glance before parsing (a vocabulary file can take seconds): a map poses
+    things (`eventOccursAt`) and names at least one of the objects."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError:
+        return False
+    return b"eventOccursAt" in data and any(local_name(i).encode() in data for i in iris)
+
+
 def choose_world(world: str | None, recipe, recipe_path: str, search_path) -> WorldChoice:
     """See the module docstring. Candidate maps are read with a scratch reporter:
     a file that is not a map with the recipe's objects is simply not chosen."""
@@ -82,7 +93,7 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path) -> Wo
     # The document most of the objects belong to first, ties by IRI.
     for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
         found, _ = search.resolve(document, recipe_path)
-        if found is None or os.path.abspath(found) == os.path.abspath(recipe_path):
+        if found is None or os.path.abspath(found) == os.path.abspath(recipe_path) or not _may_be_map(found, iris):
             continue
         try:
             semantic_map = read_map(load(found, [], Reporter()), Reporter())
@@ -91,8 +102,6 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path) -> Wo
         posed = {o.iri for o in semantic_map.objects if o.pose is not None}
         named = [local_name(i) for i in iris if i in posed]
         if named:
-            from recompile.compiler.diagnostics import display_path
-
             return WorldChoice(display_path(found), f"the map of the recipe's objects {', '.join(named)} "
                                                     f"(<{document}>); --world MAP runs elsewhere")
     return WorldChoice(str(DEFAULT_WORLD))

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -123,9 +124,11 @@ def test_requirements_report_agrees_with_itself_on_the_pr2_of_both_eras(corpus, 
     waived = [line for line in lines if "so it does not need" in line]
     assert waived and all(line.lstrip().startswith("[ok] capability ") for line in waived)
     assert any("[not needed]" in line for line in lines)
-    # the recipe's right gripper is the robot's right one
+    # the recipe's right gripper is the robot's right one, and its arm and gripper steps use right-side parts
     assert (f"  [ok] recognition model for HolderGripper (robotRightGripper): robotRightGripper is the robot's own "
             f"{right}, a HolderGripper on the right") in lines
+    assert [line for line in lines if re.search(r"_l_|left", line, re.I)] == []
+    assert any(re.search(r"ArmComponent: (PR2_r_|pr2_right_)", line) for line in lines)
     data = json.loads(cli(*args, "--format", "json").out)
     assert data["feasible"] is True and data["missing"] == []
 
