@@ -19,8 +19,9 @@ how much; the run says so when recording starts).
 
 GIF and PNG are written with Pillow, each GIF frame with its own palette
 (so the bottle's blue is kept whatever the first frame shows); MP4 is piped
-through `ffmpeg` when it is on PATH, and is otherwise refused up front with
-a diagnostic (rather than after a whole run). Rendering is deterministic
+through `ffmpeg`: the one on PATH, else the one the `imageio-ffmpeg` wheel
+ships (a dependency, so no system package is needed); without either it is
+refused up front with a diagnostic (rather than after a whole run). Rendering is deterministic
 (no lighting noise), so two runs give identical pictures.
 """
 from __future__ import annotations
@@ -49,11 +50,27 @@ def check_target(path: str, kinds=(".png", ".gif", ".mp4")) -> None:
     ext = os.path.splitext(path)[1].lower()
     if ext not in kinds:
         raise PictureError(f"{path}: unsupported picture format {ext or '(none)'} (use {', '.join(kinds)})")
-    if ext == ".mp4" and shutil.which("ffmpeg") is None:
-        raise PictureError(f"{path}: writing MP4 needs ffmpeg on PATH; use .gif instead")
+    if ext == ".mp4" and ffmpeg() is None:
+        raise PictureError(f"{path}: writing MP4 needs ffmpeg (on PATH, or the imageio-ffmpeg package); "
+                           f"use .gif instead")
     directory = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(directory):
         raise PictureError(f"{path}: directory {directory} does not exist")
+
+
+def ffmpeg() -> str | None:
+    """The ffmpeg executable: on PATH, else imageio-ffmpeg's, else None."""
+    found = shutil.which("ffmpeg")
+    if found is not None:
+        return found
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # the wheel has no binary for this platform
+        return None
 
 
 def announcement(path: str) -> str:
@@ -166,7 +183,7 @@ class Recorder:
                             duration=int(1000 / FPS), loop=0, optimize=False)
 
     def _mp4(self) -> None:
-        cmd = ["ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
+        cmd = [ffmpeg() or "ffmpeg", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
                "-s", f"{FRAME_WIDTH}x{FRAME_HEIGHT}", "-r", str(FPS), "-i", "-", "-pix_fmt", "yuv420p", self.path]
         try:
             proc = subprocess.run(cmd, input=b"".join(f.tobytes() for f in self.frames), capture_output=True)

@@ -257,14 +257,31 @@ def test_a_urdf_that_is_no_mobile_manipulator_is_refused_with_its_location(cli, 
     assert "Traceback" not in result.err and "started" not in result.out
 
 
-def test_mp4_without_ffmpeg_is_refused_before_the_run(cli, tmp_path):
-    import shutil
+def test_mp4_without_any_ffmpeg_is_refused_before_the_run(cli, tmp_path, monkeypatch):
+    from recompile.runtime.sim import record
 
-    if shutil.which("ffmpeg") is not None:
-        pytest.skip("ffmpeg is installed here: MP4 recording is available")
+    monkeypatch.setattr(record, "ffmpeg", lambda: None)  # neither on PATH nor from imageio-ffmpeg
     result = cli(RECIPE, "--run", "--record", str(tmp_path / "run.mp4"))
     assert result.status == 1 and "needs ffmpeg" in result.err and "[E0704]" in result.err
     assert "started" not in result.out and not (tmp_path / "run.mp4").exists()
+
+
+def test_mp4_is_written_with_the_ffmpeg_of_imageio_ffmpeg(final, tmp_path, monkeypatch):
+    import shutil
+
+    import imageio_ffmpeg
+
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None)  # no system ffmpeg
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT)
+    mp4 = tmp_path / "run.mp4"
+    result, _ = final(str(recipe), "--run", "--record", str(mp4))
+    assert result.status == 0, result.out + result.err
+    reader = imageio_ffmpeg.read_frames(str(mp4))
+    meta = next(reader)
+    frames = [np.frombuffer(f, dtype=np.uint8).reshape(240, 320, 3) for f in reader]
+    assert meta["size"] == (320, 240) and len(frames) >= 3
+    assert np.any(frames[0] != frames[-1])  # the robot moved
 
 
 def test_serve_a_drink_also_runs_on_the_corpus_map(final, corpus):
