@@ -117,7 +117,7 @@ class Match:
     def acquired(self) -> tuple[Verdict, ...]:
         seen: dict[tuple, Verdict] = {}
         for r in self.results:
-            for v in walk(r.verdict):
+            for v in walk(r.verdict, needed=True):
                 if v.status == ACQUIRED and v.provider:
                     seen.setdefault((v.provider, v.label()), v)
         return tuple(seen[k] for k in sorted(seen))
@@ -156,10 +156,14 @@ def _waived(v: Verdict) -> Verdict:
                    v.subject, v.origin)
 
 
-def walk(v: Verdict):
+def walk(v: Verdict, needed: bool = False):
+    """`v` and every verdict below it; with `needed`, not below what is waived
+    (an offer under it would not be given: nothing needs it)."""
     yield v
+    if needed and v.status == WAIVED:
+        return
     for d in v.deps:
-        yield from walk(d)
+        yield from walk(d, needed)
 
 
 def _missing_chains(v: Verdict, prefix: tuple[Verdict, ...]):
@@ -196,13 +200,11 @@ class Matcher:
         self.k = knowledge
         self._classes_of: dict[str, frozenset[str]] = {}
         self.provider: dict[str, str] = {}  # class -> first robot component (by IRI) that is one
-        self.members: dict[str, list[str]] = {}  # class -> every robot component that is one, by IRI
         comps = sorted(robot.components, key=lambda c: c.iri)
         self._by_iri = {c.iri: c for c in comps}
         for c in comps:
             for cls in self.classes_of(c.iri, c.types, c.facts + tuple((_PART, p) for p in c.parts)):
                 self.provider.setdefault(cls, c.iri)
-                self.members.setdefault(cls, []).append(c.iri)
         self.asserted: dict[str, tuple[str, str]] = {}  # capability class -> (asserted by, asserted cap)
         own = [(robot.iri, cap) for cap in robot.capabilities]
         by_class = [pair for t in robot.types for pair in knowledge.capabilities_of_class(t)]
@@ -221,6 +223,18 @@ class Matcher:
         self._solved = False
         self._relevant_caps: set[str] = set()
         self._relevant_comps: set[str] = set()
+        self._sides: dict[str, dict[str, list[str]]] = {}  # class -> side (or "") -> its components, by IRI
+
+    def of_side(self, cls: str, side: str | None) -> list[str]:
+        """The robot's components that are a `cls` on `side` ("left", "right", or
+        None: of no stated side), by IRI; worked out once per class."""
+        if cls not in self._sides:
+            by_side: dict[str, list[str]] = {}
+            for c in self._by_iri.values():
+                if cls in self._classes_of.get(c.iri, ()):
+                    by_side.setdefault(c.side or "", []).append(c.iri)
+            self._sides[cls] = by_side
+        return self._sides[cls].get(side or "", [])
 
     # -- classification ---------------------------------------------------
     def classes_of(self, iri: str, types, facts=()) -> frozenset[str]:
@@ -384,8 +398,7 @@ class Matcher:
     def _component_verdict(self, kind, e: ClassExpr, path, subject, origin, side=None) -> Verdict:
         cls = e.iri
         if cls in self.provider:
-            members = self.members[cls]
-            sided = [c for c in members if self._by_iri[c].side == side] if side else []
+            sided = self.of_side(cls, side) if side else []
             comp = self._by_iri[sided[0] if sided else self.provider[cls]]
             named = ", ".join(local_name(t) for t in comp.types) or "?"
             return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is a {named}", provider=comp.iri,
@@ -428,11 +441,11 @@ class Matcher:
         # will do).
         side = side_of(local_name(subject or "")) or side_of(*(local_name(c) for c in wanted))
         for c in wanted:
-            parts = self.members.get(c, ())
-            if not parts:
+            if c not in self.provider:
                 continue
-            fitting = [p for p in parts if self._by_iri[p].side == side] if side else list(parts)
-            fitting = fitting or [p for p in parts if self._by_iri[p].side is None]
+            parts = sorted(p for s in ("left", "right", None) for p in self.of_side(c, s))
+            fitting = self.of_side(c, side) if side else parts
+            fitting = fitting or self.of_side(c, None)
             if fitting:
                 on = self._by_iri[fitting[0]].side
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(subject or c)} is the robot's own "
