@@ -7,7 +7,7 @@ the floor is not rendered (the backend makes it transparent offscreen): it
 is the renderer's white background, where no body is.
 
 The snapshot (640x480) is taken from a fixed camera 50 degrees above the
-floor, turned 30 degrees from the room's -y side, at a distance that fits
+floor (its view, `Camera.scene`), turned 30 degrees from the room's -y side, at a distance that fits
 every body in. A recording follows the run instead: every `FRAME_EVERY`
 control periods (0.5 s simulated) a 320x240 frame framing the robot and the
 objects of the steps running (`Recorder.capture`, called by the backend),
@@ -21,8 +21,9 @@ GIF and PNG are written with Pillow, each GIF frame with its own palette
 (so the bottle's blue is kept whatever the first frame shows); MP4 is piped
 through `ffmpeg`: the one on PATH, else the one the `imageio-ffmpeg` wheel
 ships (a dependency, so no system package is needed); without either it is
-refused up front with a diagnostic (rather than after a whole run). Rendering is deterministic
-(no lighting noise), so two runs give identical pictures.
+refused up front with a diagnostic (rather than after a whole run).
+Rendering is deterministic (no lighting noise), so two runs give identical
+pictures.
 """
 from __future__ import annotations
 
