@@ -43,9 +43,20 @@ def make_backend(session: Session):
         from recompile.runtime.dryrun import DryRunBackend
 
         return DryRunBackend()
+    import sys
+
     from recompile.runtime import sim
+    from recompile.runtime.sim.record import announcement
+
+    from .compiler.world_choice import check_objects
 
     sim.prepare(opts.snapshot, opts.record, session.reporter)
+    check_objects(session.recipe, session.world, session.reporter)  # before the robot moves
+    choice = session.world_choice
+    if choice.reason is not None:  # the one line saying which map runs, and why
+        sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
+    if opts.record:
+        sys.stdout.write(announcement(opts.record) + "\n")
     return sim.make_backend(session.world, session.reporter, robot=opts.robot, gui=opts.gui,
                             subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record)
 

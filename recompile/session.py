@@ -130,14 +130,25 @@ class Session:
         return match
 
     @cached_property
-    def world(self):
-        """The world a run would use (--world, or the bundled hospital room),
-        read into a world description (compiler/world.py)."""
+    def world_choice(self):
+        """Which map a run uses (compiler/world_choice.py): --world, else the map
+        the recipe's objects belong to when it is found, else the bundled
+        hospital room. Printing a robot has no recipe to look at: the bundled
+        room then."""
         from recompile.runtime.worlds import DEFAULT_WORLD
 
+        from .compiler.world_choice import choose_world
+
+        recipe = self.recipe if self.options.emit != "robot" else None
+        return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
+                            default=str(DEFAULT_WORLD))
+
+    @cached_property
+    def world(self):
+        """The chosen map read into a world description (compiler/world.py)."""
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
+        world = load(self.world_choice.path, self.options.search_path, self.reporter)
         self.reporter.check()
         return read_map(world, self.reporter)

@@ -18,7 +18,7 @@ Within the compiler, a phase imports only its own or earlier phases:
     rank 0  diagnostics, ir, namespaces, primitives, backend, world    data and declarations (backend:
                                                                        the leaf <-> backend contract)
     rank 1  frontend/                                                  files -> one rdflib graph
-    rank 2  extract/, semantic_map                                     graph -> recipe IR / world description
+    rank 2  extract/, semantic_map, world_choice                       graph -> recipe IR / world description / which map
     rank 3  order, checks                                              ordering and parameter checks
     rank 4  srdl/                                                      self-models (also from a URDF), matching
     rank 5  plan                                                       checked IR -> Plan
@@ -43,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "gc_pause": 0,
-        "frontend": 1, "extract": 2, "semantic_map": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "emit": 6}
+        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf
 # behaviours a compiled tree is made of (it ticks them and binds their backend).

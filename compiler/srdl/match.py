@@ -24,10 +24,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..ir import local_name
-from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel
+from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel, side_of
 from .requirements import Need, RequirementTree, StepNeeds, dependency_kind
 
 AVAILABLE, ACQUIRED, MISSING = "available", "acquired", "missing"
+# Not met, and not needed: a dependency of an asserted capability, or the other
+# branches of an `or` that is met. Never counted as missing.
+WAIVED = "waived"
 _PART = "part"  # pseudo-property: a component's parts, for `subComponent some X` definitions
 _PART_PROPERTIES = ("subComponent", "successorInKinematicChain", "succeedingLink", "succeedingJoint")
 
@@ -47,7 +50,9 @@ class Verdict:
     """Whether one requirement is met, how, and what it in turn needs.
 
     `status` is AVAILABLE (the robot has it), ACQUIRED (an offered
-    individual is used, `provider`), or MISSING. `deps` are the verdicts of
+    individual is used, `provider`), MISSING, or WAIVED (not met, but what
+    depends on it is met otherwise: the capability is asserted, or another
+    branch of an `or` is met). `deps` are the verdicts of
     its own dependencies (the requirement tree's closure); `alternatives` the
     offers tried; `specialisations` the subclasses that would satisfy it."""
 
@@ -112,7 +117,7 @@ class Match:
     def acquired(self) -> tuple[Verdict, ...]:
         seen: dict[tuple, Verdict] = {}
         for r in self.results:
-            for v in walk(r.verdict):
+            for v in walk(r.verdict, needed=True):
                 if v.status == ACQUIRED and v.provider:
                     seen.setdefault((v.provider, v.label()), v)
         return tuple(seen[k] for k in sorted(seen))
@@ -126,10 +131,39 @@ class Match:
         return tuple(out)
 
 
-def walk(v: Verdict):
+def _prefix(iri: str) -> str:
+    """`knowrob` of `http://knowrob.org/kb/knowrob.owl#X`: the document's name, as a prefix."""
+    doc = iri.split("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
+    name = doc.rstrip("/").rsplit("/", 1)[-1]
+    return name[:-4] if name.endswith(".owl") else name
+
+
+def labels(verdicts) -> list[str]:
+    """The verdicts' labels, prefixed where two of them share a local name
+    (`knowrob:ObjectRecognitionModel`, `srdl2-comp:ObjectRecognitionModel`)."""
+    plain = [v.label() for v in verdicts]
+    return [f"{_prefix(v.target.iri)}:{text}" if v.target.op == "class" and plain.count(text) > 1 else text
+            for v, text in zip(verdicts, plain)]
+
+
+def _waived(v: Verdict) -> Verdict:
+    """`v` with everything missing in it marked WAIVED (what needs it is met otherwise)."""
+    if v.ok and not v.deps:
+        return v
+    deps = tuple(_waived(d) for d in v.deps)
+    status = WAIVED if v.status == MISSING else v.status
+    return Verdict(v.kind, v.target, status, v.how, v.provider, deps, v.alternatives, v.specialisations,
+                   v.subject, v.origin)
+
+
+def walk(v: Verdict, needed: bool = False):
+    """`v` and every verdict below it; with `needed`, not below what is waived
+    (an offer under it would not be given: nothing needs it)."""
     yield v
+    if needed and v.status == WAIVED:
+        return
     for d in v.deps:
-        yield from walk(d)
+        yield from walk(d, needed)
 
 
 def _missing_chains(v: Verdict, prefix: tuple[Verdict, ...]):
@@ -189,6 +223,18 @@ class Matcher:
         self._solved = False
         self._relevant_caps: set[str] = set()
         self._relevant_comps: set[str] = set()
+        self._sides: dict[str, dict[str, list[str]]] = {}  # class -> side (or "") -> its components, by IRI
+
+    def of_side(self, cls: str, side: str | None) -> list[str]:
+        """The robot's components that are a `cls` on `side` ("left", "right", or
+        None: of no stated side), by IRI; worked out once per class."""
+        if cls not in self._sides:
+            by_side: dict[str, list[str]] = {}
+            for c in self._by_iri.values():
+                if cls in self._classes_of.get(c.iri, ()):
+                    by_side.setdefault(c.side or "", []).append(c.iri)
+            self._sides[cls] = by_side
+        return self._sides[cls].get(side or "", [])
 
     # -- classification ---------------------------------------------------
     def classes_of(self, iri: str, types, facts=()) -> frozenset[str]:
@@ -298,14 +344,20 @@ class Matcher:
         return False
 
     # -- verdicts ---------------------------------------------------------
-    def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None) -> Verdict:
+    def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None,
+                side: str | None = None) -> Verdict:
+        """How `e` is met. `side` ("left", "right") is the body side the step names
+        (`GraspObjectWithRightGripper`): a component of that side is preferred."""
         if kind == "recognition":
             return self._recognition(e, subject)
         kind = "capability" if kind == "capability" else ("map" if kind == "map" else "component")
         if e.op in ("or", "and"):
-            subs = tuple(self.verdict(kind, a, path) for a in e.args)
+            subs = tuple(self.verdict(kind, a, path, side=side) for a in e.args)
             ok = any(s.ok for s in subs) if e.op == "or" else all(s.ok for s in subs)
             how = ("one of these is enough" if e.op == "or" else "all of these are needed")
+            if e.op == "or" and ok and not all(s.ok for s in subs):
+                how += ": " + ", ".join(s.label() for s in subs if s.ok) + " is met, so the others are not needed"
+                subs = tuple(_waived(s) for s in subs)
             return Verdict(kind, e, (AVAILABLE if ok else MISSING), how, deps=subs, subject=subject, origin=origin)
         if e.op != "class":
             return Verdict(kind, e, MISSING, "a class expression matching does not support", subject=subject)
@@ -314,18 +366,22 @@ class Matcher:
             return Verdict(kind, e, MISSING, "depends on itself (circular dependency)", subject=subject)
         path = path + ((kind, cls),)
         if kind == "capability":
-            return self._capability(e, path, subject, origin)
-        return self._component_verdict(kind, e, path, subject, origin)
+            return self._capability(e, path, subject, origin, side)
+        return self._component_verdict(kind, e, path, subject, origin, side)
 
-    def _capability(self, e: ClassExpr, path, subject, origin) -> Verdict:
+    def _capability(self, e: ClassExpr, path, subject, origin, side=None) -> Verdict:
         cls = e.iri
-        deps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin)
+        deps = tuple(self.verdict(dependency_kind(d, self.k), d.target, path, origin=d.origin, side=side)
                      for d in self.k.dependencies_of(cls))
         if cls in self.asserted:
             who, cap = self.asserted[cls]
             via = "" if cap == cls else f" {local_name(cap)}, a specialisation"
-            return Verdict("capability", e, AVAILABLE, f"asserted: {local_name(who)} hasCapability{via or ' it'}",
-                           provider=cap, deps=deps, subject=subject, origin=origin)
+            how = f"asserted: {local_name(who)} hasCapability{via or ' it'}"
+            unmet = [text for d, text in zip(deps, labels(deps)) if not d.ok]
+            if unmet:  # mod_srdl: an asserted capability stands, whatever its dependencies
+                how += f", so it does not need {', '.join(unmet)}, which the robot lacks"
+                deps = tuple(_waived(d) for d in deps)
+            return Verdict("capability", e, AVAILABLE, how, provider=cap, deps=deps, subject=subject, origin=origin)
         if self._cap.get(cls):
             how = "every dependency is available" if deps else "it depends on nothing"
             return Verdict("capability", e, AVAILABLE, how, deps=deps,
@@ -334,15 +390,16 @@ class Matcher:
             how = "no loaded ontology defines it as a Capability" if not self.k.known(cls) else \
                 "not a subclass of Capability, and the robot does not assert it"
         else:
-            missing = [d.label() for d in deps if not d.ok]
+            missing = [text for d, text in zip(deps, labels(deps)) if not d.ok]
             how = "needs " + ", ".join(missing) if missing else "not available"
         return Verdict("capability", e, MISSING, how, deps=deps, specialisations=self.k.specialisations(cls),
                        subject=subject, origin=origin)
 
-    def _component_verdict(self, kind, e: ClassExpr, path, subject, origin) -> Verdict:
+    def _component_verdict(self, kind, e: ClassExpr, path, subject, origin, side=None) -> Verdict:
         cls = e.iri
         if cls in self.provider:
-            comp = self._by_iri[self.provider[cls]]
+            sided = self.of_side(cls, side) if side else []
+            comp = self._by_iri[sided[0] if sided else self.provider[cls]]
             named = ", ".join(local_name(t) for t in comp.types) or "?"
             return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is a {named}", provider=comp.iri,
                            subject=subject, origin=origin)
@@ -379,11 +436,24 @@ class Matcher:
         for c in wanted:
             covers |= self.k.ancestors(c)
         covers.discard(OWL_THING)
-        for c in wanted:  # the robot's own part (serve_drink acts on robotRightGripper): it knows its body
-            if c in self.provider:
+        # The robot's own part (serve_drink acts on robotRightGripper): it knows its body, on the
+        # side the designator names (a right gripper is never the left one; a part of no stated side
+        # will do).
+        side = side_of(local_name(subject or "")) or side_of(*(local_name(c) for c in wanted))
+        for c in wanted:
+            if c not in self.provider:
+                continue
+            parts = sorted(p for s in ("left", "right", None) for p in self.of_side(c, s))
+            fitting = self.of_side(c, side) if side else parts
+            fitting = fitting or self.of_side(c, None)
+            if fitting:
+                on = self._by_iri[fitting[0]].side
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(subject or c)} is the robot's own "
-                               f"{local_name(self.provider[c])}, a {local_name(c)}", provider=self.provider[c],
-                               subject=subject)
+                               f"{local_name(fitting[0])}, a {local_name(c)}" + (f" on the {on}" if on else ""),
+                               provider=fitting[0], subject=subject)
+            others = ", ".join(f"{local_name(p)} ({self._by_iri[p].side})" for p in parts)
+            return Verdict("recognition", e, MISSING, f"{local_name(subject or c)} is a {side} {local_name(c)}; "
+                           f"the robot's are on the other side: {others}", subject=subject)
         for comp, m in self.models:
             if m in covers:
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(comp)} provides a model for {local_name(m)}",
@@ -418,11 +488,15 @@ def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None =
     needs.append(("component", ClassExpr.named(RECOGNITION_MODEL)))
     m.solve(needs)
     memo: dict[tuple, Verdict] = {}
+    # The body side a step names (GraspObjectWithRightGripper, and the steps inside it), else the
+    # one side the whole recipe names (its robotRightGripper): the hand it works with throughout.
+    hand = side_of(*(e.name for e in tree.entries), *(local_name(n.subject) for _, n in tree.needs() if n.subject))
     results = []
     for entry, need in tree.needs():
-        key = (need.kind, need.target, need.subject)
+        side = side_of(entry.name, *entry.path) or hand
+        key = (need.kind, need.target, need.subject, side)
         if key not in memo:
-            memo[key] = m.verdict(need.kind, need.target, subject=need.subject)
+            memo[key] = m.verdict(need.kind, need.target, subject=need.subject, side=side)
         v = memo[key]
         if v.origin != need.origin:
             v = Verdict(v.kind, v.target, v.status, v.how, v.provider, v.deps, v.alternatives,

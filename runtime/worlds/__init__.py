@@ -1,8 +1,8 @@
 """Bundled worlds: RoboEarth semantic environment maps the simulation can run in.
 
-`hospital_room.owl` is the default world of `recompile RECIPE --run` (see
-docs/simulation.md). This file makes the folder a package so the maps ship
-with the project as package data.
+`hospital_room.owl` is the default world of `recompile RECIPE --run` when the
+recipe names no map of its own (compiler/world_choice.py; docs/simulation.md).
+This file makes the folder a package so the maps ship as package data.
 """
 from importlib.resources import files
 from pathlib import Path

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from recompile.compiler.diagnostics import display_path
 from recompile.runtime.sim.backend import SimBackend
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,6 +95,44 @@ def test_the_corpus_serve_drink_recipe_runs_on_the_corpus_map(final, corpus):
     assert end["holding"] is None and end["support"] == MAP + "bed1"
 
 
+SERVE_DRINK = ("knowrob/knowrob_actions/owl/serve_drink.owl", "knowrob@a1773154/knowrob_actions/owl/serve_drink.owl",
+               "roboearth/re_ontology/owl/serve_drink.owl")
+
+
+@pytest.mark.parametrize("recipe", SERVE_DRINK)
+def test_the_corpus_serve_drink_recipes_run_in_the_map_they_name_under_plain_run(final, corpus, recipe):
+    # Their bottle1 stands on cabinet1 (the bundled room keeps it behind door1, which they
+    # never open): the map their objects belong to is found on the search path and used.
+    result, end = final(str(corpus / recipe), "-I", str(corpus), "--run")
+    assert result.status == 0, result.out + result.err
+    lines = result.out.splitlines()
+    assert lines[0] == ("world: " + display_path(str(corpus / "roboearth/re_ontology/owl/map_hospital_room.owl"))
+                        + ": the map of the recipe's objects bed1, bottle1 "
+                        "(<http://www.roboearth.org/kb/map_hospital_room.owl>); --world MAP runs elsewhere")
+    assert lines[-1].startswith("success: ServeADrink")
+    assert end["holding"] is None and end["support"] == MAP + "bed1"
+
+
+def test_the_bundled_world_runs_when_the_recipes_map_is_not_on_the_search_path(final):
+    result, _ = final(RECIPE, "--run", "--dry-run")
+    assert not result.out.startswith("world:")
+    result, end = final(RECIPE, "--run")
+    assert result.status == 0 and not result.out.startswith("world:")
+    assert end["door"] >= np.radians(60)  # the bundled room: the bottle was behind door1
+
+
+def test_an_object_the_world_lacks_is_a_located_error_before_the_robot_moves(cli, tmp_path):
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT.replace("map:bed1", "map:bed7"))
+    result = cli(str(recipe), "--run")
+    assert result.status == 1
+    # at the step's designator that is relative to bed7, naming the map it looked in
+    line = SHORT.splitlines().index("        knowrob:toLocation value :nearBed") + 1
+    assert f"{recipe}:{line}:9: error: object bed7 is not in the world {BUNDLED} [E0707]" in result.err
+    assert "the map has bed1, bottle1, cabinet1" in result.err and "--world MAP" in result.err
+    assert "started" not in result.out and "Traceback" not in result.err
+
+
 def test_an_unreachable_bottle_fails_its_step_with_the_reason_and_exit_1(final, tmp_path):
     # the same room with cabinet1 2 m tall: the bottle on it is out of the arm's reach
     text = BUNDLED.read_text()
@@ -148,11 +187,47 @@ def test_snapshot_and_recording_are_written(final, tmp_path):
         assert im.format == "PNG" and im.size == (640, 480)
         assert len(im.convert("RGB").getcolors(maxcolors=1 << 24)) > 20  # a scene, not a blank image
     with Image.open(gif) as im:
-        assert im.format == "GIF" and im.n_frames >= 10  # 10 frames a simulated second
+        assert im.format == "GIF" and im.n_frames >= 3  # a frame every 0.4 s simulated (identical ones merged)
         first = np.asarray(im.convert("RGB"))
         im.seek(im.n_frames - 1)
         last = np.asarray(im.convert("RGB"))
     assert np.any(first != last)  # the robot moved between the first and the last frame
+
+
+def test_a_recording_keeps_the_bottles_colour_follows_the_steps_and_says_it_slows_the_run(final, tmp_path):
+    from PIL import Image
+
+    from recompile.compiler.namespaces import KNOWROB
+    from recompile.compiler.world import MapObject
+    from recompile.runtime.sim.world import _colour
+
+    gif = tmp_path / "run.gif"
+    result, _ = final(RECIPE, "--run", "--record", str(gif))
+    assert result.status == 0, result.out + result.err
+    first = result.out.splitlines()[0]
+    assert first.startswith(f"recording {gif}: ") and "slows the run" in first
+    # the bottle's colour, as world.py gives it, shaded by the renderer's light
+    bottle = _colour(MapObject(MAP + "bottle1", (KNOWROB + "DrinkingBottle",), (0.05, 0.05, 0.15), None))
+    r, g, b = (np.array(bottle[:3]) * 255).astype(int)
+    assert b > g > r  # blue
+
+    def bottle_pixels(frame):
+        rgb = frame.astype(int)
+        # the bottle's hue: blue well above green above red, whatever the shading
+        return int(np.sum((rgb[:, :, 2] - rgb[:, :, 0] > (b - r) // 2) & (rgb[:, :, 2] > rgb[:, :, 1] + 15)))
+
+    with Image.open(gif) as im:
+        frames = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            frames.append(np.asarray(im.convert("RGB")))
+    assert frames[0].shape == (240, 320, 3)
+    seen = [i for i, f in enumerate(frames) if bottle_pixels(f[16:]) >= 4]
+    assert len(seen) >= len(frames) // 4, (len(seen), len(frames))  # once the door is open, the bottle is blue
+    # the caption (the top band) names the running step: it changes as the steps do
+    captions = {(f[:16] > 128).tobytes() for f in frames}
+    assert len(captions) >= 6
+    assert all(np.any(f[:16] > 200) for f in frames[1:])  # white text on the dark band
 
 
 def test_an_unwritable_picture_format_is_refused_before_the_run(cli, tmp_path):
@@ -182,14 +257,31 @@ def test_a_urdf_that_is_no_mobile_manipulator_is_refused_with_its_location(cli, 
     assert "Traceback" not in result.err and "started" not in result.out
 
 
-def test_mp4_without_ffmpeg_is_refused_before_the_run(cli, tmp_path):
-    import shutil
+def test_mp4_without_any_ffmpeg_is_refused_before_the_run(cli, tmp_path, monkeypatch):
+    from recompile.runtime.sim import record
 
-    if shutil.which("ffmpeg") is not None:
-        pytest.skip("ffmpeg is installed here: MP4 recording is available")
+    monkeypatch.setattr(record, "ffmpeg", lambda: None)  # neither on PATH nor from imageio-ffmpeg
     result = cli(RECIPE, "--run", "--record", str(tmp_path / "run.mp4"))
     assert result.status == 1 and "needs ffmpeg" in result.err and "[E0704]" in result.err
     assert "started" not in result.out and not (tmp_path / "run.mp4").exists()
+
+
+def test_mp4_is_written_with_the_ffmpeg_of_imageio_ffmpeg(final, tmp_path, monkeypatch):
+    import shutil
+
+    import imageio_ffmpeg
+
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None)  # no system ffmpeg
+    recipe = tmp_path / "visit.owl"
+    recipe.write_text(SHORT)
+    mp4 = tmp_path / "run.mp4"
+    result, _ = final(str(recipe), "--run", "--record", str(mp4))
+    assert result.status == 0, result.out + result.err
+    reader = imageio_ffmpeg.read_frames(str(mp4))
+    meta = next(reader)
+    frames = [np.frombuffer(f, dtype=np.uint8).reshape(240, 320, 3) for f in reader]
+    assert meta["size"] == (320, 240) and len(frames) >= 3
+    assert np.any(frames[0] != frames[-1])  # the robot moved
 
 
 def test_serve_a_drink_also_runs_on_the_corpus_map(final, corpus):

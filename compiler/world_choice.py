@@ -1,0 +1,121 @@
+"""Which map a run uses.
+
+`choose_world`: `--world MAP` when given; else the map
+the recipe was written for, when it can be found: the recipe's objects (what
+its steps act on and what its locations are relative to) are individuals of
+some map's document, e.g. `map:bottle1` of
+`<http://www.roboearth.org/kb/map_hospital_room.owl>`, and that document is
+looked for as an import would be (the recipe's folder, then the `-I` folders),
+so the real recipes run in the real room they name; else the default world
+(the caller's: the bundled hospital room, recompile.runtime.worlds).
+`check_objects` refuses a recipe whose objects the chosen map lacks, before
+the robot moves (E0707).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .diagnostics import Abort, Reporter, Span, display_path
+from .ir import local_name
+
+# Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
+OBJECT_ROLES = ("objectActedOn", "objectOfStateChange")
+# Facts of a location designator that name the object it is relative to (as the runtime's grounding reads them).
+RELATIONS = ("inCenterOf", "aboveOf", "toTheSideOf", "inReachOf")
+
+
+@dataclass(frozen=True)
+class WorldChoice:
+    """The map a run uses. `reason` says why a map other than the bundled one
+    was taken without `--world` (printed when the run starts), else None."""
+
+    path: str
+    reason: str | None = None
+
+
+def recipe_objects(recipe) -> dict[str, Span | None]:
+    """The individuals of other documents (a map's) that a recipe acts on or
+    locates relative to, each with the place of the first designator naming
+    it; sorted by IRI. The recipe's own individuals (`robotRightGripper`) are
+    designators grounded by perception or the robot itself, not map objects."""
+    own = _document(recipe.iri)
+    found: dict[str, Span | None] = {}
+    for r in recipe.walk():
+        for designators in [r.parameters] + [s.parameters for s in r.steps]:
+            for d in designators:
+                if d.kind == "individual" and local_name(d.role) in OBJECT_ROLES:
+                    found.setdefault(d.value, d.span)
+                for prop, value in d.facts:
+                    name = local_name(prop)
+                    if name in RELATIONS or name.startswith("inFrontOf"):
+                        found.setdefault(value, d.span)
+    return {iri: span for iri, span in sorted(found.items()) if _document(iri) != own}
+
+
+def _document(iri: str) -> str:
+    """The document an individual's IRI belongs to (before `#`, else before the last `/`)."""
+    return iri.split("#", 1)[0] if "#" in iri else iri.rsplit("/", 1)[0]
+
+
+def _may_be_map(path: str, iris) -> bool:
+    """A glance before parsing (a vocabulary file can take seconds): a map poses
+    things (`eventOccursAt`) and names at least one of the objects."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError:
+        return False
+    return b"eventOccursAt" in data and any(local_name(i).encode() in data for i in iris)
+
+
+def choose_world(world: str | None, recipe, recipe_path: str, search_path, default: str) -> WorldChoice:
+    """See the module docstring. Candidate maps are read with a scratch reporter:
+    a file that is not a map with the recipe's objects is simply not chosen."""
+    if world is not None:
+        return WorldChoice(world)
+    by_document: dict[str, list[str]] = {}
+    for iri in recipe_objects(recipe) if recipe is not None else ():
+        by_document.setdefault(_document(iri), []).append(iri)
+    if not by_document:
+        return WorldChoice(default)
+    from .frontend import load
+    from .frontend.imports import SearchPath
+    from .semantic_map import read_map
+
+    search = SearchPath([str(Path(recipe_path).resolve().parent)] + list(search_path))
+    # The document most of the objects belong to first, ties by IRI.
+    for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
+        found, _ = search.resolve(document, recipe_path)
+        if found is None or os.path.abspath(found) == os.path.abspath(recipe_path) or not _may_be_map(found, iris):
+            continue
+        try:
+            semantic_map = read_map(load(found, [], Reporter()), Reporter())
+        except Abort:
+            continue
+        posed = {o.iri for o in semantic_map.objects if o.pose is not None}
+        named = [local_name(i) for i in iris if i in posed]
+        if named:
+            return WorldChoice(display_path(found), f"the map of the recipe's objects {', '.join(named)} "
+                                                    f"(<{document}>); --world MAP runs elsewhere")
+    return WorldChoice(default)
+
+
+def missing_objects(recipe, semantic_map) -> list[tuple[str, Span | None]]:
+    """The recipe's objects (IRI, place) the map has no posed object for."""
+    posed = {o.iri for o in semantic_map.objects if o.pose is not None}
+    return [(iri, span) for iri, span in recipe_objects(recipe).items() if iri not in posed]
+
+
+def check_objects(recipe, semantic_map, reporter: Reporter) -> None:
+    """Every object the recipe names must be in the world, before the robot moves (E0707, `Abort`)."""
+    missing = missing_objects(recipe, semantic_map)
+    if not missing:
+        return
+    present = ", ".join(o.name for o in semantic_map.objects if o.pose is not None)
+    for iri, span in missing:
+        unposed = " without a pose, so it is not built" if semantic_map.get(iri) is not None else ""
+        reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}{unposed}", span,
+                       notes=(f"<{iri}>; the map has {present}", "run it in the map that has it with --world MAP"))
+    raise Abort()
