@@ -23,10 +23,7 @@ from .ir import Ordering, Recipe, Step, local_name
 
 
 def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    from .extract import no_gc
-
-    with no_gc():
-        _check(recipe, ontology, reporter)
+    _check(recipe, ontology, reporter)
 
 
 def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:

@@ -14,16 +14,12 @@ from typing import Iterable
 SEVERITIES = ("error", "warning", "note")
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, order=True)
 class Span:
     """A place in a source file. Lines and columns count from 1.
 
     `end_line`/`end_col` (exclusive) are 0 when only the start is known; the
     caret is then one character wide.
-
-    Equal, hashed and ordered by its five fields, whatever the subclass (a
-    Manchester file's spans find their lines when first read:
-    frontend/positions.py).
     """
 
     path: str
@@ -31,27 +27,6 @@ class Span:
     col: int
     end_line: int = 0
     end_col: int = 0
-
-    def key(self) -> tuple[str, int, int, int, int]:
-        return (self.path, self.line, self.col, self.end_line, self.end_col)
-
-    def __eq__(self, other) -> bool:
-        return self.key() == other.key() if isinstance(other, Span) else NotImplemented
-
-    def __hash__(self) -> int:
-        return hash(self.key())
-
-    def __lt__(self, other) -> bool:
-        return self.key() < other.key() if isinstance(other, Span) else NotImplemented
-
-    def __le__(self, other) -> bool:
-        return self.key() <= other.key() if isinstance(other, Span) else NotImplemented
-
-    def __gt__(self, other) -> bool:
-        return self.key() > other.key() if isinstance(other, Span) else NotImplemented
-
-    def __ge__(self, other) -> bool:
-        return self.key() >= other.key() if isinstance(other, Span) else NotImplemented
 
     def __str__(self) -> str:
         # line 0: the problem concerns the whole file (missing, unreadable...)

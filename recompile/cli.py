@@ -7,6 +7,7 @@ is replaced atomically, so a failed run never leaves a half-written file.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 import tempfile
@@ -66,6 +67,14 @@ def _write(path: str, data: str | bytes) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
+    # rdflib logs a traceback for every ill-typed literal it meets; the
+    # compiler reports those itself (W0004, W0105, with a location), so the
+    # command keeps that log quiet. (A program using the library keeps its
+    # own logging set-up.)
+    term_log = logging.getLogger("rdflib.term")
+    term_log.propagate = False
+    if not term_log.handlers:
+        term_log.addHandler(logging.NullHandler())
     options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
                       format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,

@@ -51,6 +51,30 @@ FACETS = {XSD.minInclusive: ">=", XSD.minExclusive: ">", XSD.maxInclusive: "<=",
           XSD.length: "length", XSD.minLength: "minLength", XSD.maxLength: "maxLength",
           XSD.pattern: "pattern", URIRef(str(RDF) + "langRange"): "langRange",
           XSD.totalDigits: "totalDigits", XSD.fractionDigits: "fractionDigits"}
+@dataclass(frozen=True)
+class Written:
+    """A class expression, data range or property expression as written:
+    its text, the triples it stands for (written once it is), and its shape
+    ('atom', 'restriction', 'and' or 'or'), which says whether it needs
+    parentheses inside another expression."""
+
+    text: str
+    triples: frozenset
+    shape: str = "atom"
+
+    def inner(self) -> str:
+        """The text as a part of a larger expression."""
+        return self.text if self.shape == "atom" else f"({self.text})"
+
+
+@dataclass(frozen=True)
+class Cells:
+    """A well-formed RDF list: its items and the rdf:first/rdf:rest triples of its cells."""
+
+    items: list
+    triples: frozenset
+
+
 DATATYPE_IRIS = {RDFS.Literal, RDF.PlainLiteral, RDF.XMLLiteral, RDF.langString, OWL.real, OWL.rational}
 # (section, predicate) pairs of each frame kind: a triple (s, P, o) is the item o of the section.
 SECTIONS = {
@@ -212,7 +236,7 @@ class _Writer:
                     self.reif[(srcs[0], props[0], tgts[0])].append(x)
                     self.reif_ok.add(x)
 
-    def list_items(self, head) -> tuple[list, set] | None:
+    def list_items(self, head) -> Cells | None:
         items, used, cell, seen = [], set(), head, set()
         while cell != RDF.nil:
             if not isinstance(cell, BNode) or cell in seen or self.refs[cell] != 1:
@@ -224,17 +248,21 @@ class _Writer:
             items.append(po[0][1])
             used |= {(cell, RDF.first, po[0][1]), (cell, RDF.rest, po[1][1])}
             cell = po[1][1]
-        return items, used
+        return Cells(items, frozenset(used))
 
-    def prop(self, node) -> tuple[str, set] | None:
+    def prop(self, node) -> Written | None:
         """An object property expression: a name or `inverse (p)`."""
         if isinstance(node, URIRef):
-            return self.name(node), set()
+            return self.atom(node)
         if isinstance(node, BNode) and self.refs[node] == 1 and node not in self.inline:
             po = self.po(node)
             if len(po) == 1 and po[0][0] == OWL.inverseOf and isinstance(po[0][1], URIRef):
-                return f"inverse ({self.name(po[0][1])})", {(node, OWL.inverseOf, po[0][1])}
+                return Written(f"inverse ({self.name(po[0][1])})", frozenset({(node, OWL.inverseOf, po[0][1])}))
         return None
+
+    def atom(self, node) -> Written:
+        """A named entity (or an anonymous individual), written as its name."""
+        return Written(self.name(node), frozenset())
 
     def is_datatype(self, node) -> bool:
         if isinstance(node, URIRef):
@@ -242,11 +270,10 @@ class _Writer:
                 or self.kinds.get(str(node)) == "Datatype"
         return isinstance(node, BNode) and (node, RDF.type, RDFS.Datatype) in self.g
 
-    def ce(self, node, depth: int = 1) -> tuple[str, set, str] | None:
-        """A class expression or data range: (text, the triples it stands for, its
-        shape: 'atom', 'restriction', 'and' or 'or', for parenthesising)."""
+    def ce(self, node, depth: int = 1) -> Written | None:
+        """A class expression or data range, or None if it has no Manchester form."""
         if isinstance(node, URIRef):
-            return self.name(node), set(), "atom"
+            return self.atom(node)
         if not isinstance(node, BNode) or self.refs[node] != 1 or node in self.inline:
             return None
         po = self.po(node)
@@ -261,79 +288,78 @@ class _Writer:
         if rtype in (OWL.Class, RDFS.Datatype) and len(d) == 2:
             (p, o), = [(p, o) for p, o in d.items() if p != RDF.type]
             if p in (OWL.intersectionOf, OWL.unionOf):
-                got = self.list_items(o)
-                if got is None or len(got[0]) < 2:
+                cells = self.list_items(o)
+                if cells is None or len(cells.items) < 2:
                     return None
-                parts, used = [], mine | got[1]
-                for item in got[0]:
+                parts, used = [], mine | cells.triples
+                for item in cells.items:
                     sub = self.ce(item, depth + 1)
                     if sub is None:
                         return None
-                    parts.append(f"({sub[0]})" if sub[2] in ("and", "or") else sub[0])
-                    used |= sub[1]
+                    parts.append(f"({sub.text})" if sub.shape in ("and", "or") else sub.text)
+                    used |= sub.triples
                 word = "and" if p == OWL.intersectionOf else "or"
                 text = f" {word} ".join(parts)
                 if depth == 0 and len(text) > 72:
                     text = f"\n            {word} ".join(parts)
-                return text, used, word
+                return Written(text, frozenset(used), word)
             if p in (OWL.complementOf, OWL.datatypeComplementOf) and (p == OWL.complementOf) == (rtype == OWL.Class):
                 sub = self.ce(o, depth + 1)
                 if sub is None:
                     return None
-                return "not " + (sub[0] if sub[2] == "atom" else f"({sub[0]})"), mine | sub[1], "atom"
+                return Written("not " + sub.inner(), frozenset(mine | sub.triples))
             if p == OWL.oneOf:
-                got = self.list_items(o)
-                if got is None or not got[0]:
+                cells = self.list_items(o)
+                if cells is None or not cells.items:
                     return None
-                if rtype == OWL.Class and all(isinstance(i, (URIRef, BNode)) for i in got[0]):
-                    return "{" + ", ".join(self.name(i) for i in got[0]) + "}", mine | got[1], "atom"
-                if rtype == RDFS.Datatype and all(isinstance(i, Literal) for i in got[0]):
-                    return "{" + ", ".join(self.literal(i) for i in got[0]) + "}", mine | got[1], "atom"
+                if rtype == OWL.Class and all(isinstance(i, (URIRef, BNode)) for i in cells.items):
+                    return Written("{" + ", ".join(self.name(i) for i in cells.items) + "}",
+                                   frozenset(mine | cells.triples))
+                if rtype == RDFS.Datatype and all(isinstance(i, Literal) for i in cells.items):
+                    return Written("{" + ", ".join(self.literal(i) for i in cells.items) + "}",
+                                   frozenset(mine | cells.triples))
             return None
         if rtype == RDFS.Datatype and len(d) == 3 and OWL.onDatatype in d and OWL.withRestrictions in d:
             base = d[OWL.onDatatype]
-            got = self.list_items(d[OWL.withRestrictions])
-            if not isinstance(base, URIRef) or got is None or not got[0]:
+            cells = self.list_items(d[OWL.withRestrictions])
+            if not isinstance(base, URIRef) or cells is None or not cells.items:
                 return None
-            facets, used = [], mine | got[1]
-            for f in got[0]:
+            facets, used = [], mine | cells.triples
+            for f in cells.items:
                 fpo = self.po(f) if isinstance(f, BNode) and self.refs[f] == 1 else []
                 if len(fpo) != 1 or fpo[0][0] not in FACETS or not isinstance(fpo[0][1], Literal):
                     return None
                 facets.append(f"{FACETS[fpo[0][0]]} {self.literal(fpo[0][1])}")
                 used.add((f, fpo[0][0], fpo[0][1]))
-            return f"{self.name(base)}[{', '.join(facets)}]", used, "atom"
+            return Written(f"{self.name(base)}[{', '.join(facets)}]", frozenset(used))
         return None
 
-    def _restriction(self, node, d: dict, mine: set):
+    def _restriction(self, node, d: dict, mine: set) -> Written | None:
         on = d.get(OWL.onProperty)
         pe = self.prop(on) if on is not None else None
         if pe is None:
             return None
-        used = mine | pe[1]
+        used = mine | pe.triples
         rest = {p: o for p, o in d.items() if p not in (RDF.type, OWL.onProperty)}
 
-        def filler(o):
-            sub = self.ce(o, 2)
-            if sub is None:
-                return None
-            return (sub[0] if sub[2] == "atom" else f"({sub[0]})"), sub[1]
+        def restriction(text: str, triples) -> Written:
+            return Written(f"{pe.text} {text}", frozenset(triples), "restriction")
 
         if len(rest) == 1:
             (p, o), = rest.items()
             if p in (OWL.someValuesFrom, OWL.allValuesFrom):
-                f = filler(o)
+                f = self.ce(o, 2)
                 if f is None:
                     return None
                 word = "some" if p == OWL.someValuesFrom else "only"
-                return f"{pe[0]} {word} {f[0]}", used | f[1], "restriction"
+                return restriction(f"{word} {f.inner()}", used | f.triples)
             if p == OWL.hasValue:
-                return f"{pe[0]} value {self.value(o)}", used, "restriction"
+                return restriction(f"value {self.value(o)}", used)
             if p == OWL.hasSelf and o == Literal("true", datatype=XSD.boolean):
-                return f"{pe[0]} Self", used, "restriction"
+                return restriction("Self", used)
             if p in (OWL.minCardinality, OWL.maxCardinality, OWL.cardinality) and _count(o):
                 word = {OWL.minCardinality: "min", OWL.maxCardinality: "max", OWL.cardinality: "exactly"}[p]
-                return f"{pe[0]} {word} {o}", used, "restriction"
+                return restriction(f"{word} {o}", used)
             return None
         if len(rest) == 2:
             qualified = {OWL.minQualifiedCardinality: "min", OWL.maxQualifiedCardinality: "max",
@@ -345,10 +371,10 @@ class _Writer:
                 # the parser picks onClass/onDataRange from what the filler is
                 if (classes[0] == OWL.onDataRange) != self.is_datatype(target):
                     return None
-                f = filler(target)
+                f = self.ce(target, 2)
                 if f is None:
                     return None
-                return f"{pe[0]} {qualified[counts[0]]} {rest[counts[0]]} {f[0]}", used | f[1], "restriction"
+                return restriction(f"{qualified[counts[0]]} {rest[counts[0]]} {f.inner()}", used | f.triples)
         return None
 
     # --- annotations -----------------------------------------------------
@@ -508,51 +534,49 @@ class _Writer:
                     continue
                 if kind in ("ObjectProperty",) and section in ("SubPropertyOf", "EquivalentTo", "DisjointWith", "InverseOf"):
                     got = self.prop(o)
-                    got = got and (got[0], got[1], "atom")
                 elif kind in ("DataProperty", "AnnotationProperty", "Individual") and section not in ("Domain", "Range"):
-                    got = (self.name(o), set(), "atom") if isinstance(o, URIRef) or (
+                    got = self.atom(o) if isinstance(o, URIRef) or (
                         kind == "Individual" and isinstance(o, BNode)) else None
                 elif kind == "AnnotationProperty":
-                    got = (self.name(o), set(), "atom") if isinstance(o, URIRef) else None
+                    got = self.atom(o) if isinstance(o, URIRef) else None
                 else:
                     got = self.ce(o, 0)
                 if got is None:
                     continue
-                self.inline |= {t[0] for t in got[1]}
-                self.add(frame, section, got[0], {(s, pred, o)} | got[1], main=(s, pred, o))
+                self.inline |= {t[0] for t in got.triples}
+                self.add(frame, section, got.text, {(s, pred, o)} | got.triples, main=(s, pred, o))
         if kind in ("ObjectProperty", "DataProperty"):
             for t, word in CHARACTERISTICS.items():
                 if (s, RDF.type, t) in self.left and (kind == "ObjectProperty" or t == OWL.FunctionalProperty):
                     self.add(frame, "Characteristics", word, {(s, RDF.type, t)}, main=(s, RDF.type, t))
         if kind == "ObjectProperty":
             for o in sorted(g.objects(s, OWL.propertyChainAxiom)):
-                got = self.list_items(o)
-                if got is None or len(got[0]) < 2 or (s, OWL.propertyChainAxiom, o) not in self.left:
+                cells = self.list_items(o)
+                if cells is None or len(cells.items) < 2 or (s, OWL.propertyChainAxiom, o) not in self.left:
                     continue
-                props = [self.prop(p) for p in got[0]]
+                props = [self.prop(p) for p in cells.items]
                 if any(p is None for p in props):
                     continue
-                used = {(s, OWL.propertyChainAxiom, o)} | got[1] | set().union(*(p[1] for p in props))
-                self.add(frame, "SubPropertyChain", " o ".join(p[0] for p in props), used,
+                used = {(s, OWL.propertyChainAxiom, o)} | cells.triples | set().union(*(p.triples for p in props))
+                self.add(frame, "SubPropertyChain", " o ".join(p.text for p in props), used,
                          main=(s, OWL.propertyChainAxiom, o))
         if kind == "Class":
             for pred, section in ((OWL.disjointUnionOf, "DisjointUnionOf"), (OWL.hasKey, "HasKey")):
                 for o in sorted(g.objects(s, pred)):
-                    got = self.list_items(o)
-                    if got is None or (s, pred, o) not in self.left or not got[0]:
+                    cells = self.list_items(o)
+                    if cells is None or (s, pred, o) not in self.left or not cells.items:
                         continue
                     if section == "DisjointUnionOf":
-                        parts = [self.ce(c, 1) for c in got[0]]
+                        parts = [self.ce(c, 1) for c in cells.items]
                         if len(parts) < 2 or any(p is None for p in parts):
                             continue
-                        text = ", ".join(p[0] for p in parts)
-                        used = got[1] | set().union(*(p[1] for p in parts))
+                        text = ", ".join(p.text for p in parts)
                     else:
-                        parts = [self.prop(p) for p in got[0]]
+                        parts = [self.prop(p) for p in cells.items]
                         if any(p is None for p in parts):
                             continue
-                        text = " ".join(p[0] for p in parts)
-                        used = got[1] | set().union(*(p[1] for p in parts))
+                        text = " ".join(p.text for p in parts)
+                    used = cells.triples | set().union(*(p.triples for p in parts))
                     self.inline |= {t[0] for t in used}
                     self.add(frame, section, text, {(s, pred, o)} | used, main=(s, pred, o))
 
@@ -573,8 +597,8 @@ class _Writer:
             if p == RDF.type and ind and not _reserved(o) and o not in self.inline:
                 got = self.ce(o, 0)
                 if got is not None:
-                    self.inline |= {t[0] for t in got[1]}
-                    self.add(ind, "Types", got[0], {(s, p, o)} | got[1], main=(s, p, o))
+                    self.inline |= {t[0] for t in got.triples}
+                    self.add(ind, "Types", got.text, {(s, p, o)} | got.triples, main=(s, p, o))
                     continue
             if self.is_annotation_property(p) and o not in self.inline:
                 text, used = self.annotation(s, p, o)
@@ -593,23 +617,23 @@ class _Writer:
                 if not isinstance(x, BNode) or self.refs[x] or not set(g.triples((x, None, None))) <= self.left:
                     continue
                 head = g.value(x, prop)
-                got = self.list_items(head) if head is not None else None
-                if got is None or len(got[0]) < 3:
+                cells = self.list_items(head) if head is not None else None
+                if cells is None or len(cells.items) < 3:
                     continue
                 if word == "DisjointClasses":
-                    parts = [self.ce(c, 1) for c in got[0]]
+                    parts = [self.ce(c, 1) for c in cells.items]
                 elif word == "DisjointProperties":
-                    parts = [self.prop(c) for c in got[0]]
-                    parts = [p and (p[0], p[1], "atom") for p in parts]
+                    parts = [self.prop(c) for c in cells.items]
                 else:
-                    parts = [(self.name(i), set(), "atom") if not isinstance(i, Literal) else None for i in got[0]]
+                    parts = [self.atom(i) if not isinstance(i, Literal) else None for i in cells.items]
                 if any(p is None for p in parts):
                     continue
                 anns, aused = self.annotations_on(x, skip=(prop,))
-                used = {(x, RDF.type, kind), (x, prop, head)} | got[1] | aused | set().union(*(p[1] for p in parts))
+                used = ({(x, RDF.type, kind), (x, prop, head)} | cells.triples | aused
+                        | set().union(*(p.triples for p in parts)))
                 self.inline |= {t[0] for t in used if isinstance(t[0], BNode)} - {x}
                 prefix = ("Annotations: " + ", ".join(anns) + "\n    ") if anns else ""
-                self.misc.append((f"{word}:\n    {prefix}" + ", ".join(p[0] for p in parts), used))
+                self.misc.append((f"{word}:\n    {prefix}" + ", ".join(p.text for p in parts), used))
                 self.inline.add(x)
                 self.left -= used
         # negative property assertions live in their source individual's frame
@@ -684,8 +708,8 @@ class _Writer:
         if p == OWL_SUBCLASSOF:
             return 0, "owl:subClassOf is not OWL; did you mean rdfs:subClassOf?"
         if p in (OWL.intersectionOf, OWL.unionOf):
-            items = self.list_items(o)
-            if items is not None and len(items[0]) == 1:
+            cells = self.list_items(o)
+            if cells is not None and len(cells.items) == 1:
                 return 1, f"an {self.name(p)} of a single class"
         if p == RDF.type and o == RDF.List:
             return 2, "list cells typed rdf:List"

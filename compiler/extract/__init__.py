@@ -15,9 +15,9 @@ import difflib
 from rdflib import OWL, RDFS, URIRef
 
 from ..diagnostics import Abort, Reporter, Span
-from ..gc_pause import paused_gc
-from ..ir import Recipe
-from .graph import defined_here, local_name, subjects_of
+from ..frontend import subjects_of
+from ..ir import Recipe, local_name
+from .graph import defined_here
 from .recipe import RecipeBuilder
 
 __all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
@@ -30,15 +30,7 @@ def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 
-no_gc = paused_gc  # extraction's name for it (checks.py uses it too)
-
-
 def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:
-    with no_gc():
-        return _extract(ontology, reporter, name)
-
-
-def _extract(ontology, reporter: Reporter, name: str | None) -> Recipe:
     builder = RecipeBuilder(ontology, reporter)
     try:
         own = recipe_classes(builder, None, defined_here(ontology))

@@ -15,13 +15,14 @@ reported (W0207) when matched that way.
 from __future__ import annotations
 
 import re
-from collections import deque, namedtuple
-from functools import partial
+from collections import deque
+from dataclasses import dataclass
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
 
-from ..frontend.store import subjects_of  # noqa: F401  (re-exported: extraction's name for it)
+from ..frontend import subjects_of
+from ..ir import local_name
 from ..namespaces import KNOWROB, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
 
 K = KNOWROB
@@ -100,15 +101,15 @@ _CARDINALITIES = (
 )
 
 
-class Restriction(namedtuple("Restriction", "node property kind filler count", defaults=(None,))):
-    """`property kind filler` (`count` for cardinalities), at `node`.
+@dataclass(frozen=True)
+class Restriction:
+    """`property kind filler` (`count` for cardinalities), at `node`."""
 
-    A named tuple rather than a frozen dataclass: a 10,000-step recipe makes
-    60,000 of them, and a frozen dataclass pays `object.__setattr__` per
-    field. Equality and hashing are the tuple's (the same values a dataclass
-    would compare and hash)."""
-
-    __slots__ = ()
+    node: Node
+    property: URIRef
+    kind: str
+    filler: Node
+    count: int | None = None
 
     @property
     def requires(self) -> bool:
@@ -116,20 +117,7 @@ class Restriction(namedtuple("Restriction", "node property kind filler count", d
         return self.kind in ("some", "value") or (self.kind in ("min", "exactly") and (self.count or 0) > 0)
 
 
-# A named tuple's own __new__ is a Python function; tuple's is not.
-_restriction = partial(tuple.__new__, Restriction)
-
-
 _NO_FACTS: dict = {}
-
-
-def local_name(iri: str) -> str:
-    for sep in ("#", "/"):
-        if sep in iri:
-            tail = iri.rsplit(sep, 1)[1]
-            if tail:
-                return tail
-    return iri
 
 
 def namespace_ontology(iri: str) -> str:
@@ -139,21 +127,15 @@ def namespace_ontology(iri: str) -> str:
 
 class TripleIndex:
     """The graph's triples as nested dicts: subject -> predicate -> objects,
-    and predicate -> object -> subjects.
+    and predicate -> object -> subjects, copied once from the graph in the
+    order it lists them.
 
-    rdflib answers each pattern through its context bookkeeping (~10 us a
-    call, and as much per triple when iterating); extraction asks hundreds of
-    thousands of questions of a 10,000-step recipe. The in-memory store keeps
-    exactly these two indexes, so they are used as they are (read-only);
-    any other store is copied into the same shape once.
+    rdflib answers each pattern through a few layers of Python calls;
+    extraction asks many questions of the same graph, and plain dicts answer
+    them directly.
     """
 
     def __init__(self, graph: Graph):
-        spo = getattr(graph.store, "_Memory__spo", None)
-        pos = getattr(graph.store, "_Memory__pos", None)
-        if graph.__class__ is Graph and isinstance(spo, dict) and isinstance(pos, dict):
-            self.out, self.pos = spo, pos
-            return
         self.out, self.pos = {}, {}
         for s, p, o in graph:
             self.out.setdefault(s, {}).setdefault(p, {})[o] = 1
@@ -202,14 +184,9 @@ class TripleIndex:
         return out
 
 
-def classes_defined_in(graph: Graph) -> set[str]:
-    """IRIs of the classes a graph gives axioms (a file's own recipes)."""
-    return {str(s) for s in subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass)) if isinstance(s, URIRef)}
-
-
 def defined_here(ontology) -> set[Node]:
     """The subjects of the input file's own subClassOf / equivalentClass
-    triples, without building its own graph when the front end kept them."""
+    triples."""
     ask = getattr(ontology, "defined_here", None)
     if ask is not None:
         return ask()
@@ -358,7 +335,7 @@ class OwlView:
         for pred, kind in self._kinds:
             fillers = facts.get(pred)
             if fillers:
-                return _restriction((node, prop, kind, next(iter(fillers)), None))
+                return Restriction(node=node, property=prop, kind=kind, filler=next(iter(fillers)))
         for pred, kind in _CARDINALITIES:
             ns = facts.get(pred)
             if ns:
@@ -368,7 +345,7 @@ class OwlView:
                     count = int(n)
                 except (TypeError, ValueError):
                     count = None
-                return _restriction((node, prop, kind, filler, count))
+                return Restriction(node=node, property=prop, kind=kind, filler=filler, count=count)
         return None
 
     def members(self, node: Node, pred) -> list[Node]:

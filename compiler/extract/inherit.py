@@ -125,9 +125,8 @@ class Inheritance:
                 kind, value, (types, facts) = "individual", v.render(f), v.describe(f)
             else:
                 kind, value, types = "expression", v.render(f), tuple(sorted(str(n) for n in set(named)))
-        # Positional (role, kind, value, restriction, types, facts, span,
-        # origin, count): keywords cost a third more, once per step.
-        return Designator(str(r.property), kind, value, r.kind, types, facts, span, origin, r.count)
+        return Designator(role=str(r.property), kind=kind, value=value, restriction=r.kind, types=types, facts=facts,
+                          span=span, origin=origin, count=r.count)
 
 
 _INHERITED = frozenset({"parameter", "dependency", "hint"})

@@ -21,8 +21,6 @@ Anything else is left for checks.py to report.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import starmap
-from sys import intern
 from typing import NamedTuple
 
 from rdflib import URIRef
@@ -30,7 +28,8 @@ from rdflib.term import Node
 
 from ..diagnostics import Reporter, Span
 from ..ir import Ordering, Recipe, Step
-from .graph import OwlView, Restriction, local_name, view_of
+from ..ir import local_name
+from .graph import OwlView, Restriction, view_of
 from .inherit import Inheritance
 
 
@@ -136,7 +135,7 @@ class RecipeBuilder:
 
     def _raw_step(self, r: Restriction) -> RawStep:
         if isinstance(r.filler, URIRef):
-            iri = intern(str(r.filler))
+            iri = str(r.filler)
             own = self.view.conjuncts(r.filler)[1]  # the view's list: read, never changed
             return RawStep(r, [r.filler], own, False, iri, local_name(iri), node=r.filler)
         named: list[URIRef] = []
@@ -209,9 +208,7 @@ class RecipeBuilder:
         """The stated constraints sorted by before, after and constraint, each
         once; E0206 for one that names two steps on a side."""
         span_of = self._span_of
-        # Step IRIs interned: one str per step however many orderings name it
-        # (they are compared and looked up by the checks).
-        rows = [(intern(str(befores[0])) if befores else "", intern(str(afters[0])) if afters else "",
+        rows = [(str(befores[0]) if befores else "", str(afters[0]) if afters else "",
                  str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
                  span_of(o) or self.span(r.node))  # = self.span(o, r.node), without its loop
                 for o, r, befores, afters in orders]
@@ -226,10 +223,9 @@ class RecipeBuilder:
                 f"({', '.join(local_name(str(x)) for x in values)}); a PartialOrdering-Strict orders "
                 "exactly one step before one other",
                 self.span(o, r.node))
-        # Sorted and deduplicated as tuples, before any Ordering is made: a
-        # frozen dataclass hashes in Python, and there are 44,000 of them.
         rows.sort()
-        return tuple(starmap(_ordering, [row for i, row in enumerate(rows) if not i or row != rows[i - 1]]))
+        return tuple(Ordering(before=before, after=after, constraint=constraint, span=span)
+                     for i, (before, after, constraint, span) in enumerate(rows) if not i or rows[i] != rows[i - 1])
 
     def sub_recipe_class(self, s: RawStep) -> URIRef | None:
         if s.resolved_from is not None and self.is_recipe(s.resolved_from):
@@ -255,21 +251,9 @@ class RecipeBuilder:
                 sub_recipe = self.recipe(sub)
         node = s.restriction.filler if not s.anonymous else None
         label = v.label(s.node) if not s.anonymous or s.resolved_from is not None else None
-        # Positional (in field order): keywords cost a third more, 10,000 times.
-        return Step(s.iri, s.name, label, above.action_classes, above.ancestors, params, reqs, hints, sub_recipe,
-                    self.span(s.restriction.node, node, recipe_cls))
-
-_new = object.__new__
-
-
-def _ordering(before: str, after: str, constraint: str, span: Span) -> Ordering:
-    """`Ordering(before, after, constraint, span)` without the frozen
-    dataclass's `object.__setattr__` per field: a recipe may have 44,000."""
-    ordering = _new(Ordering)
-    fields = ordering.__dict__
-    fields["before"], fields["after"], fields["constraint"], fields["span"] = before, after, constraint, span
-    return ordering
-
+        return Step(iri=s.iri, name=s.name, label=label, action_classes=above.action_classes,
+                    ancestors=above.ancestors, parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
+                    span=self.span(s.restriction.node, node, recipe_cls))
 
 def _anonymous_constraint(befores, afters) -> str:
     """A name for an ordering individual written as a blank node: by content,

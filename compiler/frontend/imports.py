@@ -36,11 +36,8 @@ from urllib.parse import unquote, urljoin, urlsplit
 from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 
 from ..diagnostics import Abort, Reporter, Span, display_path
-from ..gc_pause import paused_gc
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .positions import Spans
-from .store import fill_memory, literal_objects, merge_graphs, merged_graph, subjects_of
 from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
@@ -284,91 +281,24 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
     return graph, spans
 
 
-def parse_input(path: str, reporter: Reporter, declared=None, data: bytes | None = None
-                ) -> tuple[Graph, dict, tuple[Graph, list] | None]:
-    """The input file: `parse_file`, except that a Manchester file's triples
-    (when no old-vocabulary rewrite is due) are indexed straight into a fresh
-    default-store graph that becomes the merged graph, instead of into a
-    graph of its own that would then be copied. Returns that graph, the
-    spans, and (the file's own graph, still empty but with its prefixes
-    bound; its triples) to build `Ontology.own` from when asked; None for
-    the third when the graph returned is the file's own graph."""
-    if data is None:
-        data = read_source(path, reporter)
-    if sniff_bytes(data) == "manchester":
-        text = decode(path, data, reporter)
-        if OLD_BASE not in text:
-            from .manchester import parse_manchester_triples
-
-            merged = merged_graph()
-            index = _Indexer(merged)
-            own, spans, triples = parse_manchester_triples(path, text, reporter, declared=declared, index=index)
-            if index.ok:
-                _bind_prefixes(merged, own)
-                _check_literals(path, merged, spans, reporter, names=own)
-                return merged, spans, (own, triples)
-            _fill_own(own, triples)
-            _check_literals(path, own, spans, reporter)
-            return own, spans, None
-    graph, spans = parse_file(path, reporter, declared=declared, data=data)
-    return graph, spans, None
-
-
-def _fill_own(own: Graph, triples: list) -> Graph:
-    from .owl_to_rdf import fill_store
-
-    fill_store(own.store, triples)
-    return own
-
-
-def _merged_graph(own: Graph) -> Graph:
-    """An empty graph for the merge, with the input's prefixes."""
-    return _bind_prefixes(merged_graph(), own)
-
-
 def _bind_prefixes(merged: Graph, own: Graph) -> Graph:
     for prefix, ns in sorted(own.namespaces()):
         merged.bind(prefix, ns, override=False)
     return merged
 
 
-class _Indexer:
-    """Indexes a Manchester input's triples into the merged graph as the
-    parser hands them over (the two-core load gives its own part while the
-    other core still maps the rest). `ok`: None before the first part, then
-    whether `fill_memory` took it (if not, the caller fills a graph its own
-    way from the full triple list)."""
-
-    def __init__(self, merged: Graph):
-        self.merged = merged
-        self.ok: bool | None = None
-
-    def __call__(self, triples: list) -> None:
-        if self.ok is None:
-            self.ok = fill_memory(self.merged, triples)
-        elif self.ok:
-            fill_memory(self.merged, triples, more=True)
-
-
-def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter, names: Graph | None = None) -> None:
+def _check_literals(path: str, graph: Graph, spans: dict, reporter: Reporter) -> None:
     """W0004 for literals whose text is not of their datatype ("x"^^xsd:integer):
-    kept as written, but worth knowing before a step uses one as a number.
-    `names`: the graph whose prefixes print them (default `graph`)."""
-    nm = (names if names is not None else graph).namespace_manager
-    bad = sorted({(s, o) for o in _literal_objects(graph) if o.ill_typed for s in graph.subjects(None, o)},
+    kept as written, but worth knowing before a step uses one as a number."""
+    nm = graph.namespace_manager
+    literals = {o for o in graph.objects() if isinstance(o, Literal)}
+    bad = sorted({(s, o) for o in literals if o.ill_typed for s in graph.subjects(None, o)},
                  key=lambda so: (str(so[0]), str(so[1])))
     for s, o in bad[:5]:
         reporter.warning("W0004", f"literal {o.n3(nm)} is not a valid "
                          f"{nm.normalizeUri(o.datatype)}", spans.get(s) or file_span(path))
     if len(bad) > 5:
         reporter.warning("W0004", f"{len(bad) - 5} more ill-typed literals", file_span(path))
-
-
-def _literal_objects(graph: Graph):
-    """The distinct literal objects of `graph`: off the in-memory stores'
-    indexes (`store.literal_objects`), else by iterating the triples."""
-    objects = literal_objects(graph)
-    return objects if objects is not None else {o for o in graph.objects() if isinstance(o, Literal)}
 
 
 def ontology_iri(graph: Graph) -> str | None:
@@ -407,15 +337,9 @@ class _Closure:
         self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
         self.reporter = reporter
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
-        self.spans = Spans()
+        self.spans: dict = {}
         self.files: list[str] = []
         self.loading: set[str] = set()
-        # For a Manchester input indexed straight into the merged graph
-        # (parse_input): the file's own graph still to be filled, its
-        # triples, and what is read off the file alone before imports join.
-        self.deferred: tuple[Graph, list] | None = None
-        self.root_iri: str | None = None
-        self.defined: set | None = None
 
     def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
         key = os.path.abspath(path)
@@ -432,10 +356,7 @@ class _Closure:
                     self.load_import(iri, display)
                 declared = declarations(list(self.graphs.values()))
             if imported_at is None:  # the input itself: a fresh graph the caller may change
-                graph, spans, self.deferred = parse_input(display, self.reporter, declared=declared, data=data)
-                if self.deferred is not None:  # `graph` holds the file alone, until the imports are merged in
-                    self.root_iri = ontology_iri(graph)
-                    self.defined = subjects_of(graph, (RDFS.subClassOf, OWL.equivalentClass))
+                graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
             else:
                 graph, spans = _parse_import(path, display, self.reporter, data, declared)
         except Abort:
@@ -446,7 +367,8 @@ class _Closure:
             self.loading.discard(key)
         self.graphs[key] = graph
         self.files.append(display)
-        self.spans.add(spans)  # the earlier files' spans win
+        for node, span in spans.items():
+            self.spans.setdefault(node, span)  # the earlier files' spans win
         for iri in import_iris(graph):
             self.load_import(iri, display)
         return graph
@@ -466,21 +388,13 @@ class _Closure:
 
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    with paused_gc():  # millions of small objects, most of them kept (gc_pause.py)
-        return _load_closure(path, dirs, reporter)
-
-
-def _load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
     closure = _Closure(path, dirs, reporter)
     own = closure.load(path, path, None)
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]
-    if closure.deferred is not None:
-        merged = own  # the input's triples are already in it: the imports join them
-        merge_graphs(merged, [g for g in closure.graphs.values() if g is not merged])
-        own_graph, triples = closure.deferred
-        return Ontology(path=path, iri=closure.root_iri, graph=merged, spans=closure.spans, files=files,
-                        own_factory=lambda: _fill_own(own_graph, triples), defined=closure.defined)
-    merged = _merged_graph(own)
-    merge_graphs(merged, list(closure.graphs.values()))
+    merged = _bind_prefixes(Graph(store="SimpleMemory"), own)
+    merged += own
+    for graph in closure.graphs.values():
+        if graph is not own:
+            merged += graph
     return Ontology(path=path, iri=ontology_iri(own), graph=merged, own=own, spans=closure.spans, files=files)

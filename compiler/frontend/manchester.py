@@ -1,10 +1,11 @@
 """Manchester syntax front end: text -> frames -> RDF graph, with diagnostics.
 
 The pipeline of one file: `grammars/manchester.lark` (LALR(1), contextual
-lexer) parsed by the hot loop in lalr_loop.py with manchester_frames.BUILDER
+lexer) parsed by lark's own LALR parser with a `Builder` (manchester_frames.py)
 as the inline transformer (no lark tree is built), giving frames; then
-owl_to_rdf.py maps the frames to triples. The parser is built once per
-process and lark's grammar cache makes a fresh process load it in ~15 ms.
+owl_to_rdf.py maps the frames to triples. Each parse makes its own `Lark`
+around its own builder, so parses share no state (two threads may parse at
+once); lark's grammar cache makes that some 15 ms, once per file.
 
 This module is the entry point and the driver, which owns error handling:
   * a list item on a new line where the parser wanted a comma gets a comma
@@ -19,26 +20,22 @@ from __future__ import annotations
 
 import bisect
 import functools
-import gc
-import logging
 import re
 from importlib.resources import files
 from pathlib import Path
 
-from lark import Lark, Token
+from lark import Lark, TextSlice, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import LexerState, LineCounter
-from lark.utils import TextSlice
+from lark.parsers.lalr_analysis import Shift
 from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
-from . import lalr_loop, manchester_split
-from .manchester_frames import AT_OFFSETS, BUILDER, FRAME_KEYWORDS, KEYWORD_NAMES, Document, KeywordAsName
+from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
 GRAMMAR = Path(str(files("recompile.grammars").joinpath("manchester.lark")))
-FAST = True  # drive the parse with lalr_loop (False: lark's own loop; same results, slower)
 
 # Where to resume after a syntax error: the next frame keyword outside strings,
 # IRIs and comments (`Rule:` too, so each SWRL rule is reported on its own).
@@ -47,13 +44,16 @@ _RESUME = re.compile(r'"(?:[^"\\]|\\[\s\S])*"|<[^<>"{}|^`\\\x00-\x20]*>|#[^\n]*|
 
 
 @functools.lru_cache(maxsize=1)
-def parser() -> Lark:
-    """The LALR parser, built once per process; lark caches the analysed
-    grammar on disk so a fresh process loads it in a few milliseconds."""
-    lark = Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual",
-                start=["document", "frames"], transformer=BUILDER, cache=True, maybe_placeholders=False)
-    lalr_loop.prepare(lark)  # its callbacks become the parser's own, for both loops
-    return lark
+def grammar_text() -> str:
+    return GRAMMAR.read_text(encoding="utf-8")
+
+
+def parser(builder: Builder | None = None) -> Lark:
+    """A LALR parser around `builder` (None: building lark trees); lark caches
+    the analysed grammar on disk, so this costs some 15 ms, not a grammar
+    analysis."""
+    return Lark(grammar_text(), parser="lalr", lexer="contextual", start=["document", "frames"],
+                transformer=builder, cache=True, maybe_placeholders=False)
 
 
 def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None
@@ -65,50 +65,13 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     ('Class', 'ObjectProperty', ...); it decides object versus data properties
     together with this file's own frames. Reports every problem of the file
     into `reporter`; raises `Abort` at the end if any was an error."""
-    graph, spans, _ = _parse_manchester(path, text, reporter, declared, fill=True)
-    return graph, spans
-
-
-def parse_manchester_triples(path: str, text: str, reporter: Reporter, declared: dict | None = None,
-                             index=None) -> tuple[Graph, dict[Node, Span], list]:
-    """`parse_manchester`, but the graph is left empty (prefixes bound) and
-    its triples are returned as a list in mapping order, for the caller to
-    index where it needs them (the front end: straight into the merged graph).
-    `index(part)`, if given, is called with parts of that list as soon as
-    each is ready (together they are all of it, each triple once); if the
-    file has errors, what it was given is to be thrown away (`Abort`)."""
-    return _parse_manchester(path, text, reporter, declared, fill=False, index=index)
-
-
-def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None, fill: bool, index=None):
-    from .owl_to_rdf import fill_store, map_frames
+    from .owl_to_rdf import to_rdf
 
     errors_before = len(reporter.errors())
     shown_before = len(reporter.diagnostics)
     doc = Document(path, text, reporter)
-    # The parse allocates millions of small tuples that all stay alive until
-    # the end: the cyclic GC would rescan them again and again for nothing
-    # (a third of the time, growing with the file).
-    collecting = gc.isenabled()
-    gc.disable()
-    # rdflib logs a traceback for every ill-typed literal; we report W0105.
-    term_log = logging.getLogger("rdflib.term")
-    was_disabled, term_log.disabled = term_log.disabled, True
-    try:
-        mapped = _parse_split(doc, declared or {}, index)
-        if mapped is None:
-            doc = Document(path, text, reporter)
-            _parse(doc)
-            mapped = map_frames(doc, declared or {})
-            if index is not None:
-                index(mapped[2])
-        graph, spans, triples = mapped
-        if fill:
-            fill_store(graph.store, triples)
-    finally:
-        term_log.disabled = was_disabled
-        if collecting:
-            gc.enable()
+    _parse(doc)
+    graph, spans = to_rdf(doc, declared or {})
     if len(reporter.diagnostics) > shown_before:
         remember_source(path, text)
         # syntax errors come from the parse, the others from the mapping
@@ -117,7 +80,7 @@ def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict |
             reporter.diagnostics[shown_before:], key=lambda d: (d.span.line, d.span.col) if d.span else (0, 0))
     if len(reporter.errors()) > errors_before:
         raise Abort()
-    return graph, spans, triples
+    return graph, spans
 
 
 # ---------------------------------------------------------------- the driver
@@ -125,141 +88,33 @@ def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict |
 def _parse(doc: Document) -> None:
     """Run the parser over the whole file, inserting missing commas and
     resuming after errors at the next frame keyword."""
-    lark = parser()
-    frontend = lark.parser
-    BUILDER.doc = doc
+    lark = parser(Builder(doc))
     text = doc.text
     start, offset = "document", 0
     resumes: list[int] | None = None
     last_resume = -1
-    try:
-        while True:
-            ip = frontend.parse_interactive(TextSlice(text, offset, len(text)), start=start)
-            state, thread = ip.parser_state, ip.lexer_thread
-            error = _run(doc, state, thread)
-            if error is None:
-                return
-            at = _report(doc, error)
-            if resumes is None:
-                resumes = [m.start(1) for m in _RESUME.finditer(text) if m.group(1)]
-            i = bisect.bisect_left(resumes, max(at, last_resume + 1))
-            if i == len(resumes):
-                return
-            offset = last_resume = resumes[i]
-            start = "frames"
-    finally:
-        BUILDER.doc = None
-
-
-def _parse_split(doc: Document, declared: dict, index=None):
-    """The two-core parse and mapping of a large file (manchester_split.py):
-    (graph, spans, triples) as `map_frames` gives them, or None (with
-    nothing reported, `index` not called) if the caller must parse serially.
-    `index(part)`: the parent's part is handed over while the child is still
-    at work, the child's once merged."""
-    from .owl_to_rdf import declared_kinds, map_part
-
-    if not FAST or not manchester_split.available(doc.text):
-        return None
-    points = manchester_split.split_points(doc.text)
-    if points is None:
-        return None
-    header_end, child_start = points
-    diagnostics = doc.reporter.diagnostics
-    shown = len(diagnostics)
-    child, done = None, False
-    try:
-        if not _parse_part(doc, "document", 0, header_end) or len(diagnostics) != shown:
-            return None
-        child = manchester_split.fork_part(_parse_part, doc, child_start, len(doc.text), declared)
-        if child is None:
-            return None
-        ok = _parse_part(doc, "frames", header_end, child_start) and len(diagnostics) == shown
-        child.go(ok, declared_kinds(doc) if ok else None)
-        if not ok:
-            return None
-        # Mapped before the child's declarations are known (the child is
-        # still parsing, most often): if one of them would have changed a
-        # decision, mapped again knowing them.
-        mapped_at = len(diagnostics)
-        mapper = map_part(doc, declared)
-        theirs = child.declarations()
-        if theirs is None or not theirs[0]:
-            return None
-        if mapper.depends_on(theirs[1]):
-            del diagnostics[mapped_at:]
-            mapper = map_part(doc, declared, theirs[1])
-        manchester_split.prepare_intern(doc)
-        if index is not None:
-            # While the child maps its part. Should the parts not fit after
-            # all, the serial triples include these (the parent's part maps
-            # the same either way), and indexing a triple again changes nothing.
-            index(mapper.triples)
-        # The child's triples as it sends them, indexed as they come unless
-        # the parts do not fit: every triple indexed is then one of the
-        # serial mapping's too (see above).
-        parts, end = [], None
-        for message in child.messages():
-            if message[0] == "end":
-                end = message
-                break
-            if manchester_split.collides(mapper, message[4]):
-                return None
-            parts.append(message)
-            if index is not None:
-                index(message[1])
-        if end is None:
-            return None
-        triples, spans = manchester_split.merge(mapper, parts, end, doc.reporter)
-        done = True
-        return mapper.graph, spans, triples
-    finally:
-        if child is not None:
-            child.close()
-        if not done:
-            del diagnostics[shown:]  # the serial parse reports them again, in full
-        BUILDER.doc = None
-
-
-def _parse_part(doc: Document, start: str, begin: int, end: int) -> bool:
-    """Parse text[begin:end] from rule `start` into `doc`; True if it parsed
-    to its end without a syntax error."""
-    frontend = parser().parser
-    BUILDER.doc = doc
-    try:
-        ip = frontend.parse_interactive(TextSlice(doc.text, begin, end), start=start)
-        return _run(doc, ip.parser_state, ip.lexer_thread) is None
-    except Exception:  # anything unusual: the serial parse will report it properly
-        return False
-    finally:
-        BUILDER.doc = None
+    while True:
+        ip = lark.parse_interactive(TextSlice(text, offset, len(text)), start=start)
+        error = _run(doc, ip.parser_state, ip.lexer_thread)
+        if error is None:
+            return
+        at = _report(doc, error)
+        if resumes is None:
+            resumes = [m.start(1) for m in _RESUME.finditer(text) if m.group(1)]
+        i = bisect.bisect_left(resumes, max(at, last_resume + 1))
+        if i == len(resumes):
+            return
+        offset = last_resume = resumes[i]
+        start = "frames"
 
 
 def _run(doc: Document, state, thread) -> UnexpectedInput | None:
-    """Feed tokens until the end (None) or an error we cannot repair.
-
-    The fast loop (lalr_loop) takes every token it can; the one it stops at
-    goes through lark's own lexer and parser, whose exceptions drive the
-    repairs and reports below."""
+    """Feed tokens until the end (None) or an error we cannot repair."""
     inserted_at = -1
-    lark = parser()
-    fast = FAST
     while True:
         try:
-            if fast:
-                try:
-                    finished = lalr_loop.run(lark, state, thread, AT_OFFSETS) == lalr_loop.EOF
-                except lalr_loop.Unsupported:
-                    fast = False
-                    continue
-                if not finished:  # lark takes the token the fast loop stopped at
-                    token = next(iter(thread.lex(state)), None)
-                    if token is not None:
-                        state.feed_token(token)
-                    continue
-            else:
-                for token in thread.lex(state):
-                    state.feed_token(token)
+            for token in thread.lex(state):
+                state.feed_token(token)
             counter = thread.state.line_ctr
             state.feed_token(Token("$END", "", counter.char_pos, counter.line, counter.column), True)
             return None
@@ -281,7 +136,7 @@ def _run(doc: Document, state, thread) -> UnexpectedInput | None:
             return e
         except KeywordAsName as k:
             stack = state.state_stack[:-1]  # the shift was pushed before the callback ran
-            return UnexpectedToken(doc.located(k.token), _expected(state, stack), state=state)
+            return UnexpectedToken(k.token, _expected(state, stack), state=state)
 
 
 def _comma_fits(doc: Document, state, token: Token) -> bool:
@@ -309,8 +164,6 @@ def _viable(states, stack: list, terminal: str) -> bool:
     lookaheads of similar states, so the table alone over-reports what may
     follow; this replays the reductions on a copy of the state stack."""
     stack = list(stack)
-    from lark.parsers.lalr_analysis import Shift
-
     for _ in range(10000):
         action = states[stack[-1]].get(terminal)
         if action is None:
@@ -430,7 +283,8 @@ def describe_expected(expected) -> str:
 
 @functools.lru_cache(maxsize=1)
 def _keyword_text() -> dict[str, str]:
-    """Terminal name -> its text, for the keywords (SUBCLASSOF -> 'SubClassOf:')."""
+    """Terminal name -> its text, for the keywords (SUBCLASSOF -> 'SubClassOf:'):
+    a constant of the grammar, read once."""
     return {t.name: t.pattern.value for t in parser().terminals if t.pattern.type == "str"}
 
 

@@ -1,15 +1,17 @@
 """Manchester syntax, the transformer: lark callbacks -> frames.
 
-The parser (manchester.py) runs with `BUILDER` as its inline transformer, so
-no lark tree is built: each rule's callback returns a tuple node as the LALR
-parser reduces, and each frame is appended to the `Document` in source order.
-Nodes are `(tag, start, end, ...)`, with the character offsets of their
-source text (positions.py turns them into lines and columns when a span is
-read); owl_to_rdf.py turns the frames into triples. Keywords stay lark
-tokens, which carry the same offsets (`start_pos`, `end_pos`).
+The parser (manchester.py) runs with a `Builder` of its own `Document` as
+lark's inline transformer, so no lark tree is built: each rule's callback
+returns a tuple node as the LALR parser reduces, and each frame is appended
+to the `Document` in source order (also when a later frame has a syntax
+error). Nodes are `(tag, start, end, ...)`, with the character offsets of
+their source text (`Document.span` turns offsets into a `Span`);
+owl_to_rdf.py turns the frames into triples. Keywords stay lark tokens,
+which carry the same offsets (`start_pos`, `end_pos`).
 """
 from __future__ import annotations
 
+import bisect
 import hashlib
 import re
 
@@ -18,7 +20,6 @@ from rdflib import BNode, Literal, URIRef
 from rdflib.namespace import XSD
 
 from ..diagnostics import Reporter, Span
-from .positions import SHIFT, LineTable
 
 # The spec's default prefixes (section 2.1 of the Manchester syntax).
 DEFAULT_PREFIXES = {
@@ -53,39 +54,40 @@ class Document:
         self.imports: list = []
         self.ontology_annotations: list = []
         self.frames: list = []
-        self.first_mention: dict[URIRef, int] = {}  # node -> the place of its first mention
+        self.first_mention: dict[URIRef, tuple[int, int]] = {}  # node -> (start, end) of its first mention
         self.bad_prefixes: set[str] = set()
         self.iri_cache: dict[str, URIRef] = {}
         digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
         self.bnode_prefix = f"mn{digest}"   # deterministic, distinct per file content
         self.anonymous: dict[str, BNode] = {}
-        self.lines = LineTable(path, text)
+        # offsets where lines start; lines end at "\n" only, as in lark
+        self.line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
 
     def span(self, first, last=None) -> Span:
         """The span from `first` to `last` (each a token or, as in nodes, an
         offset: a node's first offset, or its last's end)."""
-        lo = first if first.__class__ is int else first.start_pos
+        lo = first if isinstance(first, int) else first.start_pos
         if last is None:
             last = first
-        hi = last if last.__class__ is int else last.end_pos
-        return self.lines.span(lo, hi)
+        hi = last if isinstance(last, int) else last.end_pos
+        return self.offsets_span(lo, hi)
 
     def node_span(self, node) -> Span:
-        return self.lines.span(node[1], node[2])
+        return self.offsets_span(node[1], node[2])
+
+    def offsets_span(self, lo: int, hi: int) -> Span:
+        """The `Span` of text[lo:hi]: columns count characters from 1, the
+        end column is the one just past the text (lark's convention)."""
+        starts = self.line_starts
+        line = bisect.bisect_right(starts, lo)
+        end_line = bisect.bisect_right(starts, hi, line - 1)
+        return Span(self.path, line, lo - starts[line - 1] + 1, end_line, hi - starts[end_line - 1] + 1)
 
     def error(self, code: str, message: str, first, last=None, **kw) -> None:
         self.reporter.error(code, message, self.span(first, last), **kw)
 
     def warning(self, code: str, message: str, first, last=None, **kw) -> None:
         self.reporter.warning(code, message, self.span(first, last), **kw)
-
-    def located(self, token: Token) -> Token:
-        """`token` with lark's line and column fields set (the fast loop
-        makes tokens with offsets only), for lark's own error objects."""
-        if getattr(token, "line", None) is None:
-            token.line, token.column = self.lines.position(token.start_pos)
-            token.end_line, token.end_column = self.lines.position(token.end_pos)
-        return token
 
 
 class KeywordAsName(Exception):
@@ -113,22 +115,22 @@ class Builder(Transformer):
     filler or None); ('facets', start, end, datatype, [(facet IRI, literal
     node)]); ('oneof', start, end, [nodes]); ('inv', start, end, named node).
     Annotations: ('A', property node, value node, [nested annotations]).
+
+    One builder per parse: it writes into its `doc`.
     """
 
-    doc: Document | None = None
+    def __init__(self, doc: Document):
+        super().__init__()
+        self.doc = doc
 
-    # -- terminals: lark calls these with a token; the fast loop
-    # (lalr_loop.py) calls the `_at` forms with the text and its offsets,
-    # and makes no token for them (`AT_OFFSETS`)
+    # -- terminals
     def NAME(self, tok):
-        return self.name_at(tok.value, tok.start_pos, tok.end_pos)
-
-    def name_at(self, text: str, start: int, end: int):
         doc = self.doc
+        text, start, end = tok.value, tok.start_pos, tok.end_pos
         uri = doc.iri_cache.get(text)
         if uri is None:
             if text in KEYWORD_NAMES:  # never cached, so asked of every one
-                raise KeywordAsName(_token("NAME", text, start, end))  # e.g. `Class:` right after `A or`
+                raise KeywordAsName(tok)  # e.g. `Class:` right after `A or`
             i = text.find(":")
             prefix, local = (text[:i], text[i + 1:]) if i >= 0 else ("", text)
             ns = doc.prefixes.get(prefix)
@@ -144,30 +146,22 @@ class Builder(Transformer):
                 ns = f"urn:undefined-prefix:{prefix}:"
             uri = URIRef(ns + local)
             doc.iri_cache[text] = uri
-        doc.first_mention.setdefault(uri, start << SHIFT | end)
+        doc.first_mention.setdefault(uri, (start, end))
         return ("N", start, end, uri)
 
     def FULL_IRI(self, tok):
-        return self.full_iri_at(tok.value, tok.start_pos, tok.end_pos)
-
-    def full_iri_at(self, text: str, start: int, end: int):
-        uri = URIRef(text[1:-1])
-        mentions = self.doc.first_mention
-        if uri not in mentions:
-            mentions[uri] = start << SHIFT | end
-        return ("N", start, end, uri)
+        uri = URIRef(tok.value[1:-1])
+        self.doc.first_mention.setdefault(uri, (tok.start_pos, tok.end_pos))
+        return ("N", tok.start_pos, tok.end_pos, uri)
 
     def BLANK(self, tok):
-        return self.blank_at(tok.value, tok.start_pos, tok.end_pos)
-
-    def blank_at(self, text: str, start: int, end: int):
         doc = self.doc
-        label = text[2:]
+        label = tok.value[2:]
         node = doc.anonymous.get(label)
         if node is None:
             node = doc.anonymous[label] = BNode(f"{doc.bnode_prefix}a{label.replace('.', '_')}")
-            doc.first_mention[node] = start << SHIFT | end
-        return ("B", start, end, node)
+            doc.first_mention[node] = (tok.start_pos, tok.end_pos)
+        return ("B", tok.start_pos, tok.end_pos, node)
 
     # -- literals
     def plain_literal(self, c):
@@ -180,13 +174,13 @@ class Builder(Transformer):
         return ("L", c[0].start_pos, c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
 
     def integer_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_INTEGER))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD.integer))
 
     def decimal_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_DECIMAL))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD.decimal))
 
     def float_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD.float))
 
     def _typed(self, lexical: str, datatype: URIRef, first, last) -> Literal:
         literal = Literal(lexical, datatype=datatype)
@@ -316,7 +310,7 @@ class Builder(Transformer):
     def prefix_decl(self, c):
         self.doc.prefixes[str(c[1])[:-1]] = str(c[2][3])
         mention = self.doc.first_mention.get(c[2][3])
-        if mention is not None and mention >> SHIFT == c[2][1]:
+        if mention is not None and mention[0] == c[2][1]:
             del self.doc.first_mention[c[2][3]]  # a namespace, not an entity
         self.doc.iri_cache.clear()  # a redeclared prefix changes what names mean
 
@@ -336,16 +330,6 @@ class Builder(Transformer):
     frames = document
 
 
-BUILDER = Builder()
-# Terminal -> its callback taking (text, start, end) instead of a token.
-AT_OFFSETS = {"NAME": BUILDER.name_at, "FULL_IRI": BUILDER.full_iri_at, "BLANK": BUILDER.blank_at}
-
-
-def _token(kind: str, text: str, start: int, end: int) -> Token:
-    token = Token(kind, text, start)
-    token.end_pos = end
-    return token
-
 
 def _unescape(tok: str) -> str:
     body = tok[1:-1]
@@ -354,5 +338,3 @@ def _unescape(tok: str) -> str:
     # Only \" and \\ are escapes (spec 2.1); any other backslash stays.
     return re.sub(r'\\(["\\])', r"\1", body)
 
-
-XSD_INTEGER, XSD_DECIMAL, XSD_FLOAT = XSD.integer, XSD.decimal, XSD.float

@@ -21,11 +21,8 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
+from ..diagnostics import Span
 from .manchester_frames import FRAME_KEYWORDS
-from .positions import SHIFT, FileSpans
-
-# A place in the file: `positions.pack(start, end)`, made a Span when read.
-Place = int
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
 XSD_NS = str(XSD)
@@ -35,10 +32,6 @@ DECLARATION_TYPES = {
     "Class": OWL.Class, "ObjectProperty": OWL.ObjectProperty, "DataProperty": OWL.DatatypeProperty,
     "AnnotationProperty": OWL.AnnotationProperty, "Datatype": RDFS.Datatype, "Individual": OWL.NamedIndividual,
 }
-SINGLE_KINDS = {kind: frozenset((kind,)) for kind in ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty",
-                                                    "Datatype", "NamedIndividual")}
-# The declarations the mapping's decisions look at (object vs data property, datatype or class).
-_DECIDING = {"ObjectProperty", "DataProperty", "AnnotationProperty", "Datatype"}
 KIND_OF_FRAME = {"Class": "Class", "ObjectProperty": "ObjectProperty", "DataProperty": "DataProperty",
                  "AnnotationProperty": "AnnotationProperty", "Datatype": "Datatype", "Individual": "NamedIndividual"}
 CHARACTERISTICS = {
@@ -126,97 +119,42 @@ class TooDeep(Exception):
     pass
 
 
-def to_rdf(doc, declared: dict) -> tuple[Graph, FileSpans]:
-    graph, spans, triples = map_frames(doc, declared)
-    fill_store(graph.store, triples)
-    return graph, spans
-
-
-def trusted_uri(iri: str) -> URIRef:
-    """`URIRef(iri)` for an IRI that already was one (sent from another
-    process): without rdflib's validation, which costs a microsecond."""
-    return str.__new__(URIRef, iri)
-
-
-def map_frames(doc, declared: dict) -> tuple[Graph, FileSpans, list]:
-    """The mapping without indexing: an empty graph with the file's prefixes
-    bound, the spans, and the triples in the order added. `to_rdf` fills the
-    graph with them; the front end may instead put them straight into the
-    merged graph (imports.py) and fill the file's own graph only if asked."""
-    mapper = map_part(doc, declared)
-    return mapper.graph, mapper.file_spans(), mapper.triples
-
-
-def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None,
-             progress=None, every: int = 0) -> "_Mapper":
-    """The mapping of `doc`'s frames, as a finished `_Mapper`: its `triples`,
-    `spans`, `framed`, `seen` and `declarations_end` are what the two-core
-    parse (manchester_split.py) puts together. Arguments as `_Mapper`'s and
-    its `run`'s."""
-    mapper = _Mapper(doc, declared, other_kinds, header, mentions)
-    mapper.run(progress, every)
-    return mapper
-
-
-def declared_kinds(doc) -> list[tuple[str, str]]:
-    """(IRI, kind) of every property and datatype a frame of `doc` declares:
-    what the mapping of the frames of another part of the same file needs to
-    know of these (manchester_split.py). Declared classes and individuals
-    decide nothing (`kind`, `is_datatype`), and a recipe has tens of
-    thousands of them."""
-    return [(str(subject[3]), KIND_OF_FRAME[kind]) for kind, _, _, subject, _ in doc.frames
-            if KIND_OF_FRAME.get(kind) in _DECIDING and subject is not None and subject[0] == "N"]
+def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+    """The graph of `doc`'s frames and the spans: node -> `Span`, and the
+    main triple of each axiom -> its `Span` (where it was first written)."""
+    mapper = _Mapper(doc, declared)
+    mapper.run()
+    mapper.graph.addN((s, p, o, mapper.graph) for s, p, o in mapper.triples)
+    spans = dict(mapper.spans)
+    spans.update(mapper.axiom_spans)
+    return mapper.graph, spans
 
 
 class _Mapper:
-    """One file's frames to triples and spans.
+    """One file's frames to triples and spans."""
 
-    A 10 MB file has some 50,000 frames, 450,000 triples and 390,000 spans,
-    so the hot paths (a named class or individual, a restriction, a fact)
-    avoid Python-level work that does not change the result: a span is a
-    packed place (positions.py), made once per place and kept in `spans` as
-    such until read, a named class needs no call of `expr`,
-    an axiom's triple is one tuple for the list and the span key, property
-    kinds are looked up once per property.
-
-    `other_kinds` are the entities the frames of the rest of the file
-    declare, when these frames are only a part of it (manchester_split.py),
-    as (IRI, kind) pairs; `header` is False for a part that does not hold
-    the file's header; `mentions` (IRI -> place) replaces the document's
-    first mentions (a part's own)."""
-
-    def __init__(self, doc, declared: dict, other_kinds=(), header: bool = True, mentions=None):
+    def __init__(self, doc, declared: dict):
         self.doc = doc
         self.path, self.bnode_prefix, self.text = doc.path, doc.bnode_prefix, doc.text
-        self.with_header = header
-        self.mentions = mentions
         # SimpleMemory: rdflib's in-memory store without named-graph
-        # bookkeeping, which adds a triple in less than half the time of the
-        # default (context-aware) Memory store; a file's graph has no contexts.
+        # bookkeeping (a file's graph has no contexts); it lists triples in
+        # the order they were added, so whatever reads them in order is
+        # deterministic.
         self.graph = Graph(store="SimpleMemory")
-        self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
+        self.triples: list = []  # in the order added
         self.append = self.triples.append
-        self.spans: dict = {}  # node -> place
-        self.axioms: list = []  # the main triple of each axiom, and its place (positions.FileSpans)
-        self.places: list = []
+        self.spans: dict[Node, Span] = {}
+        self.axiom_spans: dict[tuple, Span] = {}  # the main triple of each axiom -> where first written
         # Blank nodes are named by where they come from (the header, or the
-        # offset of their frame's keyword) and a count within it, so that a
-        # part of a file maps to the same nodes as the whole file.
+        # offset of their frame's keyword) and a count within it.
         self.tag = f"{doc.bnode_prefix}h"
         self.counter = 0
         self.kinds: dict[URIRef, frozenset[str]] = {}
         for iri, kind in declared.items():
             self.declare_kind(URIRef(str(iri)), kind)
-        for iri, kind in other_kinds:
-            self.declare_kind(trusted_uri(iri), kind)
-        self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
-        self.asked: set[str] = set()  # the entities whose declared kind a decision looked at
-        # (s, p, o, annotations) of symmetric axioms already written, in
-        # order (a dict: the two-core load sends the new ones as it goes)
-        self.seen: dict = {}
-        self.framed: set = set()  # entities whose span is their (first) frame's
-        self.declarations_end = 0  # len(triples) after the declarations pass
-        self.declaration_axioms_end = 0  # len(axioms) after it
+        self.property_kinds: dict = {}  # kind() memoised: asked for every fact and restriction
+        # (s, p, o, annotations) of symmetric axioms already written
+        self.seen: set = set()
         self.frame_handlers = {kind: getattr(self, "frame_" + kind) for kind in FRAME_KEYWORDS}
         self.expr_handlers = {"and": self.boolean, "or": self.boolean, "not": self.complement,
                               "oneof": self.one_of, "facets": self.facets}
@@ -224,22 +162,16 @@ class _Mapper:
             if not ns.startswith("urn:undefined-prefix:"):
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
 
-    def file_spans(self) -> FileSpans:
-        return FileSpans(self.doc.lines, self.spans, self.axioms, self.places)
-
     # ---------------------------------------------------------- utilities
-    def span(self, first, last=None) -> Place:
-        """The place from `first` to `last`, each a token or an offset (as
+    def span(self, first, last=None) -> Span:
+        """The span from `first` to `last`, each a token or an offset (as
         `doc.span`)."""
-        lo = first if first.__class__ is int else first.start_pos
-        if last is None:
-            last = first
-        return lo << SHIFT | (last if last.__class__ is int else last.end_pos)
+        return self.doc.span(first, last)
 
-    def node_span(self, node) -> Place:
-        return node[1] << SHIFT | node[2]
+    def node_span(self, node) -> Span:
+        return self.doc.offsets_span(node[1], node[2])
 
-    def bnode(self, span: Place | None) -> BNode:
+    def bnode(self, span: Span | None) -> BNode:
         self.counter += 1
         node = BNode(f"{self.tag}{self.counter}")
         if span is not None:
@@ -249,7 +181,7 @@ class _Mapper:
     def add(self, s, p, o) -> None:
         self.append((s, p, o))
 
-    def rdf_list(self, items: list, span: Place | None) -> Node:
+    def rdf_list(self, items: list, span: Span | None) -> Node:
         head: Node = RDF_nil
         nodes = [self.bnode(span) for _ in items]
         for i, node in enumerate(nodes):
@@ -257,17 +189,16 @@ class _Mapper:
             self.add(node, RDF_rest, nodes[i + 1] if i + 1 < len(nodes) else RDF_nil)
         return nodes[0] if nodes else head
 
-    def axiom(self, s, p, o, anns: list, span: Place) -> None:
+    def axiom(self, s, p, o, anns: list, span: Span) -> None:
         """An axiom's main triple, reified with owl:Axiom when annotated."""
         if p in SYMMETRIC and not isinstance(s, BNode) and not isinstance(o, BNode):
             key = _annotation_key(anns)
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
-            self.seen[(s, p, o, key)] = None
-        triple = (s, p, o)  # one tuple for the list and the axioms
+            self.seen.add((s, p, o, key))
+        triple = (s, p, o)
         self.append(triple)
-        self.axioms.append(triple)
-        self.places.append(span)
+        self.axiom_spans.setdefault(triple, span)
         if anns:
             x = self.bnode(span)
             self.add(x, RDF_type, OWL_Axiom)
@@ -291,73 +222,44 @@ class _Mapper:
                 self.annotate(y, nested)
 
     def declare_kind(self, uri, kind: str) -> None:
-        """Note that `uri` is declared a `kind`. The sets are shared (one per
-        kind, not one per entity) until an entity is declared twice."""
-        kinds = self.kinds.get(uri)
-        if kinds is None:
-            self.kinds[uri] = SINGLE_KINDS.get(kind) or frozenset((kind,))
-        elif kind not in kinds:
-            self.kinds[uri] = kinds | {kind}
+        """Note that `uri` is declared a `kind`."""
+        self.kinds[uri] = self.kinds.get(uri, frozenset()) | {kind}
 
     def kind(self, uri) -> str | None:
-        """The property kind of `uri`, if declared. Asked for every fact and
-        restriction, of few properties, so memoised (kinds are complete once
-        the declaration pass has run, before anything asks). The memo is
-        keyed by the object's identity (the frames keep it alive): a file
-        parsed on two cores has two equal URIRef objects per IRI, and a
-        dict lookup that meets the other one calls rdflib's Python-level
-        `__eq__`."""
-        key = id(uri)
+        """The property kind of `uri`, if declared (memoised: kinds are
+        complete once the declaration pass has run, before anything asks)."""
         try:
-            return self.property_kinds[key]
+            return self.property_kinds[uri]
         except KeyError:
             pass
-        self.asked.add(str(uri))
         kinds = self.kinds.get(uri, ())
         found = next((k for k in ("ObjectProperty", "DataProperty", "AnnotationProperty") if k in kinds), None)
-        self.property_kinds[key] = found
+        self.property_kinds[uri] = found
         return found
 
     def is_datatype(self, uri) -> bool:
-        # str.startswith: rdflib's own URIRef.startswith copies both strings first
         if uri in BUILTIN_DATATYPES or str.startswith(uri, XSD_NS):
             return True
-        self.asked.add(str(uri))
         return "Datatype" in self.kinds.get(uri, ())
 
-    def depends_on(self, kinds) -> bool:
-        """Would declarations `kinds` ((IRI, kind) pairs, say of another part
-        of the file) have changed what this mapping decided? Only a
-        property or datatype declaration of an entity it asked about can."""
-        asked = self.asked
-        return any(kind in _DECIDING and iri in asked for iri, kind in kinds)
-
     # ------------------------------------------------------------- passes
-    def run(self, progress=None, every: int = 0) -> None:
-        """Both passes. `progress(mapper)`, if given, is called after the
-        declarations and after every `every` frames (the two-core load sends
-        the triples so far while it maps the rest)."""
+    def run(self) -> None:
+        """Both passes."""
         doc = self.doc
         declarations = self.declare()
-        if doc.ontology and self.with_header:  # imports and ontology annotations only come with `Ontology:`
+        if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
             try:
                 self.header()
             except (RecursionError, TooDeep):
                 self.too_deep(doc.ontology[2])
         self.declaration_axioms(declarations, self.entity_spans(declarations))
-        self.declarations_end = len(self.triples)
-        self.declaration_axioms_end = len(self.axioms)
         handlers, prefix = self.frame_handlers, self.bnode_prefix
-        if progress is not None:
-            progress(self)
-        for i, (kind, kw, anns, subject, sections) in enumerate(doc.frames, 1):
+        for kind, kw, anns, subject, sections in doc.frames:
             self.tag, self.counter = f"{prefix}x{kw.start_pos}_", 0
             try:
                 handlers[kind](kw, anns, subject, sections)
             except (RecursionError, TooDeep):
                 self.too_deep(kw)
-            if progress is not None and i % every == 0:
-                progress(self)
 
     def declare(self) -> list:
         """The declaration pass: every frame with a named subject declares
@@ -371,26 +273,17 @@ class _Mapper:
         return declarations
 
     def entity_spans(self, declarations: list) -> dict:
-        """Each entity's span: its first frame, else its first mention (a
-        frame's span is not made twice, nor a mention's span that the frame's
-        replaces). Returns entity -> first frame's span for the entities
-        framed but never mentioned (as good as none: a frame's subject is a
-        mention), which the declaration pass adds in its order."""
+        """Each entity's span: its first frame, else its first mention.
+        Returns entity -> first frame's span for the entities framed but
+        never mentioned (as good as none: a frame's subject is a mention),
+        which the declaration pass adds in its order."""
         first_frames: dict = {}
         for _, _, _, subject, span in declarations:
             first_frames.setdefault(subject[3], span)
-        self.framed.update(first_frames)
-        mentioned = self.doc.first_mention if self.mentions is None else self.mentions
-        spans, framed, found = self.spans, first_frames.get, 0
-        for uri, place in mentioned.items():
-            span = framed(uri)
-            if span is None:
-                span = place
-            else:
-                found += 1
-            spans[uri] = span
-        if found == len(first_frames):
-            return {}
+        mentioned = self.doc.first_mention
+        for uri, (start, end) in mentioned.items():
+            span = first_frames.get(uri)
+            self.spans[uri] = span if span is not None else self.doc.offsets_span(start, end)
         return {uri: span for uri, span in first_frames.items() if uri not in mentioned}
 
     def declaration_axioms(self, declarations: list, unmentioned: dict) -> None:
@@ -399,7 +292,7 @@ class _Mapper:
             uri = subject[3]
             if unmentioned and unmentioned.get(uri) == span:
                 self.spans[uri] = span
-            if not str.startswith(uri, RESERVED):
+            if not str.startswith(uri, RESERVED):  # (rdflib's URIRef.startswith takes no tuple)
                 self.tag, self.counter = f"{self.bnode_prefix}d{kw.start_pos}_", 0
                 try:
                     self.axiom(uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
@@ -623,7 +516,7 @@ class _Mapper:
             return x
         return node[3]
 
-    def ce(self, node, span: Place | None = None) -> Node:
+    def ce(self, node, span: Span | None = None) -> Node:
         """A class expression (Table 13); `span`: the node's, when the
         caller has made it already."""
         return node[3] if node[0] == "N" else self.expr(node, False, 0, span)
@@ -657,7 +550,7 @@ class _Mapper:
             return kind == "DataProperty"
         return filler is not None and self.data_shaped(filler)
 
-    def expr(self, node, data: bool, depth: int, span: Place | None = None) -> Node:
+    def expr(self, node, data: bool, depth: int, span: Span | None = None) -> Node:
         """A class expression or (`data`) a data range: a named one is its
         IRI, any other a blank node (`span`: the node's, if made already)."""
         if depth > MAX_DEPTH:
@@ -669,21 +562,21 @@ class _Mapper:
         # anything else the grammar builds is a restriction
         return self.expr_handlers.get(node[0], self.restriction)(node, data, depth, span)
 
-    def boolean(self, node, data: bool, depth: int, span: Place) -> Node:
+    def boolean(self, node, data: bool, depth: int, span: Span) -> Node:
         members = [self.expr(n, data, depth + 1) for n in node[3]]
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_intersectionOf if node[0] == "and" else OWL_unionOf, self.rdf_list(members, span))
         return x
 
-    def complement(self, node, data: bool, depth: int, span: Place) -> Node:
+    def complement(self, node, data: bool, depth: int, span: Span) -> Node:
         inner = self.expr(node[3], data, depth + 1)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
         return x
 
-    def one_of(self, node, data: bool, depth: int, span: Place) -> Node:
+    def one_of(self, node, data: bool, depth: int, span: Span) -> Node:
         doc = self.doc
         items = node[3]
         literals = [n for n in items if n[0] == "L"]
@@ -699,7 +592,7 @@ class _Mapper:
         self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
         return x
 
-    def facets(self, node, data: bool, depth: int, span: Place) -> Node:
+    def facets(self, node, data: bool, depth: int, span: Span) -> Node:
         if not data:
             self.doc.error("E0106", "a datatype restriction is a data range, not a class expression",
                            node[1], node[2])
@@ -714,7 +607,7 @@ class _Mapper:
         self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
         return x
 
-    def restriction(self, node, data: bool, depth: int, span: Place) -> Node:
+    def restriction(self, node, data: bool, depth: int, span: Span) -> Node:
         """Table 13: only in class expressions."""
         doc = self.doc
         if data:
@@ -745,52 +638,6 @@ class _Mapper:
                 self.add(x, qualified, n)
                 self.add(x, OWL_onDataRange if is_data else OWL_onClass, self.expr(filler, is_data, depth + 1))
         return x
-
-
-def fill_store(store, triples: list) -> None:
-    """`store.add(t)` for each triple in order, for rdflib's SimpleMemory:
-    the same three nested-dict indexes (spo, pos, osp) with the same
-    insertion order. Its `add` finds missing keys by catching KeyError,
-    which for a fresh graph (nearly every subject and object new) costs
-    more than the rest of the mapping; `dict.get` does not."""
-    spo = getattr(store, "_SimpleMemory__spo", None)
-    pos = getattr(store, "_SimpleMemory__pos", None)
-    osp = getattr(store, "_SimpleMemory__osp", None)
-    if type(store).__name__ != "SimpleMemory" or not all(isinstance(d, dict) for d in (spo, pos, osp)):
-        for t in triples:  # another rdflib version's store: its own way
-            store.add(t, None, False)
-        return
-    fill_indexes(spo, pos, osp, triples)
-
-
-def fill_indexes(spo: dict, pos: dict, osp: dict, triples: list) -> None:
-    """Add `triples`, in order, to three nested-dict indexes of the shape both
-    of rdflib's in-memory stores keep (empty or not: keys already there keep
-    their place, new ones are appended, as `add` would). One index at a
-    time: a pass touches only its own index's memory, some 10% faster than
-    updating all three per triple."""
-    _fill_index(spo, triples, 0, 1, 2)
-    _fill_index(pos, triples, 1, 2, 0)
-    _fill_index(osp, triples, 2, 0, 1)
-
-
-def _fill_index(index: dict, triples: list, i: int, j: int, k: int) -> None:
-    """`index[t[i]][t[j]][t[k]] = 1` for each triple `t`, creating the
-    inner dicts where missing (`dict.get`: most keys of a fresh graph are
-    new, and a KeyError per new key would cost more than the rest)."""
-    get = index.get
-    for t in triples:
-        a = t[i]
-        inner = get(a)
-        if inner is None:
-            index[a] = {t[j]: {t[k]: 1}}
-            continue
-        b = t[j]
-        leaf = inner.get(b)
-        if leaf is None:
-            inner[b] = {t[k]: 1}
-        else:
-            leaf[t[k]] = 1
 
 
 def _annotation_key(anns: list) -> tuple:

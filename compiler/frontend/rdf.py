@@ -94,7 +94,7 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) 
     """Parse RDF/XML or Turtle; the graph and where its subjects are written."""
     from .sourcemap import parse_turtle, parse_xml
 
-    graph = Graph()
+    graph = Graph(store="SimpleMemory")  # no named graphs; lists triples in the order parsed
     try:
         if fmt == "xml":
             raw = data.encode("utf-8") if isinstance(data, str) else data
@@ -114,11 +114,6 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) 
         reporter.error("E0001", f"cannot read {_NAMES[fmt]} input: {_message(exc)}", Span(path, line, col))
         raise Abort() from None
     return graph, spans
-
-
-def parse_rdf(path: str, text: str | bytes, fmt: str, reporter: Reporter) -> Graph:
-    """Parse RDF/XML or Turtle into a graph (spans dropped)."""
-    return parse_rdf_spans(path, text, "turtle" if fmt == "nt" else fmt, reporter)[0]
 
 
 _NAMES = {"xml": "RDF/XML", "turtle": "Turtle", "nt": "N-Triples"}

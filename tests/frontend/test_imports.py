@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 from rdflib import OWL, RDF, URIRef
@@ -136,3 +137,25 @@ def test_manchester_imports_are_loaded_first_and_declare_kinds(tmp_path):
     # known as a data property from the import: a qualified *data* cardinality
     assert onto.own.value(restriction, OWL.onDataRange) is not None
     assert [os.path.basename(f) for f in onto.files] == ["recipe.omn", "kb.owl"]
+
+
+def test_loaded_graphs_are_the_file_alone_and_the_file_merged_with_its_imports():
+    """`own` is what parsing the file alone gives; `graph` that, merged with
+    its imports (here the bundled base vocabulary) by rdflib."""
+    from rdflib import Graph
+
+    from recompile.compiler.frontend.manchester import parse_manchester
+
+    root = Path(__file__).resolve().parents[2]
+    path = root / "recipes" / "serve_a_drink.owl"
+    onto = load(str(path), [], Reporter())
+    assert [Path(f).name for f in onto.files] == ["serve_a_drink.owl", "knowrob-base.omn"]
+    alone, _ = parse_manchester(str(path), path.read_text(encoding="utf-8"), Reporter())
+    assert set(onto.own) == set(alone) and len(onto.own) == len(alone)
+    assert sorted(onto.own.namespaces()) == sorted(alone.namespaces())
+    base = root / "ontology" / "knowrob-base.omn"
+    imported, _ = parse_manchester(str(base), base.read_text(encoding="utf-8"), Reporter())
+    expected = Graph()
+    expected += alone
+    expected += imported
+    assert set(onto.graph) == set(expected) and len(onto.graph) == len(expected)

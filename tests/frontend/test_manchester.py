@@ -514,30 +514,6 @@ def test_cli_paper_listing_converts_with_warnings(cli, tmp_path):
     assert (URIRef(EX + "ServeADrink"), RDFS.subClassOf, URIRef(EX + "ServingFoodOrDrink")) in graph
 
 
-# ------------------------------------------------------- the fast loop
-
-@pytest.mark.parametrize("body", [
-    PAPER,
-    "Class: A SubClassOf: and B\nClass: Good SubClassOf: C\nIndividual: i Facts: p and\n",
-    'DataProperty: d\nClass: A SubClassOf: d some xsd:integer[>= 0], d value "x"@en, B or\n',
-    "Class: A SubClassOf: B § C\nClass: D\n",
-])
-def test_fast_loop_changes_nothing_but_speed(monkeypatch, body):
-    from recompile.compiler.frontend import manchester
-
-    def run(fast):
-        monkeypatch.setattr(manchester, "FAST", fast)
-        reporter = Reporter()
-        try:
-            graph, spans = parse_manchester("t.omn", HEAD + body, reporter)
-        except Abort:
-            graph, spans = None, None
-        return (sorted(graph) if graph is not None else None, spans,
-                [(d.code, d.message, d.span) for d in reporter.diagnostics])
-
-    assert run(True) == run(False)
-
-
 def test_keyword_without_colon_gets_a_hint_and_diagnostics_are_in_file_order():
     reporter = fails("Class: F EquivalentTo: {a, 3}\nClass: A SubClassOf B\n")
     assert [(e.code, e.span.line) for e in reporter.errors()] == [("E0106", 3), ("E0101", 4)]
