@@ -82,7 +82,7 @@ class Step:
     """One `subAction some X` of a recipe.
 
     `iri` names the step: the class X, or a generated IRI for an anonymous
-    class expression (see extract.py for the rule). `action_classes` are its
+    class expression (see compiler/extract/recipe.py for the rule). `action_classes` are its
     named superclasses, `ancestors` every named ancestor class, nearest first
     (breadth-first over rdfs:subClassOf, ties by IRI), which is what the
     primitive registry and capability matching resolve through. `hints` are

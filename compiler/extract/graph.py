@@ -283,8 +283,7 @@ class OwlView:
                 before += tuple(os)
             elif role == "after":
                 after += tuple(os)
-        # Mostly one each (tuples: 44,000 of them for a large recipe); more
-        # are deduplicated and sorted by IRI.
+        # Mostly one each; more are deduplicated and sorted by IRI.
         return (before if len(before) < 2 else tuple(sorted(set(before), key=str)),
                 after if len(after) < 2 else tuple(sorted(set(after), key=str)))
 
@@ -303,8 +302,7 @@ class OwlView:
         return role
 
     def roles(self, restrictions: list[Restriction]) -> list[str]:
-        """`role_of` each restriction's property, in one call (for the
-        tens of thousands of restrictions of a large recipe)."""
+        """`role_of` each restriction's property, in one call."""
         known = self._role_of
         return [known.get(r.property) or self.role_of(r.property) for r in restrictions]
 
@@ -323,8 +321,7 @@ class OwlView:
     # --- class axioms -------------------------------------------------------
 
     def restriction(self, node: Node) -> Restriction | None:
-        # Straight from the index: this runs once per restriction of every
-        # class, 60,000 times for a 10,000-step recipe.
+        # Straight from the index: this runs once per restriction of every class.
         facts = self.g.out.get(node) if isinstance(node, BNode) else None
         if not facts:
             return None
@@ -371,9 +368,8 @@ class OwlView:
 
         The superclasses are sorted; the restrictions are deduplicated, in
         the order the graph lists them. Callers whose output shows that order
-        sort what they use by `restriction_key`: a 10,000-step recipe class
-        has 55,000 restrictions, and its steps and orderings are put in their
-        own order anyway."""
+        sort what they use by `restriction_key` (a recipe's steps and
+        orderings are put in their own order anyway)."""
         known = self._conjuncts.get(cls)
         if known is None:
             named: list[URIRef] = []

@@ -68,7 +68,7 @@ class RecipeBuilder:
         self.chain: list[URIRef] = []
         self._recipe_class: dict[Node, bool] = {}
         self._raw: dict[URIRef, Raw] = {}
-        self._span_of = ontology.spans.get  # = ontology.span_of, one call less (asked 64,000 times)
+        self._span_of = ontology.spans.get  # = ontology.span_of
         self.inherit = Inheritance(self.view, self.span)
 
     # --- locations ----------------------------------------------------------

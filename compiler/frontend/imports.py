@@ -206,7 +206,7 @@ def import_iris(graph: Graph) -> list[str]:
 def _line_matches(pattern: re.Pattern, keyword: str, text: str):
     """`pattern.finditer(text)` for a pattern `^\\s*KEYWORD...` (re.M), found
     from the keyword's occurrences instead of trying `^\\s*` at every line
-    of a large file (a tenth of a second on 10 MB). Same matches: a match
+    of a large file. Same matches: a match
     can only start at the start of the keyword's line, after whitespace."""
     find, end = text.find, 0
     i = find(keyword)
@@ -225,7 +225,7 @@ def _line_matches(pattern: re.Pattern, keyword: str, text: str):
 def prescan_manchester_imports(text: str) -> list[str]:
     """The IRIs of a Manchester file's `Import:` lines, without parsing it.
     Only the header may have them, so the scan stops at the first line that
-    starts a frame (a 10 MB recipe is not read twice more)."""
+    starts a frame (a large recipe is not read twice more)."""
     from .manchester_frames import FRAME_KEYWORDS  # a Manchester file: lark is loaded anyway
 
     first = re.search(r"^(?:%s):" % "|".join(FRAME_KEYWORDS), text, re.M)

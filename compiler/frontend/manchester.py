@@ -5,7 +5,7 @@ lexer) parsed by lark's own LALR parser with a `Builder` (manchester_frames.py)
 as the inline transformer (no lark tree is built), giving frames; then
 owl_to_rdf.py maps the frames to triples. Each parse makes its own `Lark`
 around its own builder, so parses share no state (two threads may parse at
-once); lark's grammar cache makes that some 15 ms, once per file.
+once); lark's grammar cache spares each of them the grammar analysis.
 
 This module is the entry point and the driver, which owns error handling:
   * a list item on a new line where the parser wanted a comma gets a comma
@@ -50,8 +50,7 @@ def grammar_text() -> str:
 
 def parser(builder: Builder | None = None) -> Lark:
     """A LALR parser around `builder` (None: building lark trees); lark caches
-    the analysed grammar on disk, so this costs some 15 ms, not a grammar
-    analysis."""
+    the analysed grammar on disk, so this is no grammar analysis."""
     return Lark(grammar_text(), parser="lalr", lexer="contextual", start=["document", "frames"],
                 transformer=builder, cache=True, maybe_placeholders=False)
 

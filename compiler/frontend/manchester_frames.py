@@ -174,13 +174,13 @@ class Builder(Transformer):
         return ("L", c[0].start_pos, c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
 
     def integer_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD.integer))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_INTEGER))
 
     def decimal_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD.decimal))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_DECIMAL))
 
     def float_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD.float))
+        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
 
     def _typed(self, lexical: str, datatype: URIRef, first, last) -> Literal:
         literal = Literal(lexical, datatype=datatype)
@@ -338,3 +338,6 @@ def _unescape(tok: str) -> str:
     # Only \" and \\ are escapes (spec 2.1); any other backslash stays.
     return re.sub(r'\\(["\\])', r"\1", body)
 
+
+# rdflib resolves `XSD.x` through a slow __getattr__ on every use: resolve once.
+XSD_INTEGER, XSD_DECIMAL, XSD_FLOAT = XSD.integer, XSD.decimal, XSD.float

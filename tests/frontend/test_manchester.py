@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 
 import pytest
+from hypothesis import given, settings, strategies as st
 from lark import Lark, logger as lark_logger
 from rdflib import Graph, Literal, URIRef
 from rdflib.compare import isomorphic
@@ -13,6 +14,7 @@ from rdflib.namespace import OWL, RDF, RDFS
 
 from recompile.compiler.diagnostics import Abort, Reporter, Span
 from recompile.compiler.frontend.manchester import GRAMMAR, parse_manchester
+from recompile.compiler.frontend.manchester_frames import Document
 
 EX = "http://example.org/x#"
 HEAD = "Prefix: : <http://example.org/x#>\nOntology: <http://example.org/x>\n"
@@ -523,3 +525,78 @@ def test_keyword_without_colon_gets_a_hint_and_diagnostics_are_in_file_order():
 def test_ontology_header_may_be_left_out():
     graph, _, reporter = parse("Class: A\n", head="Prefix: : <http://example.org/x#>\n")
     assert set(graph) == {(URIRef(EX + "A"), RDF.type, OWL.Class)} and reporter.diagnostics == []
+
+
+# ------------------------------------------------------- parses share no state
+
+def test_two_parses_in_two_threads_give_what_one_after_the_other_gives():
+    """Each parse has its own parser, transformer and document: two files
+    parsed at once in two threads (one with errors, W0101 and prefixes of
+    its own) give the graphs, spans and diagnostics they give one at a time."""
+    import threading
+
+    inputs = [
+        ("good.omn", HEAD + PAPER + "".join(f"Class: C{i} SubClassOf: p some (A{i} and not B{i})\n"
+                                            for i in range(300))),
+        ("bad.omn", "Prefix: o: <http://example.org/other#>\nOntology: <http://example.org/o>\n"
+                    + "".join(f"Class: o:D{i} SubClassOf: o:q some\nIndividual: o:i{i} Facts: o:r o:j{i}\n"
+                              for i in range(300))),
+    ]
+
+    def parse_one(path, text):
+        reporter = Reporter()
+        try:
+            graph, spans = parse_manchester(path, text, reporter)
+            result = (sorted(graph), sorted(graph.namespaces()), spans)
+        except Abort:
+            result = None
+        return result, [(d.code, d.message, d.span) for d in reporter.diagnostics]
+
+    alone = [parse_one(*case) for case in inputs]
+    at_once: list = [None, None]
+    start = threading.Barrier(2)
+
+    def worker(i):
+        start.wait()
+        at_once[i] = parse_one(*inputs[i])
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert at_once == alone
+    assert alone[0][0] is not None and alone[1][0] is None  # the first parses, the second reports errors
+    assert {code for code, _, _ in alone[0][1]} == {"W0101"} and len(alone[1][1]) == 300
+
+
+# ------------------------------------------------------------------ spans
+
+PIECES = ["and", "or", "only", "Class:", "SubClassOf:", "a:b", ":", "_:x", "-1", "+2.5", "3e4f", "12",
+          "<http://x/y>", '"s\\"t"', '"a\nb"', '"\n"', "@en-GB", "^^", "#c\n", " ", "\n", "\r\n", "\t", ",",
+          "(", ")", "{", "}", "<=", "é", "名前", "Functional", "\ufeff"]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.sampled_from(PIECES), min_size=1, max_size=12).map("".join))
+def test_a_span_has_the_lines_and_columns_lark_counts(text):
+    """`Document.offsets_span` (what every diagnostic and node span is made
+    with) agrees with lark's own line counter on every token, multi-line
+    strings and CRLF included."""
+    from recompile.compiler.frontend.manchester import parser
+
+    doc = Document("t.omn", text, Reporter())
+    try:
+        tokens = list(parser().lex(text, dont_ignore=True))
+    except Exception:  # lark stops at the first character it cannot lex: the tokens so far count
+        tokens = []
+    for tok in tokens:
+        assert doc.offsets_span(tok.start_pos, tok.end_pos) == Span(
+            "t.omn", tok.line, tok.column, tok.end_line, tok.end_column)
+
+
+def test_spans_count_newlines_only_and_end_just_past_the_text():
+    doc = Document("p", "ab\r\ncd\n\nxyz\x0cq", Reporter())
+    assert doc.offsets_span(8, 13) == Span("p", 4, 1, 4, 6)
+    assert doc.offsets_span(1, 9) == Span("p", 1, 2, 4, 2)
+    assert doc.offsets_span(0, 4) == Span("p", 1, 1, 2, 1)  # ending with its newline: at the next line's start
