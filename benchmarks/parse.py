@@ -172,7 +172,8 @@ def main(argv=None) -> int:
     print("| size | bytes | triples | ours (s) | py-horned-owl (s) | ratio | ours MB/s | ours µs/KB |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for label, size, triples, a, b in rows:
-        print(f"| {label} | {size} | {triples} | {a:.3f} | {b:.4f} | {a / b:.1f}x | {size / a / 1e6:.2f} "
+        theirs_text, ratio = (f"{b:.4f}", f"{a / b:.1f}x") if b == b else ("failed", "-")  # NaN: it crashed
+        print(f"| {label} | {size} | {triples} | {a:.3f} | {theirs_text} | {ratio} | {size / a / 1e6:.2f} "
               f"| {a / size * 1e9:.0f} |")
     return 0
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import bisect
 import hashlib
 import re
+from typing import NamedTuple
 
 from lark import Token, Transformer
 from rdflib import BNode, Literal, URIRef
@@ -41,6 +42,61 @@ FRAME_KEYWORDS = ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty
                   "SameIndividual", "DifferentIndividuals")
 
 
+class Frame(NamedTuple):
+    """A frame: `kind` ('Class', 'ObjectProperty', ..., 'DisjointClasses'),
+    its keyword token, the annotations before its subject (an annotated
+    declaration), its subject node (None for the n-ary frames such as
+    `DisjointClasses:`), and its `Section`s (the n-ary frames: their items)."""
+
+    kind: str
+    keyword: Token
+    annotations: list
+    subject: tuple | None
+    sections: list
+
+
+class Section(NamedTuple):
+    """A section of a frame: its keyword token, its kind ('SubClassOf', 'Facts',
+    ...), the annotations of the whole section (`DisjointUnionOf:`, `HasKey:`,
+    `SubPropertyChain:`), and its items (`Item`s for the annotated lists)."""
+
+    keyword: Token
+    kind: str
+    annotations: list
+    items: list
+
+
+class Item(NamedTuple):
+    """A list item with its own annotations."""
+
+    annotations: list
+    value: object
+
+
+class Annotation(NamedTuple):
+    """`property value`, with its own annotations (annotations on annotations)."""
+
+    property: tuple
+    value: tuple
+    annotations: list
+
+
+class Fact(NamedTuple):
+    """An individual's fact: `[not] property value`, with its annotations."""
+
+    negative: bool
+    property: tuple
+    value: tuple
+    annotations: list
+
+
+class Facet(NamedTuple):
+    """A facet of a datatype restriction (`>= 0`): the facet's IRI and the literal node."""
+
+    iri: URIRef
+    literal: tuple
+
+
 class Document:
     """What parsing one file produces: frames in source order plus the
     header, and the bookkeeping the RDF mapping needs (first mentions)."""
@@ -53,7 +109,7 @@ class Document:
         self.ontology: list = []          # [iri_node | None, version_node | None, header token]
         self.imports: list = []
         self.ontology_annotations: list = []
-        self.frames: list = []
+        self.frames: list[Frame] = []
         self.first_mention: dict[URIRef, tuple[int, int]] = {}  # node -> (start, end) of its first mention
         self.bad_prefixes: set[str] = set()
         self.iri_cache: dict[str, URIRef] = {}
@@ -112,9 +168,9 @@ class Builder(Transformer):
     end, [nodes]); ('not', start, end, node); ('some'|'only', start, end,
     property, filler); ('value', start, end, property, value); ('self', start,
     end, property); ('min'|'max'|'exactly', start, end, property, n token,
-    filler or None); ('facets', start, end, datatype, [(facet IRI, literal
-    node)]); ('oneof', start, end, [nodes]); ('inv', start, end, named node).
-    Annotations: ('A', property node, value node, [nested annotations]).
+    filler or None); ('facets', start, end, datatype, [Facet]); ('oneof', start, end, [nodes]); ('inv', start, end, named node).
+    Frames, sections, items, annotations, facts and facets are the named
+    records above.
 
     One builder per parse: it writes into its `doc`.
     """
@@ -218,7 +274,7 @@ class Builder(Transformer):
         return ("facets", c[0][1], c[-1].end_pos, c[0], c[1:-1])
 
     def facet(self, c):
-        return (FACETS[str(c[0])], c[1])
+        return Facet(FACETS[str(c[0])], c[1])
 
     def one_of(self, c):
         return ("oneof", c[0].start_pos, c[-1].end_pos, c[1:-1])
@@ -235,11 +291,11 @@ class Builder(Transformer):
 
     def annotation(self, c):
         if len(c) == 3:
-            return ("A", c[1], c[2], c[0])
-        return ("A", c[0], c[1], [])
+            return Annotation(c[1], c[2], c[0])
+        return Annotation(c[0], c[1], [])
 
     def annotated_description(self, c):
-        return (c[0], c[1]) if len(c) == 2 else ([], c[0])
+        return Item(c[0], c[1]) if len(c) == 2 else Item([], c[0])
 
     annotated_property = annotated_individual = annotated_description
 
@@ -249,46 +305,46 @@ class Builder(Transformer):
     description_list2 = property_list = property_list2 = individual_list = individual_list2 = description_list
 
     def characteristic(self, c):
-        return (c[0], c[1]) if len(c) == 2 else ([], c[0])
+        return Item(c[0], c[1]) if len(c) == 2 else Item([], c[0])
 
     def fact(self, c):
         anns, i = ([], 0) if not isinstance(c[0], list) else (c[0], 1)
         negative = isinstance(c[i], Token)  # the NOT keyword
         if negative:
             i += 1
-        return ("fact", negative, c[i], c[i + 1], anns)
+        return Fact(negative, c[i], c[i + 1], anns)
 
-    # -- sections: (keyword token, kind, annotations, payload)
+    # -- sections
     def annotation_section(self, c):
-        return (c[0], "Annotations", [], c[1])
+        return Section(c[0], "Annotations", [], c[1])
 
     def description_section(self, c):
-        return (c[0], c[0][:-1], [], c[1])
+        return Section(c[0], c[0][:-1], [], c[1])
 
     property_section = individuals_section = description_section
 
     def disjoint_union_section(self, c):
-        return (c[0], "DisjointUnionOf", c[1] if len(c) == 3 else [], c[-1])
+        return Section(c[0], "DisjointUnionOf", c[1] if len(c) == 3 else [], c[-1])
 
     def haskey_section(self, c):
         anns = c[1] if isinstance(c[1], list) else []
-        return (c[0], "HasKey", anns, [x for x in c[1:] if not isinstance(x, list)])
+        return Section(c[0], "HasKey", anns, [x for x in c[1:] if not isinstance(x, list)])
 
     def characteristics_section(self, c):
-        return (c[0], "Characteristics", [], c[1:])
+        return Section(c[0], "Characteristics", [], c[1:])
 
     def chain_section(self, c):
         anns = c[1] if isinstance(c[1], list) else []
-        return (c[0], "SubPropertyChain", anns, [x for x in c[1:] if not isinstance(x, list)])
+        return Section(c[0], "SubPropertyChain", anns, [x for x in c[1:] if not isinstance(x, list)])
 
     def facts_section(self, c):
-        return (c[0], "Facts", [], c[1:])
+        return Section(c[0], "Facts", [], c[1:])
 
-    # -- frames: (kind, keyword token, declaration annotations, subject, sections)
+    # -- frames
     def _frame(self, kind, c):
         anns = c[1] if isinstance(c[1], list) else []
         i = 2 if isinstance(c[1], list) else 1
-        self.doc.frames.append((kind, c[0], anns, c[i], c[i + 1:]))
+        self.doc.frames.append(Frame(kind, c[0], anns, c[i], c[i + 1:]))
 
     def class_frame(self, c):
         self._frame("Class", c)
@@ -304,7 +360,7 @@ class Builder(Transformer):
 
     def misc_frame(self, c):
         anns = c[1] if len(c) == 3 else []
-        self.doc.frames.append((str(c[0])[:-1], c[0], anns, None, c[-1]))
+        self.doc.frames.append(Frame(str(c[0])[:-1], c[0], anns, None, c[-1]))
 
     # -- header
     def prefix_decl(self, c):

@@ -210,7 +210,7 @@ class _Mapper:
     def annotate(self, subject, anns: list) -> None:
         """TANN: each annotation on `subject`; annotations of annotations
         reified with owl:Annotation."""
-        for _, prop, target, nested in anns:
+        for prop, target, nested in anns:
             value = target[3]
             self.add(subject, prop[3], value)
             if nested:
@@ -254,19 +254,19 @@ class _Mapper:
                 self.too_deep(doc.ontology[2])
         self.declaration_axioms(declarations, self.entity_spans(declarations))
         handlers, prefix = self.frame_handlers, self.bnode_prefix
-        for kind, kw, anns, subject, sections in doc.frames:
-            self.tag, self.counter = f"{prefix}x{kw.start_pos}_", 0
+        for frame in doc.frames:
+            self.tag, self.counter = f"{prefix}x{frame.keyword.start_pos}_", 0
             try:
-                handlers[kind](kw, anns, subject, sections)
+                handlers[frame.kind](frame.keyword, frame.annotations, frame.subject, frame.sections)
             except (RecursionError, TooDeep):
-                self.too_deep(kw)
+                self.too_deep(frame.keyword)
 
     def declare(self) -> list:
         """The declaration pass: every frame with a named subject declares
         it. Returns (kind, keyword, annotations, subject, the subject's span)
         for each such frame, in order."""
         declarations = []
-        for kind, kw, anns, subject, _ in self.doc.frames:
+        for kind, kw, anns, subject, _ in self.doc.frames:  # (each a manchester_frames.Frame)
             if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
                 self.declare_kind(subject[3], KIND_OF_FRAME[kind])
                 declarations.append((kind, kw, anns, subject, self.node_span(subject)))
@@ -413,7 +413,7 @@ class _Mapper:
                     span = self.node_span(d)
                     self.axiom(a, RDF_type, self.ce(d, span), item_anns, span)
             elif section == "Facts":
-                for _, negative, prop, value, item_anns in items:
+                for negative, prop, value, item_anns in items:
                     self.fact(a, negative, prop, value, item_anns)
             elif section == "Annotations":
                 self.annotation_assertions(a, items)
@@ -492,7 +492,7 @@ class _Mapper:
         self.annotate(x, anns)
 
     def annotation_assertions(self, subject, items) -> None:
-        for _, prop, target, nested in items:
+        for prop, target, nested in items:
             self.axiom(subject, prop[3], target[3], nested, self.span(prop[1], target[2]))
 
     def need_named(self, subject, kw_tok) -> bool:
@@ -600,9 +600,9 @@ class _Mapper:
         self.add(x, RDF_type, RDFS_Datatype)
         self.add(x, OWL_onDatatype, node[3][3])
         restrictions = []
-        for facet, literal in node[4]:
-            y = self.bnode(self.node_span(literal))
-            self.add(y, facet, literal[3])
+        for facet in node[4]:
+            y = self.bnode(self.node_span(facet.literal))
+            self.add(y, facet.iri, facet.literal[3])
             restrictions.append(y)
         self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
         return x
@@ -641,4 +641,4 @@ class _Mapper:
 
 
 def _annotation_key(anns: list) -> tuple:
-    return tuple(sorted((a[1][3], a[2][3], _annotation_key(a[3])) for a in anns))
+    return tuple(sorted((a.property[3], a.value[3], _annotation_key(a.annotations)) for a in anns))
