@@ -27,6 +27,7 @@ from pathlib import Path
 from lark import Lark, TextSlice, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import LexerState, LineCounter
+from lark.parsers.lalr_interactive_parser import InteractiveParser
 from lark.parsers.lalr_analysis import Shift
 from rdflib import Graph
 from rdflib.term import Node
@@ -45,6 +46,7 @@ _RESUME = re.compile(r'"(?:[^"\\]|\\[\s\S])*"|<[^<>"{}|^`\\\x00-\x20]*>|#[^\n]*|
 
 @functools.lru_cache(maxsize=1)
 def grammar_text() -> str:
+    """The grammar (a constant: read once)."""
     return GRAMMAR.read_text(encoding="utf-8")
 
 
@@ -93,8 +95,7 @@ def _parse(doc: Document) -> None:
     resumes: list[int] | None = None
     last_resume = -1
     while True:
-        ip = lark.parse_interactive(TextSlice(text, offset, len(text)), start=start)
-        error = _run(doc, ip.parser_state, ip.lexer_thread)
+        error = _run(doc, lark.parse_interactive(TextSlice(text, offset, len(text)), start=start))
         if error is None:
             return
         at = _report(doc, error)
@@ -107,15 +108,14 @@ def _parse(doc: Document) -> None:
         start = "frames"
 
 
-def _run(doc: Document, state, thread) -> UnexpectedInput | None:
+def _run(doc: Document, ip: InteractiveParser) -> UnexpectedInput | None:
     """Feed tokens until the end (None) or an error we cannot repair."""
     inserted_at = -1
+    state = ip.parser_state
     while True:
         try:
-            for token in thread.lex(state):
-                state.feed_token(token)
-            counter = thread.state.line_ctr
-            state.feed_token(Token("$END", "", counter.char_pos, counter.line, counter.column), True)
+            ip.exhaust_lexer()
+            ip.feed_eof()
             return None
         except UnexpectedToken as e:
             e.expected = _expected(state)
@@ -125,12 +125,12 @@ def _run(doc: Document, state, thread) -> UnexpectedInput | None:
             if not _comma_fits(doc, state, token):
                 return e
             try:
-                state.feed_token(Token.new_borrow_pos("_COMMA", ",", token))
+                ip.feed_token(Token.new_borrow_pos("_COMMA", ",", token))
             except UnexpectedToken:
                 return e
             doc.warning("W0101", "missing ',' between list items (accepted: the item starts a new line)", token)
             inserted_at = token.start_pos
-            _rewind(thread, token)
+            _rewind(ip.lexer_thread, token)
         except UnexpectedCharacters as e:
             return e
         except KeywordAsName as k:
