@@ -42,6 +42,70 @@ FRAME_KEYWORDS = ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty
                   "SameIndividual", "DifferentIndividuals")
 
 
+# Expression nodes. Each has `tag` (what it is), and `start` and `end`, the
+# offsets of its text.
+
+class Term(NamedTuple):
+    """A named entity (tag 'N', an IRI), an anonymous individual ('B') or a
+    literal ('L'): `term` is its rdflib term."""
+
+    tag: str
+    start: int
+    end: int
+    term: URIRef | BNode | Literal
+
+
+class Operands(NamedTuple):
+    """`a or b ...` ('or'), `a and b ...` ('and'), `{a, b ...}` ('oneof')."""
+
+    tag: str
+    start: int
+    end: int
+    items: list
+
+
+class Complement(NamedTuple):
+    """`not x` (tag 'not')."""
+
+    tag: str
+    start: int
+    end: int
+    operand: tuple
+
+
+class Inverse(NamedTuple):
+    """`inverse p` (tag 'inv'): `property` is the named property's `Term`."""
+
+    tag: str
+    start: int
+    end: int
+    property: Term
+
+
+class Restriction(NamedTuple):
+    """`property some|only|value filler`, `property Self`, `property
+    min|max|exactly count [filler]`: `tag` the keyword ('self' for Self),
+    `filler` the class or data range, the value for `value`, None for Self
+    and an unqualified cardinality; `count` the number's token."""
+
+    tag: str
+    start: int
+    end: int
+    property: tuple
+    filler: tuple | None = None
+    count: Token | None = None
+
+
+class DatatypeRestriction(NamedTuple):
+    """`datatype[facet value, ...]` (tag 'facets')."""
+
+    tag: str
+    start: int
+    end: int
+    datatype: Term
+    facets: list
+
+
 class Frame(NamedTuple):
     """A frame: `kind` ('Class', 'ObjectProperty', ..., 'DisjointClasses'),
     its keyword token, the annotations before its subject (an annotated
@@ -129,7 +193,7 @@ class Document:
         return self.offsets_span(lo, hi)
 
     def node_span(self, node) -> Span:
-        return self.offsets_span(node[1], node[2])
+        return self.offsets_span(node.start, node.end)
 
     def offsets_span(self, lo: int, hi: int) -> Span:
         """The `Span` of text[lo:hi]: columns count characters from 1, the
@@ -160,17 +224,8 @@ KEYWORD_NAMES = {k + ":" for k in FRAME_KEYWORDS} | {
 
 
 class Builder(Transformer):
-    """Inline LALR callbacks: one per rule, each returning a tuple node.
-
-    Expression nodes, `start` and `end` the offsets of their text:
-    ('N', start, end, URIRef) named entity; ('B', start, end, BNode)
-    anonymous individual; ('L', start, end, Literal); ('or'|'and', start,
-    end, [nodes]); ('not', start, end, node); ('some'|'only', start, end,
-    property, filler); ('value', start, end, property, value); ('self', start,
-    end, property); ('min'|'max'|'exactly', start, end, property, n token,
-    filler or None); ('facets', start, end, datatype, [Facet]); ('oneof', start, end, [nodes]); ('inv', start, end, named node).
-    Frames, sections, items, annotations, facts and facets are the named
-    records above.
+    """Inline LALR callbacks: one per rule, each returning a node (the named
+    records above), a list of them, or a token.
 
     One builder per parse: it writes into its `doc`.
     """
@@ -203,12 +258,12 @@ class Builder(Transformer):
             uri = URIRef(ns + local)
             doc.iri_cache[text] = uri
         doc.first_mention.setdefault(uri, (start, end))
-        return ("N", start, end, uri)
+        return Term("N", start, end, uri)
 
     def FULL_IRI(self, tok):
         uri = URIRef(tok.value[1:-1])
         self.doc.first_mention.setdefault(uri, (tok.start_pos, tok.end_pos))
-        return ("N", tok.start_pos, tok.end_pos, uri)
+        return Term("N", tok.start_pos, tok.end_pos, uri)
 
     def BLANK(self, tok):
         doc = self.doc
@@ -217,26 +272,28 @@ class Builder(Transformer):
         if node is None:
             node = doc.anonymous[label] = BNode(f"{doc.bnode_prefix}a{label.replace('.', '_')}")
             doc.first_mention[node] = (tok.start_pos, tok.end_pos)
-        return ("B", tok.start_pos, tok.end_pos, node)
+        return Term("B", tok.start_pos, tok.end_pos, node)
 
     # -- literals
     def plain_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(_unescape(c[0])))
+        return Term("L", c[0].start_pos, c[0].end_pos, Literal(_unescape(c[0])))
 
     def lang_literal(self, c):
-        return ("L", c[0].start_pos, c[1].end_pos, Literal(_unescape(c[0]), lang=c[1][1:]))
+        return Term("L", c[0].start_pos, c[1].end_pos, Literal(_unescape(c[0]), lang=c[1][1:]))
 
     def typed_literal(self, c):
-        return ("L", c[0].start_pos, c[1][2], self._typed(_unescape(c[0]), c[1][3], c[0], c[1][2]))
+        datatype = c[1]
+        return Term("L", c[0].start_pos, datatype.end,
+                    self._typed(_unescape(c[0]), datatype.term, c[0], datatype.end))
 
     def integer_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_INTEGER))
+        return Term("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_INTEGER))
 
     def decimal_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_DECIMAL))
+        return Term("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0]), datatype=XSD_DECIMAL))
 
     def float_literal(self, c):
-        return ("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
+        return Term("L", c[0].start_pos, c[0].end_pos, Literal(str(c[0])[:-1], datatype=XSD_FLOAT))
 
     def _typed(self, lexical: str, datatype: URIRef, first, last) -> Literal:
         literal = Literal(lexical, datatype=datatype)
@@ -246,41 +303,41 @@ class Builder(Transformer):
 
     # -- expressions
     def union(self, c):
-        return ("or", c[0][1], c[-1][2], c)
+        return Operands("or", c[0].start, c[-1].end, c)
 
     def intersection(self, c):
-        return ("and", c[0][1], c[-1][2], c)
+        return Operands("and", c[0].start, c[-1].end, c)
 
     def complement(self, c):
-        return ("not", c[0].start_pos, c[1][2], c[1])
+        return Complement("not", c[0].start_pos, c[1].end, c[1])
 
     def some(self, c):
-        return ("some", c[0][1], c[2][2], c[0], c[2])
+        return Restriction("some", c[0].start, c[2].end, c[0], c[2])
 
     def only(self, c):
-        return ("only", c[0][1], c[2][2], c[0], c[2])
+        return Restriction("only", c[0].start, c[2].end, c[0], c[2])
 
     def has_value(self, c):
-        return ("value", c[0][1], c[2][2], c[0], c[2])
+        return Restriction("value", c[0].start, c[2].end, c[0], c[2])
 
     def has_self(self, c):
-        return ("self", c[0][1], c[1].end_pos, c[0])
+        return Restriction("self", c[0].start, c[1].end_pos, c[0])
 
     def cardinality(self, c):
         filler = c[3] if len(c) > 3 else None
-        return (str(c[1]), c[0][1], filler[2] if filler else c[2].end_pos, c[0], c[2], filler)
+        return Restriction(str(c[1]), c[0].start, filler.end if filler else c[2].end_pos, c[0], filler, c[2])
 
     def datatype_restriction(self, c):
-        return ("facets", c[0][1], c[-1].end_pos, c[0], c[1:-1])
+        return DatatypeRestriction("facets", c[0].start, c[-1].end_pos, c[0], c[1:-1])
 
     def facet(self, c):
         return Facet(FACETS[str(c[0])], c[1])
 
     def one_of(self, c):
-        return ("oneof", c[0].start_pos, c[-1].end_pos, c[1:-1])
+        return Operands("oneof", c[0].start_pos, c[-1].end_pos, c[1:-1])
 
     def inverse(self, c):
-        return ("inv", c[0].start_pos, c[1][2], c[1])
+        return Inverse("inv", c[0].start_pos, c[1].end, c[1])
 
     # -- annotations and lists
     def annotations(self, c):
@@ -364,14 +421,15 @@ class Builder(Transformer):
 
     # -- header
     def prefix_decl(self, c):
-        self.doc.prefixes[str(c[1])[:-1]] = str(c[2][3])
-        mention = self.doc.first_mention.get(c[2][3])
-        if mention is not None and mention[0] == c[2][1]:
-            del self.doc.first_mention[c[2][3]]  # a namespace, not an entity
+        namespace = c[2]
+        self.doc.prefixes[str(c[1])[:-1]] = str(namespace.term)
+        mention = self.doc.first_mention.get(namespace.term)
+        if mention is not None and mention[0] == namespace.start:
+            del self.doc.first_mention[namespace.term]  # a namespace, not an entity
         self.doc.iri_cache.clear()  # a redeclared prefix changes what names mean
 
     def ontology_header(self, c):
-        iris = [x for x in c[1:] if isinstance(x, tuple) and x[0] == "N"]
+        iris = [x for x in c[1:] if isinstance(x, Term) and x.tag == "N"]
         self.doc.ontology = [iris[0] if iris else None, iris[1] if len(iris) > 1 else None, c[0]]
 
     def import_decl(self, c):

@@ -169,7 +169,7 @@ class _Mapper:
         return self.doc.span(first, last)
 
     def node_span(self, node) -> Span:
-        return self.doc.offsets_span(node[1], node[2])
+        return self.doc.node_span(node)
 
     def bnode(self, span: Span | None) -> BNode:
         self.counter += 1
@@ -211,13 +211,13 @@ class _Mapper:
         """TANN: each annotation on `subject`; annotations of annotations
         reified with owl:Annotation."""
         for prop, target, nested in anns:
-            value = target[3]
-            self.add(subject, prop[3], value)
+            value = target.term
+            self.add(subject, prop.term, value)
             if nested:
                 y = self.bnode(self.node_span(prop))
                 self.add(y, RDF_type, OWL_Annotation)
                 self.add(y, OWL_annotatedSource, subject)
-                self.add(y, OWL_annotatedProperty, prop[3])
+                self.add(y, OWL_annotatedProperty, prop.term)
                 self.add(y, OWL_annotatedTarget, value)
                 self.annotate(y, nested)
 
@@ -267,8 +267,8 @@ class _Mapper:
         for each such frame, in order."""
         declarations = []
         for kind, kw, anns, subject, _ in self.doc.frames:  # (each a manchester_frames.Frame)
-            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
-                self.declare_kind(subject[3], KIND_OF_FRAME[kind])
+            if kind in KIND_OF_FRAME and subject is not None and subject.tag == "N":
+                self.declare_kind(subject.term, KIND_OF_FRAME[kind])
                 declarations.append((kind, kw, anns, subject, self.node_span(subject)))
         return declarations
 
@@ -279,7 +279,7 @@ class _Mapper:
         which the declaration pass adds in its order."""
         first_frames: dict = {}
         for _, _, _, subject, span in declarations:
-            first_frames.setdefault(subject[3], span)
+            first_frames.setdefault(subject.term, span)
         mentioned = self.doc.first_mention
         for uri, (start, end) in mentioned.items():
             span = first_frames.get(uri)
@@ -289,7 +289,7 @@ class _Mapper:
     def declaration_axioms(self, declarations: list, unmentioned: dict) -> None:
         """The declaration triples (none for the built-in vocabularies)."""
         for kind, kw, anns, subject, span in declarations:
-            uri = subject[3]
+            uri = subject.term
             if unmentioned and unmentioned.get(uri) == span:
                 self.spans[uri] = span
             if not str.startswith(uri, RESERVED):  # (rdflib's URIRef.startswith takes no tuple)
@@ -313,26 +313,26 @@ class _Mapper:
         onto = None
         if doc.ontology:
             iri, version, kw = doc.ontology
-            onto = iri[3] if iri else self.bnode(self.span(kw))
+            onto = iri.term if iri else self.bnode(self.span(kw))
             self.add(onto, RDF_type, OWL_Ontology)
-            self.spans.setdefault(onto, self.span(kw, iri[2] if iri else kw))
+            self.spans.setdefault(onto, self.span(kw, iri.end if iri else kw))
             if version:
-                self.add(onto, OWL_versionIRI, version[3])
+                self.add(onto, OWL_versionIRI, version.term)
         if (doc.imports or doc.ontology_annotations) and onto is None:
             onto = self.bnode(None)
             self.add(onto, RDF_type, OWL_Ontology)
         for imp in doc.imports:
-            self.add(onto, OWL_imports, imp[3])
+            self.add(onto, OWL_imports, imp.term)
         if doc.ontology_annotations:
             self.annotate(onto, doc.ontology_annotations)
 
     # ------------------------------------------------------------- frames
     def frame_Class(self, kw, anns, subject, sections) -> None:
         doc = self.doc
-        named = subject[0] == "N"
+        named = subject.tag == "N"
         if not named:
             doc.warning("W0102", "a class expression as the subject of `Class:` (a general class axiom) is an "
-                        "OWL API extension", subject[1], subject[2])
+                        "OWL API extension", subject.start, subject.end)
         for kw_tok, section, sec_anns, items in sections:
             p = CLASS_AXIOMS.get(section)
             if p is not None:
@@ -341,25 +341,25 @@ class _Mapper:
                     self.axiom(self.ce(subject), p, self.ce(d, span), item_anns, span)
             elif section == "Annotations":
                 if self.need_named(subject, kw_tok):
-                    self.annotation_assertions(subject[3], items)
+                    self.annotation_assertions(subject.term, items)
             elif section == "DisjointUnionOf":
                 if self.need_named(subject, kw_tok) and self.need_two(items, kw_tok):
-                    span = self.span(kw_tok, items[-1][2])
-                    self.axiom(subject[3], OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
+                    span = self.span(kw_tok, items[-1].end)
+                    self.axiom(subject.term, OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
                                sec_anns, span)
             elif section == "HasKey":
-                span = self.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1].end)
                 # the mapping lists object properties first, then data properties
-                ordered = ([p for p in items if p[0] == "inv" or self.kind(p[3]) != "DataProperty"]
-                           + [p for p in items if p[0] == "N" and self.kind(p[3]) == "DataProperty"])
+                ordered = ([p for p in items if p.tag == "inv" or self.kind(p.term) != "DataProperty"]
+                           + [p for p in items if p.tag == "N" and self.kind(p.term) == "DataProperty"])
                 self.axiom(self.ce(subject), OWL_hasKey, self.rdf_list([self.pe(p) for p in ordered], span),
                            sec_anns, span)
 
     def frame_ObjectProperty(self, kw, anns, subject, sections, kind="ObjectProperty") -> None:
         doc = self.doc
-        if subject[0] != "N":
+        if subject.tag != "N":
             doc.warning("W0104", "an inverse property as the subject of a property frame is an OWL API extension",
-                        subject[1], subject[2])
+                        subject.start, subject.end)
         allowed = PROPERTY_SECTIONS[kind]
         for kw_tok, section, sec_anns, items in sections:
             if section not in allowed:
@@ -368,16 +368,16 @@ class _Mapper:
                 continue
             if section == "Annotations":
                 if self.need_named(subject, kw_tok):
-                    self.annotation_assertions(subject[3], items)
+                    self.annotation_assertions(subject.term, items)
             elif section in ("Domain", "Range"):
                 p = RDFS_domain if section == "Domain" else RDFS_range
                 for item_anns, d in items:
                     if kind == "AnnotationProperty":
-                        if d[0] != "N":
+                        if d.tag != "N":
                             doc.error("E0111", f"the {section.lower()} of an annotation property must be an IRI",
-                                      d[1], d[2])
+                                      d.start, d.end)
                             continue
-                        target = d[3]
+                        target = d.term
                     elif section == "Range" and kind == "DataProperty":
                         target = self.dr(d)
                     else:
@@ -395,7 +395,7 @@ class _Mapper:
                 for item_anns, q in items:
                     self.axiom(self.pe(subject), p, self.pe(q), item_anns, self.node_span(q))
             elif section == "SubPropertyChain":
-                span = self.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1].end)
                 self.axiom(self.pe(subject), OWL_propertyChainAxiom,
                            self.rdf_list([self.pe(q) for q in items], span), sec_anns, span)
 
@@ -406,7 +406,7 @@ class _Mapper:
         self.frame_ObjectProperty(kw, anns, subject, sections, kind="AnnotationProperty")
 
     def frame_Individual(self, kw, anns, subject, sections) -> None:
-        a = subject[3]
+        a = subject.term
         for kw_tok, section, sec_anns, items in sections:
             if section == "Types":
                 for item_anns, d in items:
@@ -420,44 +420,44 @@ class _Mapper:
             elif section in ("SameAs", "DifferentFrom"):
                 p = OWL_sameAs if section == "SameAs" else OWL_differentFrom
                 for item_anns, b in items:
-                    self.axiom(a, p, b[3], item_anns, self.node_span(b))
+                    self.axiom(a, p, b.term, item_anns, self.node_span(b))
 
     def fact(self, a, negative: bool, prop, value, anns: list) -> None:
-        p = prop[3]
-        is_literal = value[0] == "L"
+        p = prop.term
+        is_literal = value.tag == "L"
         kind = self.kind(p)
         if kind == "DataProperty" and not is_literal:
-            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is a data property: its value must be a literal",
-                           value[1], value[2])
+            self.doc.error("E0106", f"'{self.text[prop.start:prop.end]}' is a data property: its value must be a literal",
+                           value.start, value.end)
             return
         if kind == "ObjectProperty" and is_literal:
-            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is an object property: its value must be "
+            self.doc.error("E0106", f"'{self.text[prop.start:prop.end]}' is an object property: its value must be "
                            "an individual",
-                           value[1], value[2])
+                           value.start, value.end)
             return
-        span = self.span(prop[1], value[2])
+        span = self.span(prop.start, value.end)
         if not negative:
-            self.axiom(a, p, value[3], anns, span)
+            self.axiom(a, p, value.term, anns, span)
             return
         x = self.bnode(span)
         self.add(x, RDF_type, OWL_NegativePropertyAssertion)
         self.add(x, OWL_sourceIndividual, a)
         self.add(x, OWL_assertionProperty, p)
-        self.add(x, OWL_targetValue if is_literal else OWL_targetIndividual, value[3])
+        self.add(x, OWL_targetValue if is_literal else OWL_targetIndividual, value.term)
         self.annotate(x, anns)
 
     def frame_Datatype(self, kw, anns, subject, sections) -> None:
         for kw_tok, section, sec_anns, items in sections:
             if section == "Annotations":
-                self.annotation_assertions(subject[3], items)
+                self.annotation_assertions(subject.term, items)
             else:
                 for item_anns, d in items:
-                    self.axiom(subject[3], OWL_equivalentClass, self.dr(d), item_anns, self.node_span(d))
+                    self.axiom(subject.term, OWL_equivalentClass, self.dr(d), item_anns, self.node_span(d))
 
     def frame_EquivalentClasses(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for c, d in zip(items, items[1:]):
-                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.span(kw, d[2]))
+                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.span(kw, d.end))
 
     def frame_DisjointClasses(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.ce, OWL_disjointWith, OWL_AllDisjointClasses)
@@ -465,7 +465,7 @@ class _Mapper:
     def frame_EquivalentProperties(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for p, q in zip(items, items[1:]):
-                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.span(kw, q[2]))
+                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.span(kw, q.end))
 
     def frame_DisjointProperties(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.pe, OWL_propertyDisjointWith, OWL_AllDisjointProperties)
@@ -473,16 +473,16 @@ class _Mapper:
     def frame_SameIndividual(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for a, b in zip(items, items[1:]):
-                self.axiom(a[3], OWL_sameAs, b[3], anns, self.span(kw, b[2]))
+                self.axiom(a.term, OWL_sameAs, b.term, anns, self.span(kw, b.end))
 
     def frame_DifferentIndividuals(self, kw, anns, _, items) -> None:
-        self.nary(kw, anns, items, lambda n: n[3], OWL_differentFrom, OWL_AllDifferent)
+        self.nary(kw, anns, items, lambda n: n.term, OWL_differentFrom, OWL_AllDifferent)
 
     def nary(self, kw, anns, items, translate, binary, all_type) -> None:
         """Two members: one triple; more: an owl:All... node with owl:members."""
         if not self.need_two(items, kw):
             return
-        span = self.span(kw, items[-1][2])
+        span = self.span(kw, items[-1].end)
         if len(items) == 2:
             self.axiom(translate(items[0]), binary, translate(items[1]), anns, span)
             return
@@ -493,10 +493,10 @@ class _Mapper:
 
     def annotation_assertions(self, subject, items) -> None:
         for prop, target, nested in items:
-            self.axiom(subject, prop[3], target[3], nested, self.span(prop[1], target[2]))
+            self.axiom(subject, prop.term, target.term, nested, self.span(prop.start, target.end))
 
     def need_named(self, subject, kw_tok) -> bool:
-        if subject[0] in ("N", "B"):
+        if subject.tag in ("N", "B"):
             return True
         self.doc.error("E0104", f"`{kw_tok}` needs a named subject, not an expression", kw_tok)
         return False
@@ -510,16 +510,16 @@ class _Mapper:
     # -------------------------------------------------------- expressions
     def pe(self, node) -> Node:
         """An object/data/annotation property expression."""
-        if node[0] == "inv":
+        if node.tag == "inv":
             x = self.bnode(self.node_span(node))
-            self.add(x, OWL_inverseOf, node[3][3])
+            self.add(x, OWL_inverseOf, node.property.term)
             return x
-        return node[3]
+        return node.term
 
     def ce(self, node, span: Span | None = None) -> Node:
         """A class expression (Table 13); `span`: the node's, when the
         caller has made it already."""
-        return node[3] if node[0] == "N" else self.expr(node, False, 0, span)
+        return node.term if node.tag == "N" else self.expr(node, False, 0, span)
 
     def dr(self, node) -> Node:
         """A data range (Table 12)."""
@@ -527,25 +527,25 @@ class _Mapper:
 
     def data_shaped(self, node, depth: int = 0) -> bool:
         """Does the expression look like a data range (literals, facets, datatypes)?"""
-        tag = node[0]
+        tag = node.tag
         if depth > MAX_DEPTH:
             raise TooDeep()
         if tag == "N":
-            return self.is_datatype(node[3])
+            return self.is_datatype(node.term)
         if tag in ("facets", "L"):
             return True
         if tag == "oneof":
-            return any(n[0] == "L" for n in node[3])
+            return any(n.tag == "L" for n in node.items)
         if tag in ("and", "or"):
-            return any(self.data_shaped(n, depth + 1) for n in node[3])
+            return any(self.data_shaped(n, depth + 1) for n in node.items)
         if tag == "not":
-            return self.data_shaped(node[3], depth + 1)
+            return self.data_shaped(node.operand, depth + 1)
         return False
 
     def restriction_is_data(self, prop, filler) -> bool:
-        if prop[0] == "inv":
+        if prop.tag == "inv":
             return False
-        kind = self.kind(prop[3])
+        kind = self.kind(prop.term)
         if kind is not None:
             return kind == "DataProperty"
         return filler is not None and self.data_shaped(filler)
@@ -555,22 +555,22 @@ class _Mapper:
         IRI, any other a blank node (`span`: the node's, if made already)."""
         if depth > MAX_DEPTH:
             raise TooDeep()
-        if node[0] == "N":
-            return node[3]
+        if node.tag == "N":
+            return node.term
         if span is None:
             span = self.node_span(node)
         # anything else the grammar builds is a restriction
-        return self.expr_handlers.get(node[0], self.restriction)(node, data, depth, span)
+        return self.expr_handlers.get(node.tag, self.restriction)(node, data, depth, span)
 
     def boolean(self, node, data: bool, depth: int, span: Span) -> Node:
-        members = [self.expr(n, data, depth + 1) for n in node[3]]
+        members = [self.expr(n, data, depth + 1) for n in node.items]
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-        self.add(x, OWL_intersectionOf if node[0] == "and" else OWL_unionOf, self.rdf_list(members, span))
+        self.add(x, OWL_intersectionOf if node.tag == "and" else OWL_unionOf, self.rdf_list(members, span))
         return x
 
     def complement(self, node, data: bool, depth: int, span: Span) -> Node:
-        inner = self.expr(node[3], data, depth + 1)
+        inner = self.expr(node.operand, data, depth + 1)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
@@ -578,31 +578,31 @@ class _Mapper:
 
     def one_of(self, node, data: bool, depth: int, span: Span) -> Node:
         doc = self.doc
-        items = node[3]
-        literals = [n for n in items if n[0] == "L"]
+        items = node.items
+        literals = [n for n in items if n.tag == "L"]
         if literals and len(literals) != len(items):
-            doc.error("E0106", "a {...} enumeration mixes literals and individuals", node[1], node[2])
+            doc.error("E0106", "a {...} enumeration mixes literals and individuals", node.start, node.end)
         elif data and not literals:
-            doc.error("E0106", "a data range enumerates literals, not individuals", node[1], node[2])
+            doc.error("E0106", "a data range enumerates literals, not individuals", node.start, node.end)
         elif not data and literals:
             doc.error("E0106", "a class expression was expected here, not an enumeration of literals",
-                      node[1], node[2])
+                      node.start, node.end)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-        self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
+        self.add(x, OWL_oneOf, self.rdf_list([n.term for n in items], span))
         return x
 
     def facets(self, node, data: bool, depth: int, span: Span) -> Node:
         if not data:
             self.doc.error("E0106", "a datatype restriction is a data range, not a class expression",
-                           node[1], node[2])
+                           node.start, node.end)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype)
-        self.add(x, OWL_onDatatype, node[3][3])
+        self.add(x, OWL_onDatatype, node.datatype.term)
         restrictions = []
-        for facet in node[4]:
+        for facet in node.facets:
             y = self.bnode(self.node_span(facet.literal))
-            self.add(y, facet.iri, facet.literal[3])
+            self.add(y, facet.iri, facet.literal.term)
             restrictions.append(y)
         self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
         return x
@@ -611,28 +611,28 @@ class _Mapper:
         """Table 13: only in class expressions."""
         doc = self.doc
         if data:
-            doc.error("E0106", "a restriction is a class expression, not a data range", node[1], node[2])
-        tag, prop = node[0], node[3]
+            doc.error("E0106", "a restriction is a class expression, not a data range", node.start, node.end)
+        tag, prop = node.tag, node.property
         x = self.bnode(span)
         self.add(x, RDF_type, OWL_Restriction)
         self.add(x, OWL_onProperty, self.pe(prop))
         if tag in ("some", "only"):
-            filler = node[4]
+            filler = node.filler
             is_data = self.restriction_is_data(prop, filler)
             self.add(x, RESTRICTION_VALUE[tag], self.expr(filler, is_data, depth + 1))
         elif tag == "value":
-            self.add(x, OWL_hasValue, node[4][3])
+            self.add(x, OWL_hasValue, node.filler.term)
         elif tag == "self":
             self.add(x, OWL_hasSelf, Literal(True))
         else:  # min / max / exactly
-            n_tok, filler = node[4], node[5]
+            n_tok, filler = node.count, node.filler
             if str(n_tok).startswith(("-", "+")):
                 doc.error("E0110", f"a cardinality is a non-negative integer without sign, not {n_tok}", n_tok)
             n = Literal(str(n_tok).lstrip("+-"), datatype=XSD_nonNegativeInteger)
             is_data = self.restriction_is_data(prop, filler)
             top = RDFS_Literal if is_data else OWL_Thing
             unqualified, qualified = CARDINALITY[tag]
-            if filler is None or (filler[0] == "N" and filler[3] == top):
+            if filler is None or (filler.tag == "N" and filler.term == top):
                 self.add(x, unqualified, n)
             else:
                 self.add(x, qualified, n)
@@ -641,4 +641,4 @@ class _Mapper:
 
 
 def _annotation_key(anns: list) -> tuple:
-    return tuple(sorted((a.property[3], a.value[3], _annotation_key(a.annotations)) for a in anns))
+    return tuple(sorted((a.property.term, a.value.term, _annotation_key(a.annotations)) for a in anns))
