@@ -2,12 +2,13 @@
 
 The parser (manchester.py) runs with a `Builder` of its own `Document` as
 lark's inline transformer, so no lark tree is built: each rule's callback
-returns a tuple node as the LALR parser reduces, and each frame is appended
-to the `Document` in source order (also when a later frame has a syntax
-error). Nodes are `(tag, start, end, ...)`, with the character offsets of
-their source text (`Document.span` turns offsets into a `Span`);
-owl_to_rdf.py turns the frames into triples. Keywords stay lark tokens,
-which carry the same offsets (`start_pos`, `end_pos`).
+returns a node (the named records below) as the LALR parser reduces, and
+each frame is appended to the `Document` in source order (also when a later
+frame has a syntax error). Expression nodes carry a `tag` and the character
+offsets of their source text, `start` and `end` (`Document.node_span` turns
+them into a `Span`); owl_to_rdf.py turns the frames into triples. Keywords
+stay lark tokens, which carry the same offsets (`start_pos`, `end_pos`).
+The records are named tuples: the transformer makes one per rule reduced.
 """
 from __future__ import annotations
 
@@ -70,7 +71,7 @@ class Complement(NamedTuple):
     tag: str
     start: int
     end: int
-    operand: tuple
+    operand: Term | Operands | Complement | Restriction | DatatypeRestriction
 
 
 class Inverse(NamedTuple):
