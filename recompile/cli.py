@@ -5,12 +5,13 @@ this module adds what belongs to a process: parsing argv, colour on a
 terminal, writing the output, the exit status.
 
 Exit status: 0 success, 1 bad input / infeasible recipe / failed run, 2 usage.
-Output is written only when the whole compilation succeeded, and `-o FILE`
-is replaced atomically, so a failed run never leaves a half-written file.
+Output is written only when the whole compilation succeeded; how `-o FILE`
+is written (atomically, or in place for a device) is output.py's.
 """
 from __future__ import annotations
 
 import argparse
+import logging
 import signal
 import sys
 
@@ -77,6 +78,14 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(argv: list[str] | None) -> int:
     args = make_parser().parse_args(argv)
+    # rdflib logs a traceback for every ill-typed literal it meets; the
+    # compiler reports those itself (W0004, W0105, with a location), so the
+    # command keeps that log quiet. (A program using the library keeps its
+    # own logging set-up.)
+    term_log = logging.getLogger("rdflib.term")
+    term_log.propagate = False
+    if not term_log.handlers:
+        term_log.addHandler(logging.NullHandler())
     options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
                       format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,

@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # Folder -> the package name it installs as (pyproject's package-dir).
 FOLDERS = {"recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
-RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "gc_pause": 0,
+RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0,
         "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf

@@ -21,11 +21,8 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
+from ..diagnostics import Span
 from .manchester_frames import FRAME_KEYWORDS
-from .positions import SHIFT, FileSpans
-
-# A place in the file: `positions.pack(start, end)`, made a Span when read.
-Place = int
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
 XSD_NS = str(XSD)
@@ -35,10 +32,6 @@ DECLARATION_TYPES = {
     "Class": OWL.Class, "ObjectProperty": OWL.ObjectProperty, "DataProperty": OWL.DatatypeProperty,
     "AnnotationProperty": OWL.AnnotationProperty, "Datatype": RDFS.Datatype, "Individual": OWL.NamedIndividual,
 }
-SINGLE_KINDS = {kind: frozenset((kind,)) for kind in ("Class", "ObjectProperty", "DataProperty", "AnnotationProperty",
-                                                    "Datatype", "NamedIndividual")}
-# The declarations the mapping's decisions look at (object vs data property, datatype or class).
-_DECIDING = {"ObjectProperty", "DataProperty", "AnnotationProperty", "Datatype"}
 KIND_OF_FRAME = {"Class": "Class", "ObjectProperty": "ObjectProperty", "DataProperty": "DataProperty",
                  "AnnotationProperty": "AnnotationProperty", "Datatype": "Datatype", "Individual": "NamedIndividual"}
 CHARACTERISTICS = {
@@ -126,97 +119,42 @@ class TooDeep(Exception):
     pass
 
 
-def to_rdf(doc, declared: dict) -> tuple[Graph, FileSpans]:
-    graph, spans, triples = map_frames(doc, declared)
-    fill_store(graph.store, triples)
-    return graph, spans
-
-
-def trusted_uri(iri: str) -> URIRef:
-    """`URIRef(iri)` for an IRI that already was one (sent from another
-    process): without rdflib's validation, which costs a microsecond."""
-    return str.__new__(URIRef, iri)
-
-
-def map_frames(doc, declared: dict) -> tuple[Graph, FileSpans, list]:
-    """The mapping without indexing: an empty graph with the file's prefixes
-    bound, the spans, and the triples in the order added. `to_rdf` fills the
-    graph with them; the front end may instead put them straight into the
-    merged graph (imports.py) and fill the file's own graph only if asked."""
-    mapper = map_part(doc, declared)
-    return mapper.graph, mapper.file_spans(), mapper.triples
-
-
-def map_part(doc, declared: dict, other_kinds=(), header: bool = True, mentions=None,
-             progress=None, every: int = 0) -> "_Mapper":
-    """The mapping of `doc`'s frames, as a finished `_Mapper`: its `triples`,
-    `spans`, `framed`, `seen` and `declarations_end` are what the two-core
-    parse (manchester_split.py) puts together. Arguments as `_Mapper`'s and
-    its `run`'s."""
-    mapper = _Mapper(doc, declared, other_kinds, header, mentions)
-    mapper.run(progress, every)
-    return mapper
-
-
-def declared_kinds(doc) -> list[tuple[str, str]]:
-    """(IRI, kind) of every property and datatype a frame of `doc` declares:
-    what the mapping of the frames of another part of the same file needs to
-    know of these (manchester_split.py). Declared classes and individuals
-    decide nothing (`kind`, `is_datatype`), and a recipe has tens of
-    thousands of them."""
-    return [(str(subject[3]), KIND_OF_FRAME[kind]) for kind, _, _, subject, _ in doc.frames
-            if KIND_OF_FRAME.get(kind) in _DECIDING and subject is not None and subject[0] == "N"]
+def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+    """The graph of `doc`'s frames and the spans: node -> `Span`, and the
+    main triple of each axiom -> its `Span` (where it was first written)."""
+    mapper = _Mapper(doc, declared)
+    mapper.run()
+    mapper.graph.addN((s, p, o, mapper.graph) for s, p, o in mapper.triples)
+    spans = dict(mapper.spans)
+    spans.update(mapper.axiom_spans)
+    return mapper.graph, spans
 
 
 class _Mapper:
-    """One file's frames to triples and spans.
+    """One file's frames to triples and spans."""
 
-    A 10 MB file has some 50,000 frames, 450,000 triples and 390,000 spans,
-    so the hot paths (a named class or individual, a restriction, a fact)
-    avoid Python-level work that does not change the result: a span is a
-    packed place (positions.py), made once per place and kept in `spans` as
-    such until read, a named class needs no call of `expr`,
-    an axiom's triple is one tuple for the list and the span key, property
-    kinds are looked up once per property.
-
-    `other_kinds` are the entities the frames of the rest of the file
-    declare, when these frames are only a part of it (manchester_split.py),
-    as (IRI, kind) pairs; `header` is False for a part that does not hold
-    the file's header; `mentions` (IRI -> place) replaces the document's
-    first mentions (a part's own)."""
-
-    def __init__(self, doc, declared: dict, other_kinds=(), header: bool = True, mentions=None):
+    def __init__(self, doc, declared: dict):
         self.doc = doc
         self.path, self.bnode_prefix, self.text = doc.path, doc.bnode_prefix, doc.text
-        self.with_header = header
-        self.mentions = mentions
         # SimpleMemory: rdflib's in-memory store without named-graph
-        # bookkeeping, which adds a triple in less than half the time of the
-        # default (context-aware) Memory store; a file's graph has no contexts.
+        # bookkeeping (a file's graph has no contexts); it lists triples in
+        # the order they were added, so whatever reads them in order is
+        # deterministic.
         self.graph = Graph(store="SimpleMemory")
-        self.triples: list = []  # in the order added; indexed into the store at the end (fill_store)
+        self.triples: list = []  # in the order added
         self.append = self.triples.append
-        self.spans: dict = {}  # node -> place
-        self.axioms: list = []  # the main triple of each axiom, and its place (positions.FileSpans)
-        self.places: list = []
+        self.spans: dict[Node, Span] = {}
+        self.axiom_spans: dict[tuple, Span] = {}  # the main triple of each axiom -> where first written
         # Blank nodes are named by where they come from (the header, or the
-        # offset of their frame's keyword) and a count within it, so that a
-        # part of a file maps to the same nodes as the whole file.
+        # offset of their frame's keyword) and a count within it.
         self.tag = f"{doc.bnode_prefix}h"
         self.counter = 0
         self.kinds: dict[URIRef, frozenset[str]] = {}
         for iri, kind in declared.items():
             self.declare_kind(URIRef(str(iri)), kind)
-        for iri, kind in other_kinds:
-            self.declare_kind(trusted_uri(iri), kind)
-        self.property_kinds: dict = {}  # kind() by id(IRI object), memoised: see there
-        self.asked: set[str] = set()  # the entities whose declared kind a decision looked at
-        # (s, p, o, annotations) of symmetric axioms already written, in
-        # order (a dict: the two-core load sends the new ones as it goes)
-        self.seen: dict = {}
-        self.framed: set = set()  # entities whose span is their (first) frame's
-        self.declarations_end = 0  # len(triples) after the declarations pass
-        self.declaration_axioms_end = 0  # len(axioms) after it
+        self.property_kinds: dict = {}  # kind() memoised: asked for every fact and restriction
+        # (s, p, o, annotations) of symmetric axioms already written
+        self.seen: set = set()
         self.frame_handlers = {kind: getattr(self, "frame_" + kind) for kind in FRAME_KEYWORDS}
         self.expr_handlers = {"and": self.boolean, "or": self.boolean, "not": self.complement,
                               "oneof": self.one_of, "facets": self.facets}
@@ -224,22 +162,16 @@ class _Mapper:
             if not ns.startswith("urn:undefined-prefix:"):
                 self.graph.bind(prefix, URIRef(ns), override=True, replace=True)
 
-    def file_spans(self) -> FileSpans:
-        return FileSpans(self.doc.lines, self.spans, self.axioms, self.places)
-
     # ---------------------------------------------------------- utilities
-    def span(self, first, last=None) -> Place:
-        """The place from `first` to `last`, each a token or an offset (as
+    def span(self, first, last=None) -> Span:
+        """The span from `first` to `last`, each a token or an offset (as
         `doc.span`)."""
-        lo = first if first.__class__ is int else first.start_pos
-        if last is None:
-            last = first
-        return lo << SHIFT | (last if last.__class__ is int else last.end_pos)
+        return self.doc.span(first, last)
 
-    def node_span(self, node) -> Place:
-        return node[1] << SHIFT | node[2]
+    def node_span(self, node) -> Span:
+        return self.doc.node_span(node)
 
-    def bnode(self, span: Place | None) -> BNode:
+    def bnode(self, span: Span | None) -> BNode:
         self.counter += 1
         node = BNode(f"{self.tag}{self.counter}")
         if span is not None:
@@ -249,7 +181,7 @@ class _Mapper:
     def add(self, s, p, o) -> None:
         self.append((s, p, o))
 
-    def rdf_list(self, items: list, span: Place | None) -> Node:
+    def rdf_list(self, items: list, span: Span | None) -> Node:
         head: Node = RDF_nil
         nodes = [self.bnode(span) for _ in items]
         for i, node in enumerate(nodes):
@@ -257,17 +189,16 @@ class _Mapper:
             self.add(node, RDF_rest, nodes[i + 1] if i + 1 < len(nodes) else RDF_nil)
         return nodes[0] if nodes else head
 
-    def axiom(self, s, p, o, anns: list, span: Place) -> None:
+    def axiom(self, s, p, o, anns: list, span: Span) -> None:
         """An axiom's main triple, reified with owl:Axiom when annotated."""
         if p in SYMMETRIC and not isinstance(s, BNode) and not isinstance(o, BNode):
             key = _annotation_key(anns)
             if (o, p, s, key) in self.seen or (s, p, o, key) in self.seen:
                 return
-            self.seen[(s, p, o, key)] = None
-        triple = (s, p, o)  # one tuple for the list and the axioms
+            self.seen.add((s, p, o, key))
+        triple = (s, p, o)
         self.append(triple)
-        self.axioms.append(triple)
-        self.places.append(span)
+        self.axiom_spans.setdefault(triple, span)
         if anns:
             x = self.bnode(span)
             self.add(x, RDF_type, OWL_Axiom)
@@ -279,127 +210,89 @@ class _Mapper:
     def annotate(self, subject, anns: list) -> None:
         """TANN: each annotation on `subject`; annotations of annotations
         reified with owl:Annotation."""
-        for _, prop, target, nested in anns:
-            value = target[3]
-            self.add(subject, prop[3], value)
+        for prop, target, nested in anns:
+            value = target.term
+            self.add(subject, prop.term, value)
             if nested:
                 y = self.bnode(self.node_span(prop))
                 self.add(y, RDF_type, OWL_Annotation)
                 self.add(y, OWL_annotatedSource, subject)
-                self.add(y, OWL_annotatedProperty, prop[3])
+                self.add(y, OWL_annotatedProperty, prop.term)
                 self.add(y, OWL_annotatedTarget, value)
                 self.annotate(y, nested)
 
     def declare_kind(self, uri, kind: str) -> None:
-        """Note that `uri` is declared a `kind`. The sets are shared (one per
-        kind, not one per entity) until an entity is declared twice."""
-        kinds = self.kinds.get(uri)
-        if kinds is None:
-            self.kinds[uri] = SINGLE_KINDS.get(kind) or frozenset((kind,))
-        elif kind not in kinds:
-            self.kinds[uri] = kinds | {kind}
+        """Note that `uri` is declared a `kind`."""
+        self.kinds[uri] = self.kinds.get(uri, frozenset()) | {kind}
 
     def kind(self, uri) -> str | None:
-        """The property kind of `uri`, if declared. Asked for every fact and
-        restriction, of few properties, so memoised (kinds are complete once
-        the declaration pass has run, before anything asks). The memo is
-        keyed by the object's identity (the frames keep it alive): a file
-        parsed on two cores has two equal URIRef objects per IRI, and a
-        dict lookup that meets the other one calls rdflib's Python-level
-        `__eq__`."""
-        key = id(uri)
+        """The property kind of `uri`, if declared (memoised: kinds are
+        complete once the declaration pass has run, before anything asks)."""
         try:
-            return self.property_kinds[key]
+            return self.property_kinds[uri]
         except KeyError:
             pass
-        self.asked.add(str(uri))
         kinds = self.kinds.get(uri, ())
         found = next((k for k in ("ObjectProperty", "DataProperty", "AnnotationProperty") if k in kinds), None)
-        self.property_kinds[key] = found
+        self.property_kinds[uri] = found
         return found
 
     def is_datatype(self, uri) -> bool:
-        # str.startswith: rdflib's own URIRef.startswith copies both strings first
         if uri in BUILTIN_DATATYPES or str.startswith(uri, XSD_NS):
             return True
-        self.asked.add(str(uri))
         return "Datatype" in self.kinds.get(uri, ())
 
-    def depends_on(self, kinds) -> bool:
-        """Would declarations `kinds` ((IRI, kind) pairs, say of another part
-        of the file) have changed what this mapping decided? Only a
-        property or datatype declaration of an entity it asked about can."""
-        asked = self.asked
-        return any(kind in _DECIDING and iri in asked for iri, kind in kinds)
-
     # ------------------------------------------------------------- passes
-    def run(self, progress=None, every: int = 0) -> None:
-        """Both passes. `progress(mapper)`, if given, is called after the
-        declarations and after every `every` frames (the two-core load sends
-        the triples so far while it maps the rest)."""
+    def run(self) -> None:
+        """Both passes."""
         doc = self.doc
         declarations = self.declare()
-        if doc.ontology and self.with_header:  # imports and ontology annotations only come with `Ontology:`
+        if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
             try:
                 self.header()
             except (RecursionError, TooDeep):
                 self.too_deep(doc.ontology[2])
         self.declaration_axioms(declarations, self.entity_spans(declarations))
-        self.declarations_end = len(self.triples)
-        self.declaration_axioms_end = len(self.axioms)
         handlers, prefix = self.frame_handlers, self.bnode_prefix
-        if progress is not None:
-            progress(self)
-        for i, (kind, kw, anns, subject, sections) in enumerate(doc.frames, 1):
-            self.tag, self.counter = f"{prefix}x{kw.start_pos}_", 0
+        for frame in doc.frames:
+            self.tag, self.counter = f"{prefix}x{frame.keyword.start_pos}_", 0
             try:
-                handlers[kind](kw, anns, subject, sections)
+                handlers[frame.kind](frame.keyword, frame.annotations, frame.subject, frame.sections)
             except (RecursionError, TooDeep):
-                self.too_deep(kw)
-            if progress is not None and i % every == 0:
-                progress(self)
+                self.too_deep(frame.keyword)
 
     def declare(self) -> list:
         """The declaration pass: every frame with a named subject declares
         it. Returns (kind, keyword, annotations, subject, the subject's span)
         for each such frame, in order."""
         declarations = []
-        for kind, kw, anns, subject, _ in self.doc.frames:
-            if kind in KIND_OF_FRAME and subject is not None and subject[0] == "N":
-                self.declare_kind(subject[3], KIND_OF_FRAME[kind])
+        for kind, kw, anns, subject, _ in self.doc.frames:  # (each a manchester_frames.Frame)
+            if kind in KIND_OF_FRAME and subject is not None and subject.tag == "N":
+                self.declare_kind(subject.term, KIND_OF_FRAME[kind])
                 declarations.append((kind, kw, anns, subject, self.node_span(subject)))
         return declarations
 
     def entity_spans(self, declarations: list) -> dict:
-        """Each entity's span: its first frame, else its first mention (a
-        frame's span is not made twice, nor a mention's span that the frame's
-        replaces). Returns entity -> first frame's span for the entities
-        framed but never mentioned (as good as none: a frame's subject is a
-        mention), which the declaration pass adds in its order."""
+        """Each entity's span: its first frame, else its first mention.
+        Returns entity -> first frame's span for the entities framed but
+        never mentioned (as good as none: a frame's subject is a mention),
+        which the declaration pass adds in its order."""
         first_frames: dict = {}
         for _, _, _, subject, span in declarations:
-            first_frames.setdefault(subject[3], span)
-        self.framed.update(first_frames)
-        mentioned = self.doc.first_mention if self.mentions is None else self.mentions
-        spans, framed, found = self.spans, first_frames.get, 0
-        for uri, place in mentioned.items():
-            span = framed(uri)
-            if span is None:
-                span = place
-            else:
-                found += 1
-            spans[uri] = span
-        if found == len(first_frames):
-            return {}
+            first_frames.setdefault(subject.term, span)
+        mentioned = self.doc.first_mention
+        for uri, (start, end) in mentioned.items():
+            span = first_frames.get(uri)
+            self.spans[uri] = span if span is not None else self.doc.offsets_span(start, end)
         return {uri: span for uri, span in first_frames.items() if uri not in mentioned}
 
     def declaration_axioms(self, declarations: list, unmentioned: dict) -> None:
         """The declaration triples (none for the built-in vocabularies)."""
         for kind, kw, anns, subject, span in declarations:
-            uri = subject[3]
+            uri = subject.term
             if unmentioned and unmentioned.get(uri) == span:
                 self.spans[uri] = span
-            if not str.startswith(uri, RESERVED):
+            if not str.startswith(uri, RESERVED):  # (rdflib's URIRef.startswith takes no tuple)
                 self.tag, self.counter = f"{self.bnode_prefix}d{kw.start_pos}_", 0
                 try:
                     self.axiom(uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
@@ -420,26 +313,26 @@ class _Mapper:
         onto = None
         if doc.ontology:
             iri, version, kw = doc.ontology
-            onto = iri[3] if iri else self.bnode(self.span(kw))
+            onto = iri.term if iri else self.bnode(self.span(kw))
             self.add(onto, RDF_type, OWL_Ontology)
-            self.spans.setdefault(onto, self.span(kw, iri[2] if iri else kw))
+            self.spans.setdefault(onto, self.span(kw, iri.end if iri else kw))
             if version:
-                self.add(onto, OWL_versionIRI, version[3])
+                self.add(onto, OWL_versionIRI, version.term)
         if (doc.imports or doc.ontology_annotations) and onto is None:
             onto = self.bnode(None)
             self.add(onto, RDF_type, OWL_Ontology)
         for imp in doc.imports:
-            self.add(onto, OWL_imports, imp[3])
+            self.add(onto, OWL_imports, imp.term)
         if doc.ontology_annotations:
             self.annotate(onto, doc.ontology_annotations)
 
     # ------------------------------------------------------------- frames
     def frame_Class(self, kw, anns, subject, sections) -> None:
         doc = self.doc
-        named = subject[0] == "N"
+        named = subject.tag == "N"
         if not named:
             doc.warning("W0102", "a class expression as the subject of `Class:` (a general class axiom) is an "
-                        "OWL API extension", subject[1], subject[2])
+                        "OWL API extension", subject.start, subject.end)
         for kw_tok, section, sec_anns, items in sections:
             p = CLASS_AXIOMS.get(section)
             if p is not None:
@@ -448,25 +341,25 @@ class _Mapper:
                     self.axiom(self.ce(subject), p, self.ce(d, span), item_anns, span)
             elif section == "Annotations":
                 if self.need_named(subject, kw_tok):
-                    self.annotation_assertions(subject[3], items)
+                    self.annotation_assertions(subject.term, items)
             elif section == "DisjointUnionOf":
                 if self.need_named(subject, kw_tok) and self.need_two(items, kw_tok):
-                    span = self.span(kw_tok, items[-1][2])
-                    self.axiom(subject[3], OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
+                    span = self.span(kw_tok, items[-1].end)
+                    self.axiom(subject.term, OWL_disjointUnionOf, self.rdf_list([self.ce(d) for d in items], span),
                                sec_anns, span)
             elif section == "HasKey":
-                span = self.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1].end)
                 # the mapping lists object properties first, then data properties
-                ordered = ([p for p in items if p[0] == "inv" or self.kind(p[3]) != "DataProperty"]
-                           + [p for p in items if p[0] == "N" and self.kind(p[3]) == "DataProperty"])
+                ordered = ([p for p in items if p.tag == "inv" or self.kind(p.term) != "DataProperty"]
+                           + [p for p in items if p.tag == "N" and self.kind(p.term) == "DataProperty"])
                 self.axiom(self.ce(subject), OWL_hasKey, self.rdf_list([self.pe(p) for p in ordered], span),
                            sec_anns, span)
 
     def frame_ObjectProperty(self, kw, anns, subject, sections, kind="ObjectProperty") -> None:
         doc = self.doc
-        if subject[0] != "N":
+        if subject.tag != "N":
             doc.warning("W0104", "an inverse property as the subject of a property frame is an OWL API extension",
-                        subject[1], subject[2])
+                        subject.start, subject.end)
         allowed = PROPERTY_SECTIONS[kind]
         for kw_tok, section, sec_anns, items in sections:
             if section not in allowed:
@@ -475,16 +368,16 @@ class _Mapper:
                 continue
             if section == "Annotations":
                 if self.need_named(subject, kw_tok):
-                    self.annotation_assertions(subject[3], items)
+                    self.annotation_assertions(subject.term, items)
             elif section in ("Domain", "Range"):
                 p = RDFS_domain if section == "Domain" else RDFS_range
                 for item_anns, d in items:
                     if kind == "AnnotationProperty":
-                        if d[0] != "N":
+                        if d.tag != "N":
                             doc.error("E0111", f"the {section.lower()} of an annotation property must be an IRI",
-                                      d[1], d[2])
+                                      d.start, d.end)
                             continue
-                        target = d[3]
+                        target = d.term
                     elif section == "Range" and kind == "DataProperty":
                         target = self.dr(d)
                     else:
@@ -502,7 +395,7 @@ class _Mapper:
                 for item_anns, q in items:
                     self.axiom(self.pe(subject), p, self.pe(q), item_anns, self.node_span(q))
             elif section == "SubPropertyChain":
-                span = self.span(kw_tok, items[-1][2])
+                span = self.span(kw_tok, items[-1].end)
                 self.axiom(self.pe(subject), OWL_propertyChainAxiom,
                            self.rdf_list([self.pe(q) for q in items], span), sec_anns, span)
 
@@ -513,58 +406,58 @@ class _Mapper:
         self.frame_ObjectProperty(kw, anns, subject, sections, kind="AnnotationProperty")
 
     def frame_Individual(self, kw, anns, subject, sections) -> None:
-        a = subject[3]
+        a = subject.term
         for kw_tok, section, sec_anns, items in sections:
             if section == "Types":
                 for item_anns, d in items:
                     span = self.node_span(d)
                     self.axiom(a, RDF_type, self.ce(d, span), item_anns, span)
             elif section == "Facts":
-                for _, negative, prop, value, item_anns in items:
+                for negative, prop, value, item_anns in items:
                     self.fact(a, negative, prop, value, item_anns)
             elif section == "Annotations":
                 self.annotation_assertions(a, items)
             elif section in ("SameAs", "DifferentFrom"):
                 p = OWL_sameAs if section == "SameAs" else OWL_differentFrom
                 for item_anns, b in items:
-                    self.axiom(a, p, b[3], item_anns, self.node_span(b))
+                    self.axiom(a, p, b.term, item_anns, self.node_span(b))
 
     def fact(self, a, negative: bool, prop, value, anns: list) -> None:
-        p = prop[3]
-        is_literal = value[0] == "L"
+        p = prop.term
+        is_literal = value.tag == "L"
         kind = self.kind(p)
         if kind == "DataProperty" and not is_literal:
-            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is a data property: its value must be a literal",
-                           value[1], value[2])
+            self.doc.error("E0106", f"'{self.text[prop.start:prop.end]}' is a data property: its value must be a literal",
+                           value.start, value.end)
             return
         if kind == "ObjectProperty" and is_literal:
-            self.doc.error("E0106", f"'{self.text[prop[1]:prop[2]]}' is an object property: its value must be "
+            self.doc.error("E0106", f"'{self.text[prop.start:prop.end]}' is an object property: its value must be "
                            "an individual",
-                           value[1], value[2])
+                           value.start, value.end)
             return
-        span = self.span(prop[1], value[2])
+        span = self.span(prop.start, value.end)
         if not negative:
-            self.axiom(a, p, value[3], anns, span)
+            self.axiom(a, p, value.term, anns, span)
             return
         x = self.bnode(span)
         self.add(x, RDF_type, OWL_NegativePropertyAssertion)
         self.add(x, OWL_sourceIndividual, a)
         self.add(x, OWL_assertionProperty, p)
-        self.add(x, OWL_targetValue if is_literal else OWL_targetIndividual, value[3])
+        self.add(x, OWL_targetValue if is_literal else OWL_targetIndividual, value.term)
         self.annotate(x, anns)
 
     def frame_Datatype(self, kw, anns, subject, sections) -> None:
         for kw_tok, section, sec_anns, items in sections:
             if section == "Annotations":
-                self.annotation_assertions(subject[3], items)
+                self.annotation_assertions(subject.term, items)
             else:
                 for item_anns, d in items:
-                    self.axiom(subject[3], OWL_equivalentClass, self.dr(d), item_anns, self.node_span(d))
+                    self.axiom(subject.term, OWL_equivalentClass, self.dr(d), item_anns, self.node_span(d))
 
     def frame_EquivalentClasses(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for c, d in zip(items, items[1:]):
-                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.span(kw, d[2]))
+                self.axiom(self.ce(c), OWL_equivalentClass, self.ce(d), anns, self.span(kw, d.end))
 
     def frame_DisjointClasses(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.ce, OWL_disjointWith, OWL_AllDisjointClasses)
@@ -572,7 +465,7 @@ class _Mapper:
     def frame_EquivalentProperties(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for p, q in zip(items, items[1:]):
-                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.span(kw, q[2]))
+                self.axiom(self.pe(p), OWL_equivalentProperty, self.pe(q), anns, self.span(kw, q.end))
 
     def frame_DisjointProperties(self, kw, anns, _, items) -> None:
         self.nary(kw, anns, items, self.pe, OWL_propertyDisjointWith, OWL_AllDisjointProperties)
@@ -580,16 +473,16 @@ class _Mapper:
     def frame_SameIndividual(self, kw, anns, _, items) -> None:
         if self.need_two(items, kw):
             for a, b in zip(items, items[1:]):
-                self.axiom(a[3], OWL_sameAs, b[3], anns, self.span(kw, b[2]))
+                self.axiom(a.term, OWL_sameAs, b.term, anns, self.span(kw, b.end))
 
     def frame_DifferentIndividuals(self, kw, anns, _, items) -> None:
-        self.nary(kw, anns, items, lambda n: n[3], OWL_differentFrom, OWL_AllDifferent)
+        self.nary(kw, anns, items, lambda n: n.term, OWL_differentFrom, OWL_AllDifferent)
 
     def nary(self, kw, anns, items, translate, binary, all_type) -> None:
         """Two members: one triple; more: an owl:All... node with owl:members."""
         if not self.need_two(items, kw):
             return
-        span = self.span(kw, items[-1][2])
+        span = self.span(kw, items[-1].end)
         if len(items) == 2:
             self.axiom(translate(items[0]), binary, translate(items[1]), anns, span)
             return
@@ -599,11 +492,11 @@ class _Mapper:
         self.annotate(x, anns)
 
     def annotation_assertions(self, subject, items) -> None:
-        for _, prop, target, nested in items:
-            self.axiom(subject, prop[3], target[3], nested, self.span(prop[1], target[2]))
+        for prop, target, nested in items:
+            self.axiom(subject, prop.term, target.term, nested, self.span(prop.start, target.end))
 
     def need_named(self, subject, kw_tok) -> bool:
-        if subject[0] in ("N", "B"):
+        if subject.tag in ("N", "B"):
             return True
         self.doc.error("E0104", f"`{kw_tok}` needs a named subject, not an expression", kw_tok)
         return False
@@ -617,16 +510,16 @@ class _Mapper:
     # -------------------------------------------------------- expressions
     def pe(self, node) -> Node:
         """An object/data/annotation property expression."""
-        if node[0] == "inv":
+        if node.tag == "inv":
             x = self.bnode(self.node_span(node))
-            self.add(x, OWL_inverseOf, node[3][3])
+            self.add(x, OWL_inverseOf, node.property.term)
             return x
-        return node[3]
+        return node.term
 
-    def ce(self, node, span: Place | None = None) -> Node:
+    def ce(self, node, span: Span | None = None) -> Node:
         """A class expression (Table 13); `span`: the node's, when the
         caller has made it already."""
-        return node[3] if node[0] == "N" else self.expr(node, False, 0, span)
+        return node.term if node.tag == "N" else self.expr(node, False, 0, span)
 
     def dr(self, node) -> Node:
         """A data range (Table 12)."""
@@ -634,112 +527,112 @@ class _Mapper:
 
     def data_shaped(self, node, depth: int = 0) -> bool:
         """Does the expression look like a data range (literals, facets, datatypes)?"""
-        tag = node[0]
+        tag = node.tag
         if depth > MAX_DEPTH:
             raise TooDeep()
         if tag == "N":
-            return self.is_datatype(node[3])
+            return self.is_datatype(node.term)
         if tag in ("facets", "L"):
             return True
         if tag == "oneof":
-            return any(n[0] == "L" for n in node[3])
+            return any(n.tag == "L" for n in node.items)
         if tag in ("and", "or"):
-            return any(self.data_shaped(n, depth + 1) for n in node[3])
+            return any(self.data_shaped(n, depth + 1) for n in node.items)
         if tag == "not":
-            return self.data_shaped(node[3], depth + 1)
+            return self.data_shaped(node.operand, depth + 1)
         return False
 
     def restriction_is_data(self, prop, filler) -> bool:
-        if prop[0] == "inv":
+        if prop.tag == "inv":
             return False
-        kind = self.kind(prop[3])
+        kind = self.kind(prop.term)
         if kind is not None:
             return kind == "DataProperty"
         return filler is not None and self.data_shaped(filler)
 
-    def expr(self, node, data: bool, depth: int, span: Place | None = None) -> Node:
+    def expr(self, node, data: bool, depth: int, span: Span | None = None) -> Node:
         """A class expression or (`data`) a data range: a named one is its
         IRI, any other a blank node (`span`: the node's, if made already)."""
         if depth > MAX_DEPTH:
             raise TooDeep()
-        if node[0] == "N":
-            return node[3]
+        if node.tag == "N":
+            return node.term
         if span is None:
             span = self.node_span(node)
         # anything else the grammar builds is a restriction
-        return self.expr_handlers.get(node[0], self.restriction)(node, data, depth, span)
+        return self.expr_handlers.get(node.tag, self.restriction)(node, data, depth, span)
 
-    def boolean(self, node, data: bool, depth: int, span: Place) -> Node:
-        members = [self.expr(n, data, depth + 1) for n in node[3]]
+    def boolean(self, node, data: bool, depth: int, span: Span) -> Node:
+        members = [self.expr(n, data, depth + 1) for n in node.items]
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-        self.add(x, OWL_intersectionOf if node[0] == "and" else OWL_unionOf, self.rdf_list(members, span))
+        self.add(x, OWL_intersectionOf if node.tag == "and" else OWL_unionOf, self.rdf_list(members, span))
         return x
 
-    def complement(self, node, data: bool, depth: int, span: Place) -> Node:
-        inner = self.expr(node[3], data, depth + 1)
+    def complement(self, node, data: bool, depth: int, span: Span) -> Node:
+        inner = self.expr(node.operand, data, depth + 1)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
         self.add(x, OWL_datatypeComplementOf if data else OWL_complementOf, inner)
         return x
 
-    def one_of(self, node, data: bool, depth: int, span: Place) -> Node:
+    def one_of(self, node, data: bool, depth: int, span: Span) -> Node:
         doc = self.doc
-        items = node[3]
-        literals = [n for n in items if n[0] == "L"]
+        items = node.items
+        literals = [n for n in items if n.tag == "L"]
         if literals and len(literals) != len(items):
-            doc.error("E0106", "a {...} enumeration mixes literals and individuals", node[1], node[2])
+            doc.error("E0106", "a {...} enumeration mixes literals and individuals", node.start, node.end)
         elif data and not literals:
-            doc.error("E0106", "a data range enumerates literals, not individuals", node[1], node[2])
+            doc.error("E0106", "a data range enumerates literals, not individuals", node.start, node.end)
         elif not data and literals:
             doc.error("E0106", "a class expression was expected here, not an enumeration of literals",
-                      node[1], node[2])
+                      node.start, node.end)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype if data else OWL_Class)
-        self.add(x, OWL_oneOf, self.rdf_list([n[3] for n in items], span))
+        self.add(x, OWL_oneOf, self.rdf_list([n.term for n in items], span))
         return x
 
-    def facets(self, node, data: bool, depth: int, span: Place) -> Node:
+    def facets(self, node, data: bool, depth: int, span: Span) -> Node:
         if not data:
             self.doc.error("E0106", "a datatype restriction is a data range, not a class expression",
-                           node[1], node[2])
+                           node.start, node.end)
         x = self.bnode(span)
         self.add(x, RDF_type, RDFS_Datatype)
-        self.add(x, OWL_onDatatype, node[3][3])
+        self.add(x, OWL_onDatatype, node.datatype.term)
         restrictions = []
-        for facet, literal in node[4]:
-            y = self.bnode(self.node_span(literal))
-            self.add(y, facet, literal[3])
+        for facet in node.facets:
+            y = self.bnode(self.node_span(facet.literal))
+            self.add(y, facet.iri, facet.literal.term)
             restrictions.append(y)
         self.add(x, OWL_withRestrictions, self.rdf_list(restrictions, span))
         return x
 
-    def restriction(self, node, data: bool, depth: int, span: Place) -> Node:
+    def restriction(self, node, data: bool, depth: int, span: Span) -> Node:
         """Table 13: only in class expressions."""
         doc = self.doc
         if data:
-            doc.error("E0106", "a restriction is a class expression, not a data range", node[1], node[2])
-        tag, prop = node[0], node[3]
+            doc.error("E0106", "a restriction is a class expression, not a data range", node.start, node.end)
+        tag, prop = node.tag, node.property
         x = self.bnode(span)
         self.add(x, RDF_type, OWL_Restriction)
         self.add(x, OWL_onProperty, self.pe(prop))
         if tag in ("some", "only"):
-            filler = node[4]
+            filler = node.filler
             is_data = self.restriction_is_data(prop, filler)
             self.add(x, RESTRICTION_VALUE[tag], self.expr(filler, is_data, depth + 1))
         elif tag == "value":
-            self.add(x, OWL_hasValue, node[4][3])
+            self.add(x, OWL_hasValue, node.filler.term)
         elif tag == "self":
             self.add(x, OWL_hasSelf, Literal(True))
         else:  # min / max / exactly
-            n_tok, filler = node[4], node[5]
+            n_tok, filler = node.count, node.filler
             if str(n_tok).startswith(("-", "+")):
                 doc.error("E0110", f"a cardinality is a non-negative integer without sign, not {n_tok}", n_tok)
             n = Literal(str(n_tok).lstrip("+-"), datatype=XSD_nonNegativeInteger)
             is_data = self.restriction_is_data(prop, filler)
             top = RDFS_Literal if is_data else OWL_Thing
             unqualified, qualified = CARDINALITY[tag]
-            if filler is None or (filler[0] == "N" and filler[3] == top):
+            if filler is None or (filler.tag == "N" and filler.term == top):
                 self.add(x, unqualified, n)
             else:
                 self.add(x, qualified, n)
@@ -747,51 +640,5 @@ class _Mapper:
         return x
 
 
-def fill_store(store, triples: list) -> None:
-    """`store.add(t)` for each triple in order, for rdflib's SimpleMemory:
-    the same three nested-dict indexes (spo, pos, osp) with the same
-    insertion order. Its `add` finds missing keys by catching KeyError,
-    which for a fresh graph (nearly every subject and object new) costs
-    more than the rest of the mapping; `dict.get` does not."""
-    spo = getattr(store, "_SimpleMemory__spo", None)
-    pos = getattr(store, "_SimpleMemory__pos", None)
-    osp = getattr(store, "_SimpleMemory__osp", None)
-    if type(store).__name__ != "SimpleMemory" or not all(isinstance(d, dict) for d in (spo, pos, osp)):
-        for t in triples:  # another rdflib version's store: its own way
-            store.add(t, None, False)
-        return
-    fill_indexes(spo, pos, osp, triples)
-
-
-def fill_indexes(spo: dict, pos: dict, osp: dict, triples: list) -> None:
-    """Add `triples`, in order, to three nested-dict indexes of the shape both
-    of rdflib's in-memory stores keep (empty or not: keys already there keep
-    their place, new ones are appended, as `add` would). One index at a
-    time: a pass touches only its own index's memory, some 10% faster than
-    updating all three per triple."""
-    _fill_index(spo, triples, 0, 1, 2)
-    _fill_index(pos, triples, 1, 2, 0)
-    _fill_index(osp, triples, 2, 0, 1)
-
-
-def _fill_index(index: dict, triples: list, i: int, j: int, k: int) -> None:
-    """`index[t[i]][t[j]][t[k]] = 1` for each triple `t`, creating the
-    inner dicts where missing (`dict.get`: most keys of a fresh graph are
-    new, and a KeyError per new key would cost more than the rest)."""
-    get = index.get
-    for t in triples:
-        a = t[i]
-        inner = get(a)
-        if inner is None:
-            index[a] = {t[j]: {t[k]: 1}}
-            continue
-        b = t[j]
-        leaf = inner.get(b)
-        if leaf is None:
-            inner[b] = {t[k]: 1}
-        else:
-            leaf[t[k]] = 1
-
-
 def _annotation_key(anns: list) -> tuple:
-    return tuple(sorted((a[1][3], a[2][3], _annotation_key(a[3])) for a in anns))
+    return tuple(sorted((a.property.term, a.value.term, _annotation_key(a.annotations)) for a in anns))
