@@ -93,12 +93,17 @@ def test_a_signal_while_writing_removes_the_temporary_and_keeps_the_old_file(tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.xml"]
 
 
-def test_sigterm_ends_a_run_with_status_143_and_no_traceback(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "recompile.cli", RECIPE, "--run", "-o", str(tmp_path / "x")],
+def test_sigterm_ends_the_command_with_status_143_and_no_traceback(tmp_path):
+    # A FIFO nobody reads: the command compiles, then blocks opening it, and is
+    # terminated there (a deterministic place to be; the temporary-file path is
+    # covered above).
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    proc = subprocess.Popen([sys.executable, "-m", "recompile.cli", RECIPE, "--emit", "xml", "-o", str(fifo)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)  # inside the simulation's start-up or run
+    time.sleep(3)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, (out, err)
     assert "Traceback" not in err
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
