@@ -14,9 +14,9 @@ What later stages need from an order, and why it lives here:
 - `Poset` / `decompose`: the nesting of an order into series and parallel blocks,
   with "chains" (parallel chains that wait for each other) where a block is
   neither; the plan (compiler/plan.py) maps it onto Sequence/Parallel nodes
-  and WaitFor synchronisation. An order is series-parallel (`series_parallel`)
-  iff it has no induced N (a<c, b<c, b<d, all other pairs incomparable;
-  `find_n` finds one).
+  and flag synchronisation (a wait until a flag is set). An order is
+  series-parallel (`series_parallel`) iff it has no induced N (a<c, b<c, b<d,
+  all other pairs incomparable; `find_n` finds one).
 """
 from __future__ import annotations
 

@@ -7,8 +7,13 @@ serialises unordered steps that need the same resource (in the recipe's
 canonical linear extension, so no cycle can appear), and decomposes the
 order (order.Poset.decompose): nested `seq` / `par` blocks where it is
 series-parallel, and where it is not (an N: a<c, b<c, b<d) a `sync` block of
-parallel chains whose `wait` blocks wait for named steps (PlanSys2's
-WaitAction idea), so nothing adds an order the recipe does not state.
+parallel chains synchronised through blackboard flags: a step that another
+chain waits for is followed by a `signal` block setting its flag (`done_b`),
+the waiting step is preceded by a `wait` block that runs until the flag is
+set, and the recipe's body starts with an `init` block clearing its flags; so
+nothing adds an order the recipe does not state, and a tree needs nothing but
+its primitives and the tree library's own nodes (BT.CPP: Script and
+Precondition).
 
 The Plan is the one thing every tree emitter reads: py_trees (emit/bt.py),
 BT.CPP XML (emit/btcpp_xml.py), CPL (emit/cpl.py), the tree picture
@@ -24,6 +29,7 @@ codes (E0211-E0214).
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -62,16 +68,25 @@ class StepPlan:
 @dataclass(frozen=True)
 class Block:
     """A node of a recipe's order: `kind` is "step" (`step` set), "seq"
-    (children one after another), "par" (children unordered), "wait" (wait
-    until the steps named in `waits` have succeeded) or "sync" (children are
-    `seq` chains run in parallel, synchronised by their `wait`s; `orders` are
-    the covering pairs it realises, by step name)."""
+    (children one after another), "par" (children unordered), "sync"
+    (children are `seq` chains run in parallel, synchronised by flags;
+    `orders` are the covering pairs it realises, by step name), or one of the
+    synchronisation leaves, whose `flags` are blackboard flags: "wait" (runs
+    until its one flag is set: the step named in `waits` has succeeded),
+    "signal" (sets its flags: follows the step they stand for) and "init"
+    (clears them: the first child of a recipe's body)."""
 
     kind: str
     children: tuple["Block", ...] = ()
     step: StepPlan | None = None
     waits: tuple[str, ...] = ()
     orders: tuple[tuple[str, str], ...] = ()
+    flags: tuple[str, ...] = ()
+
+    @property
+    def script(self) -> str:
+        """What an "init" or "signal" block does, as a BT.CPP script."""
+        return flag_script(self.flags, self.kind == "signal")
 
     @property
     def parallel(self) -> bool:
@@ -88,6 +103,12 @@ class Block:
         for c in self.children:
             out.extend(c.children if c.kind == "sync" else (c,))
         return tuple(out)
+
+
+def flag_script(flags: tuple[str, ...], value: bool) -> str:
+    """The BT.CPP script that sets `flags` to `value`: `done_a := true; done_b := true`."""
+    word = "true" if value else "false"
+    return "; ".join(f"{f} := {word}" for f in flags)
 
 
 @dataclass(frozen=True)
@@ -208,7 +229,7 @@ class _Planner:
         for s in steps:
             if s.name in seen:
                 self.reporter.warning("W0403", f"recipe {recipe.name} has two steps named {s.name} "
-                                      f"({seen[s.name]} and {s.step.iri}); the tree's names and WaitFor nodes "
+                                      f"({seen[s.name]} and {s.step.iri}); the tree's node names "
                                       "cannot tell them apart", s.step.span)
             seen.setdefault(s.name, s.step.iri)
         edges = {(index.get(o.before), index.get(o.after)) for o in recipe.orderings}
@@ -238,8 +259,13 @@ class _Planner:
             members = set(prime.steps())
             names = ", ".join(steps[v].name for v in linear if v in members)
             self.reporter.note("N0403", f"the order of recipe {recipe.name} is not series-parallel; steps {names} "
-                               "run as parallel chains that wait for their predecessors (WaitFor)", recipe.span)
-        return _block(tree, steps), told
+                               "run as parallel chains that wait for their predecessors (blackboard flags)", recipe.span)
+        flags = _flags(tree, steps)
+        body = _block(tree, steps, flags)
+        if flags:
+            init = Block("init", flags=tuple(flags.values()))
+            body = Block("seq", (init, *(body.children if body.kind == "seq" else (body,))))
+        return body, told
 
 
 def _serialise(steps: tuple[StepPlan, ...], linear: list[int], edges) -> list[tuple[int, int, str]]:
@@ -273,7 +299,29 @@ def _first_chains(tree: po.Decomposition) -> po.Decomposition | None:
 _KINDS = {"series": "seq", "parallel": "par", "chains": "sync"}
 
 
-def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> Block:
+def _flags(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> dict[int, str]:
+    """A flag for every step another chain waits for, in tree order: `done_`
+    and its name as a script identifier (BT.CPP's: letters, digits, `_`),
+    numbered when two would be the same."""
+    out: dict[int, str] = {}
+
+    def visit(t: po.Decomposition) -> None:
+        for c in t.children:
+            for u in c.waits:
+                if u not in out:
+                    base = "done_" + re.sub(r"[^A-Za-z0-9_]", "_", steps[u].name)
+                    flag, k = base, 1
+                    while flag in out.values():
+                        k += 1
+                        flag = f"{base}_{k}"
+                    out[u] = flag
+            visit(c)
+
+    visit(tree)
+    return out
+
+
+def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...], flags: dict[int, str]) -> Block:
     if tree.kind == "step":
         return Block("step", step=steps[tree.step])  # type: ignore[index]
     if tree.kind == "chains":
@@ -281,12 +329,13 @@ def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> Block:
         for chain in tree.children:
             items: list[Block] = []
             for s in chain.children:
-                if s.waits:
-                    items.append(Block("wait", waits=tuple(steps[u].name for u in s.waits)))
+                items.extend(Block("wait", waits=(steps[u].name,), flags=(flags[u],)) for u in s.waits)
                 items.append(Block("step", step=steps[s.step]))  # type: ignore[index]
+                if s.step in flags:
+                    items.append(Block("signal", flags=(flags[s.step],)))  # type: ignore[index]
             chains.append(Block("seq", tuple(items)))
         return Block("sync", tuple(chains), orders=tuple((steps[a].name, steps[b].name) for a, b in tree.orders))
-    return Block(_KINDS[tree.kind], tuple(_block(c, steps) for c in tree.children))
+    return Block(_KINDS[tree.kind], tuple(_block(c, steps, flags) for c in tree.children))
 
 
 def plan_recipe(recipe: Recipe, reporter: Reporter, registry: Registry | None = None) -> RecipePlan:

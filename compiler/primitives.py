@@ -12,11 +12,14 @@ RoboEarth file gives ClosingAGripper "open_gripper", a known bug).
 
 Everything here is data users extend: `Registry.add_primitive`,
 `Registry.add_rule`, `Registry.add_hint`. `PRIMITIVES` declares, once, each
-primitive's name, designator roles and resources: the py_trees leaves
-(compiler/emit/leaves.py) and the XML's TreeNodesModel (emit/btcpp_xml.py)
-read them from here, and the backends (runtime/dryrun.py, runtime/sim)
-implement them: a backend receives `PrimitiveRequest(name=...)`
-(compiler/backend.py) with exactly these names.
+primitive's name, its BehaviorTree.CPP node ID (`MoveBase` for `move_base`),
+designator roles and resources: the py_trees leaves (compiler/emit/leaves.py),
+the XML's TreeNodesModel (emit/btcpp_xml.py) and the XML reader
+(frontend/btcpp_xml.py) read them from here, and the backends
+(runtime/dryrun.py, runtime/sim) implement them: a backend receives
+`PrimitiveRequest(name=...)` (compiler/backend.py) with exactly these names,
+whichever of the recipe or its XML the tree came from. `ROLES` says what each
+designator role is, for the XML's ports (their `type=` and description).
 
 Resources: each primitive occupies robot resources (`base`, `arm`,
 `gripper`, `head`) for its whole duration; unordered steps that need the same
@@ -44,7 +47,9 @@ class Primitive:
     `roles` are the designator roles (local names) it reads, `required` those
     it cannot run without; `resources` what it occupies; `seconds` its nominal
     duration (the dry-run backend's default); `attempts`/`timeout` ask the
-    compiler for a Retry / Timeout decorator (timeout in simulated seconds).
+    compiler for a Retry / Timeout decorator (timeout in seconds: simulated in
+    our runtime, wall-clock when BehaviorTree.CPP runs the XML on a robot).
+    `node_id` is its BehaviorTree.CPP node ID (default: the name in CamelCase).
     """
 
     name: str
@@ -55,6 +60,12 @@ class Primitive:
     doc: str
     attempts: int = 1
     timeout: float | None = None
+    node_id: str = ""
+
+    @property
+    def bt_id(self) -> str:
+        """The node ID in BehaviorTree.CPP XML: `node_id`, or `move_base` -> `MoveBase`."""
+        return self.node_id or "".join(part[:1].upper() + part[1:] for part in self.name.split("_"))
 
 
 def _p(name, roles, required, resources, seconds, doc, **kw) -> Primitive:
@@ -63,6 +74,27 @@ def _p(name, roles, required, resources, seconds, doc, **kw) -> Primitive:
 
 # Roles every primitive accepts: what a step uses (refines resources).
 COMMON_ROLES = ("deviceUsed", "bodyPartsUsed")
+
+
+@dataclass(frozen=True)
+class Role:
+    """What a designator role carries, as an XML port: its C++ `type` and a description."""
+
+    type: str
+    doc: str
+
+
+# Designators are names (several joined by ";"); the numeric roles are literals.
+ROLES: dict[str, Role] = {
+    "toLocation": Role("std::string", "where: a location designator (its name, then `: relation object` facts)"),
+    "objectActedOn": Role("std::string", "what: an object designator (an object or a class of objects)"),
+    "deviceUsed": Role("std::string", "the device used (a side in its name picks the arm and gripper)"),
+    "bodyPartsUsed": Role("std::string", "the body part used (a side in its name picks the arm and gripper)"),
+    "duration": Role("double", "seconds"),
+    "linearVelocity": Role("double", "m/s"),
+    "angularVelocity": Role("double", "rad/s"),
+}
+UNKNOWN_ROLE = Role("std::string", "")
 
 PRIMITIVES: tuple[Primitive, ...] = (
     _p("move_base", ["toLocation"], ["toLocation"], ["base"], 5.0,
@@ -96,6 +128,12 @@ PRIMITIVES: tuple[Primitive, ...] = (
     _p("crack", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 2.0,
        "crack an egg"),
 )
+
+# Timeouts are seconds on whichever clock runs the tree. move_base's 120 s is twice
+# the longest drive the simulation allows (runtime/sim gives up after 60 s
+# simulated), so it never cuts off a drive the simulation would finish, even when
+# BehaviorTree.CPP drives the simulation at half real time; on a robot it is two
+# minutes of wall-clock time, generous for crossing a room yet failing a stuck base.
 
 # Objects with joints: what OpeningSomething / ClosingSomething can act on as a door.
 ARTICULATED = re.compile(r"Door|Drawer|Cabinet|Cupboard|Refrigerator|Fridge|Oven|Dishwasher|Closet|Container",
@@ -198,6 +236,10 @@ class Registry:
     def add_primitive(self, primitive: Primitive) -> None:
         self.primitives[primitive.name] = primitive
         self._memo.clear()
+
+    def by_node_id(self, node_id: str) -> Primitive | None:
+        """The primitive whose BehaviorTree.CPP node ID is `node_id`, if any."""
+        return next((p for p in self.primitives.values() if p.bt_id == node_id), None)
 
     def add_rule(self, action_class: str, primitive: str, condition=None, when: str = "") -> None:
         """Ground `action_class` (IRI or `knowrob:`/`roboearth:` CURIE) and its

@@ -4,6 +4,8 @@ An emitter asks for what it needs (`session.ontology`, `session.recipe`,
 `session.tree`, `session.robot`...) and only those stages run: converting a
 file to Turtle never extracts a recipe, printing a robot never builds a tree.
 Each stage reports into `session.reporter` and raises `Abort` on errors.
+A BehaviorTree.CPP XML input (`from_xml`) is read straight into the Plan
+(compiler/frontend/btcpp_xml.py): it has a tree, and no ontology or recipe.
 """
 from __future__ import annotations
 
@@ -54,9 +56,23 @@ class Session:
         self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
 
     @cached_property
+    def from_xml(self) -> bool:
+        """Is the input a BehaviorTree.CPP XML (a tree to run, not an ontology)?"""
+        from .compiler.frontend.btcpp_xml import is_btcpp_xml
+
+        return is_btcpp_xml(self.options.path)
+
+    @cached_property
     def ontology(self):
         """The input file and its imports as one graph (frontend/)."""
         from .compiler.frontend import load
+
+        if self.from_xml:
+            from .compiler.diagnostics import Abort, Span
+
+            self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not an ontology: recompile runs it "
+                                "(--run) and prints it (--emit tree or xml)", Span(self.options.path, 1, 1))
+            raise Abort()
 
         onto = load(self.options.path, self.options.search_path, self.reporter)
         self.reporter.check()
@@ -104,6 +120,14 @@ class Session:
         """The Plan of the recipe: grounded steps, resources, order (plan.py)."""
         from .compiler.plan import plan_recipe
 
+        if self.from_xml:
+            from .compiler.frontend.btcpp_xml import read_plan_file
+
+            # Port values name objects of the world the tree runs in; a dry run needs none.
+            names = self.world_names if self.options.run and not self.options.dry_run else None
+            plan = read_plan_file(self.options.path, self.reporter, names=names)
+            self.reporter.check()
+            return plan
         plan = plan_recipe(self.recipe, self.reporter)
         self.reporter.check()
         return plan
@@ -125,9 +149,8 @@ class Session:
         return match
 
     @cached_property
-    def world_objects(self) -> tuple[tuple[str, ...], str | None]:
-        """The classes of the objects in the world a run would use (--world, or the
-        bundled hospital room), and that map's IRI."""
+    def world_map(self):
+        """The semantic map of the world a run would use (--world, or the bundled hospital room)."""
         from recompile.runtime.sim.semantic_map import read_map
         from recompile.runtime.worlds import DEFAULT_WORLD
 
@@ -135,6 +158,24 @@ class Session:
 
         world = load(self.options.world or str(DEFAULT_WORLD), self.options.search_path, self.reporter)
         self.reporter.check()
-        semantic_map = read_map(world, self.reporter)
-        classes = sorted({t for obj in semantic_map.objects for t in obj.types})
-        return tuple(classes), semantic_map.iri
+        return read_map(world, self.reporter)
+
+    @cached_property
+    def world_objects(self) -> tuple[tuple[str, ...], str | None]:
+        """The classes of the objects in the world a run would use, and that map's IRI."""
+        classes = sorted({t for obj in self.world_map.objects for t in obj.types})
+        return tuple(classes), self.world_map.iri
+
+    @cached_property
+    def world_names(self) -> dict[str, tuple[str, str, tuple[str, ...]]]:
+        """The world's objects and their classes by local name, for the designators
+        of a BT.CPP XML: name -> (kind, IRI, types); an object wins over a class."""
+        from .compiler.ir import local_name
+
+        names: dict[str, tuple[str, str, tuple[str, ...]]] = {}
+        for obj in self.world_map.objects:  # sorted by IRI: the first of a name wins
+            for t in obj.types:
+                names.setdefault(local_name(t), ("class", t, ()))
+        for obj in self.world_map.objects:
+            names[local_name(obj.iri)] = ("individual", obj.iri, tuple(obj.types))
+        return names

@@ -134,11 +134,14 @@ def _feasible(session, backend) -> bool:
     world through ground truth, so its self-model offers a recognition model
     for every class of object in the world and the world's own map (see
     compiler/srdl and runtime/robots/selfmodel.py). The dry run matches
-    nothing unless `--robot` names a self-model.
+    nothing unless `--robot` names a self-model; a BT.CPP XML input (no
+    recipe, so no requirements) matches nothing.
     """
     from recompile.session import is_urdf
     from recompile.compiler.srdl import check_feasibility, selfmodel_for_sim
 
+    if session.from_xml:  # a BT.CPP XML states no requirements to match
+        return True
     robot_file = session.options.robot
     if robot_file is not None and not is_urdf(robot_file):
         session.feasibility

@@ -149,16 +149,25 @@ def test_series_parallel_orders_nest_sequence_and_parallel():
     assert "N0403" not in codes(rep)
 
 
-def test_an_n_shaped_order_is_planned_exactly_with_a_wait():
+def test_an_n_shaped_order_is_planned_exactly_with_a_flag():
     # a<c, b<c, b<d: no nesting of sequence and parallel states exactly this.
     plan, rep = plan_(recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")]))
     [note] = [d for d in rep.diagnostics if d.code == "N0403"]
     assert "steps a, b, c, d run as parallel chains" in note.message
-    assert plan.body.kind == "sync"
-    assert sorted(plan.body.orders) == [("a", "c"), ("b", "c"), ("b", "d")]
-    chains = [[b.step.name if b.kind == "step" else ("wait", *b.waits) for b in chain.children]
-              for chain in plan.body.children]
-    assert chains == [["a", ("wait", "b"), "c"], ["b", "d"]]
+    init, sync = plan.body.children  # the flags are cleared first
+    assert (plan.body.kind, init.kind, init.flags, sync.kind) == ("seq", "init", ("done_b",), "sync")
+    assert sorted(sync.orders) == [("a", "c"), ("b", "c"), ("b", "d")]
+    chains = [[b.step.name if b.kind == "step" else (b.kind, *b.flags) for b in chain.children]
+              for chain in sync.children]
+    assert chains == [["a", ("wait", "done_b"), "c"], ["b", ("signal", "done_b"), "d"]]
+
+
+def test_flags_are_script_identifiers_and_distinct():
+    # two Ns; "a-1" and "a_1" are both waited for, and both would be done_a_1
+    order = [("a-1", "c"), ("a_1", "c"), ("a_1", "d"), ("a-1", "e"), ("x", "e"), ("x", "d")]
+    plan, _ = plan_(recipe("N", [step(n) for n in sorted({n for p in order for n in p})], order))
+    init = plan.body.children[0]
+    assert init.kind == "init" and sorted(init.flags) == ["done_a_1", "done_a_1_2", "done_x"]
 
 
 def test_an_ordering_cycle_is_refused_with_the_checks_code():

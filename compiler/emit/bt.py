@@ -2,11 +2,11 @@
 
 `tree_of` makes py_trees behaviours of a Plan (compiler/plan.py):
 Sequence(memory=True) for `seq`, Parallel(SuccessOnAll) for `par` and
-`sync`, the leaves of emit/leaves.py (PrimitiveAction, WaitFor,
-AbstractAction) for steps and waits, and Retry / SimTimeout where the step
-asks for them. Each sub-recipe is a subtree rooted at a composite named after
-its step; each WaitFor watches the nodes of the steps it names, in the same
-recipe.
+`sync`, the leaves of emit/leaves.py for steps (PrimitiveAction,
+AbstractAction) and synchronisation (SetFlags for `init` and `signal`,
+WaitForFlag for `wait`), and Retry / SimTimeout where the step asks for them.
+Each sub-recipe is a subtree rooted at a composite named after its step; its
+flags live in a blackboard namespace of its own (`/flags/<path>`).
 """
 from __future__ import annotations
 
@@ -27,37 +27,27 @@ def _composite(block: Block, name: str, children) -> py_trees.behaviour.Behaviou
 
 
 class _Builder:
-    def __init__(self):
-        self.nodes: dict[str, py_trees.behaviour.Behaviour] = {}
-        self.waits: list[leaves.WaitFor] = []
-
-    def recipe(self, plan: RecipePlan, name: str) -> py_trees.behaviour.Behaviour:
-        """The subtree of a recipe, rooted at a composite called `name`."""
-        saved = self.nodes, self.waits
-        self.nodes, self.waits = {}, []
+    def recipe(self, plan: RecipePlan, name: str, path: str) -> py_trees.behaviour.Behaviour:
+        """The subtree of a recipe, rooted at a composite called `name`; `path`
+        names this instance (the flags' namespace)."""
         root = plan.root
-        node = _composite(root, name, [self.node(c) for c in root.tree_children()])
-        for wait in self.waits:
-            wait.watch([self.nodes[s] for s in wait.steps])
-        self.nodes, self.waits = saved
-        return node
+        ns = leaves.flag_namespace(path)
+        return _composite(root, name, [self.node(c, path, ns) for c in root.tree_children()])
 
-    def node(self, block: Block) -> py_trees.behaviour.Behaviour:
+    def node(self, block: Block, path: str, ns: str) -> py_trees.behaviour.Behaviour:
         if block.kind == "step":
-            node = self.step(block.step)  # type: ignore[arg-type]
-            self.nodes.setdefault(block.step.name, node)  # type: ignore[union-attr]  # a WaitFor waits for the first
-            return node
+            return self.step(block.step, path)  # type: ignore[arg-type]
         if block.kind == "wait":
-            wait = leaves.WaitFor(block.waits)
-            self.waits.append(wait)
-            return wait
+            return leaves.WaitForFlag(block.flags[0], ns)
+        if block.kind in ("init", "signal"):
+            return leaves.SetFlags(block.flags, block.kind == "signal", ns)
         return _composite(block, "Parallel" if block.parallel else "Sequence",
-                          [self.node(c) for c in block.tree_children()])
+                          [self.node(c, path, ns) for c in block.tree_children()])
 
-    def step(self, sp: StepPlan) -> py_trees.behaviour.Behaviour:
+    def step(self, sp: StepPlan, path: str) -> py_trees.behaviour.Behaviour:
         prim = sp.grounding.primitive
         if sp.recipe is not None:
-            node = self.recipe(sp.recipe, sp.name)
+            node = self.recipe(sp.recipe, sp.name, f"{path}/{sp.name}")
         elif prim is None:
             return leaves.AbstractAction(sp.name, sp.step.iri, sp.step.ancestors, sp.path, sp.step.span)
         else:
@@ -71,7 +61,7 @@ class _Builder:
 
 def tree_of(plan: RecipePlan) -> py_trees.trees.BehaviourTree:
     """The py_trees tree of a planned recipe; its root is named after the recipe."""
-    return py_trees.trees.BehaviourTree(_Builder().recipe(plan, plan.name))
+    return py_trees.trees.BehaviourTree(_Builder().recipe(plan, plan.name, plan.name))
 
 
 def build_tree(recipe: Recipe, reporter: Reporter, registry: Registry | None = None) -> py_trees.trees.BehaviourTree:

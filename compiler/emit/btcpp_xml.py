@@ -1,22 +1,38 @@
 """Plan -> BehaviorTree.CPP v4 XML (`--emit xml`).
 
-`tree_xml` writes what Groot2 loads: `<root BTCPP_format="4"
+`tree_xml` writes what BT.CPP 4 runs and Groot2 opens: `<root BTCPP_format="4"
 main_tree_to_execute="Recipe">`, one `<BehaviorTree ID>` per recipe (its
 local name) used through `<SubTree ID>`, `name=` the step's local name on
-every node of a step, primitives as action nodes whose ports carry the
-designators (local names; several joined by `;`), `<WaitFor steps="A;B"/>`
-for synchronisation, and a `<TreeNodesModel>` declaring every non-builtin
-node with its ports: a primitive's ports and description are its
-declaration in compiler/primitives.py. `Timeout msec` counts simulated time
-here. The nodes are those emit/bt.py builds from the same Plan.
+every node of a step, and primitives as action nodes by their CamelCase node
+ID (`<MoveBase>`), whose ports carry the designators (see `designator_port`).
+
+Only BT.CPP's builtin nodes order the steps (Sequence, Parallel, Script,
+Precondition, AlwaysSuccess, RetryUntilSuccessful, Timeout), so a user
+implements the primitives and nothing else. An order that is not
+series-parallel is synchronised through blackboard flags: the recipe's tree
+starts with `<Script code="done_b := false"/>`, a step others wait for is
+followed by `<Script code="done_b := true"/>`, and a waiting step is preceded
+by `<Precondition if="done_b" else="RUNNING"><AlwaysSuccess/></Precondition>`,
+which stays RUNNING until the flag is set. A SubTree has a blackboard of its
+own in BT.CPP, so its flags are its own.
+
+The `<TreeNodesModel>` declares every primitive used, as BT.CPP's own
+writer (`writeTreeNodesModelXML`) does: its ports with `type=` and a
+description as text, its description in `<MetadataFields>`. `Timeout msec`
+counts wall-clock time in BT.CPP and simulated time in recompile's runtime
+(see compiler/primitives.py for why the values suit both). The nodes are those
+emit/bt.py builds from the same Plan; frontend/btcpp_xml.py reads them back.
 """
 from __future__ import annotations
 
-from xml.sax.saxutils import quoteattr
+from xml.sax.saxutils import escape, quoteattr
 
 from ..ir import Designator, local_name
 from ..plan import Block, RecipePlan, StepPlan
-from ..primitives import COMMON_ROLES, Primitive
+from ..primitives import COMMON_ROLES, ROLES, UNKNOWN_ROLE, Primitive
+
+ABSTRACT = "AbstractAction"  # the node of a step no primitive performs
+ABSTRACT_DOC = "a step no primitive performs: the tree cannot run until it is replaced"
 
 
 class _Writer:
@@ -24,7 +40,7 @@ class _Writer:
         self.trees: dict[str, list[str]] = {}  # ID -> lines, in order of first use
         self.ids: dict[str, str] = {}  # recipe IRI -> BehaviorTree ID
         self.models: dict[str, set[str]] = {}  # node ID -> its ports
-        self.declared: dict[str, Primitive] = {}
+        self.declared: dict[str, Primitive] = {}  # node ID -> primitive
 
     def tree_id(self, plan: RecipePlan) -> str:
         if plan.recipe.iri in self.ids:
@@ -70,16 +86,18 @@ class _Writer:
         if block.kind == "step":
             self.step(block.step, depth, out)  # type: ignore[arg-type]
         elif block.kind == "wait":
-            self.models.setdefault("WaitFor", set()).add("steps")
-            self.element("WaitFor", [("steps", ";".join(block.waits))], depth, out)
+            self.element("Precondition", [("if", block.flags[0]), ("else", "RUNNING")], depth, out,
+                         [lambda d, o: self.element("AlwaysSuccess", [], d, o)])
+        elif block.kind in ("init", "signal"):
+            self.element("Script", [("code", block.script)], depth, out)
         else:
             self.composite(block, depth, out, "Parallel" if block.parallel else "Sequence")
 
     def step(self, sp: StepPlan, depth: int, out: list[str]) -> None:
         prim = sp.grounding.primitive
         if sp.recipe is None and prim is None:  # an abstract action gets no decorators
-            self.models.setdefault("AbstractAction", set()).add("action_class")
-            self.element("AbstractAction", [("name", sp.name), ("action_class", local_name(sp.step.iri))], depth, out)
+            self.models.setdefault(ABSTRACT, set()).add("action_class")
+            self.element(ABSTRACT, [("name", sp.name), ("action_class", local_name(sp.step.iri))], depth, out)
             return
 
         def inner(d: int, o: list[str]) -> None:
@@ -88,10 +106,10 @@ class _Writer:
                 o.append(f"{'  ' * d}<SubTree ID={quoteattr(tid)} name={quoteattr(sp.name)}/>")
                 return
             designators = sorted(sp.designators.items())
-            self.declared[prim.name] = prim
-            self.models.setdefault(prim.name, set()).update(r for r, _ in designators)
-            self.element(prim.name, [("name", sp.name)] + [(r, ";".join(_port(x) for x in ds))
-                                                           for r, ds in designators], d, o)
+            self.declared[prim.bt_id] = prim
+            self.models.setdefault(prim.bt_id, set()).update(r for r, _ in designators)
+            self.element(prim.bt_id, [("name", sp.name)] + [(r, designator_port(ds)) for r, ds in designators],
+                         d, o)
 
         timed = inner
         if sp.timeout is not None:
@@ -106,8 +124,35 @@ class _Writer:
             timed(depth, out)
 
 
-def _port(d: Designator) -> str:
-    return local_name(d.value) if d.kind in ("individual", "class") else d.value
+def designator_port(ds: tuple[Designator, ...]) -> str:
+    """A port value: each designator's local name, then its facts as `: relation
+    object, ...` (`robotPose-grasping1: inReachOf bottle1`), so the XML says
+    where a location is without the ontology; several designators joined by `;`."""
+    out = []
+    for d in ds:
+        text = local_name(d.value) if d.kind in ("individual", "class") else d.value
+        facts = [f"{local_name(p)} {local_name(o)}" for p, o in d.facts if _plain(local_name(o))]
+        out.append(f"{text}: {', '.join(facts)}" if facts else text)
+    return ";".join(out)
+
+
+def _plain(name: str) -> bool:
+    # a fact whose object would not read back (a literal with separators in it) is left out
+    return bool(name) and not any(c in name for c in " ,;:")
+
+
+def _model(tag: str, ports: set[str], prim: Primitive | None) -> list[str]:
+    """A node's `<Action>` model, as BT.CPP's writeTreeNodesModelXML writes it."""
+    out = [f"    <Action ID={quoteattr(tag)}>"]
+    for port in sorted(ports):
+        role = ROLES.get(port, UNKNOWN_ROLE) if prim is not None else UNKNOWN_ROLE
+        doc = role.doc if prim is not None else "the class of the step"
+        head = f"      <input_port name={quoteattr(port)} type={quoteattr(role.type)}"
+        out.append(f"{head}>{escape(doc)}</input_port>" if doc else f"{head}/>")
+    description = prim.doc if prim is not None else ABSTRACT_DOC
+    out += ["      <MetadataFields>", f"        <Metadata description={quoteattr(description)}/>",
+            "      </MetadataFields>", "    </Action>"]
+    return out
 
 
 def tree_xml(plan: RecipePlan) -> str:
@@ -122,18 +167,12 @@ def tree_xml(plan: RecipePlan) -> str:
         out.append("  </BehaviorTree>")
     out.append("  <TreeNodesModel>")
     for tag in sorted(w.models):
-        ports = set(w.models[tag])
         prim = w.declared.get(tag)
+        ports = set(w.models[tag])
         if prim is not None:
             ports.update(prim.roles)
             ports.update(COMMON_ROLES)
-            doc = f" description={quoteattr(prim.doc)}"
-        else:
-            doc = ""
-        out.append(f"    <Action ID={quoteattr(tag)}{doc}>")
-        for port in sorted(ports):
-            out.append(f"      <input_port name={quoteattr(port)}/>")
-        out.append("    </Action>")
+        out.extend(_model(tag, ports, prim))
     out.append("  </TreeNodesModel>")
     out.append("</root>")
     return "\n".join(out) + "\n"

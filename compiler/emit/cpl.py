@@ -148,6 +148,8 @@ class _Writer:
         return lines
 
     def forms(self, plan: Block, desig: _Designators, indent: str) -> list[str]:
+        if plan.kind in ("init", "signal", "wait"):  # a tree's synchronisation: with-tags states the order
+            return []
         if plan.kind == "step":
             return [*_comment(plan.step, indent), indent + self.step(plan.step, desig)]
         if plan.kind == "seq":

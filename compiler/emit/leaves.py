@@ -8,8 +8,11 @@ them from the Plan; the runtime binds a backend to them and ticks them).
   Its designators reach it through a blackboard client with declared keys
   (`/steps/<path>/<role>`), so an earlier behaviour (perception) may refine
   them at run time; the compiled values are written there in `setup()`.
-- `WaitFor`: synchronisation for orders that are not series-parallel (the N
-  shape): succeeds once the named steps of the same tree have succeeded.
+- `SetFlags`, `WaitForFlag`: synchronisation for orders that are not
+  series-parallel (the N shape), through blackboard flags: a step others
+  wait for is followed by a SetFlags, a waiting step preceded by a
+  WaitForFlag. They are the py_trees forms of BT.CPP's builtin `Script` and
+  `Precondition else="RUNNING"` (emit/btcpp_xml.py), so both trees are one design.
 - `AbstractAction`: a step with neither primitive nor sub-recipe. A tree
   holding one compiles (with a warning) but must not be run.
 - `SimTimeout`: a Timeout decorator on the backend's simulated clock
@@ -29,6 +32,7 @@ from py_trees.common import Access, Status
 
 from ..backend import FAILURE, RUNNING, SUCCESS, Backend, PrimitiveRequest
 from ..ir import Designator
+from ..plan import flag_script
 from ..primitives import Primitive
 
 _STATUS = {RUNNING: Status.RUNNING, SUCCESS: Status.SUCCESS, FAILURE: Status.FAILURE}
@@ -131,30 +135,66 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
             self.activity = None
 
 
-class WaitFor(py_trees.behaviour.Behaviour):
-    """Wait until other steps of the tree have finished.
+class SetFlags(py_trees.behaviour.Behaviour):
+    """Set blackboard flags (`namespace/flag`) to `value`: the py_trees form of
+    BT.CPP's `<Script code="done_b := true"/>`. SUCCESS at once.
 
-    SUCCESS once every watched node has status SUCCESS; FAILURE if one of
-    them failed; RUNNING otherwise (including before `watch()` is called
-    on a tree whose steps were never found, which the compiler prevents).
+    With True it follows a step other chains wait for; with False it starts
+    a recipe's body, so every run (and every retry) starts with them clear.
     """
 
-    def __init__(self, steps: tuple[str, ...], name: str = ""):
-        super().__init__(name=name or "WaitFor " + ";".join(steps))
-        self.steps = tuple(steps)
-        self.targets: tuple[py_trees.behaviour.Behaviour, ...] = ()
+    def __init__(self, flags: tuple[str, ...], value: bool, namespace: str):
+        super().__init__(name=flag_script(flags, value))
+        self.flags = tuple(flags)
+        self.value = value
+        self.keys = tuple(f"{namespace}/{f}" for f in self.flags)
+        self.bb = None  # made in setup(), as PrimitiveAction's
 
-    def watch(self, nodes) -> None:
-        self.targets = tuple(nodes)
+    def setup(self, **kwargs) -> None:
+        if self.bb is None:
+            self.bb = self.attach_blackboard_client(name=self.name)
+            for key in self.keys:
+                self.bb.register_key(key=key, access=Access.WRITE)
 
     def update(self) -> Status:
-        done = True
-        for node in self.targets:
-            if node.status is Status.FAILURE:
-                return Status.FAILURE
-            if node.status is not Status.SUCCESS:
-                done = False
-        return Status.SUCCESS if done and len(self.targets) == len(self.steps) else Status.RUNNING
+        self.setup()
+        for key in self.keys:
+            self.bb.set(key, self.value, overwrite=True)
+        return Status.SUCCESS
+
+
+class WaitForFlag(py_trees.behaviour.Behaviour):
+    """Wait until a blackboard flag is true: the py_trees form of BT.CPP's
+    `<Precondition if="done_b" else="RUNNING"><AlwaysSuccess/></Precondition>`.
+
+    RUNNING while the flag is false (or unset); SUCCESS once it is true.
+    """
+
+    def __init__(self, flag: str, namespace: str):
+        super().__init__(name=f"wait until {flag}")
+        self.flag = flag
+        self.key = f"{namespace}/{flag}"
+        self.bb = None
+
+    def setup(self, **kwargs) -> None:
+        if self.bb is None:
+            self.bb = self.attach_blackboard_client(name=self.name)
+            self.bb.register_key(key=self.key, access=Access.READ)
+
+    def update(self) -> Status:
+        self.setup()
+        try:
+            done = bool(self.bb.get(self.key))
+        except KeyError:
+            done = False
+        return Status.SUCCESS if done else Status.RUNNING
+
+
+def flag_namespace(path: str) -> str:
+    """The blackboard namespace of the flags of one recipe instance (`path`: the
+    top recipe's name, then the sub-recipe steps leading to it), so a sub-recipe
+    used twice has its own flags, as a BT.CPP SubTree has its own blackboard."""
+    return "/flags/" + "/".join(_key_part(p) for p in path.split("/"))
 
 
 class AbstractAction(py_trees.behaviour.Behaviour):

@@ -8,8 +8,8 @@ complete digraph of the tree alone. The nodes are those emit/bt.py builds
 from the same Plan. Node ids are numbered in tree order with
 a prefix, so the text is deterministic and cannot clash with the recipe's.
 Shapes follow py_trees' dot rendering: sequences boxes (->), parallels
-parallelograms (=>), decorators ellipses, primitives rounded boxes, WaitFor
-notes, abstract actions dashed red.
+parallelograms (=>), decorators ellipses, primitives rounded boxes, waits
+and flag scripts notes, abstract actions dashed red.
 """
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from .dot import quote as _quote
 _PRIMITIVE = 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
 _ABSTRACT = 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
 _WAIT = 'shape=note, style=filled, fillcolor="#fff4d0"'
+_SCRIPT = 'shape=note, style=filled, fillcolor="#eeeeee"'
 _PARALLEL = 'shape=parallelogram, style=filled, fillcolor="#ffd9b3"'
 _SEQUENCE = 'shape=box, style=filled, fillcolor="#d9e5ff"'
 
@@ -53,7 +54,9 @@ class _Graph:
         if block.kind == "step":
             return self.step(block.step)  # type: ignore[arg-type]
         if block.kind == "wait":
-            return self.node(f"WaitFor\n{';'.join(block.waits)}", _WAIT)
+            return self.node(f"wait until\n{block.flags[0]}", _WAIT)
+        if block.kind in ("init", "signal"):
+            return self.node(block.script.replace("; ", "\n"), _SCRIPT)
         return self.composite(block, "Parallel" if block.parallel else "Sequence")
 
     def step(self, sp: StepPlan) -> str:

@@ -2,7 +2,9 @@
 
 One line a node: `[-]` sequence, `[=]` parallel (a recipe's root composite
 says `(recipe)`, or `(recipe NAME)` when its step is named otherwise), `-^-`
-decorator (Retry, Timeout), `-->` primitive or abstract action, `...` wait.
+decorator (Retry, Timeout), `-->` primitive or abstract action, `:::` a
+script setting synchronisation flags (`::: done_b := true`), `...` a wait
+until a flag is set (`... wait until done_b`).
 The nodes are those emit/bt.py builds from the same Plan.
 """
 from __future__ import annotations
@@ -39,7 +41,9 @@ class _Lines:
         if block.kind == "step":
             self.step(block.step, prefix, last)  # type: ignore[arg-type]
         elif block.kind == "wait":
-            self.add(f"... WaitFor {';'.join(block.waits)}", prefix, last, False)
+            self.add(f"... wait until {block.flags[0]}", prefix, last, False)
+        elif block.kind in ("init", "signal"):
+            self.add(f"::: {block.script}", prefix, last, False)
         else:
             label = "[=] Parallel" if block.parallel else "[-] Sequence"
             self.children(block, self.add(label, prefix, last, False))

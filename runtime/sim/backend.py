@@ -316,7 +316,7 @@ def make_backend(session) -> SimBackend:
             raise Abort() from None
     subclasses = subclass_index(world_onto.graph)
     try:
-        recipe_graph = session.ontology.graph
+        recipe_graph = None if session.from_xml else session.ontology.graph  # a BT.CPP XML has no ontology
     except Abort:
         recipe_graph = None
     if recipe_graph is not None:

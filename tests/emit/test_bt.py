@@ -9,7 +9,7 @@ import py_trees
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.bt import tree_of
-from recompile.compiler.emit.leaves import AbstractAction, PrimitiveAction, SimTimeout, WaitFor
+from recompile.compiler.emit.leaves import AbstractAction, PrimitiveAction, SetFlags, SimTimeout, WaitForFlag
 from recompile.runtime.dryrun import DryRunBackend
 from recompile.runtime.run import run_tree
 from support import T, compile_, des, plan_, recipe, run, serve_a_drink, step
@@ -53,13 +53,14 @@ def test_an_abstract_step_is_an_abstract_action_and_running_it_is_refused_before
     assert status == 1 and backend.trace == [] and out == ""
 
 
-def test_an_n_shaped_order_runs_exactly_with_wait_nodes():
+def test_an_n_shaped_order_runs_exactly_with_a_blackboard_flag():
     # a<c, b<c, b<d: no nesting of Sequence/Parallel states exactly this.
     r = recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")])
     tree, _ = compile_(r)
-    waits = [n for n in tree.root.iterate() if isinstance(n, WaitFor)]
-    assert [w.steps for w in waits] == [("b",)]
-    assert [t.name for t in waits[0].targets] == ["b"]
+    waits = [n for n in tree.root.iterate() if isinstance(n, WaitForFlag)]
+    sets = [(n.flags, n.value) for n in tree.root.iterate() if isinstance(n, SetFlags)]
+    assert [w.flag for w in waits] == ["done_b"] and sets == [(("done_b",), False), (("done_b",), True)]
+    assert tree.root.children[0].name == "done_b := false"  # cleared before anything runs
     # d must not wait for a, and c must wait for both
     status, backend, _ = run(tree, durations={"a": 9, "b": 1, "c": 1, "d": 1})
     assert status == 0

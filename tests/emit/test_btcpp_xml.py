@@ -1,11 +1,10 @@
 """BehaviorTree.CPP v4 XML (compiler/emit/btcpp_xml.py): structure, round
 trip, determinism.
 
-The round trip uses a loader kept here, since only the tests read XML back:
-`load_xml` makes a runnable py_trees tree of an XML file (after `check_xml`,
-which reports structural problems with their line and column); designators
-come back as literals (their local names), resources are recomputed from
-the primitive table.
+The round trip goes through the reader (compiler/frontend/btcpp_xml.py,
+tested in tests/frontend/test_btcpp_xml.py): `load_xml` is its Plan as a
+py_trees tree; designators come back as literals (their local names),
+resources are recomputed from the primitive table.
 """
 from __future__ import annotations
 
@@ -14,197 +13,35 @@ import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
-import xml.parsers.expat
-from dataclasses import dataclass, field
 
 import py_trees
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from py_trees.common import ParallelPolicy
 
-from recompile.compiler.diagnostics import Abort, Reporter, Span, remember_source
+from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.emit import leaves
 from recompile.compiler.emit.bt import tree_of
 from recompile.compiler.emit.btcpp_xml import tree_xml
-from recompile.compiler.ir import Designator
-from recompile.compiler.primitives import DEFAULT, Registry, resources_for
+from recompile.compiler.frontend.btcpp_xml import read_plan
+from recompile.compiler.primitives import Registry
 from recompile.runtime.dryrun import DryRunBackend
 from recompile.runtime.run import run_tree
 from support import (BUNDLED, ROOT, bundled_output, check_golden, compile_, des, partial_orders, plan_, recipe,
                      serve_a_drink, step)
 
-BUILTIN = {"Sequence", "Parallel", "RetryUntilSuccessful", "Timeout", "SubTree"}
-CUSTOM_PORTS = {"WaitFor": ("steps",), "AbstractAction": ("action_class",)}
+BUILTIN = {"Sequence", "Parallel", "RetryUntilSuccessful", "Timeout", "SubTree", "Script", "Precondition",
+           "AlwaysSuccess"}
 
 
-# --- the loader -------------------------------------------------------------------
-
-
-
-
-@dataclass
-class Element:
-    tag: str
-    attrs: dict[str, str]
-    line: int
-    col: int
-    children: list["Element"] = field(default_factory=list)
-
-
-def parse(text: str, path: str, reporter: Reporter) -> Element:
-    """XML -> Elements with positions (ElementTree forgets them)."""
-    parser = xml.parsers.expat.ParserCreate()
-    stack: list[Element] = []
-    top: list[Element] = []
-
-    def start(tag, attrs):
-        e = Element(tag, dict(attrs), parser.CurrentLineNumber, parser.CurrentColumnNumber + 1)
-        (stack[-1].children if stack else top).append(e)
-        stack.append(e)
-
-    parser.StartElementHandler = start
-    parser.EndElementHandler = lambda tag: stack.pop()
-    try:
-        parser.Parse(text, True)
-    except xml.parsers.expat.ExpatError as exc:
-        reporter.error("E0405", f"not well-formed XML: {xml.parsers.expat.ErrorString(exc.code)}",
-                       Span(path, exc.lineno, exc.offset + 1))
-        raise Abort() from None
-    return top[0]
-
-
-class _Loader:
-    def __init__(self, root: Element, path: str, reporter: Reporter, registry: Registry):
-        self.leaves, self.path, self.reporter, self.registry = leaves, path, reporter, registry
-        self.root = root
-        self.trees: dict[str, Element] = {}
-        self.models: dict[str, set[str]] = {}
-
-    def error(self, e: Element, message: str) -> None:
-        self.reporter.error("E0405", message, Span(self.path, e.line, e.col))
-
-    def check(self) -> None:
-        root = self.root
-        if root.tag != "root":
-            self.error(root, f"expected <root>, found <{root.tag}>")
-            return
-        if root.attrs.get("BTCPP_format") != "4":
-            self.error(root, 'the root must say BTCPP_format="4"')
-        for e in root.children:
-            if e.tag == "BehaviorTree":
-                tid = e.attrs.get("ID")
-                if not tid:
-                    self.error(e, "<BehaviorTree> without ID")
-                elif tid in self.trees:
-                    self.error(e, f"BehaviorTree {tid} is defined twice")
-                else:
-                    self.trees[tid] = e
-                if len(e.children) != 1:
-                    self.error(e, f"BehaviorTree {tid} must have exactly one child, not {len(e.children)}")
-            elif e.tag == "TreeNodesModel":
-                for m in e.children:
-                    ports = {p.attrs.get("name", "") for p in m.children if p.tag.endswith("_port")}
-                    self.models[m.attrs.get("ID", "")] = ports
-            else:
-                self.error(e, f"unexpected <{e.tag}> in <root>")
-        main = root.attrs.get("main_tree_to_execute")
-        if main is None and len(self.trees) != 1:
-            self.error(root, "main_tree_to_execute is missing and there is more than one BehaviorTree")
-        elif main is not None and main not in self.trees:
-            self.error(root, f"main_tree_to_execute names {main}, which is not defined")
-        for tree in self.trees.values():
-            for c in tree.children:
-                self.check_node(c)
-
-    def check_node(self, e: Element) -> None:
-        a = e.attrs
-        if e.tag == "SubTree":
-            if a.get("ID") not in self.trees:
-                self.error(e, f"SubTree {a.get('ID')} is not defined by any <BehaviorTree>")
-        elif e.tag == "Parallel":
-            if a.get("success_count", "-1") != "-1" or a.get("failure_count", "1") != "1":
-                self.error(e, 'only Parallel success_count="-1" failure_count="1" (all must succeed) is supported')
-        elif e.tag in ("RetryUntilSuccessful", "Timeout"):
-            key = "num_attempts" if e.tag == "RetryUntilSuccessful" else "msec"
-            if not a.get(key, "").isdigit():
-                self.error(e, f"{e.tag} needs a whole number {key}")
-            if len(e.children) != 1:
-                self.error(e, f"{e.tag} must have exactly one child")
-        elif e.tag not in BUILTIN:
-            if e.tag not in self.models:
-                self.error(e, f"node {e.tag} is not declared in <TreeNodesModel>")
-            else:
-                for k in sorted(a):
-                    if k != "name" and k not in self.models[e.tag]:
-                        self.error(e, f"port {k} of {e.tag} is not declared in <TreeNodesModel>")
-            if e.tag not in CUSTOM_PORTS and e.tag not in self.registry.primitives:
-                self.error(e, f"{e.tag} is not a primitive this runtime can perform")
-            if e.tag != "WaitFor" and not a.get("name"):
-                self.error(e, f"{e.tag} needs a name (the step it performs)")
-        for c in e.children:
-            self.check_node(c)
-
-    def subtree(self, tid: str, name: str, prefix: str, stack: tuple[str, ...]):
-        tree = self.trees[tid]
-        if tid in stack:
-            self.error(tree, f"BehaviorTree {tid} uses itself through SubTree")
-            raise Abort()
-        scope: dict[str, py_trees.behaviour.Behaviour] = {}
-        waits: list = []
-        root = self.node(tree.children[0], prefix, (*stack, tid), scope, waits, name=name)
-        for w in waits:
-            missing = [s for s in w.steps if s not in scope]
-            if missing:
-                self.error(w.element, f"WaitFor names {missing[0]}, which is no step of BehaviorTree {tid}")
-                raise Abort()
-            w.watch([scope[s] for s in w.steps])
-        return root
-
-    def node(self, e: Element, prefix: str, stack, scope, waits, name: str | None = None):
-        leaves, a = self.leaves, e.attrs
-        name = name or a.get("name") or e.tag
-        kids = lambda p: [self.node(c, p, stack, scope, waits) for c in e.children]  # noqa: E731
-        if e.tag == "SubTree":
-            path = f"{prefix}/{name}" if prefix else name
-            node = self.subtree(a["ID"], name, path, stack)
-        elif e.tag == "Sequence":
-            node = py_trees.composites.Sequence(name, memory=True, children=kids(prefix))
-        elif e.tag == "Parallel":
-            node = py_trees.composites.Parallel(name, policy=ParallelPolicy.SuccessOnAll(), children=kids(prefix))
-        elif e.tag == "RetryUntilSuccessful":
-            node = py_trees.decorators.Retry(name, kids(prefix)[0], int(a["num_attempts"]))
-        elif e.tag == "Timeout":
-            child = kids(prefix)[0]
-            node = leaves.SimTimeout(name, child, int(a["msec"]) / 1000, _join(prefix, name),
-                                     child.primitive if isinstance(child, leaves.PrimitiveAction) else "recipe")
-        elif e.tag == "WaitFor":
-            node = leaves.WaitFor(tuple(s for s in a.get("steps", "").split(";") if s))
-            node.element = e
-            waits.append(node)
-            return node
-        elif e.tag == "AbstractAction":
-            node = leaves.AbstractAction(name, a.get("action_class", ""), (), _join(prefix, name))
-        else:
-            prim = self.registry.primitives[e.tag]
-            designators = {r: tuple(Designator(r, "literal", v) for v in value.split(";"))
-                           for r, value in sorted(a.items()) if r != "name"}
-            flat = tuple(d for ds in designators.values() for d in ds)
-            node = leaves.PrimitiveAction(name, prim, designators, resources_for(prim, flat), _join(prefix, name))
-        scope.setdefault(name, node)  # the outermost node named after a step stands for it
-        return node
-
-
-def _join(prefix: str, name: str) -> str:
-    return f"{prefix}/{name}" if prefix else name
+# --- reading it back (compiler/frontend/btcpp_xml.py) ---------------------------
 
 
 def check_xml(text: str, path: str = "<xml>", reporter: Reporter | None = None) -> Reporter:
-    """Validate BT.CPP v4 structure: format, trees, SubTree IDs, declared ports."""
+    """What the reader says of an XML text."""
     reporter = reporter if reporter is not None else Reporter()
-    remember_source(path, text)
     try:
-        _Loader(parse(text, path, reporter), path, reporter, DEFAULT).check()
+        read_plan(text, path, reporter)
     except Abort:
         pass
     return reporter
@@ -212,16 +49,8 @@ def check_xml(text: str, path: str = "<xml>", reporter: Reporter | None = None) 
 
 def load_xml(text: str, path: str = "<xml>", reporter: Reporter | None = None,
              registry: Registry | None = None) -> py_trees.trees.BehaviourTree:
-    """A runnable py_trees tree from BT.CPP XML that `emit_xml` wrote (or any
-    XML using the same nodes). Reports problems and raises Abort."""
-    reporter = reporter if reporter is not None else Reporter()
-    remember_source(path, text)
-    loader = _Loader(parse(text, path, reporter), path, reporter, registry or DEFAULT)
-    loader.check()
-    reporter.check()
-    main = loader.root.attrs.get("main_tree_to_execute") or next(iter(loader.trees))
-    root = loader.subtree(main, main, "", ())
-    return py_trees.trees.BehaviourTree(root)
+    """A runnable py_trees tree of an XML text, through the reader's Plan."""
+    return tree_of(read_plan(text, path, reporter if reporter is not None else Reporter(), registry))
 
 
 # --- writing ----------------------------------------------------------------------
@@ -244,7 +73,13 @@ def validate(text: str, step_names: set[str]) -> None:
     trees = {t.get("ID"): t for t in root.findall("BehaviorTree")}
     assert len(trees) == len(root.findall("BehaviorTree")), "BehaviorTree IDs must be unique"
     assert root.get("main_tree_to_execute") in trees
-    models = {m.get("ID"): {p.get("name") for p in m} for m in root.find("TreeNodesModel")}
+    models = {m.get("ID"): {p.get("name") for p in m if p.tag == "input_port"} for m in root.find("TreeNodesModel")}
+    for m in root.find("TreeNodesModel"):  # as BT.CPP's own writer: types, and descriptions in MetadataFields
+        assert m.tag == "Action" and "description" not in m.attrib
+        assert all(p.get("type") for p in m if p.tag == "input_port")
+        [meta] = m.findall("MetadataFields/Metadata")
+        assert meta.get("description")
+    assert "_description" not in text
     named = set()
     for tree in trees.values():
         assert len(tree) == 1
@@ -285,12 +120,21 @@ def test_each_recipe_is_a_behaviour_tree_used_through_subtree():
 
 def test_primitives_carry_designators_as_ports_and_waits_name_steps():
     root = ET.fromstring(tree_xml(plan_(n_shape())[0]))
-    [reach] = root.iter("reach")
+    [reach] = root.iter("Reach")
     assert reach.attrib == {"name": "a", "toLocation": "a"}
-    assert [w.get("steps") for w in root.iter("WaitFor")] == ["b"]
-    model = {m.get("ID"): sorted(p.get("name") for p in m) for m in root.find("TreeNodesModel")}
-    assert model["WaitFor"] == ["steps"]
-    assert "toLocation" in model["reach"] and "objectActedOn" in model["reach"]
+    # b is waited for: a flag cleared first, set after b, waited for before c
+    assert [s.get("code") for s in root.iter("Script")] == ["done_b := false", "done_b := true"]
+    assert [(p.get("if"), p.get("else"), [c.tag for c in p]) for p in root.iter("Precondition")] == \
+        [("done_b", "RUNNING", ["AlwaysSuccess"])]
+    model = {m.get("ID"): sorted(p.get("name") for p in m if p.tag == "input_port") for m in root.find("TreeNodesModel")}
+    assert sorted(model) == ["MoveBase", "OpenGripper", "Reach", "Wait"]  # the primitives and nothing else
+    assert "toLocation" in model["Reach"] and "objectActedOn" in model["Reach"]
+
+
+def test_ports_carry_a_location_with_its_facts():
+    root = ET.fromstring(tree_xml(plan_(serve_a_drink())[0]))
+    ports = {n.get("name"): n.get("toLocation") for n in root.iter("MoveBase")}
+    assert ports["MoveBaseToGraspPose"] == "robotPose-grasping1: inReachOf bottle1"
 
 
 def shape(node):
@@ -300,8 +144,10 @@ def shape(node):
     if isinstance(node, leaves.PrimitiveAction):
         what += [node.primitive, node.path, node.resources,
                  sorted((r, [d.value.rsplit("#", 1)[-1] for d in ds]) for r, ds in node.defaults.items())]
-    elif isinstance(node, leaves.WaitFor):
-        what += [node.steps, [t.name for t in node.targets]]
+    elif isinstance(node, leaves.WaitForFlag):
+        what += [node.key]
+    elif isinstance(node, leaves.SetFlags):
+        what += [node.keys, node.value]
     elif isinstance(node, leaves.SimTimeout):
         what += [node.seconds, node.path, node.primitive]
     elif isinstance(node, leaves.AbstractAction):
@@ -369,8 +215,7 @@ def test_outputs_are_byte_identical_across_hash_seeds():
 # --- loading bad XML: diagnostics with locations ----------------------------------
 
 GOOD_HEAD = '<?xml version="1.0"?>\n<root BTCPP_format="4" main_tree_to_execute="T">\n'
-MODEL = ('  <TreeNodesModel>\n    <Action ID="reach"><input_port name="toLocation"/></Action>\n'
-         '    <Action ID="WaitFor"><input_port name="steps"/></Action>\n  </TreeNodesModel>\n')
+MODEL = '  <TreeNodesModel>\n    <Action ID="Reach"><input_port name="toLocation"/></Action>\n  </TreeNodesModel>\n'
 
 
 def load_errors(text: str) -> str:
@@ -393,17 +238,18 @@ def test_an_undefined_subtree_is_reported():
 
 def test_undeclared_nodes_and_ports_are_reported():
     out = load_errors(GOOD_HEAD + '  <BehaviorTree ID="T">\n    <Sequence>\n'
-                      '      <reach name="r" toLocation="x" speed="3"/>\n      <fly name="f"/>\n'
+                      '      <Reach name="r" toLocation="x" speed="3"/>\n      <fly name="f"/>\n'
                       '    </Sequence>\n  </BehaviorTree>\n' + MODEL + '</root>\n')
-    assert "t.xml:5:7: error: port speed of reach is not declared" in out
-    assert "t.xml:6:7: error: node fly is not declared" in out
+    assert "t.xml:5:7: error: unknown port speed of Reach" in out
+    assert "t.xml:6:7: error: unknown node ID fly" in out
 
 
 def test_a_wait_for_an_unknown_step_is_reported():
-    out = load_errors(GOOD_HEAD + '  <BehaviorTree ID="T">\n    <Sequence>\n      <WaitFor steps="ghost"/>\n'
-                      '      <reach name="r" toLocation="x"/>\n    </Sequence>\n  </BehaviorTree>\n'
+    out = load_errors(GOOD_HEAD + '  <BehaviorTree ID="T">\n    <Sequence>\n'
+                      '      <Precondition if="done_ghost" else="RUNNING"><AlwaysSuccess/></Precondition>\n'
+                      '      <Reach name="r" toLocation="x"/>\n    </Sequence>\n  </BehaviorTree>\n'
                       + MODEL + '</root>\n')
-    assert "t.xml:5:7: error: WaitFor names ghost" in out
+    assert "t.xml:5:7: error: Precondition waits for done_ghost, which no Script of BehaviorTree T sets" in out
 
 
 def test_the_format_version_must_be_4():

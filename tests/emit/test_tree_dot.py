@@ -29,8 +29,10 @@ def behaviours_dot(root, prefix: str = "bt") -> list[str]:
             return label, 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
         if isinstance(node, leaves.AbstractAction):
             return f"{node.name}\n(abstract)", 'shape=box, style="rounded,dashed", color=red, fontcolor=red'
-        if isinstance(node, leaves.WaitFor):
-            return f"WaitFor\n{';'.join(node.steps)}", 'shape=note, style=filled, fillcolor="#fff4d0"'
+        if isinstance(node, leaves.WaitForFlag):
+            return f"wait until\n{node.flag}", 'shape=note, style=filled, fillcolor="#fff4d0"'
+        if isinstance(node, leaves.SetFlags):
+            return node.name.replace("; ", "\n"), 'shape=note, style=filled, fillcolor="#eeeeee"'
         if isinstance(node, leaves.SimTimeout):
             return f"Timeout {node.seconds:g} s", "shape=ellipse"
         if isinstance(node, py_trees.decorators.Retry):
@@ -57,8 +59,8 @@ def n_plan():
 
 def test_tree_dot_is_a_cluster_body_with_deterministic_ids():
     lines = tree_dot_lines(n_plan(), prefix="t")
-    assert lines[0].startswith('t0 [label="=> N", shape=parallelogram')
-    assert any("WaitFor\\nb" in line for line in lines)
+    assert lines[0].startswith('t0 [label="-> N", shape=box')
+    assert any("wait until\\ndone_b" in line for line in lines)
     assert "t0 -> t1;" in lines
     assert tree_dot(n_plan()) == tree_dot(n_plan())
 

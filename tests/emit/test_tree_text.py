@@ -24,8 +24,10 @@ def behaviours_text(root) -> str:
             return f"--> {node.name}: {node.primitive}{' ' + args if args else ''}{res}"
         if isinstance(node, leaves.AbstractAction):
             return f"--> {node.name}: ABSTRACT ({node.action_class.rsplit('#', 1)[-1]})"
-        if isinstance(node, leaves.WaitFor):
-            return f"... WaitFor {';'.join(node.steps)}"
+        if isinstance(node, leaves.WaitForFlag):
+            return f"... wait until {node.flag}"
+        if isinstance(node, leaves.SetFlags):
+            return f"::: {node.name}"
         if isinstance(node, leaves.SimTimeout):
             return f"-^- {node.name}: Timeout {node.seconds:g} s"
         if isinstance(node, py_trees.decorators.Retry):
@@ -60,14 +62,17 @@ def test_series_parallel_orders_nest_sequence_and_parallel():
 
 def test_an_n_shaped_order_shows_its_chains_and_wait():
     text = render_tree(plan_(recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")]))[0])
-    assert text == ("[=] N  (recipe)\n"
-                    "├── [-] Sequence\n"
-                    "│   ├── --> a: wait\n"
-                    "│   ├── ... WaitFor b\n"
-                    "│   └── --> c: wait\n"
-                    "└── [-] Sequence\n"
-                    "    ├── --> b: wait\n"
-                    "    └── --> d: wait\n")
+    assert text == ("[-] N  (recipe)\n"
+                    "├── ::: done_b := false\n"
+                    "└── [=] Parallel\n"
+                    "    ├── [-] Sequence\n"
+                    "    │   ├── --> a: wait\n"
+                    "    │   ├── ... wait until done_b\n"
+                    "    │   └── --> c: wait\n"
+                    "    └── [-] Sequence\n"
+                    "        ├── --> b: wait\n"
+                    "        ├── ::: done_b := true\n"
+                    "        └── --> d: wait\n")
 
 
 def test_decorators_and_abstract_actions_are_shown():
