@@ -23,6 +23,19 @@ from recompile.runtime.run import run_tree
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))
 
+# Every recipe file of the corpus (ChocolateCakeBaking does not compile with the full knowrob.owl).
+CORPUS_RECIPES = ("knowrob/knowrob_actions/owl/serve_drink.owl", "roboearth/re_ontology/owl/serve_drink.owl",
+                  "knowrob@a1773154/knowrob_actions/owl/pancake-making.owl",
+                  "roboearth/re_ontology/owl/set_a_table.owl", "roboearth/re_ontology/owl/joystick_drive.owl",
+                  "knowrob/mod_srdl/owl/ChocolateCakeBaking.owl.in", "knowrob/mod_srdl/owl/TableSetting.owl.in",
+                  "roboearth/re_ontology/owl/serve_drink_new.owl")
+
+
+def corpus_search_path(corpus: Path) -> list[str]:
+    """The `-I` options the corpus recipes need."""
+    return ["-I", str(corpus / "knowrob@a1773154"), "-I", str(corpus / "roboearth")]
+
+
 def corpus_or_skip() -> Path:
     if not CORPUS.is_dir():
         pytest.skip(f"RoboEarth/KnowRob corpus not found at {CORPUS}")

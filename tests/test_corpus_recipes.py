@@ -9,6 +9,7 @@ from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.extract import extract_recipe
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import local_name
+from support import CORPUS_RECIPES, corpus_search_path
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 
@@ -256,12 +257,8 @@ def test_object_search_steps_without_ordering(corpus):
 
 
 def test_every_corpus_recipe_compiles_with_the_corpus_on_the_search_path(corpus, cli):
-    recipes = ["knowrob/knowrob_actions/owl/serve_drink.owl", "roboearth/re_ontology/owl/serve_drink.owl",
-               "knowrob@a1773154/knowrob_actions/owl/pancake-making.owl", "roboearth/re_ontology/owl/set_a_table.owl",
-               "roboearth/re_ontology/owl/joystick_drive.owl", "knowrob/mod_srdl/owl/ChocolateCakeBaking.owl.in",
-               "knowrob/mod_srdl/owl/TableSetting.owl.in", "roboearth/re_ontology/owl/serve_drink_new.owl"]
-    search = ["-I", str(corpus / "knowrob@a1773154"), "-I", str(corpus / "roboearth")]
-    for path in recipes:
+    search = corpus_search_path(corpus)
+    for path in CORPUS_RECIPES:
         res = cli(str(corpus / path), "--emit", "json", *search)
         if "ChocolateCake" in path:
             continue
