@@ -231,15 +231,17 @@ class _Reader:
             return scope.add(StepPlan(step, path, Grounding(None), {}, resources, sub, attempts, timeout))
         if e.tag in ("Sequence", "Parallel", "Script", "Precondition") and (attempts > 1 or timeout is not None):
             self.fail(e, "RetryUntilSuccessful and Timeout must hold one step (a primitive or a SubTree)")
+        prim = self.registry.by_node_id(e.tag)
+        if prim is None and e.tag != ABSTRACT:  # reported, and read on as a step nothing performs
+            known = ", ".join(sorted(p.bt_id for p in self.registry.primitives.values()))
+            self.error(e, f"unknown node ID {e.tag}: neither a primitive ({known}) nor a node recompile runs "
+                          f"({', '.join(SUPPORTED)})")
+            step = Step(_iri(e.tag), name or e.tag, None, (), (), span=span)
+            return scope.add(StepPlan(step, _join(scope.path, name or e.tag), Grounding(None), {}, ()))
         self.no_children(e)
         if not name:
             self.fail(e, f"{e.tag} needs a name (the step it performs)")
-        prim = self.registry.by_node_id(e.tag)
         if prim is None:
-            if e.tag != ABSTRACT:  # reported, and read on as a step nothing performs: the reader goes on
-                known = ", ".join(sorted(p.bt_id for p in self.registry.primitives.values()))
-                self.error(e, f"unknown node ID {e.tag}: neither a primitive ({known}) nor a node recompile runs "
-                              f"({', '.join(SUPPORTED)})")
             step = Step(_iri(a.get("action_class", name)), name, None, (), (), span=span)
             return scope.add(StepPlan(step, _join(scope.path, name), Grounding(None), {}, ()))
         allowed = set(prim.roles) | set(COMMON_ROLES) | self.models.get(e.tag, set())

@@ -81,6 +81,25 @@ def test_two_runs_end_in_the_same_state_within_1e_6(final):
         assert np.max(np.abs(np.array(va) - np.array(vb))) <= 1e-6, name
 
 
+def test_the_emitted_xml_runs_in_the_simulation_as_its_recipe_does(final, tmp_path):
+    # recompile RECIPE --emit xml, then recompile tree.xml --run: the same steps, the same world at the end
+    from support import run_cli
+
+    xml = tmp_path / "serve.xml"
+    assert run_cli(RECIPE, "--emit", "xml", "-o", str(xml)).status == 0
+    from_recipe, a = final(RECIPE, "--run")
+    from_xml, b = final(str(xml), "--run")
+    assert from_xml.status == from_recipe.status == 0, from_xml.out + from_xml.err
+
+    def steps(out):
+        return [line for line in out.splitlines() if not line.startswith("success: ")]
+    assert steps(from_xml.out) == steps(from_recipe.out)
+    assert [name for name, _ in a["state"]] == [name for name, _ in b["state"]]
+    for (name, va), (_, vb) in zip(a["state"], b["state"]):
+        assert np.max(np.abs(np.array(va) - np.array(vb))) <= 1e-6, name
+    assert b["holding"] is None and b["support"] == MAP + "bed1"
+
+
 def test_the_corpus_serve_drink_recipe_runs_on_the_corpus_map(final, corpus):
     owl = corpus / "roboearth" / "re_ontology" / "owl"
     result, end = final(str(corpus / "knowrob" / "knowrob_actions" / "owl" / "serve_drink.owl"), "--run",
