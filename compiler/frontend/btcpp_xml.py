@@ -144,8 +144,8 @@ class _Reader:
                 self.error(e, f"Precondition waits for {flag}, which no Script of BehaviorTree {tid} sets "
                               f"(it would wait forever)")
             elif flag not in scope.cleared:
-                self.error(e, f"flag {flag} is not cleared at the start of BehaviorTree {tid} "
-                              f'(BT.CPP needs <Script code="{flag} := false"/> before it is read)')
+                self.error(e, f"flag {flag} is never cleared in BehaviorTree {tid} (BT.CPP needs "
+                              f'<Script code="{flag} := false"/> at its start, before the flag is read)')
         self.reporter.check()
         recipe = Recipe(_iri(tid), tid, None, (), (), tuple(s.step for s in scope.steps), (),
                         span=Span(self.path, tree.line, tree.col))
