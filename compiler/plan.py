@@ -304,6 +304,7 @@ def _flags(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> dict[int, str
     and its name as a script identifier (BT.CPP's: letters, digits, `_`),
     numbered when two would be the same."""
     out: dict[int, str] = {}
+    taken: set[str] = set()
 
     def visit(t: po.Decomposition) -> None:
         for c in t.children:
@@ -311,10 +312,11 @@ def _flags(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> dict[int, str
                 if u not in out:
                     base = "done_" + re.sub(r"[^A-Za-z0-9_]", "_", steps[u].name)
                     flag, k = base, 1
-                    while flag in out.values():
+                    while flag in taken:
                         k += 1
                         flag = f"{base}_{k}"
                     out[u] = flag
+                    taken.add(flag)
             visit(c)
 
     visit(tree)

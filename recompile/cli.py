@@ -29,7 +29,8 @@ class _Parser(argparse.ArgumentParser):
 
 def make_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.")
-    p.add_argument("path", metavar="FILE", help="recipe, ontology or robot model (Manchester, RDF/XML, Turtle)")
+    p.add_argument("path", metavar="FILE", help="recipe, ontology or robot model (Manchester, RDF/XML, Turtle), "
+                   "or a BehaviorTree.CPP v4 XML tree to run")
     p.add_argument("--emit", choices=sorted(EMITTERS), default=None,
                    help="what to print (default: tree; with --run: nothing)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the output to FILE instead of standard output")
