@@ -51,7 +51,8 @@ def make_backend(session: Session):
     from .compiler.world_choice import check_objects
 
     sim.prepare(opts.snapshot, opts.record, session.reporter)
-    check_objects(session.recipe, session.world, session.reporter)  # before the robot moves
+    if not session.from_xml:  # a BT.CPP XML names no recipe objects of its own
+        check_objects(session.recipe, session.world, session.reporter)  # before the robot moves
     choice = session.world_choice
     if choice.reason is not None:  # the one line saying which map runs, and why
         sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
@@ -66,6 +67,8 @@ def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:
     from .compiler.diagnostics import Abort
     from .compiler.semantic_map import subclass_index
 
+    if session.from_xml:  # a BT.CPP XML has no ontology
+        return {}
     try:
         return subclass_index(session.ontology.graph)
     except Abort:
@@ -84,6 +87,8 @@ def _feasible(session: Session, backend) -> bool:
     """
     from .compiler.srdl import check_feasibility, selfmodel_for_sim
 
+    if session.from_xml:  # a BT.CPP XML states no requirements to match
+        return True
     robot_file = session.options.robot
     if robot_file is not None and not is_urdf(robot_file):
         session.feasibility
