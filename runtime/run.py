@@ -11,7 +11,7 @@ then a summary, `success: ServeADrink in 43.2 s simulated, 2.1 s wall
 the exit status (0 success, 1 failure). A tree with abstract actions is
 refused before the first tick. The loop calls `backend.advance()` after every
 tree tick; it gives up after `MAX_SECONDS` of simulated time. The driver
-that compiles, matches and picks the backend is recompile/runner.py.
+that compiles, matches and picks the backend is src/recompile/runner.py.
 """
 from __future__ import annotations
 

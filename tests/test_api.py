@@ -1,4 +1,4 @@
-"""The public API (`import recompile`, recompile/__init__.py; docs/api.md):
+"""The public API (`import recompile`, src/recompile/__init__.py; docs/api.md):
 values and CompileError, and sessions that share a process as if they did not."""
 from __future__ import annotations
 

@@ -40,7 +40,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # Folder -> the package name it installs as (pyproject's package-dir).
-FOLDERS = {"recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
+FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0,
         "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "btcpp_reader": 5, "emit": 6}
@@ -54,7 +54,8 @@ DRIVERS = ("recompile.cli", "recompile.session", "recompile.runner")
 def _module_name(path: Path) -> tuple[str, bool]:
     """(dotted name, is a package's __init__) of a source file."""
     rel = path.relative_to(ROOT)
-    parts = [FOLDERS[rel.parts[0]], *rel.with_suffix("").parts[1:]]
+    top = next(f for f in FOLDERS if rel.parts[:len(Path(f).parts)] == Path(f).parts)
+    parts = [FOLDERS[top], *rel.with_suffix("").parts[len(Path(top).parts):]]
     if parts[-1] == "__init__":
         return ".".join(parts[:-1]), True
     return ".".join(parts), False
@@ -150,7 +151,7 @@ def test_the_runtime_imports_only_compiler_data_and_no_driver():
 
 def test_the_walker_sees_imports_inside_functions_and_relative_ones():
     """The rules are only as good as the walk: a late relative import is an import."""
-    imports = {t for _, t in _imports(ROOT / "recompile" / "session.py")}
+    imports = {t for _, t in _imports(ROOT / "src" / "recompile" / "session.py")}
     assert "recompile.compiler.frontend.load" in imports  # `from .compiler.frontend import load`, in a method
     runtime = {t for _, t in _imports(ROOT / "runtime" / "sim" / "backend.py")}
     assert "recompile.runtime.sim.grounding" in runtime  # `from .grounding import Grounder`
@@ -191,7 +192,7 @@ READS_RDF = ("recompile.compiler.frontend", "recompile.compiler.extract", "recom
 def test_nothing_after_extraction_imports_rdflib():
     """The README's promise: the runtime, checks, plan, the tree emitters and
     the drivers load without rdflib (a fresh interpreter imports them all)."""
-    modules = sorted(_module_name(path)[0] for folder in ("compiler", "runtime", "recompile")
+    modules = sorted(_module_name(path)[0] for folder in ("compiler", "runtime", "src/recompile")
                      for path in _sources(folder)
                      if not any(_in(_module_name(path)[0], r) for r in READS_RDF))
     assert "recompile.runtime.sim.world" in modules and "recompile.compiler.checks" in modules

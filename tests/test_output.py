@@ -1,4 +1,4 @@
-"""`-o FILE` (recompile/output.py): whole or nothing, devices written in place,
+"""`-o FILE` (src/recompile/output.py): whole or nothing, devices written in place,
 located errors, no temporary left behind."""
 from __future__ import annotations
 
