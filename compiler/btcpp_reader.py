@@ -27,7 +27,7 @@ import xml.parsers.expat
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from .diagnostics import Abort, Reporter, Span, remember_source
+from .diagnostics import Abort, Reporter, Span
 from .ir import Designator, Recipe, Step
 from .namespaces import KNOWROB
 from .plan import Block, RecipePlan, StepPlan
@@ -302,7 +302,7 @@ def read_plan(text: str, path: str, reporter: Reporter, registry: Registry | Non
               names: Mapping[str, Known] | None = None) -> RecipePlan:
     """The Plan of a BT.CPP v4 XML text (its main tree). Reports problems at
     their line and column and raises Abort."""
-    remember_source(path, text)
+    reporter.remember_source(path, text)
     reader = _Reader(parse(text, path, reporter), path, reporter, registry or DEFAULT, names or {})
     return reader.recipe(reader.main(), "", ())
 

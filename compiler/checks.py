@@ -22,14 +22,15 @@ from .diagnostics import Reporter, Span
 from .ir import Ordering, Recipe, Step, local_name
 
 
-def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
-    _check(recipe, ontology, reporter)
+def check_recipe(recipe: Recipe, ontology, reporter: Reporter, view=None) -> None:
+    """`view`: the OwlView extraction read `ontology` with (made if None)."""
+    _check(recipe, ontology, reporter, view)
 
 
-def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
+def _check(recipe: Recipe, ontology, reporter: Reporter, view=None) -> None:
     from .extract.graph import defined_here, view_of
 
-    view = view_of(ontology) if ontology is not None else None
+    view = view_of(ontology, view) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None
     # Required parameters are checked for the recipes the input defines;
     # recipes pulled in from imported libraries are taken as they are.

@@ -59,6 +59,10 @@ class Reporter:
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
     verbose: bool = False
+    # The lines of the files diagnostics point into, read once when first shown
+    # (or given by the front end for text that is not on disk): the reporter's
+    # own, so a long-running host never shows a stale copy of an edited file.
+    sources: dict[str, list[str] | None] = field(default_factory=dict, repr=False, compare=False)
 
     def add(self, diagnostic: Diagnostic) -> Diagnostic:
         self.diagnostics.append(diagnostic)
@@ -90,21 +94,29 @@ class Reporter:
 
     def render(self, color: bool = False) -> str:
         # Stages add verbose-only notes (redundant constraints...) only when `verbose`.
-        return "".join(render(d, color=color) for d in self.diagnostics)
+        return "".join(render(d, color=color, sources=self.sources) for d in self.diagnostics)
+
+    def remember_source(self, path: str, text: str) -> None:
+        """Let the renderer show lines of a source that is not on disk (stdin, tests)."""
+        self.sources[path] = text.splitlines()
 
 
-_source_cache: dict[str, list[str] | None] = {}
-
-
-def source_line(path: str, line: int) -> str | None:
-    """The text of one line of a file, or None when it cannot be read."""
-    if path not in _source_cache:
-        try:
-            with open(path, encoding="utf-8", errors="replace") as f:
-                _source_cache[path] = f.read().splitlines()
-        except OSError:
-            _source_cache[path] = None
-    lines = _source_cache[path]
+def source_line(path: str, line: int, sources: dict[str, list[str] | None] | None = None) -> str | None:
+    """The text of one line of a file, or None when it cannot be read (or
+    `line` is 0: the whole file; a device or FIFO is never read). `sources`
+    caches the files' lines."""
+    if line < 1:
+        return None
+    sources = sources if sources is not None else {}
+    if path not in sources:
+        sources[path] = None
+        if os.path.isfile(path):  # opening a FIFO would wait for a writer
+            try:
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    sources[path] = f.read().splitlines()
+            except OSError:
+                pass
+    lines = sources[path]
     if lines is None or not 1 <= line <= len(lines):
         return None
     text = lines[line - 1]
@@ -112,11 +124,6 @@ def source_line(path: str, line: int) -> str | None:
     if "\ufffd" in text or any(ord(ch) < 32 and ch != "\t" for ch in text):
         return None
     return text
-
-
-def remember_source(path: str, text: str) -> None:
-    """Let the renderer show lines of a source that is not on disk (stdin, tests)."""
-    _source_cache[path] = text.splitlines()
 
 
 def _caret(text: str, span: Span) -> str:
@@ -138,17 +145,19 @@ def _paint(text: str, severity: str, color: bool) -> str:
     return f"\x1b[1;{code}m{text}\x1b[0m"
 
 
-def render(d: Diagnostic, color: bool = False) -> str:
-    """`PATH:LINE:COL: severity: message [code]`, the line, a caret, notes."""
+def render(d: Diagnostic, color: bool = False, sources: dict[str, list[str] | None] | None = None) -> str:
+    """`PATH:LINE:COL: severity: message [code]`, the line, a caret, notes
+    (`sources`: the lines of files already read, see `Reporter.sources`)."""
+    sources = sources if sources is not None else {}
     where = f"{d.span}: " if d.span else "recompile: "
     out = [f"{where}{_paint(d.severity + ':', d.severity, color)} {d.message} [{d.code}]\n"]
     if d.span:
-        text = source_line(d.span.path, d.span.line)
+        text = source_line(d.span.path, d.span.line, sources)
         if text is not None:
             out.append(f"  {text.rstrip()}\n  {_caret(text, d.span)}\n")
     for span, message in d.related:
         out.append(f"{span}: note: {message}\n")
-        text = source_line(span.path, span.line)
+        text = source_line(span.path, span.line, sources)
         if text is not None:
             out.append(f"  {text.rstrip()}\n  {_caret(text, span)}\n")
     for note in d.notes:

@@ -30,8 +30,10 @@ def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]
     return sorted((s for s in subjects if isinstance(s, URIRef) and builder.is_recipe(s)), key=str)
 
 
-def extract_recipe(ontology, reporter: Reporter, name: str | None = None) -> Recipe:
-    builder = RecipeBuilder(ontology, reporter)
+def extract_recipe(ontology, reporter: Reporter, name: str | None = None, view=None) -> Recipe:
+    """The recipe `name` (or the file's one top-level recipe) of `ontology`;
+    `view`: an OwlView of its graph to share with the checks (made if None)."""
+    builder = RecipeBuilder(ontology, reporter, view)
     try:
         own = recipe_classes(builder, None, defined_here(ontology))
         if name is not None:

@@ -193,13 +193,10 @@ def defined_here(ontology) -> set[Node]:
     return subjects_of(ontology.own, (RDFS.subClassOf, OWL.equivalentClass))
 
 
-def view_of(ontology) -> "OwlView":
-    """The one OwlView of an ontology (extraction and checks share it)."""
-    view = getattr(ontology, "_owl_view", None)
-    if view is None or view.graph is not ontology.graph:
-        view = OwlView(ontology.graph)
-        ontology._owl_view = view
-    return view
+def view_of(ontology, view: "OwlView | None" = None) -> "OwlView":
+    """`view` when it reads this ontology's graph, else a new OwlView of it
+    (the session makes one and hands it to extraction and checks alike)."""
+    return view if view is not None and view.graph is ontology.graph else OwlView(ontology.graph)
 
 
 class OwlView:

@@ -63,7 +63,7 @@ class RecipeBuilder:
     def __init__(self, ontology, reporter: Reporter, view: OwlView | None = None):
         self.ontology = ontology
         self.reporter = reporter
-        self.view = view or view_of(ontology)
+        self.view = view_of(ontology, view)
         self.built: dict[URIRef, Recipe | None] = {}
         self.chain: list[URIRef] = []
         self._recipe_class: dict[Node, bool] = {}

@@ -32,7 +32,7 @@ from lark.parsers.lalr_analysis import Shift
 from rdflib import Graph
 from rdflib.term import Node
 
-from ..diagnostics import Abort, Reporter, Span, remember_source
+from ..diagnostics import Abort, Reporter, Span
 from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
@@ -74,7 +74,7 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     _parse(doc)
     graph, spans = to_rdf(doc, declared or {})
     if len(reporter.diagnostics) > shown_before:
-        remember_source(path, text)
+        reporter.remember_source(path, text)
         # syntax errors come from the parse, the others from the mapping
         # after it: show them all in file order
         reporter.diagnostics[shown_before:] = sorted(

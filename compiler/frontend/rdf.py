@@ -19,7 +19,7 @@ import re
 from rdflib import Graph
 from rdflib.term import Node
 
-from ..diagnostics import Abort, Reporter, Span, remember_source
+from ..diagnostics import Abort, Reporter, Span
 
 _TURTLE_START = re.compile(r"(@prefix|@base|PREFIX\s|BASE\s|<[^>\s]*>\s*(<|a\s|[\w-]*:|\[)|_:|\[|\()", re.I)
 _XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
@@ -110,7 +110,7 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) 
     except Exception as exc:  # rdflib and expat raise many kinds; all are bad input here
         line, col = _position(exc, data)
         if isinstance(data, str):
-            remember_source(path, data)
+            reporter.remember_source(path, data)
         reporter.error("E0001", f"cannot read {_NAMES[fmt]} input: {_message(exc)}", Span(path, line, col))
         raise Abort() from None
     return graph, spans

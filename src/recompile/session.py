@@ -86,10 +86,12 @@ class Session:
         """The checked recipe IR (extract.py, checks.py)."""
         from .compiler.checks import check_recipe
         from .compiler.extract import extract_recipe
+        from .compiler.extract.graph import OwlView
 
-        recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe)
+        view = OwlView(self.ontology.graph)  # one reading of the graph, for extraction and checks
+        recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe, view=view)
         self.reporter.check()
-        check_recipe(recipe, self.ontology, self.reporter)
+        check_recipe(recipe, self.ontology, self.reporter, view=view)
         self.reporter.check()
         return recipe
 
