@@ -45,13 +45,9 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 def is_btcpp_xml(path: str) -> bool:
     """Is the file a BehaviorTree.CPP XML (its root element `<root>`)?"""
-    try:
-        with open(path, encoding="utf-8", errors="replace") as f:
-            head = f.read(4096)
-    except OSError:
-        return False
-    body = re.sub(r"<\?.*?\?>|<!--.*?-->", "", head, flags=re.S).lstrip()
-    return re.match(r"<root[\s/>]", body) is not None
+    from .sniff import root_element
+
+    return root_element(path) == "root"
 
 
 @dataclass

@@ -38,17 +38,9 @@ class Options:
 
 def is_urdf(path: str) -> bool:
     """A URDF robot description (by suffix, or a `<robot` root element)."""
-    if path.lower().endswith(".urdf"):
-        return True
-    try:
-        with open(path, encoding="utf-8", errors="replace") as f:
-            head = f.read(4096)
-    except OSError:
-        return False
-    import re
+    from .compiler.sniff import root_element
 
-    body = re.sub(r"<\?.*?\?>|<!--.*?-->", "", head, flags=re.S).lstrip()
-    return body.startswith("<robot")
+    return path.lower().endswith(".urdf") or root_element(path) == "robot"
 
 
 class Session:

@@ -13,10 +13,11 @@ import pytest
 
 from recompile.compiler.diagnostics import display_path
 from recompile.runtime.sim.backend import SimBackend
+from recompile.runtime.worlds import DEFAULT_WORLD
 
 ROOT = Path(__file__).resolve().parents[2]
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
-BUNDLED = ROOT / "runtime" / "worlds" / "hospital_room.owl"
+BUNDLED = DEFAULT_WORLD  # the installed package's copy, which the run names
 MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
 
 
