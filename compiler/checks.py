@@ -5,13 +5,16 @@ Runs on the IR (and, for "did you mean" and required parameters, the loaded
 ontology), over the recipe and every sub-recipe. Codes:
 
 - E0211 an ordering names something that is not a step of the recipe
-- E0212 an ordering lacks its before or its after step
+- E0212 an ordering states its before step but not its after step, or
+  the other way round (one stating neither is dropped by extraction, W0216)
 - E0213 a step is ordered before itself
 - E0214 the orderings form a cycle (one shortest cycle per tangle, in order)
 - N0215 a constraint is implied by others (shown with -v)
 - E0220 a step lacks a parameter its action class requires
 - W0221 a step's class is not defined in the loaded ontologies (an import
   was not found), so its required parameters cannot be checked
+
+`search_path` (the -I folders) only shapes the hints.
 """
 from __future__ import annotations
 
@@ -22,14 +25,14 @@ from .diagnostics import Reporter, Span
 from .ir import Ordering, Recipe, Step, local_name
 
 
-def check_recipe(recipe: Recipe, ontology, reporter: Reporter) -> None:
+def check_recipe(recipe: Recipe, ontology, reporter: Reporter, search_path=()) -> None:
     from .extract import no_gc
 
     with no_gc():
-        _check(recipe, ontology, reporter)
+        _check(recipe, ontology, reporter, bool(search_path))
 
 
-def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
+def _check(recipe: Recipe, ontology, reporter: Reporter, searched: bool = False) -> None:
     from .extract.graph import defined_here, view_of
 
     view = view_of(ontology) if ontology is not None else None
@@ -45,7 +48,7 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
         seen.add(r.iri)
         check_ordering(r, reporter, view, fallback)
         if view is not None and r.iri in own:
-            check_parameters(r, view, reporter, unknown_reported, fallback)
+            check_parameters(r, view, reporter, unknown_reported, fallback, searched)
 
 
 
@@ -110,7 +113,7 @@ def _check_constraint(o: Ordering, recipe: Recipe, index: dict[str, int], report
     cname = local_name(o.constraint)
     if not o.before or not o.after:
         missing = "occursBeforeInOrdering" if not o.before else "occursAfterInOrdering"
-        if not o.before and not o.after:
+        if not o.before and not o.after:  # only through the API: extraction drops these (W0216)
             missing = "occursBeforeInOrdering and occursAfterInOrdering"
         reporter.error("E0212", f"ordering constraint {cname} of {recipe.name} has no {missing}", where,
                        notes=("a PartialOrdering-Strict needs one occursBeforeInOrdering and one "
@@ -148,7 +151,7 @@ def _did_you_mean(name: str, recipe: Recipe, view) -> tuple[str, ...]:
 
 
 def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported: set[str],
-                     fallback: Span | None = None) -> None:
+                     fallback: Span | None = None, searched: bool = False) -> None:
     """A `some`/`min`/`exactly` restriction on a parameter property, stated on
     an ancestor class, is a parameter that class requires; a step provides
     it when the step or a class between it and that ancestor restricts the
@@ -166,7 +169,9 @@ def check_parameters(recipe: Recipe, view, reporter: Reporter, unknown_reported:
                 reporter.warning(
                     "W0221", f"class {view.prefixed(cls)} of step {s.name} is not defined in the loaded "
                              "ontologies, so the parameters it requires are not checked",
-                    s.span or fallback, notes=("its ontology was not loaded: add its folder with -I DIR",))
+                    s.span or fallback,
+                    notes=("its ontology was not found beside the file or in the -I folders" if searched
+                           else "its ontology was not loaded: add its folder with -I DIR",))
         _missing(s, view, reporter, fallback)
 
 

@@ -4,12 +4,16 @@ Every stage reports problems as `Diagnostic` values into a `Reporter` instead
 of raising; the CLI renders them GCC-style (`PATH:LINE:COL: error: MESSAGE`,
 then the source line and a caret) so editors can jump to them.  A stage that
 cannot go on after an error raises `Abort`; the CLI turns that into exit 1.
+
+A `Printer` shows a reporter's diagnostics the way a user reads them: notes
+only when verbose, each identical diagnostic once, a run of one warning code
+in one file cut after the first three, warnings as errors with `-Werror`.
 """
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Iterable
+from typing import Callable, Iterable
 
 SEVERITIES = ("error", "warning", "note")
 
@@ -84,9 +88,16 @@ class Reporter:
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
     verbose: bool = False
+    # -Werror: every warning counts as an error (has_errors, check); the
+    # diagnostics keep their severity and code, the Printer shows them as errors.
+    werror: bool = False
+    # Called after each diagnostic is added (the CLI prints a run's warnings as they occur).
+    listener: Callable[[], None] | None = None
 
     def add(self, diagnostic: Diagnostic) -> Diagnostic:
         self.diagnostics.append(diagnostic)
+        if self.listener is not None:
+            self.listener()
         return diagnostic
 
     def error(self, code: str, message: str, span: Span | None = None, **kw) -> Diagnostic:
@@ -100,13 +111,18 @@ class Reporter:
 
     def extend(self, diagnostics: Iterable[Diagnostic]) -> None:
         self.diagnostics.extend(diagnostics)
+        if self.listener is not None:
+            self.listener()
+
+    def is_error(self, d: Diagnostic) -> bool:
+        return d.severity == "error" or (self.werror and d.severity == "warning")
 
     @property
     def has_errors(self) -> bool:
-        return any(d.severity == "error" for d in self.diagnostics)
+        return any(self.is_error(d) for d in self.diagnostics)
 
     def errors(self) -> list[Diagnostic]:
-        return [d for d in self.diagnostics if d.severity == "error"]
+        return [d for d in self.diagnostics if self.is_error(d)]
 
     def check(self) -> None:
         """Abort if any error has been reported so far."""
@@ -114,8 +130,70 @@ class Reporter:
             raise Abort()
 
     def render(self, color: bool = False) -> str:
-        # Stages add verbose-only notes (redundant constraints...) only when `verbose`.
+        """Every diagnostic, in order (the CLI shows them through a `Printer`)."""
         return "".join(render(d, color=color) for d in self.diagnostics)
+
+
+COLLAPSE_AFTER = 3  # a run of one warning code in one file shows this many, then a count
+
+
+class Printer:
+    """Writes a reporter's diagnostics as they are found, each once.
+
+    `flush(reporter)` writes what was added since the last flush; `finish(reporter)`
+    writes anything not shown yet (a stage may reorder what it added) and
+    closes a pending run of warnings. Notes are shown only when `verbose`;
+    identical diagnostics once; of consecutive warnings with one code in one
+    file, the first three and then `PATH: ... and N more like this [CODE]`;
+    with `werror`, a warning says `error:`, keeps its W code and a note says
+    it was promoted.
+    """
+
+    def __init__(self, write: Callable[[str], None], verbose: bool = False, werror: bool = False,
+                 color: bool = False):
+        self.write = write
+        self.verbose = verbose
+        self.werror = werror
+        self.color = color
+        self.done = 0  # how many of the reporter's diagnostics were looked at
+        self.seen: set[Diagnostic] = set()
+        self.run: tuple[str, str] | None = None  # (path, code) of the current run of warnings
+        self.shown = 0
+        self.hidden = 0
+
+    def flush(self, reporter: Reporter) -> None:
+        new = reporter.diagnostics[self.done:]
+        self.done = len(reporter.diagnostics)
+        for d in new:
+            self.show(d)
+
+    def show(self, d: Diagnostic) -> None:
+        if (d.severity == "note" and not self.verbose) or d in self.seen:
+            return
+        self.seen.add(d)
+        key = (d.span.path if d.span else "", d.code) if d.severity == "warning" else None
+        if key is not None and key == self.run:
+            if self.shown >= COLLAPSE_AFTER:
+                self.hidden += 1
+                return
+            self.shown += 1
+        else:
+            self.finish()
+            self.run, self.shown = key, 1
+        if self.werror and d.severity == "warning":
+            d = Diagnostic("error", d.code, d.message, d.span, d.notes + ("a warning, made an error by -Werror",),
+                           d.related)
+        self.write(render(d, color=self.color))
+
+    def finish(self, reporter: Reporter | None = None) -> None:
+        if reporter is not None:
+            for d in reporter.diagnostics:
+                if d not in self.seen:
+                    self.show(d)
+        if self.hidden:
+            path, code = self.run
+            self.write(f"{path or 'recompile'}: ... and {self.hidden} more like this [{code}]\n")
+        self.run, self.shown, self.hidden = None, 0, 0
 
 
 _source_cache: dict[str, list[str] | None] = {}

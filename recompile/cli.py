@@ -1,8 +1,10 @@
-"""`recompile FILE [options]`: argument parsing and exit codes, on the public API.
+"""`recompile FILE... [options]`: argument parsing and exit codes, on the public API.
 
 The compilation itself is recompile's public API (recompile/__init__.py);
-this module adds what belongs to a process: parsing argv, colour on a
-terminal, writing the output, the exit status.
+this module adds what belongs to a process: parsing argv (and refusing
+flags that would do nothing), standard input, colour on a terminal, printing
+the diagnostics in the order things happen, writing the output, the exit
+status. See docs/cli.md.
 
 Exit status: 0 success, 1 bad input / infeasible recipe / failed run, 2 usage.
 Output is written only when the whole compilation succeeded, and `-o FILE`
@@ -11,18 +13,37 @@ is replaced atomically, so a failed run never leaves a half-written file.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 
-from . import CompileError, emit, match, run
-from .compiler.diagnostics import Reporter, Span
+from . import CompileError, __version__, emit, match, run, tree
+from .compiler.diagnostics import Printer, Reporter, Span, remember_source
 from .compiler.emit import EMITTERS
 from .output import OutputError, write_output
-from .session import Options, Session
-
+from .session import Options, Session, is_urdf
 
 # Formats that print a file or a robot as it is: nothing to match.
 NO_MATCH = frozenset(fmt for fmt, emitter in EMITTERS.items() if not emitter.matches)
+# Flags that only mean something to a run.
+RUN_ONLY = ("--world", "--gui", "--snapshot", "--record", "--dry-run")
+
+EPILOG = """\
+formats (--emit):
+{formats}
+
+examples:
+  recompile recipes/serve_a_drink.owl                      print the behaviour tree
+  recompile serve_drink.owl -I corpus --robot PR2.owl --emit requirements
+                                                           can this robot do it? why not?
+  recompile recipes/serve_a_drink.owl --run --record run.gif
+                                                           run it in PyBullet, recording
+
+exit status:
+  0  success
+  1  bad input, an infeasible recipe, or a failed run (the diagnostics say why)
+  2  usage error
+"""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,24 +54,72 @@ class _Parser(argparse.ArgumentParser):
 
 
 def make_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.")
-    p.add_argument("path", metavar="FILE", help="recipe, ontology or robot model (Manchester, RDF/XML, Turtle)")
-    p.add_argument("--emit", choices=sorted(EMITTERS), default=None,
-                   help="what to print (default: tree; with --run: nothing)")
-    p.add_argument("-o", "--output", metavar="FILE", help="write the output to FILE instead of standard output")
-    p.add_argument("-I", dest="search_path", action="append", default=[], metavar="DIR",
-                   help="look for imported ontologies in DIR (repeatable)")
-    p.add_argument("--recipe", metavar="NAME", help="the recipe to compile when the file has several")
-    p.add_argument("--robot", metavar="FILE", help="robot self-model (SRDL) to match the recipe against")
-    p.add_argument("--world", metavar="FILE", help="semantic environment map to run in (with --run)")
-    p.add_argument("--format", choices=("text", "json"), default="text", help="format of --emit requirements")
-    p.add_argument("-v", "--verbose", action="store_true", help="also show notes (redundant constraints, ...)")
-    p.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
-    p.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
-    p.add_argument("--gui", action="store_true", help="with --run: open PyBullet's window")
-    p.add_argument("--snapshot", metavar="PNG", help="with --run: save the final scene")
-    p.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
+    formats = "\n".join(f"  {name:<13}{e.summary}" for name, e in sorted(EMITTERS.items()))
+    p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.",
+                epilog=EPILOG.format(formats=formats), formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"recompile {__version__}")
+    inp = p.add_argument_group("input")
+    inp.add_argument("paths", nargs="+", metavar="FILE",
+                     help="recipe, ontology or robot model (Manchester, RDF/XML, Turtle; `-` reads standard "
+                          "input); several FILEs are merged as imports are, the first one's recipe is compiled")
+    inp.add_argument("-I", dest="search_path", action="append", default=[], metavar="DIR",
+                     help="look for imported ontologies in DIR (repeatable)")
+    inp.add_argument("--recipe", metavar="NAME", help="the recipe to compile when the files have several")
+    inp.add_argument("--stdin-name", metavar="NAME", default="<stdin>",
+                     help="the name of standard input in diagnostics (default: <stdin>)")
+    out = p.add_argument_group("output")
+    out.add_argument("--emit", choices=sorted(EMITTERS), default=None, metavar="FORMAT",
+                     help="what to print, one of the formats below (default: tree; with --run: nothing)")
+    out.add_argument("-o", "--output", metavar="FILE", help="write the output to FILE instead of standard output")
+    out.add_argument("--format", choices=("text", "json"), default=None,
+                     help="text (default) or json, for --emit robot and --emit requirements")
+    out.add_argument("-v", "--verbose", action="store_true", help="also show notes (redundant constraints, ...)")
+    out.add_argument("-Werror", "--strict", dest="werror", action="store_true",
+                     help="treat every warning as an error (exit 1)")
+    out.add_argument("--color", choices=("auto", "always", "never"), default="auto",
+                     help="colour the diagnostics (auto: on a terminal, unless NO_COLOR is set)")
+    robot = p.add_argument_group("robot")
+    robot.add_argument("--robot", metavar="FILE",
+                       help="robot self-model (SRDL) or URDF to match the recipe against")
+    robot.add_argument("--world", metavar="FILE",
+                       help="semantic environment map to run in (with --run, or a URDF robot: what it perceives)")
+    sim = p.add_argument_group("run")
+    sim.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
+    sim.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
+    sim.add_argument("--gui", action="store_true", help="with --run: open PyBullet's window")
+    sim.add_argument("--snapshot", metavar="PNG", help="with --run: save the final scene")
+    sim.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
     return p
+
+
+def _usage_errors(args) -> str | None:
+    """Flags that would silently do nothing: refused, naming the flag."""
+    urdf_robot = (args.robot is not None and is_urdf(args.robot)) or (
+        args.emit == "robot" and args.robot is None and is_urdf(args.paths[0]))
+    if not args.run:
+        given = [flag for flag in RUN_ONLY if getattr(args, flag[2:].replace("-", "_")) not in (None, False)]
+        if given == ["--world"] and urdf_robot:
+            given = []  # a URDF robot perceives the world it would run in
+        if given:
+            return f"{given[0]} only means something with --run"
+    if args.dry_run:
+        for flag in ("--snapshot", "--record"):
+            if getattr(args, flag[2:]) is not None:
+                return f"{flag} needs the simulation: the dry run has no scene to show (drop --dry-run)"
+    if args.format is not None:
+        emitter = EMITTERS.get(args.emit or "tree")
+        if args.format not in emitter.formats:
+            takes = ", ".join(f"--emit {name}" for name, e in sorted(EMITTERS.items()) if e.formats)
+            return f"--format goes with {takes}"
+    if args.paths.count("-") > 1:
+        return "standard input (-) can be read only once"
+    return None
+
+
+def _use_color(choice: str, stream) -> bool:
+    if choice != "auto":
+        return choice == "always"
+    return stream.isatty() and not os.environ.get("NO_COLOR")
 
 
 class Terminated(BaseException):
@@ -76,27 +145,48 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
-    args = make_parser().parse_args(argv)
-    options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    problem = _usage_errors(args)
+    if problem is not None:
+        parser.error(problem)
+    paths = [args.stdin_name if p == "-" else p for p in args.paths]
+    data = None
+    if "-" in args.paths:
+        data = sys.stdin.buffer.read()
+        remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
+        if args.paths[0] != "-":  # only the first FILE is read from bytes in hand
+            parser.error("standard input (-) must be the first FILE")
+    options = Options(path=paths[0], also=paths[1:], data=data,
+                      emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
-                      format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,
-                      snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
-    reporter = Reporter(verbose=args.verbose)
+                      format=args.format or "text", verbose=args.verbose, werror=args.werror, run=args.run,
+                      gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
+    reporter = Reporter(verbose=args.verbose, werror=args.werror)
+    printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,
+                      color=_use_color(args.color, sys.stderr))
     session = Session(options, reporter)
     status = 0
     try:
         if options.robot and not options.run and options.emit not in NO_MATCH:
             match(session)  # a recipe this robot cannot perform is an error before anything is emitted
-        data = emit(session, options.emit) if options.emit != "none" else None
+        output = emit(session, options.emit) if options.emit != "none" else None
         if options.run:
+            tree(session)
+            # What compiling found is shown before the robot moves; the run's
+            # own diagnostics as they occur.
+            sys.stdout.flush()
+            printer.flush(reporter)
+            reporter.listener = lambda: printer.flush(reporter)
             status = run(session)
-        if data is not None:
+            sys.stdout.flush()
+        if output is not None and not reporter.has_errors:
             if options.output:
-                write_output(options.output, data)
-            elif isinstance(data, bytes):
-                sys.stdout.buffer.write(data)
+                write_output(options.output, output)
+            elif isinstance(output, bytes):
+                sys.stdout.buffer.write(output)
             else:
-                sys.stdout.write(data)
+                sys.stdout.write(output)
     except CompileError:
         status = 1
     except OutputError as exc:
@@ -109,8 +199,10 @@ def _main(argv: list[str] | None) -> int:
     except Exception as exc:  # a bug of ours: say so in one line, never a traceback
         reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
         status = 1
+    reporter.listener = None
     sys.stdout.flush()
-    sys.stderr.write(reporter.render(color=sys.stderr.isatty()))
+    printer.flush(reporter)
+    printer.finish(reporter)
     if status == 0 and reporter.has_errors:
         status = 1
     return status

@@ -18,7 +18,9 @@ class Options:
     """What to compile and how: the command line's flags (cli.py), and the
     keyword options of the public API (recompile/__init__.py)."""
 
-    path: str
+    path: str  # the input (its name in diagnostics when `data` holds it)
+    also: list[str] = field(default_factory=list)  # further input files, merged in as imports are
+    data: bytes | None = None  # the input's bytes when it is no file (standard input)
     emit: str = "tree"
     output: str | None = None
     search_path: list[str] = field(default_factory=list)
@@ -27,6 +29,7 @@ class Options:
     world: str | None = None
     format: str = "text"
     verbose: bool = False
+    werror: bool = False  # every warning is an error
     run: bool = False
     gui: bool = False
     snapshot: str | None = None
@@ -52,7 +55,8 @@ def is_urdf(path: str) -> bool:
 class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None):
         self.options = options
-        self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
+        self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose,
+                                                                             werror=options.werror)
         # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
         self.knowledge_cache: dict = {}
 
@@ -61,7 +65,8 @@ class Session:
         """The input file and its imports as one graph (frontend/)."""
         from .compiler.frontend import load
 
-        onto = load(self.options.path, self.options.search_path, self.reporter)
+        onto = load(self.options.path, self.options.search_path, self.reporter, also=self.options.also,
+                    data=self.options.data)
         self.reporter.check()
         return onto
 
@@ -73,34 +78,35 @@ class Session:
 
         recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe)
         self.reporter.check()
-        check_recipe(recipe, self.ontology, self.reporter)
+        check_recipe(recipe, self.ontology, self.reporter, self.options.search_path)
         self.reporter.check()
         return recipe
 
     @cached_property
     def robot(self):
         """The robot self-model named by --robot (srdl.py), or None."""
-        if self.options.robot is None:
-            return None
-        if is_urdf(self.options.robot):
-            # A URDF describes a simulated robot: its self-model is generated from it, and it
-            # perceives the world it would run in (--world, or the bundled one) by ground truth.
+        return None if self.options.robot is None else self.self_model(self.options.robot)
+
+    def self_model(self, path: str):
+        """The self-model of a robot file: an SRDL file as it is; a URDF
+        describes a simulated robot, whose self-model is generated from it,
+        perceiving the world it would run in (--world, or the bundled one)
+        by ground truth. Reports and raises `Abort` on errors; None when an
+        SRDL file describes no robot."""
+        from .compiler.diagnostics import Abort, Span
+
+        if is_urdf(path):
             from .compiler.srdl import selfmodel_for_sim
 
             world = self.world
             try:
-                return selfmodel_for_sim(self.options.robot, world.object_classes(), world.iri,
-                                         cache=self.knowledge_cache)
+                return selfmodel_for_sim(path, world.object_classes(), world.iri, cache=self.knowledge_cache)
             except (ValueError, OSError) as exc:
-                from .compiler.diagnostics import Abort, Span
-
-                self.reporter.error("E0605", f"cannot describe this URDF as a robot: {exc}",
-                                    Span(self.options.robot, 1, 1))
+                self.reporter.error("E0605", f"cannot describe this URDF as a robot: {exc}", Span(path, 1, 1))
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 
-        model = load_self_model(self.options.robot, self.options.search_path, self.reporter,
-                                cache=self.knowledge_cache)
+        model = load_self_model(path, self.options.search_path, self.reporter, cache=self.knowledge_cache)
         self.reporter.check()
         return model
 

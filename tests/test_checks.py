@@ -119,11 +119,34 @@ def test_ordering_without_after(compile_text):
     assert f"{path}:{at(text, ':O1', 2)}: error: ordering constraint O1 of R has no occursAfterInOrdering [E0212]" in res.err
 
 
-def test_ordering_without_before_or_after(compile_text):
+def test_an_ordering_never_described_is_a_warning_and_ignored(compile_text):
+    # KnowRob's own recipes keep `orderingConstraints value X` after X was deleted.
+    text = recipe_text(["A", "B"], [("O1", "A", "B"), ("O2", None, None)])
+    text = text.replace("Individual: :O2\n    Types: knowrob:PartialOrdering-Strict\n", "")
+    assert "Individual: :O2" not in text
+    path, res = compile_text(text)
+    assert res.status == 0, res.err
+    assert (f"{path}:{at(text, ':O2')}: warning: ordering constraint O2 of R "
+            "is referenced but never described") in res.err and "[W0216]" in res.err
+    import json
+    assert [(o["before"].rsplit("#")[1], o["after"].rsplit("#")[1])
+            for o in json.loads(res.out)["recipe"]["orderings"]] == [("A", "B")]
+
+
+def test_an_ordering_with_neither_step_is_a_warning(compile_text):
     text = recipe_text(["A", "B"], [("O1", None, None)])
     path, res = compile_text(text)
-    assert res.status == 1
-    assert "has no occursBeforeInOrdering and occursAfterInOrdering [E0212]" in res.err
+    assert res.status == 0, res.err
+    assert f"{path}:{at(text, ':O1', 2)}: warning: ordering constraint O1 of R is referenced" in res.err
+
+
+def test_werror_makes_every_warning_an_error(compile_text):
+    text = recipe_text(["A", "B"], [("O1", None, None)])
+    for flag in ("-Werror", "--strict"):
+        path, res = compile_text(text, flag)
+        assert res.status == 1 and res.out == ""
+        assert f"{path}:{at(text, ':O1', 2)}: error: ordering constraint O1 of R is referenced" in res.err
+        assert "[W0216]" in res.err and "= a warning, made an error by -Werror" in res.err
 
 
 def test_step_ordered_before_itself(compile_text):

@@ -75,3 +75,184 @@ def test_run_refuses_a_recipe_the_named_robot_cannot_perform(cli, corpus):
     result = cli(str(recipe), "-I", str(corpus), "--robot", str(pr2), "--run", "--dry-run")
     assert result.status == 1 and "[E0612]" in result.err
     assert "started" not in result.out  # nothing ticked
+
+
+# --- flags mean something or are refused -------------------------------------
+
+
+def test_run_only_flags_without_run_are_usage_errors(cli, tmp_path):
+    for flags in (["--world", RECIPE], ["--gui"], ["--snapshot", str(tmp_path / "s.png")],
+                  ["--record", str(tmp_path / "r.gif")], ["--dry-run"]):
+        result = cli(RECIPE, *flags)
+        assert result.status == 2 and result.out == "", flags
+        assert f"recompile: error: {flags[0]} only means something with --run" in result.err
+
+
+def test_pictures_of_a_dry_run_are_refused(cli, tmp_path):
+    for flag, name in (("--snapshot", "s.png"), ("--record", "r.gif")):
+        result = cli(RECIPE, "--run", "--dry-run", flag, str(tmp_path / name))
+        assert result.status == 2 and f"recompile: error: {flag} needs the simulation" in result.err
+        assert not (tmp_path / name).exists()
+
+
+def test_format_only_with_an_emit_that_takes_it(cli):
+    for argv in ([RECIPE, "--format", "json"], [RECIPE, "--emit", "xml", "--format", "text"]):
+        result = cli(*argv)
+        assert result.status == 2 and "--format goes with --emit requirements, --emit robot" in result.err
+    assert cli(RECIPE, "--emit", "requirements", "--format", "json").status == 0
+
+
+def test_world_goes_with_a_urdf_robot(cli):
+    world = str(ROOT / "runtime" / "worlds" / "hospital_room.owl")
+    assert cli(RECIPE, "--robot", URDF, "--world", world).status == 0
+    assert cli(URDF, "--emit", "robot", "--world", world).status == 0
+    assert cli(RECIPE, "--robot", str(ROOT / "runtime" / "robots" / "recompile_mm.owl"), "--world", world).status == 2
+
+
+# --- diagnostics: in order, quiet, each once ----------------------------------
+
+LISTING = """Prefix: : <http://example.org/r#>
+Prefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>
+Ontology: <http://example.org/r>
+Class: :R
+    SubClassOf:
+        knowrob:Action
+        knowrob:subAction some :A
+        knowrob:subAction some :B
+        knowrob:subAction some :C
+        knowrob:subAction some :D
+        knowrob:subAction some :E
+        knowrob:subAction some :F
+        knowrob:orderingConstraints value :O1
+Individual: :O1
+    Types: knowrob:PartialOrdering-Strict
+    Facts: knowrob:occursBeforeInOrdering :A, knowrob:occursAfterInOrdering :B
+"""
+
+
+def test_a_run_of_one_warning_collapses_after_three(cli, tmp_path):
+    path = tmp_path / "listing.omn"
+    path.write_text(LISTING, encoding="utf-8")
+    result = cli(str(path), "--emit", "json")
+    assert result.status == 0, result.err
+    assert result.err.count("[W0101]") == 4  # three shown, one line for the rest
+    assert result.err.count(": warning: missing ','") == 3
+    assert f"{path}: ... and 4 more like this [W0101]\n" in result.err
+
+
+def test_notes_only_with_verbose(cli, corpus):
+    recipe = str(corpus / "knowrob" / "knowrob_actions" / "owl" / "serve_drink.owl")
+    quiet = cli(recipe, "-I", str(corpus))
+    assert quiet.status == 0 and ": note:" not in quiet.err and "[N" not in quiet.err
+    loud = cli(recipe, "-I", str(corpus), "-v")
+    assert "[N1003]" in loud.err
+
+
+def test_the_import_hint_is_not_given_with_dash_i(cli, tmp_path):
+    path = tmp_path / "r.omn"
+    path.write_text("Prefix: : <http://example.org/r#>\nPrefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>\n"
+                    "Prefix: gone: <http://example.org/gone.owl#>\nOntology: <http://example.org/r>\n"
+                    "Class: :R\n    SubClassOf: knowrob:Action, knowrob:subAction some :A\n"
+                    "Class: :A\n    SubClassOf: gone:Juggling\n", encoding="utf-8")
+    without = cli(str(path), "--emit", "json")
+    with_i = cli(str(path), "--emit", "json", "-I", str(tmp_path))
+    assert "[W0221]" in without.err and "add its folder with -I DIR" in without.err
+    assert "[W0221]" in with_i.err and "-I DIR" not in with_i.err
+    assert "not found beside the file or in the -I folders" in with_i.err
+
+
+def test_identical_diagnostics_are_printed_once(cli, tmp_path):
+    from recompile.compiler.diagnostics import Diagnostic, Printer, Reporter, Span
+
+    reporter = Reporter()
+    for _ in range(2):
+        reporter.warning("W9999", "twice", Span("f.omn", 1, 1))
+    out = []
+    printer = Printer(out.append)
+    printer.flush(reporter)
+    printer.finish(reporter)
+    assert "".join(out).count("twice") == 1
+
+
+def test_compile_warnings_come_before_the_run(cli, corpus):
+    recipe = str(corpus / "knowrob" / "knowrob_actions" / "owl" / "serve_drink.owl")
+    import contextlib
+    import io
+
+    from recompile.cli import main
+
+    both = io.StringIO()
+    both.buffer = io.BytesIO()  # type: ignore[attr-defined]
+    with contextlib.redirect_stdout(both), contextlib.redirect_stderr(both):
+        status = main([recipe, "-I", str(corpus), "--run", "--dry-run"])
+    text = both.getvalue()
+    assert status == 0, text
+    assert "[W0402]" in text and "started" in text
+    assert text.index("[W0402]") < text.index("started") < text.index("success:")
+
+
+# --- the usual manners ----------------------------------------------------------
+
+
+def test_version(cli):
+    import recompile
+
+    result = cli("--version")
+    assert result.status == 0 and result.out == f"recompile {recompile.__version__}\n"
+
+
+def test_help_groups_formats_examples_and_exit_codes(cli):
+    result = cli("--help")
+    assert result.status == 0
+    for heading in ("input:", "output:", "robot:", "run:", "formats (--emit):", "examples:", "exit status:"):
+        assert heading in result.out
+    assert "  requirements every step's requirements" in result.out
+
+
+def test_dash_reads_standard_input(cli, monkeypatch, tmp_path):
+    import io
+
+    text = Path(RECIPE).read_bytes()
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(text)))
+    result = cli("-", "--emit", "xml")
+    assert result.status == 0, result.err
+    assert result.out == cli(RECIPE, "--emit", "xml").out
+    bad = b"Prefix: : <http://e.org/x#>\nClass: A SubClassOf: p some and\n"
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(bad)))
+    result = cli("-", "--stdin-name", "typed.omn")
+    assert result.status == 1 and "typed.omn:2:" in result.err and "[E0101]" in result.err
+    assert "Class: A SubClassOf: p some and" in result.err  # the line is shown
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(bad)))
+    assert "<stdin>:2:" in cli("-").err
+
+
+def test_several_files_are_merged(cli, tmp_path):
+    steps = tmp_path / "steps.omn"
+    steps.write_text("Prefix: : <http://example.org/r#>\nPrefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>\n"
+                     "Ontology: <http://example.org/steps>\n"
+                     "Class: :A\n    SubClassOf: knowrob:Reaching\n", encoding="utf-8")
+    recipe = tmp_path / "r.omn"
+    recipe.write_text("Prefix: : <http://example.org/r#>\nPrefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>\n"
+                      "Ontology: <http://example.org/r>\n"
+                      "Class: :R\n    SubClassOf: knowrob:Action, knowrob:subAction some :A\n", encoding="utf-8")
+    alone = cli(str(recipe))
+    merged = cli(str(recipe), str(steps))
+    assert alone.status == 0 and merged.status == 0, merged.err
+    assert "reach" not in alone.out and "reach" in merged.out
+
+
+def test_color(cli, tmp_path, monkeypatch):
+    bad = tmp_path / "bad.omn"
+    bad.write_text("Prefix: : <http://e.org/x#>\nClass: A SubClassOf: p some and\n", encoding="utf-8")
+    assert "\x1b[" in cli(str(bad), "--color", "always").err
+    assert "\x1b[" not in cli(str(bad), "--color", "never").err
+    from recompile.cli import _use_color
+
+    class Tty:
+        def isatty(self):
+            return True
+
+    monkeypatch.delenv("NO_COLOR", raising=False)
+    assert _use_color("auto", Tty())
+    monkeypatch.setenv("NO_COLOR", "1")
+    assert not _use_color("auto", Tty()) and _use_color("always", Tty())

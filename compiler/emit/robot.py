@@ -26,10 +26,7 @@ SCHEMA = 1
 def _robot(session) -> SelfModel:
     if session.options.robot is not None:
         return session.robot
-    from ..srdl import load_self_model
-
-    model = load_self_model(session.options.path, session.options.search_path, session.reporter)
-    session.reporter.check()
+    model = session.self_model(session.options.path)
     if model is None:
         raise Abort()
     return model

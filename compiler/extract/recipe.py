@@ -198,17 +198,29 @@ class RecipeBuilder:
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
                 action_classes=above.action_classes, ancestors=above.ancestors,
                 steps=built_steps,
-                orderings=self.orderings(orders),
+                orderings=self.orderings(cls, orders),
                 requirements=reqs, parameters=params, span=self.span(cls))
         finally:
             self.chain.pop()
         self.built[cls] = recipe
         return recipe
 
-    def orderings(self, orders) -> tuple[Ordering, ...]:
+    def orderings(self, cls: URIRef, orders) -> tuple[Ordering, ...]:
         """The stated constraints sorted by before, after and constraint, each
-        once; E0206 for one that names two steps on a side."""
+        once; E0206 for one that names two steps on a side. A constraint that
+        is referenced but never described (neither step: its individual was
+        deleted, and KnowRob ignored it) is W0216 and dropped."""
         span_of = self._span_of
+        dangling = [(o, r) for o, r, befores, afters in orders if not befores and not afters]
+        if dangling:
+            dangling.sort(key=lambda e: self.view.restriction_key(e[1]))
+            for o, r in dangling:
+                self.reporter.warning(
+                    "W0216", f"ordering constraint {_name(o)} of {local_name(str(cls))} is referenced "
+                             "but never described (no occursBeforeInOrdering, no occursAfterInOrdering); ignored",
+                    self.span(o, r.node),
+                    notes=("KnowRob ignored such references too; remove it, or describe the constraint",))
+            orders = [e for e in orders if e[2] or e[3]]
         # Step IRIs interned: one str per step however many orderings name it
         # (they are compared and looked up by the checks).
         rows = [(intern(str(befores[0])) if befores else "", intern(str(afters[0])) if afters else "",
@@ -269,6 +281,10 @@ def _ordering(before: str, after: str, constraint: str, span: Span) -> Ordering:
     fields = ordering.__dict__
     fields["before"], fields["after"], fields["constraint"], fields["span"] = before, after, constraint, span
     return ordering
+
+
+def _name(constraint) -> str:
+    return local_name(str(constraint)) if isinstance(constraint, URIRef) else "[ ]"
 
 
 def _anonymous_constraint(befores, afters) -> str:

@@ -86,9 +86,13 @@ class Ontology:
         return self.spans.get(node) or file_span(self.path)
 
 
-def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None) -> Ontology:
-    """Read `path` and its imports. Reports problems to `reporter`; raises
-    `Abort` when the file itself cannot be read."""
+def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None, *,
+         also: list[str] | tuple[str, ...] = (), data: bytes | None = None) -> Ontology:
+    """Read `path` and its imports, and the files `also` (merged in as
+    imports are). `data` is the content of `path` when it is no file on disk
+    (standard input; `path` is then its name in diagnostics). Reports
+    problems to `reporter`; raises `Abort` when the file itself cannot be read."""
     from .imports import load_closure
 
-    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter())
+    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(),
+                        also=list(also), data=data)

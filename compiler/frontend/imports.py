@@ -403,9 +403,10 @@ def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, decl
 class _Closure:
     """Loads a file and everything it imports, each file once."""
 
-    def __init__(self, root: str, dirs: list[str], reporter: Reporter):
+    def __init__(self, root: str, dirs: list[str], reporter: Reporter, data: bytes | None = None):
         self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
         self.reporter = reporter
+        self.root, self.root_data = root, data  # the input's bytes when it is not on disk (stdin)
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
         self.spans = Spans()
         self.files: list[str] = []
@@ -423,7 +424,8 @@ class _Closure:
             return self.graphs.get(key)  # a cycle: fine, the file is already on its way
         self.loading.add(key)
         try:
-            data = read_source(display, self.reporter)
+            given = self.root_data if imported_at is None and display == self.root else None
+            data = read_source(display, self.reporter, given)
             declared = None
             if sniff_bytes(data) == "manchester":
                 # Imports first, so the parser knows their entities' kinds.
@@ -465,14 +467,17 @@ class _Closure:
         self.load(found, shown, file_span(importer))
 
 
-def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
+def load_closure(path: str, dirs: list[str], reporter: Reporter, also: list[str] = (),
+                 data: bytes | None = None) -> Ontology:
     with paused_gc():  # millions of small objects, most of them kept (gc_pause.py)
-        return _load_closure(path, dirs, reporter)
+        return _load_closure(path, dirs, reporter, list(also), data)
 
 
-def _load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    closure = _Closure(path, dirs, reporter)
+def _load_closure(path: str, dirs: list[str], reporter: Reporter, also: list[str], data: bytes | None) -> Ontology:
+    closure = _Closure(path, dirs, reporter, data)
     own = closure.load(path, path, None)
+    for extra in also:  # further input files join as imports of the first do
+        closure.load(extra, extra, file_span(path))
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]
     if closure.deferred is not None:

@@ -31,15 +31,17 @@ def file_span(path: str) -> Span:
     return Span(path, 0, 0)
 
 
-def read_source(path: str, reporter: Reporter) -> bytes:
-    """The bytes of `path`; reports and aborts when it cannot be read."""
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        reporter.error("E0002", f"cannot read file: {reason}", file_span(path))
-        raise Abort() from None
+def read_source(path: str, reporter: Reporter, data: bytes | None = None) -> bytes:
+    """The bytes of `path` (or `data`, read elsewhere: standard input);
+    reports and aborts when they cannot be read or are no text."""
+    if data is None:
+        try:
+            with open(path, "rb") as f:
+                data = f.read()
+        except OSError as exc:
+            reason = exc.strerror or type(exc).__name__
+            reporter.error("E0002", f"cannot read file: {reason}", file_span(path))
+            raise Abort() from None
     if not data.strip():
         reporter.error("E0004", "empty file: expected an ontology (Manchester, RDF/XML or Turtle)", file_span(path))
         raise Abort()
