@@ -180,7 +180,7 @@ def _main(argv: list[str] | None) -> int:
             reporter.listener = lambda: printer.flush(reporter)
             status = run(session)
             sys.stdout.flush()
-        if output is not None and not reporter.has_errors:
+        if output is not None:  # (--emit requirements of an infeasible recipe: the report, and exit 1)
             if options.output:
                 write_output(options.output, output)
             elif isinstance(output, bytes):

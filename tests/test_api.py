@@ -104,14 +104,19 @@ def _in_process(argv: tuple[str, ...]) -> tuple[int, str, str]:
     """(status, output, diagnostics) of one Session, through the API as cli.main drives it."""
     from recompile.cli import make_parser
 
+    from recompile.compiler.diagnostics import Printer
+
     args = make_parser().parse_args(list(argv))
-    session = Session(Options(path=args.path, emit=args.emit, search_path=args.search_path, robot=args.robot,
-                              format=args.format, verbose=args.verbose))
+    session = Session(Options(path=args.paths[0], emit=args.emit, search_path=args.search_path, robot=args.robot,
+                              format=args.format or "text", verbose=args.verbose))
     try:
         out, status = recompile.emit(session, args.emit), 0
     except CompileError:
         out, status = "", 1
-    return (1 if session.reporter.has_errors else status), out, session.reporter.render()
+    shown: list[str] = []
+    printer = Printer(shown.append, verbose=args.verbose)
+    printer.finish(session.reporter)
+    return (1 if session.reporter.has_errors else status), out, "".join(shown)
 
 
 def _in_subprocess(argv: tuple[str, ...]) -> tuple[int, str, str]:

@@ -23,10 +23,14 @@ asserts the capabilities its primitives implement (arm, gripper and base
 motion; navigation and localisation with a base; object recognition in a
 world). The vocabulary is ontology/srdl-base.omn.
 
-`python3 -m recompile.compiler.srdl.urdf URDF [OUT]` writes the
-world-independent self-model as RDF/XML (default: beside the URDF, `.owl`);
-the bundled robot's is runtime/robots/recompile_mm.owl, rewritten with
-`python3 -m recompile.compiler.srdl.urdf runtime/robots/recompile_mm.urdf`.
+`python3 -m recompile.compiler.srdl.urdf URDF [OUT] [--world MAP]` writes
+the self-model as RDF/XML (default: beside the URDF, `.owl`): without
+`--world` the world-independent one, with it the robot as it runs in that
+semantic map (what `--robot URDF --world MAP` matches against). The bundled
+robot's, runtime/robots/recompile_mm.owl, is the robot in the bundled world,
+so that `--robot recompile_mm.owl` and `--robot recompile_mm.urdf` give one
+answer; it is rewritten with `python3 -m recompile.compiler.srdl.urdf
+runtime/robots/recompile_mm.urdf --world runtime/worlds/hospital_room.owl`.
 """
 from __future__ import annotations
 
@@ -281,14 +285,45 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     return model
 
 
+def world_of(map_path: str | Path) -> tuple[tuple[str, ...], str | None]:
+    """The object classes and the map IRI of a semantic map file; raises
+    ValueError when it cannot be read as one."""
+    from ..diagnostics import Abort, Reporter
+    from ..frontend import load
+    from ..semantic_map import read_map
+
+    reporter = Reporter()
+    try:
+        world = read_map(load(str(map_path), (), reporter), reporter)
+    except Abort:
+        raise ValueError("; ".join(f"{d.span}: {d.message}" for d in reporter.errors())) from None
+    return world.object_classes(), world.iri
+
+
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    argv = list(sys.argv[1:] if argv is None else argv)
+    world = None
+    if "--world" in argv:
+        at = argv.index("--world")
+        world = argv[at + 1] if at + 1 < len(argv) else None
+        del argv[at:at + 2]
+        if world is None:
+            argv = []
     if not 1 <= len(argv) <= 2:
-        sys.stderr.write("usage: python3 -m recompile.compiler.srdl.urdf URDF [OUT]\n")
+        sys.stderr.write("usage: python3 -m recompile.compiler.srdl.urdf URDF [OUT] [--world MAP]\n")
         return 2
     urdf = Path(argv[0])
     out = Path(argv[1]) if len(argv) > 1 else urdf.with_suffix(".owl")
-    out.write_text(self_model_rdfxml(urdf), encoding="utf-8")
+    if world is None:
+        text = self_model_rdfxml(urdf)
+    else:
+        try:
+            classes, iri = world_of(world)
+        except ValueError as exc:
+            sys.stderr.write(f"{world}: error: not a semantic map: {exc}\n")
+            return 1
+        text = self_model_rdfxml(urdf, classes, iri, with_world=True)
+    out.write_text(text, encoding="utf-8")
     print(f"wrote {out}")
     return 0
 

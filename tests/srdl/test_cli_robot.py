@@ -52,7 +52,10 @@ def test_requirements_feasible_with_a_given_map(corpus, cli):
     lines = result.out.splitlines()
     assert lines[0] == "requirements of ServeADrink on robot PR2Robot1: feasible"
     assert lines[-2:] == ["missing: nothing", "to be given: MapHospitalRoom (Map)"]
-    assert "[N0620]" in result.err and "error" not in result.err
+    assert result.err == ""  # the note that the map is to be given is shown with -v
+    verbose = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements",
+                  "-v")
+    assert "[N0620]" in verbose.err and "error" not in verbose.err
     reach = lines.index(next(line for line in lines if line.startswith("ServeADrink > HandoverObject")))
     assert lines[reach + 1] == ("  [ok] capability ArmMotionCapability (from Reaching): "
                                 "asserted: PR2 hasCapability move_arm, a specialisation")
@@ -102,3 +105,24 @@ def test_bad_robot_files_are_diagnostics(corpus, cli, tmp_path):
     empty.write_text("Prefix: : <http://example.org/e#>\nOntology: <http://example.org/e>\nClass: :Thing\n")
     result = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(empty), "--emit", "requirements")
     assert result.status == 1 and "[E0601]" in result.err and "Traceback" not in result.err
+
+
+def test_the_bundled_robot_gives_one_answer_in_both_descriptions(cli):
+    # The SRDL file and the URDF it is generated from match every bundled recipe alike.
+    owl, urdf = (str(ROOT / "runtime" / "robots" / f"recompile_mm.{ext}") for ext in ("owl", "urdf"))
+    for recipe in sorted((ROOT / "recipes").glob("*.owl")):
+        for fmt in ("text", "json"):
+            by_owl = cli(str(recipe), "--robot", owl, "--emit", "requirements", "--format", fmt)
+            by_urdf = cli(str(recipe), "--robot", urdf, "--emit", "requirements", "--format", fmt)
+            assert by_owl.status == by_urdf.status == 0, by_owl.err
+            assert by_owl.out == by_urdf.out and by_owl.err == by_urdf.err
+        assert cli(str(recipe), "--robot", owl).out == cli(str(recipe), "--robot", urdf).out
+
+
+def test_emit_robot_of_a_urdf_is_its_self_model(cli):
+    owl, urdf = (str(ROOT / "runtime" / "robots" / f"recompile_mm.{ext}") for ext in ("owl", "urdf"))
+    by_urdf = cli(urdf, "--emit", "robot")
+    assert by_urdf.status == 0 and by_urdf.err == "", by_urdf.err
+    by_owl = cli(owl, "--emit", "robot")
+    assert by_urdf.out.replace(urdf, "FILE") == by_owl.out.replace(owl, "FILE")
+    assert "  ObjectRecognitionCapability: asserted: recompile_mm_robot1 hasCapability it" in by_urdf.out.splitlines()

@@ -194,16 +194,30 @@ def test_generated_file_round_trips_and_is_deterministic(tmp_path):
 
 
 def test_project_robot_self_model_is_up_to_date():
+    # The bundled self-model is the robot in the bundled world (what the URDF gives there).
     urdf = ROOT / "runtime" / "robots" / "recompile_mm.urdf"
     committed = urdf.with_suffix(".owl")
-    assert committed.read_text(encoding="utf-8") == srdl_urdf.self_model_rdfxml(urdf), \
-        "run `python3 -m recompile.compiler.srdl.urdf runtime/robots/recompile_mm.urdf` after changing the URDF"
+    classes, iri = srdl_urdf.world_of(ROOT / "runtime" / "worlds" / "hospital_room.owl")
+    assert committed.read_text(encoding="utf-8") == srdl_urdf.self_model_rdfxml(urdf, classes, iri, with_world=True), \
+        ("run `python3 -m recompile.compiler.srdl.urdf runtime/robots/recompile_mm.urdf "
+         "--world runtime/worlds/hospital_room.owl` after changing the URDF or the world")
     model = load_self_model(str(committed), [], Reporter())
     parsed = srdl_urdf.read_urdf(urdf)
     names = {c.urdf_name for c in model.components if c.urdf_name}
     assert names == set(parsed.links) | {j.name for j in parsed.joints}
     assert {c.iri.rsplit("#")[1] for c in model.compositions} == {"ArmComposition", "BaseComposition",
                                                                   "GripperComposition"}
+
+
+def test_generator_writes_the_robot_in_a_world(tmp_path):
+    urdf = _write(tmp_path, "tiny.urdf", SMALL_URDF)
+    out = tmp_path / "tiny.owl"
+    world = str(ROOT / "runtime" / "worlds" / "hospital_room.owl")
+    assert srdl_urdf.main([urdf, str(out), "--world", world]) == 0
+    loaded = load_self_model(str(out), [], Reporter())
+    in_world = selfmodel_for_sim(urdf, *srdl_urdf.world_of(world))
+    assert sorted(c.iri for c in loaded.components) == sorted(c.iri for c in in_world.components)
+    assert srdl_urdf.main([urdf, str(out), "--world", str(tmp_path / "nowhere.owl")]) == 1
 
 
 def test_bundled_vocabulary_is_valid_manchester():
