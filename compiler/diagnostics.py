@@ -142,9 +142,10 @@ class Printer:
 
     `flush(reporter)` writes what was added since the last flush; `finish(reporter)`
     writes anything not shown yet (a stage may reorder what it added) and
-    closes a pending run of warnings. Notes are shown only when `verbose`;
-    identical diagnostics once; of consecutive warnings with one code in one
-    file, the first three and then `PATH: ... and N more like this [CODE]`;
+    closes a pending run of warnings. Identical diagnostics are shown once;
+    notes only when `verbose`; of consecutive warnings with one code in one
+    file, unless `verbose`, the first three and then `PATH: ... and N more
+    like this [CODE]`;
     with `werror`, a warning says `error:`, keeps its W code and a note says
     it was promoted.
     """
@@ -173,7 +174,7 @@ class Printer:
         self.seen.add(d)
         key = (d.span.path if d.span else "", d.code) if d.severity == "warning" else None
         if key is not None and key == self.run:
-            if self.shown >= COLLAPSE_AFTER:
+            if self.shown >= COLLAPSE_AFTER and not self.verbose:
                 self.hidden += 1
                 return
             self.shown += 1

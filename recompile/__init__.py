@@ -29,7 +29,7 @@ import os
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Union
 
-from .compiler.diagnostics import Abort, Diagnostic, render
+from .compiler.diagnostics import Abort, Diagnostic, Span, render
 from .session import Options, Session
 
 if TYPE_CHECKING:
@@ -70,7 +70,7 @@ def _stage(session: Session):
     except Abort:
         raise CompileError(session.reporter.diagnostics) from None
     except RecursionError:
-        session.reporter.error("E0009", "input nests too deeply to process")
+        session.reporter.error("E0009", "input nests too deeply to process", Span(session.options.path, 0, 0))
         raise CompileError(session.reporter.diagnostics) from None
 
 

@@ -102,7 +102,9 @@ class Session:
             try:
                 return selfmodel_for_sim(path, world.object_classes(), world.iri, cache=self.knowledge_cache)
             except (ValueError, OSError) as exc:
-                self.reporter.error("E0605", f"cannot describe this URDF as a robot: {exc}", Span(path, 1, 1))
+                where = Span(path, getattr(exc, "line", 0), getattr(exc, "col", 0))
+                reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+                self.reporter.error("E0605", f"cannot describe this URDF as a robot: {reason}", where)
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 

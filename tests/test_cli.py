@@ -138,6 +138,7 @@ def test_a_run_of_one_warning_collapses_after_three(cli, tmp_path):
     assert result.err.count("[W0101]") == 4  # three shown, one line for the rest
     assert result.err.count(": warning: missing ','") == 3
     assert f"{path}: ... and 4 more like this [W0101]\n" in result.err
+    assert cli(str(path), "--emit", "json", "-v").err.count(": warning: missing ','") == 7  # -v: every one
 
 
 def test_notes_only_with_verbose(cli, corpus):

@@ -89,6 +89,8 @@ def test_manchester_of_a_real_recipe_warns_with_locations(cli, corpus):
     assert "Class: serve_drink:ServeADrink" in res.out
     assert "knowrob:subAction some serve_drink:MoveBaseToGraspPose" in res.out
     assert f"{recipe}:76:5: warning: 35 entities have no declaration" in res.err
+    assert f"{recipe}: ... and 7 more like this [W0202]" in res.err  # ten W0202s: three shown
+    res = cli(str(recipe), "-I", str(corpus), "--emit", "manchester", "-v")  # all of them
     assert (f"{recipe}:43:5: warning: 13 triple(s) about serve_drink:Patient have no Manchester form "
             "(owl:subClassOf is not OWL; did you mean rdfs:subClassOf?)") in res.err
     assert "    Annotations:\n        owl:subClassOf _:b" in res.out
@@ -193,3 +195,14 @@ def test_a_graph_rdfxml_cannot_write_is_an_error_not_a_crash(cli, tmp_path):
     assert res.status == 1 and res.out == ""
     assert f"{p}: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
     assert cli(str(p), "--emit", "turtle").status == 0
+
+
+def test_blank_nodes_nested_too_deep_to_write_are_a_located_error(cli, tmp_path):
+    deep = tmp_path / "deep.ttl"
+    depth = 2000  # a chain of blank nodes, written flat
+    deep.write_text("@prefix : <http://e.org/x#> .\n:s :p _:b0 .\n"
+                    + "".join(f"_:b{i} :p _:b{i + 1} .\n" for i in range(depth)), encoding="utf-8")
+    for fmt in ("turtle", "rdfxml", "manchester"):
+        result = cli(str(deep), "--emit", fmt)
+        assert result.status == 1 and result.out == ""
+        assert result.err.startswith(f"{deep}: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err

@@ -90,7 +90,10 @@ def emit_manchester(session) -> str:
     from ..frontend.imports import declarations
     from ..frontend.rdf import file_span
 
+    from .rdf import check_nesting
+
     onto = session.ontology
+    check_nesting(session)
     rendering = write_manchester(onto.own, declarations([onto.graph]))
     for code, message, node in rendering.findings:
         # Findings name the entity they are about (blank nodes are relabelled by

@@ -108,16 +108,63 @@ def write_turtle(graph: Graph) -> str:
     return out.getvalue().decode("utf-8")
 
 
+MAX_NESTING = 256  # blank nodes inside blank nodes; OWL files nest a few levels, lists a few dozen
+
+
+def nesting(graph: Graph) -> int:
+    """How deep blank nodes nest as objects of blank nodes (a cycle counts once)."""
+    inner: dict = {}
+    for s, _, o in graph:
+        if isinstance(s, BNode) and isinstance(o, BNode):
+            inner.setdefault(s, []).append(o)
+    depth: dict = {}
+    for root in inner:
+        if root in depth:
+            continue
+        stack = [(root, iter(inner.get(root, ())))]
+        depth[root] = 0  # on the path: a cycle back to it adds nothing
+        while stack:
+            node, children = stack[-1]
+            child = next(children, None)
+            if child is None:
+                stack.pop()
+                depth[node] = 1 + max((depth.get(c, 0) for c in inner.get(node, ())), default=0)
+            elif child not in depth:
+                depth[child] = 0
+                stack.append((child, iter(inner.get(child, ()))))
+    return max(depth.values(), default=0)
+
+
+def check_nesting(session) -> None:
+    """E0009 (and Abort) when the file's blank nodes nest deeper than the
+    writers (and the canonical labelling) can follow in reasonable time."""
+    from ..diagnostics import Abort
+    from ..frontend.rdf import file_span
+
+    deep = nesting(session.ontology.own)
+    if deep > MAX_NESTING:
+        session.reporter.error("E0009", f"blank nodes nest {deep} deep; the RDF writers follow at most {MAX_NESTING}",
+                               file_span(session.ontology.path))
+        raise Abort()
+
+
+def _writable(session) -> Graph:
+    """The file's own graph, canonical, once `check_nesting` passed."""
+    check_nesting(session)
+    return canonical(session.ontology.own)
+
+
 def emit_turtle(session) -> str:
-    return write_turtle(canonical(session.ontology.own))
+    return write_turtle(_writable(session))
 
 
 def emit_rdfxml(session) -> str:
     from ..diagnostics import Abort
     from ..frontend.rdf import file_span
 
+    graph = _writable(session)
     try:
-        return write_rdfxml(canonical(session.ontology.own))
+        return write_rdfxml(graph)
     except ValueError as exc:  # a predicate IRI that cannot be an XML element name
         session.reporter.error("E0010", f"cannot write RDF/XML: {exc}", file_span(session.ontology.path),
                                notes=("--emit turtle can write every graph",))

@@ -82,15 +82,45 @@ class Urdf:
         return [j for j in self.joints if j.parent == link]
 
 
+class UrdfError(ValueError):
+    """A file that cannot be read as a URDF; `line` and `col` say where when known (0: the file)."""
+
+    def __init__(self, message: str, line: int = 0, col: int = 0):
+        super().__init__(message)
+        self.line, self.col = line, col
+
+
 def read_urdf(path: str | Path) -> Urdf:
-    root = ET.parse(str(path)).getroot()
+    """The links and joints of a URDF; raises UrdfError (OSError when unreadable)."""
+    try:
+        root = ET.parse(str(path)).getroot()
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise UrdfError(f"not well-formed XML: {exc}", line, col + 1) from None
+
+    def named(el, what: str) -> str:
+        name = el.get("name")
+        if not name:
+            raise UrdfError(f"a <{what}> without a name")
+        return name
+
+    if root.tag != "robot":
+        raise UrdfError(f"the root element is <{root.tag}>, not <robot>")
     joints = []
     for j in root.findall("joint"):
+        name = named(j, "joint")
+        ends = [j.find(end) for end in ("parent", "child")]
+        if any(e is None or not e.get("link") for e in ends):
+            raise UrdfError(f"joint {name} lacks <parent link=...> or <child link=...>")
         axis_el = j.find("axis")
-        axis = tuple(float(x) for x in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split())
-        joints.append(Joint(j.get("name"), j.get("type"), j.find("parent").get("link"), j.find("child").get("link"),
-                            axis))  # type: ignore[arg-type]
-    return Urdf(root.get("name"), tuple(link.get("name") for link in root.findall("link")), tuple(joints))
+        try:
+            axis = tuple(float(x) for x in (axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split())
+        except ValueError:
+            axis = ()
+        if len(axis) != 3:
+            raise UrdfError(f"joint {name}: <axis xyz=...> is not three numbers")
+        joints.append(Joint(name, j.get("type") or "", ends[0].get("link"), ends[1].get("link"), axis))
+    return Urdf(named(root, "robot"), tuple(named(link, "link") for link in root.findall("link")), tuple(joints))
 
 
 def _along(axis, index: int) -> bool:

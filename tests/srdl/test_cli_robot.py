@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -126,3 +127,19 @@ def test_emit_robot_of_a_urdf_is_its_self_model(cli):
     by_owl = cli(owl, "--emit", "robot")
     assert by_urdf.out.replace(urdf, "FILE") == by_owl.out.replace(owl, "FILE")
     assert "  ObjectRecognitionCapability: asserted: recompile_mm_robot1 hasCapability it" in by_urdf.out.splitlines()
+
+
+def test_a_broken_urdf_is_a_located_error(cli, tmp_path):
+    urdf = (ROOT / "runtime" / "robots" / "recompile_mm.urdf").read_text(encoding="utf-8")
+    cases = {"truncated": (urdf[:len(urdf) // 2], r":\d+:\d+: error: cannot describe this URDF as a robot: "
+                                                   "not well-formed XML"),
+             "nameless": (urdf.replace('<robot name="recompile_mm"', "<robot", 1), ": error: cannot describe "
+                          "this URDF as a robot: a <robot> without a name"),
+             "no child": (re.sub(r"<child link=\"[^\"]*\"\s*/>", "", urdf, count=1), r"joint \S+ lacks")}
+    for name, (text, expected) in cases.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.urdf"
+        path.write_text(text, encoding="utf-8")
+        for argv in ([str(path), "--emit", "robot"], [str(ROOT / "recipes" / "serve_a_drink.owl"), "--robot", str(path)]):
+            result = cli(*argv)
+            assert result.status == 1 and "[E0605]" in result.err and "E0000" not in result.err, (name, result.err)
+            assert re.search(re.escape(str(path)) + ".*" + expected, result.err), (name, result.err)
