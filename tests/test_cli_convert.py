@@ -206,3 +206,12 @@ def test_blank_nodes_nested_too_deep_to_write_are_a_located_error(cli, tmp_path)
         result = cli(str(deep), "--emit", fmt)
         assert result.status == 1 and result.out == ""
         assert result.err.startswith(f"{deep}: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err
+
+
+def test_manchester_brackets_nested_too_deep_are_a_located_error(cli, tmp_path):
+    deep = tmp_path / "deep.omn"
+    deep.write_text("Prefix: : <http://e.org/x#>\nClass: A\n    SubClassOf: " + "(" * 20000 + "B" + ")" * 20000 + "\n",
+                    encoding="utf-8")
+    result = cli(str(deep), "--emit", "turtle")
+    assert result.status == 1
+    assert result.err.startswith(f"{deep}:3:1017: error: brackets nest more than 1000 deep [E0009]")

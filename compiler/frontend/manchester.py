@@ -80,9 +80,32 @@ def parse_manchester_triples(path: str, text: str, reporter: Reporter, declared:
     return _parse_manchester(path, text, reporter, declared, fill=False, index=index)
 
 
+MAX_NESTING = 1000  # brackets inside brackets; real files nest a handful
+_BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|<[^>\s]*>|[(){}\[\]]')
+
+
+def _check_nesting(path: str, text: str, reporter: Reporter) -> None:
+    """E0009 at the first bracket nested deeper than MAX_NESTING: the parser's
+    memory grows with the square of the depth (strings and IRIs are skipped)."""
+    depth = 0
+    for m in _BRACKETS.finditer(text):
+        ch = m.group()
+        if ch in "({[":
+            depth += 1
+            if depth > MAX_NESTING:
+                line = text.count("\n", 0, m.start()) + 1
+                col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+                remember_source(path, text)
+                reporter.error("E0009", f"brackets nest more than {MAX_NESTING} deep", Span(path, line, col, line, col + 1))
+                raise Abort()
+        elif ch in ")}]":
+            depth = max(depth - 1, 0)
+
+
 def _parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None, fill: bool, index=None):
     from .owl_to_rdf import fill_store, map_frames
 
+    _check_nesting(path, text, reporter)
     errors_before = len(reporter.errors())
     shown_before = len(reporter.diagnostics)
     doc = Document(path, text, reporter)
