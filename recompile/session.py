@@ -55,8 +55,9 @@ def is_urdf(path: str) -> bool:
 class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None):
         self.options = options
-        self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose,
-                                                                             werror=options.werror)
+        if reporter is None:
+            reporter = Reporter(verbose=options.verbose, werror=options.werror)
+        self.reporter = reporter
         # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
         self.knowledge_cache: dict = {}
 
