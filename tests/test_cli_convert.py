@@ -214,4 +214,4 @@ def test_manchester_brackets_nested_too_deep_are_a_located_error(cli, tmp_path):
                     encoding="utf-8")
     result = cli(str(deep), "--emit", "turtle")
     assert result.status == 1
-    assert result.err.startswith(f"{deep}:3:1017: error: brackets nest more than 1000 deep [E0009]")
+    assert result.err.startswith(f"{deep}:3:1017: error: expression nests too deeply to translate: brackets more than 1000 deep [E0108]")

@@ -85,8 +85,9 @@ _BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|<[^>\s]*>|[(){}\[\]]')
 
 
 def _check_nesting(path: str, text: str, reporter: Reporter) -> None:
-    """E0009 at the first bracket nested deeper than MAX_NESTING: the parser's
-    memory grows with the square of the depth (strings and IRIs are skipped)."""
+    """E0108 at the first bracket nested deeper than MAX_NESTING, before the
+    parse: the parser's memory grows with the square of the depth (strings
+    and IRIs are skipped)."""
     depth = 0
     for m in _BRACKETS.finditer(text):
         ch = m.group()
@@ -96,7 +97,8 @@ def _check_nesting(path: str, text: str, reporter: Reporter) -> None:
                 line = text.count("\n", 0, m.start()) + 1
                 col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
                 remember_source(path, text)
-                reporter.error("E0009", f"brackets nest more than {MAX_NESTING} deep", Span(path, line, col, line, col + 1))
+                reporter.error("E0108", f"expression nests too deeply to translate: brackets more than "
+                                        f"{MAX_NESTING} deep", Span(path, line, col, line, col + 1))
                 raise Abort()
         elif ch in ")}]":
             depth = max(depth - 1, 0)

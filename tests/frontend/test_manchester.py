@@ -509,7 +509,8 @@ def test_cli_paper_listing_converts_with_warnings(cli, tmp_path):
     path.write_text(HEAD + PAPER)
     result = cli(str(path), "--emit", "turtle")
     assert result.status == 0
-    assert result.err.count("warning: missing ','") == 4
+    assert result.err.count("warning: missing ','") == 3  # the fourth: "and 1 more like this"
+    assert f"{path}: ... and 1 more like this [W0101]" in result.err
     graph = Graph().parse(data=result.out, format="turtle")
     assert (URIRef(EX + "ServeADrink"), RDFS.subClassOf, URIRef(EX + "ServingFoodOrDrink")) in graph
 

@@ -85,11 +85,11 @@ def test_the_corpus_serve_drink_recipe_runs_on_the_corpus_map(final, corpus):
     owl = corpus / "roboearth" / "re_ontology" / "owl"
     result, end = final(str(corpus / "knowrob" / "knowrob_actions" / "owl" / "serve_drink.owl"), "--run",
                         "--world", str(owl / "map_hospital_room.owl"),
-                        "-I", str(owl), "-I", str(corpus / "knowrob" / "ias_knowledge_base" / "owl"))
+                        "-I", str(owl), "-I", str(corpus / "knowrob" / "ias_knowledge_base" / "owl"), "-v")
     assert result.status == 0, result.out + result.err
     assert result.out.splitlines()[-1].startswith("success: ServeADrink")
     assert "GraspObjectWithRightGripper/CloseGripperForGrasping  grasp  success" in result.out
-    # the map's notes say what the simulation had to correct
+    # the map's notes (shown with -v) say what the simulation had to correct
     assert "N0701" in result.err and "bed1 stands on the floor" in result.err
     assert end["holding"] is None and end["support"] == MAP + "bed1"
 
