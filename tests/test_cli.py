@@ -162,8 +162,8 @@ def test_the_import_hint_is_not_given_with_dash_i(cli, tmp_path):
     assert "not found beside the file or in the -I folders" in with_i.err
 
 
-def test_identical_diagnostics_are_printed_once(cli, tmp_path):
-    from recompile.compiler.diagnostics import Diagnostic, Printer, Reporter, Span
+def test_identical_diagnostics_are_printed_once():
+    from recompile.compiler.diagnostics import Printer, Reporter, Span
 
     reporter = Reporter()
     for _ in range(2):
