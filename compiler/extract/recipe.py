@@ -197,17 +197,29 @@ class RecipeBuilder:
                 iri=str(cls), name=local_name(str(cls)), label=v.label(cls),
                 action_classes=above.action_classes, ancestors=above.ancestors,
                 steps=built_steps,
-                orderings=self.orderings(orders),
+                orderings=self.orderings(cls, orders),
                 requirements=reqs, parameters=params, span=self.span(cls))
         finally:
             self.chain.pop()
         self.built[cls] = recipe
         return recipe
 
-    def orderings(self, orders) -> tuple[Ordering, ...]:
+    def orderings(self, cls: URIRef, orders) -> tuple[Ordering, ...]:
         """The stated constraints sorted by before, after and constraint, each
-        once; E0206 for one that names two steps on a side."""
+        once; E0206 for one that names two steps on a side. A constraint that
+        is referenced but never described (neither step: its individual was
+        deleted, and KnowRob ignored it) is W0216 and dropped."""
         span_of = self._span_of
+        dangling = [(o, r) for o, r, befores, afters in orders if not befores and not afters]
+        if dangling:
+            dangling.sort(key=lambda e: self.view.restriction_key(e[1]))
+            for o, r in dangling:
+                self.reporter.warning(
+                    "W0216", f"ordering constraint {_name(o)} of {local_name(str(cls))} is referenced "
+                             "but never described (no occursBeforeInOrdering, no occursAfterInOrdering); ignored",
+                    self.span(o, r.node),
+                    notes=("KnowRob ignored such references too; remove it, or describe the constraint",))
+            orders = [e for e in orders if e[2] or e[3]]
         rows = [(str(befores[0]) if befores else "", str(afters[0]) if afters else "",
                  str(o) if isinstance(o, URIRef) else _anonymous_constraint(befores, afters),
                  span_of(o) or self.span(r.node))  # = self.span(o, r.node), without its loop
@@ -254,6 +266,10 @@ class RecipeBuilder:
         return Step(iri=s.iri, name=s.name, label=label, action_classes=above.action_classes,
                     ancestors=above.ancestors, parameters=params, requirements=reqs, hints=hints, recipe=sub_recipe,
                     span=self.span(s.restriction.node, node, recipe_cls))
+
+def _name(constraint) -> str:
+    return local_name(str(constraint)) if isinstance(constraint, URIRef) else "[ ]"
+
 
 def _anonymous_constraint(befores, afters) -> str:
     """A name for an ordering individual written as a blank node: by content,

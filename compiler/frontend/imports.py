@@ -333,9 +333,10 @@ def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, decl
 class _Closure:
     """Loads a file and everything it imports, each file once."""
 
-    def __init__(self, root: str, dirs: list[str], reporter: Reporter):
+    def __init__(self, root: str, dirs: list[str], reporter: Reporter, data: bytes | None = None):
         self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
         self.reporter = reporter
+        self.root, self.root_data = root, data  # the input's bytes when it is not on disk (stdin)
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
         self.spans: dict = {}
         self.files: list[str] = []
@@ -347,7 +348,8 @@ class _Closure:
             return self.graphs.get(key)  # a cycle: fine, the file is already on its way
         self.loading.add(key)
         try:
-            data = read_source(display, self.reporter)
+            given = self.root_data if imported_at is None and display == self.root else None
+            data = read_source(display, self.reporter, given)
             declared = None
             if sniff_bytes(data) == "manchester":
                 # Imports first, so the parser knows their entities' kinds.
@@ -387,9 +389,15 @@ class _Closure:
         self.load(found, shown, file_span(importer))
 
 
-def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    closure = _Closure(path, dirs, reporter)
+def load_closure(path: str, dirs: list[str], reporter: Reporter, also: list[str] = (),
+                 data: bytes | None = None) -> Ontology:
+    """`path` (its bytes in `data` when it is standard input), the files in
+    `also` merged in as imports are, and everything they import."""
+    also = list(also)
+    closure = _Closure(path, dirs, reporter, data)
     own = closure.load(path, path, None)
+    for extra in also:  # further input files join as imports of the first do
+        closure.load(extra, extra, file_span(path))
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]
     merged = _bind_prefixes(Graph(store="SimpleMemory"), own)

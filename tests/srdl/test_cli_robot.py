@@ -55,7 +55,10 @@ def test_requirements_feasible_with_a_given_map(corpus, cli):
     lines = result.out.splitlines()
     assert lines[0] == "requirements of ServeADrink on robot PR2Robot1: feasible"
     assert lines[-2:] == ["missing: nothing", "to be given: MapHospitalRoom (Map)"]
-    assert "[N0620]" in result.err and "error" not in result.err
+    assert result.err == ""  # the note that the map is to be given is shown with -v
+    verbose = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements",
+                  "-v")
+    assert "[N0620]" in verbose.err and "error" not in verbose.err
     reach = lines.index(next(line for line in lines if line.startswith("ServeADrink > HandoverObject")))
     assert lines[reach + 1] == ("  [ok] capability ArmMotionCapability (from Reaching): "
                                 "asserted: PR2 hasCapability move_arm, a specialisation")
@@ -142,3 +145,40 @@ def test_requirements_report_agrees_with_itself_on_the_pr2_of_both_eras(corpus, 
                                                                                         for s in statuses(m)}
     grip = next(m for m in matches if m["kind"] == "recognition")
     assert grip["provider"].endswith("#" + right)
+
+
+def test_the_bundled_robot_gives_one_answer_in_both_descriptions(cli):
+    # The SRDL file and the URDF it is generated from match every bundled recipe alike.
+    owl, urdf = (str(ROOT / "runtime" / "robots" / f"recompile_mm.{ext}") for ext in ("owl", "urdf"))
+    for recipe in sorted((ROOT / "recipes").glob("*.owl")):
+        for fmt in ("text", "json"):
+            by_owl = cli(str(recipe), "--robot", owl, "--emit", "requirements", "--format", fmt)
+            by_urdf = cli(str(recipe), "--robot", urdf, "--emit", "requirements", "--format", fmt)
+            assert by_owl.status == by_urdf.status == 0, by_owl.err
+            assert by_owl.out == by_urdf.out and by_owl.err == by_urdf.err
+        assert cli(str(recipe), "--robot", owl).out == cli(str(recipe), "--robot", urdf).out
+
+
+def test_emit_robot_of_a_urdf_is_its_self_model(cli):
+    owl, urdf = (str(ROOT / "runtime" / "robots" / f"recompile_mm.{ext}") for ext in ("owl", "urdf"))
+    by_urdf = cli(urdf, "--emit", "robot")
+    assert by_urdf.status == 0 and by_urdf.err == "", by_urdf.err
+    by_owl = cli(owl, "--emit", "robot")
+    assert by_urdf.out.replace(urdf, "FILE") == by_owl.out.replace(owl, "FILE")
+    assert "  ObjectRecognitionCapability: asserted: recompile_mm_robot1 hasCapability it" in by_urdf.out.splitlines()
+
+
+def test_a_broken_urdf_is_a_located_error(cli, tmp_path):
+    urdf = (ROOT / "runtime" / "robots" / "recompile_mm.urdf").read_text(encoding="utf-8")
+    cases = {"truncated": (urdf[:len(urdf) // 2], r":\d+:\d+: error: cannot describe this URDF as a robot: "
+                                                   "not well-formed XML"),
+             "nameless": (urdf.replace('<robot name="recompile_mm"', "<robot", 1), ": error: cannot describe "
+                          "this URDF as a robot: a <robot> without a name"),
+             "no child": (re.sub(r"<child link=\"[^\"]*\"\s*/>", "", urdf, count=1), r"joint \S+ lacks")}
+    for name, (text, expected) in cases.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.urdf"
+        path.write_text(text, encoding="utf-8")
+        for argv in ([str(path), "--emit", "robot"], [str(ROOT / "recipes" / "serve_a_drink.owl"), "--robot", str(path)]):
+            result = cli(*argv)
+            assert result.status == 1 and "[E0605]" in result.err and "E0000" not in result.err, (name, result.err)
+            assert re.search(re.escape(str(path)) + ".*" + expected, result.err), (name, result.err)
