@@ -70,9 +70,11 @@ def _may_be_map(path: str, iris) -> bool:
     return b"eventOccursAt" in data and any(local_name(i).encode() in data for i in iris)
 
 
-def choose_world(world: str | None, recipe, recipe_path: str, search_path, default: str) -> WorldChoice:
+def choose_world(world: str | None, recipe, recipe_path: str, search_path, default: str,
+                 cache=None) -> WorldChoice:
     """See the module docstring. Candidate maps are read with a scratch reporter:
-    a file that is not a map with the recipe's objects is simply not chosen."""
+    a file that is not a map with the recipe's objects is simply not chosen.
+    `cache`: the session's `ImportCache` (frontend/imports.py)."""
     if world is not None:
         return WorldChoice(world)
     by_document: dict[str, list[str]] = {}
@@ -84,14 +86,14 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
     from .frontend.imports import SearchPath
     from .semantic_map import read_map
 
-    search = SearchPath([str(Path(recipe_path).resolve().parent)] + list(search_path))
+    search = SearchPath(list(search_path), flat=[str(Path(recipe_path).resolve().parent)], cache=cache)
     # The document most of the objects belong to first, ties by IRI.
     for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
         found, _ = search.resolve(document, recipe_path)
         if found is None or os.path.abspath(found) == os.path.abspath(recipe_path) or not _may_be_map(found, iris):
             continue
         try:
-            semantic_map = read_map(load(found, [], Reporter()), Reporter())
+            semantic_map = read_map(load(found, [], Reporter(), cache), Reporter())
         except Abort:
             continue
         posed = {o.iri for o in semantic_map.objects if o.pose is not None}

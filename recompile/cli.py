@@ -63,7 +63,9 @@ def _terminate(signum, frame):
     raise Terminated()
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, cache=None) -> int:
+    """Run the command line; `cache` (an ImportCache) lets several in-process
+    runs share what they read of imported files, as the tests do."""
     # Process-wide effects belong here and nowhere else: the SIGTERM handler
     # (SIGINT is Python's KeyboardInterrupt already), put back on return.
     try:
@@ -71,13 +73,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread: leave signals alone
         previous = None
     try:
-        return _main(argv)
+        return _main(argv, cache)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _main(argv: list[str] | None) -> int:
+def _main(argv: list[str] | None, cache) -> int:
     args = make_parser().parse_args(argv)
     # rdflib logs a traceback for every ill-typed literal it meets; the
     # compiler reports those itself (W0004, W0105, with a location), so the
@@ -92,7 +94,7 @@ def _main(argv: list[str] | None) -> int:
                       format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,
                       snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
     reporter = Reporter(verbose=args.verbose)
-    session = Session(options, reporter)
+    session = Session(options, reporter, import_cache=cache)
     status = 0
     try:
         if options.robot and not options.run and options.emit not in NO_MATCH:

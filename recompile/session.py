@@ -52,11 +52,18 @@ def is_urdf(path: str) -> bool:
 
 
 class Session:
-    def __init__(self, options: Options, reporter: Reporter | None = None):
+    def __init__(self, options: Options, reporter: Reporter | None = None, import_cache=None):
         self.options = options
         self.reporter = reporter if reporter is not None else Reporter(verbose=options.verbose)
         # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
         self.knowledge_cache: dict = {}
+        # Imported files' headers and graphs (frontend/imports.py): read once per session,
+        # or once for several sessions that are given the same cache.
+        if import_cache is None:
+            from .compiler.frontend.imports import ImportCache
+
+            import_cache = ImportCache()
+        self.import_cache = import_cache
 
     @cached_property
     def from_xml(self) -> bool:
@@ -77,7 +84,7 @@ class Session:
                                 "(--run) and prints it (--emit tree or xml)", Span(self.options.path, 1, 1))
             raise Abort()
 
-        onto = load(self.options.path, self.options.search_path, self.reporter)
+        onto = load(self.options.path, self.options.search_path, self.reporter, self.import_cache)
         self.reporter.check()
         return onto
 
@@ -116,7 +123,7 @@ class Session:
         from .compiler.srdl import load_self_model
 
         model = load_self_model(self.options.robot, self.options.search_path, self.reporter,
-                                cache=self.knowledge_cache)
+                                cache=self.knowledge_cache, imports=self.import_cache)
         self.reporter.check()
         return model
 
@@ -165,7 +172,7 @@ class Session:
 
         recipe = self.recipe if self.options.emit != "robot" and not self.from_xml else None  # an XML has no recipe
         return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
-                            default=str(DEFAULT_WORLD))
+                            default=str(DEFAULT_WORLD), cache=self.import_cache)
 
     @cached_property
     def world(self):
@@ -173,7 +180,7 @@ class Session:
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.world_choice.path, self.options.search_path, self.reporter)
+        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache)
         self.reporter.check()
         return read_map(world, self.reporter)
 

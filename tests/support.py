@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.bt import tree_of
+from recompile.compiler.frontend.imports import ImportCache
 from recompile.compiler.ir import Designator, Ordering, Recipe, Step
 from recompile.compiler.plan import plan_recipe
 from recompile.compiler.primitives import Registry
@@ -49,6 +50,11 @@ class Result:
     err: str
 
 
+# One import cache for the whole test session: the corpus's vocabularies are
+# parsed once, not once per command (the cache checks each file's size and mtime).
+_IMPORT_CACHE = ImportCache()
+
+
 def run_cli(*argv: str, stdout_bytes: bool = False) -> Result:
     """Run `recompile ARGV...` in-process; returns exit status and both streams."""
     from recompile.cli import main
@@ -58,7 +64,7 @@ def run_cli(*argv: str, stdout_bytes: bool = False) -> Result:
     out.buffer = buf  # type: ignore[attr-defined]  # for binary emitters
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
-            status = main(list(argv))
+            status = main(list(argv), cache=_IMPORT_CACHE)
         except SystemExit as exc:  # usage errors
             status = int(exc.code or 0)
     text = out.getvalue()

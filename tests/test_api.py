@@ -74,7 +74,7 @@ def test_a_session_is_used_as_it_is(corpus):
     with pytest.raises(CompileError) as caught:
         recompile.match(session)
     assert caught.value.diagnostics == tuple(session.reporter.diagnostics)
-    assert any(d.code == "N1003" for d in session.reporter.diagnostics)  # notes too, not only the errors
+    assert any(d.code == "W1003" for d in session.reporter.diagnostics)  # warnings too, not only the errors
     with pytest.raises(TypeError, match="options go into the Session"):
         recompile.emit(session, "xml", verbose=True)
 

@@ -1,7 +1,7 @@
 """Front end: any input file (Manchester, RDF/XML, Turtle, N-Triples) and its
 imports become one rdflib graph in one vocabulary, with source spans.
 
-`load(path, search_path, reporter)` is the only entry point later stages use.
+`load(path, search_path, reporter, cache)` is the only entry point later stages use.
 """
 from __future__ import annotations
 
@@ -50,12 +50,15 @@ class Ontology:
         return self.spans.get(node) or file_span(self.path)
 
 
-def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None) -> Ontology:
+def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None,
+         cache=None) -> Ontology:
     """Read `path` and its imports. Reports problems to `reporter`; raises
-    `Abort` when the file itself cannot be read."""
+    `Abort` when the file itself cannot be read. With `cache` (an
+    `imports.ImportCache` its owner keeps, e.g. `Session.import_cache`),
+    imported files are indexed and parsed once per cache."""
     from .imports import load_closure
 
-    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter())
+    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache)
 
 
 def subjects_of(graph: Graph, predicates) -> set[Node]:

@@ -38,7 +38,7 @@ from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 from ..diagnostics import Abort, Reporter, Span, display_path
 from . import Ontology
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
-from .vocab import OLD_BASE, normalise, normalise_iri, normalise_spans
+from .vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
 BUNDLED = Path(str(files("recompile.ontology")))  # package data: the bundled vocabulary
@@ -51,8 +51,9 @@ _OMN_ONTOLOGY = re.compile(r"^\s*Ontology:\s*<([^>]*)>", re.M)
 _OMN_IMPORT = re.compile(r"^\s*Import:\s*(<[^>]*>|\S+)", re.M)
 _OMN_PREFIX = re.compile(r"^\s*Prefix:\s*([\w.-]*):\s*<([^>]*)>", re.M)
 _TTL_PREFIX = re.compile(r"(?:@prefix|PREFIX)\s+([\w.-]*):\s*<([^>]*)>", re.I)
-_TTL_ONTOLOGY = re.compile(r"(<[^>\s]*>|[\w.-]*:[\w.-]*)\s+(?:a|rdf:type|<http://www\.w3\.org/1999/02/22-rdf-syntax-ns#type>)"
-                           r"\s+(?:owl:Ontology|<http://www\.w3\.org/2002/07/owl#Ontology>)")
+_TTL_ONTOLOGY = ("owl:Ontology", "<http://www.w3.org/2002/07/owl#Ontology>")
+_TTL_TYPE = ("a", "rdf:type", "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type>")
+_TTL_SUBJECT = re.compile(r"<[^>\s]*>|[\w.-]*:[\w.-]*")
 
 # What a type says about an entity, for the Manchester parser's first pass.
 _DECLARATION_KINDS = {
@@ -84,24 +85,49 @@ def _segments(iri: str) -> list[str]:
     return segs
 
 
-_head_cache: dict[tuple[str, int, int], tuple[str, ...]] = {}
+def _turtle_ontologies(head: str):
+    """The subjects of `S a owl:Ontology` in a Turtle head, found from each
+    `owl:Ontology` by reading the two words before it: linear in the head
+    (a regex tried at every position backtracks quadratically on a long line)."""
+    for obj in _TTL_ONTOLOGY:
+        i = head.find(obj)
+        while i >= 0:
+            before = head[max(0, i - 2048):i].split()  # an IRI longer than 2 KB is not an ontology's
+            if len(before) >= 2 and before[-1] in _TTL_TYPE and _TTL_SUBJECT.fullmatch(before[-2]):
+                yield before[-2]
+            i = head.find(obj, i + len(obj))
 
 
-def declared_iris(path: str) -> tuple[str, ...]:
+class ImportCache:
+    """What reading imports learnt, kept by its owner (a `Session`) between
+    loads: the ontology IRIs each file's head declares, and the parsed
+    graphs of imported files, keyed by path, size and mtime (a changed file
+    is read again). Library code holds no such state itself: a long-running
+    host owns, and can drop, its caches."""
+
+    def __init__(self) -> None:
+        self.heads: dict[tuple[str, int, int], tuple[str, ...]] = {}
+        # (path, size, mtime, display, declarations) -> (graph, spans, diagnostics). The
+        # graphs are shared, so they are only ever merged into new graphs, never handed out.
+        self.parsed: dict[tuple, tuple[Graph, dict, list]] = {}
+
+
+def declared_iris(path: str, cache: ImportCache | None = None) -> tuple[str, ...]:
     """The ontology IRIs a file declares, from its head only."""
     try:
         st = os.stat(path)
     except OSError:
         return ()
+    heads = cache.heads if cache is not None else {}
     key = (path, st.st_size, st.st_mtime_ns)
-    if key not in _head_cache:
+    if key not in heads:
         try:
             with open(path, "rb") as f:
                 head = f.read(HEAD).decode("utf-8", errors="replace")
         except OSError:
             head = ""
-        _head_cache[key] = tuple(_scan_head(path, head))
-    return _head_cache[key]
+        heads[key] = tuple(_scan_head(path, head))
+    return heads[key]
 
 
 def _scan_head(path: str, head: str) -> list[str]:
@@ -116,11 +142,10 @@ def _scan_head(path: str, head: str) -> list[str]:
         if m:
             found.append(urljoin(base, expand(m.group(1) if m.group(1) is not None else m.group(2))))
     elif fmt == "manchester":
-        found += [m.group(1) for m in _OMN_ONTOLOGY.finditer(head)][:1]
+        found += [m.group(1) for m in _line_matches(_OMN_ONTOLOGY, "Ontology:", head)][:1]
     elif fmt == "turtle":
         prefixes = dict(_TTL_PREFIX.findall(head))
-        for m in _TTL_ONTOLOGY.finditer(head):
-            term = m.group(1)
+        for term in _turtle_ontologies(head):
             if term.startswith("<"):
                 found.append(term[1:-1])
             elif term.split(":", 1)[0] in prefixes:
@@ -128,27 +153,55 @@ def _scan_head(path: str, head: str) -> list[str]:
     return [iri for iri in found if iri and not iri.startswith("file:")]
 
 
-class SearchPath:
-    """Maps ontology IRIs to files under the given directories."""
+def by_name_allowed(iri: str) -> bool:
+    """May `iri` resolve to a file that is only named like it? Yes for paths of
+    another machine (`file:`, `package:`: build artefacts that name no
+    ontology) and for the KnowRob vocabulary, whose files were renamed with
+    their hosts (serve_drink.owl imports `http://ias.cs.tum.edu/kb/roboearth.owl`,
+    which declares itself `http://www.roboearth.org/kb/roboearth.owl`); not
+    for any other web IRI, which names a document somewhere else."""
+    scheme = urlsplit(iri.strip()).scheme.lower()
+    return scheme in ("file", "package") or normalise_iri(iri.strip()).startswith(NEW_BASE)
 
-    def __init__(self, dirs: list[str]):
-        dirs = list(dirs) + ([str(BUNDLED)] if BUNDLED.is_dir() else [])
+
+class SearchPath:
+    """Maps ontology IRIs to files under the given directories: each of `dirs`
+    (the `-I`s, then the bundled vocabulary) with its subfolders, each of
+    `flat` (the input's own folder) without them, so a recipe in a large
+    folder (a home directory) pays only for the files beside it."""
+
+    def __init__(self, dirs: list[str], flat: list[str] = (), cache: ImportCache | None = None):
+        entries = [(d, True) for d in dirs] + [(d, False) for d in flat]
+        entries += [(str(BUNDLED), True)] if BUNDLED.is_dir() else []
         self.dirs: list[str] = []
-        for d in dirs:
+        self._recursive: list[bool] = []
+        for d, recursive in entries:
             d = os.path.abspath(d)
             if d not in self.dirs:
                 self.dirs.append(d)
+                self._recursive.append(recursive)
+        self.cache = cache
         self._files: list[tuple[int, str]] | None = None  # (directory rank, absolute path)
         self._by_iri: dict[str, list[tuple[int, str]]] = {}
         self._by_name: dict[str, list[tuple[int, str]]] = {}
 
+    def _walk(self, d: str, recursive: bool):
+        if not recursive:
+            try:
+                yield d, sorted(e.name for e in os.scandir(d) if e.is_file())
+            except OSError:
+                pass
+            return
+        for root, subdirs, names in os.walk(d):
+            subdirs[:] = sorted(s for s in subdirs if not s.startswith((".", "__")))
+            yield root, sorted(names)
+
     def _build(self) -> None:
         self._files = []
         seen: set[str] = set()
-        for rank, d in enumerate(self.dirs):
-            for root, subdirs, files in os.walk(d):
-                subdirs[:] = sorted(s for s in subdirs if not s.startswith((".", "__")))
-                for name in sorted(files):
+        for rank, (d, recursive) in enumerate(zip(self.dirs, self._recursive)):
+            for root, names in self._walk(d, recursive):
+                for name in names:
                     if not name.endswith(SUFFIXES):
                         continue
                     path = os.path.join(root, name)
@@ -157,20 +210,25 @@ class SearchPath:
                     seen.add(path)
                     self._files.append((rank, path))
                     self._by_name.setdefault(_stem(name), []).append((rank, path))
-                    for iri in declared_iris(path):
+                    for iri in declared_iris(path, self.cache):
                         self._by_iri.setdefault(iri_key(iri), []).append((rank, path))
 
     def resolve(self, iri: str, importer: str) -> tuple[str | None, bool]:
-        """The file providing ontology `iri` for `importer`, and whether it was
-        found by file name only (no file declares the IRI)."""
+        """The file providing ontology `iri` for `importer` (the importer itself
+        when it declares `iri`), and whether it was found by file name only
+        (no file declares the IRI; only for the IRIs `by_name_allowed` takes)."""
         if self._files is None:
             self._build()
         importer = os.path.abspath(importer)
         segs = _segments(iri)
         name = segs[-1] if segs else ""
-        by_iri = [c for c in self._by_iri.get(iri_key(iri), []) if c[1] != importer]
-        if by_iri:
-            return self._best(by_iri, segs, importer), False
+        declaring = self._by_iri.get(iri_key(iri), [])
+        if any(c[1] == importer for c in declaring):
+            return importer, False
+        if declaring:
+            return self._best(declaring, segs, importer), False
+        if not by_name_allowed(iri):
+            return None, False
         by_name = [c for c in self._by_name.get(name, []) if c[1] != importer] if name else []
         if by_name:
             return self._best(by_name, segs, importer), True
@@ -306,26 +364,25 @@ def ontology_iri(graph: Graph) -> str | None:
     return iris[0] if iris else None
 
 
-# Imported files parsed in this process, by (path, size, mtime, declarations):
-# a compile that imports knowrob.owl twice (or a test session loading the
-# corpus) parses it once. The graphs are shared, so they are only ever merged
-# into new graphs, never handed out; the file's diagnostics are replayed.
-_parsed: dict[tuple, tuple[Graph, dict, list]] = {}
-
-
-def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, declared) -> tuple[Graph, dict]:
+def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, declared,
+                  cache: ImportCache | None) -> tuple[Graph, dict]:
+    """An imported file parsed, once per cache: a compile that imports
+    knowrob.owl twice (or a test session loading the corpus) parses it once,
+    and its diagnostics are replayed."""
+    if cache is None:
+        return parse_file(display, reporter, declared=declared, data=data)
     st = os.stat(path)
     key = (os.path.abspath(path), st.st_size, st.st_mtime_ns, display,
            tuple(sorted(declared.items())) if declared else ())
-    if key not in _parsed:
+    if key not in cache.parsed:
         local = Reporter()
         try:
             graph, spans = parse_file(display, local, declared=declared, data=data)
         finally:
             reporter.extend(local.diagnostics)
-        _parsed[key] = (graph, spans, list(local.diagnostics))
+        cache.parsed[key] = (graph, spans, list(local.diagnostics))
         return graph, spans
-    graph, spans, diagnostics = _parsed[key]
+    graph, spans, diagnostics = cache.parsed[key]
     reporter.extend(diagnostics)
     return graph, spans
 
@@ -333,17 +390,20 @@ def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, decl
 class _Closure:
     """Loads a file and everything it imports, each file once."""
 
-    def __init__(self, root: str, dirs: list[str], reporter: Reporter):
-        self.search = SearchPath(dirs + [str(Path(root).resolve().parent)])
+    def __init__(self, root: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None):
+        self.search = SearchPath(dirs, flat=[str(Path(root).resolve().parent)], cache=cache)
+        self.cache = cache
         self.reporter = reporter
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
         self.spans: dict = {}
         self.files: list[str] = []
         self.loading: set[str] = set()
+        self.failed: set[str] = set()  # imports that could not be read: reported once
+        self.self_imports: set[str] = set()  # files that import themselves: warned once
 
     def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
         key = os.path.abspath(path)
-        if key in self.graphs or key in self.loading:
+        if key in self.graphs or key in self.loading or key in self.failed:
             return self.graphs.get(key)  # a cycle: fine, the file is already on its way
         self.loading.add(key)
         try:
@@ -358,10 +418,11 @@ class _Closure:
             if imported_at is None:  # the input itself: a fresh graph the caller may change
                 graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
             else:
-                graph, spans = _parse_import(path, display, self.reporter, data, declared)
+                graph, spans = _parse_import(path, display, self.reporter, data, declared, self.cache)
         except Abort:
             if imported_at is None:
                 raise
+            self.failed.add(key)
             return None
         finally:
             self.loading.discard(key)
@@ -381,14 +442,21 @@ class _Closure:
                                          "add the folder that holds it with -I DIR"))
             return
         shown = display_path(found)
+        if os.path.abspath(found) == os.path.abspath(importer):
+            if found not in self.self_imports:
+                self.self_imports.add(found)
+                self.reporter.warning("W0005", f"this file imports itself (<{iri}>): nothing to import",
+                                      file_span(importer))
+            return
         if by_name and os.path.abspath(found) not in self.graphs:
-            self.reporter.note("N1003", f"no ontology declares <{iri}>; using {shown} (same file name)",
-                               file_span(importer))
+            self.reporter.warning("W1003", f"no ontology declares <{iri}>; using {shown}, which has its "
+                                  "file name", file_span(importer),
+                                  notes=(f"declare <{iri}> in {shown}, or import the IRI it declares",))
         self.load(found, shown, file_span(importer))
 
 
-def load_closure(path: str, dirs: list[str], reporter: Reporter) -> Ontology:
-    closure = _Closure(path, dirs, reporter)
+def load_closure(path: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None = None) -> Ontology:
+    closure = _Closure(path, dirs, reporter, cache)
     own = closure.load(path, path, None)
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]

@@ -27,8 +27,9 @@ _COMMENT_OR_BLANK = re.compile(r"(\s+|#[^\n]*)*")
 
 
 def file_span(path: str) -> Span:
-    """A span naming only the file (`PATH: error: ...`): missing, unreadable, a directory."""
-    return Span(path, 0, 0)
+    """The span of a problem of a whole file (`PATH:1:1: error: ...`): missing,
+    unreadable, a directory, an import not found."""
+    return Span(path, 1, 1)
 
 
 def read_source(path: str, reporter: Reporter) -> bytes:
@@ -125,29 +126,73 @@ def _line_col_bytes(data: bytes, offset: int) -> tuple[int, int]:
     return line, len(data[start:offset].decode("utf-8", errors="replace")) + 1
 
 
+def clamp(data: bytes | str, line: int, col: int) -> tuple[int, int]:
+    """(line, col) moved to the nearest real place of the file: parsers report
+    line 0, negative columns or places past the end on some inputs."""
+    text = data.decode("utf-8", errors="replace") if isinstance(data, bytes) else data
+    lines = text.split("\n")
+    if text.endswith("\n") and len(lines) > 1:
+        lines.pop()  # no line after the final newline
+    line = min(max(line, 1), len(lines))
+    return line, min(max(col, 1), len(lines[line - 1]) + 1)
+
+
+_EXCERPT = re.compile(r"""(b'(?:[^'\\]|\\.)*'|b"(?:[^"\\]|\\.)*")\^(b'(?:[^'\\]|\\.)*'|b"(?:[^"\\]|\\.)*")""", re.S)
+
+
+def _turtle_position(exc, data: bytes | str) -> tuple[int, int]:
+    """Where a Turtle BadSyntax points: its public `message` quotes up to 60
+    bytes either side of the place (`...b'before'^b'after'...`), found in the
+    source near its public line number `lines` (counted from 0)."""
+    import ast
+
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    line = exc.lines + 1
+    m = _EXCERPT.search(exc.message)
+    if m is None:
+        return line, 1
+    before, after = ast.literal_eval(m.group(1)), ast.literal_eval(m.group(2))
+    best = None
+    at = raw.find(before + after)
+    while at >= 0:
+        found = raw.count(b"\n", 0, at + len(before)) + 1
+        if best is None or abs(found - line) < abs(best[0] - line):
+            best = (found, at + len(before))
+        if found >= line:
+            break
+        at = raw.find(before + after, at + 1)
+    if best is None:
+        return line, 1
+    offset = best[1]
+    start = raw.rfind(b"\n", 0, offset) + 1
+    return best[0], len(raw[start:offset].decode("utf-8", errors="replace")) + 1
+
+
 def _position(exc: Exception, data: bytes | str) -> tuple[int, int]:
-    # Turtle: BadSyntax knows the character offset into the document.
-    if hasattr(exc, "_i") and hasattr(exc, "_str"):
-        text = exc._str.decode("utf-8", errors="replace")
-        i = min(exc._i, len(text))
-        start = text.rfind("\n", 0, i) + 1
-        return text.count("\n", 0, i) + 1, i - start + 1
+    from rdflib.plugins.parsers.notation3 import BadSyntax
+
+    if isinstance(exc, BadSyntax):
+        return clamp(data, *_turtle_position(exc, data))
     # expat/SAX: line from 1, column from 0.
     if hasattr(exc, "getLineNumber"):
-        return int(exc.getLineNumber() or 1), int(exc.getColumnNumber() or 0) + 1
+        return clamp(data, int(exc.getLineNumber() or 1), int(exc.getColumnNumber() or 0) + 1)
     # rdflib's RDF/XML handler: "SYSTEMID:LINE:COL: message".
     m = re.search(r":(\d+):(\d+): ", str(exc))
     if m:
-        return int(m.group(1)), int(m.group(2)) + 1
+        return clamp(data, int(m.group(1)), int(m.group(2)) + 1)
     m = re.search(r"line (\d+)(?:, column (\d+))?", str(exc))
     if m:
-        return int(m.group(1)), int(m.group(2) or 0) + 1
+        return clamp(data, int(m.group(1)), int(m.group(2) or 0) + 1)
     return 1, 1
 
 
 def _message(exc: Exception) -> str:
-    if hasattr(exc, "_why"):
-        return str(exc._why)
+    from rdflib.plugins.parsers.notation3 import BadSyntax
+
+    if isinstance(exc, BadSyntax):  # "at line N of <uri>:\nBad syntax (WHY) at ^ in:\n..."
+        text = exc.message
+        start, end = text.find("Bad syntax ("), text.rfind(") at ^ in:")
+        return text[start + len("Bad syntax ("):end] if 0 <= start < end else text.splitlines()[0]
     if hasattr(exc, "getMessage") and hasattr(exc, "getLineNumber"):
         return str(exc.getMessage())
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__

@@ -100,9 +100,16 @@ def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node
 
 
 class _SpanningSinkParser(notation3.SinkParser):
-    """rdflib's Turtle parser, noting where subjects and `[ ]` nodes start."""
+    """rdflib's Turtle parser, noting where subjects and `[ ]` nodes start,
+    and binding each `@prefix` in the graph as it is read (`bind` is the
+    parser's public hook for prefixes)."""
 
-    def __init__(self, *args, path: str, **kw):
+    def bind(self, qn: str, uri: bytes) -> None:
+        super().bind(qn, uri)
+        self.graph.bind(qn, uri.decode("utf-8"))
+
+    def __init__(self, *args, path: str, graph: Graph, **kw):
+        self.graph = graph  # before the parser's constructor, which may bind prefixes
         super().__init__(*args, **kw)
         self.source_path = path
         self.spans: dict[Node, Span] = {}
@@ -147,8 +154,6 @@ class _SpanningSinkParser(notation3.SinkParser):
 def parse_turtle(path: str, text: str, public_id: str, graph: Graph) -> dict[Node, Span]:
     """Parse Turtle (or N-Triples, a subset) into `graph`; returns spans."""
     sink = notation3.RDFSink(graph)
-    parser = _SpanningSinkParser(sink, baseURI=public_id, turtle=True, path=path)
+    parser = _SpanningSinkParser(sink, baseURI=public_id, turtle=True, path=path, graph=graph)
     parser.loadBuf(text)
-    for prefix, namespace in parser._bindings.items():
-        graph.bind(prefix, namespace)
     return parser.spans

@@ -53,8 +53,42 @@ def test_file_and_package_locations_fall_back_to_the_file_name(tmp_path):
     assert (URIRef("http://knowrob.org/kb/knowrob.owl#Action"), RDF.type, OWL.Class) in onto.graph
     assert (URIRef("http://other.org/knowrob.owl#Other"), RDF.type, OWL.Class) not in onto.graph  # fewer segments
     assert (URIRef("http://e.org/srdl2-other.owl#Srdl"), RDF.type, OWL.Class) in onto.graph        # `.in` stripped
-    notes = [d for d in r.diagnostics if d.code == "N1003"]
-    assert len(notes) == 2 and "same file name" in notes[0].message
+    warnings = [d for d in r.diagnostics if d.code == "W1003"]
+    assert len(warnings) == 2 and warnings[0].severity == "warning"
+    (w,) = [d for d in warnings if "package://" in d.message]  # naming both the IRI and the file
+    assert "<package://knowrob_common/owl/knowrob.owl>" in w.message and "knowrob_common/owl/knowrob.owl," in w.message
+
+
+def test_a_web_iri_never_resolves_to_a_file_that_only_has_its_name(tmp_path):
+    rdf_file(tmp_path / "knowrob.owl", "http://knowrob.org/kb/knowrob.owl", "Action")
+    main = rdf_file(tmp_path / "recipe.owl", "http://e.org/r.owl", "R",
+                    imports=["http://10.255.255.1/some/where/knowrob.owl"])
+    onto, r = loaded(main)
+    (w,) = [d for d in r.diagnostics if d.severity == "warning"]
+    assert w.code == "W0003" and "10.255.255.1" in w.message
+    assert onto.files == [main]
+
+
+def test_a_self_import_is_the_file_itself_warned_once(tmp_path):
+    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main", about="http://e.org/main.owl",
+                    imports=["http://e.org/main.owl"])
+    onto, r = loaded(main)
+    assert [d.code for d in r.diagnostics] == ["W0005"]
+    assert onto.files == [main]
+    omn = tmp_path / "self.omn"
+    omn.write_text("Prefix: : <http://e.org/s#>\nOntology: <http://e.org/s.owl>\nImport: <http://e.org/s.owl>\n"
+                   "Class: :A\n")
+    _, r = loaded(omn)
+    assert [d.code for d in r.diagnostics] == ["W0005"]
+
+
+def test_the_input_folder_is_searched_without_its_subfolders(tmp_path):
+    rdf_file(tmp_path / "below" / "base.owl", "http://e.org/base.owl", "Base")
+    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/base.owl"])
+    _, r = loaded(main)
+    assert [d.code for d in r.diagnostics] == ["W0003"]
+    _, r = loaded(main, [tmp_path])  # an -I folder is searched with its subfolders
+    assert not r.diagnostics
 
 
 def test_missing_import_is_a_warning_naming_the_iri(tmp_path):
@@ -62,9 +96,9 @@ def test_missing_import_is_a_warning_naming_the_iri(tmp_path):
     onto, r = loaded(main)
     (w,) = [d for d in r.diagnostics if d.severity == "warning"]
     assert w.code == "W0003" and "<http://e.org/nowhere.owl>" in w.message
-    assert str(w.span) == main
+    assert str(w.span) == main + ":1:1"
     assert not r.has_errors and onto.files == [main]
-    assert str(onto.locate(URIRef("http://e.org/elsewhere#X"))) == main          # unknown: the file
+    assert str(onto.locate(URIRef("http://e.org/elsewhere#X"))) == main + ":1:1"  # unknown: the file
     line = onto.locate(URIRef("http://e.org/main.owl#Main")).line                # known: its element
     assert '<owl:Class rdf:about="http://e.org/main.owl#Main"/>' in open(main).read().splitlines()[line - 1]
 
@@ -90,13 +124,18 @@ def test_search_order_dash_i_before_own_folder_old_iris_normalised(tmp_path):
     assert URIRef("http://knowrob.org/kb/knowrob.owl#FromSecond") in set(onto.graph.subjects())
 
 
-def test_broken_import_is_reported_and_loading_goes_on(tmp_path):
+def test_broken_import_is_reported_once_and_loading_goes_on(tmp_path):
     (tmp_path / "broken.owl").write_text('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/'
-                                         '02/22-rdf-syntax-ns#" xml:base="http://e.org/broken.owl">\n<oops>\n')
-    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/broken.owl"])
-    _, r = loaded(main)
-    (e,) = r.errors()
-    assert e.code == "E0001" and e.span.path.endswith("broken.owl") and e.span.line == 4
+                                         '02/22-rdf-syntax-ns#" xmlns:owl="http://www.w3.org/2002/07/owl#">\n'
+                                         '<owl:Ontology rdf:about="http://e.org/broken.owl"/>\n<oops>\n')
+    rdf_file(tmp_path / "other.owl", "http://e.org/other.owl", "Other", about="http://e.org/other.owl",
+             imports=["http://e.org/broken.owl"])
+    main = rdf_file(tmp_path / "main.owl", "http://e.org/main.owl", "Main",
+                    imports=["http://e.org/broken.owl", "http://e.org/other.owl"])
+    onto, r = loaded(main)
+    (e,) = r.errors()  # once, though two files import it
+    assert e.code == "E0001" and e.span.path.endswith("broken.owl") and e.span.line == 4  # the end of the file
+    assert [os.path.basename(f) for f in onto.files] == ["main.owl", "other.owl"]
 
 
 def test_missing_input_aborts(tmp_path):
