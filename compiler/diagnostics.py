@@ -27,6 +27,7 @@ class Span:
     col: int
     end_line: int = 0
     end_col: int = 0
+    whole_file: bool = False  # the problem is the file's, not its first line's: no excerpt is shown
 
     def __str__(self) -> str:
         # line 0: the problem concerns the whole file (missing, unreadable...)
@@ -142,7 +143,7 @@ def render(d: Diagnostic, color: bool = False) -> str:
     """`PATH:LINE:COL: severity: message [code]`, the line, a caret, notes."""
     where = f"{d.span}: " if d.span else "recompile: "
     out = [f"{where}{_paint(d.severity + ':', d.severity, color)} {d.message} [{d.code}]\n"]
-    if d.span:
+    if d.span and not d.span.whole_file:
         text = source_line(d.span.path, d.span.line)
         if text is not None:
             out.append(f"  {text.rstrip()}\n  {_caret(text, d.span)}\n")

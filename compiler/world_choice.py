@@ -89,7 +89,7 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
     search = SearchPath(list(search_path), flat=[str(Path(recipe_path).resolve().parent)], cache=cache)
     # The document most of the objects belong to first, ties by IRI.
     for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
-        found, _ = search.resolve(document, recipe_path)
+        found, _ = search.resolve(document, recipe_path, any_name=True)
         if found is None or os.path.abspath(found) == os.path.abspath(recipe_path) or not _may_be_map(found, iris):
             continue
         try:

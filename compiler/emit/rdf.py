@@ -4,8 +4,9 @@ rdflib prints blank nodes under their random parse-time ids, and its RDF/XML
 writers order subjects and namespaces by hash (and "pretty-xml" silently drops
 triples on list cells), so:
 
-* the graph is first canonicalised: blank nodes renamed by content
-  (rdflib.compare's canonical labelling), with only the prefixes it uses;
+* the graph is first canonicalised: blank nodes renamed by content and,
+  where contents are alike, by where they hang (linear time, see
+  `canonical_triples`), with only the prefixes it uses;
 * Turtle comes from rdflib's serializer, which sorts subjects and predicates
   (with numbers written bare only when that keeps their exact lexical form);
 * RDF/XML comes from the small writer below: subjects sorted, a blank node
@@ -21,24 +22,31 @@ import re
 from xml.sax.saxutils import escape, quoteattr
 
 from rdflib import RDF, BNode, Graph, Literal, URIRef
-from rdflib.compare import to_canonical_graph
 from rdflib.plugins.serializers.turtle import TurtleSerializer
 
 CORE = {"rdf": str(RDF), "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
         "owl": "http://www.w3.org/2002/07/owl#", "xsd": "http://www.w3.org/2001/XMLSchema#"}
 
 
+ROUNDS = 64  # of colour refinement: tells apart every blank node of ordinary OWL files in a few
+
+
 def canonical_triples(graph: Graph) -> list:
     """The triples of `graph`, blank nodes relabelled `cb<hash>` by content, sorted.
 
     Labels come from iterated hashing of each blank node's neighbourhood
-    (edges in and out, as in Weisfeiler-Lehman colour refinement), which
-    tells apart every blank node of ordinary OWL files in a few rounds and
-    costs milliseconds. Only when two blank nodes stay alike does it fall
-    back to rdflib's complete but slow canonical labelling (seconds on
-    knowrob.owl), so labels never depend on parse order or hash seeds."""
+    (edges in and out, as in Weisfeiler-Lehman colour refinement, at most
+    ROUNDS rounds of linear work). Blank nodes still alike after it (`B and
+    B and ...`: restrictions written the same way) are told apart by where
+    they hang: walking from the named nodes, in order of labels, each gets
+    the label of its first parent, the predicate and its rank among alike
+    siblings. Alike siblings have alike contents, so which of them gets which
+    rank changes no output: the labels stay independent of parse order and
+    hash seeds, and the whole costs time linear in the graph (rdflib.compare's
+    complete labelling can take minutes on a few thousand alike nodes)."""
     triples = list(graph)
-    bnodes = {t for triple in triples for t in (triple[0], triple[2]) if isinstance(t, BNode)}
+    # in order of appearance (a set's order would follow the hash seed), for the ties below
+    bnodes = list(dict.fromkeys(t for triple in triples for t in (triple[0], triple[2]) if isinstance(t, BNode)))
     if not bnodes:
         return sorted(triples)
     out_edges: dict = {b: [] for b in bnodes}
@@ -48,27 +56,85 @@ def canonical_triples(graph: Graph) -> list:
             out_edges[s].append((p, o))
         if o in in_edges:
             in_edges[o].append((p, s))
+    # Each round's neighbourhoods: the named ends written once, the blank ends filled in per round.
+    n3: dict = {}
+
+    def text(t):
+        if t not in n3:
+            n3[t] = t.n3()
+        return n3[t]
+    around = {b: ([("+" + text(p), o if isinstance(o, BNode) else "+" + text(p) + text(o)) for p, o in out_edges[b]] +
+                  [("-" + text(p), s if isinstance(s, BNode) else "-" + text(p) + text(s)) for p, s in in_edges[b]])
+              for b in bnodes}
     colour = {b: "" for b in bnodes}
     distinct = 1
-    for _ in range(64):
-        def key(t):
-            return "_:" + colour[t] if isinstance(t, BNode) else t.n3()
+    for _ in range(ROUNDS):
         new = {}
         for b in bnodes:
-            parts = sorted(["+" + p.n3() + key(o) for p, o in out_edges[b]] +
-                           ["-" + p.n3() + key(s) for p, s in in_edges[b]])
+            parts = sorted([p + "_:" + colour[end] if isinstance(end, BNode) else end for p, end in around[b]])
             new[b] = hashlib.sha256((colour[b] + "|" + "\n".join(parts)).encode("utf-8")).hexdigest()[:32]
         colour = new
         now = len(set(colour.values()))
-        if now == len(bnodes):
+        if now == len(bnodes) or now == distinct:
             break
-        if now == distinct:  # stable but some alike: the slow exact algorithm decides
-            return sorted(to_canonical_graph(graph))
         distinct = now
-    else:
-        return sorted(to_canonical_graph(graph))
-    label = {b: BNode("cb" + c) for b, c in colour.items()}
+    label = _break_ties(colour, triples, out_edges, in_edges)
     return sorted((label.get(s, s), p, label.get(o, o)) for s, p, o in triples)
+
+
+def _break_ties(colour: dict, triples: list, out_edges: dict, in_edges: dict) -> dict:
+    """Blank node -> final label: `cb<colour>` for a unique colour, else derived
+    from the first parent reached (see canonical_triples)."""
+    count: dict[str, int] = {}
+    for c in colour.values():
+        count[c] = count.get(c, 0) + 1
+    label: dict = {b: BNode("cb" + c) for b, c in colour.items() if count[c] == 1}
+    if len(label) == len(colour):
+        return label
+    from collections import deque
+
+    def named(parent: str, p: str, b) -> None:
+        rank = taken.get((parent, p, colour[b]), 0)
+        taken[(parent, p, colour[b])] = rank + 1
+        digest = hashlib.sha256(f"{parent}|{p}|{colour[b]}|{rank}".encode("utf-8")).hexdigest()[:32]
+        label[b] = BNode("cb" + digest)
+
+    def walk(start) -> None:
+        queue = deque(start)
+        while queue:
+            parent = queue.popleft()
+            text = str(label[parent]) if isinstance(parent, BNode) else parent.n3()
+            children = sorted(((p.n3(), colour[o], o) for p, o in out_edges.get(parent, ()) if isinstance(o, BNode)),
+                              key=lambda c: c[:2])
+            for p, _, o in children:
+                if o not in label:
+                    named(text, p, o)
+                    queue.append(o)
+                elif o not in seen:
+                    queue.append(o)
+                seen.add(o)
+
+    taken: dict = {}
+    seen: set = set()
+    roots = sorted({s for s, _, o in triples if not isinstance(s, BNode) and isinstance(o, BNode)}, key=str)
+    for s in roots:
+        out_edges.setdefault(s, [])
+    for s, p, o in triples:
+        if not isinstance(s, BNode) and isinstance(o, BNode):
+            out_edges[s].append((p, o))
+    uniquely = sorted((b for b in label), key=lambda b: str(label[b]))
+    seen.update(uniquely)
+    walk(roots + uniquely)
+    # What no named or unique node leads to (`[] a owl:AllDisjointClasses`, cycles): by colour,
+    # those without a blank parent first.
+    rest = sorted((b for b in colour if b not in label),
+                  key=lambda b: (any(isinstance(s, BNode) for _, s in in_edges[b]), colour[b]))
+    for b in rest:
+        if b not in label:
+            named("", "", b)
+            seen.add(b)
+            walk([b])
+    return label
 
 
 def canonical(graph: Graph) -> Graph:

@@ -213,10 +213,12 @@ class SearchPath:
                     for iri in declared_iris(path, self.cache):
                         self._by_iri.setdefault(iri_key(iri), []).append((rank, path))
 
-    def resolve(self, iri: str, importer: str) -> tuple[str | None, bool]:
+    def resolve(self, iri: str, importer: str, any_name: bool = False) -> tuple[str | None, bool]:
         """The file providing ontology `iri` for `importer` (the importer itself
         when it declares `iri`), and whether it was found by file name only
-        (no file declares the IRI; only for the IRIs `by_name_allowed` takes)."""
+        (no file declares the IRI; for an import only when `by_name_allowed`;
+        with `any_name`, for any IRI: looking for a map or an SRDL vocabulary
+        by its document's name is a guess that is checked afterwards)."""
         if self._files is None:
             self._build()
         importer = os.path.abspath(importer)
@@ -227,7 +229,7 @@ class SearchPath:
             return importer, False
         if declaring:
             return self._best(declaring, segs, importer), False
-        if not by_name_allowed(iri):
+        if not any_name and not by_name_allowed(iri):
             return None, False
         by_name = [c for c in self._by_name.get(name, []) if c[1] != importer] if name else []
         if by_name:
@@ -236,7 +238,7 @@ class SearchPath:
 
     def find(self, iri: str) -> str | None:
         """The file declaring `iri` (or named like it), from nowhere in particular."""
-        return self.resolve(iri, os.path.join(self.dirs[0] if self.dirs else ".", "-"))[0]
+        return self.resolve(iri, os.path.join(self.dirs[0] if self.dirs else ".", "-"), any_name=True)[0]
 
     @staticmethod
     def _best(candidates: list[tuple[int, str]], segs: list[str], importer: str) -> str:

@@ -29,7 +29,7 @@ _COMMENT_OR_BLANK = re.compile(r"(\s+|#[^\n]*)*")
 def file_span(path: str) -> Span:
     """The span of a problem of a whole file (`PATH:1:1: error: ...`): missing,
     unreadable, a directory, an import not found."""
-    return Span(path, 1, 1)
+    return Span(path, 1, 1, whole_file=True)
 
 
 def read_source(path: str, reporter: Reporter) -> bytes:
