@@ -69,8 +69,11 @@ def _stage(session: Session):
         yield
     except Abort:
         raise CompileError(session.reporter.diagnostics) from None
-    except RecursionError:
-        session.reporter.error("E0009", "input nests too deeply to process")
+    except RecursionError:  # only past a raised --max-depth: the front end stops the default depth itself
+        from .compiler.frontend.rdf import file_span
+
+        session.reporter.error("E0009", f"input nests too deeply to process at --max-depth "
+                               f"{session.options.limits.max_depth}", file_span(session.options.path))
         raise CompileError(session.reporter.diagnostics) from None
 
 

@@ -19,6 +19,7 @@ from . import CompileError, emit, match, run
 from .compiler.diagnostics import Reporter, Span
 from .compiler.emit import EMITTERS
 from .output import OutputError, write_output
+from .compiler.frontend.limits import Limits
 from .session import Options, Session
 
 
@@ -52,6 +53,15 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--gui", action="store_true", help="with --run: open PyBullet's window")
     p.add_argument("--snapshot", metavar="PNG", help="with --run: save the final scene")
     p.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
+    limits = Limits()
+    p.add_argument("--max-depth", type=int, default=limits.max_depth, metavar="N",
+                   help=f"input limit: how deeply anonymous expressions may nest (default {limits.max_depth})")
+    p.add_argument("--max-expansion", type=int, default=limits.max_expansion, metavar="N",
+                   help=f"input limit: characters XML entities may expand to (default {limits.max_expansion:,})")
+    p.add_argument("--max-entity-depth", type=int, default=limits.max_entity_depth, metavar="N",
+                   help=f"input limit: how deeply XML entities may refer to entities (default {limits.max_entity_depth})")
+    p.add_argument("--max-import-size", type=int, default=limits.max_import_size, metavar="BYTES",
+                   help=f"input limit: bytes of an imported file (default {limits.max_import_size:,})")
     return p
 
 
@@ -92,7 +102,9 @@ def _main(argv: list[str] | None, cache) -> int:
     options = Options(path=args.path, emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
                       format=args.format, verbose=args.verbose, run=args.run, gui=args.gui,
-                      snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
+                      snapshot=args.snapshot, record=args.record, dry_run=args.dry_run,
+                      limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
+                                    max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
     reporter = Reporter(verbose=args.verbose)
     session = Session(options, reporter, import_cache=cache)
     status = 0

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from .compiler.diagnostics import Reporter
+from .compiler.frontend.limits import Limits
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Options:
     snapshot: str | None = None
     record: str | None = None
     dry_run: bool = False
+    limits: Limits = field(default_factory=Limits)  # input limits (compiler/frontend/limits.py)
 
 
 def is_urdf(path: str) -> bool:
@@ -84,7 +86,8 @@ class Session:
                                 "(--run) and prints it (--emit tree or xml)", Span(self.options.path, 1, 1))
             raise Abort()
 
-        onto = load(self.options.path, self.options.search_path, self.reporter, self.import_cache)
+        onto = load(self.options.path, self.options.search_path, self.reporter, self.import_cache,
+                    self.options.limits)
         self.reporter.check()
         return onto
 
@@ -180,7 +183,8 @@ class Session:
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache)
+        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
+                    self.options.limits)
         self.reporter.check()
         return read_map(world, self.reporter)
 

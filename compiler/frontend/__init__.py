@@ -51,14 +51,17 @@ class Ontology:
 
 
 def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None,
-         cache=None) -> Ontology:
+         cache=None, limits=None) -> Ontology:
     """Read `path` and its imports. Reports problems to `reporter`; raises
     `Abort` when the file itself cannot be read. With `cache` (an
     `imports.ImportCache` its owner keeps, e.g. `Session.import_cache`),
-    imported files are indexed and parsed once per cache."""
+    imported files are indexed and parsed once per cache. `limits`: the
+    input limits (limits.Limits; its defaults when None)."""
     from .imports import load_closure
+    from .limits import Limits
 
-    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache)
+    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache,
+                        limits if limits is not None else Limits())
 
 
 def subjects_of(graph: Graph, predicates) -> set[Node]:

@@ -37,6 +37,7 @@ from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 
 from ..diagnostics import Abort, Reporter, Span, display_path
 from . import Ontology
+from .limits import Limits
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
 
@@ -316,7 +317,8 @@ def declarations(graphs: list[Graph]) -> dict[str, str]:
     return out
 
 
-def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None = None) -> tuple[Graph, dict]:
+def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None = None,
+               limits: Limits = Limits()) -> tuple[Graph, dict]:
     """One file to a graph (old vocabulary normalised) and its spans."""
     if data is None:
         data = read_source(path, reporter)
@@ -325,14 +327,14 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
         from .manchester import parse_manchester
 
         text = decode(path, data, reporter)
-        graph, spans = parse_manchester(path, text, reporter, declared=declared)
+        graph, spans = parse_manchester(path, text, reporter, declared=declared, limits=limits)
         # An old-namespace IRI can only come from the text: a full IRI or a
         # prefix's namespace (local names hold no '/', so the namespace itself
         # spells the whole old base). Without one there is nothing to rewrite,
         # and the two passes over every triple and span are skipped.
         stale = OLD_BASE in text
     else:
-        graph, spans = parse_rdf_spans(path, data, fmt, reporter)
+        graph, spans = parse_rdf_spans(path, data, fmt, reporter, limits)
         stale = True
     if stale:
         normalise(graph)
@@ -367,19 +369,19 @@ def ontology_iri(graph: Graph) -> str | None:
 
 
 def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, declared,
-                  cache: ImportCache | None) -> tuple[Graph, dict]:
+                  cache: ImportCache | None, limits: Limits) -> tuple[Graph, dict]:
     """An imported file parsed, once per cache: a compile that imports
     knowrob.owl twice (or a test session loading the corpus) parses it once,
     and its diagnostics are replayed."""
     if cache is None:
-        return parse_file(display, reporter, declared=declared, data=data)
+        return parse_file(display, reporter, declared=declared, data=data, limits=limits)
     st = os.stat(path)
     key = (os.path.abspath(path), st.st_size, st.st_mtime_ns, display,
-           tuple(sorted(declared.items())) if declared else ())
+           tuple(sorted(declared.items())) if declared else (), limits)
     if key not in cache.parsed:
         local = Reporter()
         try:
-            graph, spans = parse_file(display, local, declared=declared, data=data)
+            graph, spans = parse_file(display, local, declared=declared, data=data, limits=limits)
         finally:
             reporter.extend(local.diagnostics)
         cache.parsed[key] = (graph, spans, list(local.diagnostics))
@@ -392,9 +394,10 @@ def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, decl
 class _Closure:
     """Loads a file and everything it imports, each file once."""
 
-    def __init__(self, root: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None):
+    def __init__(self, root: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None, limits: Limits):
         self.search = SearchPath(dirs, flat=[str(Path(root).resolve().parent)], cache=cache)
         self.cache = cache
+        self.limits = limits
         self.reporter = reporter
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
         self.spans: dict = {}
@@ -409,6 +412,8 @@ class _Closure:
             return self.graphs.get(key)  # a cycle: fine, the file is already on its way
         self.loading.add(key)
         try:
+            if imported_at is not None:
+                self.check_size(path, display, imported_at)
             data = read_source(display, self.reporter)
             declared = None
             if sniff_bytes(data) == "manchester":
@@ -418,9 +423,9 @@ class _Closure:
                     self.load_import(iri, display)
                 declared = declarations(list(self.graphs.values()))
             if imported_at is None:  # the input itself: a fresh graph the caller may change
-                graph, spans = parse_file(display, self.reporter, declared=declared, data=data)
+                graph, spans = parse_file(display, self.reporter, declared=declared, data=data, limits=self.limits)
             else:
-                graph, spans = _parse_import(path, display, self.reporter, data, declared, self.cache)
+                graph, spans = _parse_import(path, display, self.reporter, data, declared, self.cache, self.limits)
         except Abort:
             if imported_at is None:
                 raise
@@ -435,6 +440,18 @@ class _Closure:
         for iri in import_iris(graph):
             self.load_import(iri, display)
         return graph
+
+    def check_size(self, path: str, display: str, imported_at: Span) -> None:
+        """An imported file over `Limits.max_import_size` is not read (reported at the import)."""
+        try:
+            size = os.path.getsize(path)
+        except OSError:
+            return  # read_source reports it
+        if size > self.limits.max_import_size:
+            self.reporter.error("E0007", f"imported file {display} has {size:,} bytes, more than "
+                                f"{self.limits.max_import_size:,} (the import size limit; raise it with "
+                                "--max-import-size BYTES)", imported_at)
+            raise Abort()
 
     def load_import(self, iri: str, importer: str) -> None:
         found, by_name = self.search.resolve(iri, importer)
@@ -457,8 +474,9 @@ class _Closure:
         self.load(found, shown, file_span(importer))
 
 
-def load_closure(path: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None = None) -> Ontology:
-    closure = _Closure(path, dirs, reporter, cache)
+def load_closure(path: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None = None,
+                 limits: Limits = Limits()) -> Ontology:
+    closure = _Closure(path, dirs, reporter, cache, limits)
     own = closure.load(path, path, None)
     # the input first, then its imports in load order (a Manchester file loads its imports first)
     files = [path] + [f for f in closure.files if f != path]

@@ -33,6 +33,7 @@ from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
+from .limits import Limits
 from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
@@ -57,8 +58,8 @@ def parser(builder: Builder | None = None) -> Lark:
                 transformer=builder, cache=True, maybe_placeholders=False)
 
 
-def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None
-                     ) -> tuple[Graph, dict[Node, Span]]:
+def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None,
+                     limits: Limits = Limits()) -> tuple[Graph, dict[Node, Span]]:
     """The graph of one Manchester file by the W3C OWL 2 -> RDF mapping, and
     the source span of every entity, blank node and axiom main triple.
 
@@ -72,7 +73,7 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     shown_before = len(reporter.diagnostics)
     doc = Document(path, text, reporter)
     _parse(doc)
-    graph, spans = to_rdf(doc, declared or {})
+    graph, spans = to_rdf(doc, declared or {}, limits)
     if len(reporter.diagnostics) > shown_before:
         remember_source(path, text)
         # syntax errors come from the parse, the others from the mapping

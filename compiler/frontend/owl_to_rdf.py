@@ -22,6 +22,7 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
 from ..diagnostics import Span
+from .limits import Limits, too_deep_message
 from .manchester_frames import FRAME_KEYWORDS
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))
@@ -58,7 +59,6 @@ SYMMETRIC = {OWL.equivalentClass, OWL.disjointWith, OWL.equivalentProperty, OWL.
              OWL.sameAs, OWL.differentFrom, OWL.inverseOf}
 
 
-MAX_DEPTH = 400  # nested expressions; deeper ones would hit Python's recursion limit
 
 
 # rdflib resolves `OWL.x` through a __getattr__ on every use: resolve once.
@@ -119,10 +119,11 @@ class TooDeep(Exception):
     pass
 
 
-def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
+def to_rdf(doc, declared: dict, limits: Limits = Limits()) -> tuple[Graph, dict]:
     """The graph of `doc`'s frames and the spans: node -> `Span`, and the
-    main triple of each axiom -> its `Span` (where it was first written)."""
-    mapper = _Mapper(doc, declared)
+    main triple of each axiom -> its `Span` (where it was first written).
+    Expressions nested deeper than `limits.max_depth` are E0108."""
+    mapper = _Mapper(doc, declared, limits)
     mapper.run()
     mapper.graph.addN((s, p, o, mapper.graph) for s, p, o in mapper.triples)
     spans = dict(mapper.spans)
@@ -133,8 +134,9 @@ def to_rdf(doc, declared: dict) -> tuple[Graph, dict]:
 class _Mapper:
     """One file's frames to triples and spans."""
 
-    def __init__(self, doc, declared: dict):
+    def __init__(self, doc, declared: dict, limits: Limits):
         self.doc = doc
+        self.limits, self.max_depth = limits, limits.max_depth
         self.path, self.bnode_prefix, self.text = doc.path, doc.bnode_prefix, doc.text
         # SimpleMemory: rdflib's in-memory store without named-graph
         # bookkeeping (a file's graph has no contexts); it lists triples in
@@ -306,7 +308,7 @@ class _Mapper:
         """Each translation step (the header, a declaration, a frame) is run
         so that nesting too deep for Python's stack (expressions, annotations
         on annotations) becomes this diagnostic and the next step goes on."""
-        self.doc.error("E0108", "expression nests too deeply to translate", where)
+        self.doc.error("E0108", "expression nests too deeply to translate: " + too_deep_message(self.limits), where)
 
     def header(self) -> None:
         doc = self.doc
@@ -528,7 +530,7 @@ class _Mapper:
     def data_shaped(self, node, depth: int = 0) -> bool:
         """Does the expression look like a data range (literals, facets, datatypes)?"""
         tag = node.tag
-        if depth > MAX_DEPTH:
+        if depth > self.max_depth:
             raise TooDeep()
         if tag == "N":
             return self.is_datatype(node.term)
@@ -553,7 +555,7 @@ class _Mapper:
     def expr(self, node, data: bool, depth: int, span: Span | None = None) -> Node:
         """A class expression or (`data`) a data range: a named one is its
         IRI, any other a blank node (`span`: the node's, if made already)."""
-        if depth > MAX_DEPTH:
+        if depth > self.max_depth:
             raise TooDeep()
         if node.tag == "N":
             return node.term

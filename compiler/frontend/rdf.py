@@ -20,6 +20,7 @@ from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
+from .limits import Limits, TooDeep, too_deep_message
 
 _TURTLE_START = re.compile(r"(@prefix|@base|PREFIX\s|BASE\s|<[^>\s]*>\s*(<|a\s|[\w-]*:|\[)|_:|\[|\()", re.I)
 _XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
@@ -91,7 +92,8 @@ def public_id(path: str) -> str:
     return pathlib.Path(path).resolve().as_uri()
 
 
-def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) -> tuple[Graph, dict[Node, Span]]:
+def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter,
+                    limits: Limits = Limits()) -> tuple[Graph, dict[Node, Span]]:
     """Parse RDF/XML or Turtle; the graph and where its subjects are written."""
     from .sourcemap import parse_turtle, parse_xml
 
@@ -99,14 +101,18 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) 
     try:
         if fmt == "xml":
             raw = data.encode("utf-8") if isinstance(data, str) else data
-            spans = parse_xml(path, raw, public_id(path), graph)
+            check_entities(path, raw, limits, reporter)
+            spans = parse_xml(path, raw, public_id(path), graph, limits.max_depth)
         else:
             text = data if isinstance(data, str) else decode(path, data, reporter)
-            spans = parse_turtle(path, text, public_id(path), graph)
+            spans = parse_turtle(path, text, public_id(path), graph, limits.max_depth)
     except Abort:
         raise
+    except TooDeep as exc:
+        reporter.error("E0006", too_deep_message(limits), Span(path, *clamp(data, exc.line, exc.col)))
+        raise Abort() from None
     except RecursionError:
-        reporter.error("E0001", f"cannot read {_NAMES[fmt]} input: it nests too deeply", Span(path, 1, 1))
+        reporter.error("E0006", too_deep_message(limits), Span(path, 1, 1))
         raise Abort() from None
     except Exception as exc:  # rdflib and expat raise many kinds; all are bad input here
         line, col = _position(exc, data)
@@ -118,6 +124,76 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter) 
 
 
 _NAMES = {"xml": "RDF/XML", "turtle": "Turtle", "nt": "N-Triples"}
+
+_ENTITY_DECL = re.compile(r"""<!ENTITY\s+(%\s+)?([^\s"'%>]+)\s+(?:"([^"]*)"|'([^']*)'|(SYSTEM|PUBLIC)\b[^>]*)\s*>""")
+_ENTITY_REF = re.compile(r"&([^\s#&;<>\"']+);")
+
+
+def check_entities(path: str, data: bytes, limits: Limits, reporter: Reporter) -> None:
+    """The DOCTYPE's entities against `limits`, before the XML parser expands
+    them: what each entity expands to (entities within entities counted
+    through), how deeply they nest, and the total of every reference in the
+    document. Linear in the file; the parser never meets an overrun."""
+    text = data.decode("utf-16") if data.startswith((b"\xff\xfe", b"\xfe\xff")) else \
+        data.decode("utf-8", errors="replace")
+    doctype = text.find("<!DOCTYPE")
+    if doctype < 0:
+        return
+    values: dict[str, str | None] = {}  # name -> replacement text; None: an external entity
+    where: dict[str, int] = {}
+    end = doctype
+    for m in _ENTITY_DECL.finditer(text, doctype):
+        if text.find("]>", end, m.start()) >= 0:  # past the internal subset
+            break
+        end = m.end()
+        if m.group(1) or m.group(2) in values:  # parameter entities; the first declaration binds
+            continue
+        values[m.group(2)] = None if m.group(5) else (m.group(3) if m.group(3) is not None else m.group(4))
+        where[m.group(2)] = m.start()
+    if not values:
+        return
+    sizes: dict[str, int] = {}
+
+    def over(offset: int, message: str) -> None:
+        line = text.count("\n", 0, offset) + 1
+        reporter.error("E0005", message, Span(path, line, offset - text.rfind("\n", 0, offset)))
+        raise Abort()
+
+    def size(name: str, depth: int) -> int:
+        if name in sizes:
+            return sizes[name]
+        if depth > limits.max_entity_depth:
+            over(where[name], f"entities refer to entities more than {limits.max_entity_depth} deep (the entity "
+                 "nesting limit; raise it with --max-expansion N --max-entity-depth N)")
+        sizes[name] = 0  # a cycle: expat reports it
+        value = values[name] or ""
+        total = len(value)
+        for ref in _ENTITY_REF.finditer(value):
+            if ref.group(1) in values:
+                total += size(ref.group(1), depth + 1) - len(ref.group(0))
+            if total > limits.max_expansion:
+                over(where[name], f"entity &{name}; expands to more than {limits.max_expansion:,} characters (the "
+                     "entity expansion limit; raise it with --max-expansion N)")
+        sizes[name] = total
+        return total
+
+    for name in values:
+        size(name, 1)
+    total = 0
+    external_warned = False
+    for ref in _ENTITY_REF.finditer(text, end):
+        name = ref.group(1)
+        if name not in values:
+            continue
+        if values[name] is None and not external_warned:
+            external_warned = True
+            line = text.count("\n", 0, ref.start()) + 1
+            reporter.warning("W0006", f"external entity &{name}; is not read: recompile reads no file or "
+                             "address through an entity", Span(path, line, ref.start() - text.rfind("\n", 0, ref.start())))
+        total += sizes[name]
+        if total > limits.max_expansion:
+            over(ref.start(), f"the entities of this file expand to more than {limits.max_expansion:,} characters "
+                 "(the entity expansion limit; raise it with --max-expansion N)")
 
 
 def _line_col_bytes(data: bytes, offset: int) -> tuple[int, int]:

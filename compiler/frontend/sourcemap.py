@@ -12,6 +12,9 @@ subclass that notes the reader's position whenever a subject is created:
   inside a recipe's `rdfs:subClassOf` are located exactly, not at their class.
 * Turtle / N-Triples: the subject of each statement and each `[ ... ]`.
 
+Both count how deeply anonymous nodes nest (node elements; `[ ]` and `( )`)
+and stop at `Limits.max_depth` with the place (limits.py).
+
 RDF/XML triples are normalised to the new KnowRob vocabulary as they are
 added (the span keys are normalised by the caller). The first place a node is written wins (a class described in several
 elements is located at its first description).
@@ -26,6 +29,7 @@ from rdflib.plugins.parsers import notation3, rdfxml
 from rdflib.term import BNode, Node
 
 from ..diagnostics import Span
+from .limits import TooDeep
 from .vocab import normalise_iri, normalise_node
 
 
@@ -48,10 +52,11 @@ class _NormalisingStore:
 class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
     """rdflib's RDF/XML handler, noting where each subject node starts."""
 
-    def __init__(self, store: Graph, path: str):
+    def __init__(self, store: Graph, path: str, max_depth: int):
         super().__init__(store)
         self.source_path = path
         self.spans: dict[Node, Span] = {}
+        self.max_depth, self.depth = max_depth, 0  # node elements open (Limits.max_depth)
 
     def _here(self) -> Span:
         # expat counts columns from 0; diagnostics count from 1.
@@ -63,8 +68,15 @@ class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
 
     def node_element_start(self, name, qname, attrs) -> None:
         span = self._here()
+        self.depth += 1
+        if self.depth > self.max_depth:
+            raise TooDeep(span.line, span.col)
         super().node_element_start(name, qname, attrs)
         self._note(self.current.subject, span)
+
+    def node_element_end(self, name, qname) -> None:
+        self.depth -= 1
+        super().node_element_end(name, qname)
 
     def property_element_start(self, name, qname, attrs) -> None:
         span = self._here()
@@ -76,13 +88,14 @@ class _SpanningRDFXMLHandler(rdfxml.RDFXMLHandler):
                 self._note(node, span)
 
     def list_node_element_end(self, name, qname) -> None:
+        self.depth -= 1  # a Collection's member: its node element ends here, not in node_element_end
         member = self.current.subject
         super().list_node_element_end(name, qname)
         if member in self.spans:
             self._note(self.parent.list, self.spans[member])
 
 
-def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node, Span]:
+def parse_xml(path: str, data: bytes, public_id: str, graph: Graph, max_depth: int) -> dict[Node, Span]:
     """Parse RDF/XML `data` into `graph`; returns the spans of its subjects.
 
     Raises whatever rdflib/expat raise on bad input (rdf.py turns that into
@@ -92,7 +105,7 @@ def parse_xml(path: str, data: bytes, public_id: str, graph: Graph) -> dict[Node
     source.setPublicId(public_id)
     source.setByteStream(io.BytesIO(data))
     parser = rdfxml.create_parser(source, graph)
-    handler = _SpanningRDFXMLHandler(_NormalisingStore(graph), path)
+    handler = _SpanningRDFXMLHandler(_NormalisingStore(graph), path, max_depth)
     handler.setDocumentLocator(source)  # replaced by expat's locator at parse start
     parser.setContentHandler(handler)
     parser.parse(source)
@@ -108,8 +121,9 @@ class _SpanningSinkParser(notation3.SinkParser):
         super().bind(qn, uri)
         self.graph.bind(qn, uri.decode("utf-8"))
 
-    def __init__(self, *args, path: str, graph: Graph, **kw):
+    def __init__(self, *args, path: str, graph: Graph, max_depth: int, **kw):
         self.graph = graph  # before the parser's constructor, which may bind prefixes
+        self.max_depth, self.depth = max_depth, 0  # `[ ]` and `( )` open (Limits.max_depth)
         super().__init__(*args, **kw)
         self.source_path = path
         self.spans: dict[Node, Span] = {}
@@ -143,17 +157,25 @@ class _SpanningSinkParser(notation3.SinkParser):
         return k
 
     def node(self, argstr: str, i: int, res, subjectAlready=None) -> int:
-        j = super().node(argstr, i, res, subjectAlready)
-        if j >= 0 and res and res[-1] not in self.spans:
-            start = self.skipSpace(argstr, i)
-            if start >= 0 and argstr[start] == "[":
-                self.spans[res[-1]] = self._span(start)
+        start = self.skipSpace(argstr, i)
+        opens = start >= 0 and argstr[start:start + 1] in ("[", "(")
+        if opens:
+            self.depth += 1
+            if self.depth > self.max_depth:
+                span = self._span(start)
+                raise TooDeep(span.line, span.col)
+        try:
+            j = super().node(argstr, i, res, subjectAlready)
+        finally:
+            self.depth -= opens
+        if j >= 0 and res and res[-1] not in self.spans and opens and argstr[start] == "[":
+            self.spans[res[-1]] = self._span(start)
         return j
 
 
-def parse_turtle(path: str, text: str, public_id: str, graph: Graph) -> dict[Node, Span]:
+def parse_turtle(path: str, text: str, public_id: str, graph: Graph, max_depth: int) -> dict[Node, Span]:
     """Parse Turtle (or N-Triples, a subset) into `graph`; returns spans."""
     sink = notation3.RDFSink(graph)
-    parser = _SpanningSinkParser(sink, baseURI=public_id, turtle=True, path=path, graph=graph)
+    parser = _SpanningSinkParser(sink, baseURI=public_id, turtle=True, path=path, graph=graph, max_depth=max_depth)
     parser.loadBuf(text)
     return parser.spans
