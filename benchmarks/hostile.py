@@ -65,11 +65,24 @@ def some_chain(depth: int) -> tuple[str, str, list[str]]:
     return "chain.omn", text, ["--emit", "json"]
 
 
+def turtle_nesting(depth: int) -> tuple[str, str, list[str]]:
+    """A Turtle class expression in `depth` nested `[ ]`."""
+    text = ("@prefix : <http://example.org/h#> .\n@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+            ":A owl:equivalentClass " + "[ owl:onProperty :p ; owl:someValuesFrom " * depth + ":B" + " ]" * depth + " .\n")
+    return "nested.ttl", text, ["--emit", "json"]
+
+
 def turtle_list(n: int) -> tuple[str, str, list[str]]:
     """A Turtle RDF list of n elements."""
     items = " ".join(f":e{i}" for i in range(n))
     text = f"@prefix : <http://example.org/h#> .\n@prefix owl: <http://www.w3.org/2002/07/owl#> .\n:A owl:oneOf ( {items} ) .\n"
     return "list.ttl", text, ["--emit", "json"]
+
+
+def long_name_sibling(n: int) -> tuple[str, str, list[str]]:
+    """A Turtle file whose one line is an n-character name, beside the bundled recipe."""
+    text = "@prefix : <http://example.org/h#> .\n:" + "a" * n + " :b :c .\n"
+    return "sibling.ttl", text, ["--emit", "json", "--recipe-beside"]
 
 
 def long_line_sibling(n: int) -> tuple[str, str, list[str]]:
@@ -84,8 +97,10 @@ SHAPES = {
     "RDF/XML nesting, --emit turtle": (rdf_nesting, (300, 1000, 2500)),
     "Manchester parentheses": (parentheses, (5000, 10000, 20000)),
     "Manchester `p some (`": (some_chain, (1000, 2500, 5000)),
+    "Turtle `[ ]` nesting": (turtle_nesting, (300, 1000, 2500)),
     "Turtle list": (turtle_list, (10000, 30000, 100000)),
     "long-line sibling of a recipe": (long_line_sibling, (15000, 30000, 60000)),
+    "long-name sibling of a recipe": (long_name_sibling, (15000, 30000, 60000)),
 }
 
 

@@ -11,6 +11,7 @@ runtime builds a scene from data and never touches RDF.
 """
 from __future__ import annotations
 
+import math
 import re
 
 from .diagnostics import Abort, Reporter, Span
@@ -67,11 +68,15 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
         if value is None:
             return default
         try:
-            return float(value.toPython() if isinstance(value, Literal) else value)
+            number = float(value.toPython() if isinstance(value, Literal) else value)
         except (TypeError, ValueError):
             reporter.error("E0702", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
                            span_of(str(node)))
             return default
+        if not math.isfinite(number):  # NaN or infinity: a scene cannot be built from it
+            reporter.error("E0704", f"{local_name(str(node))}: {prop} is not a finite number: {value!s}",
+                           span_of(str(node)))
+        return number
 
     # The latest perception of each object is its pose (timepoints sort by name).
     perceptions: dict[str, tuple[str, object]] = {}
@@ -99,6 +104,8 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
             continue
         size = (number(node, "depthOfObject", 0.0), number(node, "widthOfObject", 0.0),
                 number(node, "heightOfObject", 0.0))
+        if not all(math.isfinite(s) for s in size if s is not None):
+            continue  # reported by number()
         if any(s is None or s < 0 for s in size):
             reporter.error("E0702", f"{local_name(iri)}: object sizes must be non-negative numbers", span_of(iri))
             continue
@@ -111,6 +118,8 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
                 reporter.error("E0703", f"{local_name(iri)}: pose matrix {local_name(str(matrix))} lacks "
                                f"{', '.join(missing)}", span_of(str(matrix)))
                 continue
+            if not all(math.isfinite(v) for v in values if v is not None):
+                continue  # reported by number()
             rows = [values[4 * i:4 * i + 4] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
             pose = tuple(tuple(float(v) for v in row) for row in rows)
         parts = tuple(sorted(str(p) for p in g.objects(node, k("properPhysicalParts")) if isinstance(p, URIRef)))

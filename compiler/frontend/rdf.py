@@ -111,8 +111,9 @@ def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter,
     except TooDeep as exc:
         reporter.error("E0006", too_deep_message(limits), Span(path, *clamp(data, exc.line, exc.col)))
         raise Abort() from None
-    except RecursionError:
-        reporter.error("E0006", too_deep_message(limits), Span(path, 1, 1))
+    except RecursionError:  # only under a raised --max-depth: rdflib's parsers recurse per level
+        reporter.error("E0006", f"input nests too deeply for rdflib's {_NAMES[fmt]} parser at --max-depth "
+                       f"{limits.max_depth}: lower it", Span(path, 1, 1, whole_file=True))
         raise Abort() from None
     except Exception as exc:  # rdflib and expat raise many kinds; all are bad input here
         line, col = _position(exc, data)
