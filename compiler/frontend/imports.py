@@ -1,25 +1,29 @@
 """Imports: resolved by ontology IRI against a search path, never the network.
 
-The search path is, in order: the `-I DIR`s, the input file's own folder,
-then the project's bundled `ontology/` folder. Every `.owl`, `.owl.in`,
-`.omn`, `.ttl`, `.nt`, `.rdf` file below them is indexed by the ontology IRI
-it declares, found by scanning only the head of the file (cached per process
-by path, size and mtime).
+The search path is, in order: the `-I DIR`s (with their subfolders), the
+input file's own folder (without), then the project's bundled `ontology/`
+folder. Every `.owl`, `.owl.in`, `.omn`, `.ttl`, `.nt`, `.rdf` file there is
+indexed by the ontology IRI it declares, found by a linear scan of the head
+of the file (kept in the caller's `ImportCache` by path, size and mtime).
 
 An import `<X>` resolves to, in order of preference:
 1. a file that declares ontology IRI X (old KnowRob IRIs normalised, a
    trailing `#` or `/` ignored);
-2. failing that, a file whose name (without `.in`) is X's last path segment.
-   This is how real files resolve: `file://@SRDL_PACKAGE_PATH@/owl/srdl2.owl`
-   and `package://knowrob_common/owl/knowrob.owl` are build artefacts that
-   name no ontology, and serve_drink.owl imports
+2. failing that, for a `file:` / `package:` path or a KnowRob IRI only
+   (`by_name_allowed`), a file whose name (without `.in`) is X's last path
+   segment. This is how real files resolve:
+   `file://@SRDL_PACKAGE_PATH@/owl/srdl2.owl` and
+   `package://knowrob_common/owl/knowrob.owl` are build artefacts that name
+   no ontology, and serve_drink.owl imports
    `http://ias.cs.tum.edu/kb/roboearth.owl` while roboearth.owl declares
-   itself `http://www.roboearth.org/kb/roboearth.owl`. A note says so.
+   itself `http://www.roboearth.org/kb/roboearth.owl`. Warning W1003 names both.
 Among several candidates: earlier search directory first, then a file
 named like the IRI's last segment, then more trailing path segments in
 common with the IRI (`knowrob_common/owl/knowrob.owl`), then the file
 nearest the importing file, then path order. An import nobody provides is
-warning W0003 naming the IRI. Each file is read once; cycles are fine.
+warning W0003 naming the IRI; a file importing its own IRI is W0005, once.
+Each file is read once and a broken one reported once; cycles are fine.
+An imported file larger than `Limits.max_import_size` is E0007 at the import.
 
 Manchester files need to know what their imports declare (is `objectActedOn`
 an object or a data property?), so their `Import:` lines are pre-scanned and
