@@ -16,6 +16,7 @@ ontology), over the recipe and every sub-recipe. Codes:
 from __future__ import annotations
 
 import difflib
+import math
 
 from . import order
 from .diagnostics import Reporter, Span
@@ -41,8 +42,26 @@ def _check(recipe: Recipe, ontology, reporter: Reporter) -> None:
             continue
         seen.add(r.iri)
         check_ordering(r, reporter, view, fallback)
+        check_numbers(r, reporter, fallback)
         if view is not None and r.iri in own:
             check_parameters(r, view, reporter, unknown_reported, fallback)
+
+
+def check_numbers(recipe: Recipe, reporter: Reporter, fallback: Span | None = None) -> None:
+    """E0232 for a literal parameter that is NaN or infinite ("NaN"^^xsd:double):
+    no primitive can move to it, so it is an error here, at its place, not a
+    position 289 m below the floor in the simulation."""
+    for step in recipe.steps:
+        for d in step.parameters:
+            if d.kind != "literal":
+                continue
+            try:
+                number = float(d.value)
+            except ValueError:
+                continue
+            if not math.isfinite(number):
+                reporter.error("E0232", f"step {step.name}: {local_name(d.role)} is not a finite number: {d.value}",
+                               d.span or step.span or fallback)
 
 
 

@@ -285,3 +285,19 @@ def test_duplicate_constraint_is_a_note_with_verbose(compile_text):
     path, res = compile_text(text, "-v")
     assert res.status == 0
     assert f"{path}:{at(text, ':O2', 2)}: note: O2 (A before B) states the same pair as O1 [N0215]" in res.err
+
+
+@pytest.mark.parametrize("number", ['"NaN"^^xsd:double', '"INF"^^xsd:double', '"-INF"^^xsd:float'])
+def test_a_non_finite_number_parameter_is_an_error_at_its_place(compile_text, number):
+    extra = f"""
+    Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>
+    DataProperty: :distance
+    Class: :B
+        SubClassOf: knowrob:Reaching, :distance value {number}
+    """
+    text = recipe_text(["A"], [], more_axioms="knowrob:subAction some :B")
+    text = text.replace("Ontology:", "Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>\nOntology:", 1)
+    text += textwrap.dedent(extra).replace("Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>\n", "")
+    path, res = compile_text(text)
+    assert res.status == 1, res.err
+    assert f"{path}:{at(text, ':distance value')}: error: step B: distance is not a finite number" in res.err
