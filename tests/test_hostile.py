@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import random
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -25,29 +26,36 @@ SECONDS, MEGABYTES = 10.0, 500.0
 FUZZ_BUDGET = 100.0  # seconds for the whole fuzz test on a 2-core machine
 
 
+# The run is started by a small launcher that forks and execs it: a child forked
+# straight from pytest would count pytest's own pages in its peak memory.
+LAUNCHER = """import os, sys
+pid = os.fork()
+if pid == 0:
+    os.execv(sys.executable, [sys.executable, "-m", "recompile.cli", *sys.argv[2:]])
+_, status, usage = os.wait4(pid, 0)
+with open(sys.argv[1], "w") as f:
+    f.write(str(usage.ru_maxrss))
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+
+
 def bounded(path: Path, *args: str) -> tuple[int | str, float, float, str]:
-    """(exit status or 'killed', wall s, peak RSS MB of the child, stderr) of `recompile PATH ARGS`."""
-    with tempfile.TemporaryFile() as err:  # a file, not a pipe: a full pipe would stall the child
-        start = time.perf_counter()
-        proc = subprocess.Popen([sys.executable, "-m", "recompile.cli", str(path), *args], cwd=ROOT,
-                                stdout=subprocess.DEVNULL, stderr=err)
-        deadline = start + SECONDS
-        status: int | str
-        while True:
-            pid, raw, usage = os.wait4(proc.pid, os.WNOHANG)
-            if pid:
-                status = os.waitstatus_to_exitcode(raw)
-                break
-            if time.perf_counter() > deadline:
-                proc.kill()
-                _, raw, usage = os.wait4(proc.pid, 0)
+    """(exit status or 'killed', wall s, peak RSS MB of the run, stderr) of `recompile PATH ARGS`."""
+    with tempfile.TemporaryDirectory() as tmp:
+        rss_file, err_file = Path(tmp) / "rss", Path(tmp) / "err"
+        with open(err_file, "wb") as err:  # a file, not a pipe: a full pipe would stall the run
+            start = time.perf_counter()
+            proc = subprocess.Popen([sys.executable, "-c", LAUNCHER, str(rss_file), str(path), *args], cwd=ROOT,
+                                    stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+            try:
+                status: int | str = proc.wait(timeout=SECONDS)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
                 status = "killed"
-                break
-            time.sleep(0.01)
-        proc.returncode = 0  # reaped by wait4 above
-        wall = time.perf_counter() - start
-        err.seek(0)
-        return status, wall, usage.ru_maxrss / 1024, err.read().decode("utf-8", "replace")
+            wall = time.perf_counter() - start
+        rss = int(rss_file.read_text()) / 1024 if rss_file.exists() else 0.0
+        return status, wall, rss, err_file.read_text(encoding="utf-8", errors="replace")
 
 
 def assert_sane(status, wall: float, rss: float, err: str, what: str) -> None:
