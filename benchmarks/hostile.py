@@ -106,8 +106,9 @@ SHAPES = {
 
 def run(cmd: list[str], timeout: float) -> tuple[float, float, str, str]:
     """(wall s, peak RSS MB, exit, first stderr line) of one process, killed after `timeout`."""
+    err = tempfile.TemporaryFile()  # a file, not a pipe: a long diagnostic would fill a pipe and stall the run
     start = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=err)
     deadline = start + timeout
     status = None
     while status is None:
@@ -118,10 +119,13 @@ def run(cmd: list[str], timeout: float) -> tuple[float, float, str, str]:
         if time.perf_counter() > deadline:
             proc.kill()
             _, raw, usage = os.wait4(proc.pid, 0)
+            proc.returncode = -9
             return time.perf_counter() - start, usage.ru_maxrss / 1024, "killed", f"over {timeout:.0f} s"
         time.sleep(0.01)
     wall = time.perf_counter() - start
-    first = proc.stderr.read().decode("utf-8", "replace").strip().splitlines()
+    err.seek(0)
+    first = err.read().decode("utf-8", "replace").strip().splitlines()
+    err.close()
     proc.returncode = status
     return wall, usage.ru_maxrss / 1024, str(status), (first[0][:90] if first else "")
 
