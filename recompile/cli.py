@@ -19,7 +19,7 @@ from . import CompileError, emit, match, run
 from .compiler.diagnostics import Reporter, Span
 from .compiler.emit import EMITTERS
 from .output import OutputError, write_output
-from .compiler.frontend.limits import Limits
+from .compiler.limits import Limits
 from .session import Options, Session
 
 

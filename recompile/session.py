@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from .compiler.diagnostics import Reporter
-from .compiler.frontend.limits import Limits
+from .compiler.limits import Limits
 
 
 @dataclass
@@ -35,7 +35,7 @@ class Options:
     snapshot: str | None = None
     record: str | None = None
     dry_run: bool = False
-    limits: Limits = field(default_factory=Limits)  # input limits (compiler/frontend/limits.py)
+    limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
 
 
 def is_urdf(path: str) -> bool:

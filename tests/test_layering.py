@@ -15,8 +15,9 @@ The layers, bottom up:
 
 Within the compiler, a phase imports only its own or earlier phases:
 
-    rank 0  diagnostics, ir, namespaces, primitives, backend, world    data and declarations (backend:
-                                                                       the leaf <-> backend contract)
+    rank 0  diagnostics, ir, namespaces, primitives, backend, world,   data and declarations (backend:
+            limits                                                     the leaf <-> backend contract;
+                                                                       limits: the input limits)
     rank 1  frontend/                                                  files -> one rdflib graph
     rank 2  extract/, semantic_map, world_choice                       graph -> recipe IR / world description / which map
     rank 3  order, checks                                              ordering and parameter checks
@@ -42,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # Folder -> the package name it installs as (pyproject's package-dir).
 FOLDERS = {"recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
-RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0,
+RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "limits": 0,
         "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "btcpp_reader": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf

@@ -58,7 +58,7 @@ def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Rep
     imported files are indexed and parsed once per cache. `limits`: the
     input limits (limits.Limits; its defaults when None)."""
     from .imports import load_closure
-    from .limits import Limits
+    from ..limits import Limits
 
     return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache,
                         limits if limits is not None else Limits())

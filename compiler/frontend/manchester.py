@@ -33,7 +33,7 @@ from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span, remember_source
-from .limits import Limits
+from ..limits import Limits
 from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).

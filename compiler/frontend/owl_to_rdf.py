@@ -22,7 +22,7 @@ from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
 from ..diagnostics import Span
-from .limits import Limits, too_deep_message
+from ..limits import Limits, too_deep_message
 from .manchester_frames import FRAME_KEYWORDS
 
 RESERVED = (str(RDF), str(RDFS), str(XSD), str(OWL))

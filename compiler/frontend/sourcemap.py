@@ -13,7 +13,7 @@ subclass that notes the reader's position whenever a subject is created:
 * Turtle / N-Triples: the subject of each statement and each `[ ... ]`.
 
 Both count how deeply anonymous nodes nest (node elements; `[ ]` and `( )`)
-and stop at `Limits.max_depth` with the place (limits.py).
+and stop at `Limits.max_depth` with the place (compiler/limits.py).
 
 RDF/XML triples are normalised to the new KnowRob vocabulary as they are
 added (the span keys are normalised by the caller). The first place a node is written wins (a class described in several
@@ -29,7 +29,7 @@ from rdflib.plugins.parsers import notation3, rdfxml
 from rdflib.term import BNode, Node
 
 from ..diagnostics import Span
-from .limits import TooDeep
+from ..limits import TooDeep
 from .vocab import normalise_iri, normalise_node
 
 
