@@ -31,6 +31,7 @@ class Span:
     col: int
     end_line: int = 0
     end_col: int = 0
+    whole_file: bool = False  # the problem is the file's, not its first line's: no excerpt is shown
 
     def __str__(self) -> str:
         # line 0: the problem concerns the whole file (missing, unreadable...)
@@ -230,7 +231,7 @@ def render(d: Diagnostic, color: bool = False, sources: dict[str, list[str] | No
     sources = sources if sources is not None else {}
     where = f"{d.span}: " if d.span else "recompile: "
     out = [f"{where}{_paint(d.severity + ':', d.severity, color)} {d.message} [{d.code}]\n"]
-    if d.span:
+    if d.span and not d.span.whole_file:
         text = source_line(d.span.path, d.span.line, sources)
         if text is not None:
             out.append(f"  {text.rstrip()}\n  {_caret(text, d.span)}\n")

@@ -146,7 +146,7 @@ def test_notes_only_with_verbose(cli, corpus):
     quiet = cli(recipe, "-I", str(corpus))
     assert quiet.status == 0 and ": note:" not in quiet.err and "[N" not in quiet.err
     loud = cli(recipe, "-I", str(corpus), "-v")
-    assert "[N1003]" in loud.err
+    assert "[N0215]" in loud.err and ": note:" in loud.err  # redundant ordering constraints, a note
 
 
 def test_the_import_hint_is_not_given_with_dash_i(cli, tmp_path):

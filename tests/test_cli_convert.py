@@ -113,7 +113,7 @@ BAD = {
     "mismatched.owl": ('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">\n'
                        '  <rdf:Description>\n</rdf:RDF>\n', ":4:3: error: cannot read RDF/XML input: mismatched tag"),
     "bad.ttl": ("@prefix : <http://e/> .\n:a :b :c .\n:a :b .\n", ":3:6: error: cannot read Turtle input"),
-    "empty.owl": ("", ": error: empty file"),
+    "empty.owl": ("", ":1:1: error: empty file"),
     "binary.owl": (b"\x89PNG\r\n\x1a\n\x00\x00", ":3:1: error: not a text file"),
 }
 
@@ -133,7 +133,7 @@ def test_bad_input_is_a_located_diagnostic_with_status_1(cli, tmp_path, name):
 def test_missing_file_and_directory(cli, tmp_path):
     res = cli(str(tmp_path / "nope.owl"), "--emit", "turtle")
     assert res.status == 1
-    assert res.err.startswith(f"{tmp_path / 'nope.owl'}: error: cannot read file: No such file or directory [E0002]")
+    assert res.err.startswith(f"{tmp_path / 'nope.owl'}:1:1: error: cannot read file: No such file or directory [E0002]")
     res = cli(str(tmp_path), "--emit", "rdfxml")
     assert res.status == 1 and "cannot read file: Is a directory" in res.err
 
@@ -193,7 +193,7 @@ def test_a_graph_rdfxml_cannot_write_is_an_error_not_a_crash(cli, tmp_path):
     p.write_text("<http://e.org/x> <http://e.org/v/1> <http://e.org/y> .\n")
     res = cli(str(p), "--emit", "rdfxml")
     assert res.status == 1 and res.out == ""
-    assert f"{p}: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
+    assert f"{p}:1:1: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
     assert cli(str(p), "--emit", "turtle").status == 0
 
 
@@ -205,13 +205,18 @@ def test_blank_nodes_nested_too_deep_to_write_are_a_located_error(cli, tmp_path)
     for fmt in ("turtle", "rdfxml", "manchester"):
         result = cli(str(deep), "--emit", fmt)
         assert result.status == 1 and result.out == ""
-        assert result.err.startswith(f"{deep}: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err
+        assert result.err.startswith(f"{deep}:1:1: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err
 
 
-def test_manchester_brackets_nested_too_deep_are_a_located_error(cli, tmp_path):
+def test_manchester_nested_too_deep_is_a_located_error_and_plain_brackets_are_not(cli, tmp_path):
+    grouped = tmp_path / "grouped.omn"  # brackets around one class only group it
+    grouped.write_text("Prefix: : <http://e.org/x#>\nClass: B\nClass: A\n    SubClassOf: " + "(" * 20000 + "B"
+                       + ")" * 20000 + "\n", encoding="utf-8")
+    assert cli(str(grouped), "--emit", "turtle").status == 0
     deep = tmp_path / "deep.omn"
-    deep.write_text("Prefix: : <http://e.org/x#>\nClass: A\n    SubClassOf: " + "(" * 20000 + "B" + ")" * 20000 + "\n",
-                    encoding="utf-8")
+    deep.write_text("Prefix: : <http://e.org/x#>\nObjectProperty: p\nClass: A\n    SubClassOf: " + "p some (" * 5000
+                    + "B" + ")" * 5000 + "\n", encoding="utf-8")
     result = cli(str(deep), "--emit", "turtle")
-    assert result.status == 1
-    assert result.err.startswith(f"{deep}:3:1017: error: expression nests too deeply to translate: brackets more than 1000 deep [E0108]")
+    assert result.status == 1 and result.out == ""
+    assert result.err.startswith(f"{deep}:3:1: error: expression nests too deeply to translate: ")
+    assert "raise it with --max-depth N) [E0108]" in result.err.splitlines()[0]

@@ -1,7 +1,7 @@
 """Front end: any input file (Manchester, RDF/XML, Turtle, N-Triples) and its
 imports become one rdflib graph in one vocabulary, with source spans.
 
-`load(path, search_path, reporter)` is the only entry point later stages use.
+`load(path, search_path, reporter, cache)` is the only entry point later stages use.
 """
 from __future__ import annotations
 
@@ -50,16 +50,20 @@ class Ontology:
         return self.spans.get(node) or file_span(self.path)
 
 
-def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None, *,
-         also: list[str] | tuple[str, ...] = (), data: bytes | None = None) -> Ontology:
+def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None,
+         cache=None, limits=None, *, also: list[str] | tuple[str, ...] = (), data: bytes | None = None) -> Ontology:
     """Read `path` and its imports, and the files `also` (merged in as
     imports are). `data` is the content of `path` when it is no file on disk
     (standard input; `path` is then its name in diagnostics). Reports
-    problems to `reporter`; raises `Abort` when the file itself cannot be read."""
+    problems to `reporter`; raises `Abort` when the file itself cannot be
+    read. With `cache` (an `imports.ImportCache` its owner keeps, e.g.
+    `Session.import_cache`), imported files are indexed and parsed once per
+    cache. `limits`: the input limits (limits.Limits; its defaults when None)."""
     from .imports import load_closure
+    from ..limits import Limits
 
-    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(),
-                        also=list(also), data=data)
+    return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache,
+                        limits if limits is not None else Limits(), also=list(also), data=data)
 
 
 def subjects_of(graph: Graph, predicates) -> set[Node]:

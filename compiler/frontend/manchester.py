@@ -33,6 +33,7 @@ from rdflib import Graph
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span
+from ..limits import Limits
 from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
@@ -57,8 +58,8 @@ def parser(builder: Builder | None = None) -> Lark:
                 transformer=builder, cache=True, maybe_placeholders=False)
 
 
-def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None
-                     ) -> tuple[Graph, dict[Node, Span]]:
+def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | None = None,
+                     limits: Limits = Limits()) -> tuple[Graph, dict[Node, Span]]:
     """The graph of one Manchester file by the W3C OWL 2 -> RDF mapping, and
     the source span of every entity, blank node and axiom main triple.
 
@@ -68,12 +69,11 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     into `reporter`; raises `Abort` at the end if any was an error."""
     from .owl_to_rdf import to_rdf
 
-    _check_nesting(path, text, reporter)
     errors_before = len(reporter.errors())
     shown_before = len(reporter.diagnostics)
     doc = Document(path, text, reporter)
     _parse(doc)
-    graph, spans = to_rdf(doc, declared or {})
+    graph, spans = to_rdf(doc, declared or {}, limits)
     if len(reporter.diagnostics) > shown_before:
         reporter.remember_source(path, text)
         # syntax errors come from the parse, the others from the mapping
@@ -83,31 +83,6 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     if len(reporter.errors()) > errors_before:
         raise Abort()
     return graph, spans
-
-
-MAX_NESTING = 1000  # brackets inside brackets; real files nest a handful
-_BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|<[^>\s]*>|[(){}\[\]]')
-
-
-def _check_nesting(path: str, text: str, reporter: Reporter) -> None:
-    """E0108 at the first bracket nested deeper than MAX_NESTING, before the
-    parse: the parser's memory grows with the square of the depth (strings
-    and IRIs are skipped)."""
-    depth = 0
-    for m in _BRACKETS.finditer(text):
-        ch = m.group()
-        if ch in "({[":
-            depth += 1
-            if depth > MAX_NESTING:
-                line = text.count("\n", 0, m.start()) + 1
-                col = m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
-                reporter.remember_source(path, text)
-                reporter.error("E0108", f"expression nests too deeply to translate: brackets more than "
-                                        f"{MAX_NESTING} deep", Span(path, line, col, line, col + 1))
-                raise Abort()
-        elif ch in ")}]":
-            depth = max(depth - 1, 0)
-
 
 
 # ---------------------------------------------------------------- the driver

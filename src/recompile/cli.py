@@ -21,6 +21,7 @@ import sys
 from . import CompileError, __version__, emit, match, run, tree
 from .compiler.diagnostics import Printer, Reporter, Span
 from .compiler.emit import EMITTERS
+from .compiler.limits import Limits
 from .output import OutputError, write_output
 from .session import Options, Session, is_urdf
 
@@ -91,6 +92,16 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--gui", action="store_true", help="with --run: open PyBullet's window")
     sim.add_argument("--snapshot", metavar="PNG", help="with --run: save the final scene")
     sim.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
+    bounds = p.add_argument_group("input limits (a file beyond one is a located error naming the limit)")
+    limits = Limits()
+    bounds.add_argument("--max-depth", type=int, default=limits.max_depth, metavar="N",
+                        help=f"how deeply anonymous expressions may nest (default {limits.max_depth})")
+    bounds.add_argument("--max-expansion", type=int, default=limits.max_expansion, metavar="N",
+                        help=f"characters XML entities may expand to (default {limits.max_expansion:,})")
+    bounds.add_argument("--max-entity-depth", type=int, default=limits.max_entity_depth, metavar="N",
+                        help=f"how deeply XML entities may refer to entities (default {limits.max_entity_depth})")
+    bounds.add_argument("--max-import-size", type=int, default=limits.max_import_size, metavar="BYTES",
+                        help=f"bytes of an imported file (default {limits.max_import_size:,})")
     return p
 
 
@@ -132,7 +143,9 @@ def _terminate(signum, frame):
     raise Terminated()
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, cache=None) -> int:
+    """Run the command line; `cache` (an ImportCache) lets several in-process
+    runs share what they read of imported files, as the tests do."""
     # Process-wide effects belong here and nowhere else: the SIGTERM handler
     # (SIGINT is Python's KeyboardInterrupt already), put back on return.
     try:
@@ -140,13 +153,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread: leave signals alone
         previous = None
     try:
-        return _main(argv)
+        return _main(argv, cache)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _main(argv: list[str] | None) -> int:
+def _main(argv: list[str] | None, cache) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
     # rdflib logs a traceback for every ill-typed literal it meets; the
@@ -170,13 +183,15 @@ def _main(argv: list[str] | None) -> int:
                       emit=args.emit or ("none" if args.run else "tree"), output=args.output,
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
                       format=args.format or "text", verbose=args.verbose, werror=args.werror, run=args.run,
-                      gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run)
+                      gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run,
+                      limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
+                                    max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
     reporter = Reporter(verbose=args.verbose, werror=args.werror)
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
     printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,
                       color=_use_color(args.color, sys.stderr))
-    session = Session(options, reporter)
+    session = Session(options, reporter, import_cache=cache)
     status = 0
     try:
         if options.robot and not options.run and options.emit not in NO_MATCH:

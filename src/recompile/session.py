@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from .compiler.diagnostics import Reporter
+from .compiler.limits import Limits
 
 
 @dataclass
@@ -37,6 +38,7 @@ class Options:
     snapshot: str | None = None
     record: str | None = None
     dry_run: bool = False
+    limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
 
 
 def is_urdf(path: str) -> bool:
@@ -47,13 +49,20 @@ def is_urdf(path: str) -> bool:
 
 
 class Session:
-    def __init__(self, options: Options, reporter: Reporter | None = None):
+    def __init__(self, options: Options, reporter: Reporter | None = None, import_cache=None):
         self.options = options
         if reporter is None:
             reporter = Reporter(verbose=options.verbose, werror=options.werror)
         self.reporter = reporter
         # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
         self.knowledge_cache: dict = {}
+        # Imported files' headers and graphs (frontend/imports.py): read once per session,
+        # or once for several sessions that are given the same cache.
+        if import_cache is None:
+            from .compiler.frontend.imports import ImportCache
+
+            import_cache = ImportCache()
+        self.import_cache = import_cache
 
     @cached_property
     def from_xml(self) -> bool:
@@ -75,7 +84,7 @@ class Session:
             raise Abort()
 
         onto = load(self.options.path, self.options.search_path, self.reporter, also=self.options.also,
-                    data=self.options.data)
+                    data=self.options.data, cache=self.import_cache, limits=self.options.limits)
         self.reporter.check()
         return onto
 
@@ -119,7 +128,8 @@ class Session:
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 
-        model = load_self_model(path, self.options.search_path, self.reporter, cache=self.knowledge_cache)
+        model = load_self_model(path, self.options.search_path, self.reporter, cache=self.knowledge_cache,
+                                imports=self.import_cache)
         self.reporter.check()
         return model
 
@@ -168,7 +178,7 @@ class Session:
 
         recipe = self.recipe if self.options.emit != "robot" and not self.from_xml else None  # an XML has no recipe
         return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
-                            default=str(DEFAULT_WORLD))
+                            default=str(DEFAULT_WORLD), cache=self.import_cache)
 
     @cached_property
     def world(self):
@@ -176,7 +186,8 @@ class Session:
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.world_choice.path, self.options.search_path, self.reporter)
+        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
+                    self.options.limits)
         self.reporter.check()
         return read_map(world, self.reporter)
 

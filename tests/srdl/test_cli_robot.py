@@ -55,7 +55,10 @@ def test_requirements_feasible_with_a_given_map(corpus, cli):
     lines = result.out.splitlines()
     assert lines[0] == "requirements of ServeADrink on robot PR2Robot1: feasible"
     assert lines[-2:] == ["missing: nothing", "to be given: MapHospitalRoom (Map)"]
-    assert result.err == ""  # the note that the map is to be given is shown with -v
+    # the note that the map is to be given is shown only with -v; what stays is the corpus's own
+    # imports by file name (build paths of another machine), each a W1003 warning
+    assert "[N0620]" not in result.err and "error" not in result.err
+    assert {line.rsplit(" ", 1)[-1] for line in result.err.splitlines() if ": warning: " in line} <= {"[W1003]"}
     verbose = cli(str(corpus / SERVE), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements",
                   "-v")
     assert "[N0620]" in verbose.err and "error" not in verbose.err
