@@ -297,21 +297,33 @@ class Registry:
         return found
 
 
-def side_of(designators: tuple[Designator, ...]) -> str | None:
-    """"right"/"left" when a deviceUsed/bodyPartsUsed designator names a side."""
+_WORDS = re.compile(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])|[0-9]+")
+_SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
+
+
+def side_of(*names: str) -> str | None:
+    """'left' or 'right' when the words of `names` (local names of an individual
+    or its classes: `PR2_r_GripperComposition`, `robotRightGripper`, `LeftHand`)
+    name one side only, else None (`pr2_r_gripper_l_finger_joint` names both)."""
+    sides = {_SIDES[w.lower()] for n in names for w in _WORDS.findall(n) if w.lower() in _SIDES}
+    return sides.pop() if len(sides) == 1 else None
+
+
+def side_of_designators(designators: tuple[Designator, ...]) -> str | None:
+    """"right"/"left" when a deviceUsed/bodyPartsUsed designator names a side
+    (by the words of its individual's or its classes' local names)."""
     for d in designators:
         if local_name(d.role) not in COMMON_ROLES:
             continue
-        for name in (local_name(d.value), *(local_name(t) for t in d.types)):
-            m = re.search(r"(right|left)", name, re.IGNORECASE)
-            if m:
-                return m.group(1).lower()
+        side = side_of(local_name(d.value)) or side_of(*(local_name(t) for t in d.types))
+        if side:
+            return side
     return None
 
 
 def resources_for(primitive: Primitive, designators: tuple[Designator, ...]) -> tuple[str, ...]:
     """The primitive's resources, arm/gripper refined by a sided deviceUsed."""
-    side = side_of(designators)
+    side = side_of_designators(designators)
     out = []
     for r in primitive.resources:
         out.append(f"{r}:{side}" if side and r in ("arm", "gripper") else r)

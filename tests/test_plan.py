@@ -170,29 +170,17 @@ def test_flags_are_script_identifiers_and_distinct():
     assert init.kind == "init" and sorted(init.flags) == ["done_a_1", "done_a_1_2", "done_x"]
 
 
-def test_an_ordering_cycle_is_refused_with_the_checks_code():
-    r = recipe("R", [step(x) for x in "ABC"], [("A", "B"), ("B", "C"), ("C", "A")])
+@pytest.mark.parametrize("steps, order, code, shown", [
+    ("ABC", [("A", "B"), ("B", "C"), ("C", "A")], "E0214", "A -> B -> C -> A"),  # a cycle
+    ("A", [("A", "Ghost")], "E0211", "Ghost"),  # an ordering naming no step
+    ("A", [("A", "A")], "E0213", ""),  # a step before itself
+])
+def test_an_unchecked_bad_order_is_refused_with_the_checks_code(steps, order, code, shown):
     rep = Reporter()
     with pytest.raises(Abort):
-        plan_recipe(r, rep)
+        plan_recipe(recipe("R", [step(x) for x in steps], order), rep)
     [e] = rep.errors()
-    assert e.code == "E0214" and "A -> B -> C -> A" in e.message
-
-
-def test_an_ordering_naming_no_step_is_refused_with_the_checks_code():
-    r = recipe("R", [step("A")], [("A", "Ghost")])
-    rep = Reporter()
-    with pytest.raises(Abort):
-        plan_recipe(r, rep)
-    [e] = rep.errors()
-    assert e.code == "E0211" and "Ghost" in e.message
-
-
-def test_a_step_ordered_before_itself_is_refused_with_the_checks_code():
-    rep = Reporter()
-    with pytest.raises(Abort):
-        plan_recipe(recipe("R", [step("A")], [("A", "A")]), rep)
-    assert [e.code for e in rep.errors()] == ["E0213"]
+    assert e.code == code and shown in e.message
 
 
 def test_a_recipe_containing_itself_is_an_error():

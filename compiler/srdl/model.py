@@ -7,11 +7,11 @@ property tests can build robots and capability graphs without any RDF.
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from functools import cached_property
 
 from ..diagnostics import Span
+from ..primitives import side_of  # noqa: F401  (the srdl modules take it from here)
 
 from ..namespaces import KB, KNOWROB, OWL, ROBOEARTH, SRDL2  # noqa: F401  (re-exported to the other srdl modules)
 from ..namespaces import SRDL2_CAP as CAP, SRDL2_COMP as COMP
@@ -38,18 +38,6 @@ END_LINK = COMP + "endLinkOfComposition"
 # does with maps and object models) rather than built: only these are
 # "offered" by loaded ontologies.
 ACQUIRABLE_ROOTS = (SOFTWARE_COMPONENT, MAP, COMP + "ObjectSpecification")
-
-
-_WORDS = re.compile(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])|[0-9]+")
-_SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
-
-
-def side_of(*names: str) -> str | None:
-    """'left' or 'right' when the words of `names` (local names of an individual
-    or its classes: `PR2_r_GripperComposition`, `robotRightGripper`, `LeftHand`)
-    name one side only, else None (`pr2_r_gripper_l_finger_joint` names both)."""
-    sides = {_SIDES[w.lower()] for n in names for w in _WORDS.findall(n) if w.lower() in _SIDES}
-    return sides.pop() if len(sides) == 1 else None
 
 
 @dataclass(frozen=True)
