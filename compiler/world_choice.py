@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from pathlib import Path
 
 from .diagnostics import Abort, Reporter, Span, display_path
 from .ir import local_name
@@ -86,10 +85,10 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
     from .frontend.imports import SearchPath
     from .semantic_map import read_map
 
-    search = SearchPath(list(search_path), flat=[str(Path(recipe_path).resolve().parent)], cache=cache)
+    search = SearchPath(list(search_path), cache=cache)
     # The document most of the objects belong to first, ties by IRI.
     for document, iris in sorted(by_document.items(), key=lambda kv: (-len(kv[1]), kv[0])):
-        found, _ = search.resolve(document, recipe_path, any_name=True)
+        found = search.resolve(document, recipe_path, any_name=True).path
         if found is None or os.path.abspath(found) == os.path.abspath(recipe_path) or not _may_be_map(found, iris):
             continue
         try:

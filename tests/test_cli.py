@@ -257,3 +257,26 @@ def test_color(cli, tmp_path, monkeypatch):
     assert _use_color("auto", Tty())
     monkeypatch.setenv("NO_COLOR", "1")
     assert not _use_color("auto", Tty()) and _use_color("always", Tty())
+
+
+def test_the_file_beside_the_importer_is_the_one_compiled_and_the_other_is_named(cli, tmp_path):
+    # The case: steps.omn beside main.omn and a steps.omn under -I
+    # declare the same ontology; --recipe used to compile the -I one's recipe.
+    def steps(folder, recipe):
+        folder.mkdir()
+        (folder / "steps.omn").write_text(
+            "Prefix: : <http://example.org/steps#>\nPrefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>\n"
+            "Ontology: <http://example.org/steps>\n"
+            f"Class: :{recipe}\n    SubClassOf: knowrob:Action, knowrob:subAction some :Reach\n"
+            "Class: :Reach\n    SubClassOf: knowrob:Reaching\n", encoding="utf-8")
+    steps(tmp_path / "mine", "Mine")
+    steps(tmp_path / "lib", "Theirs")
+    main = tmp_path / "mine" / "main.omn"
+    main.write_text("Prefix: : <http://example.org/main#>\nOntology: <http://example.org/main>\n"
+                    "    Import: <http://example.org/steps>\n", encoding="utf-8")
+    mine = cli(str(main), "-I", str(tmp_path / "lib"), "--recipe", "Mine", "--emit", "tree")
+    assert mine.status == 0 and "Mine" in mine.out
+    assert (f"warning: <http://example.org/steps> is declared by {tmp_path / 'mine' / 'steps.omn'} and by "
+            f"{tmp_path / 'lib' / 'steps.omn'}; using {tmp_path / 'mine' / 'steps.omn'} [W1004]") in mine.err
+    theirs = cli(str(main), "-I", str(tmp_path / "lib"), "--recipe", "Theirs", "--emit", "tree")
+    assert theirs.status == 1

@@ -1,8 +1,13 @@
 """Imports: resolved by ontology IRI against a search path, never the network.
 
-The search path is, in order: the `-I DIR`s (with their subfolders), the
-input file's own folder (without), then the project's bundled `ontology/`
-folder. Every `.owl`, `.owl.in`, `.omn`, `.ttl`, `.nt`, `.rdf` file there is
+Each import is looked for, in this order, in:
+1. the importing file's own folder (without its subfolders), so the file
+   beside the importer is the one meant, for every import, not only the
+   input's;
+2. the `-I DIR`s, in the order given, with their subfolders;
+3. the project's bundled `ontology/` folder (a fallback: any user file
+   declaring the same IRI overrides it without a word).
+Every `.owl`, `.owl.in`, `.omn`, `.ttl`, `.nt`, `.rdf` file there is
 indexed by the ontology IRI it declares, found by a linear scan of the head
 of the file (kept in the caller's `ImportCache` by path, size and mtime).
 
@@ -17,11 +22,13 @@ An import `<X>` resolves to, in order of preference:
    no ontology, and serve_drink.owl imports
    `http://ias.cs.tum.edu/kb/roboearth.owl` while roboearth.owl declares
    itself `http://www.roboearth.org/kb/roboearth.owl`. Warning W1003 names both.
-Among several candidates: earlier search directory first, then a file
+Among several candidates: the earlier place above first, then a file
 named like the IRI's last segment, then more trailing path segments in
 common with the IRI (`knowrob_common/owl/knowrob.owl`), then the file
-nearest the importing file, then path order. An import nobody provides is
-warning W0003 naming the IRI; a file importing its own IRI is W0005, once.
+nearest the importing file, then path order. When files with different
+contents declare the same IRI, warning W1004 names them all and the one
+taken, once per IRI. An import nobody provides is warning W0003 naming the
+IRI and the folders searched; a file importing its own IRI is W0005, once.
 Each file is read once and a broken one reported once; cycles are fine.
 An imported file larger than `Limits.max_import_size` is E0007 at the import.
 
@@ -31,8 +38,10 @@ the imports loaded first; their declarations are passed to the parser.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import re
+from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
@@ -169,81 +178,85 @@ def by_name_allowed(iri: str) -> bool:
     return scheme in ("file", "package") or normalise_iri(iri.strip()).startswith(NEW_BASE)
 
 
-class SearchPath:
-    """Maps ontology IRIs to files under the given directories: each of `dirs`
-    (the `-I`s, then the bundled vocabulary) with its subfolders, each of
-    `flat` (the input's own folder) without them, so a recipe in a large
-    folder (a home directory) pays only for the files beside it."""
+@dataclass(frozen=True)
+class Resolution:
+    """Where an import went: the file (None: nowhere), whether only its file
+    name matched (no file declares the IRI), and the other files that declare
+    the IRI too and lost (the bundled vocabulary never counts as a rival: it
+    is the fallback any user file overrides)."""
+    path: str | None
+    by_name: bool = False
+    rivals: tuple[str, ...] = ()
 
-    def __init__(self, dirs: list[str], flat: list[str] = (), cache: ImportCache | None = None):
-        entries = [(d, True) for d in dirs] + [(d, False) for d in flat]
-        entries += [(str(BUNDLED), True)] if BUNDLED.is_dir() else []
+
+class SearchPath:
+    """Maps ontology IRIs to files, for one importing file at a time, in this
+    order: the importing file's own folder (without subfolders), then each
+    of `dirs` (the `-I`s, in the order given, with their subfolders), then
+    the bundled vocabulary. A folder is indexed once, when first needed."""
+
+    def __init__(self, dirs: list[str], cache: ImportCache | None = None):
         self.dirs: list[str] = []
-        self._recursive: list[bool] = []
-        for d, recursive in entries:
+        for d in [*dirs, *([str(BUNDLED)] if BUNDLED.is_dir() else [])]:
             d = os.path.abspath(d)
             if d not in self.dirs:
                 self.dirs.append(d)
-                self._recursive.append(recursive)
+        self.bundled = len(self.dirs) - 1 if BUNDLED.is_dir() else None  # its rank
         self.cache = cache
-        self._files: list[tuple[int, str]] | None = None  # (directory rank, absolute path)
-        self._by_iri: dict[str, list[tuple[int, str]]] = {}
-        self._by_name: dict[str, list[tuple[int, str]]] = {}
+        self._tree: _Index | None = None  # the -I folders and the bundled vocabulary
+        self._folders: dict[str, _Index] = {}  # importing file's folder -> its files
 
-    def _walk(self, d: str, recursive: bool):
-        if not recursive:
+    def _index(self, folder: str) -> _Index:
+        if folder not in self._folders:
             try:
-                yield d, sorted(e.name for e in os.scandir(d) if e.is_file())
+                names = sorted(e.name for e in os.scandir(folder) if e.is_file())
             except OSError:
-                pass
-            return
-        for root, subdirs, names in os.walk(d):
-            subdirs[:] = sorted(s for s in subdirs if not s.startswith((".", "__")))
-            yield root, sorted(names)
+                names = []
+            self._folders[folder] = _Index.of([(-1, os.path.join(folder, n)) for n in names], self.cache)
+        return self._folders[folder]
 
-    def _build(self) -> None:
-        self._files = []
-        seen: set[str] = set()
-        for rank, (d, recursive) in enumerate(zip(self.dirs, self._recursive)):
-            for root, names in self._walk(d, recursive):
-                for name in names:
-                    if not name.endswith(SUFFIXES):
-                        continue
-                    path = os.path.join(root, name)
-                    if path in seen:
-                        continue
-                    seen.add(path)
-                    self._files.append((rank, path))
-                    self._by_name.setdefault(_stem(name), []).append((rank, path))
-                    for iri in declared_iris(path, self.cache):
-                        self._by_iri.setdefault(iri_key(iri), []).append((rank, path))
+    def _dirs_index(self) -> _Index:
+        if self._tree is None:
+            files: list[tuple[int, str]] = []
+            for rank, d in enumerate(self.dirs):
+                for root, subdirs, names in os.walk(d):
+                    subdirs[:] = sorted(s for s in subdirs if not s.startswith((".", "__")))
+                    files += [(rank, os.path.join(root, n)) for n in sorted(names)]
+            self._tree = _Index.of(files, self.cache)
+        return self._tree
 
-    def resolve(self, iri: str, importer: str, any_name: bool = False) -> tuple[str | None, bool]:
+    def resolve(self, iri: str, importer: str, any_name: bool = False) -> Resolution:
         """The file providing ontology `iri` for `importer` (the importer itself
-        when it declares `iri`), and whether it was found by file name only
-        (no file declares the IRI; for an import only when `by_name_allowed`;
-        with `any_name`, for any IRI: looking for a map or an SRDL vocabulary
-        by its document's name is a guess that is checked afterwards)."""
-        if self._files is None:
-            self._build()
+        when it declares `iri`). A file found by name only (no file declares
+        the IRI) is taken for an import only when `by_name_allowed`; with
+        `any_name`, for any IRI: looking for a map or an SRDL vocabulary by its
+        document's name is a guess that is checked afterwards."""
         importer = os.path.abspath(importer)
+        near, far = self._index(os.path.dirname(importer)), self._dirs_index()
         segs = _segments(iri)
-        name = segs[-1] if segs else ""
-        declaring = self._by_iri.get(iri_key(iri), [])
-        if any(c[1] == importer for c in declaring):
-            return importer, False
+        declaring = _first_rank_per_path(near.by_iri.get(iri_key(iri), []) + far.by_iri.get(iri_key(iri), []))
+        if any(path == importer for _, path in declaring):
+            return Resolution(importer)
         if declaring:
-            return self._best(declaring, segs, importer), False
+            best = self._best(declaring, segs, importer)
+            rivals = _distinct(best, [p for rank, p in declaring if rank != self.bundled and p != best])
+            return Resolution(best, rivals=rivals)
         if not any_name and not by_name_allowed(iri):
-            return None, False
-        by_name = [c for c in self._by_name.get(name, []) if c[1] != importer] if name else []
+            return Resolution(None)
+        name = segs[-1] if segs else ""
+        by_name = [c for c in _first_rank_per_path(near.by_name.get(name, []) + far.by_name.get(name, []))
+                   if c[1] != importer] if name else []
         if by_name:
-            return self._best(by_name, segs, importer), True
-        return None, False
+            return Resolution(self._best(by_name, segs, importer), by_name=True)
+        return Resolution(None)
+
+    def searched(self, importer: str) -> list[str]:
+        """The folders searched for `importer`'s imports, in order."""
+        return [os.path.dirname(os.path.abspath(importer)), *self.dirs]
 
     def find(self, iri: str) -> str | None:
-        """The file declaring `iri` (or named like it), from nowhere in particular."""
-        return self.resolve(iri, os.path.join(self.dirs[0] if self.dirs else ".", "-"), any_name=True)[0]
+        """The file declaring `iri` (or named like it) under `dirs`, from nowhere in particular."""
+        return self.resolve(iri, os.path.join(self.dirs[0] if self.dirs else ".", "-"), any_name=True).path
 
     @staticmethod
     def _best(candidates: list[tuple[int, str]], segs: list[str], importer: str) -> str:
@@ -260,6 +273,47 @@ class SearchPath:
             return (dir_rank, not named, -trailing, -near, path)
 
         return min(candidates, key=rank)[1]
+
+
+@dataclass(frozen=True)
+class _Index:
+    """The ontology files of some folders by declared IRI and by file name:
+    (search rank, absolute path) lists."""
+    by_iri: dict[str, list[tuple[int, str]]]
+    by_name: dict[str, list[tuple[int, str]]]
+
+    @staticmethod
+    def of(files: list[tuple[int, str]], cache: ImportCache | None) -> "_Index":
+        by_iri: dict[str, list[tuple[int, str]]] = {}
+        by_name: dict[str, list[tuple[int, str]]] = {}
+        for rank, path in files:
+            name = os.path.basename(path)
+            if not name.endswith(SUFFIXES):
+                continue
+            by_name.setdefault(_stem(name), []).append((rank, path))
+            for iri in declared_iris(path, cache):
+                by_iri.setdefault(iri_key(iri), []).append((rank, path))
+        return _Index(by_iri, by_name)
+
+
+def _first_rank_per_path(candidates: list[tuple[int, str]]) -> list[tuple[int, str]]:
+    """Each path once, at its earliest rank (a folder under -I can also be the importer's)."""
+    best: dict[str, int] = {}
+    for rank, path in candidates:
+        best[path] = min(rank, best.get(path, rank))
+    return [(rank, path) for path, rank in best.items()]
+
+
+def _distinct(taken: str, others: list[str]) -> tuple[str, ...]:
+    """The files among `others` whose bytes differ from `taken`'s (a verbatim
+    copy declaring the same IRI is no conflict), sorted."""
+    def digest(path: str) -> bytes | None:
+        try:
+            return hashlib.sha256(Path(path).read_bytes()).digest()
+        except OSError:
+            return None
+    mine = digest(taken)
+    return tuple(sorted(p for p in set(others) if digest(p) != mine))
 
 
 def import_iris(graph: Graph) -> list[str]:
@@ -400,7 +454,7 @@ class _Closure:
 
     def __init__(self, root: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None, limits: Limits,
                  data: bytes | None = None):
-        self.search = SearchPath(dirs, flat=[str(Path(root).resolve().parent)], cache=cache)
+        self.search = SearchPath(dirs, cache=cache)
         self.cache = cache
         self.limits = limits
         self.reporter = reporter
@@ -411,6 +465,7 @@ class _Closure:
         self.loading: set[str] = set()
         self.failed: set[str] = set()  # imports that could not be read: reported once
         self.self_imports: set[str] = set()  # files that import themselves: warned once
+        self.contested: set[str] = set()  # ontology IRIs declared by several files: warned once
 
     def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
         key = os.path.abspath(path)
@@ -461,24 +516,31 @@ class _Closure:
             raise Abort()
 
     def load_import(self, iri: str, importer: str) -> None:
-        found, by_name = self.search.resolve(iri, importer)
-        if found is None:
+        found = self.search.resolve(iri, importer)
+        if found.path is None:
             self.reporter.warning("W0003", f"import not found: <{iri}>", file_span(importer),
-                                  notes=("searched: " + ", ".join(self.search.dirs),
+                                  notes=("searched, in order: " + ", ".join(self.search.searched(importer)),
                                          "add the folder that holds it with -I DIR"))
             return
-        shown = display_path(found)
-        if os.path.abspath(found) == os.path.abspath(importer):
-            if found not in self.self_imports:
-                self.self_imports.add(found)
+        shown = display_path(found.path)
+        if os.path.abspath(found.path) == os.path.abspath(importer):
+            if found.path not in self.self_imports:
+                self.self_imports.add(found.path)
                 self.reporter.warning("W0005", f"this file imports itself (<{iri}>): nothing to import",
                                       file_span(importer))
             return
-        if by_name and os.path.abspath(found) not in self.graphs:
+        if found.by_name and os.path.abspath(found.path) not in self.graphs:
             self.reporter.warning("W1003", f"no ontology declares <{iri}>; using {shown}, which has its "
                                   "file name", file_span(importer),
                                   notes=(f"declare <{iri}> in {shown}, or import the IRI it declares",))
-        self.load(found, shown, file_span(importer))
+        if found.rivals and iri_key(iri) not in self.contested:
+            self.contested.add(iri_key(iri))
+            others = ", ".join(display_path(p) for p in found.rivals)
+            self.reporter.warning("W1004", f"<{iri}> is declared by {shown} and by {others}; using {shown}",
+                                  file_span(importer),
+                                  notes=("imports are looked for in the importing file's folder, then in the "
+                                         "-I folders in the order given, then in the bundled vocabulary",))
+        self.load(found.path, shown, file_span(importer))
 
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None = None,

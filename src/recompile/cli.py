@@ -66,7 +66,8 @@ def make_parser() -> argparse.ArgumentParser:
                           "input), or a BehaviorTree.CPP v4 XML tree to run; several FILEs are merged as "
                           "imports are, the first one's recipe is compiled")
     inp.add_argument("-I", dest="search_path", action="append", default=[], metavar="DIR",
-                     help="look for imported ontologies in DIR (repeatable)")
+                     help="look for imported ontologies in DIR (repeatable; after the importing file's own "
+                          "folder, in the order given, before the bundled vocabulary)")
     inp.add_argument("--recipe", metavar="NAME", help="the recipe to compile when the files have several")
     inp.add_argument("--stdin-name", metavar="NAME", default="<stdin>",
                      help="the name of standard input in diagnostics (default: <stdin>)")

@@ -112,16 +112,63 @@ def test_cycles_and_diamonds_load_each_file_once(tmp_path):
     assert not r.diagnostics
 
 
-def test_search_order_dash_i_before_own_folder_old_iris_normalised(tmp_path):
+def classes(onto) -> set[str]:
+    return {str(s).rsplit("#", 1)[-1] for s in onto.graph.subjects(RDF.type, OWL.Class)}
+
+
+def warnings(r, code):
+    return [d for d in r.diagnostics if d.code == code]
+
+
+def test_the_importing_files_folder_comes_before_dash_i_old_iris_normalised(tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     rdf_file(first / "k.owl", "http://ias.cs.tum.edu/kb/knowrob.owl", "FromFirst")
     rdf_file(second / "k.owl", "http://knowrob.org/kb/knowrob.owl", "FromSecond")
     main = rdf_file(second / "main.owl", "http://e.org/m.owl", "M", imports=["http://knowrob.org/kb/knowrob.owl#"])
-    onto, _ = loaded(main, [first])
-    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromFirst") in set(onto.graph.subjects())
-    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromSecond") not in set(onto.graph.subjects())
-    onto, _ = loaded(main)  # without -I the file's own folder provides it
-    assert URIRef("http://knowrob.org/kb/knowrob.owl#FromSecond") in set(onto.graph.subjects())
+    onto, r = loaded(main, [first])
+    assert "FromSecond" in classes(onto) and "FromFirst" not in classes(onto)
+    [w] = warnings(r, "W1004")  # both named, and the one taken
+    assert str(second / "k.owl") in w.message and str(first / "k.owl") in w.message
+    assert w.message.endswith(f"using {second / 'k.owl'}")
+    onto, r = loaded(main)  # without -I nothing competes
+    assert "FromSecond" in classes(onto) and not warnings(r, "W1004")
+
+
+def test_every_import_looks_beside_its_own_importer_first(tmp_path):
+    # main -> lib/a.owl (found under -I) -> b.owl: the b.owl beside a.owl wins
+    # over the one beside main.owl and the one in an earlier -I folder.
+    lib, earlier = tmp_path / "lib", tmp_path / "earlier"
+    rdf_file(lib / "a.owl", "http://e.org/a.owl", "A", imports=["http://e.org/b.owl"])
+    rdf_file(lib / "b.owl", "http://e.org/b.owl", "BesideA")
+    rdf_file(tmp_path / "src" / "b.owl", "http://e.org/b.owl", "BesideMain")
+    rdf_file(earlier / "b.owl", "http://e.org/b.owl", "Earlier")
+    main = rdf_file(tmp_path / "src" / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/a.owl"])
+    onto, r = loaded(main, [earlier, lib])
+    assert {"A", "BesideA"} <= classes(onto) and not {"BesideMain", "Earlier"} & classes(onto)
+
+
+def test_dash_i_folders_are_searched_in_the_order_given(tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    rdf_file(one / "x.owl", "http://e.org/x.owl", "One")
+    rdf_file(two / "x.owl", "http://e.org/x.owl", "Two")
+    main = rdf_file(tmp_path / "src" / "main.owl", "http://e.org/main.owl", "Main", imports=["http://e.org/x.owl"])
+    assert "One" in classes(loaded(main, [one, two])[0])
+    onto, r = loaded(main, [two, one])
+    assert "Two" in classes(onto)
+    [w] = warnings(r, "W1004")
+    assert "-I folders in the order given" in " ".join(w.notes)
+
+
+def test_a_verbatim_copy_or_the_bundled_vocabulary_is_no_conflict(tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    rdf_file(one / "x.owl", "http://e.org/x.owl", "Same")
+    rdf_file(two / "x.owl", "http://e.org/x.owl", "Same")
+    main = rdf_file(tmp_path / "src" / "main.owl", "http://e.org/main.owl", "Main",
+                    imports=["http://e.org/x.owl", "http://knowrob.org/kb/knowrob.owl"])
+    rdf_file(one / "knowrob.owl", "http://knowrob.org/kb/knowrob.owl", "Mine")  # shadows the bundled one
+    onto, r = loaded(main, [one, two])
+    assert {"Same", "Mine"} <= classes(onto)
+    assert not warnings(r, "W1004")
 
 
 def test_broken_import_is_reported_once_and_loading_goes_on(tmp_path):
