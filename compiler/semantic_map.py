@@ -7,7 +7,10 @@ object by its classes, `depthOfObject`/`widthOfObject`/`heightOfObject`
 (`m00`..`m33`) of the latest `SemanticMapPerception` whose `objectActedOn`
 it is.  This module reads those facts, and the map's class hierarchy, out of
 the front end's graph into `MapObject` records and a `SemanticMap`, so the
-runtime builds a scene from data and never touches RDF.
+runtime builds a scene from data and never touches RDF. Sizes and the
+matrices' translations typed with a QUDT unit (`"39"^^unit:CentiM`) are
+read in metres (compiler/units.py); an unknown unit is error E0720 at its
+literal.
 """
 from __future__ import annotations
 
@@ -16,12 +19,16 @@ import re
 
 from .diagnostics import Abort, Reporter, Span
 from .ir import local_name
+from .literals import literal_span
+from .literals import number as in_si
 from .namespaces import KNOWROB
+from .units import LENGTH, RATIO, UnitError
 from .world import MapObject, SemanticMap
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 _OWL = "http://www.w3.org/2002/07/owl#"
 _MATRIX = tuple(f"m{i}{j}" for i in range(4) for j in range(4))
+_TRANSLATION = ("m03", "m13", "m23")  # lengths; the other entries are plain numbers
 # Whole rooms and the address chain are map structure, not things in the room.
 _NOT_BODIES = re.compile(r"(Room|Level|Building|Street|City|Map|Construction)", re.I)
 
@@ -57,18 +64,21 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
     """The objects of a semantic map (a front-end Ontology) and its class
     hierarchy; errors (bad matrices, no objects) abort."""
     from rdflib import URIRef
-    from rdflib.term import Literal
 
     g = ontology.graph
     k = lambda name: URIRef(KNOWROB + name)  # noqa: E731
     span_of = _span_finder(ontology.path)
 
-    def number(node, prop: str, default=None):
+    def number(node, prop: str, default=None, quantity=LENGTH):
         value = g.value(node, k(prop))
         if value is None:
             return default
         try:
-            number = float(value.toPython() if isinstance(value, Literal) else value)
+            number = in_si(value, quantity)
+        except UnitError as exc:
+            reporter.error("E0720", f"{local_name(str(node))}: {prop}: {exc}",
+                           literal_span(span_of(str(node)), prop, str(value)))
+            return math.nan  # reported: the callers skip non-finite values
         except (TypeError, ValueError):
             reporter.error("E0702", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
                            span_of(str(node)))
@@ -112,7 +122,7 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
         pose = None
         if iri in perceptions:
             matrix = perceptions[iri][1]
-            values = [number(matrix, m) for m in _MATRIX]
+            values = [number(matrix, m, quantity=LENGTH if m in _TRANSLATION else RATIO) for m in _MATRIX]
             missing = [m for m, v in zip(_MATRIX[:12], values[:12]) if v is None]
             if missing:
                 reporter.error("E0703", f"{local_name(iri)}: pose matrix {local_name(str(matrix))} lacks "
@@ -133,6 +143,16 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
                        Span(ontology.path, 1, 1))
         raise Abort()
     return SemanticMap(ontology.path, ontology.iri, tuple(objects), subclass_index(g))
+
+
+def is_map(ontology) -> bool:
+    """Does the graph hold a posed object (a perception `objectActedOn` X,
+    `eventOccursAt` a matrix), which is what makes a file a map to read_map?"""
+    from rdflib import URIRef
+
+    g = ontology.graph
+    return any(g.value(p, URIRef(KNOWROB + "eventOccursAt")) is not None
+               for p in g.subjects(URIRef(KNOWROB + "objectActedOn"), None))
 
 
 def subclass_index(graph) -> dict[str, frozenset[str]]:

@@ -1,6 +1,8 @@
 """Helpers shared by the tests (pytest puts this folder on sys.path):
 IR builders (`step`, `recipe`, `des`, `serve_a_drink`), the in-process CLI
-(`run_cli`), the corpus, golden files and random partial orders."""
+(`run_cli`), the corpus, golden files and random partial orders; an
+articulated cabinet model and a room placing it (Turtle), and one width in
+many units, for object models and units."""
 from __future__ import annotations
 
 import contextlib
@@ -209,3 +211,89 @@ def bundled_output(cli, fmt: str) -> str:
     assert res.status == 0, res.err
     return res.out
 
+
+
+def _matrix_ttl(name: str, relative_to: str, xyz: tuple[str, str, str], rotation=((1, 0, 0), (0, 1, 0), (0, 0, 1)),
+                unit: str = "unit:M") -> str:
+    """A knowrob RotationMatrix3D in Turtle; its translation typed `unit`."""
+    entries = []
+    for i in range(3):
+        entries += [f"knowrob:m{i}{j} {float(rotation[i][j])!r}" for j in range(3)]
+        entries.append(f'knowrob:m{i}3 "{xyz[i]}"^^{unit}')
+    entries += [f"knowrob:m3{j} {float(j == 3)!r}" for j in range(4)]
+    return f"re:{name} a knowrob:RotationMatrix3D ; knowrob:relativeTo re:{relative_to} ;\n    " + \
+        " ;\n    ".join(entries) + " .\n"
+
+
+def hinged_cabinet_ttl(width: str = '"0.79"^^unit:M', *, handle_relative_to: str = "Door", extra: str = "") -> str:
+    """An object model of a cabinet in Turtle, as issue 15's robot would write
+    it: the cabinet class has a door (with a handle) and a HingedJoint part,
+    hinged to the door and rigidly connected to the cabinet; the door and the
+    joint are posed relative to the cabinet, the handle relative to the door.
+    Door at (0.2, -0.2, 0.5), joint at (0.2, -0.4, 0.5) (both unrotated),
+    handle at (0, -0.15, 0.1) from the door; joint limits 0..90 degrees, turn
+    radius 40 cm."""
+    return f"""@prefix re: <http://www.roboearth.org/kb/roboearth.owl#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+@prefix unit: <http://qudt.org/vocab/unit/> .
+
+re:ObjModelTestCabinet a re:RoboEarthObjRecModelPlanar ;
+    re:roboearthObjID "cabinet.testcabinet" ;
+    re:providesModelFor re:TestCabinet ;
+    re:createdByAlgorithm re:ArticulationLearning ;
+    re:creationDateTime "2026-12-16T20:00:00+00:00"^^xsd:dateTime ;
+    re:linkToRecognitionModel "http://example.org/cabinet.model" .
+
+re:TestCabinet a owl:Class ; rdfs:subClassOf knowrob:Cabinet-PieceOfFurniture ,
+    [ a owl:Restriction ; owl:onProperty knowrob:properPhysicalParts ; owl:someValuesFrom re:Door ] ,
+    [ a owl:Restriction ; owl:onProperty knowrob:properPhysicalParts ; owl:hasValue re:Hinge ] ,
+    [ a owl:Restriction ; owl:onProperty knowrob:widthOfObject ; owl:hasValue {width} ] .
+re:Door a owl:Class ; rdfs:subClassOf knowrob:Door ,
+    [ a owl:Restriction ; owl:onProperty knowrob:properPhysicalParts ; owl:someValuesFrom re:Handle ] ,
+    [ a owl:Restriction ; owl:onProperty knowrob:orientation ; owl:hasValue re:DoorPose ] .
+re:Handle a owl:Class ; rdfs:subClassOf knowrob:Handle ,
+    [ a owl:Restriction ; owl:onProperty knowrob:orientation ; owl:hasValue re:HandlePose ] .
+re:Hinge a knowrob:HingedJoint ;
+    knowrob:hingedTo re:Door ; knowrob:connectedTo-Rigidly re:TestCabinet , re:Door ;
+    knowrob:turnRadius "40"^^unit:CentiM ;
+    knowrob:minJointValue "0"^^unit:DEG ; knowrob:maxJointValue "90"^^unit:DEG ;
+    knowrob:orientation re:HingePose .
+{_matrix_ttl("DoorPose", "TestCabinet", ("0.2", "-0.2", "0.5"))}
+{_matrix_ttl("HandlePose", handle_relative_to, ("0", "-15", "10"), unit="unit:CentiM")}
+{_matrix_ttl("HingePose", "TestCabinet", ("0.2", "-0.4", "0.5"))}
+{extra}"""
+
+
+def room_with_cabinet_ttl(cls: str = "TestCabinet", yaw_quarter_turns: int = 1, at=("2", "1", "0")) -> str:
+    """A semantic map in Turtle with one cabinet of class `cls`, perceived
+    rotated `yaw_quarter_turns` x 90 degrees about z and translated `at`."""
+    c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][yaw_quarter_turns % 4]
+    rotation = ((c, -s, 0), (s, c, 0), (0, 0, 1))
+    matrix = _matrix_ttl("CabinetPose", "Room", at, rotation).replace("knowrob:relativeTo re:Room ; ", "")
+    return f"""@prefix re: <http://www.roboearth.org/kb/roboearth.owl#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix unit: <http://qudt.org/vocab/unit/> .
+@prefix map: <http://example.org/room.owl#> .
+
+map:cabinet1 a re:{cls} ; knowrob:depthOfObject 0.39 ; knowrob:widthOfObject 0.79 ; knowrob:heightOfObject 1.49 .
+map:perception1 a knowrob:SemanticMapPerception ; knowrob:objectActedOn map:cabinet1 ;
+    knowrob:eventOccursAt re:CabinetPose .
+{matrix}"""
+
+
+QUDT1 = "http://qudt.org/schema/qudt#"  # the corpus's `&qudt;Meter`
+QUDT1_UNIT = "http://qudt.org/vocab/unit#"
+QUDT2 = "http://qudt.org/vocab/unit/"
+XSD = "http://www.w3.org/2001/XMLSchema#"
+
+# One cabinet width, 0.79 m, as an author may write it.
+CABINET_WIDTHS = [("0.79", QUDT1 + "Meter"), ("79", QUDT1_UNIT + "Centimeter"), ("790", QUDT1_UNIT + "Millimeter"),
+                  ("0.79", QUDT2 + "M"), ("79", QUDT2 + "CentiM"), ("790", QUDT2 + "MilliM"),
+                  (repr(0.79 / 0.3048), QUDT2 + "FT"), (repr(0.79 / 0.0254), QUDT2 + "IN"),
+                  (repr(0.79 / 0.3048), QUDT1_UNIT + "Foot"), (repr(0.79 / 0.0254), QUDT1_UNIT + "Inch"),
+                  ("0.79", XSD + "float"), ("0.79", XSD + "double"), ("0.79", XSD + "decimal")]
+# A length in a unit nobody knows.
+UNKNOWN_UNIT = "<http://example.org/units#Furlong>"

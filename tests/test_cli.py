@@ -98,7 +98,7 @@ def test_pictures_of_a_dry_run_are_refused(cli, tmp_path):
 def test_format_only_with_an_emit_that_takes_it(cli):
     for argv in ([RECIPE, "--format", "json"], [RECIPE, "--emit", "xml", "--format", "text"]):
         result = cli(*argv)
-        assert result.status == 2 and "--format goes with --emit requirements, --emit robot" in result.err
+        assert result.status == 2 and "--format goes with --emit model, --emit requirements, --emit robot" in result.err
     assert cli(RECIPE, "--emit", "requirements", "--format", "json").status == 0
 
 

@@ -16,10 +16,12 @@ The layers, bottom up:
 Within the compiler, a phase imports only its own or earlier phases:
 
     rank 0  diagnostics, ir, namespaces, primitives, backend, world,   data and declarations (backend:
-            sniff, limits                                              the leaf <-> backend contract;
-                                                                       limits: the input limits)
+            sniff, limits, units, poses                                the leaf <-> backend contract;
+                                                                       limits: the input limits; units:
+                                                                       QUDT -> SI; poses: relativeTo chains)
     rank 1  frontend/                                                  files -> one rdflib graph
-    rank 2  extract/, semantic_map, world_choice                       graph -> recipe IR / world description / which map
+    rank 2  extract/, semantic_map, world_choice,                      graph -> recipe IR / world description / which map
+            object_model, literals                                     / object models; numbers in SI, located
     rank 3  order, checks                                              ordering and parameter checks
     rank 4  srdl/                                                      self-models (also from a URDF), matching
     rank 5  plan, btcpp_reader                                         checked IR -> Plan; a BT.CPP XML read back into one
@@ -28,7 +30,7 @@ Within the compiler, a phase imports only its own or earlier phases:
 
 The graph emitters (emit/rdf.py, emit/manchester.py) read the front end's
 graph directly and so branch off before extraction; emit/robot.py prints
-self-models and requirements (srdl). Both are earlier ranks, so allowed.
+self-models and requirements (srdl), emit/model.py object models. Both are earlier ranks, so allowed.
 """
 from __future__ import annotations
 
@@ -45,7 +47,8 @@ ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
-        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
+        "units": 0, "poses": 0,
+        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf
 # behaviours a compiled tree is made of (it ticks them and binds their backend).

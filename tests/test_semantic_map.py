@@ -1,7 +1,9 @@
-"""Reading a semantic map (compiler/semantic_map.py): numbers must be physical."""
+"""Reading a semantic map (compiler/semantic_map.py): numbers must be physical, and are read in metres."""
 from __future__ import annotations
 
 import pytest
+
+from support import CABINET_WIDTHS, UNKNOWN_UNIT, room_with_cabinet_ttl
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend import load
@@ -47,3 +49,26 @@ def test_finite_numbers_make_a_map(tmp_path):
     reporter = Reporter()
     (bottle,) = read_map(load(str(path), [], reporter), reporter).objects
     assert bottle.pose[0][3] == 2.5 and not reporter.errors()
+
+
+@pytest.mark.parametrize("lexical, datatype", CABINET_WIDTHS)
+def test_the_map_reader_converts_a_cabinet_width(tmp_path, lexical, datatype):
+    path = tmp_path / "room.ttl"
+    path.write_text(room_with_cabinet_ttl().replace("knowrob:widthOfObject 0.79", f'knowrob:widthOfObject '
+                                                                                  f'"{lexical}"^^<{datatype}>'))
+    reporter = Reporter()
+    (cabinet,) = read_map(load(str(path), [], reporter), reporter).objects
+    assert cabinet.size[1] == pytest.approx(0.79, abs=1e-12) and not reporter.errors()
+
+
+def test_an_unknown_unit_in_a_map_is_an_error_at_the_literal(tmp_path):
+    path = tmp_path / "room.ttl"
+    text = room_with_cabinet_ttl().replace('knowrob:m13 "1"^^unit:M', f'knowrob:m13 "1"^^{UNKNOWN_UNIT}')
+    path.write_text(text)
+    reporter = Reporter()
+    with pytest.raises(Abort):
+        read_map(load(str(path), [], reporter), reporter)
+    [error] = reporter.errors()
+    line = next(no for no, t in enumerate(text.splitlines(), 1) if "Furlong" in t)
+    assert error.code == "E0720" and "m13" in error.message and "unknown unit" in error.message
+    assert (error.span.line, error.span.col) == (line, text.splitlines()[line - 1].index("knowrob:m13") + 1)

@@ -46,6 +46,10 @@ EMITTERS: dict[str, Emitter] = {
     "requirements": Emitter("recompile.compiler.emit.robot:emit_requirements",
                             "every step's requirements, matched against --robot",
                             matches=False, formats=("text", "json")),
+    # object models
+    "model": Emitter("recompile.compiler.emit.model:emit_model",
+                     "the object models: parts, joints, poses (placed by a map or --world)",
+                     matches=False, formats=("text", "json")),
 }
 
 

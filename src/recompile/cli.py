@@ -75,7 +75,7 @@ def make_parser() -> argparse.ArgumentParser:
                      help="what to print, one of the formats below (default: tree; with --run: nothing)")
     out.add_argument("-o", "--output", metavar="FILE", help="write the output to FILE instead of standard output")
     out.add_argument("--format", choices=("text", "json"), default=None,
-                     help="text (default) or json, for --emit robot and --emit requirements")
+                     help="text (default) or json, for --emit robot, requirements and model")
     out.add_argument("-v", "--verbose", action="store_true", help="also show notes (redundant constraints, ...)")
     out.add_argument("-Werror", "--strict", dest="werror", action="store_true",
                      help="treat every warning as an error (exit 1)")
@@ -85,7 +85,8 @@ def make_parser() -> argparse.ArgumentParser:
     robot.add_argument("--robot", metavar="FILE",
                        help="robot self-model (SRDL) or URDF to match the recipe against")
     robot.add_argument("--world", metavar="FILE",
-                       help="semantic environment map to run in (with --run, or a URDF robot: what it perceives)")
+                       help="semantic environment map to run in (with --run; a URDF robot: what it perceives; "
+                            "--emit model: where the modelled objects are)")
     sim = p.add_argument_group("run")
     sim.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
     sim.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
@@ -111,8 +112,8 @@ def _usage_errors(args) -> str | None:
         args.emit == "robot" and args.robot is None and is_urdf(args.paths[0]))
     if not args.run:
         given = [flag for flag in RUN_ONLY if getattr(args, flag[2:].replace("-", "_")) not in (None, False)]
-        if given == ["--world"] and urdf_robot:
-            given = []  # a URDF robot perceives the world it would run in
+        if given == ["--world"] and (urdf_robot or args.emit == "model"):
+            given = []  # a URDF robot perceives the world it would run in; a map places object models
         if given:
             return f"{given[0]} only means something with --run"
     if args.dry_run:

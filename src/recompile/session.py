@@ -176,7 +176,8 @@ class Session:
 
         from .compiler.world_choice import choose_world
 
-        recipe = self.recipe if self.options.emit != "robot" and not self.from_xml else None  # an XML has no recipe
+        # Printing a robot or an object model looks at no recipe; an XML has none.
+        recipe = self.recipe if self.options.emit not in ("robot", "model") and not self.from_xml else None
         return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
 
@@ -190,6 +191,35 @@ class Session:
                     self.options.limits)
         self.reporter.check()
         return read_map(world, self.reporter)
+
+    @cached_property
+    def object_models(self):
+        """The object models of the input (compiler/object_model.py); none is error E0723."""
+        from .compiler.diagnostics import Abort
+        from .compiler.frontend.rdf import file_span
+        from .compiler.object_model import read_models
+
+        models = read_models(self.ontology, self.reporter)
+        self.reporter.check()
+        if not models:
+            self.reporter.error("E0723", "no object model here: nothing provides a model for a class "
+                                "(roboearth:providesModelFor)", file_span(self.options.path))
+            raise Abort()
+        return models
+
+    @cached_property
+    def model_map(self):
+        """The map placing the object models' instances: --world, else the
+        input itself when it is a map (several FILEs are merged), else None."""
+        if self.options.world is not None:
+            return self.world
+        from .compiler.semantic_map import is_map, read_map
+
+        if not is_map(self.ontology):
+            return None
+        semantic_map = read_map(self.ontology, self.reporter)
+        self.reporter.check()
+        return semantic_map
 
     @cached_property
     def world_names(self) -> dict[str, tuple[str, str, tuple[str, ...]]]:
