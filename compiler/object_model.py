@@ -143,11 +143,16 @@ class ObjectModel:
         object's instance. `placed` is that instance's IRI (a chain may end
         at the instance itself). Raises poses.PoseError for a cycle or a
         missing link in `relativeTo`."""
+        return resolve(iri, {f.iri: f for f in self.frames}, dict(self.frame_of), self.anchors(placement, placed))
+
+    def anchors(self, placement: Pose, placed: str | None = None) -> dict[str | None, Pose]:
+        """What a chain may end at: the modelled classes (and the instance
+        `placed`) at `placement`; when placed, the map's frame (None)."""
         anchors: dict[str | None, Pose] = {cls: placement for cls in self.classes}
         if placed is not None:  # the map's frame is the global one
             anchors[placed] = placement
             anchors[None] = IDENTITY
-        return resolve(iri, {f.iri: f for f in self.frames}, dict(self.frame_of), anchors)
+        return anchors
 
 
 def read_models(ontology, reporter: Reporter) -> tuple[ObjectModel, ...]:
@@ -184,6 +189,7 @@ class _Reader:
         self.ontology, self.g, self.reporter = ontology, ontology.graph, reporter
         self.uri = URIRef
         self.frames: dict[str, Frame | None] = {}
+        self.restricted: dict = {}  # node -> {property IRI: values of its class restrictions}
 
     def k(self, name: str):
         return self.uri(KNOWROB + name)
@@ -193,13 +199,16 @@ class _Reader:
         some|value|only X` restrictions of a class; sorted."""
         from rdflib import RDFS, BNode
 
-        g, p = self.g, self.uri(prop)
-        out = set(g.objects(node, p))
-        for restriction in g.objects(node, RDFS.subClassOf):
-            if isinstance(restriction, BNode) and g.value(restriction, self.uri(OWL + "onProperty")) == p:
-                for kind in ("someValuesFrom", "hasValue", "allValuesFrom"):
-                    out.update(g.objects(restriction, self.uri(OWL + kind)))
-        return sorted(out, key=str)
+        out = set(self.g.objects(node, self.uri(prop)))
+        if node not in self.restricted:  # a class's restrictions, read once: prop -> values
+            table: dict[str, set] = {}
+            for restriction in self.g.objects(node, RDFS.subClassOf):
+                on = self.g.value(restriction, self.uri(OWL + "onProperty")) if isinstance(restriction, BNode) else None
+                if on is not None:
+                    for kind in ("someValuesFrom", "hasValue", "allValuesFrom"):
+                        table.setdefault(str(on), set()).update(self.g.objects(restriction, self.uri(OWL + kind)))
+            self.restricted[node] = table
+        return sorted(out | self.restricted[node].get(prop, set()), key=str)
 
     def value(self, node, prop: str):
         found = self.values(node, prop)
@@ -216,21 +225,23 @@ class _Reader:
         return tuple(t for t in self.named(classes) if not t.startswith(OWL) and t != KNOWROB + "RotationMatrix3D")
 
     def number(self, node, prop: str, quantity: str) -> float | None:
+        """`prop`'s value on `node` in SI units; None, reported, when it is no number or of the wrong unit."""
         value = self.value(node, prop)
-        if value is None:
-            return None
+        return None if value is None else self.literal(node, local_name(prop), value, quantity)
+
+    def literal(self, node, prop: str, value, quantity: str) -> float | None:
         try:
             x = number(value, quantity)
         except UnitError as exc:
-            self.reporter.error("E0720", f"{local_name(str(node))}: {local_name(prop)}: {exc}",
-                                literal_span(self.ontology.locate(node), local_name(prop), str(value)))
+            self.reporter.error("E0720", f"{local_name(str(node))}: {prop}: {exc}",
+                                literal_span(self.ontology.locate(node), prop, str(value)))
             return None
         except (TypeError, ValueError):
-            self.reporter.error("E0721", f"{local_name(str(node))}: {local_name(prop)} is not a number: {value!s}",
+            self.reporter.error("E0721", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
                                 self.ontology.locate(node))
             return None
         if not math.isfinite(x):
-            self.reporter.error("E0721", f"{local_name(str(node))}: {local_name(prop)} is not a finite number: "
+            self.reporter.error("E0721", f"{local_name(str(node))}: {prop} is not a finite number: "
                                 f"{value!s}", self.ontology.locate(node))
             return None
         return x
@@ -320,11 +331,12 @@ class _Reader:
             return None
         child = self.named(self.values(node, _CHILD[kind]))
         rigid = [c for c in self.named(self.values(node, KNOWROB + "connectedTo-Rigidly")) if c not in child]
+        radius = self.number(node, KNOWROB + "turnRadius", LENGTH)
         quantity = ANGLE if kind == "hinged" else LENGTH
         limits = (self.number(node, KNOWROB + "minJointValue", quantity),
                   self.number(node, KNOWROB + "maxJointValue", quantity))
         return Joint(part.iri, kind, part.types, rigid[0] if rigid else part.whole, child[0] if child else None,
-                     self.number(node, KNOWROB + "turnRadius", LENGTH), limits, part.frame, part.span)
+                     radius, limits, part.frame, part.span)
 
     def frame_of(self, node) -> Frame | None:
         """A thing's pose as written: its `orientation`, else the matrix of its
@@ -345,14 +357,16 @@ class _Reader:
         lacks an entry of its top three rows or one is not a number."""
         key = str(node)
         if key not in self.frames:
-            values = [self.number(node, KNOWROB + m, LENGTH if m in _TRANSLATION else RATIO) for m in _MATRIX]
-            missing = [m for m, v in zip(_MATRIX[:12], values[:12]) if v is None]
+            written = {str(p)[len(KNOWROB):]: o for p, o in sorted(self.g.predicate_objects(node))
+                       if str(p).startswith(KNOWROB)}  # one pass over the matrix, not sixteen look-ups
+            values = [None if m not in written else self.literal(node, m, written[m], LENGTH if m in _TRANSLATION
+                                                                  else RATIO) for m in _MATRIX]
+            absent = [m for m in _MATRIX[:12] if m not in written]
             frame = None
-            if missing and any(self.value(node, KNOWROB + m) is None for m in missing):
-                self.reporter.error("E0721", f"pose matrix {local_name(key)} lacks "
-                                    f"{', '.join(m for m in missing if self.value(node, KNOWROB + m) is None)}",
+            if absent:
+                self.reporter.error("E0721", f"pose matrix {local_name(key)} lacks {', '.join(absent)}",
                                     self.ontology.locate(node))
-            elif not missing:
+            elif all(v is not None for v in values[:12]):  # (else reported by literal())
                 rows = [tuple(values[4 * i:4 * i + 4]) for i in range(3)] + [(0.0, 0.0, 0.0, 1.0)]
                 relative = self.value(node, KNOWROB + "relativeTo")
                 frame = Frame(key, tuple(tuple(float(v) for v in row) for row in rows),
@@ -388,12 +402,12 @@ class _Reader:
 
 def _check_chains(model: ObjectModel, reporter: Reporter) -> None:
     """E0722 for a pose whose `relativeTo` chain has a cycle or ends at a thing with no pose."""
-    frames = {f.iri: f for f in model.frames}
+    frames, frame_of, memo = {f.iri: f for f in model.frames}, dict(model.frame_of), {}
     anchors = {cls: IDENTITY for cls in model.classes} | {None: IDENTITY}  # (the map's frame is fine here)
     for thing in (*model.parts, *model.joints):
         if thing.frame is not None:
             try:
-                resolve(thing.frame.iri, frames, dict(model.frame_of), anchors)
+                resolve(thing.frame.iri, frames, frame_of, anchors, memo)
             except PoseError as exc:
                 reporter.error("E0722", f"the pose of {thing.name}: {exc}", exc.span or thing.span)
 
@@ -401,7 +415,9 @@ def _check_chains(model: ObjectModel, reporter: Reporter) -> None:
 def global_poses(model: ObjectModel, instance) -> dict[str, Pose]:
     """The pose in the map of every posed part and joint of `model`, its object
     being the map object `instance` (compiler/world.py MapObject)."""
-    return {t.iri: model.pose(t.iri, instance.pose, instance.iri) for t in (*model.parts, *model.joints)
+    frames, frame_of = {f.iri: f for f in model.frames}, dict(model.frame_of)  # once, not per part
+    anchors, memo = model.anchors(instance.pose, instance.iri), {}
+    return {t.iri: resolve(t.iri, frames, frame_of, anchors, memo) for t in (*model.parts, *model.joints)
             if t.frame is not None}
 
 

@@ -70,17 +70,22 @@ def rpy(a: Pose) -> tuple[float, float, float]:
 
 
 def resolve(start: str, frames: Mapping[str, Frame], frame_of: Mapping[str, str],
-            anchors: Mapping[str, Pose]) -> Pose:
+            anchors: Mapping[str | None, Pose], memo: dict[str, Pose] | None = None) -> Pose:
     """The pose of `start` (a frame's IRI, or a thing's: `frame_of` maps a
     thing to its frame) in the frame of the anchors: the composition of every
     pose along its `relativeTo` chain. A frame relative to nothing is in the
     map's frame: it resolves only when an anchor says where that is (key
     None). Raises PoseError on a cycle or a chain ending at a thing with no
-    pose."""
+    pose. `memo` (kept by the caller for one set of anchors) remembers every
+    frame's resolved pose, so resolving many parts of one object composes
+    each frame once."""
     chain: list[Frame] = []
     seen: list[str] = []
     node: str | None = start
     while True:
+        if memo is not None and node in memo:
+            pose = memo[node]
+            break
         if node in anchors:
             pose = anchors[node]
             break
@@ -101,6 +106,8 @@ def resolve(start: str, frames: Mapping[str, Frame], frame_of: Mapping[str, str]
             raise PoseError(f"{where}{local_name(node)}, which has no pose", chain[-1].span if chain else None)
     for frame in reversed(chain):
         pose = compose(pose, frame.pose)
+        if memo is not None:
+            memo[frame.iri] = pose
     return pose
 
 

@@ -90,10 +90,13 @@ def to_si(value: float, datatype: str | None, quantity: str) -> float:
         return value
     unit = unit_of(datatype)
     if unit is None:
-        raise UnitError(f"unknown unit <{datatype}>" + (
-            f" for a {quantity}" if quantity != RATIO else "") + "; known: QUDT " + ", ".join(
-            sorted(u for u, v in _QUDT2.items() if v.quantity == (quantity if quantity != RATIO else LENGTH))))
+        known = ", ".join(sorted(u.name for u in _QUDT2.values() if u.quantity == quantity)) or "none, a plain number"
+        raise UnitError(f"unknown unit <{datatype}> for {_a(quantity)} (known: QUDT's {known}, "
+                        "and their QUDT 1 names)")
     if unit.quantity != quantity:
-        what = "a plain number (a rotation entry)" if quantity == RATIO else f"a {quantity}"
-        raise UnitError(f"<{datatype}> is a unit of {unit.quantity}, but this value is {what}")
+        raise UnitError(f"<{datatype}> is a unit of {unit.quantity}, but this value is {_a(quantity)}")
     return unit.to_si(value)
+
+
+def _a(quantity: str) -> str:
+    return {LENGTH: "a length", ANGLE: "an angle", RATIO: "a plain number (a rotation entry)"}[quantity]

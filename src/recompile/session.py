@@ -176,19 +176,21 @@ class Session:
 
         from .compiler.world_choice import choose_world
 
-        # Printing a robot or an object model looks at no recipe; an XML has none.
-        recipe = self.recipe if self.options.emit not in ("robot", "model") and not self.from_xml else None
+        recipe = self.recipe if self.options.emit != "robot" and not self.from_xml else None  # an XML has no recipe
         return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
 
     @cached_property
     def world(self):
         """The chosen map read into a world description (compiler/world.py)."""
+        return self.read_world(self.world_choice.path)
+
+    def read_world(self, path: str):
+        """A map file read into a world description; reports and raises `Abort` on errors."""
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
-                    self.options.limits)
+        world = load(path, self.options.search_path, self.reporter, self.import_cache, self.options.limits)
         self.reporter.check()
         return read_map(world, self.reporter)
 
@@ -211,8 +213,8 @@ class Session:
     def model_map(self):
         """The map placing the object models' instances: --world, else the
         input itself when it is a map (several FILEs are merged), else None."""
-        if self.options.world is not None:
-            return self.world
+        if self.options.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
+            return self.read_world(self.options.world)
         from .compiler.semantic_map import is_map, read_map
 
         if not is_map(self.ontology):

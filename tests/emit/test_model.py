@@ -79,3 +79,14 @@ def test_world_and_format_go_with_emit_model_only():
     assert run_cli("recipes/serve_a_drink.owl", "--world", "x.owl").status == 2
     assert "--emit model" in run_cli("recipes/serve_a_drink.owl", "--format", "json").err
     assert "model" in run_cli("--help").out
+
+
+def test_the_api_places_a_model_with_world(tmp_path):
+    import recompile
+
+    model, room = tmp_path / "cabinet.ttl", tmp_path / "room.ttl"
+    model.write_text(hinged_cabinet_ttl())
+    room.write_text(room_with_cabinet_ttl())
+    text = recompile.emit(str(model), "model", world=str(room))
+    assert text == run_cli(str(model), "--world", str(room), "--emit", "model").out
+    assert "placed as cabinet1 (TestCabinet)" in text
