@@ -108,7 +108,9 @@ def _model_text(model: ObjectModel, instances, has_map: bool) -> str:
     else:
         out.append("joints: none")
     for instance in instances:
-        out.append(f"placed as {instance.name} ({_names(instance.types)}) at " + " ".join(_pose_cells(instance.pose))
+        size = " x ".join(_num(v) for v in instance.size)
+        out.append(f"placed as {instance.name} ({_names(instance.types)}), size {size}, at "
+                   + " ".join(_pose_cells(instance.pose))
                    + (": every pose in the map" if model.frames else ": no part has a pose"))
         poses = global_poses(model, instance)
         things = [t for t in (*model.parts, *model.joints) if t.iri in poses]
@@ -151,7 +153,8 @@ def _model_data(model: ObjectModel, instances) -> dict:
         "joints": [{"iri": j.iri, "kind": j.kind, "types": list(j.types), "parent": j.parent, "child": j.child,
                     "turn_radius": j.turn_radius, "limits": list(j.limits), "pose": _frame_data(j.frame)}
                    for j in model.joints],
-        "placements": [{"instance": o.iri, "types": list(o.types), "pose": [list(r) for r in o.pose],
+        "placements": [{"instance": o.iri, "types": list(o.types), "size": list(o.size),
+                        "pose": [list(r) for r in o.pose],
                         "poses": {iri: [list(r) for r in pose] for iri, pose in sorted(global_poses(model, o).items())}}
                        for o in instances],
     }

@@ -36,7 +36,7 @@ def test_a_map_in_the_input_places_the_cabinet(tmp_path):
         result = run_cli(*argv, "--emit", "model")
         assert result.status == 0, result.err
         lines = result.out.splitlines()
-        start = next(i for i, line in enumerate(lines) if line.startswith("placed as cabinet1 (TestCabinet) at "))
+        start = next(i for i, line in enumerate(lines) if line.startswith("placed as cabinet1 (TestCabinet), size 0.3900 x 0.7900 x 1.4900, at 2.0000 1.0000 0.0000 0.0 0.0 90.0"))
         placed = {line.split()[0]: line.split()[1:] for line in lines[start + 2:]}
         assert placed["Hinge"] == ["2.4000", "1.2000", "0.5000", "0.0", "0.0", "90.0"]
         assert placed["Handle"] == ["2.3500", "1.2000", "0.6000", "0.0", "0.0", "90.0"]
