@@ -183,13 +183,45 @@ class Session:
     @cached_property
     def world(self):
         """The chosen map read into a world description (compiler/world.py)."""
+        return self.read_world(self.world_choice.path)
+
+    def read_world(self, path: str):
+        """A map file read into a world description; reports and raises `Abort` on errors."""
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
-                    self.options.limits)
+        world = load(path, self.options.search_path, self.reporter, self.import_cache, self.options.limits)
         self.reporter.check()
         return read_map(world, self.reporter)
+
+    @cached_property
+    def object_models(self):
+        """The object models of the input (compiler/object_model.py); none is error E0723."""
+        from .compiler.diagnostics import Abort
+        from .compiler.frontend.rdf import file_span
+        from .compiler.object_model import read_models
+
+        models = read_models(self.ontology, self.reporter)
+        self.reporter.check()
+        if not models:
+            self.reporter.error("E0723", "no object model here: nothing provides a model for a class "
+                                "(roboearth:providesModelFor)", file_span(self.options.path))
+            raise Abort()
+        return models
+
+    @cached_property
+    def model_map(self):
+        """The map placing the object models' instances: --world, else the
+        input itself when it is a map (several FILEs are merged), else None."""
+        if self.options.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
+            return self.read_world(self.options.world)
+        from .compiler.semantic_map import is_map, read_map
+
+        if not is_map(self.ontology):
+            return None
+        semantic_map = read_map(self.ontology, self.reporter)
+        self.reporter.check()
+        return semantic_map
 
     @cached_property
     def world_names(self) -> dict[str, tuple[str, str, tuple[str, ...]]]:
