@@ -23,6 +23,7 @@ Within the compiler, a phase imports only its own or earlier phases:
     rank 3  order, checks                                              ordering and parameter checks
     rank 4  srdl/                                                      self-models (also from a URDF), matching
     rank 5  plan, btcpp_reader                                         checked IR -> Plan; a BT.CPP XML read back into one
+            grasping                                                   the Plan's grasps against the world of the run
             kb/                                                        the knowledge base (parses uploads with the front end)
     rank 6  emit/                                                      every output format
 
@@ -45,7 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
-        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
+        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf
 # behaviours a compiled tree is made of (it ticks them and binds their backend).

@@ -13,6 +13,8 @@ offers it. Codes (stable; tests and users grep for them):
 - W0614  a requirement names a class no loaded ontology defines
 - N0620  a requirement is met by an offered individual (a map, an object
          model) that the robot would have to be given
+- E0630, E0631, W0632  a device or body part the robot lacks, a thing of the
+         world used as a device, swapped device and object (body.py)
 
 Robot model diagnostics (selfmodel.py): E0601 no robot, E0602 component
 cycle, W0603 unknown component classes, E0604 several robots; W0605 the
@@ -77,7 +79,21 @@ def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     if not any(r is robot for r in reported):
         reported.append(robot)
         report(m, tree, robot, knowledge, session.reporter)
+    check_body_once(session, robot)
     return m
+
+
+def check_body_once(session, robot: SelfModel, world=None) -> None:
+    """The recipe's devices and body parts against `robot` (body.py), reported
+    once per session and robot, with the world of the run when it is known."""
+    from .body import check_body
+
+    done = session.__dict__.setdefault("_srdl_body_checked", set())
+    if (robot.iri, robot.path) in done:
+        return
+    done.add((robot.iri, robot.path))
+    _, _, knowledge = evaluate(session, robot)
+    check_body(session.recipe, robot, knowledge, session.reporter, world)
 
 
 def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
@@ -155,4 +171,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge"]
+__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge"]

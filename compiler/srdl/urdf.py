@@ -34,6 +34,7 @@ runtime/robots/recompile_mm.urdf --world runtime/worlds/hospital_room.owl`.
 """
 from __future__ import annotations
 
+import math
 import re
 import sys
 import xml.etree.ElementTree as ET
@@ -62,6 +63,7 @@ class Joint:
     parent: str
     child: str
     axis: tuple[float, float, float]
+    upper: float | None = None  # <limit upper=...>: metres for a prismatic joint, None when not given
 
 
 @dataclass(frozen=True)
@@ -119,8 +121,18 @@ def read_urdf(path: str | Path) -> Urdf:
             axis = ()
         if len(axis) != 3:
             raise UrdfError(f"joint {name}: <axis xyz=...> is not three numbers")
-        joints.append(Joint(name, j.get("type") or "", ends[0].get("link"), ends[1].get("link"), axis))
+        joints.append(Joint(name, j.get("type") or "", ends[0].get("link"), ends[1].get("link"), axis,
+                            _upper(j.find("limit"))))
     return Urdf(named(root, "robot"), tuple(named(link, "link") for link in root.findall("link")), tuple(joints))
+
+
+def _upper(limit) -> float | None:
+    """A joint's finite upper limit, or None (no <limit>, or not a finite number)."""
+    try:
+        value = float(limit.get("upper")) if limit is not None and limit.get("upper") is not None else None
+    except ValueError:
+        return None
+    return value if value is not None and math.isfinite(value) else None
 
 
 def _along(axis, index: int) -> bool:
@@ -184,6 +196,21 @@ def find_grippers(urdf: Urdf) -> list[tuple[str, tuple[str, ...]]]:
         if len(fingers) >= 2:
             out.append((link, tuple(sorted(fingers))))
     return out
+
+
+def gripper_openings(urdf: Urdf) -> tuple[tuple[str, str, float], ...]:
+    """(gripper composition name, palm link, widest opening in metres) of every
+    gripper whose fingers all slide (prismatic finger joints: the opening is the
+    sum of their upper limits, 0 being closed, as the bundled robot's are); a
+    gripper with rotating fingers has no opening a URDF states and is left out.
+    The names are the self-model's (`GripperComposition`, `GripperComposition_2`)."""
+    out = []
+    for i, (palm, fingers) in enumerate(find_grippers(urdf), 1):
+        joints = [j for j in urdf.below(palm) if j.child in fingers]
+        if joints and all(j.type == "prismatic" and j.upper is not None and j.upper >= 0 for j in joints):
+            name = "GripperComposition" if i == 1 else f"GripperComposition_{i}"
+            out.append((name, palm, round(sum(j.upper for j in joints), 6)))
+    return tuple(out)
 
 
 def _local(text: str) -> str:

@@ -227,6 +227,16 @@ def _home_pose(n: int) -> tuple[float, ...]:
     return tuple(round(v, 4) for v in q)
 
 
+def urdf_of(robot: str | None) -> str | None:
+    """The URDF a run drives for `--robot ROBOT`: a URDF as given, an SRDL
+    self-model's URDF beside it under the same name, else None (no --robot,
+    or a self-model for matching only): the bundled robot, `URDF_PATH`."""
+    if not robot:
+        return None
+    beside = Path(robot).with_suffix(".urdf")
+    return robot if robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
+
+
 _DEFAULT: RobotSpec | None = None
 
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-from pathlib import Path
 
 import numpy as np
 
@@ -334,11 +333,9 @@ def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | 
     self-model with its URDF beside it under the same name; any other
     self-model is for matching only and the bundled robot runs). A bad URDF
     is a diagnostic and `Abort`."""
-    urdf = None
-    if robot:
-        # A URDF runs as given; an SRDL self-model runs the URDF it was generated from, beside it.
-        beside = Path(robot).with_suffix(".urdf")
-        urdf = robot if robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
+    from recompile.runtime.robots import urdf_of
+
+    urdf = urdf_of(robot)
     if urdf is not None:
         from recompile.runtime.robots import RobotDescriptionError, RobotSpec
 

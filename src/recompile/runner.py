@@ -7,6 +7,8 @@ PyBullet simulation) and hands both to the runtime's tick loop
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from recompile.runtime.run import refuse_abstract, run_tree
 
 from .session import Session, is_urdf
@@ -17,6 +19,8 @@ def run_session(session: Session, out=None) -> int:
     Progress lines and the summary go to `out` (default: standard output)."""
     tree = session.tree
     if refuse_abstract(tree.root, session.reporter):
+        return 1
+    if not _physically_possible(session):
         return 1
     try:
         backend = make_backend(session)
@@ -73,6 +77,32 @@ def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:
         return subclass_index(session.ontology.graph)
     except Abort:
         return {}
+
+
+def _physically_possible(session: Session) -> bool:
+    """Before any backend exists (the robot never moves): the robot that will run
+    (the bundled URDF, `--robot X.urdf`, or an SRDL `--robot`) has the devices and
+    body parts the steps use (compiler/srdl/body.py), and its gripper can hold
+    what they grasp in the world of the run (compiler/grasping.py). The dry run
+    is checked so too: it stands for the run."""
+    from recompile.runtime.robots import URDF_PATH, urdf_of
+
+    from .compiler.grasping import check_grasps, gripper_of_urdf
+    from .compiler.srdl import selfmodel_for_sim
+    from .compiler.srdl.feasibility import check_body_once
+
+    world = session.world
+    urdf = str(Path(urdf_of(session.options.robot) or URDF_PATH).resolve())
+    if not session.from_xml:  # a BT.CPP XML names no devices of its own
+        robot_file = session.options.robot
+        if robot_file is not None and not is_urdf(robot_file):
+            robot = session.robot
+        else:
+            robot = selfmodel_for_sim(urdf, world.object_classes(), world.iri, cache=session.knowledge_cache)
+        if robot is not None:
+            check_body_once(session, robot, world)
+    check_grasps(session.plan, world, gripper_of_urdf(urdf), session.reporter, _recipe_subclasses(session))
+    return not session.reporter.has_errors
 
 
 def _feasible(session: Session, backend) -> bool:
