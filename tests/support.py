@@ -209,3 +209,26 @@ def bundled_output(cli, fmt: str) -> str:
     assert res.status == 0, res.err
     return res.out
 
+
+
+def bundled_variant(folder: Path, old: str, new: str, name: str = "variant.owl",
+                    source: Path = BUNDLED) -> Path:
+    """A copy of a bundled file (the serve-a-drink recipe) in `folder` with `old` replaced by `new` once."""
+    text = source.read_text(encoding="utf-8")
+    assert old in text, f"{old!r} is not in {source}"
+    path = folder / name
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+# The bundled recipe's grasp step, whose device and object the physical-sanity tests change.
+CLOSE_GRIPPER = """Class: :CloseGripperForGrasping
+    SubClassOf:
+        knowrob:ClosingAGripper,
+        knowrob:deviceUsed value :robotRightGripper,
+        knowrob:objectActedOn value map:bottle1"""
+
+
+def ran(result: Result) -> bool:
+    """Did a `--run` start the robot (a progress line, or the summary)?"""
+    return " started" in result.out or "success:" in result.out or "failure:" in result.out

@@ -1,0 +1,101 @@
+"""compiler/srdl/body.py: a step's devices and body parts against the robot's self-model,
+through the command line (compile time with --robot, and before --run / --run --dry-run)."""
+from __future__ import annotations
+
+import pytest
+
+from recompile.compiler.ir import Designator
+from recompile.compiler.srdl.body import classify
+from recompile.compiler.srdl.model import KNOWROB, Knowledge
+from support import CLOSE_GRIPPER, ROOT, bundled_variant, corpus_search_path, ran
+
+ROBOT_OWL = str(ROOT / "runtime" / "robots" / "recompile_mm.owl")
+ROBOT_URDF = str(ROOT / "runtime" / "robots" / "recompile_mm.urdf")
+PR2 = "knowrob@a1773154/knowrob_srdl/owl/PR2.owl"
+# Every way a recipe meets a robot: matching at compile time, and the two runs.
+MODES = (("--robot", ROBOT_OWL, "--emit", "requirements"), ("--robot", ROBOT_URDF, "--emit", "requirements"),
+         ("--run",), ("--run", "--dry-run"))
+
+
+def _variant(tmp_path, device: str, name: str):
+    new = CLOSE_GRIPPER.replace("deviceUsed value :robotRightGripper", f"deviceUsed value {device}")
+    return bundled_variant(tmp_path, CLOSE_GRIPPER, new, name)
+
+
+@pytest.mark.parametrize("mode", MODES, ids=lambda m: " ".join(a.rsplit("/", 1)[-1] for a in m))
+def test_a_made_up_body_part_is_refused_at_its_place(tmp_path, cli, mode):
+    path = _variant(tmp_path, ":robotLeftTentacle", "tentacle.owl")
+    result = cli(str(path), *mode)
+    assert result.status == 1, result.err
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "robotLeftTentacle" in text)
+    assert f"tentacle.owl:{line}:9: error: step CloseGripperForGrasping uses robotLeftTentacle (deviceUsed), " \
+           "a left Tentacle, which robot recompile_mm_robot1 does not have [E0630]" in result.err
+    assert "the robot has an arm (ArmComposition), a base (BaseComposition) and a gripper (GripperComposition)" \
+        in result.err
+    assert not ran(result), result.out
+
+
+@pytest.mark.parametrize("mode", MODES, ids=lambda m: " ".join(a.rsplit("/", 1)[-1] for a in m))
+def test_the_bottle_as_device_is_refused_at_its_place(tmp_path, cli, mode):
+    path = _variant(tmp_path, "map:bottle1", "bottle_device.owl")
+    result = cli(str(path), *mode)
+    assert result.status == 1, result.err
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "deviceUsed value map:bottle1" in text)
+    assert f"bottle_device.owl:{line}:9: error: step CloseGripperForGrasping uses bottle1 as its deviceUsed, but " \
+           "bottle1 is a DrinkingBottle in the world" in result.err
+    assert "not a device of robot recompile_mm_robot1 [E0631]" in result.err
+    assert not ran(result), result.out
+
+
+def test_a_typed_part_of_a_class_the_robot_lacks_is_refused(tmp_path, cli):
+    path = _variant(tmp_path, ":robotSuctionCup", "typed.owl")
+    text = path.read_text().replace("Individual: :parkingpose",
+                                    "Individual: :robotSuctionCup\n    Types: knowrob:SuctionCup\n\n"
+                                    "Individual: :parkingpose")
+    path.write_text(text)
+    result = cli(str(path), "--robot", ROBOT_OWL, "--emit", "requirements")
+    assert result.status == 1
+    assert "uses robotSuctionCup (deviceUsed), a SuctionCup, which robot recompile_mm_robot1 does not have " \
+           "[E0630]" in result.err
+
+
+def test_the_bundled_recipe_meets_the_robot(cli):
+    for mode in MODES:
+        result = cli(str(ROOT / "recipes" / "serve_a_drink.owl"), *mode)
+        assert result.status == 0, (mode, result.err)
+        assert "E063" not in result.err and "W063" not in result.err
+
+
+def test_a_two_handed_robot_is_told_by_its_sides(tmp_path, cli, corpus):
+    pr2 = str(corpus / PR2)
+    left = cli(str(_variant(tmp_path, ":robotLeftGripper", "left.owl")), *corpus_search_path(corpus),
+               "--robot", pr2, "--emit", "requirements")
+    assert "E063" not in left.err  # PR2 has a left gripper too
+    tentacle = cli(str(_variant(tmp_path, ":robotLeftTentacle", "tentacle.owl")), *corpus_search_path(corpus),
+                   "--robot", pr2, "--emit", "requirements")
+    assert tentacle.status == 1
+    assert "which robot PR2Robot1 does not have [E0630]" in tentacle.err
+    assert "a left and a right gripper (pr2_left_gripper, pr2_right_gripper)" in tentacle.err
+
+
+def test_the_corpus_recipe_with_swapped_roles_is_a_warning(cli, corpus):
+    serve = corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"
+    result = cli(str(serve), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements")
+    assert result.status == 0, result.err
+    assert "serve_drink.owl:313:21: warning: step GraspObjectWithRightGripper uses DrinkingBottle (deviceUsed) " \
+           "and acts on robotRightGripper, the robot's own part: the two roles look swapped [W0632]" in result.err
+    assert result.err.count("[W0632]") == 1
+
+
+def _des(value: str, kind: str = "individual", types=()) -> Designator:
+    return Designator(KNOWROB + "deviceUsed", kind, value, "value", tuple(types))
+
+
+def test_classify_by_class_and_by_name():
+    k = Knowledge(parents={KNOWROB + "HolderGripper": (KNOWROB + "PhysicalDevice",),
+                           KNOWROB + "Tap-PlumbingFixture": (KNOWROB + "PhysicalDevice",),
+                           KNOWROB + "DrinkingBottle": (KNOWROB + "Container",), KNOWROB + "PhysicalDevice": ()})
+    assert classify(_des("x#g", types=(KNOWROB + "HolderGripper",)), k)[0] == "part"  # a device naming a body part
+    assert classify(_des("x#tap", types=(KNOWROB + "Tap-PlumbingFixture",)), k)[0] == "device"  # the world's
+    assert classify(_des(KNOWROB + "DrinkingBottle", kind="class"), k)[0] == "thing"
+    assert classify(_des("x#robotLeftTentacle"), k) == ("part", ())  # untyped: the robot's, by its name
