@@ -85,19 +85,22 @@ def emit_robot(session) -> str:
 
 
 def emit_requirements(session) -> str:
-    from ..srdl.feasibility import check_feasibility, evaluate
+    from ..srdl.feasibility import check_body_once, check_feasibility, evaluate
 
     if session.options.robot is not None:
         check_feasibility(session)  # reports the gaps; the listing below shows the whole match
     tree, match, knowledge = evaluate(session)
+    # Devices and body parts the robot lacks (srdl/body.py) are missing too.
+    body = tuple(p.missing for p in check_body_once(session, session.robot) if p.severity == "error") \
+        if match is not None else ()
     if session.options.format == "json":
-        return json.dumps(_requirements_data(tree, match), indent=2, ensure_ascii=False) + "\n"
+        return json.dumps(_requirements_data(tree, match, body), indent=2, ensure_ascii=False) + "\n"
     out = []
     if match is None:
         out.append(f"requirements of {tree.name}")
     else:
-        gaps = match.missing()
-        verdict = "feasible" if match.feasible else f"infeasible, {len(gaps)} missing"
+        gaps = match.missing() + body
+        verdict = "feasible" if match.feasible and not body else f"infeasible, {len(gaps)} missing"
         out.append(f"requirements of {tree.name} on robot {local_name(match.robot)}: {verdict}")
     results = {(r.entry.iri, r.need.key()): r.verdict for r in match.results} if match else {}
     for entry in tree.entries:
@@ -116,7 +119,7 @@ def emit_requirements(session) -> str:
                 out.append(f"  [{_mark(v)}] {head}: {v.how}")
                 _verdicts(v, out, "      ")
     if match is not None:
-        missing = match.missing()
+        missing = match.missing() + body
         out.append("missing: " + (", ".join(missing) if missing else "nothing"))
         acquired = match.acquired()
         if acquired:
@@ -159,7 +162,7 @@ def _closure(kind, target, knowledge, out, indent, seen) -> None:
                 _closure(k, type(target).named(t), knowledge, out, indent + "  ", seen | {key})
 
 
-def _requirements_data(tree, match) -> dict:
+def _requirements_data(tree, match, body: tuple[str, ...] = ()) -> dict:
     results = {(r.entry.iri, r.need.key()): r.verdict for r in match.results} if match else {}
     entries = []
     for e in tree.entries:
@@ -176,8 +179,8 @@ def _requirements_data(tree, match) -> dict:
     data = {"schema": SCHEMA, "recipe": tree.recipe, "entries": entries}
     if match is not None:
         data["robot"] = match.robot
-        data["feasible"] = match.feasible
-        data["missing"] = list(match.missing())
+        data["feasible"] = match.feasible and not body
+        data["missing"] = list(match.missing() + body)
         data["infeasible_steps"] = list(match.infeasible_steps())
         data["acquired"] = [{"provider": v.provider, "for": v.label()} for v in match.acquired()]
     return data

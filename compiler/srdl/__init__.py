@@ -8,6 +8,7 @@ The pipeline of this package, one module per phase:
 - `requirements.py` recipe IR -> requirement tree (what each step needs)
 - `match.py`       requirements x self-model x knowledge -> Match (pure)
 - `feasibility.py` Match -> diagnostics; `check_feasibility(session)`
+- `body.py`        the steps' devices and body parts -> components of the robot
 
 Semantics follow mod_srdl's Prolog rules (KnowRob srdl2.pl); see
 docs/capabilities.md.

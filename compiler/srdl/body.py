@@ -18,15 +18,18 @@ inherited from a general action class of knowrob.owl) is one of:
   (`robotRightGripper`), or of no stated side.
 A step whose device is a thing of the world while what it acts on is the
 robot's own part has the two roles swapped, as KnowRob's serve_drink.owl has
-them (`GraspObjectWithRightGripper`); that is a warning (W0632), since it is
-clear what is meant.
+them (`GraspObjectWithRightGripper`): matching has always read it so, and it
+is said in a note (N0632, shown with -v).
+
+Codes: E0630 a device or body part the robot does not have, E0631 a thing of
+the world used as a device, N0632 the two roles swapped.
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
 
-from ..diagnostics import Reporter, display_path
+from ..diagnostics import Reporter, Span, display_path
 from ..ir import Designator, Recipe, local_name
 from ..world import SemanticMap
 from .match import Matcher
@@ -79,12 +82,18 @@ def classify(d: Designator, knowledge: Knowledge, world: SemanticMap | None = No
     return "part", types
 
 
+def _owners(recipe: Recipe):
+    """(name, IRI, designators) of the top recipe and of every step, recursively."""
+    yield recipe.name, recipe.iri, recipe.parameters
+    for r in recipe.walk():
+        for s in r.steps:
+            yield s.name, s.iri, s.parameters
+
+
 def uses(recipe: Recipe, knowledge: Knowledge, world: SemanticMap | None = None) -> list[Use]:
     """Every device / body-part designator a step (or the top recipe) states itself, in recipe order."""
     out = []
-    owners = [(recipe.name, recipe.iri, recipe.parameters)]
-    owners += [(s.name, s.iri, s.parameters) for r in recipe.walk() for s in r.steps]
-    for name, iri, params in owners:
+    for name, iri, params in _owners(recipe):
         for d in params:
             if local_name(d.role) in ROLES and d.kind in ("individual", "class") and d.origin in (None, iri):
                 kind, types = classify(d, knowledge, world)
@@ -154,42 +163,61 @@ def _kind_name(d: Designator, types: tuple[str, ...]) -> str:
     return "".join(named) or local_name(d.value)
 
 
-def check_body(recipe: Recipe, robot: SelfModel, knowledge: Knowledge, reporter: Reporter,
-               world: SemanticMap | None = None) -> None:
-    """Report every device or body part of `recipe` the robot lacks (E0630), every
-    thing of the world used as a device (E0631), and swapped roles (W0632)."""
+@dataclass(frozen=True)
+class Problem:
+    """A device or body part the robot cannot use: `code`, `severity`, where and why;
+    `missing` names it as the requirements report lists what is missing."""
+
+    code: str
+    severity: str
+    missing: str
+    message: str
+    span: Span | None
+    notes: tuple[str, ...] = ()
+
+
+def problems(recipe: Recipe, robot: SelfModel, knowledge: Knowledge,
+             world: SemanticMap | None = None) -> tuple[Problem, ...]:
+    """Every device or body part of `recipe` the robot lacks (E0630), every thing
+    of the world used as a device (E0631), and swapped roles (N0632), in recipe order."""
     body = Body(robot, knowledge)
     acted = _own_parts_acted_on(recipe, body, knowledge, world)
+    out = []
     for use in uses(recipe, knowledge, world):
         d, name = use.designator, local_name(use.designator.value)
-        role = local_name(d.role)
+        role, at = local_name(d.role), f"{name}@{use.step}"
         if use.kind == "thing" and use.step in acted:
-            reporter.warning("W0632", f"step {use.step} uses {name} ({role}) and acts on {acted[use.step]}, "
-                             f"the robot's own part: the two roles look swapped", d.span,
-                             notes=(f"matched as {acted[use.step]} acting on {name}; swap objectActedOn and "
-                                    f"{role} to say so",))
+            out.append(Problem("N0632", "note", at, f"step {use.step} uses {name} ({role}) and acts on "
+                               f"{acted[use.step]}, the robot's own part: the two roles look swapped", d.span,
+                               (f"matched as {acted[use.step]} acting on {name}; swap objectActedOn and {role} "
+                                "to say so",)))
         elif use.kind == "thing":
             what = local_name(use.types[0])
             where = "in the world" + (f" {display_path(world.path)}" if world is not None and world.get(d.value) else "")
-            reporter.error("E0631", f"step {use.step} uses {name} as its {role}, but {name} is "
-                           f"{_article(what)} {what} {where}, not a device of robot {robot.name}", d.span,
-                           notes=(f"a device is a part of the robot ({body.inventory()}) or a device of the "
-                                  "world (a knowrob:PhysicalDevice: a tap, an oven)",
-                                  "what a step acts on is its objectActedOn"))
+            out.append(Problem("E0631", "error", "device:" + at, f"step {use.step} uses {name} as its {role}, but "
+                               f"{name} is {_article(what)} {what} {where}, not a device of robot {robot.name}",
+                               d.span, (f"a device is a part of the robot ({body.inventory()}) or a device of the "
+                                        "world (a knowrob:PhysicalDevice: a tap, an oven)",
+                                        "what a step acts on is its objectActedOn")))
         elif use.kind == "part" and not body.components_for(d, use.types):
             side = side_of(name) or side_of(*(local_name(t) for t in use.types))
             what = f"{side + ' ' if side else ''}{_kind_name(d, use.types)}"
-            reporter.error("E0630", f"step {use.step} uses {name} ({role}), {_article(what)} {what}, which robot "
-                           f"{robot.name} does not have", d.span,
-                           notes=(f"the robot has {body.inventory()}",
-                                  "a body part is found by its class (rdf:type) or, untyped, by the words of its name"))
+            out.append(Problem("E0630", "error", "part:" + at, f"step {use.step} uses {name} ({role}), "
+                               f"{_article(what)} {what}, which robot {robot.name} does not have", d.span,
+                               (f"the robot has {body.inventory()}", "a body part is found by its class "
+                                "(rdf:type) or, untyped, by the words of its name")))
+    return tuple(out)
+
+
+def report(found: tuple[Problem, ...], reporter: Reporter) -> None:
+    for p in found:
+        getattr(reporter, p.severity)(p.code, p.message, p.span, notes=p.notes)
 
 
 def _own_parts_acted_on(recipe: Recipe, body: Body, knowledge: Knowledge, world) -> dict[str, str]:
     """Step name -> the robot's own part it acts on (`objectActedOn robotRightGripper`)."""
     out = {}
-    owners = [(recipe.name, recipe.parameters)] + [(s.name, s.parameters) for r in recipe.walk() for s in r.steps]
-    for name, params in owners:
+    for name, _, params in _owners(recipe):
         for d in params:
             if local_name(d.role) == "objectActedOn" and d.kind in ("individual", "class") and d.types:
                 kind, types = classify(d, knowledge, world)
@@ -198,4 +226,4 @@ def _own_parts_acted_on(recipe: Recipe, body: Body, knowledge: Knowledge, world)
     return out
 
 
-__all__ = ["check_body", "classify", "uses", "Body", "Use"]
+__all__ = ["problems", "report", "classify", "uses", "Body", "Problem", "Use"]

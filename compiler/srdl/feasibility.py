@@ -13,7 +13,7 @@ offers it. Codes (stable; tests and users grep for them):
 - W0614  a requirement names a class no loaded ontology defines
 - N0620  a requirement is met by an offered individual (a map, an object
          model) that the robot would have to be given
-- E0630, E0631, W0632  a device or body part the robot lacks, a thing of the
+- E0630, E0631, N0632  a device or body part the robot lacks, a thing of the
          world used as a device, swapped device and object (body.py)
 
 Robot model diagnostics (selfmodel.py): E0601 no robot, E0602 component
@@ -83,17 +83,19 @@ def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     return m
 
 
-def check_body_once(session, robot: SelfModel, world=None) -> None:
-    """The recipe's devices and body parts against `robot` (body.py), reported
-    once per session and robot, with the world of the run when it is known."""
-    from .body import check_body
+def check_body_once(session, robot: SelfModel, world=None) -> tuple:
+    """The recipe's devices and body parts against `robot` (body.py): reported
+    once per session and robot, with the world of the run when it is known;
+    returns the problems found (body.Problem)."""
+    from .body import problems, report as report_body
 
-    done = session.__dict__.setdefault("_srdl_body_checked", set())
-    if (robot.iri, robot.path) in done:
-        return
-    done.add((robot.iri, robot.path))
-    _, _, knowledge = evaluate(session, robot)
-    check_body(session.recipe, robot, knowledge, session.reporter, world)
+    done = session.__dict__.setdefault("_srdl_body_checked", {})
+    key = (robot.iri, robot.path)
+    if key not in done:
+        _, _, knowledge = evaluate(session, robot)
+        done[key] = problems(session.recipe, robot, knowledge, world)
+        report_body(done[key], session.reporter)
+    return done[key]
 
 
 def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:

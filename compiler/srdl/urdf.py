@@ -12,7 +12,8 @@ Compositions are found from the structure alone (names are not trusted):
 - an arm: every maximal chain of three or more consecutive revolute or
   continuous joints not in the base: a `SerialArm`;
 - a gripper: a link with two or more movable child joints whose children
-  are leaves (the fingers): a `ParallelGripper`.
+  are leaves (the fingers): a `ParallelGripper`; with prismatic fingers its
+  widest opening is the sum of their upper limits (`gripper_openings`).
 Software the runtime provides comes with them: an `IKArmController` per arm
 (placo + ruckig), a `HolonomicBaseController` and `GroundTruthLocalization`
 for a base, and, for a given world (`selfmodel_for_sim`), the world's

@@ -1,9 +1,11 @@
-"""`recompile FILE --run`: compile, match against the robot that runs, tick.
+"""`recompile FILE --run`: compile, check and match against the robot that runs, tick.
 
 The driver above both layers: it takes the tree and the world description
-from the session (the compiler side), picks the backend (the dry run, or the
-PyBullet simulation) and hands both to the runtime's tick loop
-(runtime/run.py).
+from the session (the compiler side), checks before any backend exists that
+the robot that runs has the steps' devices and body parts and can hold what
+they grasp (compiler/srdl/body.py, compiler/grasping.py), picks the backend
+(the dry run, or the PyBullet simulation) and hands both to the runtime's
+tick loop (runtime/run.py).
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from .session import Session, is_urdf
 
 
 def run_session(session: Session, out=None) -> int:
-    """Compile, refuse abstract steps, match, run; the exit status (0 or 1).
+    """Compile, refuse abstract steps and what the robot cannot do, match, run; the exit status (0 or 1).
     Progress lines and the summary go to `out` (default: standard output)."""
     tree = session.tree
     if refuse_abstract(tree.root, session.reporter):

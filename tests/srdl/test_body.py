@@ -2,6 +2,8 @@
 through the command line (compile time with --robot, and before --run / --run --dry-run)."""
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from recompile.compiler.ir import Designator
@@ -22,29 +24,38 @@ def _variant(tmp_path, device: str, name: str):
     return bundled_variant(tmp_path, CLOSE_GRIPPER, new, name)
 
 
+# (device the grasp step is given, what the error says of it)
+REFUSED = {
+    "made-up body part": (":robotLeftTentacle", ("uses robotLeftTentacle (deviceUsed), a left Tentacle, which robot "
+                                                  "recompile_mm_robot1 does not have [E0630]",
+                                                  "the robot has an arm (ArmComposition), a base (BaseComposition) "
+                                                  "and a gripper (GripperComposition)")),
+    "bottle as device": ("map:bottle1", ("uses bottle1 as its deviceUsed, but bottle1 is a DrinkingBottle in the "
+                                         "world", "not a device of robot recompile_mm_robot1 [E0631]")),
+}
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED))
 @pytest.mark.parametrize("mode", MODES, ids=lambda m: " ".join(a.rsplit("/", 1)[-1] for a in m))
-def test_a_made_up_body_part_is_refused_at_its_place(tmp_path, cli, mode):
+def test_a_device_the_robot_lacks_is_refused_at_its_place(tmp_path, cli, mode, case):
+    device, says = REFUSED[case]
+    path = _variant(tmp_path, device, "variant.owl")
+    result = cli(str(path), *mode)
+    assert result.status == 1, result.err
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if f"deviceUsed value {device}" in text)
+    assert f"variant.owl:{line}:9: error: step CloseGripperForGrasping {says[0]}" in result.err
+    assert says[1] in result.err
+    assert not ran(result), result.out
+
+
+def test_the_requirements_report_counts_the_missing_part(tmp_path, cli):
     path = _variant(tmp_path, ":robotLeftTentacle", "tentacle.owl")
-    result = cli(str(path), *mode)
-    assert result.status == 1, result.err
-    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "robotLeftTentacle" in text)
-    assert f"tentacle.owl:{line}:9: error: step CloseGripperForGrasping uses robotLeftTentacle (deviceUsed), " \
-           "a left Tentacle, which robot recompile_mm_robot1 does not have [E0630]" in result.err
-    assert "the robot has an arm (ArmComposition), a base (BaseComposition) and a gripper (GripperComposition)" \
-        in result.err
-    assert not ran(result), result.out
-
-
-@pytest.mark.parametrize("mode", MODES, ids=lambda m: " ".join(a.rsplit("/", 1)[-1] for a in m))
-def test_the_bottle_as_device_is_refused_at_its_place(tmp_path, cli, mode):
-    path = _variant(tmp_path, "map:bottle1", "bottle_device.owl")
-    result = cli(str(path), *mode)
-    assert result.status == 1, result.err
-    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "deviceUsed value map:bottle1" in text)
-    assert f"bottle_device.owl:{line}:9: error: step CloseGripperForGrasping uses bottle1 as its deviceUsed, but " \
-           "bottle1 is a DrinkingBottle in the world" in result.err
-    assert "not a device of robot recompile_mm_robot1 [E0631]" in result.err
-    assert not ran(result), result.out
+    text = cli(str(path), "--robot", ROBOT_OWL, "--emit", "requirements")
+    lines = text.out.splitlines()
+    assert lines[0] == "requirements of ServeADrink on robot recompile_mm_robot1: infeasible, 1 missing"
+    assert lines[-1] == "missing: part:robotLeftTentacle@CloseGripperForGrasping"
+    data = json.loads(cli(str(path), "--robot", ROBOT_URDF, "--emit", "requirements", "--format", "json").out)
+    assert data["feasible"] is False and data["missing"] == ["part:robotLeftTentacle@CloseGripperForGrasping"]
 
 
 def test_a_typed_part_of_a_class_the_robot_lacks_is_refused(tmp_path, cli):
@@ -78,13 +89,17 @@ def test_a_two_handed_robot_is_told_by_its_sides(tmp_path, cli, corpus):
     assert "a left and a right gripper (pr2_left_gripper, pr2_right_gripper)" in tentacle.err
 
 
-def test_the_corpus_recipe_with_swapped_roles_is_a_warning(cli, corpus):
+def test_the_corpus_recipe_with_swapped_roles_is_a_note(cli, corpus):
     serve = corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"
-    result = cli(str(serve), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements")
+    plain = cli(str(serve), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements")
+    assert plain.status == 0, plain.err
+    assert "N0632" not in plain.err  # the corpus recipe compiles and matches as it always did
+    result = cli(str(serve), "-I", str(corpus), "--robot", str(corpus / PR2), "--emit", "requirements", "-v")
     assert result.status == 0, result.err
-    assert "serve_drink.owl:313:21: warning: step GraspObjectWithRightGripper uses DrinkingBottle (deviceUsed) " \
-           "and acts on robotRightGripper, the robot's own part: the two roles look swapped [W0632]" in result.err
-    assert result.err.count("[W0632]") == 1
+    assert "serve_drink.owl:313:21: note: step GraspObjectWithRightGripper uses DrinkingBottle (deviceUsed) " \
+           "and acts on robotRightGripper, the robot's own part: the two roles look swapped [N0632]" in result.err
+    assert result.err.count("[N0632]") == 1
+    assert result.out == plain.out
 
 
 def _des(value: str, kind: str = "individual", types=()) -> Designator:
