@@ -107,7 +107,6 @@ class Body:
     def __init__(self, robot: SelfModel, knowledge: Knowledge):
         self.robot = robot
         self.matcher = Matcher(robot, knowledge)
-        self.knowledge = knowledge
 
     def _classes(self, c: Component) -> frozenset[str]:
         return self.matcher.classes_of(c.iri, c.types)
