@@ -31,6 +31,10 @@ SERVE = str(CORPUS / "knowrob/knowrob_actions/owl/serve_drink.owl")
 CASES = [
     ("recipes/serve_a_drink.owl (the tree)", ["recipes/serve_a_drink.owl"]),
     ("serve_a_drink.owl --emit manchester", ["recipes/serve_a_drink.owl", "--emit", "manchester"]),
+    ("serve_a_drink.owl --run --dry-run (body and grasps checked first)",
+     ["recipes/serve_a_drink.owl", "--run", "--dry-run"]),
+    ("serve_a_drink.owl --robot recompile_mm.owl --emit requirements",
+     ["recipes/serve_a_drink.owl", "--robot", "runtime/robots/recompile_mm.owl", "--emit", "requirements"]),
     ("corpus serve_drink.owl --emit turtle (imports knowrob.owl)", [SERVE, "-I", str(CORPUS), "--emit", "turtle"]),
     ("corpus knowrob.owl (370 KB) --emit manchester", [KNOWROB, "--emit", "manchester"]),
     ("corpus knowrob.owl (370 KB) --emit turtle", [KNOWROB, "--emit", "turtle"]),

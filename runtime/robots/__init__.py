@@ -26,8 +26,6 @@ from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
 
-import numpy as np
-
 URDF_PATH = Path(str(files(__name__).joinpath("recompile_mm.urdf")))
 
 BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
@@ -104,6 +102,8 @@ class RobotSpec:
 
     def limit_arrays(self, joints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(v_max, a_max, j_max) for the joints, in their order (for trajectory.plan)."""
+        import numpy as np  # here, not at the top: a dry run asks this module only for the URDF's path
+
         lims = [self.limits[j] for j in joints]
         return (np.array([lim.velocity for lim in lims]), np.array([lim.acceleration for lim in lims]),
                 np.array([lim.jerk for lim in lims]))
@@ -123,6 +123,8 @@ class RobotSpec:
 
     @classmethod
     def _from_urdf(cls, path: Path) -> "RobotSpec":
+        import numpy as np
+
         try:
             text = path.read_text(encoding="utf-8")
             root = ET.fromstring(text)
