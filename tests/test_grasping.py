@@ -47,6 +47,14 @@ def test_a_bottle_that_fits_runs(tmp_path, cli):
     assert "success:" in result.out
 
 
+def test_without_the_maps_sizes_nothing_is_said(tmp_path, cli):
+    unsized = BOTTLE.split("\n")[0]  # the bottle without its depth and width
+    room = bundled_variant(tmp_path, BOTTLE, unsized, "unsized.owl", source=ROOM)
+    result = cli(str(ROOT / "recipes" / "serve_a_drink.owl"), "--run", "--dry-run", "--world", str(room))
+    assert result.status == 0, result.err
+    assert "E0709" not in result.err and "success:" in result.out
+
+
 def test_fixed_by_class_ancestry_or_hinge():
     def obj(*types, hinged=None):
         return MapObject("m#x", tuple(K + t for t in types), (0.1, 0.1, 0.1), None, hinged_to=hinged)

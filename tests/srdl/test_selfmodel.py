@@ -176,6 +176,19 @@ def test_generated_self_model_of_a_small_urdf(tmp_path):
     assert [m.models_for for m in models] == [("http://knowrob.org/kb/knowrob.owl#Cup",)]
 
 
+def test_gripper_openings_are_the_finger_joints_upper_limits(tmp_path):
+    limited = SMALL_URDF.replace('<child link="f1"/><axis xyz="0 1 0"/>',
+                                 '<child link="f1"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04"/>')
+    limited = limited.replace('<child link="f2"/><axis xyz="0 -1 0"/>',
+                              '<child link="f2"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.03"/>')
+    assert srdl_urdf.gripper_openings(srdl_urdf.read_urdf(_write(tmp_path, "l.urdf", limited))) == \
+        (("GripperComposition", "palm", 0.07),)
+    # No stated limit (or a rotating finger): no opening a URDF states, so none is claimed.
+    assert srdl_urdf.gripper_openings(srdl_urdf.read_urdf(_write(tmp_path, "u.urdf", SMALL_URDF))) == ()
+    rotating = limited.replace('name="g1" type="prismatic"', 'name="g1" type="revolute"')
+    assert srdl_urdf.gripper_openings(srdl_urdf.read_urdf(_write(tmp_path, "r.urdf", rotating))) == ()
+
+
 def test_generated_file_round_trips_and_is_deterministic(tmp_path):
     urdf = _write(tmp_path, "tiny.urdf", SMALL_URDF)
     out = tmp_path / "tiny.owl"
