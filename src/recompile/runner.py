@@ -100,7 +100,10 @@ def _physically_possible(session: Session) -> bool:
         if robot_file is not None and not is_urdf(robot_file):
             robot = session.robot
         else:
-            robot = selfmodel_for_sim(urdf, world.object_classes(), world.iri, cache=session.knowledge_cache)
+            try:
+                robot = selfmodel_for_sim(urdf, world.object_classes(), world.iri, cache=session.knowledge_cache)
+            except (ValueError, OSError):  # a URDF the simulation refuses itself, located (E0706)
+                robot = None
         if robot is not None:
             check_body_once(session, robot, world)
     check_grasps(session.plan, world, gripper_of_urdf(urdf), session.reporter, _recipe_subclasses(session))

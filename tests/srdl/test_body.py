@@ -3,6 +3,7 @@ through the command line (compile time with --robot, and before --run / --run --
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -114,3 +115,12 @@ def test_classify_by_class_and_by_name():
     assert classify(_des("x#tap", types=(KNOWROB + "Tap-PlumbingFixture",)), k)[0] == "device"  # the world's
     assert classify(_des(KNOWROB + "DrinkingBottle", kind="class"), k)[0] == "thing"
     assert classify(_des("x#robotLeftTentacle"), k) == ("part", ())  # untyped: the robot's, by its name
+
+
+def test_a_broken_urdf_is_still_the_simulations_located_error(tmp_path, cli):
+    urdf = tmp_path / "broken.urdf"
+    urdf.write_text(Path(ROBOT_URDF).read_text()[:3000])  # cut off mid-element: no self-model to check against
+    result = cli(str(ROOT / "recipes" / "serve_a_drink.owl"), "--run", "--robot", str(urdf))
+    assert result.status == 1
+    assert f"{urdf}:1:1: error: cannot parse robot description" in result.err and "[E0706]" in result.err
+    assert "E0000" not in result.err and not ran(result)
