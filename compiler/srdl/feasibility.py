@@ -13,6 +13,8 @@ offers it. Codes (stable; tests and users grep for them):
 - W0614  a requirement names a class no loaded ontology defines
 - N0620  a requirement is met by an offered individual (a map, an object
          model) that the robot would have to be given
+- E0630, E0631, N0632  a device or body part the robot lacks, a thing of the
+         world used as a device, swapped device and object (body.py)
 
 Robot model diagnostics (selfmodel.py): E0601 no robot, E0602 component
 cycle, W0603 unknown component classes, E0604 several robots; W0605 the
@@ -77,7 +79,23 @@ def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     if not any(r is robot for r in reported):
         reported.append(robot)
         report(m, tree, robot, knowledge, session.reporter)
+    check_body_once(session, robot)
     return m
+
+
+def check_body_once(session, robot: SelfModel, world=None) -> tuple:
+    """The recipe's devices and body parts against `robot` (body.py): reported
+    once per session and robot, with the world of the run when it is known;
+    returns the problems found (body.Problem)."""
+    from .body import problems, report as report_body
+
+    done = session.__dict__.setdefault("_srdl_body_checked", {})
+    key = (robot.iri, robot.path)
+    if key not in done:
+        _, _, knowledge = evaluate(session, robot)
+        done[key] = problems(session.recipe, robot, knowledge, world)
+        report_body(done[key], session.reporter)
+    return done[key]
 
 
 def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
@@ -155,4 +173,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge"]
+__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge"]

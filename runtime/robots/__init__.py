@@ -26,8 +26,6 @@ from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
 
-import numpy as np
-
 URDF_PATH = Path(str(files(__name__).joinpath("recompile_mm.urdf")))
 
 BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
@@ -104,6 +102,8 @@ class RobotSpec:
 
     def limit_arrays(self, joints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(v_max, a_max, j_max) for the joints, in their order (for trajectory.plan)."""
+        import numpy as np  # here, not at the top: a dry run asks this module only for the URDF's path
+
         lims = [self.limits[j] for j in joints]
         return (np.array([lim.velocity for lim in lims]), np.array([lim.acceleration for lim in lims]),
                 np.array([lim.jerk for lim in lims]))
@@ -123,6 +123,8 @@ class RobotSpec:
 
     @classmethod
     def _from_urdf(cls, path: Path) -> "RobotSpec":
+        import numpy as np
+
         try:
             text = path.read_text(encoding="utf-8")
             root = ET.fromstring(text)
@@ -225,6 +227,16 @@ def _home_pose(n: int) -> tuple[float, ...]:
     q[1], q[3] = 0.2, 2.0         # shoulder leans forward, elbow well bent
     q[5] = math.pi / 2 - q[1] - q[3]   # pitches add up to 90 deg: tool z horizontal
     return tuple(round(v, 4) for v in q)
+
+
+def urdf_of(robot: str | None) -> str | None:
+    """The URDF a run drives for `--robot ROBOT`: a URDF as given, an SRDL
+    self-model's URDF beside it under the same name, else None (no --robot,
+    or a self-model for matching only): the bundled robot, `URDF_PATH`."""
+    if not robot:
+        return None
+    beside = Path(robot).with_suffix(".urdf")
+    return robot if robot.lower().endswith(".urdf") else (str(beside) if beside.is_file() else None)
 
 
 _DEFAULT: RobotSpec | None = None
