@@ -184,8 +184,9 @@ def test_every_folder_with_sources_is_a_package(folder):
 
 
 # The front end, extraction and the readers (srdl's, the semantic map's) read
-# graphs; the graph emitters print them. Everything else works on their data.
-READS_RDF = ("recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+# graphs; the graph emitters print them; the knowledge base (and its command
+# line) reads uploaded files into graphs. Everything else works on their data.
+READS_RDF = ("recompile.compiler.kb", "recompile.kb_cli", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
              "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
              "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
              "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")

@@ -31,9 +31,10 @@ ATTACHMENTS = BASE + "attachments"   # graph: attachment contents by hash
 #           kb:current VERSION ; kb:latest 3
 #   VERSION a kb:Version ; kb:entry ENTRY ; kb:version 3 ;
 #           kb:sha256 "hex of the file's bytes" ; kb:fileName "serve_drink.owl" ;
-#           kb:syntax "rdfxml" ; kb:source "the file as uploaded" ;
+#           kb:syntax "xml" ; kb:source "base64 of the file's bytes"^^xsd:base64Binary ;
 #           kb:ontology <ontology IRI it declares> (0..n) ;
 #           kb:description "..." ; kb:uploader "..." ; kb:uploaded "..."^^xsd:dateTime ;
+#           kb:write "a random token of the write that stored it" ;
 #           kb:attachment [ kb:name "bottle.stl" ; kb:content CONTENT ]
 #   CONTENT (in ATTACHMENTS) kb:sha256 "hex" ; kb:size 1234 ;
 #           kb:bytes "base64"^^xsd:base64Binary

@@ -41,6 +41,9 @@ examples:
   recompile recipes/serve_a_drink.owl --run --record run.gif
                                                            run it in PyBullet, recording
 
+the knowledge base:
+  recompile kb upload|get|update|delete|list ...   (recompile kb --help; a file named kb is ./kb)
+
 exit status:
   0  success
   1  bad input, an infeasible recipe, or a failed run (the diagnostics say why)
@@ -153,6 +156,11 @@ def main(argv: list[str] | None = None, cache=None) -> int:
     except ValueError:  # not the main thread: leave signals alone
         previous = None
     try:
+        argv = sys.argv[1:] if argv is None else argv
+        if argv[:1] == ["kb"]:  # `recompile kb COMMAND ...`; a file named kb is ./kb
+            from .kb_cli import main as kb_main
+
+            return kb_main(argv[1:])
         return _main(argv, cache)
     finally:
         if previous is not None:

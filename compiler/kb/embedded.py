@@ -1,0 +1,85 @@
+"""The embedded knowledge base: a pyoxigraph `Store` (RocksDB) in a folder.
+
+One process at a time: RocksDB locks the folder (its `LOCK` file) for as
+long as the store is open, and a second process is refused at once; so
+`EmbeddedKB` tries again until `wait` seconds have passed, then fails with
+E0801 naming the folder. Nothing is lost either way: the waiting process
+has written nothing, the holder goes on. Several robots sharing one store
+go through a server (remote.py).
+
+Each SPARQL UPDATE is one pyoxigraph `update`, which its documentation
+calls transactional ("either the full operation succeeds, or nothing is
+written"): a process killed mid-upload leaves the store as it was before.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import pyoxigraph
+
+from .store import KBError, KnowledgeBase
+from .terms import python_value
+
+POLL = 0.05  # seconds between tries at a locked store
+
+
+class EmbeddedKB(KnowledgeBase):
+    def __init__(self, folder: str, wait: float = 10.0, create: bool = True):
+        self.location = folder
+        if not create and not os.path.isdir(folder):
+            raise KBError("E0801", f"no knowledge base at {folder} (`recompile kb upload` creates one)", folder)
+        deadline = time.monotonic() + max(wait, 0.0)
+        while True:
+            try:
+                self._store = pyoxigraph.Store(folder)
+                return
+            except OSError as exc:
+                locked = "lock" in str(exc).lower()
+                if not locked:
+                    raise KBError("E0801", f"cannot open the knowledge base {folder}: {exc}", folder) from None
+                if time.monotonic() >= deadline:
+                    raise KBError("E0801", f"the knowledge base {folder} is in use by another process (waited "
+                                  f"{wait:g} s; --kb-wait SECONDS waits longer, a server shares one store "
+                                  "between processes)", folder) from None
+                time.sleep(POLL)
+
+    def close(self) -> None:
+        # pyoxigraph has no close(): the store (and its lock) goes with its last reference.
+        self._store = None
+
+    def _open(self) -> pyoxigraph.Store:
+        if self._store is None:
+            raise KBError("E0801", f"the knowledge base {self.location} is closed", self.location)
+        return self._store
+
+    def _query(self, query: str):
+        try:
+            return self._open().query(query)
+        except SyntaxError as exc:
+            raise KBError("E0814", f"malformed SPARQL: {exc}", self.location) from None
+
+    def select(self, query: str) -> list[dict]:
+        solutions = self._query(query)
+        if isinstance(solutions, pyoxigraph.QueryBoolean):
+            return [{"result": bool(solutions)}]
+        names = [v.value for v in solutions.variables]
+        rows = []
+        for solution in solutions:
+            row = {}
+            for name in names:
+                value = solution[name]
+                if value is not None:
+                    row[name] = python_value(value)
+            rows.append(row)
+        return rows
+
+    def construct(self, query: str) -> str:
+        triples = self._query(query)
+        return pyoxigraph.serialize(triples, format=pyoxigraph.RdfFormat.N_TRIPLES).decode("utf-8")
+
+    def apply(self, update: str) -> None:
+        try:
+            self._open().update(update)
+        except SyntaxError as exc:
+            raise KBError("E0814", f"malformed SPARQL update: {exc}", self.location) from None
