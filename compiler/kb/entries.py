@@ -16,7 +16,7 @@ The kind comes from the content, in this order (the first that applies):
   entries import).
 
 The identifier is RoboEarth's `class.id`, lower case, spaces removed: the
-file's `roboearthObjID` when it has one, else the entry's class and its
+file's `roboearthObjID` when it has one of that form, else the entry's class and its
 thing: a recipe `ServeADrink ⊑ ServingFoodOrDrink` is
 `servingfoodordrink.serveadrink` (the recipe no other recipe of the file
 uses as a step; its first named superclass), an object model `cabinet.ikeaexpedit2x4`
@@ -64,8 +64,9 @@ def kind_and_identifier(ontology, kind: str | None = None) -> tuple[str, str | N
     robot, the map, the recipe class, or None). `kind` (`--kind`) overrides
     the detection."""
     own, graph = ontology.own, ontology.graph
-    obj_id = sorted(str(o) for p in OBJ_ID for o in own.objects(None, p) if isinstance(o, Literal))
-    given = re.sub(r"\s+", "", obj_id[0].lower()) if obj_id else None  # RoboEarth: lower case, no spaces
+    given = roboearth_id(own)
+    if given is not None and not valid_identifier(given):
+        given = None  # ("2342" in the corpus's object_model.owl): named by its class instead
     finders = {"object": lambda: _modelled(own), "robot": lambda: _robot(own),
                "environment": lambda: _map(own, graph), "recipe": lambda: _recipe(ontology, strict=kind is None)}
     naming = {"object": lambda s: _class_id(graph, s), "robot": lambda s: _typed_id(own, s),
@@ -79,6 +80,12 @@ def kind_and_identifier(ontology, kind: str | None = None) -> tuple[str, str | N
     name = (ontology.iri or "").rstrip("#/").rsplit("/", 1)[-1] or ontology.path.replace("\\", "/").rsplit("/", 1)[-1]
     stem = re.sub(r"(\.owl|\.omn|\.ttl|\.nt|\.rdf|\.xml)?(\.in)?$", "", name)
     return "ontology", given or ("ontology." + identifier_part(stem) if stem else None), None
+
+
+def roboearth_id(own) -> str | None:
+    """The file's `roboearthObjID`, lower case, spaces removed (as RoboEarth), or None."""
+    found = sorted(str(o) for p in OBJ_ID for o in own.objects(None, p) if isinstance(o, Literal))
+    return re.sub(r"\s+", "", found[0].lower()) if found else None
 
 
 def description(ontology, subject: URIRef | None) -> str:

@@ -21,7 +21,7 @@ from ..frontend import load
 from ..frontend.rdf import file_span, sniff_bytes
 from ..limits import Limits
 from . import attachments, sparql
-from .entries import description as describe, kind_and_identifier, valid_identifier
+from .entries import description as describe, kind_and_identifier, roboearth_id, valid_identifier
 from .store import NewVersion
 
 
@@ -60,6 +60,10 @@ def prepare(path: str, reporter: Reporter, options: UploadOptions, cache=None, n
     with open(path, "rb") as f:
         data = f.read()
     kind, identifier, subject = kind_and_identifier(onto, options.kind)
+    given = roboearth_id(onto.own)
+    if given is not None and given != identifier and options.identifier is None:
+        reporter.warning("W0804", f"roboearthObjID {given!r} is no class.id identifier: the entry is "
+                         f"{identifier} (--id CLASS.ID names it otherwise)", where)
     if options.identifier is not None:
         identifier = options.identifier
     if identifier is None:
