@@ -1,7 +1,19 @@
-"""Helpers of the knowledge base tests (tests/kb/) and benchmarks/kb.py: small distinct entries,
-a recipe in Turtle whose classes, label and ontology carry a tag, so every
-one is its own entry and its content can be checked after storing."""
+"""Helpers of the knowledge base tests (tests/kb/) and benchmarks/kb.py:
+small distinct entries (a recipe in Turtle whose classes, label and
+ontology carry a tag, so every one is its own entry and its content can be
+checked after storing), and a real `oxigraph serve` on a free port."""
 from __future__ import annotations
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
 
 TEMPLATE = """\
 @prefix owl: <http://www.w3.org/2002/07/owl#> .
@@ -27,3 +39,34 @@ def recipe_text(tag: str) -> str:
 
 def recipe_identifier(tag: str) -> str:
     return f"servingfoodordrink.serve{tag.lower()}"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def oxigraph_binary() -> str | None:
+    """The `oxigraph` of this interpreter's environment (the test extra installs it), else PATH's."""
+    return shutil.which("oxigraph", path=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
+
+
+def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
+    binary = oxigraph_binary()
+    if binary is None:
+        pytest.skip("the oxigraph server is not installed (pip install '.[test]')")
+    port = free_port()
+    proc = subprocess.Popen([binary, "serve", "--location", str(folder), "--bind", f"127.0.0.1:{port}"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 30
+    while True:
+        try:
+            with urllib.request.urlopen(f"{url}/query?query=ASK%7B%7D", timeout=2):
+                return proc, url
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                raise RuntimeError(f"oxigraph serve did not start: {proc.stderr.read().decode()[-500:]}")
+            time.sleep(0.1)

@@ -187,9 +187,12 @@ def update(args, kb, reporter: Reporter) -> int:
     if args.description is None:
         args.description = current.description  # a version keeps the entry's description unless given
     try:
-        new = prepare(args.file, reporter, _options(args, args.identifier, current.kind))
+        new = prepare(args.file, reporter, _options(args, args.identifier))
     except Abort:
         return 1
+    if new.kind != current.kind:
+        raise KBError("E0812", f"{args.identifier} is a {current.kind} entry, and this file holds a {new.kind}",
+                      args.file)
     n = kb.update(args.identifier, new)
     sys.stdout.write(f"{args.identifier}@{n}\n")
     return 0
@@ -204,7 +207,7 @@ def delete(args, kb, reporter: Reporter) -> int:
 
 def list_entries(args, kb, reporter: Reporter) -> int:
     rows = [("ID", "KIND", "VERSION", "DESCRIPTION")]
-    rows += [(e.id, e.kind, str(e.latest), e.description) for e in kb.list(args.kind)]
+    rows += [(e.id, e.kind, str(e.latest), " ".join(e.description.split())) for e in kb.list(args.kind)]  # one line each
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
     for r in rows:
         sys.stdout.write(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  {r[3]}".rstrip() + "\n")

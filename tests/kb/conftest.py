@@ -13,57 +13,21 @@
 from __future__ import annotations
 
 import dataclasses
-import os
-import shutil
-import socket
 import subprocess
-import sys
-import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 
+from kb_support import start_server
 from support import CORPUS, ROOT
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
-from recompile.compiler.kb import KBError, open_kb
+from recompile.compiler.kb import open_kb
 from recompile.compiler.kb.prepare import UploadOptions, prepare
 
 BUNDLED = ("recipes", "runtime/robots", "runtime/worlds", "ontology")
 UPLOADED_AT = "2026-01-02T03:04:05Z"  # every fixture upload's time: no test depends on the clock
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def oxigraph_binary() -> str | None:
-    """The `oxigraph` of this interpreter's environment (the test extra installs it), else PATH's."""
-    return shutil.which("oxigraph", path=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
-
-
-def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
-    binary = oxigraph_binary()
-    if binary is None:
-        pytest.skip("the oxigraph server is not installed (pip install '.[test]')")
-    port = free_port()
-    proc = subprocess.Popen([binary, "serve", "--location", str(folder), "--bind", f"127.0.0.1:{port}"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
-    while True:
-        try:
-            with urllib.request.urlopen(f"{url}/query?query=ASK%7B%7D", timeout=2):
-                return proc, url
-        except OSError:
-            if proc.poll() is not None or time.monotonic() > deadline:
-                proc.kill()
-                raise RuntimeError(f"oxigraph serve did not start: {proc.stderr.read().decode()[-500:]}")
-            time.sleep(0.1)
 
 
 @pytest.fixture(scope="session")
@@ -166,5 +130,3 @@ def corpus_kb(request, corpus_versions, tmp_path_factory, oxigraph_server):
     yield CorpusKB(store, corpus_versions, location)
     store.close()
 
-
-__all__ = ["KBError", "free_port", "start_server"]
