@@ -84,6 +84,7 @@ class Upload:
     path: Path
     new: object | None  # the NewVersion stored
     diagnostics: str
+    derived: str = ""  # the identifier prepare gave it (the stored one may have a -N suffix)
 
 
 @pytest.fixture(scope="session")
@@ -104,7 +105,7 @@ def corpus_versions() -> list[Upload]:
             n += 1
             identifier = f"{new.id}-{n}"
         taken.add(identifier)
-        out.append(Upload(path, dataclasses.replace(new, id=identifier), reporter.render()))
+        out.append(Upload(path, dataclasses.replace(new, id=identifier), reporter.render(), new.id))
     return out
 
 
