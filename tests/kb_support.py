@@ -13,7 +13,6 @@ import time
 import urllib.request
 from pathlib import Path
 
-import pytest
 
 TEMPLATE = """\
 @prefix owl: <http://www.w3.org/2002/07/owl#> .
@@ -53,12 +52,16 @@ def oxigraph_binary() -> str | None:
 
 
 def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
+    """`oxigraph serve` on a free port of 127.0.0.1 storing into `folder`,
+    once it answers: (the process, its URL). The caller stops it."""
     binary = oxigraph_binary()
     if binary is None:
-        pytest.skip("the oxigraph server is not installed (pip install '.[test]')")
+        raise FileNotFoundError("the oxigraph server is not installed (pip install '.[test]')")
     port = free_port()
-    proc = subprocess.Popen([binary, "serve", "--location", str(folder), "--bind", f"127.0.0.1:{port}"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    log = folder.parent / f"{folder.name}.log"  # a file, not a pipe nobody reads (a full pipe would stall it)
+    with open(log, "wb") as sink:
+        proc = subprocess.Popen([binary, "serve", "--location", str(folder), "--bind", f"127.0.0.1:{port}"],
+                                stdout=sink, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 30
     while True:
@@ -68,5 +71,5 @@ def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
         except OSError:
             if proc.poll() is not None or time.monotonic() > deadline:
                 proc.kill()
-                raise RuntimeError(f"oxigraph serve did not start: {proc.stderr.read().decode()[-500:]}")
+                raise RuntimeError(f"oxigraph serve did not start: {log.read_text(errors='replace')[-500:]}")
             time.sleep(0.1)

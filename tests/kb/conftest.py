@@ -37,7 +37,10 @@ def oxigraph_server(tmp_path_factory):
 
     def get(name: str = "scratch") -> str:
         if name not in running:
-            running[name] = start_server(tmp_path_factory.mktemp(f"oxigraph-{name}"))
+            try:
+                running[name] = start_server(tmp_path_factory.mktemp(f"oxigraph-{name}"))
+            except FileNotFoundError as exc:
+                pytest.skip(str(exc))
         return running[name][1]
 
     yield get
