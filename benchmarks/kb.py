@@ -3,7 +3,7 @@
     python3 benchmarks/kb.py [--count 1000]
 
 Each upload is what `recompile kb upload` does for one file: the front end
-reads a small generated recipe (tests/kb_support.py, Turtle, 22 triples,
+reads a small generated recipe (tests/kb_support.py, Turtle, 16 triples,
 each one distinct), its kind and identifier are found, and one SPARQL
 UPDATE stores it. Rows: the embedded store (a folder), a real `oxigraph
 serve` on 127.0.0.1 (started here, stopped after), and the command line
