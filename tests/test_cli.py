@@ -247,13 +247,13 @@ def test_color(cli, tmp_path, monkeypatch):
     bad.write_text("Prefix: : <http://e.org/x#>\nClass: A SubClassOf: p some and\n", encoding="utf-8")
     assert "\x1b[" in cli(str(bad), "--color", "always").err
     assert "\x1b[" not in cli(str(bad), "--color", "never").err
-    from recompile.cli import _use_color
+    from recompile.cli import use_color
 
     class Tty:
         def isatty(self):
             return True
 
     monkeypatch.delenv("NO_COLOR", raising=False)
-    assert _use_color("auto", Tty())
+    assert use_color("auto", Tty())
     monkeypatch.setenv("NO_COLOR", "1")
-    assert not _use_color("auto", Tty()) and _use_color("always", Tty())
+    assert not use_color("auto", Tty()) and use_color("always", Tty())

@@ -104,7 +104,9 @@ class RemoteKB(KnowledgeBase):
         handlers = [urllib.request.ProxyHandler({})] if urlsplit(url).hostname in ("127.0.0.1", "localhost", "::1") else []
         self._opener = urllib.request.build_opener(*handlers)
 
-    def _request(self, url: str, body: bytes | None, content_type: str | None, accept: str) -> bytes:
+    def _request(self, url: str, body: bytes | None, content_type: str | None, accept: str,
+                 missing: bytes | None = None) -> bytes:
+        """The answer's body; `missing`: what a 404 means (else an error)."""
         headers = dict(self._headers, Accept=accept)
         if content_type:
             headers["Content-Type"] = content_type
@@ -113,6 +115,8 @@ class RemoteKB(KnowledgeBase):
             with self._opener.open(request, timeout=self.timeout) as response:
                 return response.read()
         except urllib.error.HTTPError as exc:
+            if exc.code == 404 and missing is not None:
+                return missing
             detail = exc.read(300).decode("utf-8", errors="replace").strip().splitlines()
             reason = f"{exc.code} {exc.reason}" + (f": {detail[0]}" if detail else "")
             if exc.code == 400:  # the SPARQL text was refused
@@ -154,6 +158,7 @@ class RemoteKB(KnowledgeBase):
 
     def graph_triples(self, graph: str) -> str:
         """One named graph by the Graph Store HTTP Protocol, as N-Triples."""
+        # A graph without triples does not exist for the server: 404, an empty graph.
         body = self._request(f"{self.endpoints.store}?graph={quote(graph, safe='')}", None, None,
-                             "application/n-triples")
+                             "application/n-triples", missing=b"")
         return body.decode("utf-8")

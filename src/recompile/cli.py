@@ -51,16 +51,18 @@ exit status:
 """
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # usage errors exit 2, in our format
+class UsageParser(argparse.ArgumentParser):
+    """Usage errors exit 2, in our format (`recompile kb` uses it too)."""
+
+    def error(self, message: str):
         self.print_usage(sys.stderr)
-        sys.stderr.write(f"recompile: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
 
 
 def make_parser() -> argparse.ArgumentParser:
     formats = "\n".join(f"  {name:<13}{e.summary}" for name, e in sorted(EMITTERS.items()))
-    p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.",
+    p = UsageParser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.",
                 epilog=EPILOG.format(formats=formats), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"recompile {__version__}")
     inp = p.add_argument_group("input")
@@ -132,7 +134,7 @@ def _usage_errors(args) -> str | None:
     return None
 
 
-def _use_color(choice: str, stream) -> bool:
+def use_color(choice: str, stream) -> bool:
     if choice != "auto":
         return choice == "always"
     return stream.isatty() and not os.environ.get("NO_COLOR")
@@ -198,7 +200,7 @@ def _main(argv: list[str] | None, cache) -> int:
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
     printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,
-                      color=_use_color(args.color, sys.stderr))
+                      color=use_color(args.color, sys.stderr))
     session = Session(options, reporter, import_cache=cache)
     status = 0
     try:
@@ -234,6 +236,12 @@ def _main(argv: list[str] | None, cache) -> int:
         reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
         status = 1
     reporter.listener = None
+    return conclude(printer, reporter, status)
+
+
+def conclude(printer: Printer, reporter: Reporter, status: int) -> int:
+    """Print what is left of the diagnostics, after the output; the exit status
+    (an error reported makes a 0 a 1). `recompile kb` ends the same way."""
     sys.stdout.flush()
     printer.flush(reporter)
     printer.finish(reporter)

@@ -19,6 +19,7 @@ import os
 import re
 import sys
 
+from .cli import Terminated, UsageParser, conclude, use_color
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
 from .compiler.kb import KBError, default_location, open_kb
@@ -39,13 +40,6 @@ the knowledge base (--kb):
 
 exit status: 0 success, 1 bad input or an unusable store, 2 usage error
 """
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # usage errors exit 2, in our format
-        self.print_usage(sys.stderr)
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
 
 
 def _common() -> argparse.ArgumentParser:
@@ -242,11 +236,11 @@ def _reference(text: str, reporter: Reporter) -> tuple[str, int | None]:
 
 
 def make_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="recompile kb", description="The knowledge base: upload, find and download recipes, object "
+    p = UsageParser(prog="recompile kb", description="The knowledge base: upload, find and download recipes, object "
                 "models, environment maps, robot self-models and ontologies.",
                 epilog=EPILOG.format(default=os.path.join("~", ".local", "share", "recompile", "kb")),
                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True, parser_class=UsageParser)
     common = _common()
     for name, (_function, declare, summary, _writes) in COMMANDS.items():
         declare(sub.add_parser(name, help=summary, description=summary, parents=[common]))
@@ -255,8 +249,6 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str]) -> int:
     """Run `recompile kb ARGV...` (cli.main calls it, with its SIGTERM handler in place)."""
-    from .cli import Terminated
-
     parser = make_parser()
     args = parser.parse_args(argv)
     function, _declare, _summary, writes = COMMANDS[args.command]
@@ -265,8 +257,7 @@ def main(argv: list[str]) -> int:
     if args.kb_wait < 0 or args.kb_timeout <= 0:
         parser.error("--kb-wait is 0 or more seconds, --kb-timeout more than 0")
     reporter = Reporter(verbose=args.verbose)
-    color = args.color == "always" or (args.color == "auto" and sys.stderr.isatty() and not os.environ.get("NO_COLOR"))
-    printer = Printer(sys.stderr.write, verbose=args.verbose, color=color)
+    printer = Printer(sys.stderr.write, verbose=args.verbose, color=use_color(args.color, sys.stderr))
     location = args.kb or default_location()
     status = 1
     kb = None
@@ -286,9 +277,4 @@ def main(argv: list[str]) -> int:
     finally:
         if kb is not None:
             kb.close()
-    sys.stdout.flush()
-    printer.flush(reporter)
-    printer.finish(reporter)
-    if status == 0 and reporter.has_errors:
-        status = 1
-    return status
+    return conclude(printer, reporter, status)

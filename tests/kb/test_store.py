@@ -106,3 +106,10 @@ def test_select_gives_python_values_and_construct_ntriples(kb, tmp_path):
     text = kb.construct("CONSTRUCT { ?s ?p ?o } WHERE { GRAPH ?g { ?s <http://www.w3.org/2000/01/rdf-schema#label> ?o "
                         ". BIND(<http://www.w3.org/2000/01/rdf-schema#label> AS ?p) } }")
     assert list(Graph().parse(data=text, format="nt").objects(None, RDFS.label)) == [Literal("serve number g1")]
+
+
+def test_a_file_without_triples_is_an_entry_with_an_empty_graph(kb, tmp_path):
+    empty = tmp_path / "empty.ttl"
+    empty.write_text("@prefix : <http://e.org/empty#> .\n", encoding="utf-8")
+    kb.upload(prepare(str(empty), Reporter(), UploadOptions(identifier="empty.graph")))
+    assert kb.graph("empty.graph") == "" and kb.get("empty.graph").source == empty.read_bytes()
