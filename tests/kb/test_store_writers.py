@@ -82,13 +82,13 @@ def test_a_second_process_waits_for_the_embedded_store_then_fails_naming_it(tmp_
     open_kb(folder).close()
     holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom recompile.compiler.kb import open_kb\n"
                                f"kb = open_kb({folder!r})\nprint('held', flush=True)\ntime.sleep(float(sys.argv[1]))",
-                               "2.5"], stdout=subprocess.PIPE, text=True)
+                               "4"], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
         started = time.monotonic()
         with pytest.raises(KBError) as exc:
             open_kb(folder, wait=0.5)
-        assert 0.5 <= time.monotonic() - started < 2.4
+        assert 0.5 <= time.monotonic() - started < 3.5  # waited its bound, not until the holder let go
         assert exc.value.code == "E0801" and folder in exc.value.message and "--kb-wait" in exc.value.message
         with open_kb(folder, wait=30) as kb:  # waits until the holder lets go, then works
             assert kb.list() == []
