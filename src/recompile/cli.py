@@ -228,15 +228,21 @@ def _main(argv: list[str] | None, cache) -> int:
     except OutputError as exc:
         reporter.error("E0011", str(exc), Span(options.output, 0, 0))
         status = 1
-    except KeyboardInterrupt:
-        status = 130
-    except Terminated:
-        status = 143
-    except Exception as exc:  # a bug of ours: say so in one line, never a traceback
-        reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
-        status = 1
+    except (KeyboardInterrupt, Terminated, Exception) as exc:
+        status = stopped(exc, reporter)
     reporter.listener = None
     return conclude(printer, reporter, status)
+
+
+def stopped(exc: BaseException, reporter: Reporter) -> int:
+    """The exit status of a run stopped by `exc`: Ctrl-C 130, SIGTERM 143, and
+    anything else is a bug of ours, said in one line (E0000), never a traceback."""
+    if isinstance(exc, KeyboardInterrupt):
+        return 130
+    if isinstance(exc, Terminated):
+        return 143
+    reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
+    return 1
 
 
 def conclude(printer: Printer, reporter: Reporter, status: int) -> int:

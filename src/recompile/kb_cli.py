@@ -19,7 +19,7 @@ import os
 import re
 import sys
 
-from .cli import Terminated, UsageParser, conclude, use_color
+from .cli import Terminated, UsageParser, conclude, stopped, use_color
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
 from .compiler.kb import KBError, default_location, open_kb
@@ -142,7 +142,7 @@ def upload(args, kb, reporter: Reporter) -> int:
 
 
 def get(args, kb, reporter: Reporter) -> int:
-    identifier, version = _reference(args.ref, reporter)
+    identifier, version = _reference(args.ref)
     stored = kb.get(identifier, version)
     if args.output is None:
         if stored.attachments:
@@ -173,7 +173,7 @@ def get(args, kb, reporter: Reporter) -> int:
 
 
 def update(args, kb, reporter: Reporter) -> int:
-    _check_identifier(args.identifier, reporter)
+    _check_identifier(args.identifier)
     current = kb.entry(args.identifier)
     if current is None:
         raise KBError("E0803", f"no entry {args.identifier} in the knowledge base {kb.location} "
@@ -193,7 +193,7 @@ def update(args, kb, reporter: Reporter) -> int:
 
 
 def delete(args, kb, reporter: Reporter) -> int:
-    _check_identifier(args.identifier, reporter)
+    _check_identifier(args.identifier)
     n = kb.delete(args.identifier)
     sys.stdout.write(f"deleted {args.identifier} ({n} version{'s' if n != 1 else ''})\n")
     return 0
@@ -218,16 +218,16 @@ COMMANDS = {
 }
 
 
-def _check_identifier(text: str, reporter: Reporter) -> None:
+def _check_identifier(text: str) -> None:
     if not valid_identifier(text):
         raise KBError("E0804", f"{text!r} is no identifier: class.id, lower case letters, digits, `_` and `-`, "
                       "parts joined by `.` (cabinet.ikeaexpedit2x4)", text)
 
 
-def _reference(text: str, reporter: Reporter) -> tuple[str, int | None]:
+def _reference(text: str) -> tuple[str, int | None]:
     """ID or ID@N."""
     identifier, at, number = text.partition("@")
-    _check_identifier(identifier, reporter)
+    _check_identifier(identifier)
     if not at:
         return identifier, None
     if not re.fullmatch(r"[1-9][0-9]{0,8}", number):
@@ -268,12 +268,8 @@ def main(argv: list[str]) -> int:
         reporter.error(exc.code, exc.message, Span(exc.where or location, 0, 0))
     except Abort:
         pass
-    except KeyboardInterrupt:
-        status = 130
-    except Terminated:
-        status = 143
-    except Exception as exc:  # a bug of ours: say so in one line, never a traceback
-        reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
+    except (KeyboardInterrupt, Terminated, Exception) as exc:
+        status = stopped(exc, reporter)
     finally:
         if kb is not None:
             kb.close()
