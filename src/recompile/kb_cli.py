@@ -2,8 +2,8 @@
 
 cli.py hands `recompile kb ...` here (a file named `kb` is `./kb`). One
 function per command (`upload`, `get`, `update`, `delete`, `list`), each
-taking the parsed arguments, the open store and the reporter and returning
-the exit status; `COMMANDS` maps names to (function, how its arguments are
+taking the parsed arguments, `store` (call it for the store: opened on
+first use) and the reporter and returning the exit status; `COMMANDS` maps names to (function, how its arguments are
 declared, whether it writes). The store is recompile.compiler.kb's; this
 module adds what belongs to a process: argv, the default location, the
 environment (`$USER`), printing, exit codes. See docs/knowledge-base.md.
@@ -111,7 +111,7 @@ def _options(args, identifier=None, kind=None) -> UploadOptions:
                          max_attachment_size=args.max_attachment_size, limits=Limits())
 
 
-def upload(args, kb, reporter: Reporter) -> int:
+def upload(args, store, reporter: Reporter) -> int:
     """Read every FILE first (none is stored unless all can be), then store
     each as its own entry; print each identifier."""
     cache = ImportCache()
@@ -126,6 +126,7 @@ def upload(args, kb, reporter: Reporter) -> int:
             reporter.extend(local.diagnostics)
     if reporter.has_errors:
         return 1
+    kb = store()
     seen: dict[str, str] = {}
     for path, new in zip(args.files, ready):  # an identifier taken: nothing is stored
         if new.id in seen or kb.entry(new.id) is not None:
@@ -141,8 +142,9 @@ def upload(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def get(args, kb, reporter: Reporter) -> int:
+def get(args, store, reporter: Reporter) -> int:
     identifier, version = _reference(args.ref)
+    kb = store()
     stored = kb.get(identifier, version)
     if args.output is None:
         if stored.attachments:
@@ -172,8 +174,9 @@ def get(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def update(args, kb, reporter: Reporter) -> int:
+def update(args, store, reporter: Reporter) -> int:
     _check_identifier(args.identifier)
+    kb = store()
     current = kb.entry(args.identifier)
     if current is None:
         raise KBError("E0803", f"no entry {args.identifier} in the knowledge base {kb.location} "
@@ -192,16 +195,16 @@ def update(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def delete(args, kb, reporter: Reporter) -> int:
+def delete(args, store, reporter: Reporter) -> int:
     _check_identifier(args.identifier)
-    n = kb.delete(args.identifier)
+    n = store().delete(args.identifier)
     sys.stdout.write(f"deleted {args.identifier} ({n} version{'s' if n != 1 else ''})\n")
     return 0
 
 
-def list_entries(args, kb, reporter: Reporter) -> int:
+def list_entries(args, store, reporter: Reporter) -> int:
     rows = [("ID", "KIND", "VERSION", "DESCRIPTION")]
-    rows += [(e.id, e.kind, str(e.latest), " ".join(e.description.split())) for e in kb.list(args.kind)]  # one line each
+    rows += [(e.id, e.kind, str(e.latest), " ".join(e.description.split())) for e in store().list(args.kind)]  # one line each
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
     for r in rows:
         sys.stdout.write(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  {r[3]}".rstrip() + "\n")
@@ -216,6 +219,25 @@ COMMANDS = {
     "delete": (delete, _declare_delete, "remove an entry, every version", True),
     "list": (list_entries, _declare_list, "the entries: id, kind, latest version, description", False),
 }
+
+
+class StoreOpener:
+    """`store()`: the store, opened on first use and then the same (an
+    upload reads its files first, so a rejected file leaves no new store
+    behind); `close()` lets it go."""
+
+    def __init__(self, location: str, **options):
+        self.location, self.options, self.kb = location, options, None
+
+    def __call__(self):
+        if self.kb is None:
+            self.kb = open_kb(self.location, **self.options)
+        return self.kb
+
+    def close(self) -> None:
+        if self.kb is not None:
+            self.kb.close()
+            self.kb = None
 
 
 def _check_identifier(text: str) -> None:
@@ -260,10 +282,9 @@ def main(argv: list[str]) -> int:
     printer = Printer(sys.stderr.write, verbose=args.verbose, color=use_color(args.color, sys.stderr))
     location = args.kb or default_location()
     status = 1
-    kb = None
+    store = StoreOpener(location, wait=args.kb_wait, timeout=args.kb_timeout, create=writes)
     try:
-        kb = open_kb(location, wait=args.kb_wait, timeout=args.kb_timeout, create=writes)
-        status = function(args, kb, reporter)
+        status = function(args, store, reporter)
     except KBError as exc:
         reporter.error(exc.code, exc.message, Span(exc.where or location, 0, 0))
     except Abort:
@@ -271,6 +292,5 @@ def main(argv: list[str]) -> int:
     except (KeyboardInterrupt, Terminated, Exception) as exc:
         status = stopped(exc, reporter)
     finally:
-        if kb is not None:
-            kb.close()
+        store.close()
     return conclude(printer, reporter, status)

@@ -101,8 +101,11 @@ def test_a_rejected_file_stores_nothing_through_the_command_line(corpus_versions
     good = next(u for u in corpus_versions if u.new is not None)
     res = run_cli("kb", "upload", str(good.path), str(rejected.path), "--kb", str(tmp_path / "kb"))
     assert res.status == 1 and res.out == ""
+    assert not (tmp_path / "kb").exists()  # not even an empty store
+    assert run_cli("kb", "upload", str(good.path), "--kb", str(tmp_path / "kb")).status == 0
+    res = run_cli("kb", "upload", str(rejected.path), "--kb", str(tmp_path / "kb"))
     listed = run_cli("kb", "list", "--kb", str(tmp_path / "kb"))
-    assert listed.status == 0 and listed.out.splitlines()[1:] == []
+    assert res.status == 1 and listed.status == 0 and len(listed.out.splitlines()) == 2
 
 
 def test_the_size_limit_is_a_located_error_naming_the_flag(tmp_path):
