@@ -41,6 +41,9 @@ examples:
   recompile recipes/serve_a_drink.owl --run --record run.gif
                                                            run it in PyBullet, recording
 
+the knowledge base:
+  recompile kb upload|get|update|delete|list ...   (recompile kb --help; a file named kb is ./kb)
+
 exit status:
   0  success
   1  bad input, an infeasible recipe, or a failed run (the diagnostics say why)
@@ -48,16 +51,18 @@ exit status:
 """
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # usage errors exit 2, in our format
+class UsageParser(argparse.ArgumentParser):
+    """Usage errors exit 2, in our format (`recompile kb` uses it too)."""
+
+    def error(self, message: str):
         self.print_usage(sys.stderr)
-        sys.stderr.write(f"recompile: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
 
 
 def make_parser() -> argparse.ArgumentParser:
     formats = "\n".join(f"  {name:<13}{e.summary}" for name, e in sorted(EMITTERS.items()))
-    p = _Parser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.",
+    p = UsageParser(prog="recompile", description="Compile RoboEarth OWL action recipes into behaviour trees.",
                 epilog=EPILOG.format(formats=formats), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"recompile {__version__}")
     inp = p.add_argument_group("input")
@@ -131,7 +136,7 @@ def _usage_errors(args) -> str | None:
     return None
 
 
-def _use_color(choice: str, stream) -> bool:
+def use_color(choice: str, stream) -> bool:
     if choice != "auto":
         return choice == "always"
     return stream.isatty() and not os.environ.get("NO_COLOR")
@@ -155,6 +160,11 @@ def main(argv: list[str] | None = None, cache=None) -> int:
     except ValueError:  # not the main thread: leave signals alone
         previous = None
     try:
+        argv = sys.argv[1:] if argv is None else argv
+        if argv[:1] == ["kb"]:  # `recompile kb COMMAND ...`; a file named kb is ./kb
+            from .kb_cli import main as kb_main
+
+            return kb_main(argv[1:])
         return _main(argv, cache)
     finally:
         if previous is not None:
@@ -192,7 +202,7 @@ def _main(argv: list[str] | None, cache) -> int:
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
     printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,
-                      color=_use_color(args.color, sys.stderr))
+                      color=use_color(args.color, sys.stderr))
     session = Session(options, reporter, import_cache=cache)
     status = 0
     try:
@@ -220,14 +230,26 @@ def _main(argv: list[str] | None, cache) -> int:
     except OutputError as exc:
         reporter.error("E0011", str(exc), Span(options.output, 0, 0))
         status = 1
-    except KeyboardInterrupt:
-        status = 130
-    except Terminated:
-        status = 143
-    except Exception as exc:  # a bug of ours: say so in one line, never a traceback
-        reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
-        status = 1
+    except (KeyboardInterrupt, Terminated, Exception) as exc:
+        status = stopped(exc, reporter)
     reporter.listener = None
+    return conclude(printer, reporter, status)
+
+
+def stopped(exc: BaseException, reporter: Reporter) -> int:
+    """The exit status of a run stopped by `exc`: Ctrl-C 130, SIGTERM 143, and
+    anything else is a bug of ours, said in one line (E0000), never a traceback."""
+    if isinstance(exc, KeyboardInterrupt):
+        return 130
+    if isinstance(exc, Terminated):
+        return 143
+    reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
+    return 1
+
+
+def conclude(printer: Printer, reporter: Reporter, status: int) -> int:
+    """Print what is left of the diagnostics, after the output; the exit status
+    (an error reported makes a 0 a 1). `recompile kb` ends the same way."""
     sys.stdout.flush()
     printer.flush(reporter)
     printer.finish(reporter)
