@@ -12,6 +12,9 @@ plain data: names, no behaviour.
   `ias.cs.tum.edu` names already normalised to `knowrob.org`).
 - The metadata graph `META` describes entries and versions with the `KB`
   vocabulary below; an entry's `kb:current` is the graph finders read.
+- `CLASSES` holds the subclass edges of all current versions together, with
+  the classes' local names, for `find`'s subclass reasoning (index.py); the
+  index facts `find` reads are on each version in `META`.
 - Attachments (binary files an entry links to) live in `ATTACHMENTS`, one node
   per content hash, so one server holds everything.
 """
@@ -25,6 +28,7 @@ BASE = "urn:recompile:kb:"
 KB = BASE + "vocab#"                 # the metadata vocabulary
 META = BASE + "meta"                 # graph: entries and their versions
 ATTACHMENTS = BASE + "attachments"   # graph: attachment contents by hash
+CLASSES = BASE + "classes"           # graph: the current versions' subclass edges (index.py)
 
 # Metadata terms (in KB):
 #   ENTRY   a kb:Entry ; kb:kind "recipe" ; kb:id "serve.drink" ;
