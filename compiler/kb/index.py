@@ -23,8 +23,9 @@ union-graph switches are server-specific). So the store also keeps one
 derived graph, layout.CLASSES: every `C rdfs:subClassOf D` between IRIs of
 the current versions, and `kb:localName` of each class named there, so that
 `--action ServingFoodOrDrink` resolves a local name by an indexed lookup.
-`hierarchy_insert` and `hierarchy_prune` are the SPARQL updates keeping it
-in step with uploads and deletions.
+An upload writes `index_quads` in its own INSERT (one transaction with the
+entry); `hierarchy_prune` keeps CLASSES in step when a version stops being
+current.
 """
 from __future__ import annotations
 
@@ -79,6 +80,7 @@ class Index:
     acts_on: tuple[str, ...] = ()  # class IRIs
     model_for: tuple[str, ...] = ()  # class IRIs
     addresses: tuple[Address, ...] = ()
+    subclasses: tuple[tuple[str, str], ...] = ()  # (C, D) for every `C rdfs:subClassOf D` between IRIs
 
 
 def _by_local_name(graph: Graph, name: str) -> list[URIRef]:
@@ -217,61 +219,60 @@ def index_of(graph: Graph) -> Index:
     labels = {label_key(str(o)) for m in main for o in graph.objects(m, RDFS.label) if isinstance(o, Literal)}
     model_for = {str(o) for p in _by_local_name(graph, MODEL_FOR) for o in graph.objects(None, p)
                  if isinstance(o, URIRef)}
+    edges = {(str(c), str(d)) for c, d in graph.subject_objects(RDFS.subClassOf)
+             if isinstance(c, URIRef) and isinstance(d, URIRef)}
     return Index(tuple(sorted(labels - {""})), tuple(str(r) for r in roots),
-                 tuple(sorted(_acted_on(graph))) if roots else (), tuple(sorted(model_for)), addresses)
+                 tuple(sorted(_acted_on(graph))) if roots else (), tuple(sorted(model_for)), addresses,
+                 tuple(sorted(edges)))
 
 
 def _lit(value: str) -> str:
     return Literal(value).n3()
 
 
-def index_ntriples(index: Index, version: str) -> str:
-    """The index as N-Triples statements about the version node `version`
-    (an IRI), for an `INSERT DATA { GRAPH <META> { ... } }`; address nodes
-    are IRIs under the version's, so deleting a version's `?v ?p ?o` and
-    `?a ?p ?o` for `?v kb:address ?a` removes them."""
-    v = URIRef(version).n3()
-    lines = [f"{v} <{KB}labelKey> {_lit(x)} ." for x in index.labels]
-    lines += [f"{v} <{KB}actionClass> {URIRef(x).n3()} ." for x in index.actions]
-    lines += [f"{v} <{KB}actsOn> {URIRef(x).n3()} ." for x in index.acts_on]
-    lines += [f"{v} <{KB}modelFor> {URIRef(x).n3()} ." for x in index.model_for]
+def _iri(value: str) -> str:
+    return URIRef(value).n3()
+
+
+def class_local_name(iri: str) -> str:
+    """The name `--action NAME` matches a class by: the text after its IRI's
+    last `#` or `/`."""
+    return iri.rsplit("#", 1)[-1] if "#" in iri else iri.rsplit("/", 1)[-1]
+
+
+def index_quads(index: Index, version: str) -> str:
+    """The index as the body of a SPARQL INSERT DATA / INSERT template:
+    statements about the version node `version` (an IRI) in layout.META,
+    and the subclass edges with their classes' local names in
+    layout.CLASSES. Address nodes are IRIs under the version's, so a store
+    deleting a version's `?v ?p ?o` and `?a ?p ?o` for `?v kb:address ?a`
+    removes them."""
+    v = _iri(version)
+    meta = [f"{v} <{KB}labelKey> {_lit(x)} ." for x in index.labels]
+    meta += [f"{v} <{KB}actionClass> {_iri(x)} ." for x in index.actions]
+    meta += [f"{v} <{KB}actsOn> {_iri(x)} ." for x in index.acts_on]
+    meta += [f"{v} <{KB}modelFor> {_iri(x)} ." for x in index.model_for]
     for n, a in enumerate(index.addresses, 1):
-        node = URIRef(f"{version}/address/{n}").n3()
-        lines.append(f"{v} <{KB}address> {node} .")
+        node = _iri(f"{version}/address/{n}")
+        meta.append(f"{v} <{KB}address> {node} .")
         for name, values in (("room", a.room), ("floor", a.floor), ("streetNumber", a.street_number),
                              ("street", a.street), ("city", a.city)):
-            lines += [f"{node} <{KB}{name}> {_lit(x)} ." for x in values]
-        lines += [f"{node} <{KB}roomType> {URIRef(x).n3()} ." for x in a.room_type]
-    return "\n".join(lines)
-
-
-def index_insert(graph: Graph, version: str) -> str:
-    """The SPARQL update writing `graph`'s index for the version `version`."""
-    return f"INSERT DATA {{ GRAPH <{META}> {{\n{index_ntriples(index_of(graph), version)}\n}} }}"
-
-
-def hierarchy_insert(version_graph: str) -> str:
-    """The SPARQL update adding a stored version graph's subclass edges (and
-    their classes' local names) to layout.CLASSES. Run it in the upload's
-    transaction, after the version graph is written."""
-    g = URIRef(version_graph).n3()
-    return (f"INSERT {{ GRAPH <{CLASSES}> {{ ?c <{RDFS.subClassOf}> ?d . ?c <{KB}localName> ?cn . "
-            f"?d <{KB}localName> ?dn }} }}\n"
-            f"WHERE {{ GRAPH {g} {{ ?c <{RDFS.subClassOf}> ?d FILTER(isIRI(?c) && isIRI(?d)) }} "
-            f"BIND({_local_name_expr('?c')} AS ?cn) BIND({_local_name_expr('?d')} AS ?dn) }}")
-
-
-def _local_name_expr(var: str) -> str:
-    """SPARQL for `local_name`: the IRI's text after its last `#` or `/`."""
-    return f'REPLACE(STR({var}), "^.*[#/]", "")'
+            meta += [f"{node} <{KB}{name}> {_lit(x)} ." for x in values]
+        meta += [f"{node} <{KB}roomType> {_iri(x)} ." for x in a.room_type]
+    classes = [f"{_iri(c)} <{RDFS.subClassOf}> {_iri(d)} ." for c, d in index.subclasses]
+    classes += [f"{_iri(c)} <{KB}localName> {_lit(class_local_name(c))} ."
+                for c in sorted({c for edge in index.subclasses for c in edge})]
+    body = "\n".join(meta), "\n".join(classes)
+    return f"GRAPH <{META}> {{\n{body[0]}\n}}\nGRAPH <{CLASSES}> {{\n{body[1]}\n}}"
 
 
 def hierarchy_prune(version_graph: str) -> str:
     """The SPARQL update removing from layout.CLASSES the subclass edges of a
-    version graph that is no longer current (an entry deleted or updated)
+    version graph that is no longer current (its entry deleted, or updated)
     that no current version states any more. Run it after `kb:current`
-    changed, in the same transaction."""
-    g = URIRef(version_graph).n3()
+    changed (in the same request: `UPDATE ; prune`). Local names stay: a
+    name of a class without edges matches nothing but that class."""
+    g = _iri(version_graph)
     sub = RDFS.subClassOf
     return (f"DELETE {{ GRAPH <{CLASSES}> {{ ?c <{sub}> ?d }} }}\n"
             f"WHERE {{ GRAPH {g} {{ ?c <{sub}> ?d FILTER(isIRI(?c) && isIRI(?d)) }}\n"

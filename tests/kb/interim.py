@@ -30,5 +30,4 @@ class InterimStore:
         meta = (f"<{e}> <{K}id> {Literal(ident).n3()} ; <{K}kind> {Literal(kind).n3()} ; <{K}current> <{v}> .\n"
                 f"<{v}> <{K}version> 1 ; <{K}description> {Literal(description).n3()} .")
         self.store.update(f"INSERT DATA {{ GRAPH <{layout.META}> {{ {meta} }} }}")
-        self.store.update(index.index_insert(g, v))
-        self.store.update(index.hierarchy_insert(v))
+        self.store.update(f"INSERT DATA {{ {index.index_quads(index.index_of(g), v)} }}")
