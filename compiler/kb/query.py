@@ -35,7 +35,18 @@ def syntax_error(message: str, where: str, text: str) -> tuple[Span, str]:
     lines = text.split("\n") or [""]
     line = min(max(line, 1), len(lines))
     col = min(max(col, 1), len(lines[line - 1]) + 1)
-    return Span(where, line, col), (what.strip() or message.strip()).splitlines()[0]
+    return Span(where, line, col), _readable(what.strip() or message.strip())
+
+
+_CHAR_CLASS = re.compile(r"\[[^\[\]]*\.\.=[^\[\]]*\]", re.S)
+
+
+def _readable(message: str) -> str:
+    """A parser's message on one line, its Unicode character ranges (`['A' ..=
+    'Z' | ...]`, what a name may go on with) said as "a name character"."""
+    names = _CHAR_CLASS.sub("a name character", message)
+    parts = list(dict.fromkeys(p.strip() for p in " ".join(names.split()).split(", ")))
+    return ", ".join(p for p in parts if p)
 
 
 def term_text(term) -> str:
