@@ -14,8 +14,9 @@ IRIREF production first, and local names are compared as literals.
 """
 from __future__ import annotations
 
+import json
 import re
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 
 from rdflib import Literal, URIRef
 
@@ -169,3 +170,15 @@ def find(store, c: Criteria) -> list[Found]:
         raise BadCriterion("find needs an identifier prefix or at least one of --label, --action, --object, "
                            "--model-for, --room, --floor, --street-number, --street, --city, --room-type")
     return found_rows(store.select(find_query(c)))
+
+
+def render_found(found: list[Found], fmt: str = "text") -> str:
+    """`find`'s answer: one line per entry (identifier, kind, version,
+    description in aligned columns), or a JSON array of objects."""
+    if fmt == "json":
+        return json.dumps([asdict(f) for f in found], indent=2, ensure_ascii=False) + "\n"
+    rows = [(f.id, f.kind, f"v{f.version}", " ".join(f.description.split())) for f in found]
+    if not rows:
+        return ""
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    return "".join("  ".join([*(c.ljust(w) for c, w in zip(r, widths)), r[3]]).rstrip() + "\n" for r in rows)
