@@ -9,8 +9,9 @@ written at upload (index.py) and the derived class hierarchy
 query, so one round trip answers any combination on either store.
 
 No argument reaches the query text unescaped: strings become SPARQL string
-literals through rdflib's N-Triples escaping, IRIs are checked against the
-IRIREF production first, and local names are compared as literals.
+literals (sparql.literal escapes every quote, backslash and control
+character), IRIs are checked against the IRIREF production first, and local
+names are compared as literals.
 """
 from __future__ import annotations
 
@@ -18,10 +19,9 @@ import json
 import re
 from dataclasses import asdict, dataclass, fields
 
-from rdflib import Literal, URIRef
-
 from ..namespaces import KNOWROB, OWL, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
 from .index import label_key
+from . import sparql
 from .layout import CLASSES, KB, META
 
 RDFS_SUB = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
@@ -67,16 +67,14 @@ class Found:
     description: str
 
 
-def literal(text: str) -> str:
-    """`text` as a SPARQL string literal (quotes, backslashes, newlines escaped)."""
-    return Literal(text).n3()
+literal = sparql.literal
 
 
 def iri(text: str) -> str:
     """`<text>` for a well-formed absolute IRI; BadCriterion otherwise."""
     if not IRI.fullmatch(text):
         raise BadCriterion(f"not an IRI: {text!r}")
-    return URIRef(text).n3()
+    return sparql.iri(text)
 
 
 def class_term(name: str, var: str) -> tuple[str, str]:
@@ -120,13 +118,18 @@ def _patterns(c: Criteria) -> tuple[list[str], list[str]]:
         meta.append(f"FILTER(STRSTARTS(?id, {literal(c.prefix.strip().lower())}))")
     if c.label is not None:
         meta.append(f"?v {k}labelKey> {literal(label_key(c.label))} .")
+    # Kinds as filters: a pattern `?e kb:kind "recipe"` first would be joined
+    # with every entry before the selective patterns.
+    if c.action is not None or c.object is not None:
+        meta.append('FILTER(?kind = "recipe")')
     if c.action is not None:
         meta.append(f"?v {k}actionClass> ?action .")
         out.append(_specialises("?action", c.action, "?actionClass"))
     if c.object is not None:
         meta.append(f"?v {k}actsOn> ?object .")
         out.append(_specialises("?object", c.object, "?objectClass"))
-    if c.model_for is not None:
+    if c.model_for is not None:  # object models (a robot's self-model lists the models it has)
+        meta.append('FILTER(?kind = "object")')
         meta.append(f"?v {k}modelFor> ?modelled .")
         out.append(_specialises("?modelled", c.model_for, "?modelClass"))
     place = [(name, value) for name, value in (("room", c.room), ("floor", c.floor),

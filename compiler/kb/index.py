@@ -38,6 +38,7 @@ from rdflib.term import Node
 from ..ir import local_name
 from ..namespaces import KNOWROB
 from .layout import CLASSES, KB, META
+from .sparql import iri as _iri, literal as _lit
 
 # The properties and classes the index reads, by local name: the corpus writes
 # some in KnowRob's namespace and some in RoboEarth's (providesModelFor, both).
@@ -224,14 +225,6 @@ def index_of(graph: Graph) -> Index:
     return Index(tuple(sorted(labels - {""})), tuple(str(r) for r in roots),
                  tuple(sorted(_acted_on(graph))) if roots else (), tuple(sorted(model_for)), addresses,
                  tuple(sorted(edges)))
-
-
-def _lit(value: str) -> str:
-    return Literal(value).n3()
-
-
-def _iri(value: str) -> str:
-    return URIRef(value).n3()
 
 
 def class_local_name(iri: str) -> str:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from support import CORPUS, ROOT
 from recompile.compiler.kb.find import BadCriterion, Criteria, find
 
 IAS_ROOM = {"ias_hospital_room.owl", "ias_hospital_room_2D_occupancy_map.owl", "ias_hospital_room_octomap.owl",
@@ -20,31 +21,45 @@ HOSTILE = ['"', "'", '"} ; DROP ALL ; {"', "}", ";", "DROP ALL", "a\nb", "\\", "
            '") } } ; CLEAR ALL ; SELECT * { { ("']
 
 
-def files(found) -> set[str]:
-    return {f.description for f in found}
+class Finder:
+    """find over the stored corpus, its answers as the files they came from
+    (relative to the corpus or the project)."""
+
+    def __init__(self, corpus_kb):
+        self.store = corpus_kb.store
+        self.file = {u.new.id: u.path for u in corpus_kb.uploads if u.new is not None}
+
+    def found(self, c: Criteria):
+        return find(self.store, c)
+
+    def files(self, c: Criteria) -> set[str]:
+        out = set()
+        for f in self.found(c):
+            path = self.file[f.id]
+            out.add(str(path.relative_to(ROOT if ROOT in path.parents else CORPUS)))
+        return out
+
+    def names(self, c: Criteria) -> set[str]:
+        return {Path(f).name for f in self.files(c)}
 
 
 @pytest.fixture
 def kb(corpus_kb):
-    return corpus_kb
-
-
-def names(found) -> set[str]:
-    return {Path(f.description).name for f in found}
+    return Finder(corpus_kb)
 
 
 def test_the_map_of_room_3001_is_the_ias_hospital_rooms(kb):
-    assert names(find(kb, Criteria(room="3001"))) == ROOM_3001
+    assert kb.names(Criteria(room="3001")) == ROOM_3001
 
 
 def test_room_03_07_011_is_the_fmi_one(kb):
-    assert names(find(kb, Criteria(room="03.07.011"))) == FMI_ROOM
+    assert kb.names(Criteria(room="03.07.011")) == FMI_ROOM
 
 
 def test_the_recipe_labelled_serve_a_drink_in_any_case_and_spacing(kb):
-    assert files(find(kb, Criteria(label="serve a drink"))) == SERVE_DRINK
-    assert find(kb, Criteria(label="  Serve A\tDrink ")) == find(kb, Criteria(label="serve a drink"))
-    assert find(kb, Criteria(label="serve a")) == []  # a whole label, not a part of one
+    assert kb.files(Criteria(label="serve a drink")) == SERVE_DRINK
+    assert kb.found(Criteria(label="  Serve A\tDrink ")) == kb.found(Criteria(label="serve a drink"))
+    assert kb.found(Criteria(label="serve a")) == []  # a whole label, not a part of one
 
 
 @pytest.mark.parametrize("action, obj", [("ServingFoodOrDrink", "DrinkingBottle"),
@@ -55,68 +70,74 @@ def test_a_serving_task_acting_on_a_bottle_finds_the_serving_recipes_of_every_er
     # The recipes' own classes specialise the ones asked for: ServeADrink ⊑
     # (roboearth:)ServingFoodOrDrink ⊑ knowrob:ServingFoodOrDrink ⊑
     # CarryingWhileLocomoting, across the stored knowrob.owl and roboearth.owl.
-    assert files(find(kb, Criteria(action=action, object=obj))) == SERVE_DRINK
+    assert kb.files(Criteria(action=action, object=obj)) == SERVE_DRINK
 
 
 def test_the_object_narrows_and_the_action_alone_does_not(kb):
-    assert find(kb, Criteria(action="ServingFoodOrDrink", object="Cup")) == []
-    pancakes = files(find(kb, Criteria(action="knowrob:PreparingFoodOrDrink")))
-    assert pancakes == {"knowrob@a1773154/knowrob_actions/owl/pancake-making.owl"}
-    assert files(find(kb, Criteria(object="knowrob:Egg-Chickens"))) == pancakes
+    assert kb.found(Criteria(action="ServingFoodOrDrink", object="Cup")) == []
+    pancakes = kb.files(Criteria(action="knowrob:PreparingFoodOrDrink"))
+    assert pancakes == {"knowrob@a1773154/knowrob_actions/owl/pancake-making.owl",
+                        "knowrob/knowrob_actions/owl/pancake-making.owl.in"}
+    assert kb.files(Criteria(object="knowrob:Egg-Chickens")) == pancakes | {"knowrob/mod_srdl/owl/ChocolateCakeBaking.owl.in"}
 
 
 def test_the_model_for_the_cabinet(kb):
-    assert names(find(kb, Criteria(model_for="IkeaExpedit2x4"))) == {"cabinet_model.owl"}
-    assert names(find(kb, Criteria(model_for="knowrob:Cup"))) == {"object_model.owl"}
+    assert kb.names(Criteria(model_for="IkeaExpedit2x4")) == {"cabinet_model.owl"}
+    # A model for a class is a model for its superclasses' question too
+    # (IkeaExpedit2x4 ⊑ Cabinet-PieceOfFurniture); object_model.owl is not
+    # stored (its roboearthObjID 2342 is no identifier).
+    assert kb.names(Criteria(model_for="knowrob:Cabinet-PieceOfFurniture")) == {"cabinet_model.owl"}
+    assert kb.found(Criteria(model_for="knowrob:Cup")) == []
 
 
 def test_address_criteria_combine(kb):
-    karlstrasse = find(kb, Criteria(room="3001", floor="3", street_number="45", street="KARLSTRASSE", city="Munich"))
+    karlstrasse = kb.found(Criteria(room="3001", floor="3", street_number="45", street="KARLSTRASSE", city="Munich"))
     # ias_hospital_room_with_objects.owl names its room knowrob:Room7635 while
     # its floor holds #Room7635: that room is on no floor, in no street.
-    assert names(karlstrasse) == ROOM_3001 - {"ias_hospital_room_with_objects.owl"}
-    assert names(find(kb, Criteria(city="Garching", room_type="RoomInAConstruction"))) == FMI_ROOM
+    assert {Path(kb.file[f.id]).name for f in karlstrasse} == ROOM_3001 - {"ias_hospital_room_with_objects.owl"}
+    assert kb.names(Criteria(city="Garching", room_type="RoomInAConstruction")) == FMI_ROOM
     hospital_rooms = {"map_hospital_room.owl", "hospital_room.owl", "ias_hospital_room_octomap.owl",
                       "ias_hospital_room_vslam_map.owl", "ias_hospital_room_2D_occupancy_map.owl",
                       "fmi_hospital_room_vslam_map.owl"}
-    assert names(find(kb, Criteria(room_type="knowrob:HospitalRoom"))) == hospital_rooms
-    assert find(kb, Criteria(room="3001", city="Garching")) == []
+    assert kb.names(Criteria(room_type="knowrob:HospitalRoom")) == hospital_rooms
+    assert kb.found(Criteria(room="3001", city="Garching")) == []
 
 
 def test_criteria_of_every_kind_combine(kb):
-    both = find(kb, Criteria(label="serve a drink", action="ServingFoodOrDrink", prefix="entry.n"))
-    assert files(both) == SERVE_DRINK
+    assert kb.files(Criteria(label="serve a drink", action="ServingFoodOrDrink", prefix="servingfoodordrink.")) == (
+        SERVE_DRINK)
+    assert kb.files(Criteria(label="serve a drink", model_for="IkeaExpedit2x4")) == set()
 
 
-def test_an_identifier_prefix(kb):
-    everything = find(kb, Criteria(prefix="entry."))
-    assert len(everything) > 50
-    assert [f.id for f in everything] == sorted(f.id for f in everything)
-    assert {f.id for f in find(kb, Criteria(prefix="entry.n1"))} == {f.id for f in everything
-                                                                    if f.id.startswith("entry.n1")}
+def test_an_identifier_prefix_as_re_comms_search(kb):
+    everything = sorted(e.id for e in kb.store.list())
+    for prefix in ("servingfoodordrink.", "cabinet.", "s", "SERVINGFOODORDRINK.serveadrink"):
+        expected = [i for i in everything if i.startswith(prefix.lower())]
+        assert expected and [f.id for f in kb.found(Criteria(prefix=prefix))] == expected
+    assert kb.found(Criteria(prefix="no-such-class.")) == []
 
 
 @pytest.mark.parametrize("text", HOSTILE)
 def test_no_argument_reaches_the_query_as_text(kb, text):
-    before = len(kb.store)
+    before = kb.store.select('SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }')[0]['n']
     for c in (Criteria(label=text), Criteria(room=text), Criteria(prefix=text), Criteria(street=text),
               Criteria(city=text, floor=text, street_number=text)):
-        assert find(kb, c) == []
+        assert kb.found(c) == []
     for c in (Criteria(action=text), Criteria(object=text), Criteria(model_for="knowrob:" + text),
               Criteria(room_type=f"<http://x/{text}>")):
         try:
-            assert find(kb, c) == []
+            assert kb.found(c) == []
         except BadCriterion:
             pass
-    assert len(kb.store) == before
+    assert kb.store.select('SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }')[0]['n'] == before
 
 
 @pytest.mark.parametrize("name", ["ServingFoodOrDrink }", "a b", "x:Y", "<http://a b>", "knowrob:", ""])
 def test_a_class_name_that_is_no_name_is_refused(kb, name):
     with pytest.raises(BadCriterion):
-        find(kb, Criteria(action=name))
+        kb.found(Criteria(action=name))
 
 
 def test_no_criterion_is_refused(kb):
     with pytest.raises(BadCriterion):
-        find(kb, Criteria())
+        kb.found(Criteria())

@@ -25,7 +25,7 @@ def test_the_doc_shows_both_queries():
 @pytest.mark.parametrize("name, criteria", [("room-3001", Criteria(room="3001")),
                                             ("serve-a-drink", Criteria(label="serve a drink"))])
 def test_each_paper_query_answers_what_find_does(corpus_kb, name, criteria):
-    rows = corpus_kb.select(doc_queries()[name])
+    rows = corpus_kb.store.select(doc_queries()[name])
     ids = [r["id"] for r in rows]
     assert ids and ids == sorted(ids)
-    assert ids == [f.id for f in find(corpus_kb, criteria)]
+    assert ids == [f.id for f in find(corpus_kb.store, criteria)]
