@@ -105,9 +105,17 @@ def _specialises(sub: str, name: str, var: str) -> str:
     """A group binding `sub` to the class `name` and each of its subclasses
     (CLASSES). A subquery of its own: evaluated once, then joined with the
     metadata, instead of a path walked for every candidate entry (1000x
-    faster on Oxigraph at 1,000 entries)."""
+    faster on Oxigraph at 1,000 entries). The class itself is bound apart
+    from its subclasses (`sub+`): a zero-length path to a class that is in
+    no edge matches nothing on Oxigraph."""
     term, bind = class_term(name, var)
-    return f"{{ SELECT DISTINCT {sub} WHERE {{ GRAPH <{CLASSES}> {{ {bind} {sub} {RDFS_SUB}* {term} . }} }} }}"
+    if bind:
+        itself = f"GRAPH <{CLASSES}> {{ {bind} }} BIND({term} AS {sub})"
+        below = f"GRAPH <{CLASSES}> {{ {bind} {sub} {RDFS_SUB}+ {term} . }}"
+    else:
+        itself = f"BIND({term} AS {sub})"
+        below = f"GRAPH <{CLASSES}> {{ {sub} {RDFS_SUB}+ {term} . }}"
+    return f"{{ SELECT DISTINCT {sub} WHERE {{ {{ {itself} }} UNION {{ {below} }} }} }}"
 
 
 def _patterns(c: Criteria) -> tuple[list[str], list[str]]:

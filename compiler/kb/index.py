@@ -21,7 +21,8 @@ the class hierarchy of every current entry together, which SPARQL 1.1 cannot
 walk across named graphs portably (a property path stays inside one graph;
 union-graph switches are server-specific). So the store also keeps one
 derived graph, layout.CLASSES: every `C rdfs:subClassOf D` between IRIs of
-the current versions, and `kb:localName` of each class named there, so that
+the current versions, and `kb:localName` of each class named there or in an
+index, so that
 `--action ServingFoodOrDrink` resolves a local name by an indexed lookup.
 An upload writes `index_quads` in its own INSERT (one transaction with the
 entry); `hierarchy_prune` keeps CLASSES in step when a version stops being
@@ -253,8 +254,9 @@ def index_quads(index: Index, version: str) -> str:
             meta += [f"{node} <{KB}{name}> {_lit(x)} ." for x in values]
         meta += [f"{node} <{KB}roomType> {_iri(x)} ." for x in a.room_type]
     classes = [f"{_iri(c)} <{RDFS.subClassOf}> {_iri(d)} ." for c, d in index.subclasses]
-    classes += [f"{_iri(c)} <{KB}localName> {_lit(class_local_name(c))} ."
-                for c in sorted({c for edge in index.subclasses for c in edge})]
+    named = {c for edge in index.subclasses for c in edge} | set(index.actions) | set(index.acts_on)
+    named |= set(index.model_for) | {t for a in index.addresses for t in a.room_type}
+    classes += [f"{_iri(c)} <{KB}localName> {_lit(class_local_name(c))} ." for c in sorted(named)]
     body = "\n".join(meta), "\n".join(classes)
     return f"GRAPH <{META}> {{\n{body[0]}\n}}\nGRAPH <{CLASSES}> {{\n{body[1]}\n}}"
 

@@ -83,11 +83,10 @@ def test_the_object_narrows_and_the_action_alone_does_not(kb):
 
 def test_the_model_for_the_cabinet(kb):
     assert kb.names(Criteria(model_for="IkeaExpedit2x4")) == {"cabinet_model.owl"}
-    # A model for a class is a model for its superclasses' question too
-    # (IkeaExpedit2x4 ⊑ Cabinet-PieceOfFurniture); object_model.owl is not
-    # stored (its roboearthObjID 2342 is no identifier).
+    # A model for a class answers the question for its superclasses too
+    # (IkeaExpedit2x4 ⊑ Cabinet-PieceOfFurniture); one model may be for several.
     assert kb.names(Criteria(model_for="knowrob:Cabinet-PieceOfFurniture")) == {"cabinet_model.owl"}
-    assert kb.found(Criteria(model_for="knowrob:Cup")) == []
+    assert kb.names(Criteria(model_for="knowrob:Cup")) == kb.names(Criteria(model_for="knowrob:Plate")) == {"object_model.owl"}
 
 
 def test_address_criteria_combine(kb):
