@@ -101,6 +101,14 @@ class EmbeddedKB(KnowledgeBase):
         triples = self._query(query)
         return pyoxigraph.serialize(triples, format=pyoxigraph.RdfFormat.N_TRIPLES).decode("utf-8")
 
+    def results(self, query: str):
+        try:
+            return self._open().query(query)
+        except SyntaxError as exc:
+            raise KBError("E0814", f"malformed SPARQL: {exc}", self.location) from None
+        except (OSError, RuntimeError, ValueError) as exc:  # a query that fails as it runs
+            raise KBError("E0814", f"the query failed: {exc}", self.location) from None
+
     def apply(self, update: str) -> None:
         try:
             self._open().update(update)

@@ -153,6 +153,19 @@ class RemoteKB(KnowledgeBase):
                              "application/n-triples")
         return body.decode("utf-8")
 
+    def results(self, query: str):
+        # One request whatever the query's form: the server answers a SELECT
+        # or ASK in the results JSON, a CONSTRUCT or DESCRIBE in N-Triples.
+        body = self._request(self.endpoints.query, query.encode("utf-8"), "application/sparql-query",
+                             "application/sparql-results+json, application/n-triples;q=0.9")
+        try:
+            if body.lstrip()[:1] == b"{":
+                return pyoxigraph.parse_query_results(body, format=pyoxigraph.QueryResultsFormat.JSON)
+            return [q.triple for q in pyoxigraph.parse(body, format=pyoxigraph.RdfFormat.N_TRIPLES)]
+        except (SyntaxError, ValueError, OSError) as exc:
+            raise KBError("E0802", f"the knowledge base server's answer is no SPARQL result: {exc}",
+                          self.location) from None
+
     def apply(self, update: str) -> None:
         self._request(self.endpoints.update, update.encode("utf-8"), "application/sparql-update", "*/*")
 

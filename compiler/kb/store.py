@@ -135,6 +135,12 @@ class KnowledgeBase(ABC):
         """The triples of a SPARQL CONSTRUCT or DESCRIBE, as N-Triples."""
 
     @abstractmethod
+    def results(self, query: str):
+        """A query's answer as pyoxigraph's result objects (QuerySolutions,
+        QueryBoolean, or triples), whatever its form: `recompile kb query`.
+        KBError E0814 for a malformed query, with the parser's message."""
+
+    @abstractmethod
     def apply(self, update: str) -> None:
         """One SPARQL UPDATE request, as one transaction."""
 

@@ -1,7 +1,8 @@
 """`recompile kb COMMAND ...`: the knowledge base's command line.
 
 cli.py hands `recompile kb ...` here (a file named `kb` is `./kb`). One
-function per command (`upload`, `get`, `update`, `delete`, `list`), each
+function per command (`upload`, `get`, `update`, `delete`, `list`, `find`,
+`query`), each
 taking the parsed arguments, the open store and the reporter and returning
 the exit status; `COMMANDS` maps names to (function, how its arguments are
 declared, whether it writes). The store is recompile.compiler.kb's; this
@@ -25,8 +26,10 @@ from .compiler.frontend.imports import ImportCache
 from .compiler.kb import KBError, default_location, open_kb
 from .compiler.kb.attachments import MAX_SIZE, safe_name
 from .compiler.kb.entries import valid_identifier
+from .compiler.kb.find import BadCriterion, Criteria, find, find_query, render_found
 from .compiler.kb.layout import KINDS
 from .compiler.kb.prepare import UploadOptions, prepare
+from .compiler.kb.query import FORMATS, render, syntax_error
 from .compiler.limits import Limits
 from .output import OutputError, write_output
 
@@ -208,6 +211,84 @@ def list_entries(args, kb, reporter: Reporter) -> int:
     return 0
 
 
+def _declare_find(p):
+    p.add_argument("prefix", nargs="?", metavar="ID-PREFIX", help="entries whose identifier starts so")
+    p.add_argument("--label", metavar="TEXT", help="the rdfs:label of the entry's recipe, model or map "
+                   "(whole label; case and runs of spaces do not matter)")
+    p.add_argument("--action", metavar="CLASS", help="recipes for this action class or a specialisation")
+    p.add_argument("--object", metavar="CLASS", help="recipes acting on (objectActedOn) this class or a subclass")
+    p.add_argument("--model-for", metavar="CLASS", help="object models that providesModelFor this class or a subclass")
+    place = p.add_argument_group("maps, by the address of a room they describe")
+    place.add_argument("--room", metavar="NUMBER", help="roomNumber")
+    place.add_argument("--floor", metavar="NUMBER", help="floorNumber")
+    place.add_argument("--street-number", metavar="NUMBER", help="streetNumber")
+    place.add_argument("--street", metavar="NAME", help="the street's rdfs:label")
+    place.add_argument("--city", metavar="NAME", help="the city's rdfs:label")
+    place.add_argument("--room-type", metavar="CLASS", help="the room's class or a superclass of it")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="one line per entry, or JSON")
+    p.set_defaults(check=_check_criteria)
+
+
+def _criteria(args) -> Criteria:
+    return Criteria(prefix=args.prefix, label=args.label, action=args.action, object=args.object,
+                    model_for=args.model_for, room=args.room, floor=args.floor, street_number=args.street_number,
+                    street=args.street, city=args.city, room_type=args.room_type)
+
+
+def _check_criteria(args) -> str | None:
+    """A usage error in the criteria (checked before the store is opened)."""
+    c = _criteria(args)
+    if not c.given():
+        return "find needs an ID-PREFIX or a criterion (--label, --action, --object, --model-for, --room, ...)"
+    try:
+        find_query(c)
+    except BadCriterion as exc:
+        return str(exc)
+    return None
+
+
+def find_entries(args, kb, reporter: Reporter) -> int:
+    """Print the entries meeting every criterion; as grep, none is exit 1."""
+    found = find(kb, _criteria(args))
+    sys.stdout.write(render_found(found, args.format))
+    return 0 if found else 1
+
+
+def _declare_query(p):
+    p.add_argument("sparql", nargs="?", metavar="SPARQL", help="the query (or --file)")
+    p.add_argument("--file", metavar="Q.rq", help="read the query from this file")
+    p.add_argument("--format", choices=FORMATS, default="table",
+                   help="a SELECT as an aligned table, SPARQL results JSON or CSV (ASK: true/false or JSON)")
+    p.set_defaults(check=lambda args: None if (args.sparql is None) != (args.file is None)
+                   else "give the query as SPARQL or --file Q.rq (one of them)")
+
+
+def query(args, kb, reporter: Reporter) -> int:
+    """Run a SPARQL query: SELECT as a table/JSON/CSV, ASK true/false,
+    CONSTRUCT/DESCRIBE as Turtle; a malformed query is located in its text."""
+    where, text = "<query>", args.sparql
+    if args.file is not None:
+        where = args.file
+        try:
+            with open(args.file, encoding="utf-8") as f:
+                text = f.read()
+        except (OSError, UnicodeDecodeError) as exc:
+            reporter.error("E0830", f"cannot read the query: {getattr(exc, 'strerror', None) or exc}",
+                           Span(args.file, 0, 0))
+            return 1
+    try:
+        result = kb.results(text)
+    except KBError as exc:
+        if exc.code != "E0814":
+            raise
+        reporter.sources[where] = text.split("\n")  # the excerpt under the diagnostic
+        span, what = syntax_error(exc.message, where, text)
+        reporter.error("E0814", what, span)
+        return 1
+    sys.stdout.write(render(result, args.format))
+    return 0
+
+
 # name -> (function, declare its arguments, help, writes to the store)
 COMMANDS = {
     "upload": (upload, _declare_upload, "store files as new entries; prints each identifier", True),
@@ -215,6 +296,9 @@ COMMANDS = {
     "update": (update, _declare_update, "add a version of an entry (earlier versions stay: ID@N)", True),
     "delete": (delete, _declare_delete, "remove an entry, every version", True),
     "list": (list_entries, _declare_list, "the entries: id, kind, latest version, description", False),
+    "find": (find_entries, _declare_find, "entries by identifier prefix, label, action and object class, "
+             "model, or a map's address", False),
+    "query": (query, _declare_query, "run a SPARQL query over the knowledge base", False),
 }
 
 
@@ -256,6 +340,9 @@ def main(argv: list[str]) -> int:
         parser.error("--id and --attach go with one FILE")
     if args.kb_wait < 0 or args.kb_timeout <= 0:
         parser.error("--kb-wait is 0 or more seconds, --kb-timeout more than 0")
+    problem = getattr(args, "check", lambda _args: None)(args)
+    if problem is not None:
+        parser.error(problem)
     reporter = Reporter(verbose=args.verbose)
     printer = Printer(sys.stderr.write, verbose=args.verbose, color=use_color(args.color, sys.stderr))
     location = args.kb or default_location()
