@@ -1,6 +1,7 @@
 """The knowledge base: 1,000 recipe uploads, embedded and against a server.
 
     python3 benchmarks/kb.py [--count 1000]
+    python3 benchmarks/kb.py --find [--entries 10000] [--store DIR]   # find: benchmarks/kb_find.py
 
 Each upload is what `recompile kb upload` does for one file: the front end
 reads a small generated recipe (tests/kb_support.py, Turtle, 16 triples,
@@ -57,7 +58,17 @@ def upload_all(location: str, paths: list[Path]) -> tuple[float, float, int]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--count", type=int, default=1000)
+    ap.add_argument("--find", action="store_true", help="benchmark find instead (benchmarks/kb_find.py)")
+    ap.add_argument("--entries", type=int, default=10_000, help="--find: entries in the store")
+    ap.add_argument("--store", help="--find: a folder to build the store in, or reuse (default: a temporary one)")
+    ap.add_argument("--repeat", type=int, default=11, help="--find: runs of each question (the median counts)")
     args = ap.parse_args()
+    if args.find:
+        import kb_find
+
+        with tempfile.TemporaryDirectory() as tmp:
+            kb_find.run(args.entries, args.store, args.repeat, Path(tmp))
+        return
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         paths = write_recipes(work, args.count)

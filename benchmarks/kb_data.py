@@ -10,20 +10,22 @@ superclass (`knowrob:ServingFoodOrDrink`); each copy states its family's
 edge, as a real upload would state its own classes. knowrob.owl and
 roboearth.owl are stored once, as entries.
 
-`write(store, n)` stores n copies in a pyoxigraph Store in the layout an
-upload writes (compiler/kb/layout.py), with the find index (index.py).
+`write(kb, n)` uploads n copies through the knowledge base's own upload
+(one SPARQL UPDATE each, the find index with it), as `recompile kb upload`
+would, less the front end's reading of each file.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 
-import pyoxigraph as ox
 from rdflib import RDFS, Graph, Literal, URIRef
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
-from recompile.compiler.kb import index, layout
+from recompile.compiler.kb import index, sparql
+from recompile.compiler.kb.store import NewVersion
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))
@@ -38,7 +40,6 @@ TEMPLATES = [  # (kind, file): recipes, maps and object models, in the mix they 
 ONTOLOGIES = [CORPUS / "knowrob/ias_knowledge_base/owl/knowrob.owl", OWL / "roboearth.owl"]
 FAMILIES = 100
 FAMILY = "http://www.roboearth.org/kb/families.owl#"
-K = layout.KB
 
 
 def _graph(path: Path) -> Graph:
@@ -79,25 +80,28 @@ def _copy(g: Graph, n: int, own: set[str], roots: set[URIRef]) -> Graph:
     return out
 
 
-def _entry(store: ox.Store, kind: str, ident: str, g: Graph, description: str) -> None:
-    v = layout.version_graph(kind, ident, 1)
-    e = layout.entry_iri(kind, ident)
-    store.load(g.serialize(format="nt").encode(), ox.RdfFormat.N_TRIPLES, to_graph=ox.NamedNode(v))
-    meta = (f"<{e}> a <{K}Entry> ; <{K}id> {Literal(ident).n3()} ; <{K}kind> {Literal(kind).n3()} ; "
-            f"<{K}latest> 1 ; <{K}current> <{v}> .\n"
-            f"<{v}> a <{K}Version> ; <{K}entry> <{e}> ; <{K}version> 1 ; <{K}description> {Literal(description).n3()} .")
-    store.update(f"INSERT DATA {{ GRAPH <{layout.META}> {{ {meta} }} {index.index_quads(index.index_of(g), v)} }}")
+def _new(kind: str, ident: str, g: Graph, description: str) -> NewVersion:
+    """What `prepare` makes of a file, made from the copy's graph directly
+    (the front end's reading of 10,000 files is not what is measured)."""
+    graph, _renamed = sparql.storable(g)
+    source = graph.serialize(format="nt").encode("utf-8")
+    return NewVersion(kind=kind, id=ident, triples=sparql.triples(graph), source=source,
+                      sha256=hashlib.sha256(source).hexdigest(), file_name=f"{ident}.nt", syntax="ntriples",
+                      description=description, uploader="bench", uploaded="2026-01-02T03:04:05Z",
+                      index=index.index_of(graph))
 
 
-def write(store: ox.Store, n: int) -> None:
-    """Store the vocabularies and `n` copies of the templates."""
-    for path in ONTOLOGIES:
-        _entry(store, "ontology", f"ontology.{path.stem.replace('_', '-')}", _graph(path), path.name)
+def write(kb, n: int, start: int = 0) -> None:
+    """Upload the vocabularies (when `start` is 0) and copies `start`..`n-1`
+    of the templates into the knowledge base `kb` (its real upload)."""
+    if start == 0:
+        for path in ONTOLOGIES:
+            kb.upload(_new("ontology", f"ontology.{path.stem.replace('_', '-')}", _graph(path), path.name))
     templates = []
     for kind, path in TEMPLATES:
         g = _graph(path)
         templates.append((kind, path, g, _own_namespaces(g), set(index.recipe_roots(g))))
-    for i in range(n):
+    for i in range(start, n):
         kind, path, g, own, roots = templates[i % len(templates)]
-        _entry(store, kind, f"{path.stem.replace('_', '-').lower()}.copy{i}", _copy(g, i, own, roots),
-               f"{path.name}, copy {i}")
+        kb.upload(_new(kind, f"{path.stem.replace('_', '-').lower()}.copy{i}", _copy(g, i, own, roots),
+                       f"{path.name}, copy {i}"))
