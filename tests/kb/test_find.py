@@ -6,7 +6,11 @@ from pathlib import Path
 
 import pytest
 
+from kb_support import recipe_identifier, recipe_text
 from support import CORPUS, ROOT
+from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.kb import open_kb
+from recompile.compiler.kb.prepare import UploadOptions, prepare
 from recompile.compiler.kb.find import BadCriterion, Criteria, find
 
 IAS_ROOM = {"ias_hospital_room.owl", "ias_hospital_room_2D_occupancy_map.owl", "ias_hospital_room_octomap.owl",
@@ -140,3 +144,45 @@ def test_a_class_name_that_is_no_name_is_refused(kb, name):
 def test_no_criterion_is_refused(kb):
     with pytest.raises(BadCriterion):
         kb.found(Criteria())
+
+
+# --- the class hierarchy follows uploads, updates and deletions -------------
+
+ONTOLOGY = """@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+<http://example.org/{name}.owl> a owl:Ontology .
+<http://example.org/t#Specific> a owl:Class {edge} .
+"""
+EDGE = "; rdfs:subClassOf <http://example.org/t#General>"
+
+
+def store_file(kb, tmp_path, name: str, text: str, identifier: str, update: bool = False):
+    path = tmp_path / f"{name}.ttl"
+    path.write_text(text, encoding="utf-8")
+    new = prepare(str(path), Reporter(), UploadOptions(identifier=identifier, uploader="tests"))
+    return kb.update(identifier, new) if update else kb.upload(new)
+
+
+def test_the_hierarchy_is_the_current_versions_together(kb_location, tmp_path):
+    with open_kb(kb_location) as kb:
+        hierarchy_follows_writes(kb, tmp_path)
+
+
+def hierarchy_follows_writes(kb, tmp_path):
+
+    recipe = recipe_text("h1").replace("knowrob:ServingFoodOrDrink", "<http://example.org/t#Specific>")
+    store_file(kb, tmp_path, "recipe", recipe, recipe_identifier("h1"))
+    general = Criteria(action="<http://example.org/t#General>")
+    assert find(kb, general) == []
+    store_file(kb, tmp_path, "o1", ONTOLOGY.format(name="o1", edge=EDGE), "ontology.o1")
+    store_file(kb, tmp_path, "o2", ONTOLOGY.format(name="o2", edge=EDGE), "ontology.o2")
+    assert [f.id for f in find(kb, general)] == [recipe_identifier("h1")]
+    kb.delete("ontology.o2")  # o1 still says Specific ⊑ General
+    assert [f.id for f in find(kb, general)] == [recipe_identifier("h1")]
+    store_file(kb, tmp_path, "o1b", ONTOLOGY.format(name="o1", edge=""), "ontology.o1", update=True)
+    assert find(kb, general) == []  # no current version says it any more
+    assert [f.id for f in find(kb, Criteria(action="Specific"))] == [recipe_identifier("h1")]
+    store_file(kb, tmp_path, "o1c", ONTOLOGY.format(name="o1", edge=EDGE), "ontology.o1", update=True)
+    assert [f.id for f in find(kb, general)] == [recipe_identifier("h1")]
+    kb.delete(recipe_identifier("h1"))
+    assert find(kb, Criteria(action="Specific")) == []
+    assert kb.select("SELECT ?a WHERE { GRAPH <urn:recompile:kb:meta> { ?v <urn:recompile:kb:vocab#actionClass> ?a } }") == []
