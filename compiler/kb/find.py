@@ -20,8 +20,8 @@ import re
 from dataclasses import asdict, dataclass, fields
 
 from ..namespaces import KNOWROB, OWL, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
-from .index import label_key
 from . import sparql
+from .index import label_key
 from .layout import CLASSES, KB, META
 
 RDFS_SUB = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
@@ -104,8 +104,8 @@ def class_term(name: str, var: str) -> tuple[str, str]:
 def _specialises(sub: str, name: str, var: str) -> str:
     """A group binding `sub` to the class `name` and each of its subclasses
     (CLASSES). A subquery of its own: evaluated once, then joined with the
-    metadata, instead of a path walked for every candidate entry (1000x
-    faster on Oxigraph at 1,000 entries). The class itself is bound apart
+    metadata, instead of a path walked for every candidate entry (some
+    hundred times faster on Oxigraph at 1,000 entries). The class itself is bound apart
     from its subclasses (`sub+`): a zero-length path to a class that is in
     no edge matches nothing on Oxigraph."""
     term, bind = class_term(name, var)

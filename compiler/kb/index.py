@@ -9,10 +9,12 @@ lookup instead of a walk through every stored graph:
   individuals; else the ontology itself), folded by `label_key`;
 - `kb:actionClass`: a recipe's top-level classes; `kb:actsOn`: the classes
   of what its restrictions say it acts on (`objectActedOn` with a class, or
-  an individual and then that individual's types in the same file);
+  an individual and then that individual's types in the same file; the
+  KnowRob-era swap of `objectActedOn` and `deviceUsed` read as plan.py does);
 - `kb:modelFor`: what an object model `providesModelFor`;
 - `kb:address`: one node per room a map describes (the thing that is
-  `describedInMap` a map, walked up `properPhysicalParts` transitively), with
+  `describedInMap` a map, walked up `properPhysicalParts` transitively, in
+  either direction the file states it), with
   `kb:room`, `kb:floor`, `kb:streetNumber`, `kb:street` and `kb:city` (the
   labels of its `Street` and `City`, folded), `kb:roomType` (its types).
 
@@ -22,8 +24,8 @@ walk across named graphs portably (a property path stays inside one graph;
 union-graph switches are server-specific). So the store also keeps one
 derived graph, layout.CLASSES: every `C rdfs:subClassOf D` between IRIs of
 the current versions, and `kb:localName` of each class named there or in an
-index, so that
-`--action ServingFoodOrDrink` resolves a local name by an indexed lookup.
+index, so that `--action ServingFoodOrDrink` resolves a local name by an
+indexed lookup.
 An upload writes `index_quads` in its own INSERT (one transaction with the
 entry); `hierarchy_prune` keeps CLASSES in step when a version stops being
 current.
