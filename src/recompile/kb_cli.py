@@ -2,9 +2,9 @@
 
 cli.py hands `recompile kb ...` here (a file named `kb` is `./kb`). One
 function per command (`upload`, `get`, `update`, `delete`, `list`, `find`,
-`query`), each
-taking the parsed arguments, the open store and the reporter and returning
-the exit status; `COMMANDS` maps names to (function, how its arguments are
+`query`), each taking the parsed arguments, `store` (call it for the store:
+opened on first use) and the reporter and returning the exit status;
+`COMMANDS` maps names to (function, how its arguments are
 declared, whether it writes). The store is recompile.compiler.kb's; this
 module adds what belongs to a process: argv, the default location, the
 environment (`$USER`), printing, exit codes. See docs/knowledge-base.md.
@@ -20,7 +20,7 @@ import os
 import re
 import sys
 
-from .cli import Terminated, UsageParser, conclude, use_color
+from .cli import Terminated, UsageParser, conclude, stopped, use_color
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
 from .compiler.kb import KBError, default_location, open_kb
@@ -114,7 +114,7 @@ def _options(args, identifier=None, kind=None) -> UploadOptions:
                          max_attachment_size=args.max_attachment_size, limits=Limits())
 
 
-def upload(args, kb, reporter: Reporter) -> int:
+def upload(args, store, reporter: Reporter) -> int:
     """Read every FILE first (none is stored unless all can be), then store
     each as its own entry; print each identifier."""
     cache = ImportCache()
@@ -129,6 +129,7 @@ def upload(args, kb, reporter: Reporter) -> int:
             reporter.extend(local.diagnostics)
     if reporter.has_errors:
         return 1
+    kb = store()
     seen: dict[str, str] = {}
     for path, new in zip(args.files, ready):  # an identifier taken: nothing is stored
         if new.id in seen or kb.entry(new.id) is not None:
@@ -144,8 +145,9 @@ def upload(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def get(args, kb, reporter: Reporter) -> int:
-    identifier, version = _reference(args.ref, reporter)
+def get(args, store, reporter: Reporter) -> int:
+    identifier, version = _reference(args.ref)
+    kb = store()
     stored = kb.get(identifier, version)
     if args.output is None:
         if stored.attachments:
@@ -175,8 +177,9 @@ def get(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def update(args, kb, reporter: Reporter) -> int:
-    _check_identifier(args.identifier, reporter)
+def update(args, store, reporter: Reporter) -> int:
+    _check_identifier(args.identifier)
+    kb = store()
     current = kb.entry(args.identifier)
     if current is None:
         raise KBError("E0803", f"no entry {args.identifier} in the knowledge base {kb.location} "
@@ -195,16 +198,16 @@ def update(args, kb, reporter: Reporter) -> int:
     return 0
 
 
-def delete(args, kb, reporter: Reporter) -> int:
-    _check_identifier(args.identifier, reporter)
-    n = kb.delete(args.identifier)
+def delete(args, store, reporter: Reporter) -> int:
+    _check_identifier(args.identifier)
+    n = store().delete(args.identifier)
     sys.stdout.write(f"deleted {args.identifier} ({n} version{'s' if n != 1 else ''})\n")
     return 0
 
 
-def list_entries(args, kb, reporter: Reporter) -> int:
+def list_entries(args, store, reporter: Reporter) -> int:
     rows = [("ID", "KIND", "VERSION", "DESCRIPTION")]
-    rows += [(e.id, e.kind, str(e.latest), " ".join(e.description.split())) for e in kb.list(args.kind)]  # one line each
+    rows += [(e.id, e.kind, str(e.latest), " ".join(e.description.split())) for e in store().list(args.kind)]  # one line each
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
     for r in rows:
         sys.stdout.write(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  {r[3]}".rstrip() + "\n")
@@ -247,9 +250,9 @@ def _check_criteria(args) -> str | None:
     return None
 
 
-def find_entries(args, kb, reporter: Reporter) -> int:
+def find_entries(args, store, reporter: Reporter) -> int:
     """Print the entries meeting every criterion; as grep, none is exit 1."""
-    found = find(kb, _criteria(args))
+    found = find(store(), _criteria(args))
     sys.stdout.write(render_found(found, args.format))
     return 0 if found else 1
 
@@ -263,7 +266,7 @@ def _declare_query(p):
                    else "give the query as SPARQL or --file Q.rq (one of them)")
 
 
-def query(args, kb, reporter: Reporter) -> int:
+def query(args, store, reporter: Reporter) -> int:
     """Run a SPARQL query: SELECT as a table/JSON/CSV, ASK true/false,
     CONSTRUCT/DESCRIBE as Turtle; a malformed query is located in its text."""
     where, text = "<query>", args.sparql
@@ -277,7 +280,7 @@ def query(args, kb, reporter: Reporter) -> int:
                            Span(args.file, 0, 0))
             return 1
     try:
-        result = kb.results(text)
+        result = store().results(text)
     except KBError as exc:
         if exc.code != "E0814":
             raise
@@ -302,16 +305,35 @@ COMMANDS = {
 }
 
 
-def _check_identifier(text: str, reporter: Reporter) -> None:
+class StoreOpener:
+    """`store()`: the store, opened on first use and then the same (an
+    upload reads its files first, so a rejected file leaves no new store
+    behind); `close()` lets it go."""
+
+    def __init__(self, location: str, **options):
+        self.location, self.options, self.kb = location, options, None
+
+    def __call__(self):
+        if self.kb is None:
+            self.kb = open_kb(self.location, **self.options)
+        return self.kb
+
+    def close(self) -> None:
+        if self.kb is not None:
+            self.kb.close()
+            self.kb = None
+
+
+def _check_identifier(text: str) -> None:
     if not valid_identifier(text):
         raise KBError("E0804", f"{text!r} is no identifier: class.id, lower case letters, digits, `_` and `-`, "
                       "parts joined by `.` (cabinet.ikeaexpedit2x4)", text)
 
 
-def _reference(text: str, reporter: Reporter) -> tuple[str, int | None]:
+def _reference(text: str) -> tuple[str, int | None]:
     """ID or ID@N."""
     identifier, at, number = text.partition("@")
-    _check_identifier(identifier, reporter)
+    _check_identifier(identifier)
     if not at:
         return identifier, None
     if not re.fullmatch(r"[1-9][0-9]{0,8}", number):
@@ -347,21 +369,15 @@ def main(argv: list[str]) -> int:
     printer = Printer(sys.stderr.write, verbose=args.verbose, color=use_color(args.color, sys.stderr))
     location = args.kb or default_location()
     status = 1
-    kb = None
+    store = StoreOpener(location, wait=args.kb_wait, timeout=args.kb_timeout, create=writes)
     try:
-        kb = open_kb(location, wait=args.kb_wait, timeout=args.kb_timeout, create=writes)
-        status = function(args, kb, reporter)
+        status = function(args, store, reporter)
     except KBError as exc:
         reporter.error(exc.code, exc.message, Span(exc.where or location, 0, 0))
     except Abort:
         pass
-    except KeyboardInterrupt:
-        status = 130
-    except Terminated:
-        status = 143
-    except Exception as exc:  # a bug of ours: say so in one line, never a traceback
-        reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
+    except (KeyboardInterrupt, Terminated, Exception) as exc:
+        status = stopped(exc, reporter)
     finally:
-        if kb is not None:
-            kb.close()
+        store.close()
     return conclude(printer, reporter, status)
