@@ -22,6 +22,7 @@ from ..frontend.rdf import file_span, sniff_bytes
 from ..limits import Limits
 from . import attachments, sparql
 from .entries import description as describe, kind_and_identifier, roboearth_id, valid_identifier
+from .index import index_of
 from .store import NewVersion
 
 
@@ -99,5 +100,5 @@ def prepare(path: str, reporter: Reporter, options: UploadOptions, cache=None, n
                       syntax=sniff_bytes(data),
                       description=options.description if options.description is not None else describe(onto, subject),
                       uploader=options.uploader, uploaded=now or utc_now(), ontologies=ontologies,
-                      attachments=tuple(by_name[n] for n in sorted(by_name)))
+                      attachments=tuple(by_name[n] for n in sorted(by_name)), index=index_of(graph))
 

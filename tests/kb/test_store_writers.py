@@ -72,7 +72,8 @@ def test_a_writer_killed_mid_upload_leaves_exactly_the_completed_uploads(kb_loca
         for identifier in ids:
             tag = identifier.rsplit(".serve", 1)[1]
             assert_intact(kb, tag)
-        assert kb.select("SELECT (COUNT(DISTINCT ?g) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }")[0]["n"] == len(ids) + 1
+        # the entries' graphs, the metadata and the class hierarchy (layout.CLASSES)
+        assert kb.select("SELECT (COUNT(DISTINCT ?g) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }")[0]["n"] == len(ids) + 2
 
 
 def test_a_second_process_waits_for_the_embedded_store_then_fails_naming_it(tmp_path):
