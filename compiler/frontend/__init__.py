@@ -51,19 +51,22 @@ class Ontology:
 
 
 def load(path: str, search_path: list[str] | tuple[str, ...] = (), reporter: Reporter | None = None,
-         cache=None, limits=None, *, also: list[str] | tuple[str, ...] = (), data: bytes | None = None) -> Ontology:
+         cache=None, limits=None, *, also: list[str] | tuple[str, ...] = (), data: bytes | None = None,
+         fetch=None) -> Ontology:
     """Read `path` and its imports, and the files `also` (merged in as
     imports are). `data` is the content of `path` when it is no file on disk
     (standard input; `path` is then its name in diagnostics). Reports
     problems to `reporter`; raises `Abort` when the file itself cannot be
     read. With `cache` (an `imports.ImportCache` its owner keeps, e.g.
     `Session.import_cache`), imported files are indexed and parsed once per
-    cache. `limits`: the input limits (limits.Limits; its defaults when None)."""
+    cache. `limits`: the input limits (limits.Limits; its defaults when None).
+    `fetch` (imports.Fetch): where an import no folder provides is asked for,
+    by ontology IRI (the knowledge base, wired in by the Session)."""
     from .imports import load_closure
     from ..limits import Limits
 
     return load_closure(path, list(search_path), reporter if reporter is not None else Reporter(), cache,
-                        limits if limits is not None else Limits(), also=list(also), data=data)
+                        limits if limits is not None else Limits(), also=list(also), data=data, fetch=fetch)
 
 
 def subjects_of(graph: Graph, predicates) -> set[Node]:

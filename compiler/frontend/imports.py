@@ -48,11 +48,17 @@ from urllib.parse import unquote, urljoin, urlsplit
 
 from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 
+from typing import Callable
+
 from ..diagnostics import Abort, Reporter, Span, display_path
 from . import Ontology
 from ..limits import Limits
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
+
+# An import source of last resort (the knowledge base, which the Session
+# wires in): an ontology IRI -> (its name in diagnostics, its bytes), or None.
+Fetch = Callable[[str], "tuple[str, bytes] | None"]
 
 SUFFIXES = (".owl", ".owl.in", ".omn", ".ttl", ".nt", ".rdf", ".xml")
 BUNDLED = Path(str(files("recompile.ontology")))  # package data: the bundled vocabulary
@@ -427,15 +433,18 @@ def ontology_iri(graph: Graph) -> str | None:
 
 
 def _parse_import(path: str, display: str, reporter: Reporter, data: bytes, declared,
-                  cache: ImportCache | None, limits: Limits) -> tuple[Graph, dict]:
+                  cache: ImportCache | None, limits: Limits, fetched: bool = False) -> tuple[Graph, dict]:
     """An imported file parsed, once per cache: a compile that imports
     knowrob.owl twice (or a test session loading the corpus) parses it once,
     and its diagnostics are replayed."""
     if cache is None:
         return parse_file(display, reporter, declared=declared, data=data, limits=limits)
-    st = os.stat(path)
-    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns, display,
-           tuple(sorted(declared.items())) if declared else (), limits)
+    if fetched:  # no file: known by its content
+        where = (path, len(data), hashlib.sha256(data).hexdigest())
+    else:
+        st = os.stat(path)
+        where = (os.path.abspath(path), st.st_size, st.st_mtime_ns)
+    key = (*where, display, tuple(sorted(declared.items())) if declared else (), limits)
     if key not in cache.parsed:
         local = Reporter()
         try:
@@ -453,12 +462,14 @@ class _Closure:
     """Loads a file and everything it imports, each file once."""
 
     def __init__(self, root: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None, limits: Limits,
-                 data: bytes | None = None):
+                 data: bytes | None = None, fetch: Fetch | None = None):
         self.search = SearchPath(dirs, cache=cache)
         self.cache = cache
         self.limits = limits
         self.reporter = reporter
         self.root, self.root_data = root, data  # the input's bytes when it is not on disk (stdin)
+        self.fetch = fetch
+        self.fetched: dict[str, bytes] = {}  # name -> bytes of imports the fetch gave
         self.graphs: dict[str, Graph] = {}  # absolute path -> graph, in load order
         self.spans: dict = {}
         self.files: list[str] = []
@@ -468,14 +479,14 @@ class _Closure:
         self.contested: set[str] = set()  # ontology IRIs declared by several files: warned once
 
     def load(self, path: str, display: str, imported_at: Span | None) -> Graph | None:
-        key = os.path.abspath(path)
+        key = path if path in self.fetched else os.path.abspath(path)
         if key in self.graphs or key in self.loading or key in self.failed:
             return self.graphs.get(key)  # a cycle: fine, the file is already on its way
         self.loading.add(key)
         try:
             if imported_at is not None:
                 self.check_size(path, display, imported_at)
-            given = self.root_data if imported_at is None and display == self.root else None
+            given = self.root_data if imported_at is None and display == self.root else self.fetched.get(path)
             data = read_source(display, self.reporter, given)
             declared = None
             if sniff_bytes(data) == "manchester":
@@ -487,7 +498,8 @@ class _Closure:
             if imported_at is None:  # the input itself: a fresh graph the caller may change
                 graph, spans = parse_file(display, self.reporter, declared=declared, data=data, limits=self.limits)
             else:
-                graph, spans = _parse_import(path, display, self.reporter, data, declared, self.cache, self.limits)
+                graph, spans = _parse_import(path, display, self.reporter, data, declared, self.cache, self.limits,
+                                             fetched=path in self.fetched)
         except Abort:
             if imported_at is None:
                 raise
@@ -506,7 +518,7 @@ class _Closure:
     def check_size(self, path: str, display: str, imported_at: Span) -> None:
         """An imported file over `Limits.max_import_size` is not read (reported at the import)."""
         try:
-            size = os.path.getsize(path)
+            size = len(self.fetched[path]) if path in self.fetched else os.path.getsize(path)
         except OSError:
             return  # read_source reports it
         if size > self.limits.max_import_size:
@@ -517,6 +529,8 @@ class _Closure:
 
     def load_import(self, iri: str, importer: str) -> None:
         found = self.search.resolve(iri, importer)
+        if found.path is None and self.fetch is not None and self.fetch_import(iri, importer):
+            return
         if found.path is None:
             self.reporter.warning("W0003", f"import not found: <{iri}>", file_span(importer),
                                   notes=("searched, in order: " + ", ".join(self.search.searched(importer)),
@@ -542,13 +556,29 @@ class _Closure:
                                          "-I folders in the order given, then in the bundled vocabulary",))
         self.load(found.path, shown, file_span(importer))
 
+    def fetch_import(self, iri: str, importer: str) -> bool:
+        """Ask the fetch for an import no folder provides; loaded from its bytes."""
+        got = self.fetch(iri)
+        if got is None:
+            return False
+        name, data = got
+        if name not in self.fetched:
+            self.fetched[name] = data
+            self.reporter.remember_source(name, data.decode("utf-8", errors="replace"))  # shown under diagnostics
+            self.reporter.note("N1004", f"<{iri}> is in no folder searched; using {name} from the knowledge base",
+                               file_span(importer))
+        self.load(name, name, file_span(importer))
+        return True
+
 
 def load_closure(path: str, dirs: list[str], reporter: Reporter, cache: ImportCache | None = None,
-                 limits: Limits = Limits(), also: list[str] = (), data: bytes | None = None) -> Ontology:
+                 limits: Limits = Limits(), also: list[str] = (), data: bytes | None = None,
+                 fetch: Fetch | None = None) -> Ontology:
     """`path` (its bytes in `data` when it is standard input), the files in
-    `also` merged in as imports are, and everything they import."""
+    `also` merged in as imports are, and everything they import; an import
+    found nowhere on the search path is asked of `fetch` (the knowledge base)."""
     also = list(also)
-    closure = _Closure(path, dirs, reporter, cache, limits, data)
+    closure = _Closure(path, dirs, reporter, cache, limits, data, fetch)
     own = closure.load(path, path, None)
     for extra in also:  # further input files join as imports of the first do
         closure.load(extra, extra, file_span(path))

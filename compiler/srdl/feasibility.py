@@ -36,7 +36,8 @@ def match_knowledge(session, robot: SelfModel) -> Knowledge:
     from .sources import gather
 
     maps = tuple(map_references(session.recipe))
-    recipe_side = gather([session.ontology], session.options.search_path, session.reporter,
+    loaded = [session.ontology, *getattr(session, "supplied", ())]  # and what was downloaded for it
+    recipe_side = gather(loaded, session.options.search_path, session.reporter,
                          extra_iris=maps, near=session.options.path, cache=session.knowledge_cache)
     return (robot.knowledge or Knowledge()).merged(recipe_side)
 
@@ -63,9 +64,29 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
     return result
 
 
-def check_feasibility(session, robot: SelfModel | None = None) -> Match:
+def forget(session) -> None:
+    """Drop the session's evaluation: its knowledge changed (a download)."""
+    session.__dict__.pop("_srdl_evaluation", None)
+
+
+def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
+    """What would fill a gap if someone offered it, for looking elsewhere (the
+    knowledge base): ("recognition", object classes) for a recognition model,
+    ("component", classes) for a component type (a map, a software
+    component); None for a capability, which nobody hands over."""
+    leaf = gap.leaf
+    kind = "recognition" if gap.need.kind == "recognition" or leaf.kind == "recognition" else leaf.kind
+    if kind not in ("recognition", "component", "map"):
+        return None
+    classes = tuple(sorted(set(leaf.target.named_classes()) | set(leaf.specialisations)))
+    return ("recognition" if kind == "recognition" else "component", classes) if classes else None
+
+
+def check_feasibility(session, robot: SelfModel | None = None, elsewhere: dict | None = None) -> Match:
     """Match the session's recipe against `robot` (default: --robot); report
-    every gap; return the Match.
+    every gap; return the Match. `elsewhere` maps `wanted(gap)` to what
+    could supply it from elsewhere (the knowledge base's entries), named in
+    the gap's report.
 
     Reports only once per session and robot however often it is called.
     Does not raise on gaps: the caller decides (`session.reporter.check()`)."""
@@ -76,14 +97,15 @@ def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     tree, m, knowledge = evaluate(session, robot)
     if not any(r is robot for r in reported):
         reported.append(robot)
-        report(m, tree, robot, knowledge, session.reporter)
+        report(m, tree, robot, knowledge, session.reporter, elsewhere or {})
     return m
 
 
-def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter,
+           elsewhere: dict | None = None) -> None:
     _unknown(tree, knowledge, reporter)
     for gap in m.gaps():
-        _gap(gap, robot, knowledge, reporter)
+        _gap(gap, robot, knowledge, reporter, (elsewhere or {}).get(wanted(gap), ()))
     offer_spans = {o.iri: o.span for o in knowledge.offers if o.span is not None}
     for v in m.acquired():
         users = sorted({r.entry.name for r in m.results if _uses(r.verdict, v.provider)})
@@ -111,7 +133,7 @@ def _unknown(tree: RequirementTree, knowledge: Knowledge, reporter: Reporter) ->
                                                                  "that defines it with -I DIR"))
 
 
-def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter, supplies=()) -> None:
     entry, need, leaf = gap.entry, gap.need, gap.leaf
     kind = leaf.kind if leaf.kind in _CODES else "component"
     if need.kind in ("recognition", "map"):
@@ -143,6 +165,9 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -
                          f"rejected: {reason}")
     elif leaf.status != ACQUIRED and "offers" not in leaf.how:
         notes.append("nothing loaded offers one")
+    if supplies:
+        notes.append("the knowledge base has entries that would supply it: " + ", ".join(map(str, supplies))
+                     + " (--download fetches them and matches again)")
     if entry.path:
         notes.append("in recipe " + " > ".join(entry.path))
     related = ()
@@ -155,4 +180,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge"]
+__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge", "wanted", "forget"]

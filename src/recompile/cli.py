@@ -90,6 +90,19 @@ def make_parser() -> argparse.ArgumentParser:
                        help="robot self-model (SRDL) or URDF to match the recipe against")
     robot.add_argument("--world", metavar="FILE",
                        help="semantic environment map to run in (with --run, or a URDF robot: what it perceives)")
+    kb = p.add_argument_group("knowledge base (recompile kb --help for its own commands)")
+    kb.add_argument("--kb", metavar="DIR|URL",
+                    help="look up imports no folder provides, and what the robot lacks, in this knowledge base "
+                         "(a folder or a SPARQL 1.1 server's URL)")
+    kb.add_argument("--download", action="store_true",
+                    help="with --kb and --robot: fetch the entries that supply what the robot lacks, and match "
+                         "again")
+    kb.add_argument("--download-dir", metavar="DIR",
+                    help="where --download writes them (default: the user's data folder, recompile/downloads)")
+    kb.add_argument("--kb-wait", type=float, default=10.0, metavar="SECONDS",
+                    help="how long to wait for an embedded store another process holds (default 10)")
+    kb.add_argument("--kb-timeout", type=float, default=10.0, metavar="SECONDS",
+                    help="how long a server has to answer each request (default 10)")
     sim = p.add_argument_group("run")
     sim.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
     sim.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
@@ -128,6 +141,14 @@ def _usage_errors(args) -> str | None:
         if args.format not in emitter.formats:
             takes = ", ".join(f"--emit {name}" for name, e in sorted(EMITTERS.items()) if e.formats)
             return f"--format goes with {takes}"
+    if args.kb is None:
+        for flag in ("--download", "--download-dir"):
+            if getattr(args, flag[2:].replace("-", "_")) not in (None, False):
+                return f"{flag} needs --kb (where to download from)"
+    elif args.download_dir is not None and not args.download:
+        return "--download-dir only means something with --download"
+    if args.download and args.robot is None:
+        return "--download needs --robot: it fetches what matching finds the robot lacks"
     if args.paths.count("-") > 1:
         return "standard input (-) can be read only once"
     return None
@@ -193,6 +214,8 @@ def _main(argv: list[str] | None, cache) -> int:
                       search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
                       format=args.format or "text", verbose=args.verbose, werror=args.werror, run=args.run,
                       gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run,
+                      kb=args.kb, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout, download=args.download,
+                      download_dir=args.download_dir,
                       limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
                                     max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
     reporter = Reporter(verbose=args.verbose, werror=args.werror)

@@ -9,10 +9,11 @@ A BehaviorTree.CPP XML input (`from_xml`) is read straight into the Plan
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from .compiler.diagnostics import Reporter
+from .compiler.diagnostics import Reporter, Span
 from .compiler.limits import Limits
 
 
@@ -39,6 +40,11 @@ class Options:
     record: str | None = None
     dry_run: bool = False
     limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
+    kb: str | None = None  # the knowledge base's folder or URL (compiler/kb/supply.py); None: none is asked
+    kb_wait: float = 10.0
+    kb_timeout: float = 10.0
+    download: bool = False  # fetch what matching finds missing from the knowledge base
+    download_dir: str | None = None  # where to (default: the user's data folder, recompile/downloads)
 
 
 def is_urdf(path: str) -> bool:
@@ -63,6 +69,8 @@ class Session:
 
             import_cache = ImportCache()
         self.import_cache = import_cache
+        # Ontologies downloaded from the knowledge base for matching (--download).
+        self.supplied: list = []
 
     @cached_property
     def from_xml(self) -> bool:
@@ -77,14 +85,19 @@ class Session:
         from .compiler.frontend import load
 
         if self.from_xml:
-            from .compiler.diagnostics import Abort, Span
+            from .compiler.diagnostics import Abort
 
             self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not an ontology: recompile runs it "
                                 "(--run) and prints it (--emit tree or xml)", Span(self.options.path, 1, 1))
             raise Abort()
 
+        fetch = None
+        if self.kb is not None:  # an import no folder provides is looked up in it
+            from .compiler.kb.supply import ImportSource
+
+            fetch = ImportSource(self.kb, self.reporter)
         onto = load(self.options.path, self.options.search_path, self.reporter, also=self.options.also,
-                    data=self.options.data, cache=self.import_cache, limits=self.options.limits)
+                    data=self.options.data, cache=self.import_cache, limits=self.options.limits, fetch=fetch)
         self.reporter.check()
         return onto
 
@@ -113,7 +126,7 @@ class Session:
         perceiving the world it would run in (--world, or the bundled one)
         by ground truth. Reports and raises `Abort` on errors; None when an
         SRDL file describes no robot."""
-        from .compiler.diagnostics import Abort, Span
+        from .compiler.diagnostics import Abort
 
         if is_urdf(path):
             from .compiler.srdl import selfmodel_for_sim
@@ -158,13 +171,71 @@ class Session:
         return tree_of(self.plan)
 
     @cached_property
+    def kb(self):
+        """Where the knowledge base is (--kb; compiler/kb/supply.py), or None:
+        a compile asks none unless told to."""
+        if self.options.kb is None:
+            return None
+        from .compiler.kb.supply import Where
+
+        return Where(self.options.kb, self.options.kb_wait, self.options.kb_timeout)
+
+    @cached_property
     def feasibility(self):
-        """The match of the recipe's requirements against --robot (srdl/)."""
+        """The match of the recipe's requirements against --robot (srdl/);
+        with --kb, what is missing is looked up there (and with --download
+        fetched, and matched again)."""
         from .compiler.srdl import check_feasibility
 
-        match = check_feasibility(self)
+        elsewhere = self._supplies() if self.kb is not None and self.robot is not None else None
+        match = check_feasibility(self, elsewhere=elsewhere)
         self.reporter.check()
         return match
+
+    def _supplies(self) -> dict:
+        """For each gap of the match, the knowledge base's entries that would
+        fill it; with --download they are fetched, loaded and matched again."""
+        from .compiler.diagnostics import Abort
+        from .compiler.kb import KBError
+        from .compiler.kb.supply import download, suppliers
+        from .compiler.srdl.feasibility import evaluate, forget, wanted
+
+        _, m, _ = evaluate(self, self.robot)
+        asked = sorted({w for w in map(wanted, m.gaps()) if w is not None})
+        if not asked:
+            return {}
+        try:
+            with self.kb.open() as kb:
+                found = {w: suppliers(kb, *w) for w in asked}
+                ids = sorted({s.id for supplies in found.values() for s in supplies})
+                paths = download(kb, ids, self.download_dir) if self.options.download and ids else []
+        except (KBError, OSError) as exc:
+            reason = exc.message if isinstance(exc, KBError) else (exc.strerror or str(exc))
+            self.reporter.warning("W0813", f"cannot look up what the robot lacks in the knowledge base: {reason}",
+                                  notes=(f"knowledge base: {self.options.kb}",))
+            return {}
+        if not paths:
+            return found
+        from .compiler.frontend import load
+
+        for path in paths:
+            self.reporter.note("N0814", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
+                               f"knowledge base into {self.download_dir}", Span(path, 1, 1))
+            try:
+                self.supplied.append(load(path, self.options.search_path, self.reporter, self.import_cache,
+                                          self.options.limits))
+            except Abort:
+                continue  # reported; matching goes on without it
+        forget(self)  # the knowledge changed: match again
+        return {}
+
+    @property
+    def download_dir(self) -> str:
+        if self.options.download_dir:
+            return self.options.download_dir
+        import platformdirs
+
+        return os.path.join(platformdirs.user_data_dir(), "recompile", "downloads")
 
     @cached_property
     def world_choice(self):
