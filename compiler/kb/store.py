@@ -26,6 +26,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 from . import sparql
+from .index import Index, hierarchy_prune, index_quads
 from .layout import ATTACHMENTS, KB, META, content_iri, entry_iri, version_graph
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
@@ -111,6 +112,7 @@ class NewVersion:
     uploaded: str
     ontologies: tuple[str, ...] = ()
     attachments: tuple[Attachment, ...] = ()  # with their bytes
+    index: Index = Index()  # what `find` reads of it (index.py), written with it
 
 
 def _kb(term: str) -> str:
@@ -273,7 +275,8 @@ class KnowledgeBase(ABC):
         write = uuid.uuid4().hex
         self.apply(f"""DELETE {{ GRAPH {sparql.iri(META)} {{ {e} {_kb('latest')} {old_latest} ; {_kb('current')} {old_current} }} }}
             INSERT {{ {self._version_quads(new, n, entry, write)} }}
-            WHERE {{ GRAPH {sparql.iri(META)} {{ {e} {_kb('latest')} {old_latest} }} }}""")
+            WHERE {{ GRAPH {sparql.iri(META)} {{ {e} {_kb('latest')} {old_latest} }} }} ;
+            {hierarchy_prune(version_graph(current.kind, identifier, current.latest))}""")
         if not self._took_effect(new, n, write):
             raise KBError("E0813", f"{identifier} was changed by another writer while this update was sent: "
                           "nothing was stored; try again", identifier)
@@ -287,12 +290,16 @@ class KnowledgeBase(ABC):
             raise KBError("E0803", f"no entry {identifier} in the knowledge base {self.location}", identifier)
         e = sparql.iri(entry_iri(current.kind, identifier))
         meta, att = sparql.iri(META), sparql.iri(ATTACHMENTS)
-        drops = " ;\n".join(f"DROP SILENT GRAPH {sparql.iri(version_graph(current.kind, identifier, n))}"
-                            for n in range(1, current.latest + 1))
-        self.apply(f"""{drops} ;
-            DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; {_kb('attachment')} ?a . ?a ?ap ?ao }} }} ;
+        graphs = [version_graph(current.kind, identifier, n) for n in range(1, current.latest + 1)]
+        drops = " ;\n".join(f"DROP SILENT GRAPH {sparql.iri(g)}" for g in graphs)
+        # The metadata first (so the entry is no longer current), then the
+        # class edges only its current version stated, then its graphs.
+        self.apply(f"""DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; {_kb('attachment')} ?a . ?a ?ap ?ao }} }} ;
+            DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; {_kb('address')} ?a . ?a ?ap ?ao }} }} ;
             DELETE {{ GRAPH {meta} {{ ?v ?p ?o }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; ?p ?o }} }} ;
             DELETE WHERE {{ GRAPH {meta} {{ {e} ?p ?o }} }} ;
+            {hierarchy_prune(graphs[-1])} ;
+            {drops} ;
             DELETE {{ GRAPH {att} {{ ?c ?p ?o }} }} WHERE {{ GRAPH {att} {{ ?c ?p ?o }}
                 FILTER NOT EXISTS {{ GRAPH {meta} {{ ?x {_kb('content')} ?c }} }} }}""")
         return current.latest
@@ -325,6 +332,7 @@ class KnowledgeBase(ABC):
             contents.append(f"{c} {_kb('sha256')} {lit(a.sha256)} ; {_kb('size')} {sparql.integer(a.size)} ; "
                             f"{_kb('bytes')} {lit(base64.b64encode(a.data or b'').decode('ascii'), sparql.XSD + 'base64Binary')} .")
         out = f"GRAPH {v} {{\n{new.triples}\n}}\nGRAPH {sparql.iri(META)} {{\n{entry}\n" + "\n".join(record) + "\n}"
+        out += "\n" + index_quads(new.index, version_graph(new.kind, new.id, n))
         if contents:
             out += f"\nGRAPH {sparql.iri(ATTACHMENTS)} {{\n" + "\n".join(contents) + "\n}"
         return out
