@@ -64,7 +64,7 @@ def display_name(identifier: str, version: int, file_name: str) -> str:
 class ImportSource:
     """The front end's `Fetch` over a knowledge base: an ontology IRI -> (name,
     bytes) of the entry that declares it, or None. A store that cannot be
-    used is one warning (W0812), then asked no more in this compile."""
+    used is one warning (W0830), then asked no more in this compile."""
 
     def __init__(self, where: Where, reporter: Reporter):
         self.where, self.reporter = where, reporter
@@ -81,7 +81,7 @@ class ImportSource:
                 stored = kb.get(entry.id)
         except KBError as exc:
             self.broken = True
-            self.reporter.warning("W0812", f"cannot look up imports in the knowledge base: {exc.message}",
+            self.reporter.warning("W0830", f"cannot look up imports in the knowledge base: {exc.message}",
                                   notes=(f"knowledge base: {exc.where or self.where.location}",))
             return None
         v = stored.version
@@ -99,7 +99,7 @@ def _kb(term: str) -> str:
 def suppliers(kb, kind: str, classes: tuple[str, ...]) -> list[Supplier]:
     """Current entries that supply one of `classes` (or a subclass, by the
     store's hierarchy): for `kind` "recognition" object models providing a
-    model for it, else entries with an individual of it. Sorted by id."""
+    model for it, else entries with an individual of it. Sorted by id, each once."""
     if not classes:
         return []
     # The wanted classes and, by the stored hierarchy, their subclasses.
@@ -115,8 +115,10 @@ def suppliers(kb, kind: str, classes: tuple[str, ...]) -> list[Supplier]:
         GRAPH {sparql.iri(META)} {{ ?e {_kb('current')} ?g ; {_kb('id')} ?id ; {_kb('kind')} ?kind ;
                                       {_kb('latest')} ?n }}
     }}""")
-    found = {(r["id"], r["kind"], int(r["n"]), r["want"]) for r in rows}
-    return [Supplier(i, k, n, w) for i, k, n, w in sorted(found)]
+    found: dict[str, Supplier] = {}
+    for i, k, n, w in sorted({(r["id"], r["kind"], int(r["n"]), r["want"]) for r in rows}):
+        found.setdefault(i, Supplier(i, k, n, w))  # each entry once, for the first class it supplies
+    return list(found.values())
 
 
 def download(kb, identifiers, folder: str) -> list[str]:

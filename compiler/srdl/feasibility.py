@@ -53,7 +53,16 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
     if robot is not None:
         knowledge = match_knowledge(session, robot)
         tree = collect(recipe, knowledge)
-        result = (tree, match(tree, robot, knowledge), knowledge)
+        m = match(tree, robot, knowledge)
+        # The session may look elsewhere for what is missing (the knowledge
+        # base, Session.look_elsewhere); when that brought knowledge (a
+        # download), match again with it.
+        look = getattr(session, "look_elsewhere", None)
+        if look is not None and not m.feasible and look(m):
+            knowledge = match_knowledge(session, robot)
+            tree = collect(recipe, knowledge)
+            m = match(tree, robot, knowledge)
+        result = (tree, m, knowledge)
     else:
         from .sources import gather
 
@@ -62,11 +71,6 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
         result = (collect(recipe, knowledge), None, knowledge)
     session.__dict__["_srdl_evaluation"] = (robot, result)
     return result
-
-
-def forget(session) -> None:
-    """Drop the session's evaluation: its knowledge changed (a download)."""
-    session.__dict__.pop("_srdl_evaluation", None)
 
 
 def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
@@ -82,11 +86,11 @@ def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
     return ("recognition" if kind == "recognition" else "component", classes) if classes else None
 
 
-def check_feasibility(session, robot: SelfModel | None = None, elsewhere: dict | None = None) -> Match:
+def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     """Match the session's recipe against `robot` (default: --robot); report
-    every gap; return the Match. `elsewhere` maps `wanted(gap)` to what
-    could supply it from elsewhere (the knowledge base's entries), named in
-    the gap's report.
+    every gap; return the Match. A gap that the session found supplies for
+    elsewhere (`session.elsewhere`: `wanted(gap)` -> the knowledge base's
+    entries) names them.
 
     Reports only once per session and robot however often it is called.
     Does not raise on gaps: the caller decides (`session.reporter.check()`)."""
@@ -97,7 +101,7 @@ def check_feasibility(session, robot: SelfModel | None = None, elsewhere: dict |
     tree, m, knowledge = evaluate(session, robot)
     if not any(r is robot for r in reported):
         reported.append(robot)
-        report(m, tree, robot, knowledge, session.reporter, elsewhere or {})
+        report(m, tree, robot, knowledge, session.reporter, getattr(session, "elsewhere", {}))
     return m
 
 
@@ -180,4 +184,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge", "wanted", "forget"]
+__all__ = ["check_feasibility", "evaluate", "report", "match_knowledge", "wanted"]

@@ -69,7 +69,10 @@ class Session:
 
             import_cache = ImportCache()
         self.import_cache = import_cache
-        # Ontologies downloaded from the knowledge base for matching (--download).
+        # What the knowledge base offered for the robot's gaps (look_elsewhere):
+        # wanted -> its entries; the identifiers and ontologies downloaded.
+        self.elsewhere: dict = {}
+        self.downloaded: set[str] = set()
         self.supplied: list = []
 
     @cached_property
@@ -187,47 +190,49 @@ class Session:
         fetched, and matched again)."""
         from .compiler.srdl import check_feasibility
 
-        elsewhere = self._supplies() if self.kb is not None and self.robot is not None else None
-        match = check_feasibility(self, elsewhere=elsewhere)
+        match = check_feasibility(self)
         self.reporter.check()
         return match
 
-    def _supplies(self) -> dict:
-        """For each gap of the match, the knowledge base's entries that would
-        fill it; with --download they are fetched, loaded and matched again."""
+    def look_elsewhere(self, match) -> bool:
+        """Matching found gaps (srdl/feasibility.py asks): with --kb, note the
+        knowledge base's entries that would fill each (`self.elsewhere`, named
+        in the report); with --download fetch and load them (`self.supplied`).
+        True when that brought new knowledge, to match again with."""
+        if self.kb is None:
+            return False
         from .compiler.diagnostics import Abort
         from .compiler.kb import KBError
         from .compiler.kb.supply import download, suppliers
-        from .compiler.srdl.feasibility import evaluate, forget, wanted
+        from .compiler.srdl.feasibility import wanted
 
-        _, m, _ = evaluate(self, self.robot)
-        asked = sorted({w for w in map(wanted, m.gaps()) if w is not None})
+        asked = sorted({w for w in map(wanted, match.gaps()) if w is not None} - set(self.elsewhere))
         if not asked:
-            return {}
+            return False
         try:
             with self.kb.open() as kb:
                 found = {w: suppliers(kb, *w) for w in asked}
-                ids = sorted({s.id for supplies in found.values() for s in supplies})
+                ids = sorted({s.id for supplies in found.values() for s in supplies} - self.downloaded)
                 paths = download(kb, ids, self.download_dir) if self.options.download and ids else []
         except (KBError, OSError) as exc:
             reason = exc.message if isinstance(exc, KBError) else (exc.strerror or str(exc))
-            self.reporter.warning("W0813", f"cannot look up what the robot lacks in the knowledge base: {reason}",
+            self.reporter.warning("W0831", f"cannot look up what the robot lacks in the knowledge base: {reason}",
                                   notes=(f"knowledge base: {self.options.kb}",))
-            return {}
-        if not paths:
-            return found
+            self.elsewhere.update({w: () for w in asked})  # asked once
+            return False
+        self.elsewhere.update(found)
+        self.downloaded.update(ids if paths else ())
         from .compiler.frontend import load
 
         for path in paths:
-            self.reporter.note("N0814", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
+            self.reporter.note("N0832", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
                                f"knowledge base into {self.download_dir}", Span(path, 1, 1))
             try:
                 self.supplied.append(load(path, self.options.search_path, self.reporter, self.import_cache,
                                           self.options.limits))
             except Abort:
                 continue  # reported; matching goes on without it
-        forget(self)  # the knowledge changed: match again
-        return {}
+        return bool(paths)
 
     @property
     def download_dir(self) -> str:

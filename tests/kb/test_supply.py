@@ -44,8 +44,9 @@ ROBOT = ("Prefix: : <http://example.org/robot#>\n" + KNOWROB + COMP + "Ontology:
          "Class: comp:TwoDimensionalLaserScanner\nClass: comp:ThreeDimensionalLaserScanner\n"
          "Class: :Hokuyo\n    SubClassOf: comp:TwoDimensionalLaserScanner\n"
          "ObjectProperty: comp:subComponent\n"
-         "Individual: :robot1\n    Types: knowrob:Robot\n    Facts: comp:subComponent :laser\n"
-         "Individual: :laser\n    Types: :Hokuyo\n")
+         "Individual: :robot1\n    Types: knowrob:Robot\n    Facts: comp:subComponent :laser, comp:subComponent :base\n"
+         "Individual: :laser\n    Types: :Hokuyo\n"
+         "Individual: :base\n    Types: comp:WheeledBase\n")
 RECIPE = ("Prefix: : <http://example.org/fetch#>\n" + KNOWROB + COMP + "Ontology: <http://example.org/fetch>\n"
           "ObjectProperty: comp:dependsOnComponent\nClass: comp:EnvironmentMap\n"
           "Class: :FetchInRoom\n    SubClassOf: knowrob:Action, knowrob:subAction some :GoToRoom\n"
@@ -75,7 +76,7 @@ def test_fig6_through_the_store_a_2d_laser_map_meets_the_environment_map_require
 
     told = run_cli(*args, "--kb", kb_location)  # names what would supply it, fetches nothing
     assert told.status == 1
-    assert f"the knowledge base has entries that would supply it: {two_d}@1 (environment), {three_d}@1 " \
+    assert f"the knowledge base has entries that would supply it: {three_d}@1 (environment), {two_d}@1 " \
            "(environment) (--download fetches them and matches again)" in told.err
 
     downloads = tmp_path / "downloads"
@@ -102,3 +103,34 @@ def test_download_flags_need_the_knowledge_base_and_a_robot(tmp_path):
     assert run_cli(recipe, "--download").status == 2
     assert run_cli(recipe, "--kb", str(tmp_path / "kb"), "--download").status == 2
     assert run_cli(recipe, "--kb", str(tmp_path / "kb"), "--download-dir", str(tmp_path)).status == 2
+
+
+BOTTLE_MODEL = """\
+@prefix roboearth: <http://www.roboearth.org/kb/roboearth.owl#> .
+@prefix knowrob: <http://knowrob.org/kb/knowrob.owl#> .
+@prefix comp: <http://knowrob.org/kb/srdl2-comp.owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+roboearth:ObjModelDrinkingBottle a comp:ObjectRecognitionModel ;
+    rdfs:label "a recognition model for drinking bottles" ;
+    roboearth:providesModelFor knowrob:DrinkingBottle ;
+    roboearth:roboearthObjID "bottle.drinkingbottle" .
+"""
+
+
+def test_a_missing_recognition_model_is_named_and_downloaded(kb_location, tmp_path):
+    from support import CORPUS, ROOT, corpus_or_skip
+
+    corpus_or_skip()
+    identifier = upload(kb_location, write(tmp_path / "models" / "bottle.ttl", BOTTLE_MODEL))
+    assert identifier == "bottle.drinkingbottle"
+    args = (str(ROOT / "recipes" / "serve_a_drink.owl"), "-I", str(CORPUS), "--emit", "requirements",
+            "--robot", str(CORPUS / "knowrob@a1773154" / "knowrob_srdl" / "owl" / "PR2.owl"), "--kb", kb_location)
+    told = run_cli(*args)
+    assert told.status == 1
+    assert "recognition model for DrinkingBottle (bottle1): no ObjectRecognitionModel" in told.out
+    assert "the knowledge base has entries that would supply it: bottle.drinkingbottle@1 (object)" in told.err
+    fetched = run_cli(*args, "--download", "--download-dir", str(tmp_path / "downloads"))
+    assert (tmp_path / "downloads" / "bottle.drinkingbottle@1" / "bottle.ttl").read_text() == BOTTLE_MODEL
+    assert "recognition model for DrinkingBottle (bottle1): no" not in fetched.out
+    assert "ObjModelDrinkingBottle" in fetched.out
+    assert "recognition model for Door (door1)" in fetched.out  # nobody stored one: still missing
