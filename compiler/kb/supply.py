@@ -64,7 +64,7 @@ def display_name(identifier: str, version: int, file_name: str) -> str:
 class ImportSource:
     """The front end's `Fetch` over a knowledge base: an ontology IRI -> (name,
     bytes) of the entry that declares it, or None. A store that cannot be
-    used is one warning (W0830), then asked no more in this compile."""
+    used is one warning (W0840), then asked no more in this compile."""
 
     def __init__(self, where: Where, reporter: Reporter):
         self.where, self.reporter = where, reporter
@@ -81,7 +81,7 @@ class ImportSource:
                 stored = kb.get(entry.id)
         except KBError as exc:
             self.broken = True
-            self.reporter.warning("W0830", f"cannot look up imports in the knowledge base: {exc.message}",
+            self.reporter.warning("W0840", f"cannot look up imports in the knowledge base: {exc.message}",
                                   notes=(f"knowledge base: {exc.where or self.where.location}",))
             return None
         v = stored.version

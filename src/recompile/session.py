@@ -216,7 +216,7 @@ class Session:
                 paths = download(kb, ids, self.download_dir) if self.options.download and ids else []
         except (KBError, OSError) as exc:
             reason = exc.message if isinstance(exc, KBError) else (exc.strerror or str(exc))
-            self.reporter.warning("W0831", f"cannot look up what the robot lacks in the knowledge base: {reason}",
+            self.reporter.warning("W0841", f"cannot look up what the robot lacks in the knowledge base: {reason}",
                                   notes=(f"knowledge base: {self.options.kb}",))
             self.elsewhere.update({w: () for w in asked})  # asked once
             return False
@@ -225,7 +225,7 @@ class Session:
         from .compiler.frontend import load
 
         for path in paths:
-            self.reporter.note("N0832", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
+            self.reporter.note("N0842", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
                                f"knowledge base into {self.download_dir}", Span(path, 1, 1))
             try:
                 self.supplied.append(load(path, self.options.search_path, self.reporter, self.import_cache,
