@@ -38,7 +38,8 @@ def match_knowledge(session, robot: SelfModel) -> Knowledge:
     from .sources import gather
 
     maps = tuple(map_references(session.recipe))
-    recipe_side = gather([session.ontology], session.options.search_path, session.reporter,
+    loaded = [session.ontology, *getattr(session, "supplied", ())]  # and what was downloaded for it
+    recipe_side = gather(loaded, session.options.search_path, session.reporter,
                          extra_iris=maps, near=session.options.path, cache=session.knowledge_cache)
     return (robot.knowledge or Knowledge()).merged(recipe_side)
 
@@ -54,7 +55,16 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
     if robot is not None:
         knowledge = match_knowledge(session, robot)
         tree = collect(recipe, knowledge)
-        result = (tree, match(tree, robot, knowledge), knowledge)
+        m = match(tree, robot, knowledge)
+        # The session may look elsewhere for what is missing (the knowledge
+        # base, Session.look_elsewhere); when that brought knowledge (a
+        # download), match again with it.
+        look = getattr(session, "look_elsewhere", None)
+        if look is not None and not m.feasible and look(m):
+            knowledge = match_knowledge(session, robot)
+            tree = collect(recipe, knowledge)
+            m = match(tree, robot, knowledge)
+        result = (tree, m, knowledge)
     else:
         from .sources import gather
 
@@ -65,9 +75,24 @@ def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, 
     return result
 
 
+def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
+    """What would fill a gap if someone offered it, for looking elsewhere (the
+    knowledge base): ("recognition", object classes) for a recognition model,
+    ("component", classes) for a component type (a map, a software
+    component); None for a capability, which nobody hands over."""
+    leaf = gap.leaf
+    kind = "recognition" if gap.need.kind == "recognition" or leaf.kind == "recognition" else leaf.kind
+    if kind not in ("recognition", "component", "map"):
+        return None
+    classes = tuple(sorted(set(leaf.target.named_classes()) | set(leaf.specialisations)))
+    return ("recognition" if kind == "recognition" else "component", classes) if classes else None
+
+
 def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     """Match the session's recipe against `robot` (default: --robot); report
-    every gap; return the Match.
+    every gap; return the Match. A gap that the session found supplies for
+    elsewhere (`session.elsewhere`: `wanted(gap)` -> the knowledge base's
+    entries) names them.
 
     Reports only once per session and robot however often it is called.
     Does not raise on gaps: the caller decides (`session.reporter.check()`)."""
@@ -78,7 +103,7 @@ def check_feasibility(session, robot: SelfModel | None = None) -> Match:
     tree, m, knowledge = evaluate(session, robot)
     if not any(r is robot for r in reported):
         reported.append(robot)
-        report(m, tree, robot, knowledge, session.reporter)
+        report(m, tree, robot, knowledge, session.reporter, getattr(session, "elsewhere", {}))
     check_body_once(session, robot)
     return m
 
@@ -98,10 +123,11 @@ def check_body_once(session, robot: SelfModel, world=None) -> tuple:
     return done[key]
 
 
-def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter,
+           elsewhere: dict | None = None) -> None:
     _unknown(tree, knowledge, reporter)
     for gap in m.gaps():
-        _gap(gap, robot, knowledge, reporter)
+        _gap(gap, robot, knowledge, reporter, (elsewhere or {}).get(wanted(gap), ()))
     offer_spans = {o.iri: o.span for o in knowledge.offers if o.span is not None}
     for v in m.acquired():
         users = sorted({r.entry.name for r in m.results if _uses(r.verdict, v.provider)})
@@ -129,7 +155,7 @@ def _unknown(tree: RequirementTree, knowledge: Knowledge, reporter: Reporter) ->
                                                                  "that defines it with -I DIR"))
 
 
-def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -> None:
+def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter, supplies=()) -> None:
     entry, need, leaf = gap.entry, gap.need, gap.leaf
     kind = leaf.kind if leaf.kind in _CODES else "component"
     if need.kind in ("recognition", "map"):
@@ -161,6 +187,9 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter) -
                          f"rejected: {reason}")
     elif leaf.status != ACQUIRED and "offers" not in leaf.how:
         notes.append("nothing loaded offers one")
+    if supplies:
+        notes.append("the knowledge base has entries that would supply it: " + ", ".join(map(str, supplies))
+                     + " (--download fetches them and matches again)")
     if entry.path:
         notes.append("in recipe " + " > ".join(entry.path))
     related = ()
@@ -173,4 +202,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge"]
+__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge", "wanted"]
