@@ -3,8 +3,11 @@ from __future__ import annotations
 
 import pytest
 
+from recompile.compiler.diagnostics import display_path
 from recompile.compiler.grasping import fixed_kind, gripper_of_urdf
 from recompile.compiler.world import MapObject
+from recompile.runtime.robots import URDF_PATH
+from recompile.runtime.worlds import DEFAULT_WORLD
 from support import CLOSE_GRIPPER, ROOT, bundled_variant, ran
 
 K = "http://knowrob.org/kb/knowrob.owl#"
@@ -24,7 +27,8 @@ def test_grasping_the_cabinet_is_refused(tmp_path, cli, mode):
     line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if "value map:cabinet1" in text)
     assert f"cabinet_grasp.owl:{line}:9: error: step GraspBottle/CloseGripperForGrasping grasps cabinet1, but " \
            "cabinet1 is a Cabinet-PieceOfFurniture: fixed in the world, the gripper cannot take it [E0708]" in result.err
-    assert "cabinet1 is 0.50 m deep, 0.60 m wide and 0.80 m high in runtime/worlds/hospital_room.owl" in result.err
+    # the bundled files are named where they are installed (a checkout, or site-packages)
+    assert f"cabinet1 is 0.50 m deep, 0.60 m wide and 0.80 m high in {display_path(str(DEFAULT_WORLD))}" in result.err
     assert not ran(result), result.out
 
 
@@ -36,7 +40,7 @@ def test_grasping_a_bottle_wider_than_the_gripper_opens_is_refused(tmp_path, cli
     assert "serve_a_drink.owl:222:9: error: step GraspBottle/CloseGripperForGrasping grasps bottle1, but bottle1 " \
            "is 0.12 m wide; the gripper opens 0.10 m [E0709]" in result.err
     assert "the gripper opens 0.10 m: the upper limits of the finger joints below gripper_link in " \
-           "runtime/robots/recompile_mm.urdf" in result.err
+           f"{display_path(str(URDF_PATH))}" in result.err
     assert not ran(result), result.out
 
 
