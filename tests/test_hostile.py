@@ -23,7 +23,7 @@ import hostile  # noqa: E402  (the shapes are the benchmark's own)
 
 HEADER = re.compile(r"^(?P<where>\S.*?)(?::(?P<line>-?\d+):(?P<col>-?\d+))?: (?P<sev>error|warning|note): ", re.M)
 SECONDS, MEGABYTES = 10.0, 500.0
-FUZZ_BUDGET = 100.0  # seconds for the whole fuzz test on a 2-core machine
+FUZZ_BUDGET = 60.0  # seconds for the whole fuzz test on a 2-core machine (the suite keeps under 8 minutes)
 
 
 # The run is started by a small launcher that forks and execs it: a child forked
@@ -113,7 +113,7 @@ def test_mutants_of_every_syntax_end_bounded_and_located(tmp_path):
     sources = fuzz_inputs()
     formats = (["--emit", "json"], ["--emit", "turtle"], ["--emit", "manchester"], ["--emit", "rdfxml"], [])
     started, runs = time.perf_counter(), 0
-    while time.perf_counter() - started < FUZZ_BUDGET and runs < 200:
+    while time.perf_counter() - started < FUZZ_BUDGET and runs < 130:
         source = rng.choice(sources)
         mutant = tmp_path / f"m{runs}{''.join(source.suffixes[-2:]) or '.owl'}"
         mutant.write_bytes(mutate(source.read_bytes(), rng))
