@@ -18,7 +18,6 @@
 from __future__ import annotations
 
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -33,20 +32,12 @@ from recompile.compiler.srdl import load_self_model  # noqa: E402
 from recompile.compiler.srdl.feasibility import match_knowledge  # noqa: E402
 from recompile.compiler.srdl.match import match  # noqa: E402
 from recompile.compiler.srdl.requirements import collect  # noqa: E402
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))
 SERVE = CORPUS / "knowrob/knowrob_actions/owl/serve_drink.owl"
 PR2 = CORPUS / "knowrob/mod_srdl/owl/PR2.owl.in"
 QUICK = "--quick" in sys.argv
-
-
-def median_ms(fn, n: int) -> float:
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times) * 1000
 
 
 def serve_session(robot: str | None = str(PR2)) -> Session:

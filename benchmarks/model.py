@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -28,20 +27,12 @@ from recompile.compiler.frontend import load  # noqa: E402
 from recompile.compiler.object_model import global_poses, read_models  # noqa: E402
 from recompile.compiler.poses import IDENTITY  # noqa: E402
 from recompile.compiler.world import MapObject  # noqa: E402
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))
 CABINET = CORPUS / "roboearth/re_ontology/owl/cabinet_model.owl"
 QUICK = "--quick" in sys.argv
 RE = "http://www.roboearth.org/kb/roboearth.owl#"
-
-
-def median_ms(fn, n: int) -> float:
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times) * 1000
 
 
 def corpus_table() -> list[str]:

@@ -188,11 +188,16 @@ def by_name_allowed(iri: str) -> bool:
 class Resolution:
     """Where an import went: the file (None: nowhere), whether only its file
     name matched (no file declares the IRI), and the other files that declare
-    the IRI too and lost (the bundled vocabulary never counts as a rival: it
-    is the fallback any user file overrides)."""
+    the IRI too and lost (the bundled vocabulary never counts: it is the
+    fallback any user file overrides)."""
     path: str | None
     by_name: bool = False
-    rivals: tuple[str, ...] = ()
+    others: tuple[str, ...] = ()
+
+    def rivals(self) -> tuple[str, ...]:
+        """The `others` whose contents differ from the file taken (read and
+        hashed here, so only when a warning may be due)."""
+        return _distinct(self.path, list(self.others)) if self.others else ()
 
 
 class SearchPath:
@@ -245,8 +250,8 @@ class SearchPath:
             return Resolution(importer)
         if declaring:
             best = self._best(declaring, segs, importer)
-            rivals = _distinct(best, [p for rank, p in declaring if rank != self.bundled and p != best])
-            return Resolution(best, rivals=rivals)
+            others = tuple(sorted(p for rank, p in declaring if rank != self.bundled and p != best))
+            return Resolution(best, others=others)
         if not any_name and not by_name_allowed(iri):
             return Resolution(None)
         name = segs[-1] if segs else ""
@@ -547,9 +552,12 @@ class _Closure:
             self.reporter.warning("W1003", f"no ontology declares <{iri}>; using {shown}, which has its "
                                   "file name", file_span(importer),
                                   notes=(f"declare <{iri}> in {shown}, or import the IRI it declares",))
-        if found.rivals and iri_key(iri) not in self.contested:
-            self.contested.add(iri_key(iri))
-            others = ", ".join(display_path(p) for p in found.rivals)
+        rivals = ()
+        if found.others and iri_key(iri) not in self.contested:
+            self.contested.add(iri_key(iri))  # compared once per IRI
+            rivals = found.rivals()
+        if rivals:
+            others = ", ".join(display_path(p) for p in rivals)
             self.reporter.warning("W1004", f"<{iri}> is declared by {shown} and by {others}; using {shown}",
                                   file_span(importer),
                                   notes=("imports are looked for in the importing file's folder, then in the "

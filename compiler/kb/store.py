@@ -94,6 +94,11 @@ class Stored:
     source: bytes
     attachments: tuple[Attachment, ...]
 
+    def files(self) -> list[tuple[str, bytes]]:
+        """(name, bytes) of the file as uploaded and of each attachment: what
+        `get -o DIR` and `--download` write (names checked by the caller)."""
+        return [(self.version.file_name, self.source)] + [(a.name, a.data or b"") for a in self.attachments]
+
 
 @dataclass(frozen=True)
 class NewVersion:
@@ -115,7 +120,8 @@ class NewVersion:
     index: Index = Index()  # what `find` reads of it (index.py), written with it
 
 
-def _kb(term: str) -> str:
+def kb_term(term: str) -> str:
+    """A term of the metadata vocabulary (layout.KB), as SPARQL writes it."""
     return sparql.iri(KB + term)
 
 
@@ -161,19 +167,19 @@ class KnowledgeBase(ABC):
 
     def list(self, kind: str | None = None) -> list[Entry]:
         """Every entry (of `kind`), by identifier."""
-        where = f"?e {_kb('kind')} {sparql.literal(kind)} ." if kind else ""
+        where = f"?e {kb_term('kind')} {sparql.literal(kind)} ." if kind else ""
         rows = self.select(f"""SELECT ?id ?kind ?latest ?description WHERE {{ GRAPH {sparql.iri(META)} {{
-            ?e a {_kb('Entry')} ; {_kb('id')} ?id ; {_kb('kind')} ?kind ; {_kb('latest')} ?latest ;
-               {_kb('current')} ?v . {where}
-            OPTIONAL {{ ?v {_kb('description')} ?description }} }} }}""")
+            ?e a {kb_term('Entry')} ; {kb_term('id')} ?id ; {kb_term('kind')} ?kind ; {kb_term('latest')} ?latest ;
+               {kb_term('current')} ?v . {where}
+            OPTIONAL {{ ?v {kb_term('description')} ?description }} }} }}""")
         entries = [Entry(r["kind"], r["id"], int(r["latest"]), r.get("description") or "") for r in rows]
         return sorted(entries, key=lambda e: (e.id, e.kind))
 
     def entry(self, identifier: str) -> Entry | None:
         rows = self.select(f"""SELECT ?kind ?latest ?description WHERE {{ GRAPH {sparql.iri(META)} {{
-            ?e a {_kb('Entry')} ; {_kb('id')} {sparql.literal(identifier)} ; {_kb('kind')} ?kind ;
-               {_kb('latest')} ?latest ; {_kb('current')} ?v .
-            OPTIONAL {{ ?v {_kb('description')} ?description }} }} }}""")
+            ?e a {kb_term('Entry')} ; {kb_term('id')} {sparql.literal(identifier)} ; {kb_term('kind')} ?kind ;
+               {kb_term('latest')} ?latest ; {kb_term('current')} ?v .
+            OPTIONAL {{ ?v {kb_term('description')} ?description }} }} }}""")
         if not rows:
             return None
         r = min(rows, key=lambda r: r["kind"])
@@ -188,7 +194,7 @@ class KnowledgeBase(ABC):
         n = entry.latest if version is None else version
         v = sparql.iri(version_graph(entry.kind, identifier, n))
         rows = self.select(f"""SELECT ?p ?o WHERE {{ GRAPH {sparql.iri(META)} {{
-            {v} a {_kb('Version')} ; ?p ?o }} }}""")
+            {v} a {kb_term('Version')} ; ?p ?o }} }}""")
         if not rows:
             raise KBError("E0803", f"{identifier} has no version {n} (versions 1 to {entry.latest})",
                           f"{identifier}@{n}")
@@ -201,8 +207,8 @@ class KnowledgeBase(ABC):
             return values[0] if values else default
 
         atts = self.select(f"""SELECT ?name ?sha ?size WHERE {{ GRAPH {sparql.iri(META)} {{
-            {v} {_kb('attachment')} ?a . ?a {_kb('name')} ?name ; {_kb('content')} ?c }}
-            GRAPH {sparql.iri(ATTACHMENTS)} {{ ?c {_kb('sha256')} ?sha ; {_kb('size')} ?size }} }}""")
+            {v} {kb_term('attachment')} ?a . ?a {kb_term('name')} ?name ; {kb_term('content')} ?c }}
+            GRAPH {sparql.iri(ATTACHMENTS)} {{ ?c {kb_term('sha256')} ?sha ; {kb_term('size')} ?size }} }}""")
         return Version(kind=entry.kind, id=identifier, version=n, sha256=one("sha256"),
                        file_name=one("fileName"), syntax=one("syntax"), description=one("description"),
                        uploader=one("uploader"), uploaded=str(one("uploaded")),
@@ -218,12 +224,12 @@ class KnowledgeBase(ABC):
         """The file as it was uploaded, and its attachments with their bytes."""
         record = self.version(identifier, version)
         rows = self.select(f"""SELECT ?source WHERE {{ GRAPH {sparql.iri(META)} {{
-            {sparql.iri(record.graph)} {_kb('source')} ?source }} }}""")
+            {sparql.iri(record.graph)} {kb_term('source')} ?source }} }}""")
         source = base64.b64decode(rows[0]["source"]) if rows else b""
         attachments = []
         for a in record.attachments:
             got = self.select(f"""SELECT ?bytes WHERE {{ GRAPH {sparql.iri(ATTACHMENTS)} {{
-                {sparql.iri(content_iri(a.sha256))} {_kb('bytes')} ?bytes }} }}""")
+                {sparql.iri(content_iri(a.sha256))} {kb_term('bytes')} ?bytes }} }}""")
             data = base64.b64decode(got[0]["bytes"]) if got else b""
             attachments.append(Attachment(a.name, a.sha256, a.size, data))
         return Stored(record, source, tuple(attachments))
@@ -241,7 +247,7 @@ class KnowledgeBase(ABC):
         `ontology` (compared without a trailing `#` or `/`), or None."""
         bare = ontology.rstrip("#/")
         rows = self.select(f"""SELECT ?id ?o WHERE {{ GRAPH {sparql.iri(META)} {{
-            ?e {_kb('id')} ?id ; {_kb('current')} ?v . ?v {_kb('ontology')} ?o .
+            ?e {kb_term('id')} ?id ; {kb_term('current')} ?v . ?v {kb_term('ontology')} ?o .
             FILTER (STR(?o) IN ({sparql.literal(bare)}, {sparql.literal(bare + '#')}, {sparql.literal(bare + '/')})) }} }}""")
         ids = sorted({r["id"] for r in rows})
         return self.entry(ids[0]) if ids else None
@@ -251,11 +257,11 @@ class KnowledgeBase(ABC):
     def upload(self, new: NewVersion) -> int:
         """Store `new` as version 1 of a new entry; KBError E0808 when an
         entry of that identifier exists (of any kind). Returns 1."""
-        absent = f"""FILTER NOT EXISTS {{ GRAPH {sparql.iri(META)} {{ ?any {_kb('id')} {sparql.literal(new.id)} }} }}"""
+        absent = f"""FILTER NOT EXISTS {{ GRAPH {sparql.iri(META)} {{ ?any {kb_term('id')} {sparql.literal(new.id)} }} }}"""
         e = sparql.iri(entry_iri(new.kind, new.id))
-        entry = f"""{e} a {_kb('Entry')} ; {_kb('kind')} {sparql.literal(new.kind)} ;
-            {_kb('id')} {sparql.literal(new.id)} ; {_kb('latest')} {sparql.integer(1)} ;
-            {_kb('current')} {sparql.iri(version_graph(new.kind, new.id, 1))} ."""
+        entry = f"""{e} a {kb_term('Entry')} ; {kb_term('kind')} {sparql.literal(new.kind)} ;
+            {kb_term('id')} {sparql.literal(new.id)} ; {kb_term('latest')} {sparql.integer(1)} ;
+            {kb_term('current')} {sparql.iri(version_graph(new.kind, new.id, 1))} ."""
         write = uuid.uuid4().hex
         self.apply(f"INSERT {{ {self._version_quads(new, 1, entry, write)} }} WHERE {{ {absent} }}")
         if not self._took_effect(new, 1, write):
@@ -277,11 +283,11 @@ class KnowledgeBase(ABC):
         e = sparql.iri(entry_iri(current.kind, identifier))
         old_latest, old_current = sparql.integer(current.latest), sparql.iri(
             version_graph(current.kind, identifier, current.latest))
-        entry = f"{e} {_kb('latest')} {sparql.integer(n)} ; {_kb('current')} {sparql.iri(version_graph(new.kind, identifier, n))} ."
+        entry = f"{e} {kb_term('latest')} {sparql.integer(n)} ; {kb_term('current')} {sparql.iri(version_graph(new.kind, identifier, n))} ."
         write = uuid.uuid4().hex
-        self.apply(f"""DELETE {{ GRAPH {sparql.iri(META)} {{ {e} {_kb('latest')} {old_latest} ; {_kb('current')} {old_current} }} }}
+        self.apply(f"""DELETE {{ GRAPH {sparql.iri(META)} {{ {e} {kb_term('latest')} {old_latest} ; {kb_term('current')} {old_current} }} }}
             INSERT {{ {self._version_quads(new, n, entry, write)} }}
-            WHERE {{ GRAPH {sparql.iri(META)} {{ {e} {_kb('latest')} {old_latest} }} }} ;
+            WHERE {{ GRAPH {sparql.iri(META)} {{ {e} {kb_term('latest')} {old_latest} }} }} ;
             {hierarchy_prune(version_graph(current.kind, identifier, current.latest))}""")
         if not self._took_effect(new, n, write):
             raise KBError("E0813", f"{identifier} was changed by another writer while this update was sent: "
@@ -300,14 +306,14 @@ class KnowledgeBase(ABC):
         drops = " ;\n".join(f"DROP SILENT GRAPH {sparql.iri(g)}" for g in graphs)
         # The metadata first (so the entry is no longer current), then the
         # class edges only its current version stated, then its graphs.
-        self.apply(f"""DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; {_kb('attachment')} ?a . ?a ?ap ?ao }} }} ;
-            DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; {_kb('address')} ?a . ?a ?ap ?ao }} }} ;
-            DELETE {{ GRAPH {meta} {{ ?v ?p ?o }} }} WHERE {{ GRAPH {meta} {{ ?v {_kb('entry')} {e} ; ?p ?o }} }} ;
+        self.apply(f"""DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {kb_term('entry')} {e} ; {kb_term('attachment')} ?a . ?a ?ap ?ao }} }} ;
+            DELETE {{ GRAPH {meta} {{ ?a ?ap ?ao }} }} WHERE {{ GRAPH {meta} {{ ?v {kb_term('entry')} {e} ; {kb_term('address')} ?a . ?a ?ap ?ao }} }} ;
+            DELETE {{ GRAPH {meta} {{ ?v ?p ?o }} }} WHERE {{ GRAPH {meta} {{ ?v {kb_term('entry')} {e} ; ?p ?o }} }} ;
             DELETE WHERE {{ GRAPH {meta} {{ {e} ?p ?o }} }} ;
             {hierarchy_prune(graphs[-1])} ;
             {drops} ;
             DELETE {{ GRAPH {att} {{ ?c ?p ?o }} }} WHERE {{ GRAPH {att} {{ ?c ?p ?o }}
-                FILTER NOT EXISTS {{ GRAPH {meta} {{ ?x {_kb('content')} ?c }} }} }}""")
+                FILTER NOT EXISTS {{ GRAPH {meta} {{ ?x {kb_term('content')} ?c }} }} }}""")
         return current.latest
 
     def _took_effect(self, new: NewVersion, n: int, write: str) -> bool:
@@ -315,28 +321,28 @@ class KnowledgeBase(ABC):
         clause may have found the entry taken or changed: then nothing was.)"""
         v = sparql.iri(version_graph(new.kind, new.id, n))
         return bool(self.select(f"""SELECT ?v WHERE {{ GRAPH {sparql.iri(META)} {{
-            ?v {_kb('write')} {sparql.literal(write)} . FILTER (?v = {v}) }} }}"""))
+            ?v {kb_term('write')} {sparql.literal(write)} . FILTER (?v = {v}) }} }}"""))
 
     def _version_quads(self, new: NewVersion, n: int, entry: str, write: str) -> str:
         """The quads of version `n` of `new`: its graph, its metadata record
         (with `entry`, the entry's own triples) and its attachments."""
         lit = sparql.literal
         v = sparql.iri(version_graph(new.kind, new.id, n))
-        record = [f"{v} a {_kb('Version')} ; {_kb('entry')} {sparql.iri(entry_iri(new.kind, new.id))} ;",
-                  f"  {_kb('version')} {sparql.integer(n)} ; {_kb('sha256')} {lit(new.sha256)} ;",
-                  f"  {_kb('fileName')} {lit(new.file_name)} ; {_kb('syntax')} {lit(new.syntax)} ;",
-                  f"  {_kb('description')} {lit(new.description)} ; {_kb('uploader')} {lit(new.uploader)} ;",
-                  f"  {_kb('uploaded')} {lit(new.uploaded, sparql.XSD + 'dateTime')} ;",
-                  f"  {_kb('source')} {lit(base64.b64encode(new.source).decode('ascii'), sparql.XSD + 'base64Binary')} ."]
-        record.append(f"{v} {_kb('write')} {lit(write)} .")
-        record += [f"{v} {_kb('ontology')} {sparql.iri(o)} ." for o in new.ontologies]
+        record = [f"{v} a {kb_term('Version')} ; {kb_term('entry')} {sparql.iri(entry_iri(new.kind, new.id))} ;",
+                  f"  {kb_term('version')} {sparql.integer(n)} ; {kb_term('sha256')} {lit(new.sha256)} ;",
+                  f"  {kb_term('fileName')} {lit(new.file_name)} ; {kb_term('syntax')} {lit(new.syntax)} ;",
+                  f"  {kb_term('description')} {lit(new.description)} ; {kb_term('uploader')} {lit(new.uploader)} ;",
+                  f"  {kb_term('uploaded')} {lit(new.uploaded, sparql.XSD + 'dateTime')} ;",
+                  f"  {kb_term('source')} {lit(base64.b64encode(new.source).decode('ascii'), sparql.XSD + 'base64Binary')} ."]
+        record.append(f"{v} {kb_term('write')} {lit(write)} .")
+        record += [f"{v} {kb_term('ontology')} {sparql.iri(o)} ." for o in new.ontologies]
         contents = []
         for i, a in enumerate(new.attachments):
             c = sparql.iri(content_iri(a.sha256))
-            record.append(f"{v} {_kb('attachment')} _:att{i} . _:att{i} {_kb('name')} {lit(a.name)} ; "
-                          f"{_kb('content')} {c} .")
-            contents.append(f"{c} {_kb('sha256')} {lit(a.sha256)} ; {_kb('size')} {sparql.integer(a.size)} ; "
-                            f"{_kb('bytes')} {lit(base64.b64encode(a.data or b'').decode('ascii'), sparql.XSD + 'base64Binary')} .")
+            record.append(f"{v} {kb_term('attachment')} _:att{i} . _:att{i} {kb_term('name')} {lit(a.name)} ; "
+                          f"{kb_term('content')} {c} .")
+            contents.append(f"{c} {kb_term('sha256')} {lit(a.sha256)} ; {kb_term('size')} {sparql.integer(a.size)} ; "
+                            f"{kb_term('bytes')} {lit(base64.b64encode(a.data or b'').decode('ascii'), sparql.XSD + 'base64Binary')} .")
         out = f"GRAPH {v} {{\n{new.triples}\n}}\nGRAPH {sparql.iri(META)} {{\n{entry}\n" + "\n".join(record) + "\n}"
         out += "\n" + index_quads(new.index, version_graph(new.kind, new.id, n))
         if contents:

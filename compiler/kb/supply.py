@@ -10,9 +10,8 @@
   paper's Fig. 6: a requirement on an `EnvironmentMap` met by a stored
   `2DLaserScannerMap`), subclasses known locally or in the store's class
   hierarchy (layout.CLASSES).
-- **Downloads**: `download` writes entries (and their attachments) into a
-  folder, `ID@N/FILE`, each file whole or not at all; the caller loads them
-  and matches again.
+- **Downloads** are the driver's (Session.look_elsewhere): the suppliers'
+  files are written with src/recompile/output.py as `get -o` writes them.
 
 The store is opened for each use and closed after: an embedded store admits
 one process at a time, and a compile should hold it no longer than a lookup.
@@ -24,8 +23,8 @@ from dataclasses import dataclass
 
 from ..diagnostics import Reporter
 from . import KBError, open_kb, sparql
-from .attachments import safe_name
-from .layout import CLASSES, KB, META
+from .store import kb_term
+from .layout import CLASSES, META
 
 RDF_TYPE = "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type>"
 SUBCLASS = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
@@ -92,10 +91,6 @@ def _values(classes) -> str:
     return " ".join(sparql.iri(c) for c in sorted(set(classes)))
 
 
-def _kb(term: str) -> str:
-    return sparql.iri(KB + term)
-
-
 def suppliers(kb, kind: str, classes: tuple[str, ...]) -> list[Supplier]:
     """Current entries that supply one of `classes` (or a subclass, by the
     store's hierarchy): for `kind` "recognition" object models providing a
@@ -106,38 +101,16 @@ def suppliers(kb, kind: str, classes: tuple[str, ...]) -> list[Supplier]:
     wanted = f"""{{ VALUES ?want {{ {_values(classes)} }} BIND(?want AS ?c) }} UNION
         {{ VALUES ?want {{ {_values(classes)} }} GRAPH {sparql.iri(CLASSES)} {{ ?c {SUBCLASS}+ ?want }} }}"""
     if kind == "recognition":  # find's index fact: what an object model providesModelFor (index.py)
-        has = f"GRAPH {sparql.iri(META)} {{ ?g {_kb('modelFor')} ?c }}"
+        has = f"GRAPH {sparql.iri(META)} {{ ?g {kb_term('modelFor')} ?c }}"
     else:
         has = f"GRAPH ?g {{ ?thing {RDF_TYPE} ?c }}"
     rows = kb.select(f"""SELECT DISTINCT ?id ?kind ?n ?want WHERE {{
         {wanted}
         {has}
-        GRAPH {sparql.iri(META)} {{ ?e {_kb('current')} ?g ; {_kb('id')} ?id ; {_kb('kind')} ?kind ;
-                                      {_kb('latest')} ?n }}
+        GRAPH {sparql.iri(META)} {{ ?e {kb_term('current')} ?g ; {kb_term('id')} ?id ; {kb_term('kind')} ?kind ;
+                                      {kb_term('latest')} ?n }}
     }}""")
     found: dict[str, Supplier] = {}
     for i, k, n, w in sorted({(r["id"], r["kind"], int(r["n"]), r["want"]) for r in rows}):
         found.setdefault(i, Supplier(i, k, n, w))  # each entry once, for the first class it supplies
     return list(found.values())
-
-
-def download(kb, identifiers, folder: str) -> list[str]:
-    """Write the current version of each entry (and its attachments) into
-    `folder`/ID@N/; returns the entries' file paths. Each file is written to
-    a temporary name and renamed, so a reader never sees half a file."""
-    paths = []
-    for identifier in sorted(set(identifiers)):
-        stored = kb.get(identifier)
-        v = stored.version
-        home = os.path.join(folder, f"{v.id}@{v.version}")
-        name = os.path.basename(v.file_name) or "entry.owl"
-        files = [(name, stored.source)] + [(a.name, a.data or b"") for a in stored.attachments if safe_name(a.name)]
-        for rel, data in files:
-            target = os.path.join(home, rel)
-            os.makedirs(os.path.dirname(target), exist_ok=True)
-            temporary = f"{target}.part-{os.getpid()}"
-            with open(temporary, "wb") as f:
-                f.write(data)
-            os.replace(temporary, target)
-        paths.append(os.path.join(home, name))
-    return paths

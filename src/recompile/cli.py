@@ -102,10 +102,7 @@ def make_parser() -> argparse.ArgumentParser:
                          "again")
     kb.add_argument("--download-dir", metavar="DIR",
                     help="where --download writes them (default: the user's data folder, recompile/downloads)")
-    kb.add_argument("--kb-wait", type=float, default=10.0, metavar="SECONDS",
-                    help="how long to wait for an embedded store another process holds (default 10)")
-    kb.add_argument("--kb-timeout", type=float, default=10.0, metavar="SECONDS",
-                    help="how long a server has to answer each request (default 10)")
+    add_store_patience(kb)
     sim = p.add_argument_group("run")
     sim.add_argument("--run", action="store_true", help="run the recipe in the PyBullet simulation")
     sim.add_argument("--dry-run", action="store_true", help="with --run: run on the dry-run backend, no physics")
@@ -123,6 +120,21 @@ def make_parser() -> argparse.ArgumentParser:
     bounds.add_argument("--max-import-size", type=int, default=limits.max_import_size, metavar="BYTES",
                         help=f"bytes of an imported file (default {limits.max_import_size:,})")
     return p
+
+
+def add_store_patience(group) -> None:
+    """--kb-wait and --kb-timeout: `recompile` and `recompile kb` take them alike
+    (checked by `store_patience_error`)."""
+    group.add_argument("--kb-wait", type=float, default=10.0, metavar="SECONDS",
+                       help="how long to wait for an embedded store another process holds (default 10)")
+    group.add_argument("--kb-timeout", type=float, default=10.0, metavar="SECONDS",
+                       help="how long a server has to answer each request (default 10)")
+
+
+def store_patience_error(args) -> str | None:
+    if args.kb_wait < 0 or args.kb_timeout <= 0:
+        return "--kb-wait is 0 or more seconds, --kb-timeout more than 0"
+    return None
 
 
 def _usage_errors(args) -> str | None:
@@ -150,6 +162,8 @@ def _usage_errors(args) -> str | None:
                 return f"{flag} needs --kb (where to download from)"
     elif args.download_dir is not None and not args.download:
         return "--download-dir only means something with --download"
+    if (problem := store_patience_error(args)) is not None:
+        return problem
     if args.download and args.robot is None:
         return "--download needs --robot: it fetches what matching finds the robot lacks"
     if args.paths.count("-") > 1:

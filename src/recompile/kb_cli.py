@@ -20,7 +20,8 @@ import os
 import re
 import sys
 
-from .cli import Terminated, UsageParser, conclude, stopped, use_color
+from .cli import (Terminated, UsageParser, add_store_patience, conclude, stopped, store_patience_error,
+                  use_color)
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
 from .compiler.kb import KBError, default_location, open_kb
@@ -31,7 +32,7 @@ from .compiler.kb.layout import KINDS
 from .compiler.kb.prepare import UploadOptions, prepare
 from .compiler.kb.query import FORMATS, render, syntax_error
 from .compiler.limits import Limits
-from .output import OutputError, write_output
+from .output import OutputError, write_files
 
 EPILOG = """\
 the knowledge base (--kb):
@@ -51,10 +52,7 @@ def _common() -> argparse.ArgumentParser:
     kb = p.add_argument_group("knowledge base")
     kb.add_argument("--kb", metavar="DIR|URL", help="the store: a folder or a SPARQL 1.1 server's URL "
                     "(default: $RECOMPILE_KB, else the user's data folder)")
-    kb.add_argument("--kb-wait", type=float, default=10.0, metavar="SECONDS",
-                    help="how long to wait for an embedded store another process holds (default 10)")
-    kb.add_argument("--kb-timeout", type=float, default=10.0, metavar="SECONDS",
-                    help="how long a server has to answer each request (default 10)")
+    add_store_patience(kb)
     kb.add_argument("-v", "--verbose", action="store_true", help="also show notes")
     kb.add_argument("--color", choices=("auto", "always", "never"), default="auto", help="colour the diagnostics")
     return p
@@ -156,7 +154,7 @@ def get(args, store, reporter: Reporter) -> int:
                              "written only with -o DIR", Span(args.ref, 0, 0))
         sys.stdout.buffer.write(stored.source)
         return 0
-    files = [(stored.version.file_name, stored.source)] + [(a.name, a.data or b"") for a in stored.attachments]
+    files = stored.files()
     for name, _data in files:  # every name checked before anything is written
         if not safe_name(name):
             reporter.error("E0809", f"{identifier} names a file {name!r} that would leave {args.output}: "
@@ -164,16 +162,13 @@ def get(args, store, reporter: Reporter) -> int:
             return 1
     try:
         os.makedirs(args.output, exist_ok=True)
-        for name, data in files:
-            target = os.path.join(args.output, *name.split("/"))
-            os.makedirs(os.path.dirname(target), exist_ok=True)
-            write_output(target, data)
+        written = write_files(args.output, files)
     except (OutputError, OSError) as exc:
         reporter.error("E0810", f"cannot write {identifier} into {args.output}: "
                        f"{getattr(exc, 'strerror', None) or exc}", Span(args.output, 0, 0))
         return 1
-    for name, _data in files:
-        sys.stdout.write(os.path.join(args.output, *name.split("/")) + "\n")
+    for path in written:
+        sys.stdout.write(path + "\n")
     return 0
 
 
@@ -360,8 +355,8 @@ def main(argv: list[str]) -> int:
     function, _declare, _summary, writes = COMMANDS[args.command]
     if args.command == "upload" and len(args.files) > 1 and (args.identifier or args.attach):
         parser.error("--id and --attach go with one FILE")
-    if args.kb_wait < 0 or args.kb_timeout <= 0:
-        parser.error("--kb-wait is 0 or more seconds, --kb-timeout more than 0")
+    if (problem := store_patience_error(args)) is not None:
+        parser.error(problem)
     problem = getattr(args, "check", lambda _args: None)(args)
     if problem is not None:
         parser.error(problem)

@@ -64,6 +64,20 @@ def write_output(path: str, data: str | bytes) -> None:
                 pass
 
 
+def write_files(folder: str, files: list[tuple[str, bytes]]) -> list[str]:
+    """Write each (name, bytes) under `folder` (a name is a relative path with
+    `/`, already checked not to leave it), each file whole as `write_output`
+    writes it; returns the paths written. Raises OutputError, or OSError
+    when a folder cannot be made."""
+    paths = []
+    for name, data in files:
+        target = os.path.join(folder, *name.split("/"))
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        write_output(target, data)
+        paths.append(target)
+    return paths
+
+
 def _write_in_place(path: str, payload: bytes) -> None:
     try:
         with open(path, "wb") as f:

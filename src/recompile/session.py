@@ -203,8 +203,9 @@ class Session:
             return False
         from .compiler.diagnostics import Abort
         from .compiler.kb import KBError
-        from .compiler.kb.supply import download, suppliers
+        from .compiler.kb.supply import suppliers
         from .compiler.srdl.feasibility import wanted
+        from .output import OutputError
 
         asked = sorted({w for w in map(wanted, match.gaps()) if w is not None} - set(self.elsewhere))
         if not asked:
@@ -213,9 +214,9 @@ class Session:
             with self.kb.open() as kb:
                 found = {w: suppliers(kb, *w) for w in asked}
                 ids = sorted({s.id for supplies in found.values() for s in supplies} - self.downloaded)
-                paths = download(kb, ids, self.download_dir) if self.options.download and ids else []
-        except (KBError, OSError) as exc:
-            reason = exc.message if isinstance(exc, KBError) else (exc.strerror or str(exc))
+                paths = self._download(kb, ids) if self.options.download and ids else []
+        except (KBError, OutputError, OSError) as exc:
+            reason = exc.message if isinstance(exc, KBError) else (getattr(exc, "strerror", None) or str(exc))
             self.reporter.warning("W0841", f"cannot look up what the robot lacks in the knowledge base: {reason}",
                                   notes=(f"knowledge base: {self.options.kb}",))
             self.elsewhere.update({w: () for w in asked})  # asked once
@@ -233,6 +234,26 @@ class Session:
             except Abort:
                 continue  # reported; matching goes on without it
         return bool(paths)
+
+    def _download(self, kb, identifiers) -> list[str]:
+        """Each entry's current version written into download_dir/ID@N/ as
+        `recompile kb get ID -o DIR` writes it; the paths of the entries' own
+        files. An entry naming a file that would leave its folder is W0843
+        and not written."""
+        from .compiler.kb.attachments import safe_name
+        from .output import write_files
+
+        paths = []
+        for identifier in identifiers:
+            stored = kb.get(identifier)
+            files = stored.files()
+            if not all(safe_name(name) for name, _ in files):
+                self.reporter.warning("W0843", f"{identifier} names a file that would leave {self.download_dir}: "
+                                      "not downloaded", notes=(f"knowledge base: {self.options.kb}",))
+                continue
+            v = stored.version
+            paths.append(write_files(os.path.join(self.download_dir, f"{v.id}@{v.version}"), files)[0])
+        return paths
 
     @property
     def download_dir(self) -> str:

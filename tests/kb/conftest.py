@@ -39,8 +39,8 @@ def oxigraph_server(tmp_path_factory):
         if name not in running:
             try:
                 running[name] = start_server(tmp_path_factory.mktemp(f"oxigraph-{name}"))
-            except FileNotFoundError as exc:
-                pytest.skip(str(exc))
+            except FileNotFoundError as exc:  # the test extra installs it: its absence is a failure
+                pytest.fail(str(exc))
         return running[name][1]
 
     yield get

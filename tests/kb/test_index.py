@@ -5,7 +5,7 @@ import pyoxigraph
 import pytest
 from rdflib import Graph
 
-from support import CORPUS, ROOT
+from support import CORPUS, ROOT, corpus_or_skip
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.kb.layout import KB, META
@@ -16,8 +16,8 @@ OWL = CORPUS / "roboearth/re_ontology/owl"
 
 
 def own(path) -> Graph:
-    if not CORPUS.is_dir() and CORPUS in path.parents:
-        pytest.skip(f"RoboEarth/KnowRob corpus not found at {CORPUS}")
+    if CORPUS in path.parents:
+        corpus_or_skip()
     return load(str(path), [], Reporter()).own
 
 

@@ -10,7 +10,7 @@ import json
 import pyoxigraph
 import pytest
 
-from support import CORPUS, ROOT, run_cli
+from support import CORPUS, ROOT, corpus_or_skip, run_cli
 
 OWL = CORPUS / "roboearth/re_ontology/owl"
 SERVE = "servingfoodordrink.serveadrink"
@@ -19,8 +19,7 @@ COUNT = "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }"
 
 @pytest.fixture
 def store(kb_location):
-    if not CORPUS.is_dir():
-        pytest.skip(f"RoboEarth/KnowRob corpus not found at {CORPUS}")
+    corpus_or_skip()
     files = [OWL / "ias_hospital_room.owl", OWL / "fmi_hospital_room.owl", OWL / "cabinet_model.owl",
              ROOT / "recipes/serve_a_drink.owl"]
     r = run_cli("kb", "upload", "--kb", kb_location, *map(str, files))

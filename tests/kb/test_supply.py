@@ -103,6 +103,9 @@ def test_download_flags_need_the_knowledge_base_and_a_robot(tmp_path):
     assert run_cli(recipe, "--download").status == 2
     assert run_cli(recipe, "--kb", str(tmp_path / "kb"), "--download").status == 2
     assert run_cli(recipe, "--kb", str(tmp_path / "kb"), "--download-dir", str(tmp_path)).status == 2
+    for bad in (("--kb-wait", "-1"), ("--kb-timeout", "0")):  # as `recompile kb` refuses them
+        refused = run_cli(recipe, "--kb", str(tmp_path / "kb"), *bad)
+        assert refused.status == 2 and "--kb-wait is 0 or more seconds, --kb-timeout more than 0" in refused.err
 
 
 BOTTLE_MODEL = """\
