@@ -46,7 +46,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # Folder -> the package name it installs as (pyproject's package-dir).
 FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
-           "grammars": "recompile.grammars", "ontology": "recompile.ontology"}
+           "grammars": "recompile.grammars", "ontology": "recompile.ontology", "recipes": "recompile.recipes"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
         "units": 0, "poses": 0,
         "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
@@ -190,7 +190,7 @@ def test_every_folder_with_sources_is_a_package(folder):
 # The front end, extraction and the readers (srdl's, the semantic map's) read
 # graphs; the graph emitters print them; the knowledge base (and its command
 # line) reads uploaded files into graphs. Everything else works on their data.
-READS_RDF = ("recompile.compiler.kb", "recompile.kb_cli", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+READS_RDF = ("recompile.compiler.kb", "recompile.kb_cli", "recompile.experiment", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
              "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
              "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
              "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")

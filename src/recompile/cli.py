@@ -200,6 +200,10 @@ def main(argv: list[str] | None = None, cache=None) -> int:
             from .kb_cli import main as kb_main
 
             return kb_main(argv[1:])
+        if argv[:1] == ["experiment"]:  # `recompile experiment ...`; a file named experiment is ./experiment
+            from .experiment_cli import main as experiment_main
+
+            return experiment_main(argv[1:])
         return _main(argv, cache)
     finally:
         if previous is not None:

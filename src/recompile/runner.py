@@ -16,9 +16,11 @@ from recompile.runtime.run import refuse_abstract, run_tree
 from .session import Session, is_urdf
 
 
-def run_session(session: Session, out=None) -> int:
+def run_session(session: Session, out=None, after=None) -> int:
     """Compile, refuse abstract steps and what the robot cannot do, match, run; the exit status (0 or 1).
-    Progress lines and the summary go to `out` (default: standard output)."""
+    Progress lines and the summary go to `out` (default: standard output); `after(backend)`, when
+    given, is called once the run has ended, before the backend closes (what it observed is still
+    there: the experiment reads what was learned)."""
     tree = session.tree
     if refuse_abstract(tree.root, session.reporter):
         return 1
@@ -33,7 +35,10 @@ def run_session(session: Session, out=None) -> int:
     try:
         if not _feasible(session, backend):
             return 1
-        return run_tree(tree, backend, session.reporter, out)
+        status = run_tree(tree, backend, session.reporter, out)
+        if after is not None:
+            after(backend)
+        return status
     finally:
         close = getattr(backend, "close", None)
         if close is not None:

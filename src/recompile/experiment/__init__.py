@@ -1,0 +1,117 @@
+"""`recompile experiment`: the RoboEarth paper's experiment (Tenorth et al., IEEE T-ASE 2013, Sec. X) in simulation.
+
+Two different robots in two different hospital rooms each serve a drink to
+a patient in bed, using what they find in a shared knowledge base:
+
+1. the store starts with what other robots shared (scenario.py), uploaded
+   when it does not hold it yet;
+2. robot 1 (PR2-like, room 3001) finds the map by room number and the
+   recipe by label, matches them against its self-model (the recognition
+   models for the bottle and the bed are missing: the store supplies them),
+   downloads, runs the recipe, opening the cabinet compliantly while
+   recording the handle, learns the door's joint and uploads it as the
+   cabinet model's next version;
+3. robot 2 (Amigo-like, room 03.07.011) does the same; it cannot open a
+   door whose joint it does not know, so matching finds it infeasible until
+   the articulation model is downloaded with the rest; then it opens its own
+   cabinet along the modelled arc and serves the drink.
+
+The log mirrors the paper's account and ends with a table (report.py).
+turn.py is one robot's turn; this module the whole run.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..compiler.diagnostics import Abort, Reporter
+from ..compiler.frontend.imports import ImportCache
+from ..compiler.kb import KBError, open_kb
+from .report import table
+from .scenario import ROBOTS_IN_ROOMS, SHARED
+from .turn import ExperimentError, Outcome, take_turn
+
+
+@dataclass(frozen=True)
+class ExperimentOptions:
+    kb: str | None = None  # folder or URL; None: a new store in a temporary folder
+    record: str | None = None  # folder: a video of each robot's run
+    corpus: str | None = None  # the RoboEarth corpus, to seed an empty store from
+    work: str | None = None  # the robots' own folders (downloads, what they learned); None: temporary
+    kb_wait: float = 10.0
+    kb_timeout: float = 10.0
+
+
+def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> list[str]:
+    """Upload what other robots shared, each file the store does not hold yet
+    (by content hash); the identifiers uploaded. Raises ExperimentError when a
+    corpus file is needed and no corpus is given."""
+    from ..compiler.kb.prepare import UploadOptions, prepare
+
+    reporter = Reporter()
+    cache = ImportCache()
+    uploaded = []
+    with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
+        held = {v.sha256 for e in kb.list() for v in kb.versions(e.id)}
+        for shared in SHARED:
+            path = shared.where(corpus)
+            if path is None or not path.is_file():
+                if _have(kb, shared):
+                    continue
+                raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
+                                      f"{'no corpus was given' if corpus is None else f'{path} is not there'}: "
+                                      "give the RoboEarth corpus with --corpus DIR")
+            import hashlib
+
+            if hashlib.sha256(path.read_bytes()).hexdigest() in held:
+                continue
+            new = prepare(str(path), reporter, UploadOptions(uploader="roboearth", search_path=(str(path.parent),)),
+                          cache)
+            if kb.entry(new.id) is not None:
+                continue  # shared before, perhaps updated since (the cabinet model): kept as it is
+            kb.upload(new)
+            uploaded.append(new.id)
+            log(f"  uploaded {shared.what}: {new.id}@1")
+    return uploaded
+
+
+def _have(kb, shared) -> bool:
+    return any(v.file_name == shared.path.name for e in kb.list() for v in kb.versions(e.id))
+
+
+def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]:
+    """Run the scenario, telling `log(line)` each phase; (exit status, each robot's outcome)."""
+    with tempfile.TemporaryDirectory(prefix="recompile-experiment-") as tmp:
+        location = options.kb or str(Path(tmp) / "kb")
+        work = Path(options.work) if options.work else Path(tmp) / "robots"
+        corpus = Path(options.corpus) if options.corpus else None
+        started = time.perf_counter()
+        log("The RoboEarth experiment (Tenorth et al. 2013, Sec. X): two robots, two hospital rooms, one recipe")
+        log(f"knowledge base: {location}{'' if options.kb else ' (new, temporary)'}")
+        try:
+            seed(location, corpus, log, options.kb_wait, options.kb_timeout)
+            outcomes = []
+            cache = ImportCache()  # the ontologies every match reads, read once
+            for robot in ROBOTS_IN_ROOMS:
+                log("")
+                log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
+                record = None
+                if options.record:
+                    Path(options.record).mkdir(parents=True, exist_ok=True)
+                    record = str(Path(options.record) / f"robot{robot.number}-room{robot.room}.mp4")
+                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=record,
+                                          kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
+                                          import_cache=cache))
+        except KBError as exc:
+            raise ExperimentError(f"{exc.where or location}: {exc.message}") from None
+        except Abort:
+            raise ExperimentError("a shared file could not be read (see the diagnostics above)") from None
+        log("")
+        for line in table(outcomes, time.perf_counter() - started):
+            log(line)
+        return (0 if all(o.success for o in outcomes) else 1), outcomes
+
+
+__all__ = ["ExperimentError", "ExperimentOptions", "Outcome", "run_experiment", "seed"]

@@ -1,0 +1,289 @@
+"""One robot's turn in the experiment, as the paper tells it.
+
+The robot finds the map of its room by room number and the recipe by its
+label in the knowledge base and downloads both; matches the recipe against
+its self-model (what it lacks, and what the store would supply); downloads
+that and matches again; compiles and runs the recipe in its room; and, when
+it opened a door whose joint it did not know, fits the joint to the handle's
+recorded positions and uploads it, relative to the cabinet, as a new version
+of the cabinet's object model. Every phase goes through the public pieces a
+user has: the store (compiler/kb), a Session (matching, downloads), the
+runner (the simulation).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..compiler.diagnostics import Abort, Reporter
+from ..compiler.ir import local_name
+from ..compiler.kb import open_kb
+from ..compiler.kb.find import Criteria, find
+from ..output import write_files
+from ..session import Options, Session
+from .scenario import CABINET, RECIPE_LABEL, Robot
+
+
+class ExperimentError(Exception):
+    """Something the scenario needs is not there (the message says what)."""
+
+
+@dataclass(frozen=True)
+class Learned:
+    """What the robot learned while opening a door compliantly."""
+
+    door: str
+    kind: str  # the selected model: "rotational", "prismatic" or "rigid"
+    positions: int
+    radius: float | None
+    opened_deg: float | None
+    axis_error_deg: float | None  # against the simulator's joint, read after learning (the evaluation)
+    centre_error_m: float | None
+    uploaded: str | None  # "cabinet.ikeaexpedit2x4@2", or None
+
+
+@dataclass
+class Outcome:
+    """A robot's turn, for the final table."""
+
+    robot: Robot
+    map_id: str = ""
+    recipe_id: str = ""
+    feasible_before: bool = False
+    gaps_before: tuple[str, ...] = ()
+    feasible_after: bool = False
+    downloaded: tuple[str, ...] = ()
+    door: str = ""  # how it opened the door
+    bottle_on: str = ""  # what the bottle ends over: the bed when the drink is served
+    steps: int = 0
+    result: str = ""
+    simulated: float = 0.0
+    learned: Learned | None = None
+    times: dict[str, float] = field(default_factory=dict)  # phase -> wall seconds
+
+    @property
+    def success(self) -> bool:
+        """The run succeeded and the bottle was let go over the bed, within the patient's reach."""
+        return self.result.startswith("success") and "bed" in self.bottle_on.lower()
+
+
+class _StepLines:
+    """The run's progress lines, indented into the log; counts the steps that succeeded."""
+
+    def __init__(self, log):
+        self.log, self.steps, self.last = log, 0, ""
+
+    def write(self, text: str) -> None:
+        for line in text.splitlines():
+            if line.endswith("  success"):
+                self.steps += 1
+            self.last = line
+            self.log(f"    {line}")
+
+    def flush(self) -> None:
+        pass
+
+
+def _fetch(kb, identifier: str, folder: Path) -> Path:
+    stored = kb.get(identifier)
+    v = stored.version
+    return Path(write_files(str(folder / f"{v.id}@{v.version}"), stored.files())[0])
+
+
+def _one(kb, criteria: Criteria, kind: str, what: str) -> str:
+    found = sorted(f.id for f in find(kb, criteria) if f.kind == kind)
+    if not found:
+        raise ExperimentError(f"the knowledge base has no {what}")
+    return found[0]
+
+
+def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
+              kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None) -> Outcome:
+    """Robot `robot` does the scenario in its room; `work` is its own folder
+    (its downloads and what it learned); `log(line)` is told every phase."""
+    out = Outcome(robot)
+    clock = time.perf_counter()
+
+    def phase(name: str, started: float) -> None:
+        out.times[name] = out.times.get(name, 0.0) + time.perf_counter() - started
+
+    t = time.perf_counter()
+    with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
+        out.map_id = _one(kb, Criteria(room=robot.room), "environment", f"map of room {robot.room}")
+        log(f"  find --room {robot.room}: {out.map_id}")
+        map_path = _fetch(kb, out.map_id, work / "kb")
+        out.recipe_id = _one(kb, Criteria(label=RECIPE_LABEL), "recipe", f'recipe labelled "{RECIPE_LABEL}"')
+        log(f'  find --label "{RECIPE_LABEL}": {out.recipe_id}')
+        recipe_path = _fetch(kb, out.recipe_id, work / "kb")
+    phase("find", t)
+
+    def session(**extra) -> Session:
+        options = Options(path=str(recipe_path), robot=str(robot.self_model), world=str(map_path), kb=kb_location,
+                          kb_wait=kb_wait, kb_timeout=kb_timeout, download_dir=str(work / "downloads"), **extra)
+        return Session(options, Reporter(), import_cache=import_cache)
+
+    t = time.perf_counter()
+    before = session()
+    try:
+        before.feasibility
+        out.feasible_before = True
+        log("  match: feasible")
+    except Abort:
+        out.gaps_before = tuple(d.message for d in before.reporter.diagnostics if d.severity == "error")
+        log("  match: infeasible")
+        for gap in out.gaps_before:
+            log(f"    {gap}")
+        offered = sorted({s.id for supplies in before.elsewhere.values() for s in supplies})
+        if offered:
+            log(f"    the knowledge base would supply: {', '.join(offered)}")
+    phase("match", t)
+
+    t = time.perf_counter()
+    running = session(download=True, run=True, record=record)
+    try:
+        running.feasibility
+        out.feasible_after = True
+    except Abort:
+        out.feasible_after = False
+    out.downloaded = tuple(sorted(running.downloaded))
+    if out.downloaded:
+        log(f"  downloaded: {', '.join(out.downloaded)}")
+    log(f"  match after download: {'feasible' if out.feasible_after else 'infeasible'}")
+    if not out.feasible_after:
+        for d in running.reporter.diagnostics:
+            if d.severity == "error":
+                log(f"    {d.message}")
+    phase("match", t)
+    if not out.feasible_after:
+        out.result = "infeasible"
+        out.times["total"] = time.perf_counter() - clock
+        return out
+
+    t = time.perf_counter()
+    from ..runner import run_session
+
+    lines = _StepLines(log)
+    seen: dict = {}
+    try:
+        status = run_session(running, lines, after=lambda backend: seen.update(_observe(backend)))
+    except Abort:
+        status = 1
+    errors = [d.message for d in running.reporter.diagnostics if d.severity == "error"]
+    out.steps = lines.steps
+    out.door = seen.get("door", "")
+    out.simulated = seen.get("time", 0.0)
+    if seen.get("bottle"):
+        bottle, under, height = seen["bottle"]
+        out.bottle_on = under
+        log(f"  {bottle} ends on {under}" if height < 0.02 else
+            f"  {bottle} ends over {under}, {height * 100:.0f} cm above it")
+    out.result = "success" if status == 0 else (lines.last if lines.last.startswith("failure") else
+                                                  "failure: " + (errors[0] if errors else "the run failed"))
+    phase("run", t)
+
+    if status == 0 and seen.get("learned"):
+        t = time.perf_counter()
+        out.learned = _learn_and_share(robot, seen["learned"], kb_location, work, log, kb_wait, kb_timeout)
+        phase("learn", t)
+    out.times["total"] = time.perf_counter() - clock
+    return out
+
+
+def _observe(backend) -> dict:
+    """What the run leaves for the log, read from the backend before it closes:
+    the simulated time, how the door was opened, what was learned and the
+    simulator's own joint for each learned door (to say how far off it is)."""
+    seen = {"time": float(backend.time), "door": getattr(getattr(backend, "door_opening", None), "strategy", "")}
+    learned = []
+    for record in getattr(backend, "learned", ()):
+        truth = backend.world.joint_axis(record.door) if hasattr(backend.world, "joint_axis") else None
+        learned.append((record, truth))
+    seen["learned"] = learned
+    seen["bottle"] = _bottle_over(backend.world)
+    return seen
+
+
+def _bottle_over(world) -> tuple[str, str, float] | None:
+    """(bottle, the furniture under it, metres above that furniture's top) at the end of
+    the run: served when that is the bed."""
+    for iri in sorted(world.bodies):
+        body = world.bodies[iri]
+        if body.kind != "object" or not any("Bottle" in local_name(t) for t in body.types):
+            continue
+        lo, hi = world.aabb(iri)
+        x, y = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2
+        under, top = None, -1.0
+        for other in sorted(world.bodies):
+            b = world.bodies[other]
+            if b.kind != "furniture":
+                continue
+            flo, fhi = world.aabb(other)
+            if flo[0] <= x <= fhi[0] and flo[1] <= y <= fhi[1] and top < fhi[2] <= lo[2] + 0.02:
+                under, top = other, float(fhi[2])
+        return (local_name(iri), local_name(under) if under else "the floor", float(lo[2]) - max(top, 0.0))
+    return None
+
+
+def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, kb_wait, kb_timeout) -> Learned:
+    """The joint fitted to the handle's positions; a hinge is written into the
+    cabinet's object model (relative to the cabinet) and uploaded as its next version."""
+    from ..compiler.emit.articulation import LearnedHinge, articulation_ttl
+    from ..compiler.emit.rdf import write_turtle
+    from ..compiler.frontend import load
+    from ..compiler.kb.prepare import UploadOptions, prepare
+
+    record, truth = learned[0]
+    selection = record.selection
+    model = selection.model
+    door = local_name(record.door)
+    log(f"  learned the joint of {door} from {len(record.positions)} handle positions: {selection.kind} "
+        f"(BIC {', '.join(f'{type(c).__name__.lower()} {c.bic:.0f}' for c in selection.candidates)})")
+    if selection.kind != "rotational":
+        log(f"  {door} does not turn on a hinge: nothing to share")
+        return Learned(record.door, selection.kind, len(record.positions), None, None, None, None, None)
+    hinge = LearnedHinge(model.centre, model.axis, tuple(float(v) for v in record.positions[0]), model.radius,
+                         model.minimum, model.maximum)
+    axis_err = centre_err = None
+    if truth is not None:  # the evaluation: the simulator's joint, read only now
+        point, direction = truth
+        cos = abs(sum(a * b for a, b in zip(model.axis, direction)))
+        axis_err = math.degrees(math.acos(min(1.0, cos)))
+        d = [c - p for c, p in zip(model.centre, point)]
+        along = sum(a * b for a, b in zip(d, direction))
+        centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
+        log(f"    hinge axis {axis_err:.1f} deg and {centre_err * 100:.1f} cm from the simulator's joint; "
+            f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
+    carrier_class = _model_class(record.carrier_types)
+    door_class = _model_class(record.door_types)
+    with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
+        current = _fetch(kb, CABINET, work / "kb")
+    reporter = Reporter()
+    old = load(str(current), [], reporter)
+    base = carrier_class.rsplit("#", 1)[0] + "#"
+    text = (write_turtle(old.own) + "\n# The hinge " + robot.name + " learned opening " + door + "\n" +
+            articulation_ttl(hinge, record.carrier_pose, carrier_class, door_class, base,
+                             name=f"{local_name(carrier_class)}LearnedHinge"))
+    learned_dir = work / "learned"
+    learned_dir.mkdir(parents=True, exist_ok=True)
+    path = learned_dir / "cabinet_model.ttl"
+    path.write_text(text, encoding="utf-8")
+    new = prepare(str(path), reporter, UploadOptions(identifier=CABINET, uploader=robot.name,
+                                                     description="the IKEA Expedit 2x4 cabinet, with the hinge "
+                                                                 f"of its door learned by {robot.name}"))
+    with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
+        version = kb.update(CABINET, new)
+    uploaded = f"{CABINET}@{version}"
+    log(f"  uploaded {uploaded}: the cabinet's object model with the articulation model of its door")
+    return Learned(record.door, "rotational", len(record.positions), model.radius,
+                   math.degrees(model.maximum - model.minimum), axis_err, centre_err, uploaded)
+
+
+def _model_class(types) -> str:
+    """The most specific class an object model is about: a RoboEarth object class when there is one."""
+    ranked = sorted(types, key=lambda t: (not t.startswith("http://www.roboearth.org/"), t))
+    return ranked[0]
+
+
+__all__ = ["ExperimentError", "Learned", "Outcome", "take_turn"]
