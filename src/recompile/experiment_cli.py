@@ -33,7 +33,8 @@ def make_parser() -> UsageParser:
                     epilog=EPILOG)
     p.add_argument("--kb", metavar="DIR|URL", help="the knowledge base the robots share")
     add_store_patience(p)
-    p.add_argument("--record", metavar="DIR", help="save a video of each robot's run in DIR (robotN-roomR.mp4)")
+    p.add_argument("--record", metavar="DIR", help="save a video of each robot's run in DIR (robotN-roomR.mp4) and a "
+                   "picture of its end (robotN-roomR.png)")
     p.add_argument("--corpus", metavar="DIR", help="the RoboEarth corpus, to seed a store that lacks the shared files")
     p.add_argument("--work", metavar="DIR", help="keep the robots' downloads and what they learned in DIR "
                    "(default: a temporary folder)")

@@ -97,11 +97,7 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
             for robot in ROBOTS_IN_ROOMS:
                 log("")
                 log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
-                record = None
-                if options.record:
-                    Path(options.record).mkdir(parents=True, exist_ok=True)
-                    record = str(Path(options.record) / f"robot{robot.number}-room{robot.room}.mp4")
-                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=record,
+                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
                                           import_cache=cache))
         except KBError as exc:

@@ -102,7 +102,8 @@ def _one(kb, criteria: Criteria, kind: str, what: str) -> str:
 def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
               kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None) -> Outcome:
     """Robot `robot` does the scenario in its room; `work` is its own folder
-    (its downloads and what it learned); `log(line)` is told every phase."""
+    (its downloads and what it learned); `log(line)` is told every phase;
+    `record` a folder for a video of the run and a picture of its end."""
     out = Outcome(robot)
     clock = time.perf_counter()
 
@@ -141,7 +142,12 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
     phase("match", t)
 
     t = time.perf_counter()
-    running = session(download=True, run=True, record=record)
+    pictures = {}
+    if record:  # a video of the run, and a picture of the room at its end (the drink handed over)
+        Path(record).mkdir(parents=True, exist_ok=True)
+        stem = str(Path(record) / f"robot{robot.number}-room{robot.room}")
+        pictures = {"record": stem + ".mp4", "snapshot": stem + ".png"}
+    running = session(download=True, run=True, **pictures)
     try:
         running.feasibility
         out.feasible_after = True
