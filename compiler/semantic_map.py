@@ -11,6 +11,11 @@ runtime builds a scene from data and never touches RDF. Sizes and the
 matrices' translations typed with a QUDT unit (`"39"^^unit:CentiM`) are
 read in metres (compiler/units.py); an unknown unit is error E0720 at its
 literal.
+
+The class table (runtime/worlds/object_classes.omn, loaded with the map by
+the session) gives per-class details the maps lack (`ClassDetails`); an
+object without a size gets its class's (note N0740). `stated_types` reads
+what a recipe's graph says its objects are, for binding them (world.py).
 """
 from __future__ import annotations
 
@@ -23,7 +28,7 @@ from .literals import literal_span
 from .literals import number as in_si
 from .namespaces import KNOWROB
 from .units import LENGTH, RATIO, UnitError
-from .world import MapObject, SemanticMap
+from .world import ClassDetails, MapObject, SemanticMap
 
 RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 _OWL = "http://www.w3.org/2002/07/owl#"
@@ -31,6 +36,8 @@ _MATRIX = tuple(f"m{i}{j}" for i in range(4) for j in range(4))
 _TRANSLATION = ("m03", "m13", "m23")  # lengths; the other entries are plain numbers
 # Whole rooms and the address chain are map structure, not things in the room.
 _NOT_BODIES = re.compile(r"(Room|Level|Building|Street|City|Map|Construction)", re.I)
+CLASSES = "http://recompile.org/kb/object-classes.owl#"  # the class table's vocabulary
+CLASS_TABLE = "runtime/worlds/object_classes.omn"  # how notes name it
 
 
 def _span_finder(path: str):
@@ -104,13 +111,14 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
     for prop in ("widthOfObject", "depthOfObject", "heightOfObject"):
         candidates.update(str(s) for s in g.subjects(k(prop), None) if isinstance(s, URIRef))
 
-    objects = []
+    objects, rooms = [], []  # a posed room is where the robot starts, not a body
     for iri in sorted(candidates):
         node = URIRef(iri)
         types = tuple(sorted(str(t) for t in g.objects(node, URIRef(RDF_TYPE))
                              if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
-        if any(_NOT_BODIES.search(local_name(t)) for t in types) and not any(
-                re.search(r"Furniture|Cabinet|Bed|Table", local_name(t)) for t in types):
+        structure = any(_NOT_BODIES.search(local_name(t)) for t in types) and not any(
+            re.search(r"Furniture|Cabinet|Bed|Table", local_name(t)) for t in types)
+        if structure and not (iri in perceptions and any("Room" in local_name(t) for t in types)):
             continue
         size = (number(node, "depthOfObject", 0.0), number(node, "widthOfObject", 0.0),
                 number(node, "heightOfObject", 0.0))
@@ -134,15 +142,65 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
             pose = tuple(tuple(float(v) for v in row) for row in rows)
         parts = tuple(sorted(str(p) for p in g.objects(node, k("properPhysicalParts")) if isinstance(p, URIRef)))
         hinged = g.value(node, k("hingedTo"))
-        objects.append(MapObject(iri, types, tuple(float(s) for s in size), pose, parts,
-                                 str(hinged) if hinged is not None else None, span_of(iri)))
+        (rooms if structure else objects).append(
+            MapObject(iri, types, tuple(float(s) for s in size), pose, parts,
+                      str(hinged) if hinged is not None else None, span_of(iri)))
+    subclasses = subclass_index(g)
+    classes = read_classes(g)
+    objects = [_sized(o, classes, subclasses, reporter) for o in objects]
     reporter.check()
     if not any(o.pose is not None for o in objects):
         reporter.error("E0701", "not a semantic environment map: no object has a pose "
                        "(SemanticMapPerception objectActedOn X; eventOccursAt a RotationMatrix3D)",
                        Span(ontology.path, 1, 1))
         raise Abort()
-    return SemanticMap(ontology.path, ontology.iri, tuple(objects), subclass_index(g))
+    return SemanticMap(ontology.path, ontology.iri, tuple(objects), subclasses, classes,
+                       rooms=tuple(o for o in rooms if o.pose is not None))
+
+
+def read_classes(graph) -> dict[str, ClassDetails]:
+    """The class table's entries in `graph` (the `oc:` annotations of classes), by class IRI."""
+    from rdflib import URIRef
+
+    def value(cls, prop, kind=float):
+        v = graph.value(cls, URIRef(CLASSES + prop))
+        try:
+            return None if v is None else kind(v.toPython() if kind is not str else str(v))
+        except (TypeError, ValueError):
+            return None
+
+    subjects = {s for p in ("depth", "columns", "hingeEdge", "handleInset", "panelThickness")
+                for s in graph.subjects(URIRef(CLASSES + p), None) if isinstance(s, URIRef)}
+    out = {}
+    for cls in sorted(subjects, key=str):
+        size = tuple(value(cls, p) for p in ("depth", "width", "height"))
+        grid = (value(cls, "columns", int), value(cls, "rows", int))
+        out[str(cls)] = ClassDetails(str(cls), size if None not in size else None,
+                                     grid if None not in grid else None, value(cls, "hingeEdge", str),
+                                     value(cls, "handleInset"), value(cls, "panelThickness"))
+    return out
+
+
+def _sized(o: MapObject, classes, subclasses, reporter: Reporter) -> MapObject:
+    """`o` with its class's size where the map gives none (every side 0)."""
+    if any(o.size):
+        return o
+    semantic_map = SemanticMap("", None, (), subclasses, classes)
+    details = semantic_map.details(o)
+    if details is None or details.size is None:
+        return o
+    reporter.note("N0740", f"{o.name} has no size in the map: a {local_name(details.iri)}'s "
+                  f"{' x '.join(f'{v:.2f}' for v in details.size)} m ({CLASS_TABLE})", o.span)
+    return MapObject(o.iri, o.types, details.size, o.pose, o.parts, o.hinged_to, o.span)
+
+
+def stated_types(graph, iris) -> dict[str, tuple[str, ...]]:
+    """The named classes `graph` (a recipe's) asserts of each of `iris`, sorted."""
+    from rdflib import URIRef
+
+    return {iri: tuple(sorted(str(t) for t in graph.objects(URIRef(iri), URIRef(RDF_TYPE))
+                              if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
+            for iri in iris}
 
 
 def is_map(ontology) -> bool:

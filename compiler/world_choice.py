@@ -8,8 +8,11 @@ some map's document, e.g. `map:bottle1` of
 looked for as an import would be (the recipe's folder, then the `-I` folders),
 so the real recipes run in the real room they name; else the default world
 (the caller's: the bundled hospital room, recompile.runtime.worlds).
-`check_objects` refuses a recipe whose objects the chosen map lacks, before
-the robot moves (E0707).
+`check_objects` binds the recipe's objects to the chosen map's bodies
+(world.bind_object: the same IRI, else the same name with agreeing classes,
+else the one instance of the stated class; each binding other than by IRI is
+note N0741 or N0742) and refuses a recipe whose objects do not bind, before
+the robot moves (E0707, with notes saying why the name and the class did not).
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ from dataclasses import dataclass
 
 from .diagnostics import Abort, Reporter, Span, display_path
 from .ir import local_name
+from .world import Binding, SemanticMap, bind_object, with_article
 
 # Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
 OBJECT_ROLES = ("objectActedOn", "objectOfStateChange")
@@ -103,20 +107,64 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
     return WorldChoice(default)
 
 
-def missing_objects(recipe, semantic_map) -> list[tuple[str, Span | None]]:
-    """The recipe's objects (IRI, place) the map has no posed object for."""
-    posed = {o.iri for o in semantic_map.objects if o.pose is not None}
-    return [(iri, span) for iri, span in recipe_objects(recipe).items() if iri not in posed]
+def bind_objects(recipe, semantic_map: SemanticMap, stated=None, subclasses=None) -> dict[str, Binding]:
+    """Each recipe object's binding (sorted by IRI). `stated`: object IRI -> the
+    classes the recipe's graph asserts of it (semantic_map.stated_types); the
+    types its designators carry count too. `subclasses`: the recipe's class
+    ancestry, added to the map's."""
+    from .world import merge_subclasses
+
+    table = merge_subclasses(semantic_map.subclasses, subclasses or {})
+    types: dict[str, set[str]] = {iri: set(ts) for iri, ts in (stated or {}).items()}
+    for r in recipe.walk():
+        for d in [d for ds in [r.parameters] + [s.parameters for s in r.steps] for d in ds]:
+            if d.kind == "individual":
+                types.setdefault(d.value, set()).update(d.types)
+    return {iri: bind_object(iri, tuple(sorted(types.get(iri, ()))), semantic_map, table)
+            for iri in recipe_objects(recipe)}
 
 
-def check_objects(recipe, semantic_map, reporter: Reporter) -> None:
-    """Every object the recipe names must be in the world, before the robot moves (E0707, `Abort`)."""
-    missing = missing_objects(recipe, semantic_map)
-    if not missing:
-        return
+def missing_objects(recipe, semantic_map, stated=None, subclasses=None) -> list[tuple[str, Span | None]]:
+    """The recipe's objects (IRI, place) that bind to no body of the map."""
+    spans = recipe_objects(recipe)
+    return [(iri, spans[iri]) for iri, b in bind_objects(recipe, semantic_map, stated, subclasses).items()
+            if b.body is None]
+
+
+def check_objects(recipe, semantic_map: SemanticMap, reporter: Reporter, stated=None,
+                  subclasses=None, prefixes=None) -> SemanticMap:
+    """Every object the recipe names must bind to a body of the world, before the
+    robot moves (E0707, `Abort`); the map with the bindings (which the runtime's
+    grounder reads), each binding other than by IRI said once in a note, naming
+    the object with the recipe's `prefixes` (namespace -> prefix)."""
+    import dataclasses
+
+    bindings = bind_objects(recipe, semantic_map, stated, subclasses)
+    spans = recipe_objects(recipe)
+    where = display_path(semantic_map.path)
     present = ", ".join(o.name for o in semantic_map.objects if o.pose is not None)
-    for iri, span in missing:
-        unposed = " without a pose, so it is not built" if semantic_map.get(iri) is not None else ""
-        reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}{unposed}", span,
-                       notes=(f"<{iri}>; the map has {present}", "run it in the map that has it with --world MAP"))
-    raise Abort()
+    failed = False
+    for iri, b in bindings.items():
+        if b.body is None:
+            failed = True
+            unposed = " without a pose, so it is not built" if semantic_map.get(iri) is not None else ""
+            reporter.error("E0707", f"object {local_name(iri)} is not in the world {semantic_map.path}{unposed}",
+                           spans[iri], notes=(f"<{iri}>; the map has {present}", *b.why,
+                                              "run it in the map that has it with --world MAP"))
+        elif b.rule != "same IRI":
+            body = semantic_map.get(b.body)
+            what = ", ".join(local_name(t) for t in body.types) or "of no class"
+            code, how = ("N0741", "same name") if b.rule == "same name" else ("N0742", "by its class alone")
+            reporter.note(code, f"{_curie(iri, prefixes)} is {body.name} of {where} ({how}, {with_article(what)})", spans[iri])
+    if failed:
+        raise Abort()
+    return dataclasses.replace(semantic_map, bindings=bindings)
+
+
+def _curie(iri: str, prefixes) -> str:
+    """`map:door1` when the recipe declares a prefix for the IRI's namespace, else `<iri>`."""
+    for namespace, prefix in sorted((prefixes or {}).items()):
+        name = iri[len(namespace):]
+        if prefix and iri.startswith(namespace) and name and "/" not in name and "#" not in name:
+            return f"{prefix}:{name}"
+    return f"<{iri}>"

@@ -70,7 +70,7 @@ class SimBackend:
     """The simulation in the world `semantic_map` (compiler/world.py); `urdf` None for
     the bundled robot; `subclasses` the recipe's class ancestry, added to the world's."""
 
-    def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=(0.0, 0.0, 0.0),
+    def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=None,
                  gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None):
         import pybullet as p
 
@@ -106,6 +106,8 @@ class SimBackend:
             p.changeVisualShape(self.floor, -1, rgbaColor=(0, 0, 0, 0), physicsClientId=cid)
         self.world = build_world(semantic_map, cid, self.reporter)
         spec = RobotSpec.from_urdf(urdf or URDF_PATH)
+        if start_pose is None:  # in the map's room, when it poses one (world.py)
+            start_pose = self.world.start_pose(spec.footprint_radius)
         self.robot = SimRobot(cid, spec.urdf_path, base_pose=start_pose, spec=spec)
         self.spec = spec
         self.ik = ArmIK(spec.urdf_path, spec)
@@ -280,7 +282,7 @@ class SimBackend:
     def object_classes(self) -> tuple[str, ...]:
         """Every class of the world's bodies, sorted (for the simulated robot's self-model,
         compiler.srdl.selfmodel_for_sim, which perceives the world through ground truth)."""
-        return tuple(sorted({t for b in self.world.bodies.values() for t in b.types}))
+        return tuple(sorted({c for b in self.world.bodies.values() for t in b.types for c in self.world.map.ancestry(t)}))
 
     def final_state(self) -> tuple:
         """Every body's pose, every door's angle and every robot joint (for comparing runs)."""

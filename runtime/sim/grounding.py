@@ -1,7 +1,11 @@
 """Designators -> bodies of the world and metric poses.
 
 An object designator (`objectActedOn map:bottle1`, or a class such as
-`knowrob:DrinkingBottle`) resolves to a body of the world built from the map.
+`knowrob:DrinkingBottle`) resolves to a body of the world built from the map;
+an individual by compiler/world.py's `bind_object` (the binding the
+compile-time check recorded in the map, else the same rule): its IRI, else
+the body of the same name whose classes agree, else the one instance of its
+class, so one recipe runs in any room.
 A location designator is a Point2D/Point3D individual whose facts relate it
 to an object; the relations the corpus recipes use become poses here:
 
@@ -38,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from recompile.compiler.ir import Designator, local_name
+from recompile.compiler.world import bind_object
 
 PRE_GRASP = 0.10  # m before the object's surface
 ABOVE = 0.15  # m over a top
@@ -141,11 +146,18 @@ class Grounder:
             raise GroundingFailure(f"object {what} is not in the world")
         raise GroundingFailure(f"no {what} in the world")
 
+    def bound(self, iri: str, stated: tuple[str, ...] = ()) -> str | None:
+        """The body a recipe's object stands for: as the compile-time check bound it
+        (the world map's bindings), else by the same rule (world.bind_object)."""
+        binding = self.world.map.bindings.get(iri)
+        if binding is None:
+            binding = bind_object(iri, stated, self.world.map, self.subclasses)
+        body = binding.body
+        return body if body is not None and self.world.body(body) is not None else None
+
     def _resolve(self, d: Designator, near) -> str | None:
         if d.kind == "individual":
-            if self.world.body(d.value) is not None:
-                return d.value
-            return None
+            return self.bound(d.value, d.types)
         if d.kind == "class":
             found = self.world.instances(d.value, self.subclasses.get(d.value, frozenset()))
             found = [f for f in found if self.world.bodies[f].kind != "door"] or found
@@ -169,10 +181,11 @@ class Grounder:
         if not rels:
             return None
         relation, obj = rels[0]
-        if self.world.body(obj) is None:
+        body = self.bound(obj)
+        if body is None:
             raise GroundingFailure(f"{local_name(d.value)}: {relation} {local_name(obj)}, "
                                    f"but object {local_name(obj)} is not in the world")
-        return relation, obj
+        return relation, body
 
     def _anchor(self, iri: str, held: dict) -> np.ndarray:
         """Where a reference object is for pose purposes (see the module docstring)."""

@@ -31,7 +31,7 @@ import numpy as np
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.ir import local_name
 
-from recompile.compiler.world import MapObject, SemanticMap
+from recompile.compiler.world import ClassDetails, MapObject, SemanticMap, with_article
 
 SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
 MOUNTED = 0.6  # m: furniture whose bottom is higher above the floor is wall-mounted and stays up
@@ -288,6 +288,28 @@ class World:
                 out.append((iri, (float(c[0]), float(c[1]), float(h[0]), float(h[1]), 0.0)))
         return out
 
+    def start_pose(self, radius: float) -> tuple[float, float, float]:
+        """Where the robot starts: in the map's room when it poses one (rooms are not
+        built), at the point nearest the room's centre (a 10 cm grid, ties by angle)
+        whose footprint of `radius` keeps 10 cm clear of the furniture and doors,
+        facing the room's +x; else the origin."""
+        from recompile.runtime.motion.placement import box_distance
+
+        if not self.map.rooms:
+            return (0.0, 0.0, 0.0)
+        room = self.map.rooms[0]
+        cx, cy = room.pose[0][3], room.pose[1][3]
+        yaw = math.atan2(room.pose[1][0], room.pose[0][0])
+        boxes = self.obstacles()
+        for ring in range(0, 21):
+            steps = max(1, 8 * ring)
+            for k in range(steps):
+                a = 2 * math.pi * k / steps
+                x, y = cx + 0.1 * ring * math.cos(a), cy + 0.1 * ring * math.sin(a)
+                if all(box_distance(x, y, box) >= radius + 0.1 for box in boxes):
+                    return (round(x, 6), round(y, 6), yaw)
+        return (cx, cy, yaw)
+
     def state(self) -> tuple:
         """Every body's pose and every door's angle, sorted by IRI (for comparing runs)."""
         out = []
@@ -357,7 +379,7 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
     for o in posed:
         if kinds[o.iri] != "furniture":
             continue
-        rot = _rotation(o)
+        rot = _facing_its_doors(o, _rotation(o), doors_by_carrier.get(o.iri, []), reporter)
         size = tuple(max(s, 0.02) for s in o.size)
         center = np.array([r[3] for r in o.pose[:3]])
         half_z = float((np.abs(rot) @ np.array(size))[2] / 2)
@@ -368,7 +390,8 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
                           f"-> {half_z:.3f} m", o.span)
             center[2] = half_z
         map_center = np.array([r[3] for r in o.pose[:3]])
-        _add_furniture(world, o, center, rot, size, doors_by_carrier.get(o.iri, []), parts_of, reporter, map_center)
+        _add_furniture(world, o, center, rot, size, doors_by_carrier.get(o.iri, []), parts_of, reporter, map_center,
+                       semantic_map)
 
     # Then small objects, settled onto the highest furniture beneath them.
     for o in posed:
@@ -378,7 +401,21 @@ def build_world(semantic_map: SemanticMap, client: int, reporter: Reporter) -> W
     return world
 
 
-def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_of, reporter, map_center) -> None:
+def _facing_its_doors(o: MapObject, rot, doors, reporter) -> np.ndarray:
+    """The furniture's rotation, turned 180 degrees about z when every door of it
+    faces the other way (KnowRob: an object's front is its +x; a door's front and
+    its handle are on the side it opens to): fmi_hospital_room.owl's cabinet1
+    looks at the wall behind it, while its door and handle face the room."""
+    if not doors or not all(float(_rotation(d)[:, 0] @ rot[:, 0]) < -0.5 for d in doors):
+        return rot
+    reporter.note("N0743", f"{o.name} is turned 180 degrees to face where its door "
+                  f"{', '.join(d.name for d in sorted(doors, key=lambda d: d.iri))} faces "
+                  f"(the map's rotation puts its front at the back)", o.span)
+    return rot @ np.diag([-1.0, -1.0, 1.0])
+
+
+def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_of, reporter, map_center,
+                   semantic_map: SemanticMap) -> None:
     p, cid = world.p, world.client
     orn = quat_from_matrix(rot)
     half = [s / 2 for s in size]
@@ -389,7 +426,8 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
                                               "type", "axis")}
     door_bodies, openings = [], []
     for door in sorted(doors, key=lambda d: d.iri):
-        placed = _place_door(o, map_center, rot, size, door, parts_of.get(door.iri, []), reporter)
+        placed = _place_door(o, map_center, rot, size, door, parts_of.get(door.iri, []), reporter,
+                             semantic_map.details(o), semantic_map.details(door))
         if placed is None:
             continue
         hinge_local, panel_local, dsize, sign, handle_local, axis, side = placed
@@ -529,17 +567,21 @@ def _hollow_panels(size, openings):
     return boxes, floors
 
 
-def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, reporter):
+def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, reporter,
+                carrier_class: ClassDetails | None = None, door_class: ClassDetails | None = None):
     """Hinge and panel of a door in the carrier's frame, snapped onto the carrier's face.
 
     `center` is the carrier's centre as the map gives it, so a door keeps its
     place on its carrier when the carrier is settled onto the floor.
     The face is the one whose normal the door's own x axis (its thin side)
-    points along; the panel is moved along the face until it fits; the hinge
-    is the HingedJoint part's edge when the map poses one, else the panel's
-    outer edge (furthest from the carrier's middle); the door opens outwards.
-    Returns (hinge, panel centre relative to the hinge, size, axis sign,
-    handle relative to the hinge) or None when the door cannot fit.
+    points along; the panel is moved along the face until it fits (onto the
+    nearest compartment of the carrier's class grid, when it has one); the
+    hinge is the HingedJoint part's edge when the map poses one, else the edge
+    the door's class says, else the panel's outer edge (furthest from the
+    carrier's middle); the handle is the map's handle part when it is on the
+    panel, else at the class's inset from the free edge (default 5 cm); the
+    door opens outwards. Returns (hinge, panel centre relative to the hinge,
+    size, axis sign, handle relative to the hinge, face axis, face side).
     """
     half = np.array(size) / 2
     d_rot = _rotation(door)
@@ -547,26 +589,34 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
     local = rot.T @ (d_center - center)
     normal_local = rot.T @ d_rot[:, 0]
     axis = 0 if abs(normal_local[0]) >= abs(normal_local[1]) else 1
-    side = 1.0 if local[axis] >= 0 else -1.0
+    # The side the door's front points to, else (a door seen edge-on) the side it is on.
+    side = float(np.sign(normal_local[axis])) if abs(normal_local[axis]) > 0.5 else (1.0 if local[axis] >= 0 else -1.0)
     along = 1 - axis
+    thick = door_class.thickness if door_class is not None and door_class.thickness else DOOR_THICKNESS
     width = min(max(door.size[1], 0.05), 2 * half[along])
     height = min(max(door.size[2], 0.05), 2 * half[2])
     dsize = [0.0, 0.0, height]
-    dsize[axis] = DOOR_THICKNESS
+    dsize[axis] = thick
     dsize[along] = width
     snapped = local.copy()
-    snapped[axis] = side * (half[axis] + DOOR_THICKNESS / 2 + 0.002)
-    snapped[along] = float(np.clip(local[along], -(half[along] - width / 2), half[along] - width / 2))
-    snapped[2] = float(np.clip(local[2], -(half[2] - height / 2), half[2] - height / 2))
+    snapped[axis] = side * (half[axis] + thick / 2 + 0.002)
+    if carrier_class is not None and carrier_class.grid is not None:
+        snapped[along], snapped[2] = _compartment(carrier, door, half[along], half[2], local[along], local[2],
+                                                  carrier_class, side * (1 if axis == 0 else -1), reporter)
+    snapped[along] = float(np.clip(snapped[along], -(half[along] - width / 2), half[along] - width / 2))
+    snapped[2] = float(np.clip(snapped[2], -(half[2] - height / 2), half[2] - height / 2))
     if np.linalg.norm(snapped - local) > 0.02:  # more than the panel's own thickness
         reporter.note("N0702", f"door {door.name} placed onto the face of {carrier.name} "
                       f"(moved {np.linalg.norm(snapped - local) * 100:.1f} cm)", door.span)
     hinge_pose = [q for q in parts if q.is_a("Hinge", "Joint") or "hinge" in q.name.lower()]
+    outer = 1.0 if snapped[along] >= 0 else -1.0
     if hinge_pose:
         h_local = rot.T @ (np.array([r[3] for r in hinge_pose[0].pose[:3]]) - center)
         edge = 1.0 if h_local[along] >= snapped[along] else -1.0
+    elif door_class is not None and door_class.hinge_edge == "inner":
+        edge = -outer
     else:
-        edge = 1.0 if snapped[along] >= 0 else -1.0
+        edge = outer
     hinge = snapped.copy()
     hinge[along] += edge * width / 2
     panel = snapped - hinge  # from the hinge to the panel centre
@@ -576,14 +626,44 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
     n[axis] = side
     sign = 1.0 if np.cross(u, n)[2] > 0 else -1.0  # positive angle turns the panel out of the face
     handles = [q for q in parts if q.is_a("Handle", "Knob") or "handle" in q.name.lower()]
+    on_panel = None
     if handles:
-        h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - hinge
-        h[axis] = side * (DOOR_THICKNESS / 2 + HANDLE_OUT)
+        h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - snapped
+        if abs(h[along]) <= width / 2 and abs(h[2]) <= height / 2 and -0.01 <= side * h[axis] <= 0.10:
+            on_panel = h + panel
+        else:
+            reporter.note("N0744", f"{handles[0].name} is not on door {door.name}'s panel in the map "
+                          f"({np.linalg.norm(h[[along, 2]]) * 100:.0f} cm from its centre, "
+                          f"{side * h[axis] * 100:.0f} cm out of its face); the handle is put where "
+                          f"{_class_of(door, door_class)} has it", handles[0].span)
+    if on_panel is not None:
+        h = on_panel
     else:  # a handle near the free edge, at the panel's middle
+        inset = door_class.handle_inset if door_class is not None and door_class.handle_inset else 0.05
         h = panel.copy()
-        h[along] = -edge * (width - 0.05)
-        h[axis] = side * (DOOR_THICKNESS / 2 + HANDLE_OUT)
+        h[along] = -edge * (width - inset)
+    h[axis] = side * (thick / 2 + HANDLE_OUT)
     return hinge.tolist(), panel.tolist(), dsize, sign, h.tolist(), axis, side
+
+
+def _class_of(o: MapObject, details: ClassDetails | None) -> str:
+    return with_article(local_name(details.iri)) if details is not None else "a door"
+
+
+def _compartment(carrier: MapObject, door: MapObject, half_along, half_z, u, z, details: ClassDetails,
+                 rightward: float, reporter) -> tuple[float, float]:
+    """The centre (along the face, height) of the compartment of the carrier's class
+    grid nearest (u, z), in the carrier's frame; said in note N0745. `rightward`
+    is +1 when the face's along axis points to the right of someone facing it."""
+    columns, rows = details.grid
+    cu = [-half_along + (i + 0.5) * 2 * half_along / columns for i in range(columns)]
+    cz = [-half_z + (j + 0.5) * 2 * half_z / rows for j in range(rows)]
+    i = min(range(columns), key=lambda k: (abs(cu[k] - u), k))
+    j = min(range(rows), key=lambda k: (abs(cz[k] - z), k))
+    column = i + 1 if rightward > 0 else columns - i
+    reporter.note("N0745", f"door {door.name} closes compartment {column} of {columns} from the left, row {j + 1} "
+                  f"of {rows} from the bottom, of {carrier.name} ({_class_of(carrier, details)})", door.span)
+    return cu[i], cz[j]
 
 
 def _add_object(world: World, o: MapObject, reporter) -> None:
@@ -629,7 +709,12 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
         for i in (0, 1):
             moved[i] = float(np.clip(moved[i], flo[i] + margin, fhi[i] - margin))
     shift = float(np.linalg.norm(moved - center))
-    if shift > 0.002:
+    if shift > 0.002 and bounds is not None:
+        door = world.doors.get(support)
+        behind = f" behind door {local_name(door)}" if door else ""
+        reporter.note("N0746", f"{o.name} stands in {local_name(support)}'s compartment{behind} "
+                      f"(moved {shift * 100:.1f} cm onto its floor)", o.span)
+    elif shift > 0.002:
         where = local_name(support) if support else "the floor"
         reporter.note("N0703", f"{o.name} rests on {where} (moved {shift * 100:.1f} cm to stand stably)", o.span)
     if round_:

@@ -57,15 +57,28 @@ def make_backend(session: Session):
     from .compiler.world_choice import check_objects
 
     sim.prepare(opts.snapshot, opts.record, session.reporter)
+    world = session.world
     if not session.from_xml:  # a BT.CPP XML names no recipe objects of its own
-        check_objects(session.recipe, session.world, session.reporter)  # before the robot moves
+        world = _bound_world(session, check_objects)  # before the robot moves
     choice = session.world_choice
     if choice.reason is not None:  # the one line saying which map runs, and why
         sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
     if opts.record:
         sys.stdout.write(announcement(opts.record) + "\n")
-    return sim.make_backend(session.world, session.reporter, robot=opts.robot, gui=opts.gui,
+    return sim.make_backend(world, session.reporter, robot=opts.robot, gui=opts.gui,
                             subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record)
+
+
+def _bound_world(session: Session, check_objects):
+    """The world with the recipe's objects bound to its bodies (compiler/world_choice.py),
+    by what the recipe's graph states of them."""
+    from .compiler.semantic_map import stated_types
+    from .compiler.world_choice import recipe_objects
+
+    graph = session.ontology.graph
+    return check_objects(session.recipe, session.world, session.reporter,
+                         stated_types(graph, recipe_objects(session.recipe)), _recipe_subclasses(session),
+                         {str(ns): prefix for prefix, ns in graph.namespaces()})
 
 
 def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:

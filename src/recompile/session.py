@@ -283,11 +283,15 @@ class Session:
         return self.read_world(self.world_choice.path)
 
     def read_world(self, path: str):
-        """A map file read into a world description; reports and raises `Abort` on errors."""
+        """A map file read into a world description, with the class table's details
+        (runtime/worlds/object_classes.omn); reports and raises `Abort` on errors."""
+        from recompile.runtime.worlds import OBJECT_CLASSES
+
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(path, self.options.search_path, self.reporter, self.import_cache, self.options.limits)
+        world = load(path, self.options.search_path, self.reporter, self.import_cache, self.options.limits,
+                     also=[str(OBJECT_CLASSES)])
         self.reporter.check()
         return read_map(world, self.reporter)
 

@@ -136,7 +136,8 @@ def test_the_world_description_is_plain_data_with_the_maps_class_ancestry(tmp_pa
     reporter = Reporter()
     world = read_map(load(str(path), [], reporter), reporter)
     assert world.subclasses[k + "Container"] == {k + "Bottle", k + "DrinkingBottle"}
-    assert world.object_classes() == tuple(sorted({t for o in world.objects for t in o.types}))
+    own = {t for o in world.objects for t in o.types}
+    assert world.object_classes() == tuple(sorted(own | {k + "Bottle", k + "Container"}))  # and their superclasses
     for o in world.objects:
         assert type(o.iri) is str and all(type(t) is str for t in o.types + o.parts)
         assert all(type(v) is float for v in o.size + sum(o.pose or (), ()))
