@@ -40,6 +40,7 @@ DOOR_OPEN_LIMIT = math.radians(110)
 HANDLE_BAR = (0.015, 0.10)  # m: thickness and length of a door's handle bar
 HANDLE_OUT = 0.045  # m from the panel's surface to the bar's centre
 WALL = 0.02  # m: panels of a cabinet (furniture with a door), which is a hollow box
+IN_COMPARTMENT = 0.10  # m: an object in a cabinet's compartment stands at most this far behind its front
 OPENING_INSET = 0.01  # m: a door overlaps the frame of the opening behind it by this on every side
 _ROUND = re.compile(r"bottle|cup|can\b|glass|mug|jug", re.I)
 _PARTS = re.compile(r"handle|hinge|knob|joint", re.I)
@@ -628,7 +629,9 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
     handles = [q for q in parts if q.is_a("Handle", "Knob") or "handle" in q.name.lower()]
     on_panel = None
     if handles:
-        h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - snapped
+        # A part of the door: where the map puts it on the door, wherever the door was moved to.
+        h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - local
+        h[axis] = rot.T[axis] @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - snapped[axis]
         if abs(h[along]) <= width / 2 and abs(h[2]) <= height / 2 and -0.01 <= side * h[axis] <= 0.10:
             on_panel = h + panel
         else:
@@ -703,6 +706,12 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
             support, top = iri, float(fhi[2])
     moved = center.copy()
     moved[2] = top + half_z + 0.0005
+    if bounds is not None and world.bodies[support].front is not None:
+        # In a compartment: no deeper than IN_COMPARTMENT behind the front, where the arm reaches in.
+        front = world.bodies[support].front
+        depth = float((world.front_face(support) - moved) @ front)
+        if depth > IN_COMPARTMENT:
+            moved = moved + front * (depth - IN_COMPARTMENT)
     if support is not None:
         flo, fhi = bounds if bounds is not None else world.aabb(support)
         margin = (radius if round_ else max(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.01
