@@ -134,7 +134,9 @@ def bind_object(iri: str, stated: tuple[str, ...], semantic_map: SemanticMap,
     has it; else the one body with the same local name, when its classes agree
     with the recipe's `stated` classes of the object (each is one of the body's
     classes or a superclass of one, by `subclasses`); else the one instance of
-    the stated classes. Only posed objects (the bodies of the world) count."""
+    the stated classes. Only posed objects (the bodies of the world) count;
+    `subclasses` (the recipe's ancestry) is added to the map's."""
+    subclasses = merge_subclasses(semantic_map.subclasses, subclasses)
     posed = [o for o in semantic_map.objects if o.pose is not None]
     if any(o.iri == iri for o in posed):
         return Binding(iri, iri, "same IRI")
@@ -159,7 +161,7 @@ def bind_object(iri: str, stated: tuple[str, ...], semantic_map: SemanticMap,
         return Binding(iri, None, why=tuple(why))
     found = [o for o in posed if all(is_instance(o, t, subclasses) for t in stated)]
     if len(found) == 1:
-        return Binding(iri, found[0].iri, "class")
+        return Binding(iri, found[0].iri, "class", tuple(why))
     if found:
         why.append(f"the class does not bind: the map has {len(found)} of {classes} "
                    f"({', '.join(o.name for o in found)})")

@@ -632,11 +632,13 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
         # A part of the door: where the map puts it on the door, wherever the door was moved to.
         h = rot.T @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - local
         h[axis] = rot.T[axis] @ (np.array([r[3] for r in handles[0].pose[:3]]) - center) - snapped[axis]
-        if abs(h[along]) <= width / 2 and abs(h[2]) <= height / 2 and -0.01 <= side * h[axis] <= 0.10:
+        # Only on the panel's free half: a handle by the hinge could not swing the door.
+        if abs(h[along]) <= width / 2 and abs(h[2]) <= height / 2 and -0.01 <= side * h[axis] <= 0.10 \
+                and -edge * h[along] > 0:
             on_panel = h + panel
         else:
-            reporter.note("N0744", f"{handles[0].name} is not on door {door.name}'s panel in the map "
-                          f"({np.linalg.norm(h[[along, 2]]) * 100:.0f} cm from its centre, "
+            reporter.note("N0744", f"{handles[0].name} is not on the free half of door {door.name}'s panel in "
+                          f"the map ({-edge * h[along] * 100:.0f} cm from its centre towards the free edge, "
                           f"{side * h[axis] * 100:.0f} cm out of its face); the handle is put where "
                           f"{_class_of(door, door_class)} has it", handles[0].span)
     if on_panel is not None:
