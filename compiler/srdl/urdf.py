@@ -36,6 +36,7 @@ runtime/robots/recompile_mm.urdf --world runtime/worlds/hospital_room.owl`.
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
 import xml.etree.ElementTree as ET
@@ -72,6 +73,8 @@ class Urdf:
     name: str
     links: tuple[str, ...]  # in file order
     joints: tuple[Joint, ...]
+    # the links or joints a `<gazebo reference=...>` declares a force_torque sensor on, in file order
+    force_torque: tuple[str, ...] = ()
 
     @property
     def root(self) -> str:
@@ -124,7 +127,22 @@ def read_urdf(path: str | Path) -> Urdf:
             raise UrdfError(f"joint {name}: <axis xyz=...> is not three numbers")
         joints.append(Joint(name, j.get("type") or "", ends[0].get("link"), ends[1].get("link"), axis,
                             _upper(j.find("limit"))))
-    return Urdf(named(root, "robot"), tuple(named(link, "link") for link in root.findall("link")), tuple(joints))
+    links = tuple(named(link, "link") for link in root.findall("link"))
+    return Urdf(named(root, "robot"), links, tuple(joints), _force_torque(root, set(links) | {j.name for j in joints}))
+
+
+def _force_torque(root, names: set[str]) -> tuple[str, ...]:
+    """Where the URDF's Gazebo extensions declare force-torque sensors (the
+    ROS way: `<gazebo reference="J"><sensor type="force_torque">`)."""
+    out = []
+    for gz in root.findall("gazebo"):
+        if not any(sensor.get("type") == "force_torque" for sensor in gz.iter("sensor")):
+            continue
+        ref = gz.get("reference")
+        if ref not in names:
+            raise UrdfError(f"a force_torque sensor's <gazebo reference={ref!r}> names no link or joint")
+        out.append(ref)
+    return tuple(out)
 
 
 def _upper(limit) -> float | None:
@@ -214,14 +232,33 @@ def gripper_openings(urdf: Urdf) -> tuple[tuple[str, str, float], ...]:
     return tuple(out)
 
 
+def arm_of(urdf: Urdf, ref: str, arms: list[tuple[Joint, ...]]) -> int | None:
+    """The index of the arm a link or joint is on (in its chain, or on what
+    it carries, like a wrist sensor or a gripper), or None (the base, say)."""
+    parent = {j.child: j.parent for j in urdf.joints}
+    link = next((j.child for j in urdf.joints if j.name == ref), ref)
+    seen = set()
+    while link is not None and link not in seen:
+        seen.add(link)
+        for i, chain in enumerate(arms):
+            if link in {j.child for j in chain}:
+                return i
+        link = parent.get(link)
+    return None
+
+
 def _local(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", text)
 
 
 def self_model_rdfxml(urdf_path: str | Path, world_object_classes=(), world_map: str | None = None,
-                      with_world: bool = False) -> str:
-    """The self-model as RDF/XML text (deterministic: sorted statements)."""
+                      with_world: bool = False, out_dir: str | Path | None = None) -> str:
+    """The self-model as RDF/XML text (deterministic: sorted statements).
+    The robot records its URDF (`sim:urdfFile`) relative to `out_dir`, the
+    folder the self-model is written to (default: the URDF's own)."""
     urdf = read_urdf(urdf_path)
+    urdf_path = Path(urdf_path)
+    record = os.path.relpath(urdf_path.resolve(), Path(out_dir or urdf_path.parent).resolve())
     ns = f"{KB}{_local(urdf.name)}.owl#"
     robot = f"{_local(urdf.name)}_robot1"
     facts: dict[str, list[tuple[str, str]]] = {}
@@ -237,6 +274,7 @@ def self_model_rdfxml(urdf_path: str | Path, world_object_classes=(), world_map:
 
     say(me(robot), "a", "knowrob:Robot")
     say(me(robot), "comp:succeedingLink", me(urdf.root))
+    say(me(robot), "sim:urdfFile", _literal(Path(record).as_posix()))
     for link in urdf.links:
         say(me(link), "a", "comp:UrdfLink")
         say(me(link), "comp:urdfName", _literal(link))
@@ -271,6 +309,25 @@ def self_model_rdfxml(urdf_path: str | Path, world_object_classes=(), world_map:
         composition(f"ArmComposition{suffix}", "sim:SerialArm", chain[0].parent, [chain[-1].child])
         software(f"ArmController{suffix}", "sim:IKArmController")
         caps.append("cap:ArmMotionCapability")
+        sensors = [ref for ref in urdf.force_torque if arm_of(urdf, ref, arms) == i - 1]
+        for k, ref in enumerate(sensors):
+            sensor = me(f"WristForceTorqueSensor{suffix}{'' if k == 0 else f'_{k + 1}'}", True)
+            say(me(f"ArmComposition{suffix}", True), "comp:subComponent", sensor)
+            say(sensor, "a", "sim:ForceTorqueSensor")
+            say(sensor, "comp:urdfName", _literal(ref))
+        if sensors:
+            # The runtime's compliant door opening follows the sensed forces:
+            # with both components its primitive works, so the capability is
+            # asserted like the other primitives' (derived, it would also need
+            # ObjectManipulation's ObjectRecognitionCapability, which a robot
+            # without a world lacks; the door's recognition model stays a
+            # requirement of the recipe's own).
+            software(f"CompliantArmController{suffix}", "sim:CompliantArmController")
+            caps.append("sim:CompliantDoorOpeningCapability")
+    elsewhere = [ref for ref in urdf.force_torque if arm_of(urdf, ref, arms) is None]
+    for k, ref in enumerate(elsewhere, 1):  # a sensor, but no arm to comply with what it feels
+        software(f"ForceTorqueSensor_{k}", "sim:ForceTorqueSensor")
+        say(me(f"ForceTorqueSensor_{k}", True), "comp:urdfName", _literal(ref))
     for i, (palm, fingers) in enumerate(find_grippers(urdf), 1):
         composition("GripperComposition" if i == 1 else f"GripperComposition_{i}", "sim:ParallelGripper", palm, fingers)
         caps.append("cap:GripperMotionCapability")
@@ -303,7 +360,8 @@ def _rdfxml(ns: str, facts: dict[str, list[tuple[str, str]]]) -> str:
 
     out = ['<?xml version="1.0" encoding="utf-8"?>',
            "<rdf:RDF " + "\n         ".join(f'xmlns:{p}="{iri}"' for p, iri in PREFIXES.items()) + ">",
-           f'  <owl:Ontology rdf:about="{ns[:-1]}"/>']
+           f'  <owl:Ontology rdf:about="{ns[:-1]}"/>',
+           f'  <owl:AnnotationProperty rdf:about="{PREFIXES["sim"]}urdfFile"/>']
     for subject in sorted(facts, key=lambda s: _expand(s, ns)):
         pairs = sorted(set(facts[subject]), key=lambda po: (po[0] != "a", po))
         out.append(f"  <rdf:Description rdf:about={quoteattr(_expand(subject, ns))}>")
@@ -343,6 +401,36 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     return model
 
 
+URDF_FILE = PREFIXES["sim"] + "urdfFile"
+
+
+def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
+    """(the URDF file the self-model `path` records for its robot, resolved
+    against the self-model's folder; where the statement is) or None when
+    it records none. The place is the `urdfFile` element below the robot's
+    description when the file shows it, else the robot's description."""
+    from rdflib import URIRef
+
+    from ..diagnostics import Reporter, Span
+    from ..frontend import load
+
+    onto = load(path, list(search_path), Reporter(), imports)
+    values = sorted(str(v) for v in onto.graph.objects(URIRef(robot_iri), URIRef(URDF_FILE)))
+    if not values:
+        return None
+    where = onto.spans.get(URIRef(robot_iri)) or Span(path, 1, 1)
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        lines = []
+    for n in range(max(where.line - 1, 0), len(lines)):
+        col = lines[n].find("urdfFile")
+        if col >= 0:
+            where = Span(path, n + 1, lines[n].rfind("<", 0, col) + 1 if "<" in lines[n][:col] else col + 1)
+            break
+    return str(Path(path).parent / values[0]), where
+
+
 def world_of(map_path: str | Path) -> tuple[tuple[str, ...], str | None]:
     """The object classes and the map IRI of a semantic map file; raises
     ValueError when it cannot be read as one."""
@@ -373,14 +461,14 @@ def main(argv: list[str] | None = None) -> int:
     urdf = Path(argv[0])
     out = Path(argv[1]) if len(argv) > 1 else urdf.with_suffix(".owl")
     if world is None:
-        text = self_model_rdfxml(urdf)
+        text = self_model_rdfxml(urdf, out_dir=out.parent)
     else:
         try:
             classes, iri = world_of(world)
         except ValueError as exc:
             sys.stderr.write(f"{world}: error: not a semantic map: {exc}\n")
             return 1
-        text = self_model_rdfxml(urdf, classes, iri, with_world=True)
+        text = self_model_rdfxml(urdf, classes, iri, with_world=True, out_dir=out.parent)
     out.write_text(text, encoding="utf-8")
     print(f"wrote {out}")
     return 0

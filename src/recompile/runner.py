@@ -64,7 +64,7 @@ def make_backend(session: Session):
         sys.stdout.write(f"world: {choice.path}: {choice.reason}\n")
     if opts.record:
         sys.stdout.write(announcement(opts.record) + "\n")
-    return sim.make_backend(session.world, session.reporter, robot=opts.robot, gui=opts.gui,
+    return sim.make_backend(session.world, session.reporter, robot=session.run_urdf, gui=opts.gui,
                             subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record)
 
 
@@ -87,14 +87,14 @@ def _physically_possible(session: Session) -> bool:
     body parts the steps use (compiler/srdl/body.py), and its gripper can hold
     what they grasp in the world of the run (compiler/grasping.py). The dry run
     is checked so too: it stands for the run."""
-    from recompile.runtime.robots import URDF_PATH, urdf_of
+    from recompile.runtime.robots import URDF_PATH
 
     from .compiler.grasping import check_grasps, gripper_of_urdf
     from .compiler.srdl import selfmodel_for_sim
     from .compiler.srdl.feasibility import check_body_once
 
     world = session.world
-    urdf = str(Path(urdf_of(session.options.robot) or URDF_PATH).resolve())
+    urdf = str(Path(session.run_urdf or URDF_PATH).resolve())
     if not session.from_xml:  # a BT.CPP XML names no devices of its own
         robot_file = session.options.robot
         if robot_file is not None and not is_urdf(robot_file):

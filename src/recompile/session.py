@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 
 from .compiler.diagnostics import Reporter, Span
 from .compiler.limits import Limits
@@ -148,6 +149,35 @@ class Session:
                                 imports=self.import_cache)
         self.reporter.check()
         return model
+
+    @cached_property
+    def run_urdf(self) -> str | None:
+        """The URDF a run moves (--run, and what --run --dry-run checks):
+        `--robot X.urdf`; for an SRDL `--robot`, the URDF its robot records
+        (`sim:urdfFile`, relative to the self-model: compiler/srdl/urdf.py
+        writes it) or, recording none, one beside it under the same name;
+        None: the bundled robot. A recorded URDF that does not exist is an
+        error at its statement (E0640, `Abort`)."""
+        from .compiler.diagnostics import Abort
+
+        robot = self.options.robot
+        if robot is None or is_urdf(robot):
+            return robot
+        model = self.robot
+        if model is not None:
+            from .compiler.srdl.urdf import recorded_urdf
+
+            found = recorded_urdf(robot, model.iri, self.options.search_path, self.import_cache)
+            if found is not None:
+                urdf, where = found
+                if not Path(urdf).is_file():
+                    self.reporter.error("E0640", f"the robot's URDF {urdf} does not exist", where,
+                                        notes=("the self-model records it (sim:urdfFile) relative to its own folder",))
+                    raise Abort()
+                return urdf
+        from recompile.runtime.robots import urdf_of  # the rule for a self-model recording none
+
+        return urdf_of(robot)
 
     @cached_property
     def plan(self):
