@@ -280,3 +280,48 @@ def test_the_file_beside_the_importer_is_the_one_compiled_and_the_other_is_named
             f"{tmp_path / 'lib' / 'steps.omn'}; using {tmp_path / 'mine' / 'steps.omn'} [W1004]") in mine.err
     theirs = cli(str(main), "-I", str(tmp_path / "lib"), "--recipe", "Theirs", "--emit", "tree")
     assert theirs.status == 1
+
+
+# -- the experiment's two robots (issue 15) ----------------------------------
+
+ROBOTS = ROOT / "runtime" / "robots"
+
+
+def test_both_experiment_robots_serve_a_drink_and_an_srdl_robot_moves_its_urdf(cli, tmp_path, monkeypatch):
+    lines = {}
+    for name in ("pr2_like", "amigo_like"):
+        result = cli(RECIPE, "--run", "--robot", str(ROBOTS / f"{name}.urdf"))
+        assert result.status == 0, result.out + result.err
+        lines[name] = _simulated(result.out)
+        assert lines[name], result.out
+    # The PR2-like robot as it runs in the bundled world, as a self-model: --run moves its URDF.
+    owl = tmp_path / "pr2_in_room.owl"
+    from recompile.compiler.srdl import urdf as srdl_urdf
+    from recompile.runtime import sim
+
+    assert srdl_urdf.main([str(ROBOTS / "pr2_like.urdf"), str(owl),
+                           "--world", str(ROOT / "runtime" / "worlds" / "hospital_room.owl")]) == 0
+    moved = []
+    real = sim.make_backend
+    monkeypatch.setattr(sim, "make_backend", lambda *a, **kw: moved.append(kw["robot"]) or real(*a, **kw))
+    result = cli(RECIPE, "--run", "--robot", str(owl))
+    assert result.status == 0, result.out + result.err
+    assert [Path(m).resolve() for m in moved] == [(ROBOTS / "pr2_like.urdf").resolve()]
+    # the same run as with the URDF itself, not the bundled robot's (nor the other robot's)
+    assert _simulated(result.out) == lines["pr2_like"] != lines["amigo_like"]
+
+
+def _simulated(out: str) -> list[str]:
+    """The success lines up to the simulated time (the wall time varies)."""
+    return [line.split(" simulated")[0] for line in out.splitlines() if line.startswith("success: ServeADrink")]
+
+
+def test_a_recorded_urdf_that_is_missing_is_located(cli, tmp_path):
+    text = (ROBOTS / "pr2_like.owl").read_text()
+    owl = tmp_path / "robot.owl"
+    owl.write_text(text.replace("<sim:urdfFile>pr2_like.urdf<", "<sim:urdfFile>gone.urdf<"))
+    line = next(n for n, s in enumerate(owl.read_text().splitlines(), 1) if "gone.urdf" in s)
+    result = cli(RECIPE, "--run", "--dry-run", "--robot", str(owl))
+    assert result.status == 1
+    assert f"{owl}:{line}:5: error: the robot's URDF {tmp_path / 'gone.urdf'} does not exist [E0640]" in result.err
+    assert "success" not in result.out and "started" not in result.out

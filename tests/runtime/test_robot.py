@@ -15,7 +15,9 @@ import placo
 import pybullet as p
 import pytest
 
+from recompile.compiler.srdl import urdf as srdl_urdf
 from recompile.runtime.motion.ik import ArmIK, as_rotation, rotation_angle, tool_rotation
+from recompile.runtime.motion.placement import horizontal_reach
 from recompile.runtime.motion.trajectory import plan, unwrap_to
 from recompile.runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec, default_spec, make_urdf
 from recompile.runtime.sim.robot import SimRobot, yaw_error
@@ -302,3 +304,72 @@ def test_bad_joint_limit_is_located_at_its_joint(tmp_path: Path):
         RobotSpec.from_urdf(bad)
     line = next(i for i, s in enumerate(text.splitlines(), 1) if 'name="base_x_joint"' in s)
     assert err.value.line == line
+
+
+# -- the experiment's two robots (issue 15) ----------------------------------
+
+ROBOTS = Path(URDF_PATH).parent
+PR2, AMIGO = ROBOTS / "pr2_like.urdf", ROBOTS / "amigo_like.urdf"
+
+
+@pytest.mark.parametrize("design", [make_urdf.PR2_LIKE, make_urdf.AMIGO_LIKE], ids=lambda d: d.name)
+def test_committed_experiment_urdfs_are_what_make_urdf_writes(design):
+    assert make_urdf.path_of(design).read_text() == make_urdf.urdf(design), \
+        "run python3 -m recompile.runtime.robots.make_urdf"
+
+
+def test_the_two_robots_are_built_differently():
+    pr2, amigo = RobotSpec.from_urdf(PR2), RobotSpec.from_urdf(AMIGO)
+    assert (pr2.name, amigo.name) == ("pr2_like", "amigo_like")
+    # PR2's square base (0.67 m a side: its corners stick out) against AMIGO's round one (0.60 m across)
+    assert pr2.footprint_radius == pytest.approx(math.hypot(0.67, 0.67) / 2)
+    assert amigo.footprint_radius == pytest.approx(0.30)
+    assert pr2.shoulder_offset[2] == pytest.approx(0.97) and amigo.shoulder_offset[2] == pytest.approx(0.80)
+    # shoulder -> grasp centre: PR2 0.40 + 0.321 + 0.18 (sensor and long gripper), AMIGO shorter
+    assert pr2.arm_length == pytest.approx(0.901) and amigo.arm_length == pytest.approx(0.795)
+    assert (pr2.gripper_max_opening, amigo.gripper_max_opening) == pytest.approx((0.09, 0.08))
+    assert len(pr2.arm_joints) == len(amigo.arm_joints) == 7
+    # PR2's elbow flexes one way only, as the real one does
+    assert pr2.limits["arm_joint_4"].lower == 0.0
+    axes = {path.stem: [j.axis for j in srdl_urdf.read_urdf(path).joints if j.name.startswith("arm_joint")]
+            for path in (PR2, AMIGO)}
+    assert axes["pr2_like"][-1] == (0, 0, 1) and axes["amigo_like"][-1] == (1, 0, 0)  # wrist roll vs wrist yaw
+
+
+@pytest.mark.parametrize("path", [PR2, AMIGO], ids=lambda p: p.stem)
+def test_each_robots_advertised_reach_is_really_reachable(path):
+    """The reach figures placement relies on hold for each robot (a coarse
+    grid of the region's edges, as tests/runtime/test_ik.py checks the
+    bundled one): a horizontal approach everywhere, and top-down below the
+    shoulder wherever the wrist can stand above the target at all."""
+    spec = RobotSpec.from_urdf(path)
+    ik = ArmIK(spec=spec)
+    wrist = _wrist_reach(path)
+    wrist_to_tool = spec.arm_length - wrist
+    failures = []
+    sx, _, sz = spec.shoulder_offset
+    for z in np.linspace(spec.reach_z[0], spec.reach_z[1], 4):
+        r_min, r_max = horizontal_reach(spec, z)
+        for r in (r_min, r_max):
+            for ang in (-0.35, 0.35):
+                target = (sx + r * math.cos(ang), r * math.sin(ang), float(z))
+                approaches = [(math.cos(ang), math.sin(ang), 0.0)]
+                if z <= sz and math.hypot(r, z + wrist_to_tool - sz) <= 0.98 * wrist:
+                    approaches.append((0.0, 0.0, -1.0))
+                for approach in approaches:
+                    res = ik.solve((0, 0, 0), target, tool_rotation(approach))
+                    if not res.converged:
+                        failures.append((target, approach, res.reason))
+    assert not failures, failures
+
+
+def _wrist_reach(path) -> float:
+    """Shoulder (arm_joint_2) -> wrist flex (arm_joint_6), stretched: the chain is straight up at zero."""
+    text = Path(path).read_text()
+    return sum(_offset(text, f"arm_joint_{i}") for i in range(3, 7))
+
+
+def _offset(text: str, joint: str) -> float:
+    block = text[text.index(f'<joint name="{joint}"'):]
+    xyz = block[block.index('xyz="') + 5:].split('"')[0]
+    return math.hypot(*(float(c) for c in xyz.split()))
