@@ -14,6 +14,13 @@ Compositions are found from the structure alone (names are not trusted):
 - a gripper: a link with two or more movable child joints whose children
   are leaves (the fingers): a `ParallelGripper`; with prismatic fingers its
   widest opening is the sum of their upper limits (`gripper_openings`).
+- a force-torque sensor: a `<gazebo reference=R><sensor type="force_torque">`
+  (the ROS way of declaring one) with R on an arm: a `ForceTorqueSensor`
+  in that arm's composition, and with it the arm's `CompliantArmController`
+  and the robot's `CompliantDoorOpeningCapability` (asserted; docs/robot.md
+  says why not derived).
+The robot records its URDF (`sim:urdfFile`, relative to the self-model's
+folder), so that `--run` with the self-model moves that robot.
 Software the runtime provides comes with them: an `IKArmController` per arm
 (placo + ruckig), a `HolonomicBaseController` and `GroundTruthLocalization`
 for a base, and, for a given world (`selfmodel_for_sim`), the world's

@@ -1,6 +1,8 @@
 """Robot descriptions: the bundled mobile manipulator and what the runtime needs to know about it.
 
-`URDF_PATH` is the default robot (recompile_mm.urdf, written by make_urdf.py).
+`URDF_PATH` is the default robot (recompile_mm.urdf, written by make_urdf.py);
+pr2_like.urdf and amigo_like.urdf beside it are the RoboEarth experiment's two
+robots (docs/robot.md), with their self-models (.owl).
 `RobotSpec.from_urdf(path)` reads a URDF that follows the project's naming
 convention (below) and returns the facts the motion library and the
 simulation use: joint names by role, joint limits (position, velocity,
@@ -232,7 +234,9 @@ def _home_pose(n: int) -> tuple[float, ...]:
 def urdf_of(robot: str | None) -> str | None:
     """The URDF a run drives for `--robot ROBOT`: a URDF as given, an SRDL
     self-model's URDF beside it under the same name, else None (no --robot,
-    or a self-model for matching only): the bundled robot, `URDF_PATH`."""
+    or a self-model for matching only): the bundled robot, `URDF_PATH`.
+    (A self-model that records its URDF, sim:urdfFile, runs that one: the
+    session resolves it first, `Session.run_urdf`.)"""
     if not robot:
         return None
     beside = Path(robot).with_suffix(".urdf")
