@@ -15,15 +15,20 @@ to the object**, so that another robot can put it into its own room with
 its own object's pose (object_model.ObjectModel.pose). The joint's frame:
 z along the hinge axis (the opening turns positively about it), x towards
 the handle at joint value 0 (the closed door), its origin on the axis in
-the plane the handle turns in. compiler/object_model.py reads it back.
+the plane the handle turns in. compiler/object_model.py reads it back, and `articulation_models` turns the
+object models read into the hinges a robot follows (relative to an object of
+each modelled class).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+from collections.abc import Iterable
+
 from ..namespaces import KNOWROB
-from ..poses import Pose, compose, inverse
+from ..object_model import ObjectModel
+from ..poses import Pose, PoseError, compose, inverse
 
 Vector = tuple[float, float, float]
 
@@ -41,6 +46,41 @@ class LearnedHinge:
     radius: float
     minimum: float
     maximum: float
+
+
+def learned_hinge(fit, closed) -> LearnedHinge:
+    """The hinge of a rotational fit (runtime/learning/articulation.Rotational:
+    its centre, axis, radius and range), the handle seen at `closed` when the
+    door was closed."""
+    return LearnedHinge(tuple(fit.centre), tuple(fit.axis), tuple(float(c) for c in closed), float(fit.radius),
+                        float(fit.minimum), float(fit.maximum))
+
+
+def articulation_models(models: Iterable[ObjectModel]) -> dict[str, LearnedHinge]:
+    """Modelled class IRI -> its hinge relative to an object of the class (the
+    frame `articulation_ttl` writes: z the axis, x towards the closed handle),
+    from the first hinged joint (by IRI) with a pose and a turn radius of each
+    model; limits not given are 0 .. 90 degrees. A class modelled twice keeps
+    its first model's hinge."""
+    out: dict[str, LearnedHinge] = {}
+    for model in models:
+        joints = sorted((j for j in model.joints if j.kind == "hinged" and j.frame is not None
+                         and j.turn_radius is not None), key=lambda j: j.iri)
+        if not joints:
+            continue
+        joint = joints[0]
+        try:
+            m = model.pose(joint.iri)
+        except PoseError:  # (read_models reported it, E0722)
+            continue
+        centre = tuple(m[i][3] for i in range(3))
+        lo, hi = joint.limits
+        hinge = LearnedHinge(centre, tuple(m[i][2] for i in range(3)),
+                             tuple(centre[i] + joint.turn_radius * m[i][0] for i in range(3)), joint.turn_radius,
+                             0.0 if lo is None else lo, math.pi / 2 if hi is None else hi)
+        for cls in model.classes:
+            out.setdefault(cls, hinge)
+    return out
 
 
 def _unit(v) -> Vector:

@@ -28,6 +28,7 @@ from recompile.compiler.diagnostics import Abort, Reporter, Span
 from recompile.compiler.ir import local_name
 from recompile.compiler.backend import FAILURE, RUNNING, PrimitiveRequest
 from recompile.compiler.world import SemanticMap, merge_subclasses
+from recompile.runtime.learning.doors import DoorOpening, LearnedDoor
 
 from .grounding import Grounder
 from .world import build_world
@@ -50,28 +51,35 @@ class Refused:
         pass
 
 
-def _registry():
+def _registry(door_opening: str = "world"):
     """The simulation's implementation of each primitive it performs, keyed by
     the names compiler/primitives.py declares (what `PrimitiveRequest.name`
-    carries); a declared primitive missing here is refused at run time."""
+    carries); a declared primitive missing here is refused at run time.
+    open_door is the one of the strategy `door_opening` names."""
     from .primitives.base import MoveBase
     from .primitives.door import CloseDoor, OpenDoor
+    from .primitives.door_learned import CompliantOpenDoor, ModelOpenDoor
     from .primitives.gripper import Grasp, OpenGripper, Release
     from .primitives.perceive import Perceive, Wait
     from .primitives.place import HandOver, Place
     from .primitives.reach import Lift, Reach
 
     return {"move_base": MoveBase, "reach": Reach, "lift": Lift, "open_gripper": OpenGripper, "grasp": Grasp,
-            "release": Release, "open_door": OpenDoor, "close_door": CloseDoor, "place": Place,
+            "release": Release,
+            "open_door": {"world": OpenDoor, "compliant": CompliantOpenDoor, "model": ModelOpenDoor}[door_opening],
+            "close_door": CloseDoor, "place": Place,
             "hand_over": HandOver, "perceive": Perceive, "wait": Wait}
 
 
 class SimBackend:
     """The simulation in the world `semantic_map` (compiler/world.py); `urdf` None for
-    the bundled robot; `subclasses` the recipe's class ancestry, added to the world's."""
+    the bundled robot; `subclasses` the recipe's class ancestry, added to the world's;
+    `door_opening` how open_door works (runtime/learning/doors.py; default: along the
+    simulator's own joint). After compliant openings, `learned` holds what they observed."""
 
     def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=(0.0, 0.0, 0.0),
-                 gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None):
+                 gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None,
+                 door_opening: DoorOpening | None = None):
         import pybullet as p
 
         from recompile.runtime.motion.ik import ArmIK
@@ -117,7 +125,9 @@ class SimBackend:
         self.perceived: dict[str, str] = {}
         self.stats: list[tuple[str, float]] = []
         self._door_grip: int | None = None
-        self._primitives = _registry()
+        self.door_opening = door_opening or DoorOpening()
+        self.learned: tuple[LearnedDoor, ...] = ()
+        self._primitives = _registry(self.door_opening.strategy)
         self.snapshot, self.recorder = snapshot, None
         self._camera, self._caption = None, ""
         if snapshot or record:

@@ -1,0 +1,196 @@
+"""open_door without the simulator's joint: compliantly (learning it), or along a given model.
+
+Both perceive the handle of the closed door (its position, the panel's
+normal) and take it with a force-limited grip (compliance.py). Then:
+
+- `CompliantOpenDoor` pulls it open by equilibrium-point control
+  (compliance.pull_open) until the arc fitted to the recorded handle
+  positions says 70 degrees, reading neither the door's joint nor its
+  hinge; the positions and the fitted model go to `SimBackend.learned`.
+- `ModelOpenDoor` takes the articulation model of the door's carrier's
+  class from the backend's `DoorOpening.models`, puts its hinge where the
+  carrier stands, plans the handle's arc about that axis from the perceived
+  handle, IK every 7 degrees, and follows it as a planned trajectory (no
+  compliance). FAILURE at once when the handle leaves the modelled arc by
+  more than 3 cm or the grip pulls more than its limit: the door does not
+  turn that way (saying where the model's hinge is), or when there is no
+  model for the carrier's class.
+
+Both then let go, back off, rise over the door and park the arm. SUCCESS
+when the door's joint is at 60 degrees or more afterwards (the one reading
+of the joint, the simulated judge; also read beforehand, as "the door is
+seen to be open already": SUCCESS at once). FAILURE when there is no door,
+the hand is full, or the handle or its arc is out of reach.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from recompile.compiler.ir import local_name
+from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_matrix
+from recompile.runtime.motion.ik import as_rotation, tool_rotation
+
+from .. import compliance
+from ..grounding import GroundingFailure
+from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
+from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, PRE
+
+OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
+PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
+
+
+class _HandleOpening(Primitive):
+    timeout = 60.0
+
+    def plan(self) -> None:
+        sim, world = self.sim, self.sim.world
+        try:
+            obj = sim.grounder.object(self.request.designators, roles=("objectActedOn", "deviceUsed"))
+        except GroundingFailure as exc:
+            raise Failure(str(exc)) from None
+        door = world.door_of(obj)
+        if door is None:
+            raise Failure(f"{local_name(obj)} has no door")
+        if sim.holding is not None:
+            raise Failure(f"cannot take the handle of {local_name(door)}: the gripper holds {local_name(sim.holding)}")
+        self.door, body = door, world.bodies[door]
+        self.carrier = body.carrier
+        self.done_already = world.door_angle(door) >= OPEN_ENOUGH
+        if self.done_already:
+            return
+        # What the robot sees of the closed door: where the handle is, which way the panel faces.
+        self.handle = compliance.Handle(body.body_id, body.link, tuple(world.handle_point(door)),
+                                        tuple(world.door_normal(door)), local_name(door))
+        self.grasp = compliance.grasp_plan(sim, self.handle)
+        self.plan_opening()
+
+    def plan_opening(self) -> None:
+        """What a strategy plans beyond the grasp."""
+
+    def carrier_pose(self):
+        pos, orn = self.sim.world.pose(self.carrier)
+        return pose_matrix(pos, np.array(self.sim.p.getMatrixFromQuaternion(orn)).reshape(3, 3))
+
+    def run(self):
+        if self.done_already:
+            return
+        yield from self.opening()
+        angle = self.sim.world.door_angle(self.door)
+        if angle < OPEN_ENOUGH:
+            raise Failure(f"door {local_name(self.door)} is at {math.degrees(angle):.0f} deg, not open "
+                          f"({self.why_not()})")
+
+    def opening(self):
+        """Take the handle, open, let go and back off (never reading the door's joint)."""
+        sim = self.sim
+        grip = yield from compliance.take_handle(sim, self.handle, self.grasp)
+        try:
+            normal = yield from self.open_with(grip)
+        finally:
+            grip.release()
+        yield from gripper_to(sim, sim.spec.gripper_max_opening)
+        here, quat = sim.robot.tool_pose()
+        rot = as_rotation(quat)
+        out = here + np.asarray(normal) * PRE
+        over = out.copy()
+        over[2] = max(over[2], sim.world.aabb(self.door)[1][2] + 0.15)
+        try:  # back off, rise over the door, then park: the way back must not sweep the door shut
+            back = line_waypoints(sim, here, out, rot, step=0.05)
+            back += line_waypoints(sim, out, over, rot, step=0.08, q_start=back[-1]) if over[2] > out[2] else []
+        except Failure:
+            back = []
+        if back:
+            yield from follow_waypoints(sim, back)
+        yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
+
+    def open_with(self, grip):
+        """Open the door held by `grip`; returns the panel's outward normal at the end."""
+        raise NotImplementedError
+
+    def why_not(self) -> str:
+        return "the handle slipped?"
+
+
+class CompliantOpenDoor(_HandleOpening):
+    """SUCCESS when the door's joint is at 60 degrees or more after the compliant pull
+    (see the module docstring for FAILURE)."""
+
+    def open_with(self, grip):
+        self.pulled = yield from compliance.pull_open(self.sim, grip, angle=OPEN_TO, travel=PRISMATIC_TRAVEL)
+        if self.pulled.selection is not None:
+            world = self.sim.world
+            self.sim.learned += (LearnedDoor(self.door, self.carrier, tuple(world.bodies[self.carrier].types),
+                                             self.carrier_pose(), self.pulled.positions, self.pulled.selection),)
+        return self.pulled.normal
+
+    def why_not(self) -> str:
+        p = self.pulled
+        estimate = f"{math.degrees(p.opening):.0f} deg" if p.selection and p.selection.kind == "rotational" \
+            else f"{p.opening * 100:.0f} cm"
+        because = {"force": f"the grip pulled {p.force:.0f} N", "reach": "the handle left the arm's reach",
+                   "time": "time ran out", "opened": "the fitted arc said open"}[p.stopped]
+        return f"the compliant pull stopped at an estimated {estimate}: {because}"
+
+
+class ModelOpenDoor(_HandleOpening):
+    """SUCCESS when the door's joint is at 60 degrees or more after following the
+    modelled arc (see the module docstring for FAILURE)."""
+
+    def plan_opening(self) -> None:
+        sim = self.sim
+        classes = tuple(sim.world.bodies[self.carrier].types)
+        models = sim.door_opening.models
+        found = next((models[c] for c in sorted(classes) if c in models), None)
+        if found is None:
+            named = ", ".join(local_name(c) for c in sorted(classes)) or local_name(self.carrier)
+            raise Failure(f"no articulation model for {named}")
+        self.hinge = hinge_in_room(found, self.carrier_pose())
+        c, axis = self.hinge.centre, self.hinge.axis
+        h0, n0 = np.array(self.handle.point), np.array(self.handle.normal)
+        self.arc_centre = c + axis * float((h0 - c) @ axis)  # the axis's point in the handle's plane
+        self.arc_radius = float(np.linalg.norm(h0 - self.arc_centre))
+        n = max(1, int(math.ceil(OPEN_TO / ARC_STEP)))
+        base, q_prev = sim.robot.base_pose(), self.grasp.approach[-1]
+        self.arc_q = []
+        for k in range(1, n + 1):
+            a = OPEN_TO * k / n
+            point = self.arc_centre + compliance.rotate(h0 - self.arc_centre, axis, a)
+            r = sim.ik.solve(base, point, tool_rotation(-compliance.rotate(n0, axis, a)), q_prev)
+            if not r.converged:
+                raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
+                              f"({math.degrees(a):.0f} deg): {r.reason}")
+            self.arc_q.append(np.array(r.q))
+            q_prev = r.q
+        self.end_normal = compliance.rotate(n0, axis, OPEN_TO)
+
+    def open_with(self, grip):
+        for _ in follow_waypoints(self.sim, self.arc_q):
+            off, strained = self._off_arc(grip.point()), grip.strained(self.sim.dt)
+            if off > OFF_ARC or strained:
+                force = grip.force()
+                raise Failure(f"{local_name(self.door)} did not follow the articulation model: after "
+                              f"{math.degrees(self._along()):.0f} deg along the modelled arc the handle is "
+                              f"{off * 100:.1f} cm off it and the grip pulls {force:.0f} N ({self.why_not()})")
+            yield
+        return self.end_normal
+
+    def _off_arc(self, point) -> float:
+        d = np.asarray(point) - self.arc_centre
+        height = float(d @ self.hinge.axis)
+        return math.hypot(float(np.linalg.norm(d - height * self.hinge.axis)) - self.arc_radius, height)
+
+    def _along(self) -> float:
+        """How far the tool has gone along the modelled arc (rad)."""
+        tool, _ = self.sim.robot.tool_pose()
+        a, b = np.array(self.handle.point) - self.arc_centre, tool - self.arc_centre
+        return math.atan2(float(np.cross(a, b) @ self.hinge.axis), float(a @ b))
+
+    def why_not(self) -> str:
+        """Where the model puts the hinge, as the robot facing the door sees it."""
+        n0 = np.array(self.handle.normal)
+        right = np.cross(-n0, (0.0, 0.0, 1.0))
+        side = float((self.arc_centre - np.array(self.handle.point)) @ right)
+        return (f"the model's hinge is {abs(side) * 100:.0f} cm to the {'right' if side > 0 else 'left'} "
+                f"of the handle; is it the right one?")
