@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from hypothesis import strategies as st
 
+from recompile.compiler.backend import RUNNING, PrimitiveRequest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.bt import tree_of
 from recompile.compiler.frontend.imports import ImportCache
@@ -320,3 +321,27 @@ CLOSE_GRIPPER = """Class: :CloseGripperForGrasping
 def ran(result: Result) -> bool:
     """Did a `--run` start the robot (a progress line, or the summary)?"""
     return " started" in result.out or "success:" in result.out or "failure:" in result.out
+
+
+# Primitives performed on a simulation backend, as run.py does (tests/runtime).
+SIM_K = "http://knowrob.org/kb/knowrob.owl#"
+SIM_MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
+SIM_R = "http://example.org/recipe#"
+
+
+def loc(relation=None, target=None, name="pose"):
+    facts = ((SIM_K + relation, SIM_MAP + target),) if relation else ()
+    return {"toLocation": (Designator(SIM_K + "toLocation", "individual", SIM_R + name, facts=facts),)}
+
+
+def thing(iri, role="objectActedOn", kind="individual"):
+    return {role: (Designator(SIM_K + role, kind, iri),)}
+
+
+def perform(backend, name, designators, limit=90.0):
+    """Start a primitive and advance the simulation until it ends, as run.py does."""
+    activity = backend.start(PrimitiveRequest(name, name, designators))
+    end = backend.time + limit
+    while activity.poll() == RUNNING and backend.time < end:
+        backend.advance()
+    return activity

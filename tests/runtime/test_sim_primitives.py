@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from support import loc, perform, thing
+
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import Designator
@@ -40,24 +42,6 @@ def new_backend() -> SimBackend:
     reporter = Reporter()
     semantic_map = read_map(load(str(ROOT / "runtime" / "worlds" / "hospital_room.owl"), [], reporter), reporter)
     return SimBackend(semantic_map, reporter)
-
-
-def loc(relation=None, target=None, name="pose"):
-    facts = ((K + relation, MAP + target),) if relation else ()
-    return {"toLocation": (Designator(K + "toLocation", "individual", R + name, facts=facts),)}
-
-
-def thing(iri, role="objectActedOn", kind="individual"):
-    return {role: (Designator(K + role, kind, iri),)}
-
-
-def perform(backend, name, designators, limit=90.0):
-    """Start a primitive and advance the simulation until it ends, as run.py does."""
-    activity = backend.start(PrimitiveRequest(name, name, designators))
-    end = backend.time + limit
-    while activity.poll() == RUNNING and backend.time < end:
-        backend.advance()
-    return activity
 
 
 def tool_axes(backend):

@@ -60,11 +60,15 @@ class _HandleOpening(Primitive):
         self.done_already = world.door_angle(door) >= OPEN_ENOUGH
         if self.done_already:
             return
+        self.before_grasp()
         # What the robot sees of the closed door: where the handle is, which way the panel faces.
         self.handle = compliance.Handle(body.body_id, body.link, tuple(world.handle_point(door)),
                                         tuple(world.door_normal(door)), local_name(door))
         self.grasp = compliance.grasp_plan(sim, self.handle)
         self.plan_opening()
+
+    def before_grasp(self) -> None:
+        """What a strategy checks before the handle is looked at."""
 
     def plan_opening(self) -> None:
         """What a strategy plans beyond the grasp."""
@@ -138,15 +142,17 @@ class ModelOpenDoor(_HandleOpening):
     """SUCCESS when the door's joint is at 60 degrees or more after following the
     modelled arc (see the module docstring for FAILURE)."""
 
+    def before_grasp(self) -> None:
+        classes = sorted(self.sim.world.bodies[self.carrier].types)
+        models = self.sim.door_opening.models
+        self.model = next((models[c] for c in classes if c in models), None)
+        if self.model is None:
+            named = ", ".join(local_name(c) for c in classes) or local_name(self.carrier)
+            raise Failure(f"no articulation model for {named}")
+
     def plan_opening(self) -> None:
         sim = self.sim
-        classes = tuple(sim.world.bodies[self.carrier].types)
-        models = sim.door_opening.models
-        found = next((models[c] for c in sorted(classes) if c in models), None)
-        if found is None:
-            named = ", ".join(local_name(c) for c in sorted(classes)) or local_name(self.carrier)
-            raise Failure(f"no articulation model for {named}")
-        self.hinge = hinge_in_room(found, self.carrier_pose())
+        self.hinge = hinge_in_room(self.model, self.carrier_pose())
         c, axis = self.hinge.centre, self.hinge.axis
         h0, n0 = np.array(self.handle.point), np.array(self.handle.normal)
         self.arc_centre = c + axis * float((h0 - c) @ axis)  # the axis's point in the handle's plane
@@ -160,7 +166,7 @@ class ModelOpenDoor(_HandleOpening):
             r = sim.ik.solve(base, point, tool_rotation(-compliance.rotate(n0, axis, a)), q_prev)
             if not r.converged:
                 raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
-                              f"({math.degrees(a):.0f} deg): {r.reason}")
+                              f"beyond {math.degrees(a - OPEN_TO / n):.0f} deg: {r.reason} ({self.why_not()})")
             self.arc_q.append(np.array(r.q))
             q_prev = r.q
         self.end_normal = compliance.rotate(n0, axis, OPEN_TO)
