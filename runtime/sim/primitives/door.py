@@ -32,6 +32,20 @@ ARC_STEP = math.radians(7)
 PRE = 0.10
 
 
+def door_to_take(sim, request) -> str:
+    """The door a request acts on (the door, or the furniture with one), the hand free to take its handle."""
+    try:
+        obj = sim.grounder.object(request.designators, roles=("objectActedOn", "deviceUsed"))
+    except GroundingFailure as exc:
+        raise Failure(str(exc)) from None
+    door = sim.world.door_of(obj)
+    if door is None:
+        raise Failure(f"{local_name(obj)} has no door")
+    if sim.holding is not None:
+        raise Failure(f"cannot take the handle of {local_name(door)}: the gripper holds {local_name(sim.holding)}")
+    return door
+
+
 class OpenDoor(Primitive):
     """SUCCESS when the hinge is at 60 degrees or more afterwards (at once if it already was); FAILURE
     when there is no door, the hand is full, the handle or its arc is out of reach, or it slipped."""
@@ -41,16 +55,7 @@ class OpenDoor(Primitive):
 
     def plan(self) -> None:
         sim, world = self.sim, self.sim.world
-        try:
-            obj = sim.grounder.object(self.request.designators, roles=("objectActedOn", "deviceUsed"))
-        except GroundingFailure as exc:
-            raise Failure(str(exc)) from None
-        door = world.door_of(obj)
-        if door is None:
-            raise Failure(f"{local_name(obj)} has no door")
-        if sim.holding is not None:
-            raise Failure(f"cannot take the handle of {local_name(door)}: the gripper holds {local_name(sim.holding)}")
-        self.door = door
+        self.door = door = door_to_take(sim, self.request)
         a0 = world.door_angle(door)
         self.done_already = self._done(a0)
         if self.done_already:

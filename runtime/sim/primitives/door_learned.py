@@ -33,9 +33,8 @@ from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_ma
 from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from .. import compliance
-from ..grounding import GroundingFailure
 from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
-from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, PRE
+from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, PRE, door_to_take
 
 OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
@@ -46,16 +45,8 @@ class _HandleOpening(Primitive):
 
     def plan(self) -> None:
         sim, world = self.sim, self.sim.world
-        try:
-            obj = sim.grounder.object(self.request.designators, roles=("objectActedOn", "deviceUsed"))
-        except GroundingFailure as exc:
-            raise Failure(str(exc)) from None
-        door = world.door_of(obj)
-        if door is None:
-            raise Failure(f"{local_name(obj)} has no door")
-        if sim.holding is not None:
-            raise Failure(f"cannot take the handle of {local_name(door)}: the gripper holds {local_name(sim.holding)}")
-        self.door, body = door, world.bodies[door]
+        self.door = door = door_to_take(sim, self.request)
+        body = world.bodies[door]
         self.carrier = body.carrier
         self.done_already = world.door_angle(door) >= OPEN_ENOUGH
         if self.done_already:
