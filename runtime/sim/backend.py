@@ -339,7 +339,8 @@ def prepare(snapshot: str | None, record: str | None, reporter: Reporter) -> Non
 
 
 def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | None = None, gui: bool = False,
-                 subclasses=None, snapshot: str | None = None, record: str | None = None) -> SimBackend:
+                 subclasses=None, snapshot: str | None = None, record: str | None = None,
+                 door_opening: DoorOpening | None = None) -> SimBackend:
     """The simulation for `recompile RECIPE --run` in the world `semantic_map`
     (read by the compiler side), with `robot` (--robot: a URDF, or an SRDL
     self-model with its URDF beside it under the same name; any other
@@ -357,4 +358,4 @@ def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | 
             reporter.error("E0706", str(exc), Span(urdf, 1, 1))
             raise Abort() from None
     return SimBackend(semantic_map, reporter, urdf=urdf, gui=gui, subclasses=subclasses,
-                      snapshot=snapshot, record=record)
+                      snapshot=snapshot, record=record, door_opening=door_opening)

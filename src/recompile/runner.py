@@ -71,7 +71,37 @@ def make_backend(session: Session):
     if opts.record:
         sys.stdout.write(announcement(opts.record) + "\n")
     return sim.make_backend(world, session.reporter, robot=session.run_urdf, gui=opts.gui,
-                            subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record)
+                            subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record,
+                            door_opening=door_opening(session))
+
+
+COMPLIANT = "http://knowrob.org/kb/recompile-srdl.owl#CompliantDoorOpeningCapability"
+
+
+def door_opening(session: Session):
+    """How the robot that runs opens doors (runtime/learning/doors.py), from what it is
+    and what it knows. A robot described by an SRDL `--robot` that asserts the
+    compliant capability pulls and follows, learning the joint; one that knows an
+    articulation model of a class (an object model with a hinge, downloaded from
+    the knowledge base with --download) follows the modelled arc; any other
+    robot, the simulated one of a URDF above all, opens along the simulator's own
+    joint (ground truth, as it perceives everything). None: that default."""
+    from recompile.runtime.learning.doors import DoorOpening
+
+    robot_file = session.options.robot
+    if robot_file is None or is_urdf(robot_file) or session.from_xml:
+        return None
+    if COMPLIANT in session.robot.capabilities:
+        return DoorOpening("compliant")
+    from .compiler.diagnostics import Reporter
+    from .compiler.emit.articulation import articulation_models
+    from .compiler.object_model import read_models
+
+    models: dict = {}
+    for ontology in session.supplied:  # what --download brought (feasibility has run before the backend)
+        for cls, hinge in sorted(articulation_models(read_models(ontology, Reporter())).items()):
+            models.setdefault(cls, hinge)
+    return DoorOpening("model", models) if models else None
 
 
 def _bound_world(session: Session, check_objects):

@@ -203,9 +203,13 @@ def _observe(backend) -> dict:
     simulator's own joint for each learned door (to say how far off it is)."""
     seen = {"time": float(backend.time), "door": getattr(getattr(backend, "door_opening", None), "strategy", "")}
     learned = []
+    world = backend.world
     for record in getattr(backend, "learned", ()):
-        truth = backend.world.joint_axis(record.door) if hasattr(backend.world, "joint_axis") else None
-        learned.append((record, truth))
+        body = world.bodies[record.door]
+        point, orn = world.hinge_frame(record.door)  # the simulator's joint: for the evaluation only
+        rot = [world.p.getMatrixFromQuaternion(orn)[3 * i:3 * i + 3] for i in range(3)]
+        axis = tuple(rot[i][2] * body.hinge_sign for i in range(3))
+        learned.append((record, body.types, (tuple(float(v) for v in point), axis)))
     seen["learned"] = learned
     seen["bottle"] = _bottle_over(backend.world)
     return seen
@@ -235,12 +239,12 @@ def _bottle_over(world) -> tuple[str, str, float] | None:
 def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, kb_wait, kb_timeout) -> Learned:
     """The joint fitted to the handle's positions; a hinge is written into the
     cabinet's object model (relative to the cabinet) and uploaded as its next version."""
-    from ..compiler.emit.articulation import LearnedHinge, articulation_ttl
+    from ..compiler.emit.articulation import articulation_ttl, learned_hinge
     from ..compiler.emit.rdf import write_turtle
     from ..compiler.frontend import load
     from ..compiler.kb.prepare import UploadOptions, prepare
 
-    record, truth = learned[0]
+    record, door_types, truth = learned[0]
     selection = record.selection
     model = selection.model
     door = local_name(record.door)
@@ -249,8 +253,7 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     if selection.kind != "rotational":
         log(f"  {door} does not turn on a hinge: nothing to share")
         return Learned(record.door, selection.kind, len(record.positions), None, None, None, None, None)
-    hinge = LearnedHinge(model.centre, model.axis, tuple(float(v) for v in record.positions[0]), model.radius,
-                         model.minimum, model.maximum)
+    hinge = learned_hinge(model, record.positions[0])
     axis_err = centre_err = None
     if truth is not None:  # the evaluation: the simulator's joint, read only now
         point, direction = truth
@@ -261,8 +264,8 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
         centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
         log(f"    hinge axis {axis_err:.1f} deg and {centre_err * 100:.1f} cm from the simulator's joint; "
             f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
-    carrier_class = _model_class(record.carrier_types)
-    door_class = _model_class(record.door_types)
+    carrier_class = _model_class(record.carrier_classes)
+    door_class = _model_class(door_types)
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
         current = _fetch(kb, CABINET, work / "kb")
     reporter = Reporter()
