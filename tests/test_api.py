@@ -46,8 +46,10 @@ def test_match_returns_the_match_or_explains_the_gaps(corpus):
     with pytest.raises(CompileError) as caught:
         recompile.match(RECIPE, corpus / PR2, search_path=[corpus])
     errors = [d for d in caught.value.diagnostics if d.severity == "error"]
-    assert {d.code for d in errors} == {"E0612"} and errors[0].span.path.endswith("serve_a_drink.owl")
+    # No recognition models, and the 2014 PR2 has no force-torque sensor or articulation model for door1.
+    assert {d.code for d in errors} == {"E0612", "E0615"} and errors[0].span.path.endswith("serve_a_drink.owl")
     assert "which robot PR2Robot1 lacks [E0612]" in str(caught.value)
+    assert "step OpenCabinetDoor opens door1, whose joint robot PR2Robot1 does not know" in str(caught.value)
 
 
 def test_run_reports_progress_and_returns_the_status():

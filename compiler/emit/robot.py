@@ -137,6 +137,8 @@ def _need_text(need) -> str:
         return f"recognition model for {describe(need.target)} ({local_name(need.subject or '')})"
     if need.kind == "map":
         return f"environment map {describe(need.target)} of {local_name(need.subject or '')}"
+    if need.kind == "door":
+        return f"capability {describe(need.target)} to open {local_name(need.subject or '')}{origin}"
     return f"{need.kind} {describe(need.target)}{origin}"
 
 
@@ -170,6 +172,8 @@ def _requirements_data(tree, match, body: tuple[str, ...] = ()) -> dict:
         for n in e.needs:
             item = {"kind": n.kind, "target": describe(n.target), "classes": list(n.target.named_classes()),
                     "origin": n.origin, "property": n.property, "subject": n.subject, "span": to_data(n.span)}
+            if n.about:  # a door need: the door and what it is part of, with their classes
+                item["about"] = [{"iri": iri, "classes": list(classes)} for iri, classes in n.about]
             v = results.get((e.iri, n.key()))
             if v is not None:
                 item["match"] = _verdict_data(v)

@@ -11,6 +11,10 @@ offers it. Codes (stable; tests and users grep for them):
 - E0612  a step acts on an object the robot has no recognition model for
 - E0613  the recipe refers to an environment map the robot lacks
 - W0614  a requirement names a class no loaded ontology defines
+- E0615  a step opens or closes a door whose joint the robot does not know:
+         no way of opening it (a specialisation of OpeningADoorCapability:
+         compliant, or model-based with an articulation model of its class or
+         its cabinet's) is available
 - N0620  a requirement is met by an offered individual (a map, an object
          model) that the robot would have to be given
 - E0630, E0631, N0632  a device or body part the robot lacks, a thing of the
@@ -24,7 +28,7 @@ from __future__ import annotations
 
 from ..diagnostics import Reporter
 from ..ir import local_name
-from .match import ACQUIRED, Gap, Match, Verdict, describe, match
+from .match import ACQUIRED, Gap, Match, Verdict, describe, door_subjects, match
 from .model import Knowledge, SelfModel
 from .requirements import RequirementTree, collect, map_references
 
@@ -86,6 +90,16 @@ def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
         return None
     classes = tuple(sorted(set(leaf.target.named_classes()) | set(leaf.specialisations)))
     return ("recognition" if kind == "recognition" else "component", classes) if classes else None
+
+
+def articulation_of(door: Verdict) -> Verdict | None:
+    """The (first) articulation model verdict under a door verdict's ways."""
+    return next((d for way in door.deps for d in way.deps if is_articulation(d)), None)
+
+
+def is_articulation(v: Verdict) -> bool:
+    """An articulation model of a door (match.py's: a component verdict about the door)."""
+    return v.kind == "component" and v.subject is not None
 
 
 def check_feasibility(session, robot: SelfModel | None = None) -> Match:
@@ -155,8 +169,73 @@ def _unknown(tree: RequirementTree, knowledge: Knowledge, reporter: Reporter) ->
                                                                  "that defines it with -I DIR"))
 
 
+def _supplies_note(supplies) -> str:
+    return ("the knowledge base has entries that would supply it: " + ", ".join(map(str, supplies))
+            + " (--download fetches them and matches again)")
+
+
+def _door_gap(gap: Gap, robot: SelfModel, reporter: Reporter, supplies=()) -> None:
+    """E0615: one error for a door whose joint the robot does not know, a note per way of opening it."""
+    entry, need, leaf = gap.entry, gap.need, gap.leaf
+    verb = "closes" if need.origin and local_name(need.origin).startswith("Closing") else "opens"
+    door = local_name(need.subject or "")
+    message = (f"step {entry.name} {verb} {door}, whose joint robot {robot.name} does not know: "
+               f"it needs {describe(leaf.target)}")
+    notes = []
+    if need.origin:
+        notes.append(f"{entry.name} inherits the requirement from action class {local_name(need.origin)}")
+    for way in leaf.deps:
+        notes.append(_way(way, need.about))
+    if not leaf.deps:
+        notes.append(f"{describe(leaf.target)}: {leaf.how}")
+    model = articulation_of(leaf)
+    for a in (model.alternatives if model is not None else ())[:4]:
+        reason = f"it needs {', '.join(a.missing)}" if a.missing else "unusable"
+        notes.append(f"offered: {local_name(a.iri)} ({', '.join(local_name(t) for t in a.classes)}), "
+                     f"rejected: {reason}")
+    if supplies:
+        notes.append(_supplies_note(supplies))
+    if entry.path:
+        notes.append("in recipe " + " > ".join(entry.path))
+    reporter.error("E0615", message, entry.span, notes=tuple(notes))
+
+
+def _a(name: str) -> str:
+    return ("an " if name[:1].lower() in "aeiou" else "a ") + name
+
+
+def _way(way: Verdict, about) -> str:
+    """`CompliantDoorOpeningCapability needs a CompliantArmController and a
+    ForceTorqueSensor; the robot has neither`: what one way of opening lacks."""
+    own = [d for d in way.deps if d.origin == way.target.iri and (d.kind == "component" or not d.ok)]
+    wants, lacks = [], []
+    for d in own:
+        if is_articulation(d):
+            wants.append(f"an articulation model ({d.label()}) for {door_subjects(about)}")
+        else:
+            wants.append(_a(d.label()) if d.kind == "component" else d.label())
+            if not d.ok:
+                lacks.append(d.label())
+    text = f"{way.label()} needs " + (" and ".join(wants) if wants else "nothing of its own")
+    has = [d.label() for d in own if d.ok and d.kind == "component" and not is_articulation(d)]
+    if lacks and not has and len(lacks) == 2:
+        text += "; the robot has neither"
+    elif lacks and not has and len(lacks) > 2:
+        text += "; the robot has none of them"
+    elif lacks:
+        text += f"; the robot has {' and '.join(map(_a, has))} but lacks {', '.join(lacks)}" if has else \
+            f"; the robot lacks {', '.join(lacks)}"
+    inherited = [d.label() for d in way.deps if d not in own and not d.ok]
+    if inherited:
+        text += f"; it also needs {', '.join(inherited)}, which the robot lacks"
+    return text
+
+
 def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter, supplies=()) -> None:
     entry, need, leaf = gap.entry, gap.need, gap.leaf
+    if leaf.kind == "door":
+        _door_gap(gap, robot, reporter, supplies)
+        return
     kind = leaf.kind if leaf.kind in _CODES else "component"
     if need.kind in ("recognition", "map"):
         kind = need.kind
@@ -188,8 +267,7 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter, s
     elif leaf.status != ACQUIRED and "offers" not in leaf.how:
         notes.append("nothing loaded offers one")
     if supplies:
-        notes.append("the knowledge base has entries that would supply it: " + ", ".join(map(str, supplies))
-                     + " (--download fetches them and matches again)")
+        notes.append(_supplies_note(supplies))
     if entry.path:
         notes.append("in recipe " + " > ".join(entry.path))
     related = ()
@@ -202,4 +280,5 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge", "wanted"]
+__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge", "wanted",
+           "articulation_of", "is_articulation"]

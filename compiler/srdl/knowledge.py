@@ -3,15 +3,19 @@
 This is extraction (rdflib is allowed here): it reads `rdfs:subClassOf`,
 `owl:equivalentClass`, `owl:intersectionOf`, restrictions on `srdl2:dependsOn`
 and its sub-properties (dependsOnCapability, dependsOnComponent, ...),
-`hasCapability` restrictions on robot classes, and the typed individuals a
-robot could be given (maps, object models). Everything after it is pure.
+`hasCapability` restrictions on robot classes, the typed individuals a
+robot could be given (maps, object models; for an object model, which of
+the classes it models it states a joint of, read by compiler/object_model.py)
+and what each individual is a part of (`properPhysicalParts`, `hingedTo`).
+Everything after it is pure.
 """
 from __future__ import annotations
 
 from rdflib import OWL, RDF, RDFS, BNode, Graph, URIRef
 from rdflib.collection import Collection
 
-from .model import (DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY,
+from ..diagnostics import Reporter
+from .model import (DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY, PART_OF,
                     PROVIDES_MODEL_FOR, ClassExpr, Dependency, Knowledge, Offer)
 
 _SKIP_TYPES = (str(OWL), str(RDF), str(RDFS))
@@ -150,13 +154,38 @@ def extract_knowledge(graph: Graph, spans: dict | None = None, source: str | Non
                      dependencies={k: tuple(sorted(v, key=repr)) for k, v in sorted(deps.items())},
                      robot_capabilities={k: tuple(sorted(v)) for k, v in sorted(caps.items())},
                      definitions={k: tuple(sorted(v, key=repr)) for k, v in sorted(defs.items())},
-                     offers=_offers(graph, spans), spans=known_spans,
-                     sources=(source,) if source else ())
+                     offers=_offers(graph, spans, source), spans=known_spans,
+                     sources=(source,) if source else (), wholes=_wholes(graph))
 
 
-def _offers(graph: Graph, spans: dict) -> tuple[Offer, ...]:
+def _wholes(graph: Graph) -> dict[str, tuple[str, ...]]:
+    out: dict[str, set[str]] = {}
+    for prop, direction in sorted(PART_OF.items()):
+        for s, o in graph.subject_objects(URIRef(prop)):
+            if isinstance(s, URIRef) and isinstance(o, URIRef) and s != o:
+                part, whole = (o, s) if direction == "whole" else (s, o)
+                out.setdefault(str(part), set()).add(str(whole))
+    return {k: tuple(sorted(v)) for k, v in sorted(out.items())}
+
+
+def jointed_classes(graph: Graph, spans: dict | None = None, source: str | None = None) -> dict[str, tuple[str, ...]]:
+    """Object model IRI -> the classes it models, for every object model in
+    `graph` that states a joint (a HingedJoint or PrismaticJoint part, as
+    compiler/object_model.py reads them). Problems in the models are the
+    model reader's to report (`--emit model`), not matching's: not reported here."""
+    from ..frontend import Ontology
+    from ..object_model import read_models
+
+    if not any(True for p in PROVIDES_MODEL_FOR for _ in graph.triples((None, URIRef(p), None))):
+        return {}
+    models = read_models(Ontology(source or "", None, graph, graph, spans or {}), Reporter())
+    return {m.iri: tuple(sorted(m.classes)) for m in models if m.joints}
+
+
+def _offers(graph: Graph, spans: dict, source: str | None = None) -> tuple[Offer, ...]:
     """Every named individual with a class: what loaded ontologies describe.
     Matching keeps only those a robot can be given (knowledge.is_acquirable)."""
+    jointed = jointed_classes(graph, spans, source)
     types: dict[str, set[str]] = {}
     for s, o in graph.subject_objects(RDF.type):
         if isinstance(s, URIRef) and isinstance(o, URIRef) and not str(o).startswith(_SKIP_TYPES):
@@ -165,8 +194,8 @@ def _offers(graph: Graph, spans: dict) -> tuple[Offer, ...]:
     for iri in sorted(types):
         models = sorted({str(m) for p in PROVIDES_MODEL_FOR for m in graph.objects(URIRef(iri), URIRef(p))
                          if isinstance(m, URIRef)})
-        out.append(Offer(iri, tuple(sorted(types[iri])), tuple(models), spans.get(URIRef(iri))))
+        out.append(Offer(iri, tuple(sorted(types[iri])), tuple(models), spans.get(URIRef(iri)), jointed.get(iri, ())))
     return tuple(out)
 
 
-__all__ = ["extract_knowledge", "class_expr"]
+__all__ = ["extract_knowledge", "class_expr", "jointed_classes"]

@@ -18,13 +18,26 @@ met is chosen, the others are kept with the reason they were rejected.
 Availability is the least fixpoint of these rules, so dependency cycles
 make nothing available by themselves and the result does not depend on the
 order anything is listed in.
+
+A door need (requirements.py, kind "door": opening one particular door) is
+met when the robot asserts OpeningADoorCapability (it stands, as any
+asserted capability), or when one of its specialisations is available for
+that door: every dependency available, where a dependency on an
+ObjectArticulationModel is met only by an articulation model of the door's
+class or of the class of what the door is part of (or of a superclass): a
+component or offered individual that is an ObjectArticulationModel (or a
+simulator's GroundTruthObjectModel, which knows every joint of its world)
+and providesModelFor it, or any object model that states a joint of it.
+The general "every dependency is available" route of OpeningADoorCapability
+itself does not meet it: without one of the ways, the door's joint is unknown.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..ir import local_name
-from .model import CAPABILITY, OWL_THING, RECOGNITION_MODEL, ClassExpr, Knowledge, Offer, SelfModel, side_of
+from .model import (ARTICULATION_MODEL, CAPABILITY, GROUND_TRUTH_MODEL, OWL_THING, RECOGNITION_MODEL, ClassExpr,
+                    Knowledge, Offer, SelfModel, side_of)
 from .requirements import Need, RequirementTree, StepNeeds, dependency_kind
 
 AVAILABLE, ACQUIRED, MISSING = "available", "acquired", "missing"
@@ -169,7 +182,8 @@ def walk(v: Verdict, needed: bool = False):
 def _missing_chains(v: Verdict, prefix: tuple[Verdict, ...]):
     chain = prefix + (v,)
     below = [d for d in v.deps if not d.ok]
-    if v.target.op in ("or", "and") or not below or len(chain) > 12:
+    # A door need is one gap: its ways are explained together (feasibility.py).
+    if v.target.op in ("or", "and") or v.kind == "door" or not below or len(chain) > 12:
         yield chain
         return
     for d in below:
@@ -345,11 +359,14 @@ class Matcher:
 
     # -- verdicts ---------------------------------------------------------
     def verdict(self, kind: str, e: ClassExpr, path: tuple = (), subject=None, origin=None,
-                side: str | None = None) -> Verdict:
+                side: str | None = None, about: tuple = ()) -> Verdict:
         """How `e` is met. `side` ("left", "right") is the body side the step names
-        (`GraspObjectWithRightGripper`): a component of that side is preferred."""
+        (`GraspObjectWithRightGripper`): a component of that side is preferred.
+        `about` is what a door need is about (Need.about)."""
         if kind == "recognition":
             return self._recognition(e, subject)
+        if kind == "door":
+            return self._door(e, subject, about, side)
         kind = "capability" if kind == "capability" else ("map" if kind == "map" else "component")
         if e.op in ("or", "and"):
             subs = tuple(self.verdict(kind, a, path, side=side) for a in e.args)
@@ -428,6 +445,96 @@ class Matcher:
         return Verdict(kind, e, MISSING, how, alternatives=tuple(alternatives),
                        specialisations=self.k.specialisations(cls), subject=subject, origin=origin)
 
+    # -- doors ------------------------------------------------------------
+    def door_ways(self, cls: str) -> tuple[str, ...]:
+        """The specialisations of a door capability: the ways of opening a door."""
+        return tuple(s for s in self.k.specialisations(cls) if self.k.is_a(s, CAPABILITY))
+
+    def _door(self, e: ClassExpr, subject, about, side) -> Verdict:
+        cls = e.iri
+        if cls in self.asserted:  # mod_srdl: an asserted capability stands
+            return replace(self._capability(e, (("capability", cls),), subject, None, side), kind="door")
+        ways = tuple(self._door_way(s, subject, about, side) for s in self.door_ways(cls))
+        met = [w for w in ways if w.ok]
+        if met:
+            how = f"{met[0].label()}: {met[0].how}"
+            if len(met) < len(ways):
+                how += "; the other ways are not needed"
+            return Verdict("door", e, AVAILABLE, how, provider=met[0].target.iri,
+                           deps=tuple(w if w.ok else _waived(w) for w in ways), subject=subject)
+        how = "; ".join(f"{w.label()} {w.how}" for w in ways) or \
+            "no loaded ontology names a way of opening a door (a specialisation of it)"
+        return Verdict("door", e, MISSING, how, deps=ways, specialisations=tuple(w.target.iri for w in ways),
+                       subject=subject)
+
+    def _door_way(self, cls: str, subject, about, side) -> Verdict:
+        e = ClassExpr.named(cls)
+        path = (("capability", cls),)
+        if cls in self.asserted:
+            return self._capability(e, path, None, None, side)
+        deps, seen = [], set()
+        # Its own dependencies first, so a dependency also inherited is shown once, as its own.
+        for d in sorted(self.k.dependencies_of(cls), key=lambda d: d.origin != cls):
+            kind = dependency_kind(d, self.k)
+            if (kind, d.target) in seen:
+                continue
+            seen.add((kind, d.target))
+            if kind == "component" and d.target.op == "class" and self.k.is_a(d.target.iri, ARTICULATION_MODEL):
+                deps.append(self._articulation(d.target, subject, about, d.origin))
+            else:
+                deps.append(self.verdict(kind, d.target, path, origin=d.origin, side=side))
+        missing = [text for d, text in zip(deps, labels(deps)) if not d.ok]
+        how = "needs " + ", ".join(missing) if missing else "every dependency is available"
+        return Verdict("capability", e, MISSING if missing else AVAILABLE, how, deps=tuple(deps))
+
+    def _articulates(self, iri: str, types) -> bool:
+        classes = self.classes_of(iri, types)
+        return ARTICULATION_MODEL in classes or GROUND_TRUTH_MODEL in classes
+
+    def _articulation(self, target: ClassExpr, subject, about, origin=None) -> Verdict:
+        """An articulation model (`target`) for the door `subject` (Need.about:
+        its classes and those of what it is part of, or a superclass of one of
+        them). A component verdict with a `subject`: `articulation_of` finds it."""
+        wanted = tuple(dict.fromkeys(c for _, classes in about for c in classes))
+        covers: set[str] = set()
+        for c in wanted:
+            covers |= self.k.ancestors(c)
+        covers.discard(OWL_THING)
+        supers = tuple(sorted(covers, key=lambda c: (-len(self.k.ancestors(c)), c)))
+        by_iri = {o.iri: o for o in self.k.offers}
+
+        def jointed(iri: str, types, models_for) -> set[str]:
+            offer = by_iri.get(iri)
+            hit = set(offer.jointed if offer else ()) & covers
+            return hit | (set(models_for) & covers if self._articulates(iri, types) else set())
+
+        for c in sorted(self.robot.components, key=lambda c: c.iri):
+            hit = jointed(c.iri, c.types, c.models_for)
+            if hit:
+                return Verdict("component", target, AVAILABLE, f"{local_name(c.iri)} provides a model for "
+                               f"{', '.join(local_name(h) for h in sorted(hit))} that knows the joints", provider=c.iri, subject=subject,
+                               origin=origin)
+        parts = {c.iri for c in self.robot.components} | {self.robot.iri}
+        alternatives, chosen = [], None
+        for o in self.k.offers:
+            if o.iri in parts or not set(o.models_for) & covers:
+                continue
+            if not jointed(o.iri, o.types, o.models_for):
+                alternatives.append(Alternative(o.iri, o.types, False, ("a joint (HingedJoint or PrismaticJoint)",)))
+                continue
+            odeps = tuple(self.verdict(dependency_kind(d, self.k), d.target, ()) for d in self._offer_deps(o))
+            ok = all(d.ok for d in odeps) and chosen is None
+            alternatives.append(Alternative(o.iri, o.types, ok, tuple(d.label() for d in odeps if not d.ok)))
+            if ok:
+                chosen = o
+        if chosen is not None:
+            return Verdict("component", target, ACQUIRED, f"settles for {local_name(chosen.iri)}, offered by "
+                           f"{_where(chosen)}, which states the joints of {door_subjects(about)}", provider=chosen.iri,
+                           alternatives=tuple(alternatives), subject=subject, origin=origin, specialisations=supers)
+        return Verdict("component", target, MISSING, "no ObjectArticulationModel on the robot or offered, and no "
+                       f"object model stating a joint, is for {door_subjects(about)}",
+                       alternatives=tuple(alternatives), subject=subject, origin=origin, specialisations=supers)
+
     def _recognition(self, e: ClassExpr, subject) -> Verdict:
         """A recognition model for an object of class C: one that providesModelFor
         C or a superclass of it (a model of Bottle recognises a DrinkingBottle)."""
@@ -479,6 +586,21 @@ class Matcher:
                        specialisations=tuple(supers[:6]))
 
 
+def door_subjects(about) -> str:
+    """`Door (door1) or IkeaExpedit2x4 (cabinet1, which door1 is part of)`: what
+    an articulation model of a door need may be for."""
+    if not about:
+        return "the door"
+    door = local_name(about[0][0])
+    out = []
+    for i, (thing, classes) in enumerate(about):
+        if not classes:
+            continue
+        named = " or ".join(local_name(c) for c in classes)
+        out.append(f"{named} ({door})" if i == 0 else f"{named} ({local_name(thing)}, which {door} is part of)")
+    return " or ".join(out) or door
+
+
 def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None = None) -> Match:
     """Every need of `tree` judged against `robot`."""
     knowledge = knowledge if knowledge is not None else (robot.knowledge or Knowledge())
@@ -486,6 +608,8 @@ def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None =
     needs = [(n.kind, n.target) for _, n in tree.needs()]
     # Recognition models are components too (for offers' dependencies).
     needs.append(("component", ClassExpr.named(RECOGNITION_MODEL)))
+    for door in sorted({n.target.iri for _, n in tree.needs() if n.kind == "door"}):
+        needs += [("capability", ClassExpr.named(w)) for w in m.door_ways(door)]
     m.solve(needs)
     memo: dict[tuple, Verdict] = {}
     # The body side a step names (GraspObjectWithRightGripper, and the steps inside it), else the
@@ -494,9 +618,9 @@ def match(tree: RequirementTree, robot: SelfModel, knowledge: Knowledge | None =
     results = []
     for entry, need in tree.needs():
         side = side_of(entry.name, *entry.path) or hand
-        key = (need.kind, need.target, need.subject, side)
+        key = (need.kind, need.target, need.subject, side, need.about)
         if key not in memo:
-            memo[key] = m.verdict(need.kind, need.target, subject=need.subject, side=side)
+            memo[key] = m.verdict(need.kind, need.target, subject=need.subject, side=side, about=need.about)
         v = memo[key]
         if v.origin != need.origin:
             v = Verdict(v.kind, v.target, v.status, v.how, v.provider, v.deps, v.alternatives,

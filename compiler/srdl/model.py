@@ -31,6 +31,19 @@ RECOGNITION_MODEL = COMP + "ObjectRecognitionModel"
 ROBOT = KNOWROB + "Robot"
 MAP = KNOWROB + "Map"
 PROVIDES_MODEL_FOR = (COMP + "providesModelFor", ROBOEARTH + "providesModelFor")
+SIM = KB + "recompile-srdl.owl#"
+# Door opening (the RoboEarth experiment): the action classes whose objects'
+# joints must be known, the capability they need, and the model that knows them.
+DOOR_ACTIONS = (KNOWROB + "OpeningADoor", KNOWROB + "ClosingADoor")
+OPENING_A_DOOR = CAP + "OpeningADoorCapability"
+ARTICULATION_MODEL = COMP + "ObjectArticulationModel"
+# The simulator perceives by ground truth and knows every joint of its world:
+# its object models are articulation models of their classes too.
+GROUND_TRUTH_MODEL = SIM + "GroundTruthObjectModel"
+# What a thing is a part of: `W properPhysicalParts P`, or `P hingedTo W` /
+# `P prismaticallyConnectedTo W` (a door hinged to its cabinet).
+PART_OF = {KNOWROB + "properPhysicalParts": "whole"} | {KNOWROB + p: "part" for p in
+                                                      ("hingedTo", "prismaticallyConnectedTo")}
 BASE_LINK = COMP + "baseLinkOfComposition"
 END_LINK = COMP + "endLinkOfComposition"
 
@@ -81,6 +94,7 @@ class Offer:
     types: tuple[str, ...]
     models_for: tuple[str, ...] = ()  # providesModelFor (recognition models)
     span: Span | None = None
+    jointed: tuple[str, ...] = ()  # the classes of models_for whose model states a joint (object_model.py)
 
 
 @dataclass
@@ -101,6 +115,7 @@ class Knowledge:
     offers: tuple[Offer, ...] = ()
     spans: dict[str, Span] = field(default_factory=dict)
     sources: tuple[str, ...] = ()  # files the knowledge was read from
+    wholes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # individual -> what it is a part of
 
     def __post_init__(self) -> None:
         self._ancestors: dict[str, frozenset[str]] = {}
@@ -162,6 +177,25 @@ class Knowledge:
     def is_capability(self, iri: str) -> bool:
         return self.is_a(iri, CAPABILITY)
 
+    @cached_property
+    def _types(self) -> dict[str, tuple[str, ...]]:
+        return {o.iri: o.types for o in self.offers}
+
+    def types_of(self, iri: str) -> tuple[str, ...]:
+        """The classes a loaded ontology states of an individual."""
+        return self._types.get(iri, ())
+
+    def wholes_of(self, iri: str, stated: tuple[str, ...] = ()) -> tuple[str, ...]:
+        """Everything `iri` is a part of (transitively, nearest first, ties by
+        IRI), from the loaded statements and `stated` (its own facts' wholes)."""
+        out: list[str] = []
+        layer = sorted(set(stated) | set(self.wholes.get(iri, ())))
+        while layer:
+            fresh = [w for w in layer if w not in out and w != iri]
+            out.extend(fresh)
+            layer = sorted({u for w in fresh for u in self.wholes.get(w, ())} - set(out))
+        return tuple(out)
+
     def is_acquirable(self, types: tuple[str, ...]) -> bool:
         return any(self.is_a(t, root) for t in types for root in ACQUIRABLE_ROOTS)
 
@@ -183,7 +217,8 @@ class Knowledge:
             if o.iri in offers:
                 a = offers[o.iri]
                 offers[o.iri] = Offer(o.iri, tuple(sorted(set(a.types) | set(o.types))),
-                                      tuple(sorted(set(a.models_for) | set(o.models_for))), a.span or o.span)
+                                      tuple(sorted(set(a.models_for) | set(o.models_for))), a.span or o.span,
+                                      tuple(sorted(set(a.jointed) | set(o.jointed))))
             else:
                 offers[o.iri] = o
         spans = dict(other.spans)
@@ -193,7 +228,8 @@ class Knowledge:
                          robot_capabilities=union(self.robot_capabilities, other.robot_capabilities),
                          definitions=union(self.definitions, other.definitions),
                          offers=tuple(offers[k] for k in sorted(offers)), spans=spans,
-                         sources=tuple(dict.fromkeys(self.sources + other.sources)))
+                         sources=tuple(dict.fromkeys(self.sources + other.sources)),
+                         wholes={k: tuple(sorted(v)) for k, v in sorted(union(self.wholes, other.wholes).items())})
 
 
 def _dep_key(d: Dependency):

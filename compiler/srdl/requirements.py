@@ -7,6 +7,13 @@ A step needs (as mod_srdl's `required_cap_for_action`/`required_comp_for_action`
   `Step.requirements` and those the loaded SRDL knowledge states for its
   classes (srdl2-action.owl, srdl-base.omn);
 - an object recognition model for every object it acts on (`objectActedOn`);
+- when it opens or closes a door (an `OpeningADoor` or `ClosingADoor`), for
+  every object it acts on, `OpeningADoorCapability` for that very object
+  (kind "door"), replacing the general one the action class states: what it
+  is `about` are the object and the things it is a part of
+  (`properPhysicalParts`, `hingedTo`, as the recipe and the loaded maps
+  state them), with their classes, because the joint of a door is known
+  from an articulation model of its class or of its cabinet's;
 and the recipe as a whole needs the environment map its designators refer to
 (the namespace of the map individuals, e.g. map_hospital_room.owl), as in
 the RoboEarth paper. Sub-recipes are walked recursively; each step's needs
@@ -18,8 +25,8 @@ from dataclasses import dataclass
 
 from ..diagnostics import Span
 from ..ir import Designator, Recipe, Step, local_name
-from .model import (COMP, DEPENDS_ON_CAPABILITY, KB, MAP, ROBOEARTH, ClassExpr,
-                    Dependency, Knowledge)
+from .model import (COMP, DEPENDS_ON_CAPABILITY, DOOR_ACTIONS, KB, MAP, OPENING_A_DOOR, PART_OF, ROBOEARTH,
+                    ClassExpr, Dependency, Knowledge)
 
 OBJECT_ACTED_ON = "objectActedOn"
 DESCRIBED_IN_MAP = "describedInMap"
@@ -29,10 +36,13 @@ _VOCABULARY = (KB, ROBOEARTH, "http://www.w3.org/")
 @dataclass(frozen=True)
 class Need:
     """One thing a step needs. `kind` is "capability", "component",
-    "recognition" (a model for `subject`, an object or object class) or "map"
-    (an environment map; `subject` is the map ontology the recipe refers to).
-    `origin` is the action class the requirement is stated on (None for
-    recognition and map needs, which come from designators)."""
+    "recognition" (a model for `subject`, an object or object class), "door"
+    (the capability `target` of opening `subject`, a door whose joint must be
+    known) or "map" (an environment map; `subject` is the map ontology the
+    recipe refers to). `origin` is the action class the requirement is stated
+    on (None for recognition and map needs, which come from designators).
+    `about` (door needs) is the object and what it is a part of, each with
+    its classes: ((door1, (Door,)), (cabinet1, (IkeaExpedit2x4,)))."""
 
     kind: str
     target: ClassExpr
@@ -40,9 +50,11 @@ class Need:
     property: str
     subject: str | None = None
     span: Span | None = None
+    about: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     def key(self) -> tuple:
-        return (self.kind, self.target.named_classes(), repr(self.target), self.subject or "", self.origin or "")
+        return (self.kind, self.target.named_classes(), repr(self.target), self.subject or "", self.origin or "",
+                self.about)
 
 
 @dataclass(frozen=True)
@@ -95,25 +107,33 @@ def _stated(classes: tuple[str, ...], step_requirements, knowledge: Knowledge) -
     return [out[k] for k in sorted(out)]
 
 
-def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) -> list[Need]:
-    """A recognition model for every object acted on, from the nearest class
-    that names any: a step's own `objectActedOn` values, else those of its
-    nearest ancestor (knowrob.owl's general restrictions such as `Mixing
-    objectActedOn some FoodOrDrinkOrIngredient` are not objects when the step
-    names its own). `only`/`max` restrictions say what is allowed, not what
-    is acted on, and are skipped."""
+def _acted(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) -> list[Designator]:
+    """The objects acted on, from the nearest class that names any: a step's
+    own `objectActedOn` values, else those of its nearest ancestor
+    (knowrob.owl's general restrictions such as `Mixing objectActedOn some
+    FoodOrDrinkOrIngredient` are not objects when the step names its own).
+    `only`/`max` restrictions say what is allowed, not what is acted on, and
+    are skipped."""
     acted = [d for d in params if local_name(d.role) == OBJECT_ACTED_ON and d.kind != "literal"
              and d.restriction not in ("only", "max")]
     rank = {c: i for i, c in enumerate(classes)}
     if acted:
         nearest = min(rank.get(d.origin, 0) if d.origin else 0 for d in acted)
         acted = [d for d in acted if (rank.get(d.origin, 0) if d.origin else 0) == nearest]
+    return acted
+
+
+def _classes_of(d: Designator) -> tuple[str, ...]:
+    if d.kind == "class":
+        return (d.value,)
+    return tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
+
+
+def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) -> list[Need]:
+    """A recognition model for every object acted on (`_acted`)."""
     out: dict[tuple, Need] = {}
-    for d in acted:
-        if d.kind == "class":
-            targets = (d.value,)
-        else:
-            targets = tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
+    for d in _acted(params, classes):
+        targets = _classes_of(d)
         if not targets:
             continue
         target = ClassExpr.named(targets[0]) if len(targets) == 1 else \
@@ -121,6 +141,32 @@ def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) 
         n = Need("recognition", target, None, d.role, d.value, d.span)
         out.setdefault(n.key(), n)
     return [out[k] for k in sorted(out)]
+
+
+def _doors(needs: list[Need], params: tuple[Designator, ...], classes: tuple[str, ...],
+           knowledge: Knowledge) -> list[Need]:
+    """`needs` with, for a step that opens or closes a door, the door-specific
+    need of OpeningADoorCapability for every object it acts on in place of
+    the general one its action class states."""
+    action = next((a for a in DOOR_ACTIONS if any(knowledge.is_a(c, a) or c == a for c in classes)), None)
+    acted = _acted(params, classes) if action else []
+    if not acted:
+        return needs
+    general = [n for n in needs if n.kind == "capability" and n.target == ClassExpr.named(OPENING_A_DOOR)]
+    stated = general[0] if general else None
+    doors = []
+    for d in acted:
+        if d.kind == "individual":
+            own = tuple(o for p, o in d.facts if PART_OF.get(p) == "part")
+            wholes = knowledge.wholes_of(d.value, own)
+        else:
+            wholes = ()
+        own_classes = tuple(sorted(set(_classes_of(d)) | set(knowledge.types_of(d.value))))
+        about = ((d.value, own_classes),) + tuple((w, knowledge.types_of(w)) for w in wholes)
+        doors.append(Need("door", ClassExpr.named(OPENING_A_DOOR), stated.origin if stated else action,
+                          stated.property if stated else DEPENDS_ON_CAPABILITY, d.value,
+                          stated.span if stated else d.span, about))
+    return [n for n in needs if n not in general] + sorted(doors, key=Need.key)
 
 
 def namespace(iri: str) -> str:
@@ -160,7 +206,8 @@ def map_references(recipe: Recipe) -> dict[str, list[str]]:
 
 def _entry(step: Step, path: tuple[str, ...], knowledge: Knowledge) -> StepNeeds:
     classes = tuple(dict.fromkeys((step.iri,) + step.action_classes + step.ancestors))
-    needs = _stated(classes, step.requirements, knowledge) + _recognition(step.parameters, classes)
+    needs = _doors(_stated(classes, step.requirements, knowledge), step.parameters, classes, knowledge)
+    needs += _recognition(step.parameters, classes)
     return StepNeeds(step.iri, step.name, path, step.span, tuple(needs))
 
 
