@@ -9,7 +9,11 @@
   an individual of the missing component type or a subclass (a map, as the
   paper's Fig. 6: a requirement on an `EnvironmentMap` met by a stored
   `2DLaserScannerMap`), subclasses known locally or in the store's class
-  hierarchy (layout.CLASSES).
+  hierarchy (layout.CLASSES); for the articulation model of a door
+  ("articulation": the door's classes, its cabinet's, and their
+  superclasses, exactly), object models of one of them whose current
+  version states a joint of it (read with compiler/object_model.py): a model
+  of the cabinet without its hinge supplies nothing.
 - **Downloads** are the driver's (Session.look_elsewhere): the suppliers'
   files are written with src/recompile/output.py as `get -o` writes them.
 
@@ -91,12 +95,36 @@ def _values(classes) -> str:
     return " ".join(sparql.iri(c) for c in sorted(set(classes)))
 
 
+def _states_joints(kb, identifier: str, classes: set[str]) -> bool:
+    """Does the current version of an entry hold an object model of one of
+    `classes` that states a joint?"""
+    from rdflib import Graph
+
+    from ..srdl.knowledge import jointed_classes
+
+    graph = Graph()
+    graph.parse(data=kb.graph(identifier), format="nt")
+    return any(set(of) & classes for of in jointed_classes(graph).values())
+
+
 def suppliers(kb, kind: str, classes: tuple[str, ...]) -> list[Supplier]:
     """Current entries that supply one of `classes` (or a subclass, by the
     store's hierarchy): for `kind` "recognition" object models providing a
-    model for it, else entries with an individual of it. Sorted by id, each once."""
+    model for it; for "articulation" object models of one of `classes`
+    itself whose model states a joint; else entries with an individual of
+    it. Sorted by id, each once."""
     if not classes:
         return []
+    if kind == "articulation":
+        rows = kb.select(f"""SELECT DISTINCT ?id ?kind ?n ?want WHERE {{
+            VALUES ?want {{ {_values(classes)} }}
+            GRAPH {sparql.iri(META)} {{ ?g {kb_term('modelFor')} ?want .
+                ?e {kb_term('current')} ?g ; {kb_term('id')} ?id ; {kb_term('kind')} ?kind ; {kb_term('latest')} ?n }}
+        }}""")
+        found = {}
+        for i, k, n, w in sorted({(r["id"], r["kind"], int(r["n"]), r["want"]) for r in rows}):
+            found.setdefault(i, Supplier(i, k, n, w))
+        return [s for s in found.values() if _states_joints(kb, s.id, set(classes))]
     # The wanted classes and, by the stored hierarchy, their subclasses.
     wanted = f"""{{ VALUES ?want {{ {_values(classes)} }} BIND(?want AS ?c) }} UNION
         {{ VALUES ?want {{ {_values(classes)} }} GRAPH {sparql.iri(CLASSES)} {{ ?c {SUBCLASS}+ ?want }} }}"""
