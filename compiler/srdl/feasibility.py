@@ -83,8 +83,13 @@ def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
     """What would fill a gap if someone offered it, for looking elsewhere (the
     knowledge base): ("recognition", object classes) for a recognition model,
     ("component", classes) for a component type (a map, a software
-    component); None for a capability, which nobody hands over."""
+    component), ("articulation", classes) for the articulation model of a
+    door (its classes, its cabinet's and their superclasses: supply.py looks
+    for exactly these); None for a capability, which nobody hands over."""
     leaf = gap.leaf
+    if leaf.kind == "door":
+        model = articulation_of(leaf)
+        return ("articulation", model.specialisations) if model is not None and model.specialisations else None
     kind = "recognition" if gap.need.kind == "recognition" or leaf.kind == "recognition" else leaf.kind
     if kind not in ("recognition", "component", "map"):
         return None

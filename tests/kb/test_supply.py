@@ -137,3 +137,27 @@ def test_a_missing_recognition_model_is_named_and_downloaded(kb_location, tmp_pa
     assert "recognition model for DrinkingBottle (bottle1): no" not in fetched.out
     assert "ObjModelDrinkingBottle" in fetched.out
     assert "recognition model for Door (door1)" in fetched.out  # nobody stored one: still missing
+
+
+def test_the_articulation_model_of_a_door_is_named_from_the_current_version_and_downloaded(tmp_path):
+    """Issue 15's experiment through the store: the cabinet's model is uploaded
+    without its hinge (version 1: supplies nothing), then with the learned
+    hinge (version 2): only then is it named, and --download makes the door
+    openable for the robot without a compliant controller."""
+    from srdl.doors import HINGED, UNHINGED, files
+
+    kb = str(tmp_path / "kb")  # the embedded store: what the lookup asks is the same on a server
+    recipe, robot = files(tmp_path)
+    identifier = upload(kb, write(tmp_path / "v1" / "cabinet.ttl", UNHINGED))
+    args = (recipe, "--robot", robot, "--kb", kb)
+    before = run_cli(*args)
+    assert before.status == 1 and "[E0615]" in before.err
+    assert identifier not in before.err  # a model without a joint supplies nothing
+    updated = run_cli("kb", "update", identifier, write(tmp_path / "v2" / "cabinet.ttl", HINGED), "--kb", kb)
+    assert updated.status == 0, updated.err
+    told = run_cli(*args)
+    assert told.status == 1
+    assert f"the knowledge base has entries that would supply it: {identifier}@2 (object)" in told.err
+    fetched = run_cli(*args, "--download", "--download-dir", str(tmp_path / "downloads"), "--emit", "requirements")
+    assert fetched.status == 0, fetched.err
+    assert "[given] component ObjectArticulationModel: settles for ObjModelIkeaExpedit2x4" in fetched.out
