@@ -38,14 +38,36 @@ _WORDS = {"capability": "capability", "component": "component", "recognition": "
 
 
 def match_knowledge(session, robot: SelfModel) -> Knowledge:
-    """The robot's knowledge plus the recipe's (see sources.py for the list)."""
+    """The robot's knowledge plus the recipe's (see sources.py for the list).
+    With `--world MAP` the robot is in that world: its map is the robot's
+    knowledge too, and the recipe's objects are the world's bodies they bind
+    to (compiler/world.py), whose classes and wholes matching then knows."""
     from .sources import gather
 
     maps = tuple(map_references(session.recipe))
     loaded = [session.ontology, *getattr(session, "supplied", ())]  # and what was downloaded for it
+    world = _world_of_run(session)
+    if world is not None:
+        loaded.append(world[0])
     recipe_side = gather(loaded, session.options.search_path, session.reporter,
                          extra_iris=maps, near=session.options.path, cache=session.knowledge_cache)
+    if world is not None:
+        recipe_side = recipe_side.merged(Knowledge(bound=world[1]))
     return (robot.knowledge or Knowledge()).merged(recipe_side)
+
+
+def _world_of_run(session):
+    """(the map's front-end Ontology, recipe object -> bound body) of an explicit
+    `--world`, or None. The map is read as the run reads it (Session.world)."""
+    if not getattr(session.options, "world", None) or getattr(session, "from_xml", False):
+        return None
+    from ..semantic_map import stated_types, subclass_index
+    from ..world_choice import bind_objects, recipe_objects
+
+    recipe, graph = session.recipe, session.ontology.graph
+    bindings = bind_objects(recipe, session.world, stated_types(graph, recipe_objects(recipe)),
+                            subclass_index(graph))
+    return session.world_ontology, {iri: b.body for iri, b in sorted(bindings.items()) if b.body is not None}
 
 
 def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, Match | None, Knowledge]:

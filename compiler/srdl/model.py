@@ -116,6 +116,9 @@ class Knowledge:
     spans: dict[str, Span] = field(default_factory=dict)
     sources: tuple[str, ...] = ()  # files the knowledge was read from
     wholes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # individual -> what it is a part of
+    # A recipe's object -> the body of the world the robot runs in it is bound to
+    # (compiler/world.py bind_object): that body's classes and wholes are the object's too.
+    bound: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self._ancestors: dict[str, frozenset[str]] = {}
@@ -182,14 +185,19 @@ class Knowledge:
         return {o.iri: o.types for o in self.offers}
 
     def types_of(self, iri: str) -> tuple[str, ...]:
-        """The classes a loaded ontology states of an individual."""
-        return self._types.get(iri, ())
+        """The classes a loaded ontology states of an individual (and of the world's body it is bound to)."""
+        own = self._types.get(iri, ())
+        body = self.bound.get(iri)
+        if body is None or body == iri:
+            return own
+        return tuple(dict.fromkeys(own + self._types.get(body, ())))
 
     def wholes_of(self, iri: str, stated: tuple[str, ...] = ()) -> tuple[str, ...]:
         """Everything `iri` is a part of (transitively, nearest first, ties by
         IRI), from the loaded statements and `stated` (its own facts' wholes)."""
         out: list[str] = []
-        layer = sorted(set(stated) | set(self.wholes.get(iri, ())))
+        body = self.bound.get(iri)
+        layer = sorted(set(stated) | set(self.wholes.get(iri, ())) | set(self.wholes.get(body, ()) if body else ()))
         while layer:
             fresh = [w for w in layer if w not in out and w != iri]
             out.extend(fresh)
@@ -229,7 +237,8 @@ class Knowledge:
                          definitions=union(self.definitions, other.definitions),
                          offers=tuple(offers[k] for k in sorted(offers)), spans=spans,
                          sources=tuple(dict.fromkeys(self.sources + other.sources)),
-                         wholes={k: tuple(sorted(v)) for k, v in sorted(union(self.wholes, other.wholes).items())})
+                         wholes={k: tuple(sorted(v)) for k, v in sorted(union(self.wholes, other.wholes).items())},
+                         bound={**self.bound, **other.bound})
 
 
 def _dep_key(d: Dependency):

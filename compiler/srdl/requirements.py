@@ -129,11 +129,20 @@ def _classes_of(d: Designator) -> tuple[str, ...]:
     return tuple(sorted(set(d.types))) or ((d.value,) if d.kind == "individual" else ())
 
 
-def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = ()) -> list[Need]:
-    """A recognition model for every object acted on (`_acted`)."""
+def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = (),
+                 knowledge: Knowledge | None = None) -> list[Need]:
+    """A recognition model for every object acted on (`_acted`). An object bound
+    to a body of the world the robot runs in (`Knowledge.bound`) is known by
+    that body's classes too, and by those of what it is part of: a model of
+    the cabinet recognises its door (the corpus's cabinet model describes the
+    door and handles as its parts)."""
     out: dict[tuple, Need] = {}
     for d in _acted(params, classes):
         targets = _classes_of(d)
+        if knowledge is not None and d.kind == "individual" and d.value in knowledge.bound:
+            wholes = knowledge.wholes_of(d.value, tuple(o for p, o in d.facts if PART_OF.get(p) == "part"))
+            targets = tuple(dict.fromkeys(targets + knowledge.types_of(d.value) +
+                                          tuple(t for w in wholes for t in knowledge.types_of(w))))
         if not targets:
             continue
         target = ClassExpr.named(targets[0]) if len(targets) == 1 else \
@@ -207,14 +216,14 @@ def map_references(recipe: Recipe) -> dict[str, list[str]]:
 def _entry(step: Step, path: tuple[str, ...], knowledge: Knowledge) -> StepNeeds:
     classes = tuple(dict.fromkeys((step.iri,) + step.action_classes + step.ancestors))
     needs = _doors(_stated(classes, step.requirements, knowledge), step.parameters, classes, knowledge)
-    needs += _recognition(step.parameters, classes)
+    needs += _recognition(step.parameters, classes, knowledge)
     return StepNeeds(step.iri, step.name, path, step.span, tuple(needs))
 
 
 def collect(recipe: Recipe, knowledge: Knowledge) -> RequirementTree:
     """The requirement tree of `recipe` and all its sub-recipes."""
     classes = tuple(dict.fromkeys((recipe.iri,) + recipe.action_classes + recipe.ancestors))
-    own = _stated(classes, recipe.requirements, knowledge) + _recognition(recipe.parameters, classes)
+    own = _stated(classes, recipe.requirements, knowledge) + _recognition(recipe.parameters, classes, knowledge)
     for ns in map_references(recipe):
         own.append(Need("map", ClassExpr.named(MAP), None, COMP + "dependsOnComponent", ns, recipe.span))
     entries = [StepNeeds(recipe.iri, recipe.name, (), recipe.span, tuple(own), is_recipe=True)]

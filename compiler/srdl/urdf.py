@@ -23,10 +23,12 @@ The robot records its URDF (`sim:urdfFile`, relative to the self-model's
 folder), so that `--run` with the self-model moves that robot.
 Software the runtime provides comes with them: an `IKArmController` per arm
 (placo + ruckig), a `HolonomicBaseController` and `GroundTruthLocalization`
-for a base, and, for a given world (`selfmodel_for_sim`), the world's
-`SimulatedSemanticMap`, `GroundTruthObjectRecognition` and one
-`GroundTruthObjectModel` providing a model for every class of object in the
-world: the simulation perceives its world through ground truth. The robot
+for a base, `GroundTruthObjectRecognition` (the simulation perceives its
+world through ground truth), and, for a given world (`selfmodel_for_sim`),
+the world's `SimulatedSemanticMap` and one `GroundTruthObjectModel`
+providing a model for every class of object in the world; without a world
+the robot has no object models and no map: it must be given them (the
+experiment's robots download them from the knowledge base). The robot
 asserts the capabilities its primitives implement (arm, gripper and base
 motion; navigation and localisation with a base; object recognition in a
 world). The vocabulary is ontology/srdl-base.omn.
@@ -338,6 +340,11 @@ def self_model_rdfxml(urdf_path: str | Path, world_object_classes=(), world_map:
     for i, (palm, fingers) in enumerate(find_grippers(urdf), 1):
         composition("GripperComposition" if i == 1 else f"GripperComposition_{i}", "sim:ParallelGripper", palm, fingers)
         caps.append("cap:GripperMotionCapability")
+    if not with_world:
+        # The perception software is the robot's own wherever it is; the models it
+        # needs for a world's objects, and the world's map, are what it lacks
+        # without a world (the experiment's robots download them).
+        software("ObjectRecognition", "sim:GroundTruthObjectRecognition")
     if with_world:
         software("WorldMap", "sim:SimulatedSemanticMap")
         if world_map:

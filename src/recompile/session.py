@@ -312,6 +312,18 @@ class Session:
         """The chosen map read into a world description (compiler/world.py)."""
         return self.read_world(self.world_choice.path)
 
+    @cached_property
+    def world_ontology(self):
+        """The chosen map as the front end reads it, with the class table (what matching knows of the world)."""
+        from recompile.runtime.worlds import OBJECT_CLASSES
+
+        from .compiler.frontend import load
+
+        ontology = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
+                        self.options.limits, also=[str(OBJECT_CLASSES)])
+        self.reporter.check()
+        return ontology
+
     def read_world(self, path: str):
         """A map file read into a world description, with the class table's details
         (runtime/worlds/object_classes.omn); reports and raises `Abort` on errors."""

@@ -201,7 +201,7 @@ def test_generated_file_round_trips_and_is_deterministic(tmp_path):
     assert out.read_bytes() == first
     loaded = load_self_model(str(out), [], Reporter())
     in_world = selfmodel_for_sim(urdf, [])
-    world_only = {"WorldMap", "ObjectRecognition"}
+    world_only = {"WorldMap"}  # the recognition software is the robot's own; its models and map are the world's
     assert sorted(c.iri for c in loaded.components) == \
         sorted(c.iri for c in in_world.components if c.iri.rsplit("#")[1] not in world_only)
 
