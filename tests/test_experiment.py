@@ -66,9 +66,9 @@ def test_robot_2_is_infeasible_until_it_downloads_the_articulation_model(two_run
     pr2, amigo = _table(log)
     assert pr2["feasible before"] == "no" and pr2["after download"] == "yes"
     assert "bottle.drinkingbottle" in pr2["downloaded"] and "bed.bed" in pr2["downloaded"]
-    assert CABINET not in pr2["downloaded"]  # it opens the door compliantly
+    assert f"{CABINET}@1" in pr2["downloaded"]  # it recognises the cabinet, and opens its door compliantly
     assert amigo["feasible before"] == "no" and amigo["after download"] == "yes"
-    assert CABINET in amigo["downloaded"]
+    assert f"{CABINET}@2" in amigo["downloaded"]  # with the hinge robot 1 learned
     robot2 = log[log.index("robot 2:"):]
     assert "OpeningADoorCapability" in robot2[:robot2.index("match after download")]
     assert pr2["door"] == "compliant" and amigo["door"] == "model"
@@ -110,7 +110,7 @@ def test_without_the_learned_model_robot_2_cannot_open_the_door(two_runs, tmp_pa
     assert not outcome.feasible_before and not outcome.feasible_after, log
     assert outcome.result == "infeasible"
     assert "OpenCabinetDoor" in log and "OpeningADoorCapability" in log
-    assert CABINET not in outcome.downloaded  # version 1 has no joint: it would not help
+    assert f"{CABINET}@1" in outcome.downloaded  # for recognition: version 1 has no joint
 
 
 def _mirrored(text: str) -> str:
@@ -151,3 +151,32 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     assert outcome.result.startswith("failure"), log
     assert "articulation model" in outcome.result and "OpenCabinetDoor" in outcome.result
     assert not math.isnan(outcome.simulated)
+
+
+def test_an_empty_store_without_the_corpus_says_what_is_missing(tmp_path):
+    from support import run_cli
+
+    told = run_cli("experiment", "--kb", str(tmp_path / "kb"), "--corpus", str(tmp_path / "nowhere"))
+    assert told.status == 1
+    assert "recompile experiment: error: the knowledge base does not hold the map of room 3001 (IAS)" in told.err
+    assert "--corpus DIR" in told.err and "Traceback" not in told.err
+
+
+def test_a_server_that_is_down_is_named(tmp_path):
+    import socket
+
+    from support import run_cli
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    told = run_cli("experiment", "--kb", f"http://127.0.0.1:{port}", "--kb-timeout", "2")
+    assert told.status == 1
+    assert f"http://127.0.0.1:{port}" in told.err and "Traceback" not in told.err
+
+
+def test_usage_errors_exit_2():
+    from support import run_cli
+
+    assert run_cli("experiment", "--kb-wait", "-1").status == 2
+    assert run_cli("experiment", "--no-such-flag").status == 2

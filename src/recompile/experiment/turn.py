@@ -153,7 +153,9 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
         out.feasible_after = True
     except Abort:
         out.feasible_after = False
-    out.downloaded = tuple(sorted(running.downloaded))
+    fetched = work / "downloads"  # ID@N folders, as `recompile kb get ID -o` writes them
+    out.downloaded = tuple(sorted(p.name for p in fetched.iterdir() if p.name.split("@")[0] in running.downloaded)
+                           if fetched.is_dir() else ())
     if out.downloaded:
         log(f"  downloaded: {', '.join(out.downloaded)}")
     log(f"  match after download: {'feasible' if out.feasible_after else 'infeasible'}")
