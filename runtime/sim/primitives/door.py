@@ -72,8 +72,6 @@ class OpenDoor(Primitive):
             a = a0 + (self.goal - a0) * k / n
             self.arc.append((world.handle_point(door, a), tool_rotation(-world.door_normal(door, a))))
         self.arc_q = self._arc_ik()
-        end_normal = world.door_normal(door, self.goal)
-        self.retreat_to = self.arc[-1][0] + end_normal * PRE
 
     def _chain(self, start, goal, rot):
         """Waypoints from `start` (where the previous segment ends) to `goal`."""
@@ -115,24 +113,32 @@ class OpenDoor(Primitive):
         sim.hold_door(self.door)
         yield from follow_waypoints(sim, self.arc_q)
         sim.let_go_door()
-        yield from gripper_to(sim, sim.spec.gripper_max_opening)
-        here, quat = sim.robot.tool_pose()
-        rot = as_rotation(quat)
-        over = self.retreat_to.copy()
-        over[2] = max(over[2], world.aabb(self.door)[1][2] + 0.15)
-        try:  # back off, rise over the door, then park: the way back must not sweep the door shut
-            back = line_waypoints(sim, here, self.retreat_to, rot, step=0.05)
-            back += line_waypoints(sim, self.retreat_to, over, rot, step=0.08) if over[2] > self.retreat_to[2] else []
-        except Failure:
-            back = []
-        if back:
-            yield from follow_waypoints(sim, back)
-        # Park the arm, so that driving away does not sweep the open door shut.
-        yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
+        yield from let_go_and_back_off(sim, self.door, world.door_normal(self.door, self.goal))
         angle = world.door_angle(self.door)
         if not self._done(angle):
             raise Failure(f"door {local_name(self.door)} is at {math.degrees(angle):.0f} deg, "
                           f"not {'open' if self.goal > 0 else 'closed'} (the handle slipped?)")
+
+
+def let_go_and_back_off(sim, door: str, normal):
+    """Open the fingers, back the tool PRE straight out along the panel's outward `normal`, rise over
+    the door and park the arm: the way back must not sweep the door shut (nor driving away, with
+    the arm out). Without a straight way out (out of reach) the arm parks from where it is."""
+    yield from gripper_to(sim, sim.spec.gripper_max_opening)
+    here, quat = sim.robot.tool_pose()
+    rot = as_rotation(quat)
+    out = here + np.asarray(normal) * PRE
+    over = out.copy()
+    over[2] = max(over[2], sim.world.aabb(door)[1][2] + 0.15)
+    back: list = []
+    for start, goal, step in ((here, out, 0.05), (out, over, 0.08)):
+        try:  # each leg as far as it goes: backed off but not over the door still clears the handle
+            back += line_waypoints(sim, start, goal, rot, step=step, q_start=back[-1] if back else None)
+        except Failure:
+            break
+    if back:
+        yield from follow_waypoints(sim, back)
+    yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
 
 
 class CloseDoor(OpenDoor):

@@ -34,7 +34,7 @@ from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from .. import compliance
 from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
-from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, PRE, door_to_take
+from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
 
 OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
@@ -85,20 +85,7 @@ class _HandleOpening(Primitive):
             normal = yield from self.open_with(grip)
         finally:
             grip.release()
-        yield from gripper_to(sim, sim.spec.gripper_max_opening)
-        here, quat = sim.robot.tool_pose()
-        rot = as_rotation(quat)
-        out = here + np.asarray(normal) * PRE
-        over = out.copy()
-        over[2] = max(over[2], sim.world.aabb(self.door)[1][2] + 0.15)
-        try:  # back off, rise over the door, then park: the way back must not sweep the door shut
-            back = line_waypoints(sim, here, out, rot, step=0.05)
-            back += line_waypoints(sim, out, over, rot, step=0.08, q_start=back[-1]) if over[2] > out[2] else []
-        except Failure:
-            back = []
-        if back:
-            yield from follow_waypoints(sim, back)
-        yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
+        yield from let_go_and_back_off(sim, self.door, normal)
 
     def open_with(self, grip):
         """Open the door held by `grip`; returns the panel's outward normal at the end."""
