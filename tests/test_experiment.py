@@ -149,7 +149,7 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     assert outcome.feasible_after, log  # the model is there: matching cannot tell it is wrong
     assert f"{CABINET}@3" in outcome.downloaded
     assert outcome.result.startswith("failure"), log
-    assert "articulation model" in outcome.result and "OpenCabinetDoor" in outcome.result
+    assert "OpenCabinetDoor" in outcome.result and "the model's hinge is" in outcome.result
     assert not math.isnan(outcome.simulated)
 
 

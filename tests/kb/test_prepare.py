@@ -21,6 +21,7 @@ from recompile.compiler.kb.sparql import storable
 
 XSD = "http://www.w3.org/2001/XMLSchema#"  # (rdflib's closed XSD namespace at module level upsets pytest's collection)
 STRING, FLOAT, INTEGER = URIRef(XSD + "string"), URIRef(XSD + "float"), URIRef(XSD + "integer")
+DECIMAL = URIRef(XSD + "decimal")
 INTEGERS = {URIRef(XSD + t) for t in ("int", "long", "short", "byte", "nonNegativeInteger", "positiveInteger",
                                "nonPositiveInteger", "negativeInteger", "unsignedInt", "unsignedLong",
                                "unsignedShort", "unsignedByte")}
@@ -30,7 +31,7 @@ def canonical(graph: Graph) -> Graph:
     """`graph` with literals compared by value, as Oxigraph keeps them:
     `"x"^^xsd:string` is `"x"` (RDF 1.1), `"01"^^xsd:nonNegativeInteger` is
     `"1"^^xsd:integer` (oxigraph/oxigraph#526), an xsd:float its 32-bit
-    value, language tags in lower case."""
+    value, an xsd:decimal its canonical digits, language tags in lower case."""
     out = Graph()
     for s, p, o in graph:
         if isinstance(o, Literal):
@@ -40,6 +41,9 @@ def canonical(graph: Graph) -> Graph:
                 o = Literal(str(o))
             elif o.datatype == FLOAT and not o.ill_typed:  # a 32-bit value, whatever digits it was written with
                 o = Literal(repr(struct.unpack("f", struct.pack("f", float(o.value)))[0]), datatype=FLOAT)
+            elif o.datatype == DECIMAL and not o.ill_typed:  # "2.0" is kept as "2": its canonical form
+                text = format(o.value.normalize(), "f")
+                o = Literal(text if "." in text else text + ".0", datatype=DECIMAL, normalize=False)
             elif o.datatype is not None and not o.ill_typed and o.value is not None:
                 o = Literal(o.value, datatype=INTEGER if o.datatype in INTEGERS else o.datatype)
         out.add((s, p, o))
