@@ -175,9 +175,11 @@ def read_classes(graph) -> dict[str, ClassDetails]:
     for cls in sorted(subjects, key=str):
         size = tuple(value(cls, p) for p in ("depth", "width", "height"))
         grid = (value(cls, "columns", int), value(cls, "rows", int))
+        compartment = tuple(int(v) for v in (value(cls, "doorCompartment", str) or "").split() if v.isdigit())
         out[str(cls)] = ClassDetails(str(cls), size if None not in size else None,
                                      grid if None not in grid else None, value(cls, "hingeEdge", str),
-                                     value(cls, "handleInset"), value(cls, "panelThickness"))
+                                     value(cls, "handleInset"), value(cls, "panelThickness"),
+                                     compartment if len(compartment) == 2 else None)
     return out
 
 

@@ -45,8 +45,9 @@ class MapObject:
 class ClassDetails:
     """Physical details of a class that maps lack, chosen once per class
     (runtime/worlds/object_classes.omn): a default size, a compartment grid
-    (columns, rows), a door's hinge edge ("inner"/"outer"), handle inset and
-    panel thickness. None where the class says nothing."""
+    (columns, rows) and the compartment its one door closes, a door's hinge
+    edge ("inner"/"outer"), handle inset and panel thickness. None where the
+    class says nothing."""
 
     iri: str
     size: tuple[float, float, float] | None = None
@@ -54,6 +55,9 @@ class ClassDetails:
     hinge_edge: str | None = None
     handle_inset: float | None = None
     thickness: float | None = None
+    # The compartment (column from the left as seen from the front, row from the bottom) the
+    # class's one door closes, whatever a map says: the shared articulation model fits only so.
+    door_compartment: tuple[int, int] | None = None
 
 
 @dataclass(frozen=True)

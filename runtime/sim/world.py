@@ -666,8 +666,14 @@ def _compartment(carrier: MapObject, door: MapObject, half_along, half_z, u, z, 
     i = min(range(columns), key=lambda k: (abs(cu[k] - u), k))
     j = min(range(rows), key=lambda k: (abs(cz[k] - z), k))
     column = i + 1 if rightward > 0 else columns - i
+    why = ""
+    wanted = details.door_compartment
+    if wanted is not None and 1 <= wanted[0] <= columns and 1 <= wanted[1] <= rows and (column, j + 1) != wanted:
+        why = f" (as the class has it; the map puts it in compartment {column}, row {j + 1})"
+        column, j = wanted[0], wanted[1] - 1
+        i = column - 1 if rightward > 0 else columns - column
     reporter.note("N0745", f"door {door.name} closes compartment {column} of {columns} from the left, row {j + 1} "
-                  f"of {rows} from the bottom, of {carrier.name} ({_class_of(carrier, details)})", door.span)
+                  f"of {rows} from the bottom, of {carrier.name} ({_class_of(carrier, details)}){why}", door.span)
     return cu[i], cz[j]
 
 
@@ -688,6 +694,13 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
             if flo[0] <= center[0] <= fhi[0] and flo[1] <= center[1] <= fhi[1] and ftop <= center[2] + 0.01:
                 if bounds is None or ftop >= top:
                     top, bounds = ftop, (np.array(flo), np.array(fhi))
+        shelves = [f for f in b.floors if f[0] > min(g[0] for g in b.floors)]  # the doors' compartments
+        if shelves and (bounds is None or top <= min(g[0] for g in b.floors)):
+            # Not over a door's compartment (a map may put it in another): into the nearest one's.
+            ftop, flo, fhi = min(shelves, key=lambda f: (abs(f[0] - (center[2] - half_z)),
+                                                         float(np.linalg.norm((np.array(flo) + np.array(fhi)) / 2
+                                                                              - center[:2])), f))
+            top, bounds = ftop, (np.array(flo), np.array(fhi))
         if bounds is None:
             support = None
     # The support: the highest furniture whose footprint holds the object's centre and whose top is below its middle.
