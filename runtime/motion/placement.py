@@ -6,7 +6,8 @@ base pose (x, y, yaw):
     minimise    |(x, y) - start_xy|^2 + w (1 - cos(yaw - start_yaw))   (least travel)
     subject to  r_min + m <= |target_xy - shoulder_xy(x, y, yaw)| <= r_max - m
                 (target - shoulder) . facing(yaw, side) >= cos(cone) |target - shoulder|
-                clearance(footprint circle, box_i) >= radius + m       for every furniture box
+                clearance(footprint circle_k, box_i) >= r_k + m        for every furniture box
+                                                                       and footprint circle
 
 with the reach annulus measured in the horizontal plane from the arm's
 shoulder (RobotSpec.reach_min, reach_max), the outer radius shrunk by the
@@ -16,7 +17,10 @@ says where the target should be relative to the robot: "front" (ahead, the
 arm's natural direction), "left" or "right" (beside it, as CPL's
 `(a location (to reach) (side :right))` asks).
 
-Box clearance uses a smooth distance from the circle's centre to the box
+The footprint is the robot's covering circles (RobotSpec.footprint_circles:
+one for a round base, a grid of small ones for a square base, turning with
+the yaw), so a square base may stand with its flat front close to furniture.
+Box clearance uses a smooth distance from each circle's centre to the box
 (softened max(·, 0) in the box's own frame), so IPOPT sees differentiable
 constraints; every solution is then re-checked with the exact distance. The
 problem is not convex (a box can block the direct way), so it is solved from
@@ -78,6 +82,14 @@ def horizontal_reach(spec: RobotSpec, target_z: float) -> tuple[float, float]:
     return spec.reach_min, math.sqrt(max(spec.reach_max ** 2 - dz * dz, 0.0))
 
 
+def footprint_clearance(pose, spec: RobotSpec, box: Sequence[float]) -> float:
+    """The least distance between the footprint at `pose` (x, y, yaw) and a box (negative: overlap)."""
+    x, y, yaw = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    return min(box_distance(x + c * fx - s * fy, y + s * fx + c * fy, box) - r
+               for fx, fy, r in spec.footprint_circles())
+
+
 def _smax0(a):
     return 0.5 * (a + ca.sqrt(a * a + _SOFT))
 
@@ -103,7 +115,7 @@ def check_pose(pose, target_xyz, spec: RobotSpec, obstacles=(), side: str = "fro
     if (tx - sx) * math.cos(heading) + (ty - sy) * math.sin(heading) < math.cos(FACING_CONE) * d - tol:
         return f"target not within {math.degrees(FACING_CONE):.0f} deg of the robot's {side}"
     for i, box in enumerate(obstacles):
-        clear = box_distance(x, y, box) - spec.footprint_radius
+        clear = footprint_clearance(pose, spec, box)
         if clear < margin - tol:
             name = names[i] if names is not None else f"obstacle {i}"
             return f"footprint {clear:.2f} m from {name}, needs {margin:.2f} m"
@@ -138,12 +150,15 @@ def _valid_mask(poses: np.ndarray, target, spec, obstacles, side, margin) -> np.
     heading = yaw + SIDES[side]
     ok = (d >= r_min + margin) & (d <= r_max - margin)
     ok &= dx * np.cos(heading) + dy * np.sin(heading) >= math.cos(FACING_CONE) * d
-    for cx, cy, hw, hd, byaw in obstacles:
-        c, s = math.cos(byaw), math.sin(byaw)
-        u = np.abs(c * (x - cx) + s * (y - cy)) - hw
-        v = np.abs(-s * (x - cx) + c * (y - cy)) - hd
-        dist = np.hypot(np.maximum(u, 0), np.maximum(v, 0)) + np.minimum(np.maximum(u, v), 0)
-        ok &= dist >= spec.footprint_radius + margin
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    for fx, fy, r in spec.footprint_circles():
+        px, py = x + cos * fx - sin * fy, y + sin * fx + cos * fy
+        for cx, cy, hw, hd, byaw in obstacles:
+            c, s = math.cos(byaw), math.sin(byaw)
+            u = np.abs(c * (px - cx) + s * (py - cy)) - hw
+            v = np.abs(-s * (px - cx) + c * (py - cy)) - hd
+            dist = np.hypot(np.maximum(u, 0), np.maximum(v, 0)) + np.minimum(np.maximum(u, v), 0)
+            ok &= dist >= r + margin
     return ok
 
 
@@ -164,12 +179,14 @@ def _problem(tx, ty, spec, obstacles, side, margin, r_min, r_max, start):
     along = dx * ca.cos(heading) + dy * ca.sin(heading)
     opti.subject_to(along >= 0)
     opti.subject_to(along * along >= math.cos(FACING_CONE) ** 2 * dist2)
-    for cx, cy, hw, hd, byaw in obstacles:
-        c, s = math.cos(byaw), math.sin(byaw)
-        u = c * (x - cx) + s * (y - cy)
-        v = -s * (x - cx) + c * (y - cy)
-        qx, qy = _smax0(_sabs(u) - hw), _smax0(_sabs(v) - hd)
-        opti.subject_to(qx * qx + qy * qy >= (spec.footprint_radius + margin) ** 2)
+    for fx, fy, r in spec.footprint_circles():
+        px, py = x + ca.cos(yaw) * fx - ca.sin(yaw) * fy, y + ca.sin(yaw) * fx + ca.cos(yaw) * fy
+        for cx, cy, hw, hd, byaw in obstacles:
+            c, s = math.cos(byaw), math.sin(byaw)
+            u = c * (px - cx) + s * (py - cy)
+            v = -s * (px - cx) + c * (py - cy)
+            qx, qy = _smax0(_sabs(u) - hw), _smax0(_sabs(v) - hd)
+            opti.subject_to(qx * qx + qy * qy >= (r + margin) ** 2)
     opti.solver("ipopt", {"print_time": 0, "ipopt.print_level": 0, "ipopt.sb": "yes",
                           "ipopt.max_iter": 200, "ipopt.tol": 1e-8})
     return opti, (x, y, yaw)

@@ -8,7 +8,8 @@ convention (below) and returns the facts the motion library and the
 simulation use: joint names by role, joint limits (position, velocity,
 effort from the URDF; acceleration and jerk, which URDF cannot say, from
 `DYNAMIC_LIMITS`), link names, the arm's shoulder position on the base, its
-reachable annulus, the base footprint radius and the gripper's opening.
+reachable annulus, the base footprint (its enclosing radius, and circles
+covering its shapes as seen from above) and the gripper's opening.
 
 Naming convention (a `--robot FILE` URDF must follow it):
 - planar base: `base_x_joint` (prismatic, x), `base_y_joint` (prismatic, y),
@@ -97,6 +98,13 @@ class RobotSpec:
     footprint_radius: float
     gripper_max_opening: float
     home_arm_q: tuple[float, ...]   # the "ready" pose: tool ahead of the chest, approach forward
+    # (x, y, r) in the base frame: circles covering base_link from above, so a square
+    # base is not taken for its enclosing circle (which sticks out 14 cm past a
+    # PR2-like's front); () means the one circle of footprint_radius.
+    footprint: tuple[tuple[float, float, float], ...] = ()
+
+    def footprint_circles(self) -> tuple[tuple[float, float, float], ...]:
+        return self.footprint or ((0.0, 0.0, self.footprint_radius),)
 
     @property
     def movable_joints(self) -> tuple[str, ...]:
@@ -196,16 +204,19 @@ class RobotSpec:
         shoulder = position_in_base(joints[arm[1]].find("child").get("link"))
         arm_length = float(np.linalg.norm(position_in_base(TOOL_LINK) - shoulder))
         # Footprint: the circle about the base centre enclosing every
-        # collision shape of base_link, seen from above.
-        footprint = 0.0
+        # collision shape of base_link, seen from above, and circles covering them.
+        shapes = []
         for col in links[BASE_LINK].iter("collision"):
             o = col.find("origin")
             ox, oy = (float(c) for c in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()[:2])
+            yaw = float((o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()[2])
             for cyl in col.iter("cylinder"):
-                footprint = max(footprint, math.hypot(ox, oy) + float(cyl.get("radius")))
+                shapes.append(("cyl", ox, oy, yaw, float(cyl.get("radius")), 0.0))
             for box in col.iter("box"):
                 sx, sy, _ = (float(c) for c in box.get("size").split())
-                footprint = max(footprint, math.hypot(ox, oy) + math.hypot(sx, sy) / 2)
+                shapes.append(("box", ox, oy, yaw, sx, sy))
+        footprint = max((math.hypot(ox, oy) + (a if kind == "cyl" else math.hypot(a, b) / 2)
+                         for kind, ox, oy, _, a, b in shapes), default=0.0)
         opening = sum(limits[j].upper for j in FINGER_JOINTS)
         home = _home_pose(len(arm))
         return cls(
@@ -220,7 +231,50 @@ class RobotSpec:
             reach_min=round(0.47 * arm_length, 3), reach_max=round(0.82 * arm_length, 3),
             reach_z=(round(float(shoulder[2]) - 0.55 * arm_length, 3), round(float(shoulder[2]) + 0.45 * arm_length, 3)),
             footprint_radius=footprint, gripper_max_opening=opening, home_arm_q=home,
+            footprint=covering_circles(shapes),
         )
+
+
+FOOTPRINT_CELL = 0.17  # m: a box is covered by the circles round cells at most this wide
+
+
+def _corners(kind, ox, oy, yaw, a, b):
+    """A shape's outline points seen from above (a cylinder: 16 points round it)."""
+    if kind == "cyl":
+        return [(ox + a * math.cos(k * math.pi / 8), oy + a * math.sin(k * math.pi / 8)) for k in range(16)]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(ox + c * u - s * v, oy + s * u + c * v) for u in (-a / 2, a / 2) for v in (-b / 2, b / 2)]
+
+
+def _inside(point, kind, ox, oy, yaw, a, b) -> bool:
+    px, py = point[0] - ox, point[1] - oy
+    if kind == "cyl":
+        return math.hypot(px, py) <= a + 1e-9
+    c, s = math.cos(yaw), math.sin(yaw)
+    return abs(c * px + s * py) <= a / 2 + 1e-9 and abs(-s * px + c * py) <= b / 2 + 1e-9
+
+
+def covering_circles(shapes) -> tuple[tuple[float, float, float], ...]:
+    """Circles (x, y, r) covering the top views of `shapes` ((kind, x, y, yaw, a, b): a cylinder
+    of radius a, a box of a x b): a cylinder is its circle, a box the circumscribed circles of a
+    grid of cells at most FOOTPRINT_CELL wide (they stick out of its sides by under 4 cm);
+    a shape lying inside another is left out. Rounded to 0.1 mm, in the shapes' order."""
+    kept = [sh for i, sh in enumerate(shapes)
+            if not any(j != i and all(_inside(p, *other) for p in _corners(*sh)) and (j < i or sh != other)
+                       for j, other in enumerate(shapes))]
+    out = []
+    for kind, ox, oy, yaw, a, b in kept:
+        if kind == "cyl":
+            out.append((ox, oy, a))
+            continue
+        nu, nv = max(1, math.ceil(a / FOOTPRINT_CELL - 1e-9)), max(1, math.ceil(b / FOOTPRINT_CELL - 1e-9))
+        du, dv = a / nu, b / nv
+        c, s = math.cos(yaw), math.sin(yaw)
+        for i in range(nu):
+            for j in range(nv):
+                u, v = -a / 2 + du * (i + 0.5), -b / 2 + dv * (j + 0.5)
+                out.append((ox + c * u - s * v, oy + s * u + c * v, math.hypot(du, dv) / 2))
+    return tuple(tuple(round(float(x), 4) for x in circle) for circle in out)
 
 
 def _home_pose(n: int) -> tuple[float, ...]:

@@ -19,7 +19,7 @@ import numpy as np
 
 from recompile.compiler.ir import local_name
 from recompile.runtime.motion.ik import tool_rotation
-from recompile.runtime.motion.placement import PlacementResult, base_pose_for, box_distance
+from recompile.runtime.motion.placement import PlacementResult, base_pose_for, footprint_clearance
 from recompile.runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
 from recompile.runtime.sim.robot import yaw_error
 
@@ -115,17 +115,21 @@ class MoveBase(Primitive):
         return True
 
     def _blocked(self, start, goal) -> str:
-        """The furniture the footprint would cross on the straight way, or ''."""
+        """The furniture the footprint would cross on the straight way, or ''. The base
+        turns as it goes (one synchronised motion), so the footprint turns along."""
         names = self.sim.world.obstacle_names()
         boxes = self.sim.world.obstacles(swing=False)
-        r = self.sim.spec.footprint_radius
-        n = max(2, int(math.hypot(goal[0] - start[0], goal[1] - start[1]) / 0.05))
-        for k in range(1, n + 1):
-            x = start[0] + (goal[0] - start[0]) * k / n
-            y = start[1] + (goal[1] - start[1]) * k / n
-            for name, box in zip(names, boxes):
+        spec = self.sim.spec
+        turn = math.remainder(goal[2] - start[2], 2 * math.pi)
+        n = max(2, int(math.hypot(goal[0] - start[0], goal[1] - start[1]) / 0.05), int(abs(turn) / 0.1))
+        for name, box in zip(names, boxes):
+            at_start = footprint_clearance(start, spec, box)
+            for k in range(1, n + 1):
+                pose = (start[0] + (goal[0] - start[0]) * k / n, start[1] + (goal[1] - start[1]) * k / n,
+                        start[2] + turn * k / n)
                 # Starting pressed against furniture is allowed; moving deeper into it is not.
-                if box_distance(x, y, box) < r - 0.005 and box_distance(x, y, box) < box_distance(*start[:2], box):
+                clear = footprint_clearance(pose, spec, box)
+                if clear < -0.005 and clear < at_start:
                     return local_name(name)
         return ""
 
