@@ -688,6 +688,7 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
     half_z = (hi[2] - lo[2]) / 2
     # Inside a cabinet (hollow furniture): on the floor or shelf under it, kept inside that surface.
     support, top, bounds = world.container_at(center), 0.0, None
+    elsewhere = False  # put into a door's compartment from another one
     if support is not None:
         b = world.bodies[support]
         for ftop, flo, fhi in b.floors:
@@ -700,7 +701,7 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
             ftop, flo, fhi = min(shelves, key=lambda f: (abs(f[0] - (center[2] - half_z)),
                                                          float(np.linalg.norm((np.array(flo) + np.array(fhi)) / 2
                                                                               - center[:2])), f))
-            top, bounds = ftop, (np.array(flo), np.array(fhi))
+            top, bounds, elsewhere = ftop, (np.array(flo), np.array(fhi)), True
         if bounds is None:
             support = None
     # The support: the highest furniture whose footprint holds the object's centre and whose top is below its middle.
@@ -727,6 +728,12 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
         depth = float((world.front_face(support) - moved) @ front)
         if depth > IN_COMPARTMENT:
             moved = moved + front * (depth - IN_COMPARTMENT)
+        if elsewhere:
+            # Its place across another compartment means nothing in this one: the middle of its
+            # width, not pressed against a side wall where no hand fits beside it.
+            across = np.array([-front[1], front[0], 0.0])
+            middle = (bounds[0] + bounds[1]) / 2
+            moved[:2] += across[:2] * float((middle - moved[:2]) @ across[:2])
     if support is not None:
         flo, fhi = bounds if bounds is not None else world.aabb(support)
         margin = (radius if round_ else max(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.01

@@ -5,13 +5,15 @@ it, `make_backend(..., door_opening=...)` and `run_tree`.
 Robot 1 (the PR2-like) serves the drink in room 3001 (IAS) opening the cabinet's door
 compliantly; the hinge it learns is compared with the simulated joint (2 cm, 5 degrees), written
 relative to the cabinet (articulation_ttl), read back (articulation_models) and given to robot 2
-(the Amigo-like) in room 03.07.011 (FMI), placed where FMI's cabinet stands. Robot 1 must end
-with the bottle let go over the bed; robot 2 must refuse the model, which the corpus's FMI door
-(another compartment of the cabinet) does not follow, saying where the model's hinge is.
+(the Amigo-like) in room 03.07.011 (FMI), placed where FMI's cabinet stands. Both must end
+with the bottle let go over the bed: FMI's door closes the compartment the class says
+(oc:doorCompartment, N0745), so the hinge learned on IAS's cabinet fits it. A model with the
+hinge mirrored to the handle's other side must make robot 2 stop, saying where that hinge is.
 """
 from __future__ import annotations
 
 import io
+import dataclasses
 import math
 import time
 
@@ -96,6 +98,16 @@ def robot2(hinge_models):
     return serve("amigo_like", "fmi", DoorOpening("model", hinge_models))
 
 
+@pytest.fixture(scope="module")
+def robot2_mirrored(hinge_models):
+    """Robot 2 given the hinge mirrored to the other side of the closed handle (axis reversed)."""
+    def mirrored(h):
+        c, a, closed = np.array(h.centre), np.array(h.axis), np.array(h.closed)
+        out = (closed - c) - a * float((closed - c) @ a)
+        return dataclasses.replace(h, centre=tuple(c + 2 * out), axis=tuple(-a))
+    return serve("amigo_like", "fmi", DoorOpening("model", {c: mirrored(h) for c, h in hinge_models.items()}))
+
+
 def served_over_the_bed(run) -> None:
     assert run["status"] == 0, run["out"]
     assert "success: ServeADrink" in run["out"]
@@ -103,11 +115,9 @@ def served_over_the_bed(run) -> None:
     assert run["over_bed"] and -0.01 < run["above_bed"] < 0.05  # on the bed or a few cm above it
 
 
-@pytest.mark.xfail(strict=True, reason="at 70 degrees no base pose reaches the bottle past the open door; "
-                                       "opening to 80 with the back-off in the door's reach goal makes it "
-                                       "succeed but breaks the bundled room's model-following run")
 def test_robot1_serves_the_drink_in_room_3001_opening_the_door_compliantly(robot1):
     served_over_the_bed(robot1)
+    assert "OpenCabinetDoor  open_door  success" in robot1["out"]
 
 
 def test_robot1_learns_the_simulated_hinge(robot1):
@@ -122,12 +132,17 @@ def test_robot1_learns_the_simulated_hinge(robot1):
     assert np.linalg.norm(off_axis) < 0.02
 
 
-def test_robot2_finds_robot1s_model_does_not_fit_fmis_door_and_says_why(robot2):
-    # The corpus's maps close different compartments of the IkeaExpedit2x4 with door1 (IAS: the
-    # right column, hinged at its left edge; FMI: the left column, hinged at its right edge; N0745),
-    # so a hinge learned relative to IAS's cabinet lands 35 cm to the other side of FMI's handle.
-    # The robot stops before it pulls and says where the model's hinge is; it does not force the door.
-    assert robot2["status"] == 1
-    assert "OpenCabinetDoor" in robot2["out"] and "along the modelled arc" in robot2["out"]
-    assert "to the right of the handle; is it the right one?" in robot2["out"]
-    assert robot2["learned"] == ()
+def test_robot2_serves_the_drink_in_room_03_07_011_opening_the_door_along_robot1s_model(robot2):
+    served_over_the_bed(robot2)
+    assert "OpenCabinetDoor  open_door  success" in robot2["out"]
+    assert robot2["learned"] == ()  # it followed the model; it learned nothing
+
+
+def test_robot2_stops_on_a_mirrored_hinge_and_says_where_it_is(robot2_mirrored):
+    # The door does not turn about a hinge on the handle's other side: the robot stops before it
+    # forces the door and says where the model put the hinge (FMI's is on the handle's left).
+    run = robot2_mirrored
+    assert run["status"] == 1
+    assert "OpenCabinetDoor" in run["out"] and "did not follow the articulation model" in run["out"]
+    assert "to the right of the handle; is it the right one?" in run["out"]
+    assert "GraspBottle" not in run["out"]

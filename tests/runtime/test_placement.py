@@ -1,6 +1,7 @@
 """casadi base placement: the arm really reaches the target from the pose found, the footprint is clear."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from recompile.runtime.motion.ik import ArmIK, tool_rotation
-from recompile.runtime.motion.placement import base_pose_for, box_distance, check_pose, horizontal_reach
-from recompile.runtime.robots import default_spec
+from recompile.runtime.motion.placement import base_pose_for, box_distance, check_pose, footprint_clearance, horizontal_reach
+from recompile.runtime.robots import RobotSpec, default_spec
+from tests.support import ROOT
 
 SPEC = default_spec()
 TABLE = (2.0, 0.0, 0.4, 0.6, 0.0)          # cx, cy, half width, half depth, yaw
@@ -174,3 +176,17 @@ def test_least_travel_is_at_least_as_good_as_a_dense_search(target, obstacles, s
     assert res.ok, res.reason
     cost = (res.x - start[0]) ** 2 + (res.y - start[1]) ** 2 + 0.2 * (1 - math.cos(res.yaw - start[2]))
     assert cost <= _brute_force_least_travel(target, obstacles, start, side) + 1e-3
+
+
+def test_a_square_base_stands_with_its_flat_front_closer_than_its_enclosing_circle():
+    pr2 = RobotSpec.from_urdf(ROOT / "runtime" / "robots" / "pr2_like.urdf")
+    wall = (2.0, 0.0, 1.1, 1.5, 0.0)  # a cabinet, x from 0.9 to 3.1; the target 45 cm behind its face
+    target = (1.35, 0.0, 0.9)
+    res = base_pose_for(target, pr2, [wall], start=(0.0, 0.0, 0.0))
+    assert res.ok, res.reason
+    # Facing the wall, the base's centre nearer to it than its enclosing circle's radius allows.
+    assert 0.9 - res.x < pr2.footprint_radius
+    assert footprint_clearance(res.pose, pr2, wall) >= 0.05 - 1e-3
+    assert not check_pose(res.pose, target, pr2, [wall])
+    # Taken for its enclosing circle, the same base reaches nothing there.
+    assert not base_pose_for(target, dataclasses.replace(pr2, footprint=()), [wall], start=(0.0, 0.0, 0.0)).ok

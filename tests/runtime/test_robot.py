@@ -324,7 +324,7 @@ def test_the_two_robots_are_built_differently():
     # PR2's square base (0.67 m a side: its corners stick out) against AMIGO's round one (0.60 m across)
     assert pr2.footprint_radius == pytest.approx(math.hypot(0.67, 0.67) / 2)
     assert amigo.footprint_radius == pytest.approx(0.30)
-    assert pr2.shoulder_offset[2] == pytest.approx(0.97) and amigo.shoulder_offset[2] == pytest.approx(0.80)
+    assert pr2.shoulder_offset[2] == pytest.approx(0.97) and amigo.shoulder_offset[2] == pytest.approx(1.00)
     # shoulder -> grasp centre: PR2 0.40 + 0.321 + 0.18 (sensor and long gripper), AMIGO shorter
     assert pr2.arm_length == pytest.approx(0.901) and amigo.arm_length == pytest.approx(0.795)
     assert (pr2.gripper_max_opening, amigo.gripper_max_opening) == pytest.approx((0.09, 0.08))
@@ -373,3 +373,15 @@ def _offset(text: str, joint: str) -> float:
     block = text[text.index(f'<joint name="{joint}"'):]
     xyz = block[block.index('xyz="') + 5:].split('"')[0]
     return math.hypot(*(float(c) for c in xyz.split()))
+
+
+def test_the_pr2_likes_footprint_circles_cover_its_square_base_and_stick_out_little():
+    pr2, amigo = RobotSpec.from_urdf(PR2), RobotSpec.from_urdf(AMIGO)
+    assert amigo.footprint_circles() == ((0.0, 0.0, 0.3),)  # round base; the torso lies inside it
+    circles = pr2.footprint_circles()
+    assert len(circles) == 16  # the torso box lies inside the base's square: left out
+    rng = np.random.default_rng(0)
+    for x, y in rng.uniform(-0.335, 0.335, size=(200, 2)):  # every point of the square is covered
+        assert any(math.hypot(x - cx, y - cy) <= r + 1e-9 for cx, cy, r in circles)
+    front = max(cx + r for cx, _, r in circles)
+    assert 0.335 < front < 0.375 < pr2.footprint_radius  # 10 cm less than the enclosing circle
