@@ -29,8 +29,8 @@
     <inertial><origin xyz="0 0 0.2" rpy="0 0 0"/><mass value="60"/><inertia ixx="3" ixy="0" ixz="0" iyy="3" iyz="0" izz="2.7"/></inertial>
     <visual><origin xyz="0 0 0.145" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.25"/></geometry><material name="dark"/></visual>
     <collision><origin xyz="0 0 0.145" rpy="0 0 0"/><geometry><cylinder radius="0.3" length="0.25"/></geometry></collision>
-    <visual><origin xyz="-0.08 0 0.645" rpy="0 0 0"/><geometry><box size="0.22 0.34 0.75"/></geometry><material name="grey"/></visual>
-    <collision><origin xyz="-0.08 0 0.645" rpy="0 0 0"/><geometry><box size="0.22 0.34 0.75"/></geometry></collision>
+    <visual><origin xyz="-0.08 0 0.585" rpy="0 0 0"/><geometry><box size="0.22 0.34 0.63"/></geometry><material name="grey"/></visual>
+    <collision><origin xyz="-0.08 0 0.585" rpy="0 0 0"/><geometry><box size="0.22 0.34 0.63"/></geometry></collision>
   </link>
   <joint name="base_yaw_joint" type="revolute">
     <parent link="base_y_link"/><child link="base_link"/>
@@ -45,7 +45,7 @@
   </link>
   <joint name="arm_mount_joint" type="fixed">
     <parent link="base_link"/><child link="arm_mount_link"/>
-    <origin xyz="0.1 0 0.92" rpy="0 0 0"/>
+    <origin xyz="0.1 0 0.8" rpy="0 0 0"/>
   </joint>
   <link name="arm_link_1">
     <inertial><origin xyz="0 0 0.03" rpy="0 0 0"/><mass value="2.5"/><inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.0045"/></inertial>

@@ -32,8 +32,8 @@ The robots:
   `ft_sensor_link`, declared by `<gazebo reference><sensor
   type="force_torque">` as ROS users declare one), opening 0.09 m;
 - `amigo_like` (after TU/e's AMIGO): a round omni base 0.60 m across, a lower
-  shoulder (1.00 m: its torso lift fixed high, so the hand gets over a
-  cabinet door's top and into a compartment at 0.75 m), a shorter arm with a spherical shoulder (yaw, pitch,
+  shoulder (0.88 m: its torso lift fixed a little up, so the hand gets over a
+  cabinet door's top in room 03.07.011 and still down to a bottle at 0.51 m), a shorter arm with a spherical shoulder (yaw, pitch,
   roll at one point), elbow, forearm roll, wrist pitch and a wrist YAW (the
   last axis is x, not z), upper arm 0.35 m, forearm 0.33 m, opening 0.08 m,
   and no force-torque sensor.
@@ -175,14 +175,14 @@ PR2_LIKE = Design(
     ft_sensor=0.035,
 )
 
-# AMIGO: a round omni base, a spindle torso (fixed here, high), and
+# AMIGO: a round omni base, a spindle torso (fixed here, a little up), and
 # shorter arms with a spherical shoulder and a yawing wrist.
 AMIGO_LIKE = Design(
     name="amigo_like",
     base_shapes=(("cyl", (0.30, 0.25), (0, 0, 0.145), "dark"),
-                 ("box", (0.22, 0.34, 0.75), (-0.08, 0, 0.645), "grey")),
+                 ("box", (0.22, 0.34, 0.63), (-0.08, 0, 0.585), "grey")),
     base_mass=60.0, base_inertia=(3.0, 3.0, 2.7),
-    mount=(0.10, 0, 0.92),
+    mount=(0.10, 0, 0.80),
     arm=_arm([
         ((0, 0, 1), (0, 0, 0.02), (-150, 150), 150, 1.5, 2.5, 0.06, 0.06),    # shoulder yaw
         ((0, 1, 0), (0, 0, 0.06), (-90, 135), 150, 1.5, 1.5, 0.05, 0.06),     # shoulder pitch

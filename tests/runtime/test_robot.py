@@ -324,7 +324,7 @@ def test_the_two_robots_are_built_differently():
     # PR2's square base (0.67 m a side: its corners stick out) against AMIGO's round one (0.60 m across)
     assert pr2.footprint_radius == pytest.approx(math.hypot(0.67, 0.67) / 2)
     assert amigo.footprint_radius == pytest.approx(0.30)
-    assert pr2.shoulder_offset[2] == pytest.approx(0.97) and amigo.shoulder_offset[2] == pytest.approx(1.00)
+    assert pr2.shoulder_offset[2] == pytest.approx(0.97) and amigo.shoulder_offset[2] == pytest.approx(0.88)
     # shoulder -> grasp centre: PR2 0.40 + 0.321 + 0.18 (sensor and long gripper), AMIGO shorter
     assert pr2.arm_length == pytest.approx(0.901) and amigo.arm_length == pytest.approx(0.795)
     assert (pr2.gripper_max_opening, amigo.gripper_max_opening) == pytest.approx((0.09, 0.08))
