@@ -76,9 +76,11 @@ def test_the_bottle_stands_in_the_compartment_behind_the_door_in_both_rooms(room
     assert float((start - world.pose(cabinet)[0][:2]) @ world.bodies[cabinet].front[:2]) > 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="IAS: open_door stops at 59 degrees; FMI: the open door blocks the "
-                                       "reach into the compartment (see docs/simulation.md)")
-@pytest.mark.parametrize("name", ["ias", "fmi"])
+@pytest.mark.parametrize("name", [
+    pytest.param("ias", marks=pytest.mark.xfail(strict=True, reason="IAS: open_door stops at 59 degrees "
+                                                                    "(see docs/simulation.md)")),
+    # FMI: the bottle stands in the middle of the door's compartment (not against its wall)
+    "fmi"])
 def test_the_serve_a_drink_recipe_runs_in_each_room(name):
     from tests.support import run_cli
 
