@@ -108,7 +108,7 @@ def run(entries: int, store: str | None, repeat: int, work: Path) -> None:
         del raw
     served = work / "served"
     shutil.copytree(folder, served)
-    proc, url = start_server(served)
+    proc, url = start_server(served, patience=1800)  # 100,000 entries take minutes to open
     try:
         with open_kb(url, timeout=600) as kb:
             print(f"\n### {entries:,} entries, `oxigraph serve` on 127.0.0.1 (HTTP, SPARQL 1.1 Protocol)\n")

@@ -51,9 +51,10 @@ def oxigraph_binary() -> str | None:
     return shutil.which("oxigraph", path=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
 
 
-def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
+def start_server(folder: Path, patience: float = 30.0) -> tuple[subprocess.Popen, str]:
     """`oxigraph serve` on a free port of 127.0.0.1 storing into `folder`,
-    once it answers: (the process, its URL). The caller stops it."""
+    once it answers (within `patience` seconds: a big store takes a while
+    to open): (the process, its URL). The caller stops it."""
     binary = oxigraph_binary()
     if binary is None:
         raise FileNotFoundError("the oxigraph server is not installed (pip install '.[test]')")
@@ -63,7 +64,7 @@ def start_server(folder: Path) -> tuple[subprocess.Popen, str]:
         proc = subprocess.Popen([binary, "serve", "--location", str(folder), "--bind", f"127.0.0.1:{port}"],
                                 stdout=sink, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + patience
     while True:
         try:
             with urllib.request.urlopen(f"{url}/query?query=ASK%7B%7D", timeout=2):

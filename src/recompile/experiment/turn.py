@@ -264,7 +264,7 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
         d = [c - p for c, p in zip(model.centre, point)]
         along = sum(a * b for a, b in zip(d, direction))
         centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
-        log(f"    hinge axis {axis_err:.1f} deg and {centre_err * 100:.1f} cm from the simulator's joint; "
+        log(f"    hinge axis {axis_err:.2f} deg and {centre_err * 100:.2f} cm from the simulator's joint; "
             f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
     carrier_class = _model_class(record.carrier_classes)
     door_class = _model_class(door_types)
