@@ -303,12 +303,15 @@ def test_both_experiment_robots_serve_a_drink_and_an_srdl_robot_moves_its_urdf(c
                            "--world", str(ROOT / "runtime" / "worlds" / "hospital_room.owl")]) == 0
     moved = []
     real = sim.make_backend
-    monkeypatch.setattr(sim, "make_backend", lambda *a, **kw: moved.append(kw["robot"]) or real(*a, **kw))
+    monkeypatch.setattr(sim, "make_backend",
+                        lambda *a, **kw: moved.append((kw["robot"], kw["door_opening"])) or real(*a, **kw))
     result = cli(RECIPE, "--run", "--robot", str(owl))
     assert result.status == 0, result.out + result.err
-    assert [Path(m).resolve() for m in moved] == [(ROBOTS / "pr2_like.urdf").resolve()]
-    # the same run as with the URDF itself, not the bundled robot's (nor the other robot's)
-    assert _simulated(result.out) == lines["pr2_like"] != lines["amigo_like"]
+    assert [Path(m).resolve() for m, _ in moved] == [(ROBOTS / "pr2_like.urdf").resolve()]
+    # As a self-model it is the robot it says it is: one with a compliant arm, which opens the door
+    # by pulling and following (the URDF alone runs on the simulator's ground truth, the joint too).
+    assert moved[0][1].strategy == "compliant"
+    assert _simulated(result.out) != lines["pr2_like"] and _simulated(result.out) != lines["amigo_like"]
 
 
 def _simulated(out: str) -> list[str]:

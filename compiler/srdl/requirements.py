@@ -140,9 +140,11 @@ def _recognition(params: tuple[Designator, ...], classes: tuple[str, ...] = (),
     for d in _acted(params, classes):
         targets = _classes_of(d)
         if knowledge is not None and d.kind == "individual" and d.value in knowledge.bound:
+            # The body's classes that specialise what the recipe says it is (an IkeaExpeditDoor1
+            # for a Door; a body the world calls something else is not made what the recipe wants).
+            own = tuple(t for t in knowledge.types_of(d.value) if any(knowledge.is_a(t, c) for c in targets))
             wholes = knowledge.wholes_of(d.value, tuple(o for p, o in d.facts if PART_OF.get(p) == "part"))
-            targets = tuple(dict.fromkeys(targets + knowledge.types_of(d.value) +
-                                          tuple(t for w in wholes for t in knowledge.types_of(w))))
+            targets = tuple(dict.fromkeys(targets + own + tuple(t for w in wholes for t in knowledge.types_of(w))))
         if not targets:
             continue
         target = ClassExpr.named(targets[0]) if len(targets) == 1 else \

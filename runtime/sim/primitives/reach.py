@@ -26,6 +26,8 @@ import math
 from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import OUTSIDE, GroundingFailure, HandTarget, horizontal
+
+PARK_CLEARANCE = 0.15  # m out of a cabinet's front before parking from inside it
 from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, Primitive, arm_to, follow_arm, follow_waypoints,
                line_waypoints, solve_ik, tool_error)
 
@@ -80,7 +82,13 @@ class Reach(Primitive):
             return []
         front = sim.world.bodies[inside].front
         to_face = float((sim.world.front_face(inside) - here) @ front)
-        return line_waypoints(sim, here, here + front * (to_face + OUTSIDE), as_rotation(quat), step=0.03)
+        # Clear of the opening by more than the hand's own size: the joint-space move to the park pose
+        # that follows is not collision-checked, and it may swing the hand back towards the front.
+        out = here + front * (to_face + PARK_CLEARANCE)
+        try:
+            return line_waypoints(sim, here, out, as_rotation(quat), step=0.03)
+        except Failure:  # not that far: as far out as the opening needs
+            return line_waypoints(sim, here, here + front * (to_face + OUTSIDE), as_rotation(quat), step=0.03)
 
     def run(self):
         sim = self.sim
