@@ -13,7 +13,8 @@ SPARQL 1.1 Protocol with its JSON parsed, against `oxigraph serve` on a copy
 of the folder. Median of --repeat runs, milliseconds. Targets (label, room,
 action): every find under 50 ms at 10,000 entries, within 1.5x of the raw
 query. The paper's way (its queries in docs/knowledge-base.md: every stored
-graph scanned, no index) is shown beside as information.
+graph scanned, no index) is shown beside as information, up to 20,000
+entries: at 100,000 its room query grew past 23 GB and was killed.
 """
 from __future__ import annotations
 
@@ -48,6 +49,9 @@ def questions(n: int) -> list[tuple[str, Criteria, bool]]:
             ("--model-for IkeaExpedit2x4 (every cabinet copy)", Criteria(model_for="IkeaExpedit2x4"), False),
             (f"serve-drink-new.copy{k // 100} (identifier prefix)", Criteria(prefix=f"serve-drink-new.copy{k // 100}"),
              False)]
+
+
+SCANS_UP_TO = 20_000  # entries: beyond, the paper's way (no index) outgrows this machine's memory
 
 
 def scans(n: int) -> list[tuple[str, str]]:
@@ -89,6 +93,9 @@ def table(kb, raw, n: int, repeat: int) -> None:
         r_ms, _ = median_ms(lambda: raw(q), repeat)
         verdict = ("met" if f_ms < 50 and f_ms <= 1.5 * r_ms else "missed") if target else "information"
         print(f"| `{what}` | {size:,} | {f_ms:.1f} | {r_ms:.1f} | {f_ms / r_ms:.2f} | {verdict} |")
+    if n > SCANS_UP_TO:  # the paper's roomNumber scan took 23 GB at 100,000 entries (killed: out of memory)
+        print(f"| the paper's queries (every graph scanned) | | | | | not run above {SCANS_UP_TO:,} entries |")
+        return
     for what, q in scans(n):
         r_ms, size = median_ms(lambda: raw(q), max(3, repeat // 4))
         print(f"| {what} | {size:,} | | {r_ms:.1f} | | information (no index) |")
