@@ -40,8 +40,10 @@ def two_runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("experiment")
     procs = []
     for n in (1, 2):
-        args = [sys.executable, "-c", "import sys; from recompile.cli import main; sys.exit(main())", "experiment", "--kb", str(base / f"kb{n}"), "--work",
-                str(base / f"work{n}"), "--corpus", str(corpus)]
+        args = [sys.executable, "-c", "import sys; from recompile.cli import main; sys.exit(main())", "experiment",
+                "--kb", str(base / f"kb{n}"), "--work", str(base / f"work{n}"), "--corpus", str(corpus)]
+        if n == 2:  # the rerun records its videos and pictures too
+            args += ["--record", str(base / "record")]
         procs.append(subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
     runs = []
     for proc in procs:
@@ -180,3 +182,14 @@ def test_usage_errors_exit_2():
 
     assert run_cli("experiment", "--kb-wait", "-1").status == 2
     assert run_cli("experiment", "--no-such-flag").status == 2
+
+
+def test_record_saves_a_video_and_a_picture_of_each_run(two_runs):
+    base, _, runs = two_runs
+    assert runs[1][0] == 0, runs[1][1] + runs[1][2]
+    made = sorted(p.name for p in (base / "record").iterdir())
+    assert made == ["robot1-room3001.mp4", "robot1-room3001.png", "robot2-room03.07.011.mp4",
+                    "robot2-room03.07.011.png"]
+    for name in made:
+        data = (base / "record" / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" if name.endswith(".png") else data[4:8] == b"ftyp", name
