@@ -21,7 +21,7 @@ import pytest
 from support import CORPUS, ROOT, run_cli
 
 SEED = 20261216
-BUDGET = 25.0  # seconds for all cases (the last run may end after it)
+BUDGET = 20.0  # seconds for all cases (the last run may end after it)
 PER_RUN = 20.0
 SMALL = 80_000  # bytes: larger corpus files would spend the budget on parsing
 

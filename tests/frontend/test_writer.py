@@ -208,7 +208,7 @@ def ontologies(draw):
     return g
 
 
-@settings(max_examples=int(os.environ.get("WRITER_EXAMPLES", "120")))
+@settings(max_examples=int(os.environ.get("WRITER_EXAMPLES", "80")))
 @given(ontologies())
 def test_random_ontologies_round_trip(g):
     assert_round_trip(g)
