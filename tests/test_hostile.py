@@ -23,7 +23,7 @@ import hostile  # noqa: E402  (the shapes are the benchmark's own)
 
 HEADER = re.compile(r"^(?P<where>\S.*?)(?::(?P<line>-?\d+):(?P<col>-?\d+))?: (?P<sev>error|warning|note): ", re.M)
 SECONDS, MEGABYTES = 10.0, 500.0
-FUZZ_BUDGET = 30.0  # seconds for the whole fuzz test on a 2-core machine (the suite keeps under 8 minutes)
+FUZZ_BUDGET = 25.0  # seconds for the whole fuzz test on a 2-core machine (the suite keeps under 8 minutes)
 
 
 # The run is started by a small launcher that forks and execs it: a child forked

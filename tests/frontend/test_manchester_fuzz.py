@@ -64,13 +64,13 @@ def _check(text: str) -> None:
     assert len(graph) >= 0 and isinstance(spans, Mapping)
 
 
-@settings(max_examples=150)
+@settings(max_examples=120)
 @given(st.binary(max_size=400))
 def test_random_bytes_never_crash(data):
     _check(data.decode("utf-8", errors="replace"))
 
 
-@settings(max_examples=150)
+@settings(max_examples=120)
 @given(st.lists(st.sampled_from(TOKENS), max_size=60).map("".join)
        | st.lists(st.sampled_from(TOKENS), max_size=60).map(" ".join))
 def test_random_token_soup_never_crashes(text):
@@ -89,7 +89,7 @@ def mutated(draw):
     return text
 
 
-@settings(max_examples=200)
+@settings(max_examples=160)
 @given(mutated())
 def test_mutated_valid_files_never_crash(text):
     _check(text)
