@@ -345,3 +345,32 @@ def perform(backend, name, designators, limit=90.0):
     while activity.poll() == RUNNING and backend.time < end:
         backend.advance()
     return activity
+
+
+def reach_failures(ik, heights: int, top_down=lambda r, z: True) -> list[tuple]:
+    """(target, approach, reason) of every IK failure on the edges of the reach region
+    `ik.spec` advertises (which placement relies on): at `heights` heights, both edges of
+    the annulus (the hardest), two bearings; a horizontal approach everywhere and a
+    top-down one below the shoulder where `top_down(r, z)` allows it."""
+    import math
+
+    import numpy as np
+
+    from recompile.runtime.motion.ik import tool_rotation
+    from recompile.runtime.motion.placement import horizontal_reach
+
+    spec = ik.spec
+    sx, _, sz = spec.shoulder_offset
+    failures = []
+    for z in np.linspace(spec.reach_z[0], spec.reach_z[1], heights):
+        for r in horizontal_reach(spec, z):
+            for ang in (-0.35, 0.35):
+                target = (sx + r * math.cos(ang), r * math.sin(ang), float(z))
+                approaches = [(math.cos(ang), math.sin(ang), 0.0)]
+                if z <= sz and top_down(r, z):
+                    approaches.append((0.0, 0.0, -1.0))
+                for approach in approaches:
+                    res = ik.solve((0, 0, 0), target, tool_rotation(approach))
+                    if not res.converged:
+                        failures.append((target, approach, res.reason))
+    return failures

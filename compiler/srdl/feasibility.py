@@ -61,12 +61,7 @@ def _world_of_run(session):
     `--world`, or None. The map is read as the run reads it (Session.world)."""
     if not getattr(session.options, "world", None) or getattr(session, "from_xml", False):
         return None
-    from ..semantic_map import stated_types, subclass_index
-    from ..world_choice import bind_objects, recipe_objects
-
-    recipe, graph = session.recipe, session.ontology.graph
-    bindings = bind_objects(recipe, session.world, stated_types(graph, recipe_objects(recipe)),
-                            subclass_index(graph))
+    bindings = session.world_bindings
     return session.world_ontology, {iri: b.body for iri, b in sorted(bindings.items()) if b.body is not None}
 
 

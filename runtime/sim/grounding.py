@@ -193,17 +193,6 @@ class Grounder:
             return np.asarray(held[iri], dtype=float) + np.array([0.0, 0.0, LIFT_CLEARANCE])
         return self.world.center(iri)
 
-    def _support_under(self, point) -> str | None:
-        """The furniture with the highest top below `point`, under it."""
-        best, top = None, -1.0
-        for iri in sorted(self.world.bodies):
-            if self.world.bodies[iri].kind != "furniture":
-                continue
-            lo, hi = self.world.aabb(iri)
-            if lo[0] <= point[0] <= hi[0] and lo[1] <= point[1] <= hi[1] and top < hi[2] <= point[2]:
-                best, top = iri, float(hi[2])
-        return best
-
     def _top_point(self, iri: str, toward: np.ndarray) -> np.ndarray:
         """The point over `iri`'s top nearest `toward`, kept inside the edge."""
         lo, hi = self.world.aabb(iri)
@@ -262,7 +251,7 @@ class Grounder:
             point = anchor - approach * (radius + PRE_GRASP)
         elif relation == "toTheSideOf":
             left = np.array([-approach[1], approach[0], 0.0])
-            support = self._support_under(anchor)
+            support = self.world.furniture_under(anchor)
             front = self.world.bodies[support].front if support else None
             if front is not None:  # beside it along its support's front, so it stays on that top
                 along = np.array([-front[1], front[0], 0.0])

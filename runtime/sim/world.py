@@ -187,6 +187,24 @@ class World:
         st = self.p.getLinkState(b.body_id, b.link, computeForwardKinematics=1, physicsClientId=self.client)
         return np.array(st[4]), st[5]
 
+    def joint_axis(self, door: str) -> tuple[np.ndarray, np.ndarray]:
+        """The simulator's own hinge of a door: a point on its axis and the unit axis the
+        opening turns positively about. For judging what a robot learned, never for opening."""
+        point, orn = self.hinge_frame(door)
+        rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return point, rot[:, 2] * self.bodies[door].hinge_sign
+
+    def furniture_under(self, point) -> str | None:
+        """The furniture with the highest top below `point`, under it."""
+        best, top = None, -1.0
+        for iri in sorted(self.bodies):
+            if self.bodies[iri].kind != "furniture":
+                continue
+            lo, hi = self.aabb(iri)
+            if lo[0] <= point[0] <= hi[0] and lo[1] <= point[1] <= hi[1] and top < hi[2] <= point[2]:
+                best, top = iri, float(hi[2])
+        return best
+
     def support_of(self, iri: str) -> str | None:
         """The furniture an object stands on (its top within 3 cm of the object's bottom)."""
         lo, hi = self.aabb(iri)

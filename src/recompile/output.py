@@ -78,6 +78,19 @@ def write_files(folder: str, files: list[tuple[str, bytes]]) -> list[str]:
     return paths
 
 
+def write_entry(folder: str, stored) -> str | None:
+    """A stored entry's version (compiler/kb `Stored`) written into folder/ID@N/ as
+    `recompile kb get ID -o DIR` writes it: the path of the entry's own file, or
+    None, writing nothing, when one of its names would leave that folder."""
+    from recompile.compiler.kb.attachments import safe_name
+
+    files = stored.files()
+    if not all(safe_name(name) for name, _ in files):
+        return None
+    v = stored.version
+    return write_files(os.path.join(folder, f"{v.id}@{v.version}"), files)[0]
+
+
 def _write_in_place(path: str, payload: bytes) -> None:
     try:
         with open(path, "wb") as f:

@@ -270,19 +270,16 @@ class Session:
         `recompile kb get ID -o DIR` writes it; the paths of the entries' own
         files. An entry naming a file that would leave its folder is W0843
         and not written."""
-        from .compiler.kb.attachments import safe_name
-        from .output import write_files
+        from .output import write_entry
 
         paths = []
         for identifier in identifiers:
-            stored = kb.get(identifier)
-            files = stored.files()
-            if not all(safe_name(name) for name, _ in files):
+            path = write_entry(self.download_dir, kb.get(identifier))
+            if path is None:
                 self.reporter.warning("W0843", f"{identifier} names a file that would leave {self.download_dir}: "
                                       "not downloaded", notes=(f"knowledge base: {self.options.kb}",))
                 continue
-            v = stored.version
-            paths.append(write_files(os.path.join(self.download_dir, f"{v.id}@{v.version}"), files)[0])
+            paths.append(path)
         return paths
 
     @property
@@ -311,6 +308,16 @@ class Session:
     def world(self):
         """The chosen map read into a world description (compiler/world.py)."""
         return self.read_world(self.world_choice.path)
+
+    @cached_property
+    def world_bindings(self):
+        """Each recipe object's binding to a body of the chosen world (compiler/world.py
+        bind_object), by what the recipe's graph states of it; computed once."""
+        from .compiler.semantic_map import stated_types, subclass_index
+        from .compiler.world_choice import bind_objects, recipe_objects
+
+        recipe, graph = self.recipe, self.ontology.graph
+        return bind_objects(recipe, self.world, stated_types(graph, recipe_objects(recipe)), subclass_index(graph))
 
     @cached_property
     def world_ontology(self):

@@ -109,9 +109,7 @@ def robot1():
         m["wall"] = time.perf_counter() - t0
     m["result"] = (a.poll(), a.reason, b.world.door_angle(DOOR))
     body = b.world.bodies[DOOR]
-    hinge, orn = b.world.hinge_frame(DOOR)
-    rot = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    m["hinge"] = (hinge, rot[:, 2] * body.hinge_sign, float(np.hypot(*body.handle[:2])))
+    m["hinge"] = (*b.world.joint_axis(DOOR), float(np.hypot(*body.handle[:2])))
     m["learned"] = b.learned
     b.close()
     return m

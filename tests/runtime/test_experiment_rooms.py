@@ -18,7 +18,6 @@ import math
 import time
 
 import numpy as np
-import pybullet
 import pytest
 
 from recompile.compiler.diagnostics import Reporter
@@ -31,7 +30,7 @@ from recompile.runtime.learning.doors import DoorOpening
 from recompile.runtime.run import run_tree
 from recompile.runtime.sim.backend import make_backend
 from recompile.session import Options, Session
-from tests.support import ROOT, corpus_or_skip
+from support import ROOT, corpus_or_skip
 
 RE = "http://www.roboearth.org/kb/roboearth.owl#"
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
@@ -53,8 +52,7 @@ def serve(robot: str, room: str, opening: DoorOpening) -> dict:
         status = run_tree(session.tree, backend, reporter, out)
         world = backend.world
         door = next(iter(world.doors.values()))
-        hinge, orn = world.hinge_frame(door)
-        axis = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2] * world.bodies[door].hinge_sign
+        hinge, axis = world.joint_axis(door)
         bottle = next(iri for iri in world.bodies if iri.endswith("#bottle1"))
         bed = next(iri for iri in world.bodies if iri.endswith("#bed1"))
         (lo, hi), (blo, _) = world.aabb(bed), world.aabb(bottle)

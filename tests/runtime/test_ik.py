@@ -8,9 +8,9 @@ import pybullet as p
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import reach_failures
 
 from recompile.runtime.motion.ik import ArmIK, as_quaternion, as_rotation, rotation_angle, tool_rotation
-from recompile.runtime.motion.placement import horizontal_reach
 from recompile.runtime.robots import default_spec
 from recompile.runtime.sim.robot import SimRobot
 
@@ -98,27 +98,10 @@ def test_solution_depends_only_on_the_target_relative_to_the_base(ik):
     np.testing.assert_allclose(local.q, moved.q, atol=2e-3)
 
 
-def _reach_region_targets(spec, n=5):
-    sx, _, _ = spec.shoulder_offset
-    for z in np.linspace(spec.reach_z[0], spec.reach_z[1], n):
-        r_min, r_max = horizontal_reach(spec, z)
-        for r in (r_min, r_max):      # the annulus' edges are the hardest
-            for ang in (-0.35, 0.35):
-                yield (sx + r * math.cos(ang), r * math.sin(ang), float(z)), ang
-
-
 def test_the_advertised_reach_is_really_reachable(ik):
     """RobotSpec's reach region (used by placement) is reachable with a
     horizontal approach everywhere, and top-down below the shoulder."""
-    failures = []
-    for target, ang in _reach_region_targets(ik.spec):
-        approaches = [(math.cos(ang), math.sin(ang), 0.0)]
-        if target[2] <= ik.spec.shoulder_offset[2]:
-            approaches.append((0.0, 0.0, -1.0))
-        for approach in approaches:
-            res = ik.solve((0, 0, 0), target, tool_rotation(approach))
-            if not res.converged:
-                failures.append((target, approach, res.reason))
+    failures = reach_failures(ik, heights=5)
     assert not failures, failures
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from recompile.runtime.motion.ik import ArmIK, tool_rotation
 from recompile.runtime.motion.placement import base_pose_for, box_distance, check_pose, footprint_clearance, horizontal_reach
 from recompile.runtime.robots import RobotSpec, default_spec
-from tests.support import ROOT
+from support import ROOT
 
 SPEC = default_spec()
 TABLE = (2.0, 0.0, 0.4, 0.6, 0.0)          # cx, cy, half width, half depth, yaw

@@ -14,10 +14,10 @@ import numpy as np
 import placo
 import pybullet as p
 import pytest
+from support import reach_failures
 
 from recompile.compiler.srdl import urdf as srdl_urdf
 from recompile.runtime.motion.ik import ArmIK, as_rotation, rotation_angle, tool_rotation
-from recompile.runtime.motion.placement import horizontal_reach
 from recompile.runtime.motion.trajectory import plan, unwrap_to
 from recompile.runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec, default_spec, make_urdf
 from recompile.runtime.sim.robot import SimRobot, yaw_error
@@ -343,23 +343,11 @@ def test_each_robots_advertised_reach_is_really_reachable(path):
     bundled one): a horizontal approach everywhere, and top-down below the
     shoulder wherever the wrist can stand above the target at all."""
     spec = RobotSpec.from_urdf(path)
-    ik = ArmIK(spec=spec)
     wrist = _wrist_reach(path)
     wrist_to_tool = spec.arm_length - wrist
-    failures = []
-    sx, _, sz = spec.shoulder_offset
-    for z in np.linspace(spec.reach_z[0], spec.reach_z[1], 4):
-        r_min, r_max = horizontal_reach(spec, z)
-        for r in (r_min, r_max):
-            for ang in (-0.35, 0.35):
-                target = (sx + r * math.cos(ang), r * math.sin(ang), float(z))
-                approaches = [(math.cos(ang), math.sin(ang), 0.0)]
-                if z <= sz and math.hypot(r, z + wrist_to_tool - sz) <= 0.98 * wrist:
-                    approaches.append((0.0, 0.0, -1.0))
-                for approach in approaches:
-                    res = ik.solve((0, 0, 0), target, tool_rotation(approach))
-                    if not res.converged:
-                        failures.append((target, approach, res.reason))
+    sz = spec.shoulder_offset[2]
+    failures = reach_failures(ArmIK(spec=spec), heights=4,
+                              top_down=lambda r, z: math.hypot(r, z + wrist_to_tool - sz) <= 0.98 * wrist)
     assert not failures, failures
 
 

@@ -13,7 +13,7 @@ from recompile.compiler.world_choice import check_objects
 from recompile.runtime.sim.grounding import Grounder
 from recompile.runtime.sim.world import build_world
 from recompile.session import Options, Session
-from tests.support import ROOT, corpus_or_skip
+from support import ROOT, corpus_or_skip
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
@@ -82,7 +82,7 @@ def test_the_bottle_stands_in_the_compartment_behind_the_door_in_both_rooms(room
     # FMI: the bottle stands in the middle of the door's compartment (not against its wall)
     "fmi"])
 def test_the_serve_a_drink_recipe_runs_in_each_room(name):
-    from tests.support import run_cli
+    from support import run_cli
 
     path = corpus_or_skip() / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
     result = run_cli(RECIPE, "--run", "--world", str(path))

@@ -21,6 +21,7 @@ turn.py is one robot's turn; this module the whole run.
 """
 from __future__ import annotations
 
+import hashlib
 import tempfile
 import time
 from dataclasses import dataclass
@@ -54,18 +55,17 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
     cache = ImportCache()
     uploaded = []
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        held = {v.sha256 for e in kb.list() for v in kb.versions(e.id)}
+        versions = [v for e in kb.list() for v in kb.versions(e.id)]
+        hashes, names = {v.sha256 for v in versions}, {v.file_name for v in versions}
         for shared in SHARED:
             path = shared.where(corpus)
             if path is None or not path.is_file():
-                if _have(kb, shared):
+                if shared.path.name in names:
                     continue
                 raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
                                       f"{'no corpus was given' if corpus is None else f'{path} is not there'}: "
                                       "give the RoboEarth corpus with --corpus DIR")
-            import hashlib
-
-            if hashlib.sha256(path.read_bytes()).hexdigest() in held:
+            if hashlib.sha256(path.read_bytes()).hexdigest() in hashes:
                 continue
             new = prepare(str(path), reporter, UploadOptions(uploader="roboearth", search_path=(str(path.parent),)),
                           cache)
@@ -75,10 +75,6 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
             uploaded.append(new.id)
             log(f"  uploaded {shared.what}: {new.id}@1")
     return uploaded
-
-
-def _have(kb, shared) -> bool:
-    return any(v.file_name == shared.path.name for e in kb.list() for v in kb.versions(e.id))
 
 
 def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]:

@@ -21,7 +21,7 @@ from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.ir import local_name
 from ..compiler.kb import open_kb
 from ..compiler.kb.find import Criteria, find
-from ..output import write_files
+from ..output import write_entry
 from ..session import Options, Session
 from .scenario import CABINET, RECIPE_LABEL, Robot
 
@@ -87,9 +87,10 @@ class _StepLines:
 
 
 def _fetch(kb, identifier: str, folder: Path) -> Path:
-    stored = kb.get(identifier)
-    v = stored.version
-    return Path(write_files(str(folder / f"{v.id}@{v.version}"), stored.files())[0])
+    path = write_entry(str(folder), kb.get(identifier))
+    if path is None:
+        raise ExperimentError(f"{identifier} names a file that would leave {folder}: not downloaded")
+    return Path(path)
 
 
 def _one(kb, criteria: Criteria, kind: str, what: str) -> str:
@@ -207,11 +208,10 @@ def _observe(backend) -> dict:
     learned = []
     world = backend.world
     for record in getattr(backend, "learned", ()):
-        body = world.bodies[record.door]
-        point, orn = world.hinge_frame(record.door)  # the simulator's joint: for the evaluation only
-        rot = [world.p.getMatrixFromQuaternion(orn)[3 * i:3 * i + 3] for i in range(3)]
-        axis = tuple(rot[i][2] * body.hinge_sign for i in range(3))
-        learned.append((record, body.types, (tuple(float(v) for v in point), axis)))
+        point, axis = world.joint_axis(record.door)  # the simulator's joint: for the evaluation only
+        classes = (_most_specific(record.carrier_classes, world.map.ancestry),
+                   _most_specific(world.bodies[record.door].types, world.map.ancestry))
+        learned.append((record, classes, (tuple(float(v) for v in point), tuple(float(v) for v in axis))))
     seen["learned"] = learned
     seen["bottle"] = _bottle_over(backend.world)
     return seen
@@ -225,16 +225,9 @@ def _bottle_over(world) -> tuple[str, str, float] | None:
         if body.kind != "object" or not any("Bottle" in local_name(t) for t in body.types):
             continue
         lo, hi = world.aabb(iri)
-        x, y = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2
-        under, top = None, -1.0
-        for other in sorted(world.bodies):
-            b = world.bodies[other]
-            if b.kind != "furniture":
-                continue
-            flo, fhi = world.aabb(other)
-            if flo[0] <= x <= fhi[0] and flo[1] <= y <= fhi[1] and top < fhi[2] <= lo[2] + 0.02:
-                under, top = other, float(fhi[2])
-        return (local_name(iri), local_name(under) if under else "the floor", float(lo[2]) - max(top, 0.0))
+        under = world.furniture_under(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2] + 0.02))
+        top = world.top(under) if under else 0.0
+        return (local_name(iri), local_name(under) if under else "the floor", float(lo[2]) - top)
     return None
 
 
@@ -246,7 +239,7 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     from ..compiler.frontend import load
     from ..compiler.kb.prepare import UploadOptions, prepare
 
-    record, door_types, truth = learned[0]
+    record, (carrier_class, door_class), truth = learned[0]
     selection = record.selection
     model = selection.model
     door = local_name(record.door)
@@ -256,18 +249,14 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
         log(f"  {door} does not turn on a hinge: nothing to share")
         return Learned(record.door, selection.kind, len(record.positions), None, None, None, None, None)
     hinge = learned_hinge(model, record.positions[0])
-    axis_err = centre_err = None
-    if truth is not None:  # the evaluation: the simulator's joint, read only now
-        point, direction = truth
-        cos = abs(sum(a * b for a, b in zip(model.axis, direction)))
-        axis_err = math.degrees(math.acos(min(1.0, cos)))
-        d = [c - p for c, p in zip(model.centre, point)]
-        along = sum(a * b for a, b in zip(d, direction))
-        centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
-        log(f"    hinge axis {axis_err:.2f} deg and {centre_err * 100:.2f} cm from the simulator's joint; "
-            f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
-    carrier_class = _model_class(record.carrier_classes)
-    door_class = _model_class(door_types)
+    point, direction = truth  # the evaluation: the simulator's joint, read only after learning
+    cos = abs(sum(a * b for a, b in zip(model.axis, direction)))
+    axis_err = math.degrees(math.acos(min(1.0, cos)))
+    d = [c - p for c, p in zip(model.centre, point)]
+    along = sum(a * b for a, b in zip(d, direction))
+    centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
+    log(f"    hinge axis {axis_err:.2f} deg and {centre_err * 100:.2f} cm from the simulator's joint; "
+        f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
         current = _fetch(kb, CABINET, work / "kb")
     reporter = Reporter()
@@ -291,10 +280,11 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
                    math.degrees(model.maximum - model.minimum), axis_err, centre_err, uploaded)
 
 
-def _model_class(types) -> str:
-    """The most specific class an object model is about: a RoboEarth object class when there is one."""
-    ranked = sorted(types, key=lambda t: (not t.startswith("http://www.roboearth.org/"), t))
-    return ranked[0]
+def _most_specific(types, ancestry) -> str:
+    """The class of `types` no other of them specialises (the first by IRI when several):
+    what an object model of the thing is about."""
+    ranked = sorted(types)
+    return next(t for t in ranked if not any(t != u and t in ancestry(u) for u in ranked))
 
 
 __all__ = ["ExperimentError", "Learned", "Outcome", "take_turn"]
