@@ -19,11 +19,28 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 
-@pytest.fixture
+NO_CORPUS = (f"the RoboEarth/KnowRob corpus is not at {CORPUS} (it lives in ../shared beside the project, "
+             "or give its folder in $RECOMPILE_CORPUS)")
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test reads the corpus through the `corpus` fixture (or one built on it),
+    or carries `@pytest.mark.corpus` where it names corpus files at collection
+    (parametrised lists): either way it is marked `corpus` and skips, with the
+    reason, when the corpus is absent, so a clone without ../shared passes."""
+    present = CORPUS.is_dir()
+    for item in items:
+        if "corpus" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.corpus)
+        if not present and item.get_closest_marker("corpus") is not None:
+            item.add_marker(pytest.mark.skip(reason=NO_CORPUS))
+
+
+@pytest.fixture(scope="session")
 def corpus() -> Path:
-    """../shared/corpus; tests that need it skip with a reason when it is absent."""
-    if not CORPUS.is_dir():
-        pytest.skip(f"RoboEarth/KnowRob corpus not found at {CORPUS} (it lives in ../shared beside the project)")
+    """../shared/corpus (or $RECOMPILE_CORPUS); a test using it is marked `corpus`."""
+    if not CORPUS.is_dir():  # only reached by a fixture's own use outside a marked test
+        pytest.skip(NO_CORPUS)
     return CORPUS
 
 

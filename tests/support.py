@@ -40,10 +40,15 @@ def corpus_search_path(corpus: Path) -> list[str]:
     return ["-I", str(corpus / "knowrob@a1773154"), "-I", str(corpus / "roboearth")]
 
 
-def corpus_or_skip() -> Path:
-    if not CORPUS.is_dir():
-        pytest.skip(f"RoboEarth/KnowRob corpus not found at {CORPUS}")
-    return CORPUS
+# The corpus's paper era (SOURCES.md's first table: RoboEarth and KnowRob, 2013-2014, all RDF/XML);
+# knowrob2/ and soma/ beside it are today's KnowRob, read by their own tests.
+PAPER_ERA = ("knowrob", "knowrob@a1773154", "roboearth")
+
+
+def paper_era_files(corpus: Path) -> list[Path]:
+    """The 43 RDF/XML files of the paper era, sorted."""
+    return sorted(p for era in PAPER_ERA for p in (corpus / era).rglob("*")
+                  if p.is_file() and p.name.endswith((".owl", ".owl.in")))
 
 
 @dataclass

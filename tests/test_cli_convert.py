@@ -13,6 +13,7 @@ from rdflib.compare import isomorphic
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
+from support import paper_era_files
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -157,9 +158,7 @@ def test_rdfxml_and_turtle_writers_lose_nothing_on_the_corpus(corpus):
     from recompile.compiler.emit.rdf import canonical, canonical_triples, write_rdfxml, write_turtle
     from recompile.compiler.frontend.imports import parse_file
 
-    files = sorted(p for p in corpus.rglob("*") if p.is_file() and p.name.endswith((".owl", ".owl.in"))
-                   and "manchester" not in p.parts)
-    for path in files:
+    for path in paper_era_files(corpus):
         graph, _ = parse_file(str(path), Reporter())
         want = canonical_triples(graph)
         fixed = canonical(graph)

@@ -7,7 +7,8 @@ recipe, world, robot and vocabularies), mutates it with a fixed seed
 runs `recompile` in-process on it, and checks what a user would see: an exit
 status of 0, 1 or 2, no traceback, no E0000, every error located
 (`PATH:LINE:COL: error:`, or `PATH: error:` for the whole file), and no run
-over 20 s. The whole test is bounded to about a minute.
+that hangs (over a minute). Each test runs a fixed number of cases from a fixed
+seed: the same cases on every machine, however fast.
 """
 from __future__ import annotations
 
@@ -18,12 +19,12 @@ from pathlib import Path
 
 import pytest
 
-from support import CORPUS, ROOT, run_cli
+from support import ROOT, run_cli
 
 SEED = 20261216
-BUDGET = 20.0  # seconds for all cases (the last run may end after it)
-PER_RUN = 20.0
-SMALL = 80_000  # bytes: larger corpus files would spend the budget on parsing
+CORPUS_CASES = 200  # a fixed count from the fixed seed: what the suite's time allows, whatever the machine
+HANG = 60.0  # seconds: one run over this is a hang (a guard, not a measure of speed)
+SMALL = 80_000  # bytes: larger corpus files would spend the cases on parsing
 
 BUNDLED = [ROOT / "recipes" / "serve_a_drink.owl", ROOT / "ontology" / "knowrob-base.omn",
            ROOT / "ontology" / "srdl-base.omn", ROOT / "runtime" / "worlds" / "hospital_room.owl",
@@ -108,14 +109,6 @@ MUTATIONS = [truncate, insert, swap, nest, entities]
 LOCATED = re.compile(r"^(?P<path>.+?)(:\d+:\d+)?: error: ")
 
 
-def _sources() -> list[Path]:
-    found = list(BUNDLED)
-    if CORPUS.is_dir():
-        found += sorted(p for p in CORPUS.rglob("*")
-                        if p.is_file() and p.suffix != ".md" and p.stat().st_size < SMALL)
-    return found
-
-
 def _check(argv: list[str], seconds: float) -> list[str]:
     problems = []
     started = time.perf_counter()
@@ -137,31 +130,35 @@ def _check(argv: list[str], seconds: float) -> list[str]:
     return problems
 
 
-def test_mutated_inputs_give_located_diagnostics_never_internal_errors(tmp_path):
+def _fuzz(sources: list[Path], count: int, search: Path | None, tmp_path: Path) -> None:
+    """`count` cases from the fixed seed: every mutation on every source, round-robin
+    in a seeded order, as many rounds as `count` needs."""
     rng = random.Random(SEED)
-    sources = _sources()
-    rng.shuffle(sources)
-    deadline = time.perf_counter() + BUDGET
-    failures: list[str] = []
-    runs = 0
-    # Every mutation on every source once, round-robin, until the budget is spent.
     cases = [(src, mutate) for mutate in MUTATIONS for src in sources]
     rng.shuffle(cases)
-    for i, (src, mutate) in enumerate(cases):
-        if time.perf_counter() > deadline:
-            break
+    failures: list[str] = []
+    for i in range(count):
+        src, mutate = cases[i % len(cases)]
         data = mutate(src.read_bytes(), rng)
         path = tmp_path / f"case{i}{''.join(src.suffixes)}"
         path.write_bytes(data)
         emit = rng.choice(("tree", "turtle", "json", "xml", "robot"))
         argv = [str(path), "--emit", emit]
-        if CORPUS.is_dir() and rng.random() < 0.3:
-            argv += ["-I", str(CORPUS)]
-        for problem in _check(argv, PER_RUN):
+        if search is not None and rng.random() < 0.3:
+            argv += ["-I", str(search)]
+        for problem in _check(argv, HANG):
             failures.append(f"{mutate.__name__} of {src.name} ({' '.join(argv[1:])}): {problem}")
-        runs += 1
-    assert runs >= 50, f"only {runs} runs fitted in the budget"
+        path.unlink()
     assert not failures, "\n".join(failures)
+
+
+def test_mutated_bundled_files_give_located_diagnostics_never_internal_errors(tmp_path):
+    _fuzz(BUNDLED, 2 * len(BUNDLED) * len(MUTATIONS), None, tmp_path)
+
+
+def test_mutated_corpus_files_give_located_diagnostics_never_internal_errors(corpus, tmp_path):
+    sources = sorted(p for p in corpus.rglob("*") if p.is_file() and p.suffix != ".md" and p.stat().st_size < SMALL)
+    _fuzz(sources, CORPUS_CASES, corpus, tmp_path)
 
 
 def test_the_mutations_change_their_input():

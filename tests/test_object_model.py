@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from support import corpus_or_skip, hinged_cabinet_ttl
+from support import hinged_cabinet_ttl
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
@@ -24,8 +24,7 @@ def _models(path, search=()):
     return models
 
 
-def test_the_corpus_cabinet_model_reads_with_its_door_drawer_and_handles():
-    corpus = corpus_or_skip()
+def test_the_corpus_cabinet_model_reads_with_its_door_drawer_and_handles(corpus):
     (model,) = _models(corpus / OWL_DIR / "cabinet_model.owl")
     assert model.identifier == "cabinet.ikeaexpedit2x4" and model.classes == (RE + "IkeaExpedit2x4",)
     assert local_name(model.algorithm) == "RoboEarthObjRecSystem"
@@ -56,8 +55,7 @@ def test_the_corpus_cabinet_model_reads_with_its_door_drawer_and_handles():
     assert paths["IkeaExpeditDoor1"].endswith("cabinet.ikeaexpedit2x4/ExpeditDoor.kmz")
 
 
-def test_the_corpus_recognition_model_has_its_algorithm_time_and_binary():
-    corpus = corpus_or_skip()
+def test_the_corpus_recognition_model_has_its_algorithm_time_and_binary(corpus):
     (model,) = _models(corpus / OWL_DIR / "object_model.owl", [corpus])
     assert model.identifier is None and local_name(model.iri) == "ObjModelWorkshop0710"
     assert [local_name(c) for c in model.classes] == ["Cup", "Plate"]

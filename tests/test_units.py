@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from support import CABINET_WIDTHS, QUDT2, corpus_or_skip, hinged_cabinet_ttl
+from support import CABINET_WIDTHS, QUDT2, hinged_cabinet_ttl
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
@@ -49,8 +49,7 @@ def test_a_unit_that_does_not_fit_is_refused(datatype, quantity, words):
         to_si(1.0, datatype, quantity)
 
 
-def test_an_unknown_unit_in_an_rdfxml_model_is_located_at_its_property_element(tmp_path):
-    corpus = corpus_or_skip()
+def test_an_unknown_unit_in_an_rdfxml_model_is_located_at_its_property_element(tmp_path, corpus):
     text = (corpus / "roboearth/re_ontology/owl/cabinet_model.owl").read_text()
     # The door handle's x, in an unknown unit (the model's one `-0.03` relative to the door).
     target = '<knowrob:m03 rdf:datatype="&qudt;Meter">-0.03</knowrob:m03>'

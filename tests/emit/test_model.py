@@ -5,13 +5,12 @@ import json
 import math
 
 import pytest
-from support import corpus_or_skip, hinged_cabinet_ttl, room_with_cabinet_ttl, run_cli
+from support import hinged_cabinet_ttl, room_with_cabinet_ttl, run_cli
 
 OWL_DIR = "roboearth/re_ontology/owl"
 
 
-def test_the_corpus_cabinet_model_as_text():
-    corpus = corpus_or_skip()
+def test_the_corpus_cabinet_model_as_text(corpus):
     result = run_cli(str(corpus / OWL_DIR / "cabinet_model.owl"), "--emit", "model")
     assert result.status == 0, result.err
     lines = result.out.splitlines()

@@ -1,4 +1,4 @@
-"""All 43 real RDF/XML files of ../shared/corpus load, imports resolved against the corpus."""
+"""All 43 real RDF/XML files of the paper era in ../shared/corpus load, imports resolved against the corpus."""
 from __future__ import annotations
 
 import os
@@ -9,6 +9,7 @@ from rdflib import OWL, Graph, URIRef
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.frontend.vocab import OLD_BASE
+from support import paper_era_files
 
 # corpus file -> the files its import closure must pull in (beyond itself)
 EXPECTED_IMPORTS = {
@@ -32,17 +33,12 @@ EXPECTED_IMPORTS = {
 UNRESOLVABLE = {"knowrob/mod_srdl/owl/GetFromRefrigerator.owl.in": "TUM_Rosie.owl"}
 
 
-def corpus_files(corpus: Path) -> list[Path]:
-    return sorted(p for p in corpus.rglob("*") if p.is_file() and p.name.endswith((".owl", ".owl.in"))
-                  and "manchester" not in p.relative_to(corpus).parts)
-
-
 def test_the_corpus_has_its_43_rdfxml_files(corpus):
-    assert len(corpus_files(corpus)) == 43
+    assert len(paper_era_files(corpus)) == 43
 
 
 def test_every_corpus_file_loads_with_imports(corpus):
-    for path in corpus_files(corpus):
+    for path in paper_era_files(corpus):
         rel = path.relative_to(corpus).as_posix()
         r = Reporter()
         onto = load(str(path), [str(corpus)], r)

@@ -3,7 +3,6 @@ aborts or returns a graph; it never raises anything else (and never hangs,
 or these tests would not finish)."""
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -42,13 +41,10 @@ TOKENS = ["Class:", "SubClassOf:", "Individual:", "Facts:", "some", "only", "and
           "Annotations:", "inverse", "Self", "value", "xsd:int", "foo:bar", ":", "\n", " ", "Rule:", "Prefix:"]
 
 
-def _corpus_texts() -> list[str]:
-    corpus = Path(os.environ.get("RECOMPILE_CORPUS", Path(__file__).resolve().parents[2].parent / "shared" / "corpus"))
-    here = corpus / "manchester" / "horned-owl"
-    return [p.read_text() for p in sorted(here.glob("src/ont/owl-manchester/*.omn"))[:6]]
-
-
-SEEDS = [SEED] + _corpus_texts()
+ROOT = Path(__file__).resolve().parents[2]
+# Valid files to mutate: the seed above and the project's own Manchester files.
+BUNDLED = [SEED] + [p.read_text() for p in (ROOT / "recipes" / "serve_a_drink.owl",
+                                            ROOT / "ontology" / "knowrob-base.omn", ROOT / "ontology" / "srdl-base.omn")]
 
 
 def _check(text: str) -> None:
@@ -77,9 +73,7 @@ def test_random_token_soup_never_crashes(text):
     _check(text)
 
 
-@st.composite
-def mutated(draw):
-    text = draw(st.sampled_from(SEEDS))
+def mutate(draw, text: str) -> str:
     for _ in range(draw(st.integers(1, 4))):
         i = draw(st.integers(0, len(text)))
         j = draw(st.integers(i, min(len(text), i + 20)))
@@ -89,10 +83,17 @@ def mutated(draw):
     return text
 
 
-@settings(max_examples=160)
-@given(mutated())
-def test_mutated_valid_files_never_crash(text):
-    _check(text)
+@settings(max_examples=120)
+@given(st.data())
+def test_mutated_valid_files_never_crash(data):
+    _check(mutate(data.draw, data.draw(st.sampled_from(BUNDLED))))
+
+
+@settings(max_examples=60)
+@given(data=st.data())
+def test_mutated_conformance_files_never_crash(corpus, data):
+    texts = [p.read_text() for p in sorted(corpus.glob("manchester/horned-owl/src/ont/owl-manchester/*.omn"))[:6]]
+    _check(mutate(data.draw, data.draw(st.sampled_from(texts))))
 
 
 def test_seed_is_valid():

@@ -19,6 +19,7 @@ from recompile.compiler.emit.manchester import write_manchester
 from recompile.compiler.emit.rdf import canonical_triples
 from recompile.compiler.frontend.imports import declarations, parse_file
 from recompile.compiler.frontend.rdf import sniff
+from support import paper_era_files
 
 manchester = pytest.importorskip("recompile.compiler.frontend.manchester")
 
@@ -70,8 +71,7 @@ def test_corpus_recipe_round_trip_is_isomorphic(corpus, rel):
 
 
 def test_every_corpus_file_round_trips(corpus):
-    files = sorted(p for p in corpus.rglob("*") if p.is_file() and p.name.endswith((".owl", ".owl.in"))
-                   and "manchester" not in p.parts)
+    files = paper_era_files(corpus)
     assert len(files) == 43
     for path in files:
         graph, _ = parse_file(str(path), Reporter())

@@ -91,7 +91,7 @@ class Upload:
 
 
 @pytest.fixture(scope="session")
-def corpus_versions() -> list[Upload]:
+def corpus_versions(corpus) -> list[Upload]:
     """Every file read once (the import cache shared); identifiers made
     unique by a `-N` suffix where several files name one entry (the corpus
     has three serve_drink.owl)."""

@@ -5,7 +5,7 @@ import pyoxigraph
 import pytest
 from rdflib import Graph
 
-from support import CORPUS, ROOT, corpus_or_skip
+from support import CORPUS, ROOT
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.kb.layout import KB, META
@@ -16,8 +16,6 @@ OWL = CORPUS / "roboearth/re_ontology/owl"
 
 
 def own(path) -> Graph:
-    if CORPUS in path.parents:
-        corpus_or_skip()
     return load(str(path), [], Reporter()).own
 
 
@@ -33,6 +31,7 @@ def test_labels_compare_folded(text, key):
     assert label_key(text) == key
 
 
+@pytest.mark.corpus
 @pytest.mark.parametrize("path", [OWL / "serve_drink_new.owl", OWL / "serve_drink.owl",
                                   CORPUS / "knowrob/knowrob_actions/owl/serve_drink.owl",
                                   CORPUS / "knowrob@a1773154/knowrob_actions/owl/serve_drink.owl",
@@ -47,17 +46,20 @@ def test_every_eras_serve_drink_is_labelled_and_acts_on_the_bottle(path):
     assert KR + "HolderGripper" not in index.acts_on
 
 
+@pytest.mark.corpus
 def test_a_recipes_steps_are_not_its_top_level_classes():
     index = index_of(own(CORPUS / "knowrob@a1773154/knowrob_actions/owl/pancake-making.owl"))
     assert [class_local_name(a) for a in index.actions] == ["MakingPancakes"]
 
 
+@pytest.mark.corpus
 def test_the_ias_room_address_is_read_up_the_chain():
     (address,) = index_of(own(OWL / "ias_hospital_room.owl")).addresses
     assert address == Address(room=("3001",), floor=("3",), street_number=("45",), street=("karlstrasse",),
                               city=("muenchen", "munich"), room_type=(KR + "RoomInAConstruction",))
 
 
+@pytest.mark.corpus
 def test_a_chain_stated_from_the_part_up_is_read_too():
     # map_hospital_room.owl: `Room properPhysicalParts Level` (the part names its whole)
     (address,) = index_of(own(OWL / "map_hospital_room.owl")).addresses
@@ -81,6 +83,7 @@ def test_cycles_in_the_part_chain_end():
     assert [a.room for a in index_of(g).addresses] == [("1",)]
 
 
+@pytest.mark.corpus
 def test_object_models_index_what_they_model_and_their_label():
     index = index_of(own(OWL / "cabinet_model.owl"))
     assert index.model_for == ("http://www.roboearth.org/kb/roboearth.owl#IkeaExpedit2x4",)

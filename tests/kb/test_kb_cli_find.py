@@ -10,7 +10,7 @@ import json
 import pyoxigraph
 import pytest
 
-from support import CORPUS, ROOT, corpus_or_skip, run_cli
+from support import CORPUS, ROOT, run_cli
 
 OWL = CORPUS / "roboearth/re_ontology/owl"
 SERVE = "servingfoodordrink.serveadrink"
@@ -18,8 +18,7 @@ COUNT = "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }"
 
 
 @pytest.fixture
-def store(kb_location):
-    corpus_or_skip()
+def store(kb_location, corpus):
     files = [OWL / "ias_hospital_room.owl", OWL / "fmi_hospital_room.owl", OWL / "cabinet_model.owl",
              ROOT / "recipes/serve_a_drink.owl"]
     r = run_cli("kb", "upload", "--kb", kb_location, *map(str, files))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -76,24 +77,35 @@ def test_a_writer_killed_mid_upload_leaves_exactly_the_completed_uploads(kb_loca
         assert kb.select("SELECT (COUNT(DISTINCT ?g) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }")[0]["n"] == len(ids) + 2
 
 
+@pytest.mark.timeout(120)
 def test_a_second_process_waits_for_the_embedded_store_then_fails_naming_it(tmp_path):
     from recompile.compiler.kb import KBError
 
     folder = str(tmp_path / "kb")
     open_kb(folder).close()
-    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom recompile.compiler.kb import open_kb\n"
-                               f"kb = open_kb({folder!r})\nprint('held', flush=True)\ntime.sleep(float(sys.argv[1]))",
-                               "4"], stdout=subprocess.PIPE, text=True)
+    # The holder keeps the store until it is told to let go (a line on its standard input).
+    holder = subprocess.Popen([sys.executable, "-c", "import sys\nfrom recompile.compiler.kb import open_kb\n"
+                               f"kb = open_kb({folder!r})\nprint('held', flush=True)\nsys.stdin.readline()\n"
+                               "kb.close()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
         started = time.monotonic()
         with pytest.raises(KBError) as exc:
             open_kb(folder, wait=0.5)
-        assert 0.5 <= time.monotonic() - started < 3.5  # waited its bound, not until the holder let go
+        assert time.monotonic() - started >= 0.5  # it waited its bound ...
+        assert holder.poll() is None  # ... and gave up while the holder still held the store
         assert exc.value.code == "E0801" and folder in exc.value.message and "--kb-wait" in exc.value.message
-        with open_kb(folder, wait=30) as kb:  # waits until the holder lets go, then works
+        opened: list = []
+        waiting = threading.Thread(target=lambda: opened.append(open_kb(folder, wait=60)))
+        waiting.start()  # waits for the holder ...
+        holder.stdin.write("let go\n")
+        holder.stdin.flush()
+        waiting.join()
+        assert len(opened) == 1  # ... and opens the store once it lets go
+        with opened[0] as kb:
             assert kb.list() == []
     finally:
         holder.kill()
         holder.wait()
+        holder.stdin.close()
         holder.stdout.close()

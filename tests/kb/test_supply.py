@@ -120,14 +120,13 @@ roboearth:ObjModelDrinkingBottle a comp:ObjectRecognitionModel ;
 """
 
 
-def test_a_missing_recognition_model_is_named_and_downloaded(kb_location, tmp_path):
-    from support import CORPUS, ROOT, corpus_or_skip
+def test_a_missing_recognition_model_is_named_and_downloaded(kb_location, tmp_path, corpus):
+    from support import ROOT
 
-    corpus_or_skip()
     identifier = upload(kb_location, write(tmp_path / "models" / "bottle.ttl", BOTTLE_MODEL))
     assert identifier == "bottle.drinkingbottle"
-    args = (str(ROOT / "recipes" / "serve_a_drink.owl"), "-I", str(CORPUS), "--emit", "requirements",
-            "--robot", str(CORPUS / "knowrob@a1773154" / "knowrob_srdl" / "owl" / "PR2.owl"), "--kb", kb_location)
+    args = (str(ROOT / "recipes" / "serve_a_drink.owl"), "-I", str(corpus), "--emit", "requirements",
+            "--robot", str(corpus / "knowrob@a1773154" / "knowrob_srdl" / "owl" / "PR2.owl"), "--kb", kb_location)
     told = run_cli(*args)
     assert told.status == 1
     assert "recognition model for DrinkingBottle (bottle1): no ObjectRecognitionModel" in told.out

@@ -13,7 +13,7 @@ from recompile.compiler.world_choice import check_objects
 from recompile.runtime.sim.grounding import Grounder
 from recompile.runtime.sim.world import build_world
 from recompile.session import Options, Session
-from support import ROOT, corpus_or_skip
+from support import CORPUS, ROOT
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
@@ -21,7 +21,7 @@ RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
 
 
 def _room(name):
-    path = corpus_or_skip() / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
+    path = CORPUS / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
     reporter = Reporter(verbose=True)
     session = Session(Options(path=RECIPE, world=str(path), run=True), reporter)
     semantic_map = _bound_world(session, check_objects)
@@ -30,7 +30,7 @@ def _room(name):
 
 
 @pytest.fixture(scope="module", params=["ias", "fmi"])
-def room(request):
+def room(request, corpus):
     world, reporter = _room(request.param)
     yield request.param, world, reporter
     p.disconnect(physicsClientId=world.client)
@@ -81,9 +81,9 @@ def test_the_bottle_stands_in_the_compartment_behind_the_door_in_both_rooms(room
                                                                     "(see docs/simulation.md)")),
     # FMI: the bottle stands in the middle of the door's compartment (not against its wall)
     "fmi"])
-def test_the_serve_a_drink_recipe_runs_in_each_room(name):
+def test_the_serve_a_drink_recipe_runs_in_each_room(name, corpus):
     from support import run_cli
 
-    path = corpus_or_skip() / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
+    path = corpus / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
     result = run_cli(RECIPE, "--run", "--world", str(path))
     assert result.status == 0 and "success: ServeADrink" in result.out

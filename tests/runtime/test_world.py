@@ -40,10 +40,8 @@ def settle(world, seconds=2.0):
 
 
 @pytest.fixture(scope="module")
-def corpus_world():
-    from support import corpus_or_skip
-
-    world, reporter = build(corpus_or_skip().joinpath(*OWL, "map_hospital_room.owl"))
+def corpus_world(corpus):
+    world, reporter = build(corpus.joinpath(*OWL, "map_hospital_room.owl"))
     yield world, reporter
     p.disconnect(physicsClientId=world.client)
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 
-from support import ROOT, corpus_or_skip, run_cli
+from support import ROOT, run_cli
 
 from srdl.doors import HINGED, UNHINGED, files, model
 
@@ -84,9 +84,8 @@ def test_the_json_report_shows_the_door_need_and_its_ways(tmp_path):
     assert run_cli(*args).out == r.out  # stable
 
 
-def test_the_corpus_robots():
+def test_the_corpus_robots(corpus):
     """The 2014 PR2 and Amigo have neither way; the 2013 PR2 asserts OpeningADoorCapability."""
-    corpus = corpus_or_skip()
     recipe = str(ROOT / "recipes" / "serve_a_drink.owl")
     for robot, verdict in (("knowrob@a1773154/knowrob_srdl/owl/PR2.owl", "[MISSING]"),
                            ("knowrob@a1773154/knowrob_srdl/owl/amigo.owl", "[MISSING]"),
