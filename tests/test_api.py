@@ -131,11 +131,13 @@ def separate_processes():
     return [_in_subprocess(argv) for argv in _cases()]
 
 
+@pytest.mark.slow
 def test_sessions_in_one_process_match_separate_processes(separate_processes):
     for _ in range(2):  # the second round sees whatever the first left behind
         assert [_in_process(argv) for argv in _cases()] == separate_processes
 
 
+@pytest.mark.slow
 def test_sessions_in_two_threads_match_separate_processes(separate_processes):
     with ThreadPoolExecutor(max_workers=2) as pool:
         rounds = [pool.submit(lambda: [_in_process(argv) for argv in _cases()]) for _ in range(2)]

@@ -1,6 +1,8 @@
 """The command line: exit codes, output files, matching before emitting and running."""
 from __future__ import annotations
 
+import pytest
+
 import os
 import stat
 from pathlib import Path
@@ -287,6 +289,7 @@ def test_the_file_beside_the_importer_is_the_one_compiled_and_the_other_is_named
 ROBOTS = ROOT / "runtime" / "robots"
 
 
+@pytest.mark.slow
 def test_both_experiment_robots_serve_a_drink_and_an_srdl_robot_moves_its_urdf(cli, tmp_path, monkeypatch):
     lines = {}
     for name in ("pr2_like", "amigo_like"):

@@ -154,6 +154,7 @@ def test_a_missing_import_warns_but_converts(cli, tmp_path):
     assert "warning: import not found: <http://e.org/not-here.owl> [W0003]" in res.err
 
 
+@pytest.mark.slow
 def test_rdfxml_and_turtle_writers_lose_nothing_on_the_corpus(corpus):
     from recompile.compiler.emit.rdf import canonical, canonical_triples, write_rdfxml, write_turtle
     from recompile.compiler.frontend.imports import parse_file

@@ -152,10 +152,12 @@ def _fuzz(sources: list[Path], count: int, search: Path | None, tmp_path: Path) 
     assert not failures, "\n".join(failures)
 
 
+@pytest.mark.slow
 def test_mutated_bundled_files_give_located_diagnostics_never_internal_errors(tmp_path):
     _fuzz(BUNDLED, 2 * len(BUNDLED) * len(MUTATIONS), None, tmp_path)
 
 
+@pytest.mark.slow
 def test_mutated_corpus_files_give_located_diagnostics_never_internal_errors(corpus, tmp_path):
     sources = sorted(p for p in corpus.rglob("*") if p.is_file() and p.suffix != ".md" and p.stat().st_size < SMALL)
     _fuzz(sources, CORPUS_CASES, corpus, tmp_path)

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from support import ROOT, corpus_or_skip
+from support import ROOT
 
 from recompile.compiler.kb import open_kb
 from recompile.experiment import ExperimentOptions, seed
@@ -35,8 +35,7 @@ def _table(log: str) -> list[dict[str, str]]:
 
 
 @pytest.fixture(scope="module")
-def two_runs(tmp_path_factory):
-    corpus = corpus_or_skip()
+def two_runs(tmp_path_factory, corpus):
     base = tmp_path_factory.mktemp("experiment")
     procs = []
     for n in (1, 2):

@@ -115,10 +115,12 @@ def mutants_end_bounded_and_located(sources: list[Path], count: int, tmp_path: P
         mutant.unlink()
 
 
+@pytest.mark.slow
 def test_mutants_of_the_bundled_files_end_bounded_and_located(tmp_path):
     mutants_end_bounded_and_located(BUNDLED_INPUTS, BUNDLED_MUTANTS, tmp_path)
 
 
+@pytest.mark.slow
 def test_mutants_of_every_corpus_syntax_end_bounded_and_located(corpus, tmp_path):
     sources = sorted(p for p in corpus.rglob("*") if p.is_file() and p.suffix in (".owl", ".in", ".ttl", ".omn")
                      and p.stat().st_size < 40_000)

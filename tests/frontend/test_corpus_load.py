@@ -1,6 +1,8 @@
 """All 43 real RDF/XML files of the paper era in ../shared/corpus load, imports resolved against the corpus."""
 from __future__ import annotations
 
+import pytest
+
 import os
 from pathlib import Path
 
@@ -37,6 +39,7 @@ def test_the_corpus_has_its_43_rdfxml_files(corpus):
     assert len(paper_era_files(corpus)) == 43
 
 
+@pytest.mark.slow
 def test_every_corpus_file_loads_with_imports(corpus):
     for path in paper_era_files(corpus):
         rel = path.relative_to(corpus).as_posix()

@@ -578,6 +578,7 @@ PIECES = ["and", "or", "only", "Class:", "SubClassOf:", "a:b", ":", "_:x", "-1",
           "(", ")", "{", "}", "<=", "é", "名前", "Functional", "\ufeff"]
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.sampled_from(PIECES), min_size=1, max_size=12).map("".join))
 def test_a_span_has_the_lines_and_columns_lark_counts(text):

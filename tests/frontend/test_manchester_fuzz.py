@@ -6,10 +6,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend.manchester import parse_manchester
+
+pytestmark = pytest.mark.slow  # fuzz campaigns (fixed counts from fixed seeds)
 
 SEED = """Prefix: : <http://example.org/x#>
 Prefix: xsd: <http://www.w3.org/2001/XMLSchema#>

@@ -70,6 +70,7 @@ def test_corpus_recipe_round_trip_is_isomorphic(corpus, rel):
     assert (len(rendering.added) > 0) == any(c == "W0201" for c, _, _ in rendering.findings)
 
 
+@pytest.mark.slow
 def test_every_corpus_file_round_trips(corpus):
     files = paper_era_files(corpus)
     assert len(files) == 43

@@ -208,6 +208,7 @@ def ontologies(draw):
     return g
 
 
+@pytest.mark.slow
 @settings(max_examples=int(os.environ.get("WRITER_EXAMPLES", "80")))
 @given(ontologies())
 def test_random_ontologies_round_trip(g):

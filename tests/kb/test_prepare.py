@@ -89,6 +89,7 @@ def test_a_file_the_front_end_rejects_is_rejected_with_its_diagnostics(corpus_ve
         assert errors and all(line in u.diagnostics for line in errors)
 
 
+@pytest.mark.slow
 def test_every_stored_file_comes_back_byte_identical_and_its_graph_isomorphic(corpus_kb):
     for u in corpus_kb.uploads:
         if u.new is None:

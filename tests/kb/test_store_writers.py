@@ -34,6 +34,7 @@ def assert_intact(kb, tag: str) -> None:
     assert len(graph) == len(Graph().parse(data=recipe_text(tag), format="turtle"))
 
 
+@pytest.mark.slow
 def test_eight_writers_store_all_800_entries_intact(kb_location, tmp_path):
     # An embedded store is held for a batch of 25 uploads, then let go: the
     # writers take turns at its lock (waiting for it); a server takes them all at once.

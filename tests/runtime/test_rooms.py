@@ -15,6 +15,8 @@ from recompile.runtime.sim.world import build_world
 from recompile.session import Options, Session
 from support import CORPUS, ROOT
 
+pytestmark = pytest.mark.slow  # whole simulated runs in the corpus's rooms
+
 K = "http://knowrob.org/kb/knowrob.owl#"
 MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")

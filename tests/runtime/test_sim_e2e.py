@@ -15,6 +15,8 @@ from recompile.compiler.diagnostics import display_path
 from recompile.runtime.sim.backend import SimBackend
 from recompile.runtime.worlds import DEFAULT_WORLD
 
+pytestmark = pytest.mark.slow  # whole simulated runs
+
 ROOT = Path(__file__).resolve().parents[2]
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
 BUNDLED = DEFAULT_WORLD  # the installed package's copy, which the run names
