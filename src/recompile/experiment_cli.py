@@ -7,7 +7,6 @@ scenario could not start (the reason on standard error), 2 on usage errors.
 """
 from __future__ import annotations
 
-import os
 import sys
 
 from .cli import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
@@ -16,9 +15,11 @@ from .compiler.diagnostics import Reporter
 EPILOG = """\
 the knowledge base (--kb): a folder (an embedded store) or a SPARQL 1.1 server's URL,
 as for `recompile kb`; default: a new store in a temporary folder, removed afterwards.
-A store that does not hold the shared files yet gets them from --corpus DIR (the
-RoboEarth corpus: roboearth/re_ontology/owl/ holds the hospital maps and the cabinet
-model); default: ../shared/corpus when it is there.
+A store that does not hold the shared files yet gets them: the recipe and recognition
+models are the project's; the two hospital maps, the cabinet model and roboearth.owl are
+RoboEarth's, whose unmodified copies ship with recompile (default), or are read from
+--corpus DIR, a RoboEarth corpus laid out as DIR/roboearth/re_ontology/owl/ (a checkout
+of github.com/vitalijs/roboearth at 652a8caf named DIR/roboearth; docs/experiment.md).
 
 exit status: 0 both robots served the drink, 1 otherwise, 2 usage error
 """
@@ -35,15 +36,11 @@ def make_parser() -> UsageParser:
     add_store_patience(p)
     p.add_argument("--record", metavar="DIR", help="save a video of each robot's run in DIR (robotN-roomR.mp4) and a "
                    "picture of its end (robotN-roomR.png)")
-    p.add_argument("--corpus", metavar="DIR", help="the RoboEarth corpus, to seed a store that lacks the shared files")
+    p.add_argument("--corpus", metavar="DIR", help="the RoboEarth corpus, to seed a store that lacks the shared "
+                   "files from (default: the copies shipped with recompile)")
     p.add_argument("--work", metavar="DIR", help="keep the robots' downloads and what they learned in DIR "
                    "(default: a temporary folder)")
     return p
-
-
-def _default_corpus() -> str | None:
-    guess = os.path.join("..", "shared", "corpus")
-    return guess if os.path.isdir(guess) else None
 
 
 def main(argv: list[str]) -> int:
@@ -54,7 +51,7 @@ def main(argv: list[str]) -> int:
     problem = store_patience_error(args)
     if problem is not None:
         parser.error(problem)
-    options = ExperimentOptions(kb=args.kb, record=args.record, corpus=args.corpus or _default_corpus(),
+    options = ExperimentOptions(kb=args.kb, record=args.record, corpus=args.corpus,
                                 work=args.work, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout)
 
     def log(line: str) -> None:

@@ -237,12 +237,21 @@ class Session:
         from .compiler.srdl.feasibility import wanted
         from .output import OutputError
 
-        asked = sorted({w for w in map(wanted, match.gaps()) if w is not None} - set(self.elsewhere))
+        gaps = match.gaps()
+        asked = sorted({w for w in map(wanted, gaps) if w is not None} - set(self.elsewhere))
         if not asked:
             return False
+        # A recipe that names a map's objects needs the semantic map: of the
+        # maps the store offers, one (compiler/kb/maps.py, as the experiment's find).
+        for_maps: dict = {}  # wanted -> the map individuals the recipe names
+        for g in gaps:
+            if g.need.kind == "map" or g.leaf.kind == "map":
+                for_maps.setdefault(wanted(g), set()).update(self._named_in_map(g.need.subject))
         try:
             with self.kb.open() as kb:
                 found = {w: suppliers(kb, *w) for w in asked}
+                for w in sorted(set(asked) & set(for_maps)):
+                    found[w] = self._one_map(kb, found[w], for_maps[w])
                 ids = sorted({s.id for supplies in found.values() for s in supplies} - self.downloaded)
                 paths = self._download(kb, ids) if self.options.download and ids else []
         except (KBError, OutputError, OSError) as exc:
@@ -264,6 +273,30 @@ class Session:
             except Abort:
                 continue  # reported; matching goes on without it
         return bool(paths)
+
+    def _named_in_map(self, document: str | None) -> list[str]:
+        """The individuals of the map `document` that the recipe names (none without a recipe)."""
+        from .compiler.srdl.requirements import map_references
+
+        if document is None or self.from_xml:
+            return []
+        return list(map_references(self.recipe).get(document, ()))
+
+    def _one_map(self, kb, offered: list, objects) -> list:
+        """Of the suppliers of a map, the semantic environment map
+        (compiler/kb/maps.py choose_map; those posing more of `objects`, the
+        recipe's, first), or none when no offered entry is one; the others
+        are said in note N0844."""
+        from .compiler.kb.maps import choose_map
+
+        if not offered:
+            return offered
+        choice = choose_map(kb, [s.id for s in offered], sorted(objects))
+        if choice.passed_over:
+            chosen = f"took {choice.chosen}" if choice.chosen else "no entry is a semantic environment map"
+            self.reporter.note("N0844", f"of the maps the knowledge base offers, {chosen}; {choice.note()}",
+                               notes=(f"knowledge base: {self.options.kb}",))
+        return [s for s in offered if s.id == choice.chosen]
 
     def _download(self, kb, identifiers) -> list[str]:
         """Each entry's current version written into download_dir/ID@N/ as

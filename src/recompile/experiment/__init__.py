@@ -21,6 +21,7 @@ turn.py is one robot's turn; this module the whole run.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import tempfile
 import time
@@ -31,7 +32,7 @@ from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.frontend.imports import ImportCache
 from ..compiler.kb import KBError, open_kb
 from .report import table
-from .scenario import ROBOTS_IN_ROOMS, SHARED
+from .scenario import RECIPE, ROBOTS_IN_ROOMS, SHARED
 from .turn import ExperimentError, Outcome, take_turn
 
 
@@ -39,7 +40,7 @@ from .turn import ExperimentError, Outcome, take_turn
 class ExperimentOptions:
     kb: str | None = None  # folder or URL; None: a new store in a temporary folder
     record: str | None = None  # folder: a video of each robot's run
-    corpus: str | None = None  # the RoboEarth corpus, to seed an empty store from
+    corpus: str | None = None  # the RoboEarth corpus, to seed from; None: the files the package ships
     work: str | None = None  # the robots' own folders (downloads, what they learned); None: temporary
     kb_wait: float = 10.0
     kb_timeout: float = 10.0
@@ -47,8 +48,10 @@ class ExperimentOptions:
 
 def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> list[str]:
     """Upload what other robots shared, each file the store does not hold yet
-    (by content hash); the identifiers uploaded. Raises ExperimentError when a
-    corpus file is needed and no corpus is given."""
+    (by content hash); the identifiers uploaded. The RoboEarth files are read
+    from `corpus` (a folder laid out as the corpus: roboearth/re_ontology/owl/)
+    when it is given, else from the copies the package ships. Raises
+    ExperimentError when a file the store lacks is not there."""
     from ..compiler.kb.prepare import UploadOptions, prepare
 
     reporter = Reporter()
@@ -59,22 +62,37 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
         hashes, names = {v.sha256 for v in versions}, {v.file_name for v in versions}
         for shared in SHARED:
             path = shared.where(corpus)
-            if path is None or not path.is_file():
+            if not path.is_file():
                 if shared.path.name in names:
                     continue
+                hint = ("give the RoboEarth corpus with --corpus DIR (DIR/roboearth/re_ontology/owl/ holds it)"
+                        if corpus is not None else "the installation is incomplete: reinstall recompile, "
+                        "or give the RoboEarth corpus with --corpus DIR")
                 raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
-                                      f"{'no corpus was given' if corpus is None else f'{path} is not there'}: "
-                                      "give the RoboEarth corpus with --corpus DIR")
+                                      f"{path} is not there: {hint}")
             if hashlib.sha256(path.read_bytes()).hexdigest() in hashes:
                 continue
             new = prepare(str(path), reporter, UploadOptions(uploader="roboearth", search_path=(str(path.parent),)),
                           cache)
             if kb.entry(new.id) is not None:
-                continue  # shared before, perhaps updated since (the cabinet model): kept as it is
+                if shared.path != RECIPE:
+                    continue  # shared before, perhaps updated since (the cabinet model): kept as it is
+                # Another file holds the recipe's identifier (a store of the whole corpus: KnowRob's
+                # serve_drink.owl is servingfoodordrink.serveadrink too); the robots find theirs by
+                # label and content (turn.py), so it is stored beside it.
+                new = dataclasses.replace(new, id=_free_identifier(kb, new.id))
             kb.upload(new)
             uploaded.append(new.id)
             log(f"  uploaded {shared.what}: {new.id}@1")
     return uploaded
+
+
+def _free_identifier(kb, taken: str) -> str:
+    """`taken` with the first suffix -2, -3, ... no entry of `kb` has."""
+    n = 2
+    while kb.entry(f"{taken}-{n}") is not None:
+        n += 1
+    return f"{taken}-{n}"
 
 
 def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]:

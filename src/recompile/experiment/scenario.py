@@ -11,8 +11,11 @@ store does not have it yet): the serve-a-drink recipe (recipes/), the two
 hospital maps and the cabinet's object model from the RoboEarth corpus
 (their real files, without any articulation model), the ontology they
 import (roboearth.owl), and recognition models for the bottle and the bed
-(recipes/models/). The corpus is not part of the package: its folder is
-given (`--corpus`), and needed only while the store lacks these entries.
+(recipes/models/). The four RoboEarth files ship with the package as
+unmodified copies (recipes/corpus/, SOURCES.md there: repository, commit,
+path, licence), so the experiment needs nothing but an install; `--corpus
+DIR` reads them from a corpus folder instead, laid out as the repository is
+(DIR/roboearth/re_ontology/owl/).
 """
 from __future__ import annotations
 
@@ -21,8 +24,10 @@ from importlib.resources import files
 from pathlib import Path
 
 RECIPES = Path(str(files("recompile.recipes")))
+SHIPPED = Path(str(files("recompile.recipes.corpus")))  # the RoboEarth files the package ships
 ROBOTS = Path(str(files("recompile.runtime.robots")))
 
+RECIPE = RECIPES / "serve_a_drink.owl"  # the recipe the robots share, and look for by its label
 MAPS = "roboearth/re_ontology/owl"
 RECIPE_LABEL = "serve a drink"
 CABINET = "cabinet.ikeaexpedit2x4"  # the corpus's roboearthObjID of the cabinet model
@@ -47,20 +52,24 @@ ROBOTS_IN_ROOMS = (
 
 @dataclass(frozen=True)
 class Shared:
-    """A file another robot shared: bundled (`path` absolute) or in the corpus (`path` relative to it)."""
+    """A file another robot shared: the project's own (`path` absolute), or
+    a RoboEarth file (`path` relative to a corpus folder; the package ships
+    a copy under its name in recipes/corpus/)."""
 
     what: str
     path: Path
     in_corpus: bool
 
-    def where(self, corpus: Path | None) -> Path | None:
+    def where(self, corpus: Path | None) -> Path:
+        """The file to read: the project's own; of a RoboEarth file, the
+        corpus's when a corpus folder is given, else the shipped copy."""
         if not self.in_corpus:
             return self.path
-        return None if corpus is None else corpus / self.path
+        return SHIPPED / self.path.name if corpus is None else corpus / self.path
 
 
 SHARED = (
-    Shared("the recipe", RECIPES / "serve_a_drink.owl", False),
+    Shared("the recipe", RECIPE, False),
     Shared("the map of room 3001 (IAS)", Path(MAPS) / "ias_hospital_room.owl", True),
     Shared("the map of room 03.07.011 (FMI)", Path(MAPS) / "fmi_hospital_room.owl", True),
     Shared("the cabinet's object model (no articulation model)", Path(MAPS) / "cabinet_model.owl", True),

@@ -1,7 +1,8 @@
 """One robot's turn in the experiment, as the paper tells it.
 
-The robot finds the map of its room by room number and the recipe by its
-label in the knowledge base and downloads both; matches the recipe against
+The robot finds the map of its room by room number (the semantic
+environment map among the entries that describe the room: compiler/kb/maps.py)
+and the recipe by its label in the knowledge base and downloads both; matches the recipe against
 its self-model (what it lacks, and what the store would supply); downloads
 that and matches again; compiles and runs the recipe in its room; and, when
 it opened a door whose joint it did not know, fits the joint to the handle's
@@ -12,6 +13,7 @@ runner (the simulation).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -21,9 +23,10 @@ from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.ir import local_name
 from ..compiler.kb import open_kb
 from ..compiler.kb.find import Criteria, find
+from ..compiler.kb.maps import choose_map
 from ..output import write_entry
 from ..session import Options, Session
-from .scenario import CABINET, RECIPE_LABEL, Robot
+from .scenario import CABINET, RECIPE, RECIPE_LABEL, Robot
 
 
 class ExperimentError(Exception):
@@ -93,11 +96,38 @@ def _fetch(kb, identifier: str, folder: Path) -> Path:
     return Path(path)
 
 
-def _one(kb, criteria: Criteria, kind: str, what: str) -> str:
-    found = sorted(f.id for f in find(kb, criteria) if f.kind == kind)
+def _map_of_room(kb, room: str, log) -> str:
+    """The semantic environment map among the entries `find --room ROOM`
+    answers with (compiler/kb/maps.py: the same rule as `--download`); the
+    others are named in the log with why they were passed over."""
+    found = [f.id for f in find(kb, Criteria(room=room))]
+    choice = choose_map(kb, found)
+    if choice.chosen is None:
+        raise ExperimentError(f"the knowledge base has no semantic environment map of room {room}"
+                              + (f" ({choice.note()})" if choice.passed_over else ""))
+    log(f"  find --room {room}: {choice.chosen}")
+    if choice.passed_over:
+        log(f"    {choice.note()}")
+    return choice.chosen
+
+
+def _recipe(kb, log) -> str:
+    """The recipe `find --label` answers with: of several so labelled (a store
+    of the whole corpus holds KnowRob's serve-a-drink recipes too), the one
+    whose current version is the scenario's own file (by content hash), else
+    the first by identifier; the others are named in the log."""
+    found = sorted(f.id for f in find(kb, Criteria(label=RECIPE_LABEL)) if f.kind == "recipe")
     if not found:
-        raise ExperimentError(f"the knowledge base has no {what}")
-    return found[0]
+        raise ExperimentError(f'the knowledge base has no recipe labelled "{RECIPE_LABEL}"')
+    ours = hashlib.sha256(RECIPE.read_bytes()).hexdigest()
+    chosen = next((i for i in found if kb.version(i).sha256 == ours), found[0])
+    log(f'  find --label "{RECIPE_LABEL}": {chosen}')
+    others = [i for i in found if i != chosen]
+    if others:
+        log(f"    passed over {', '.join(others)} (recipes of that label too; {chosen} is the one shared "
+            "for the experiment)" if chosen != found[0] or kb.version(chosen).sha256 == ours else
+            f"    passed over {', '.join(others)} (recipes of that label too; {chosen} comes first by identifier)")
+    return chosen
 
 
 def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
@@ -113,11 +143,9 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
 
     t = time.perf_counter()
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        out.map_id = _one(kb, Criteria(room=robot.room), "environment", f"map of room {robot.room}")
-        log(f"  find --room {robot.room}: {out.map_id}")
+        out.map_id = _map_of_room(kb, robot.room, log)
         map_path = _fetch(kb, out.map_id, work / "kb")
-        out.recipe_id = _one(kb, Criteria(label=RECIPE_LABEL), "recipe", f'recipe labelled "{RECIPE_LABEL}"')
-        log(f'  find --label "{RECIPE_LABEL}": {out.recipe_id}')
+        out.recipe_id = _recipe(kb, log)
         recipe_path = _fetch(kb, out.recipe_id, work / "kb")
     phase("find", t)
 
