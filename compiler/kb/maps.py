@@ -16,7 +16,8 @@ simulation is built from and the recipe's objects bind to
    `objectActedOn` the object is, `eventOccursAt` a matrix): what
    read_map needs to build a scene;
 
-and of the entries that pass, the one posing the most of the objects asked
+and of the entries that pass, one the caller prefers (the experiment: the
+map it shared, found by content), then the one posing the most of the objects asked
 for (`--download`: the map individuals the recipe names; the experiment asks
 by room only), then the one posing the most objects (the fullest description
 of the room), ties by identifier. Every other candidate is
@@ -69,11 +70,13 @@ def _an(name: str) -> str:
     return ("an " if name[:1].lower() in "aeiou" else "a ") + name
 
 
-def choose_map(kb, identifiers, objects=()) -> MapChoice:
+def choose_map(kb, identifiers, objects=(), prefer=(), preferred_because: str = "preferred") -> MapChoice:
     """Of the entries `identifiers` (current versions in `kb`), the semantic
     environment map a robot takes, by the rule of the module docstring;
     `objects` (IRIs: the things a recipe names) rank the maps posing more of
-    them first. Raises KBError when the store cannot answer."""
+    them first. `prefer`: identifiers the caller takes before any other
+    that passes (the experiment: the maps it shared), `preferred_because`
+    saying why in the note. Raises KBError when the store cannot answer."""
     identifiers = sorted(set(identifiers))
     if not identifiers:
         return MapChoice(None)
@@ -114,16 +117,17 @@ def choose_map(kb, identifiers, objects=()) -> MapChoice:
     for i in identifiers:
         why = _why_not(kinds.get(i), maps.get(i, {}), semantic_maps.get(i, set()), len(posed.get(i, ())))
         (passed if why else taken).append((i, why))
-    wanted = set(objects)
+    wanted, first = set(objects), set(prefer)
 
     def key(i: str) -> tuple:
-        return (-len(posed.get(i, set()) & wanted), -len(posed.get(i, ())), i)
+        return (i not in first, -len(posed.get(i, set()) & wanted), -len(posed.get(i, ())), i)
 
     ranked = sorted((i for i, _ in taken), key=key)
     if not ranked:
         return MapChoice(None, tuple(passed))
     chosen = ranked[0]
-    others = [(i, _outranked(i, chosen, posed, wanted)) for i in ranked[1:]]
+    others = [(i, f"a semantic environment map too; {chosen} is {preferred_because}" if chosen in first
+               else _outranked(i, chosen, posed, wanted)) for i in ranked[1:]]
     return MapChoice(chosen, tuple(sorted(passed + others)))
 
 

@@ -32,7 +32,7 @@ from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.frontend.imports import ImportCache
 from ..compiler.kb import KBError, open_kb
 from .report import table
-from .scenario import RECIPE, ROBOTS_IN_ROOMS, SHARED
+from .scenario import ROBOTS_IN_ROOMS, SHARED
 from .turn import ExperimentError, Outcome, take_turn
 
 
@@ -46,45 +46,56 @@ class ExperimentOptions:
     kb_timeout: float = 10.0
 
 
-def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> list[str]:
+def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> dict[str, str]:
     """Upload what other robots shared, each file the store does not hold yet
-    (by content hash); the identifiers uploaded. The RoboEarth files are read
-    from `corpus` (a folder laid out as the corpus: roboearth/re_ontology/owl/)
-    when it is given, else from the copies the package ships. Raises
+    (by content hash); which entry holds each shared file (`Shared.what` ->
+    identifier). The RoboEarth files are read from `corpus` (a folder laid
+    out as the corpus: roboearth/re_ontology/owl/) when it is given, else
+    from the copies the package ships. A file the robots look for (the
+    recipe, the maps) whose identifier another file holds is stored beside
+    it, under the identifier with a suffix -2, -3, ...; any other is then
+    taken as it is (the cabinet model: perhaps updated since). Raises
     ExperimentError when a file the store lacks is not there."""
     from ..compiler.kb.prepare import UploadOptions, prepare
 
     reporter = Reporter()
     cache = ImportCache()
-    uploaded = []
+    holding: dict[str, str] = {}
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        versions = [v for e in kb.list() for v in kb.versions(e.id)]
-        hashes, names = {v.sha256 for v in versions}, {v.file_name for v in versions}
+        versions = sorted((v for e in kb.list() for v in kb.versions(e.id)), key=lambda v: (v.id, v.version))
+        by_hash: dict[str, str] = {}
+        by_name: dict[str, str] = {}
+        for v in versions:  # the first entry by identifier, for each
+            by_hash.setdefault(v.sha256, v.id)
+            by_name.setdefault(v.file_name, v.id)
         for shared in SHARED:
             path = shared.where(corpus)
             if not path.is_file():
-                if shared.path.name in names:
+                if shared.path.name in by_name:
+                    holding[shared.what] = by_name[shared.path.name]
                     continue
                 hint = ("give the RoboEarth corpus with --corpus DIR (DIR/roboearth/re_ontology/owl/ holds it)"
                         if corpus is not None else "the installation is incomplete: reinstall recompile, "
                         "or give the RoboEarth corpus with --corpus DIR")
                 raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
                                       f"{path} is not there: {hint}")
-            if hashlib.sha256(path.read_bytes()).hexdigest() in hashes:
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            if digest in by_hash:
+                holding[shared.what] = by_hash[digest]
                 continue
             new = prepare(str(path), reporter, UploadOptions(uploader="roboearth", search_path=(str(path.parent),)),
                           cache)
             if kb.entry(new.id) is not None:
-                if shared.path != RECIPE:
-                    continue  # shared before, perhaps updated since (the cabinet model): kept as it is
-                # Another file holds the recipe's identifier (a store of the whole corpus: KnowRob's
-                # serve_drink.owl is servingfoodordrink.serveadrink too); the robots find theirs by
-                # label and content (turn.py), so it is stored beside it.
+                if not shared.looked_for:
+                    holding[shared.what] = new.id
+                    continue
+                # A store of the whole corpus: KnowRob's serve_drink.owl is servingfoodordrink.serveadrink
+                # too, ias_hospital_room_with_objects.owl semanticenvironmentmap.semanticenvironmentmap7635.
                 new = dataclasses.replace(new, id=_free_identifier(kb, new.id))
             kb.upload(new)
-            uploaded.append(new.id)
+            holding[shared.what] = new.id
             log(f"  uploaded {shared.what}: {new.id}@1")
-    return uploaded
+    return holding
 
 
 def _free_identifier(kb, taken: str) -> str:
@@ -105,13 +116,14 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
         log("The RoboEarth experiment (Tenorth et al. 2013, Sec. X): two robots, two hospital rooms, one recipe")
         log(f"knowledge base: {location}{'' if options.kb else ' (new, temporary)'}")
         try:
-            seed(location, corpus, log, options.kb_wait, options.kb_timeout)
+            holding = seed(location, corpus, log, options.kb_wait, options.kb_timeout)
+            shared = frozenset(holding[s.what] for s in SHARED if s.looked_for)
             outcomes = []
             cache = ImportCache()  # the ontologies every match reads, read once
             for robot in ROBOTS_IN_ROOMS:
                 log("")
                 log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
-                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
+                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record, shared=shared,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
                                           import_cache=cache))
         except KBError as exc:

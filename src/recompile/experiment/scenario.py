@@ -59,6 +59,9 @@ class Shared:
     what: str
     path: Path
     in_corpus: bool
+    # The robots look for it (the recipe by label, a map by room) and take the one
+    # shared for the experiment: stored beside another file holding its identifier.
+    looked_for: bool = False
 
     def where(self, corpus: Path | None) -> Path:
         """The file to read: the project's own; of a RoboEarth file, the
@@ -69,9 +72,9 @@ class Shared:
 
 
 SHARED = (
-    Shared("the recipe", RECIPE, False),
-    Shared("the map of room 3001 (IAS)", Path(MAPS) / "ias_hospital_room.owl", True),
-    Shared("the map of room 03.07.011 (FMI)", Path(MAPS) / "fmi_hospital_room.owl", True),
+    Shared("the recipe", RECIPE, False, looked_for=True),
+    Shared("the map of room 3001 (IAS)", Path(MAPS) / "ias_hospital_room.owl", True, looked_for=True),
+    Shared("the map of room 03.07.011 (FMI)", Path(MAPS) / "fmi_hospital_room.owl", True, looked_for=True),
     Shared("the cabinet's object model (no articulation model)", Path(MAPS) / "cabinet_model.owl", True),
     Shared("the RoboEarth ontology the maps import", Path(MAPS) / "roboearth.owl", True),
     Shared("a recognition model for the bottle", RECIPES / "models" / "drinking_bottle.owl", False),

@@ -96,12 +96,13 @@ def _fetch(kb, identifier: str, folder: Path) -> Path:
     return Path(path)
 
 
-def _map_of_room(kb, room: str, log) -> str:
+def _map_of_room(kb, room: str, log, shared: frozenset[str]) -> str:
     """The semantic environment map among the entries `find --room ROOM`
-    answers with (compiler/kb/maps.py: the same rule as `--download`); the
-    others are named in the log with why they were passed over."""
+    answers with (compiler/kb/maps.py: the same rule as `--download`), one
+    of `shared` (the entries holding what was shared for the experiment)
+    first; the others are named in the log with why they were passed over."""
     found = [f.id for f in find(kb, Criteria(room=room))]
-    choice = choose_map(kb, found)
+    choice = choose_map(kb, found, prefer=shared, preferred_because="the one shared for the experiment")
     if choice.chosen is None:
         raise ExperimentError(f"the knowledge base has no semantic environment map of room {room}"
                               + (f" ({choice.note()})" if choice.passed_over else ""))
@@ -111,30 +112,34 @@ def _map_of_room(kb, room: str, log) -> str:
     return choice.chosen
 
 
-def _recipe(kb, log) -> str:
+def _recipe(kb, log, shared: frozenset[str]) -> str:
     """The recipe `find --label` answers with: of several so labelled (a store
-    of the whole corpus holds KnowRob's serve-a-drink recipes too), the one
-    whose current version is the scenario's own file (by content hash), else
-    the first by identifier; the others are named in the log."""
+    of the whole corpus holds KnowRob's serve-a-drink recipes too), one of
+    `shared` (the entries holding what was shared for the experiment), else
+    the one whose current version is the scenario's file (by content hash),
+    else the first by identifier; the others are named in the log."""
     found = sorted(f.id for f in find(kb, Criteria(label=RECIPE_LABEL)) if f.kind == "recipe")
     if not found:
         raise ExperimentError(f'the knowledge base has no recipe labelled "{RECIPE_LABEL}"')
     ours = hashlib.sha256(RECIPE.read_bytes()).hexdigest()
-    chosen = next((i for i in found if kb.version(i).sha256 == ours), found[0])
+    theirs = [i for i in found if i in shared] or [i for i in found if kb.version(i).sha256 == ours]
+    chosen = (theirs or found)[0]
     log(f'  find --label "{RECIPE_LABEL}": {chosen}')
     others = [i for i in found if i != chosen]
     if others:
-        log(f"    passed over {', '.join(others)} (recipes of that label too; {chosen} is the one shared "
-            "for the experiment)" if chosen != found[0] or kb.version(chosen).sha256 == ours else
-            f"    passed over {', '.join(others)} (recipes of that label too; {chosen} comes first by identifier)")
+        why = "is the one shared for the experiment" if theirs else "comes first by identifier"
+        log(f"    passed over {', '.join(others)} (recipes of that label too; {chosen} {why})")
     return chosen
 
 
 def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
-              kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None) -> Outcome:
+              kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None,
+              shared: frozenset[str] = frozenset()) -> Outcome:
     """Robot `robot` does the scenario in its room; `work` is its own folder
     (its downloads and what it learned); `log(line)` is told every phase;
-    `record` a folder for a video of the run and a picture of its end."""
+    `record` a folder for a video of the run and a picture of its end;
+    `shared` the entries holding the recipe and the maps shared for the
+    experiment (seed()), taken before others that answer the same search."""
     out = Outcome(robot)
     clock = time.perf_counter()
 
@@ -143,9 +148,9 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
 
     t = time.perf_counter()
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        out.map_id = _map_of_room(kb, robot.room, log)
+        out.map_id = _map_of_room(kb, robot.room, log, shared)
         map_path = _fetch(kb, out.map_id, work / "kb")
-        out.recipe_id = _recipe(kb, log)
+        out.recipe_id = _recipe(kb, log, shared)
         recipe_path = _fetch(kb, out.recipe_id, work / "kb")
     phase("find", t)
 
