@@ -1,17 +1,25 @@
-"""`recompile experiment`: the paper's two-robot experiment, end to end (issue 15).
+"""`recompile experiment`: the paper's two-robot experiment, end to end.
 
 The whole scenario runs twice, each on a fresh knowledge base, at once (two
-processes: one core each): both robots serve the drink, robot 2 is
+processes: one core each), as a plain install runs it: the first from a
+folder that is not the project's, with no corpus anywhere it could look
+(`$RECOMPILE_CORPUS` names nothing, no `--corpus`), so the RoboEarth files
+can only come from the package. Both robots serve the drink, robot 2 is
 infeasible before the articulation model is downloaded and feasible after,
 the learned hinge is within 2 cm and 5 degrees of the simulator's joint, and
 the two runs' outcomes are the same. Then, on the first run's store: robot 2
 alone on a store without the learned hinge cannot open the door (matching
 says why), and with a wrong model (the hinge on the other side) its run fails
-and says why.
+and says why. With the corpus: the shipped files are the corpus's, byte for
+byte, and a store holding every file of the corpus's paper-era folders serves
+both robots, the semantic maps chosen among the rooms' other maps.
 """
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
+import os
 import re
 import subprocess
 import sys
@@ -21,11 +29,12 @@ import pytest
 from support import ROOT, corpus_or_skip
 
 from recompile.compiler.kb import open_kb
-from recompile.experiment import ExperimentOptions, seed
-from recompile.experiment.scenario import CABINET, ROBOTS_IN_ROOMS
+from recompile.experiment import seed
+from recompile.experiment.scenario import CABINET, ROBOTS_IN_ROOMS, SHARED, SHIPPED
 from recompile.experiment.turn import take_turn
 
 TIME_COLUMNS = ("simulated s", "find s", "match s", "run s", "learn s", "wall s")
+HANG_GUARD = 600  # seconds: a hang guard, no timing
 
 
 def _table(log: str) -> list[dict[str, str]]:
@@ -34,26 +43,49 @@ def _table(log: str) -> list[dict[str, str]]:
     return [dict(zip(head, (c.strip() for c in line.strip("|").split("|")))) for line in lines[1:]]
 
 
+def _recompile() -> list[str]:
+    """The installed command line: the `recompile` script beside the interpreter, as a user runs it."""
+    script = Path(sys.executable).with_name("recompile")
+    return [str(script)] if script.is_file() else [sys.executable, "-c", "import sys; from recompile.cli import main; "
+                                                                    "sys.exit(main())"]
+
+
+def _experiment(*args: str, cwd: Path, env: dict | None = None) -> subprocess.Popen:
+    return subprocess.Popen([*_recompile(), "experiment", *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
-    corpus = corpus_or_skip()
     base = tmp_path_factory.mktemp("experiment")
-    procs = []
-    for n in (1, 2):
-        args = [sys.executable, "-c", "import sys; from recompile.cli import main; sys.exit(main())", "experiment",
-                "--kb", str(base / f"kb{n}"), "--work", str(base / f"work{n}"), "--corpus", str(corpus)]
-        if n == 2:  # the rerun records its videos and pictures too
-            args += ["--record", str(base / "record")]
-        procs.append(subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+    elsewhere = base / "elsewhere"  # not the project's folder: ../shared is not beside it
+    elsewhere.mkdir()
+    env = {**os.environ, "RECOMPILE_CORPUS": str(base / "no-corpus")}
+    procs = [_experiment("--kb", str(base / "kb1"), "--work", str(base / "work1"), cwd=elsewhere, env=env),
+             # the rerun records its videos and pictures too
+             _experiment("--kb", str(base / "kb2"), "--work", str(base / "work2"), "--record", str(base / "record"),
+                         cwd=ROOT)]
     runs = []
     for proc in procs:
-        out, err = proc.communicate(timeout=600)
+        out, err = proc.communicate(timeout=HANG_GUARD)
         runs.append((proc.returncode, out, err))
-    return base, corpus, runs
+    return base, runs
 
 
+@pytest.mark.slow
+def test_a_plain_install_runs_it_from_any_folder_without_the_corpus(two_runs):
+    base, runs = two_runs
+    status, log, err = runs[0]
+    assert status == 0, log + err
+    assert "2 of 2 robots served the drink" in log and "Traceback" not in err
+    uploaded = [line for line in log.splitlines() if line.startswith("  uploaded ")]
+    assert [line.split(":")[0] for line in uploaded[:len(SHARED)]] == [f"  uploaded {s.what}" for s in SHARED]
+    assert not (base / "elsewhere" / "kb").exists()  # the default store is temporary
+
+
+@pytest.mark.slow
 def test_both_robots_serve_the_drink(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     status, log, err = runs[0]
     assert status == 0, log + err
     assert "2 of 2 robots served the drink" in log
@@ -62,8 +94,9 @@ def test_both_robots_serve_the_drink(two_runs):
         ("PR2-like", "3001", "success", "bed1"), ("Amigo-like", "03.07.011", "success", "bed1")]
 
 
+@pytest.mark.slow
 def test_robot_2_is_infeasible_until_it_downloads_the_articulation_model(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     log = runs[0][1]
     pr2, amigo = _table(log)
     assert pr2["feasible before"] == "no" and pr2["after download"] == "yes"
@@ -76,8 +109,9 @@ def test_robot_2_is_infeasible_until_it_downloads_the_articulation_model(two_run
     assert pr2["door"] == "compliant" and amigo["door"] == "model"
 
 
+@pytest.mark.slow
 def test_the_learned_hinge_is_the_simulated_joint(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     log = runs[0][1]
     found = re.search(r"learned the joint of (\w+) from (\d+) handle positions: (\w+)", log)
     assert found and found.group(3) == "rotational", log
@@ -87,8 +121,9 @@ def test_the_learned_hinge_is_the_simulated_joint(two_runs):
     assert f"uploaded {CABINET}@2" in log
 
 
+@pytest.mark.slow
 def test_a_rerun_on_a_fresh_knowledge_base_has_the_same_outcome(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     (s1, log1, _), (s2, log2, err2) = runs
     assert s1 == s2 == 0, log2 + err2
 
@@ -104,10 +139,10 @@ def _robot2_alone(kb: str, work: Path):
     return outcome, "\n".join(lines)
 
 
-def test_without_the_learned_model_robot_2_cannot_open_the_door(two_runs, tmp_path):
-    _, corpus, _ = two_runs
+@pytest.mark.slow
+def test_without_the_learned_model_robot_2_cannot_open_the_door(tmp_path):
     kb = str(tmp_path / "kb")
-    seed(kb, corpus, lambda line: None, 10.0, 10.0)
+    seed(kb, None, lambda line: None, 10.0, 10.0)  # the shipped files
     outcome, log = _robot2_alone(kb, tmp_path / "robot2")
     assert not outcome.feasible_before and not outcome.feasible_after, log
     assert outcome.result == "infeasible"
@@ -134,8 +169,9 @@ def _mirrored(text: str) -> str:
     return g.serialize(format="turtle")
 
 
+@pytest.mark.slow
 def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
-    base, _, _ = two_runs
+    base, _ = two_runs
     kb = str(base / "kb1")
     from recompile.compiler.diagnostics import Reporter
     from recompile.compiler.kb.prepare import UploadOptions, prepare
@@ -155,13 +191,116 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     assert not math.isnan(outcome.simulated)
 
 
-def test_an_empty_store_without_the_corpus_says_what_is_missing(tmp_path):
+def test_a_corpus_folder_without_the_files_says_what_is_missing(tmp_path):
     from support import run_cli
 
     told = run_cli("experiment", "--kb", str(tmp_path / "kb"), "--corpus", str(tmp_path / "nowhere"))
     assert told.status == 1
     assert "recompile experiment: error: the knowledge base does not hold the map of room 3001 (IAS)" in told.err
+    assert str(tmp_path / "nowhere" / "roboearth" / "re_ontology" / "owl" / "ias_hospital_room.owl") in told.err
     assert "--corpus DIR" in told.err and "Traceback" not in told.err
+    assert len(told.err.strip().splitlines()) == 1
+
+
+def test_the_shipped_files_are_listed_with_their_origin_and_hash():
+    sources = (SHIPPED / "SOURCES.md").read_text(encoding="utf-8")
+    assert "652a8caf6d245d7f00f8bb596a36758a51312fda" in sources and "github.com/vitalijs/roboearth" in sources
+    assert "BSD" in sources
+    for shared in (s for s in SHARED if s.in_corpus):
+        data = (SHIPPED / shared.path.name).read_bytes()
+        row = next(line for line in sources.splitlines() if line.startswith(f"| `{shared.path.name}` |"))
+        assert f"`re_ontology/owl/{shared.path.name}`" in row
+        assert f"| {len(data)} |" in row and hashlib.sha256(data).hexdigest() in row, row
+
+
+@pytest.mark.corpus
+def test_the_shipped_files_are_the_corpus_files_byte_for_byte():
+    corpus = corpus_or_skip()
+    for shared in (s for s in SHARED if s.in_corpus):
+        assert shared.where(None) == SHIPPED / shared.path.name
+        assert shared.where(None).read_bytes() == shared.where(corpus).read_bytes(), shared.path
+
+
+@pytest.mark.corpus
+def test_a_store_seeded_from_the_corpus_gets_nothing_twice_from_the_package(tmp_path):
+    corpus = corpus_or_skip()
+    kb = str(tmp_path / "kb")
+    first: list[str] = []
+    holding = seed(kb, corpus, first.append, 10.0, 10.0)
+    assert len(first) == len(SHARED) and set(holding) == {s.what for s in SHARED}
+    again: list[str] = []
+    assert seed(kb, None, again.append, 10.0, 10.0) == holding
+    assert again == []  # the shipped copies have the corpus files' content hashes
+
+
+# The corpus's folders of the paper's time (SOURCES.md): every file of them goes into one store.
+PAPER_ERA = ("knowrob", "knowrob@a1773154", "roboearth")
+
+
+def _store_of_the_whole_corpus(corpus: Path, location: str, first: tuple[str, ...] = ()) -> dict[str, str]:
+    """Every file of the paper-era folders uploaded (those of `first` first,
+    then by path), each under the identifier it derives, with a -N suffix
+    where another file took it (the corpus has four serve-a-drink recipes);
+    corpus path -> identifier."""
+    from recompile.compiler.diagnostics import Abort, Reporter
+    from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
+    from recompile.compiler.kb.prepare import UploadOptions, prepare
+
+    files = sorted(p for d in PAPER_ERA for p in (corpus / d).rglob("*") if p.is_file() and p.name.endswith(SUFFIXES))
+    files.sort(key=lambda p: (str(p.relative_to(corpus)) not in first, str(p)))
+    cache, stored = ImportCache(), {}
+    search = tuple(str(corpus / d) for d in PAPER_ERA)
+    with open_kb(location) as kb:
+        for path in files:
+            try:
+                new = prepare(str(path), Reporter(), UploadOptions(uploader="corpus", search_path=search), cache)
+            except Abort:
+                continue
+            identifier, n = new.id, 1
+            while kb.entry(identifier) is not None:
+                n += 1
+                identifier = f"{new.id}-{n}"
+            kb.upload(dataclasses.replace(new, id=identifier))
+            stored[str(path.relative_to(corpus))] = identifier
+    return stored
+
+
+OWL = "roboearth/re_ontology/owl/"
+
+
+@pytest.mark.corpus
+@pytest.mark.slow
+@pytest.mark.parametrize("first", [(), (OWL + "ias_hospital_room_with_objects.owl",)],
+                         ids=["by-path", "another-map-first"])
+def test_a_store_of_the_whole_corpus_serves_both(tmp_path, first):
+    """Room 3001 has an occupancy grid map, an OctoMap and three semantic maps
+    in the corpus (ias_hospital_room.owl, its copy with 23 objects under the
+    same map individual, map_hospital_room.owl); room 03.07.011 a vSLAM map
+    too; KnowRob's serve_drink.owl takes the recipe's identifier. Uploaded
+    first, the copy with objects takes the IAS map's identifier: the
+    experiment stores its own beside it."""
+    corpus = corpus_or_skip()
+    location = str(tmp_path / "kb")
+    stored = _store_of_the_whole_corpus(corpus, location, first)
+    assert stored[OWL + "ias_hospital_room_2D_occupancy_map.owl"] == "occupancygridmap.occupancygridmap7634"
+    proc = _experiment("--kb", location, "--work", str(tmp_path / "work"), cwd=tmp_path)
+    log, err = proc.communicate(timeout=HANG_GUARD)
+    assert proc.returncode == 0, log + err
+    assert "2 of 2 robots served the drink" in log
+    ias = stored.get(OWL + "ias_hospital_room.owl")
+    if ias is None:  # another file held its identifier: the experiment stored it beside
+        ias = re.search(r"uploaded the map of room 3001 \(IAS\): (\S+)@1", log).group(1)
+        assert ias.startswith("semanticenvironmentmap.semanticenvironmentmap7635-"), log
+    assert f"find --room 3001: {ias}\n" in log
+    assert f"find --room 03.07.011: {stored[OWL + 'fmi_hospital_room.owl']}\n" in log
+    passed = "\n".join(line for line in log.splitlines() if line.startswith("    passed over"))
+    assert "occupancygridmap.occupancygridmap7634 (an OccupancyGridMap, not a semantic environment map)" in passed
+    assert "octomap.octomap3343 (an OctoMap, not a semantic environment map)" in passed
+    assert f"{stored[OWL + 'map_hospital_room.owl']} (a semantic environment map too; {ias} is the one shared " \
+           "for the experiment)" in passed
+    recipe = re.search(r'find --label "serve a drink": (\S+)', log).group(1)
+    assert recipe not in stored.values()  # the project's recipe, stored beside KnowRob's
+    assert f"{stored['knowrob/knowrob_actions/owl/serve_drink.owl']}" in passed
 
 
 def test_a_server_that_is_down_is_named(tmp_path):
@@ -184,8 +323,9 @@ def test_usage_errors_exit_2():
     assert run_cli("experiment", "--no-such-flag").status == 2
 
 
+@pytest.mark.slow
 def test_record_saves_a_video_and_a_picture_of_each_run(two_runs):
-    base, _, runs = two_runs
+    base, runs = two_runs
     assert runs[1][0] == 0, runs[1][1] + runs[1][2]
     made = sorted(p.name for p in (base / "record").iterdir())
     assert made == ["robot1-room3001.mp4", "robot1-room3001.png", "robot2-room03.07.011.mp4",
