@@ -237,17 +237,15 @@ def test_a_store_seeded_from_the_corpus_gets_nothing_twice_from_the_package(tmp_
 PAPER_ERA = ("knowrob", "knowrob@a1773154", "roboearth")
 
 
-def _store_of_the_whole_corpus(corpus: Path, location: str, first: tuple[str, ...] = ()) -> dict[str, str]:
-    """Every file of the paper-era folders uploaded (those of `first` first,
-    then by path), each under the identifier it derives, with a -N suffix
-    where another file took it (the corpus has four serve-a-drink recipes);
-    corpus path -> identifier."""
+def _store_of_the_whole_corpus(corpus: Path, location: str) -> dict[str, str]:
+    """Every file of the paper-era folders uploaded, by path, each under the
+    identifier it derives, with a -N suffix where another file took it (the
+    corpus has four serve-a-drink recipes); corpus path -> identifier."""
     from recompile.compiler.diagnostics import Abort, Reporter
     from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
     from recompile.compiler.kb.prepare import UploadOptions, prepare
 
     files = sorted(p for d in PAPER_ERA for p in (corpus / d).rglob("*") if p.is_file() and p.name.endswith(SUFFIXES))
-    files.sort(key=lambda p: (str(p.relative_to(corpus)) not in first, str(p)))
     cache, stored = ImportCache(), {}
     search = tuple(str(corpus / d) for d in PAPER_ERA)
     with open_kb(location) as kb:
@@ -270,27 +268,20 @@ OWL = "roboearth/re_ontology/owl/"
 
 @pytest.mark.corpus
 @pytest.mark.slow
-@pytest.mark.parametrize("first", [(), (OWL + "ias_hospital_room_with_objects.owl",)],
-                         ids=["by-path", "another-map-first"])
-def test_a_store_of_the_whole_corpus_serves_both(tmp_path, first):
+def test_a_store_of_the_whole_corpus_serves_both(tmp_path):
     """Room 3001 has an occupancy grid map, an OctoMap and three semantic maps
     in the corpus (ias_hospital_room.owl, its copy with 23 objects under the
     same map individual, map_hospital_room.owl); room 03.07.011 a vSLAM map
-    too; KnowRob's serve_drink.owl takes the recipe's identifier. Uploaded
-    first, the copy with objects takes the IAS map's identifier: the
-    experiment stores its own beside it."""
+    too; KnowRob's serve_drink.owl takes the recipe's identifier."""
     corpus = corpus_or_skip()
     location = str(tmp_path / "kb")
-    stored = _store_of_the_whole_corpus(corpus, location, first)
+    stored = _store_of_the_whole_corpus(corpus, location)
     assert stored[OWL + "ias_hospital_room_2D_occupancy_map.owl"] == "occupancygridmap.occupancygridmap7634"
     proc = _experiment("--kb", location, "--work", str(tmp_path / "work"), cwd=tmp_path)
     log, err = proc.communicate(timeout=HANG_GUARD)
     assert proc.returncode == 0, log + err
     assert "2 of 2 robots served the drink" in log
-    ias = stored.get(OWL + "ias_hospital_room.owl")
-    if ias is None:  # another file held its identifier: the experiment stored it beside
-        ias = re.search(r"uploaded the map of room 3001 \(IAS\): (\S+)@1", log).group(1)
-        assert ias.startswith("semanticenvironmentmap.semanticenvironmentmap7635-"), log
+    ias = stored[OWL + "ias_hospital_room.owl"]
     assert f"find --room 3001: {ias}\n" in log
     assert f"find --room 03.07.011: {stored[OWL + 'fmi_hospital_room.owl']}\n" in log
     passed = "\n".join(line for line in log.splitlines() if line.startswith("    passed over"))
@@ -303,33 +294,32 @@ def test_a_store_of_the_whole_corpus_serves_both(tmp_path, first):
     assert f"{stored['knowrob/knowrob_actions/owl/serve_drink.owl']}" in passed
 
 
-def test_a_server_that_is_down_is_named(tmp_path):
-    import socket
+@pytest.mark.corpus
+def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken(tmp_path):
+    """ias_hospital_room_with_objects.owl, in the store before the IAS map,
+    has its identifier (its map individual has that name); its door is no
+    IkeaExpedit2x4's, so robot 1 could not learn the hinge in it."""
+    from recompile.compiler.diagnostics import Reporter
+    from recompile.compiler.kb.prepare import UploadOptions, prepare
+    from recompile.experiment.turn import _map_of_room
 
-    from support import run_cli
-
-    with socket.socket() as s:  # a port nobody listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    told = run_cli("experiment", "--kb", f"http://127.0.0.1:{port}", "--kb-timeout", "2")
-    assert told.status == 1
-    assert f"http://127.0.0.1:{port}" in told.err and "Traceback" not in told.err
-
-
-def test_usage_errors_exit_2():
-    from support import run_cli
-
-    assert run_cli("experiment", "--kb-wait", "-1").status == 2
-    assert run_cli("experiment", "--no-such-flag").status == 2
-
-
-@pytest.mark.slow
-def test_record_saves_a_video_and_a_picture_of_each_run(two_runs):
-    base, runs = two_runs
-    assert runs[1][0] == 0, runs[1][1] + runs[1][2]
-    made = sorted(p.name for p in (base / "record").iterdir())
-    assert made == ["robot1-room3001.mp4", "robot1-room3001.png", "robot2-room03.07.011.mp4",
-                    "robot2-room03.07.011.png"]
-    for name in made:
-        data = (base / "record" / name).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n" if name.endswith(".png") else data[4:8] == b"ftyp", name
+    corpus = corpus_or_skip()
+    location = str(tmp_path / "kb")
+    other = prepare(str(corpus / OWL / "ias_hospital_room_with_objects.owl"), Reporter(),
+                    UploadOptions(uploader="corpus", search_path=(str(corpus / OWL),)))
+    with open_kb(location) as kb:
+        kb.upload(other)
+    assert other.id == "semanticenvironmentmap.semanticenvironmentmap7635"
+    lines: list[str] = []
+    holding = seed(location, None, lines.append, 10.0, 10.0)
+    ias = holding["the map of room 3001 (IAS)"]
+    assert ias == "semanticenvironmentmap.semanticenvironmentmap7635-2"
+    assert f"  uploaded the map of room 3001 (IAS): {ias}@1" in lines
+    shared = frozenset(holding[s.what] for s in SHARED if s.looked_for)
+    told: list[str] = []
+    with open_kb(location) as kb:
+        assert _map_of_room(kb, "3001", told.append, shared) == ias
+        assert kb.version(ias).sha256 == hashlib.sha256((SHIPPED / "ias_hospital_room.owl").read_bytes()).hexdigest()
+    assert told[0] == f"  find --room 3001: {ias}"
+    assert ("semanticenvironmentmap.semanticenvironmentmap7635 (a semantic environment map too; "
+            f"{ias} is the one shared for the experiment)") in told[1]

@@ -2,8 +2,9 @@
 
 The robot finds the map of its room by room number (the semantic
 environment map among the entries that describe the room: compiler/kb/maps.py)
-and the recipe by its label in the knowledge base and downloads both; matches the recipe against
-its self-model (what it lacks, and what the store would supply); downloads
+and the recipe by its label in the knowledge base, and downloads both;
+matches the recipe against its self-model (what it lacks, and what the store
+would supply); downloads
 that and matches again; compiles and runs the recipe in its room; and, when
 it opened a door whose joint it did not know, fits the joint to the handle's
 recorded positions and uploads it, relative to the cabinet, as a new version
