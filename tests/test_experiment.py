@@ -200,6 +200,19 @@ def test_a_corpus_folder_without_the_files_says_what_is_missing(tmp_path):
     assert str(tmp_path / "nowhere" / "roboearth" / "re_ontology" / "owl" / "ias_hospital_room.owl") in told.err
     assert "--corpus DIR" in told.err and "Traceback" not in told.err
     assert len(told.err.strip().splitlines()) == 1
+    with open_kb(str(tmp_path / "kb")) as kb:
+        assert kb.list() == []  # nothing uploaded before the missing file was found
+
+
+def test_a_work_folder_that_cannot_be_made_is_named(tmp_path):
+    from support import run_cli
+
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder\n", encoding="utf-8")
+    told = run_cli("experiment", "--kb", str(tmp_path / "kb"), "--work", str(blocked))
+    assert told.status == 1
+    assert told.err.startswith(f"recompile experiment: error: {blocked / 'robot1'}: ")  # and the system's reason
+    assert told.err.count("\n") == 1 and "internal error" not in told.err
 
 
 def test_the_shipped_files_are_listed_with_their_origin_and_hash():

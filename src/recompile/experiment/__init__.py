@@ -68,17 +68,20 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
         for v in versions:  # the first entry by identifier, for each
             by_hash.setdefault(v.sha256, v.id)
             by_name.setdefault(v.file_name, v.id)
+        # Every file the store lacks must be there before anything is uploaded.
         for shared in SHARED:
             path = shared.where(corpus)
-            if not path.is_file():
-                if shared.path.name in by_name:
-                    holding[shared.what] = by_name[shared.path.name]
-                    continue
+            if not path.is_file() and shared.path.name not in by_name:
                 hint = ("give the RoboEarth corpus with --corpus DIR (DIR/roboearth/re_ontology/owl/ holds it)"
                         if corpus is not None else "the installation is incomplete: reinstall recompile, "
                         "or give the RoboEarth corpus with --corpus DIR")
                 raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
                                       f"{path} is not there: {hint}")
+        for shared in SHARED:
+            path = shared.where(corpus)
+            if not path.is_file():
+                holding[shared.what] = by_name[shared.path.name]
+                continue
             digest = hashlib.sha256(path.read_bytes()).hexdigest()
             if digest in by_hash:
                 holding[shared.what] = by_hash[digest]
@@ -123,11 +126,14 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
             for robot in ROBOTS_IN_ROOMS:
                 log("")
                 log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
-                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record, shared=shared,
+                outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
-                                          import_cache=cache))
+                                          import_cache=cache, shared=shared))
         except KBError as exc:
             raise ExperimentError(f"{exc.where or location}: {exc.message}") from None
+        except OSError as exc:  # --work or --record names a place that cannot be written
+            where = exc.filename if exc.filename is not None else (options.work or options.record or tmp)
+            raise ExperimentError(f"{where}: {exc.strerror or exc}") from None
         except Abort:
             raise ExperimentError("a shared file could not be read (see the diagnostics above)") from None
         log("")
