@@ -1,10 +1,10 @@
 """Which stored map a robot takes when several answer: the semantic environment map.
 
 A room's search (`find --room R`) answers with every entry that describes
-the room: in the RoboEarth corpus, an occupancy grid map, an OctoMap and a
-vSLAM map of it besides its semantic map, and files whose "map" is no map
-individual at all (map_hospital_room.owl names its ontology as the map). A
-robot that acts on the room's objects needs the semantic one: the map the
+the room: in the RoboEarth corpus, room 3001 has an occupancy grid map, an
+OctoMap and a vSLAM map besides its semantic maps, which are three
+(ias_hospital_room.owl, its copy with 23 objects, map_hospital_room.owl).
+A robot that acts on the room's objects needs a semantic one: the map the
 simulation is built from and the recipe's objects bind to
 (compiler/semantic_map.py). `choose_map` picks it, for the experiment's
 `find` and for `--download` of a map (Session.look_elsewhere), by one rule:
@@ -17,12 +17,12 @@ simulation is built from and the recipe's objects bind to
    read_map needs to build a scene;
 
 and of the entries that pass, one the caller prefers (the experiment: the
-map it shared, found by content), then the one posing the most of the objects asked
-for (`--download`: the map individuals the recipe names; the experiment asks
-by room only), then the one posing the most objects (the fullest description
-of the room), ties by identifier. Every other candidate is
-passed over with the reason, for a note. Two SELECTs, whatever the number of
-candidates.
+map it shared, found by content), then the one posing the most of the
+objects asked for (`--download`: the map individuals the recipe names; the
+experiment asks by room only), then the one posing the most objects (the
+fullest description of the room), ties by identifier. Every other candidate
+is passed over with the reason, for a note. Two SELECTs, whatever the number
+of candidates.
 """
 from __future__ import annotations
 
