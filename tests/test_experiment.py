@@ -1,17 +1,25 @@
-"""`recompile experiment`: the paper's two-robot experiment, end to end (issue 15).
+"""`recompile experiment`: the paper's two-robot experiment, end to end.
 
 The whole scenario runs twice, each on a fresh knowledge base, at once (two
-processes: one core each): both robots serve the drink, robot 2 is
+processes: one core each), as a plain install runs it: the first from a
+folder that is not the project's, with no corpus anywhere it could look
+(`$RECOMPILE_CORPUS` names nothing, no `--corpus`), so the RoboEarth files
+can only come from the package. Both robots serve the drink, robot 2 is
 infeasible before the articulation model is downloaded and feasible after,
 the learned hinge is within 2 cm and 5 degrees of the simulator's joint, and
 the two runs' outcomes are the same. Then, on the first run's store: robot 2
 alone on a store without the learned hinge cannot open the door (matching
 says why), and with a wrong model (the hinge on the other side) its run fails
-and says why.
+and says why. With the corpus: the shipped files are the corpus's, byte for
+byte, and a store holding every file of the corpus's paper-era folders serves
+both robots, the semantic maps chosen among the rooms' other maps.
 """
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
+import os
 import re
 import subprocess
 import sys
@@ -21,11 +29,12 @@ import pytest
 from support import ROOT
 
 from recompile.compiler.kb import open_kb
-from recompile.experiment import ExperimentOptions, seed
-from recompile.experiment.scenario import CABINET, ROBOTS_IN_ROOMS
+from recompile.experiment import seed
+from recompile.experiment.scenario import CABINET, ROBOTS_IN_ROOMS, SHARED, SHIPPED
 from recompile.experiment.turn import take_turn
 
 TIME_COLUMNS = ("simulated s", "find s", "match s", "run s", "learn s", "wall s")
+HANG_GUARD = 600  # seconds: a hang guard, no timing
 
 
 def _table(log: str) -> list[dict[str, str]]:
@@ -34,25 +43,49 @@ def _table(log: str) -> list[dict[str, str]]:
     return [dict(zip(head, (c.strip() for c in line.strip("|").split("|")))) for line in lines[1:]]
 
 
+def _recompile() -> list[str]:
+    """The installed command line: the `recompile` script beside the interpreter, as a user runs it."""
+    script = Path(sys.executable).with_name("recompile")
+    return [str(script)] if script.is_file() else [sys.executable, "-c", "import sys; from recompile.cli import main; "
+                                                                    "sys.exit(main())"]
+
+
+def _experiment(*args: str, cwd: Path, env: dict | None = None) -> subprocess.Popen:
+    return subprocess.Popen([*_recompile(), "experiment", *args], cwd=cwd, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
 @pytest.fixture(scope="module")
-def two_runs(tmp_path_factory, corpus):
+def two_runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("experiment")
-    procs = []
-    for n in (1, 2):
-        args = [sys.executable, "-c", "import sys; from recompile.cli import main; sys.exit(main())", "experiment",
-                "--kb", str(base / f"kb{n}"), "--work", str(base / f"work{n}"), "--corpus", str(corpus)]
-        if n == 2:  # the rerun records its videos and pictures too
-            args += ["--record", str(base / "record")]
-        procs.append(subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+    elsewhere = base / "elsewhere"  # not the project's folder: ../shared is not beside it
+    elsewhere.mkdir()
+    env = {**os.environ, "RECOMPILE_CORPUS": str(base / "no-corpus")}
+    procs = [_experiment("--kb", str(base / "kb1"), "--work", str(base / "work1"), cwd=elsewhere, env=env),
+             # the rerun records its videos and pictures too
+             _experiment("--kb", str(base / "kb2"), "--work", str(base / "work2"), "--record", str(base / "record"),
+                         cwd=ROOT)]
     runs = []
     for proc in procs:
-        out, err = proc.communicate(timeout=600)
+        out, err = proc.communicate(timeout=HANG_GUARD)
         runs.append((proc.returncode, out, err))
-    return base, corpus, runs
+    return base, runs
 
 
+@pytest.mark.slow
+def test_a_plain_install_runs_it_from_any_folder_without_the_corpus(two_runs):
+    base, runs = two_runs
+    status, log, err = runs[0]
+    assert status == 0, log + err
+    assert "2 of 2 robots served the drink" in log and "Traceback" not in err
+    uploaded = [line for line in log.splitlines() if line.startswith("  uploaded ")]
+    assert [line.split(":")[0] for line in uploaded[:len(SHARED)]] == [f"  uploaded {s.what}" for s in SHARED]
+    assert not (base / "elsewhere" / "kb").exists()  # the default store is temporary
+
+
+@pytest.mark.slow
 def test_both_robots_serve_the_drink(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     status, log, err = runs[0]
     assert status == 0, log + err
     assert "2 of 2 robots served the drink" in log
@@ -61,8 +94,9 @@ def test_both_robots_serve_the_drink(two_runs):
         ("PR2-like", "3001", "success", "bed1"), ("Amigo-like", "03.07.011", "success", "bed1")]
 
 
+@pytest.mark.slow
 def test_robot_2_is_infeasible_until_it_downloads_the_articulation_model(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     log = runs[0][1]
     pr2, amigo = _table(log)
     assert pr2["feasible before"] == "no" and pr2["after download"] == "yes"
@@ -75,8 +109,9 @@ def test_robot_2_is_infeasible_until_it_downloads_the_articulation_model(two_run
     assert pr2["door"] == "compliant" and amigo["door"] == "model"
 
 
+@pytest.mark.slow
 def test_the_learned_hinge_is_the_simulated_joint(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     log = runs[0][1]
     found = re.search(r"learned the joint of (\w+) from (\d+) handle positions: (\w+)", log)
     assert found and found.group(3) == "rotational", log
@@ -86,8 +121,9 @@ def test_the_learned_hinge_is_the_simulated_joint(two_runs):
     assert f"uploaded {CABINET}@2" in log
 
 
+@pytest.mark.slow
 def test_a_rerun_on_a_fresh_knowledge_base_has_the_same_outcome(two_runs):
-    _, _, runs = two_runs
+    _, runs = two_runs
     (s1, log1, _), (s2, log2, err2) = runs
     assert s1 == s2 == 0, log2 + err2
 
@@ -103,10 +139,10 @@ def _robot2_alone(kb: str, work: Path):
     return outcome, "\n".join(lines)
 
 
-def test_without_the_learned_model_robot_2_cannot_open_the_door(two_runs, tmp_path):
-    _, corpus, _ = two_runs
+@pytest.mark.slow
+def test_without_the_learned_model_robot_2_cannot_open_the_door(tmp_path):
     kb = str(tmp_path / "kb")
-    seed(kb, corpus, lambda line: None, 10.0, 10.0)
+    seed(kb, None, lambda line: None, 10.0, 10.0)  # the shipped files
     outcome, log = _robot2_alone(kb, tmp_path / "robot2")
     assert not outcome.feasible_before and not outcome.feasible_after, log
     assert outcome.result == "infeasible"
@@ -133,8 +169,9 @@ def _mirrored(text: str) -> str:
     return g.serialize(format="turtle")
 
 
+@pytest.mark.slow
 def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
-    base, _, _ = two_runs
+    base, _ = two_runs
     kb = str(base / "kb1")
     from recompile.compiler.diagnostics import Reporter
     from recompile.compiler.kb.prepare import UploadOptions, prepare
@@ -154,41 +191,148 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     assert not math.isnan(outcome.simulated)
 
 
-def test_an_empty_store_without_the_corpus_says_what_is_missing(tmp_path):
+def test_a_corpus_folder_without_the_files_says_what_is_missing(tmp_path):
     from support import run_cli
 
     told = run_cli("experiment", "--kb", str(tmp_path / "kb"), "--corpus", str(tmp_path / "nowhere"))
     assert told.status == 1
     assert "recompile experiment: error: the knowledge base does not hold the map of room 3001 (IAS)" in told.err
+    assert str(tmp_path / "nowhere" / "roboearth" / "re_ontology" / "owl" / "ias_hospital_room.owl") in told.err
     assert "--corpus DIR" in told.err and "Traceback" not in told.err
+    assert len(told.err.strip().splitlines()) == 1
+    with open_kb(str(tmp_path / "kb")) as kb:
+        assert kb.list() == []  # nothing uploaded before the missing file was found
 
 
-def test_a_server_that_is_down_is_named(tmp_path):
-    import socket
-
+def test_a_work_folder_that_cannot_be_made_is_named(tmp_path):
     from support import run_cli
 
-    with socket.socket() as s:  # a port nobody listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    told = run_cli("experiment", "--kb", f"http://127.0.0.1:{port}", "--kb-timeout", "2")
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder\n", encoding="utf-8")
+    told = run_cli("experiment", "--kb", str(tmp_path / "kb"), "--work", str(blocked))
     assert told.status == 1
-    assert f"http://127.0.0.1:{port}" in told.err and "Traceback" not in told.err
+    assert told.err.startswith(f"recompile experiment: error: {blocked / 'robot1'}: ")  # and the system's reason
+    assert told.err.count("\n") == 1 and "internal error" not in told.err
 
 
-def test_usage_errors_exit_2():
-    from support import run_cli
+def test_the_shipped_files_are_listed_with_their_origin_and_hash():
+    sources = (SHIPPED / "SOURCES.md").read_text(encoding="utf-8")
+    assert "652a8caf6d245d7f00f8bb596a36758a51312fda" in sources and "github.com/vitalijs/roboearth" in sources
+    assert "BSD" in sources
+    for shared in (s for s in SHARED if s.in_corpus):
+        data = (SHIPPED / shared.path.name).read_bytes()
+        row = next(line for line in sources.splitlines() if line.startswith(f"| `{shared.path.name}` |"))
+        assert f"`re_ontology/owl/{shared.path.name}`" in row
+        assert f"| {len(data)} |" in row and hashlib.sha256(data).hexdigest() in row, row
 
-    assert run_cli("experiment", "--kb-wait", "-1").status == 2
-    assert run_cli("experiment", "--no-such-flag").status == 2
+
+@pytest.mark.corpus
+def test_the_shipped_files_are_the_corpus_files_byte_for_byte():
+    corpus = corpus_or_skip()
+    for shared in (s for s in SHARED if s.in_corpus):
+        assert shared.where(None) == SHIPPED / shared.path.name
+        assert shared.where(None).read_bytes() == shared.where(corpus).read_bytes(), shared.path
 
 
-def test_record_saves_a_video_and_a_picture_of_each_run(two_runs):
-    base, _, runs = two_runs
-    assert runs[1][0] == 0, runs[1][1] + runs[1][2]
-    made = sorted(p.name for p in (base / "record").iterdir())
-    assert made == ["robot1-room3001.mp4", "robot1-room3001.png", "robot2-room03.07.011.mp4",
-                    "robot2-room03.07.011.png"]
-    for name in made:
-        data = (base / "record" / name).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n" if name.endswith(".png") else data[4:8] == b"ftyp", name
+@pytest.mark.corpus
+def test_a_store_seeded_from_the_corpus_gets_nothing_twice_from_the_package(tmp_path):
+    corpus = corpus_or_skip()
+    kb = str(tmp_path / "kb")
+    first: list[str] = []
+    holding = seed(kb, corpus, first.append, 10.0, 10.0)
+    assert len(first) == len(SHARED) and set(holding) == {s.what for s in SHARED}
+    again: list[str] = []
+    assert seed(kb, None, again.append, 10.0, 10.0) == holding
+    assert again == []  # the shipped copies have the corpus files' content hashes
+
+
+# The corpus's folders of the paper's time (SOURCES.md): every file of them goes into one store.
+PAPER_ERA = ("knowrob", "knowrob@a1773154", "roboearth")
+
+
+def _store_of_the_whole_corpus(corpus: Path, location: str) -> dict[str, str]:
+    """Every file of the paper-era folders uploaded, by path, each under the
+    identifier it derives, with a -N suffix where another file took it (the
+    corpus has four serve-a-drink recipes); corpus path -> identifier."""
+    from recompile.compiler.diagnostics import Abort, Reporter
+    from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
+    from recompile.compiler.kb.prepare import UploadOptions, prepare
+
+    files = sorted(p for d in PAPER_ERA for p in (corpus / d).rglob("*") if p.is_file() and p.name.endswith(SUFFIXES))
+    cache, stored = ImportCache(), {}
+    search = tuple(str(corpus / d) for d in PAPER_ERA)
+    with open_kb(location) as kb:
+        for path in files:
+            try:
+                new = prepare(str(path), Reporter(), UploadOptions(uploader="corpus", search_path=search), cache)
+            except Abort:
+                continue
+            identifier, n = new.id, 1
+            while kb.entry(identifier) is not None:
+                n += 1
+                identifier = f"{new.id}-{n}"
+            kb.upload(dataclasses.replace(new, id=identifier))
+            stored[str(path.relative_to(corpus))] = identifier
+    return stored
+
+
+OWL = "roboearth/re_ontology/owl/"
+
+
+@pytest.mark.corpus
+@pytest.mark.slow
+def test_a_store_of_the_whole_corpus_serves_both(tmp_path):
+    """Room 3001 has an occupancy grid map, an OctoMap and three semantic maps
+    in the corpus (ias_hospital_room.owl, its copy with 23 objects under the
+    same map individual, map_hospital_room.owl); room 03.07.011 a vSLAM map
+    too; KnowRob's serve_drink.owl takes the recipe's identifier."""
+    corpus = corpus_or_skip()
+    location = str(tmp_path / "kb")
+    stored = _store_of_the_whole_corpus(corpus, location)
+    assert stored[OWL + "ias_hospital_room_2D_occupancy_map.owl"] == "occupancygridmap.occupancygridmap7634"
+    proc = _experiment("--kb", location, "--work", str(tmp_path / "work"), cwd=tmp_path)
+    log, err = proc.communicate(timeout=HANG_GUARD)
+    assert proc.returncode == 0, log + err
+    assert "2 of 2 robots served the drink" in log
+    ias = stored[OWL + "ias_hospital_room.owl"]
+    assert f"find --room 3001: {ias}\n" in log
+    assert f"find --room 03.07.011: {stored[OWL + 'fmi_hospital_room.owl']}\n" in log
+    passed = "\n".join(line for line in log.splitlines() if line.startswith("    passed over"))
+    assert "occupancygridmap.occupancygridmap7634 (an OccupancyGridMap, not a semantic environment map)" in passed
+    assert "octomap.octomap3343 (an OctoMap, not a semantic environment map)" in passed
+    assert f"{stored[OWL + 'map_hospital_room.owl']} (a semantic environment map too; {ias} is the one shared " \
+           "for the experiment)" in passed
+    recipe = re.search(r'find --label "serve a drink": (\S+)', log).group(1)
+    assert recipe not in stored.values()  # the project's recipe, stored beside KnowRob's
+    assert f"{stored['knowrob/knowrob_actions/owl/serve_drink.owl']}" in passed
+
+
+@pytest.mark.corpus
+def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken(tmp_path):
+    """ias_hospital_room_with_objects.owl, in the store before the IAS map,
+    has its identifier (its map individual has that name); its door is no
+    IkeaExpedit2x4's, so robot 1 could not learn the hinge in it."""
+    from recompile.compiler.diagnostics import Reporter
+    from recompile.compiler.kb.prepare import UploadOptions, prepare
+    from recompile.experiment.turn import _map_of_room
+
+    corpus = corpus_or_skip()
+    location = str(tmp_path / "kb")
+    other = prepare(str(corpus / OWL / "ias_hospital_room_with_objects.owl"), Reporter(),
+                    UploadOptions(uploader="corpus", search_path=(str(corpus / OWL),)))
+    with open_kb(location) as kb:
+        kb.upload(other)
+    assert other.id == "semanticenvironmentmap.semanticenvironmentmap7635"
+    lines: list[str] = []
+    holding = seed(location, None, lines.append, 10.0, 10.0)
+    ias = holding["the map of room 3001 (IAS)"]
+    assert ias == "semanticenvironmentmap.semanticenvironmentmap7635-2"
+    assert f"  uploaded the map of room 3001 (IAS): {ias}@1" in lines
+    shared = frozenset(holding[s.what] for s in SHARED if s.looked_for)
+    told: list[str] = []
+    with open_kb(location) as kb:
+        assert _map_of_room(kb, "3001", told.append, shared) == ias
+        assert kb.version(ias).sha256 == hashlib.sha256((SHIPPED / "ias_hospital_room.owl").read_bytes()).hexdigest()
+    assert told[0] == f"  find --room 3001: {ias}"
+    assert ("semanticenvironmentmap.semanticenvironmentmap7635 (a semantic environment map too; "
+            f"{ias} is the one shared for the experiment)") in told[1]

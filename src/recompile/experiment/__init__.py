@@ -21,6 +21,7 @@ turn.py is one robot's turn; this module the whole run.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import tempfile
 import time
@@ -39,42 +40,73 @@ from .turn import ExperimentError, Outcome, take_turn
 class ExperimentOptions:
     kb: str | None = None  # folder or URL; None: a new store in a temporary folder
     record: str | None = None  # folder: a video of each robot's run
-    corpus: str | None = None  # the RoboEarth corpus, to seed an empty store from
+    corpus: str | None = None  # the RoboEarth corpus, to seed from; None: the files the package ships
     work: str | None = None  # the robots' own folders (downloads, what they learned); None: temporary
     kb_wait: float = 10.0
     kb_timeout: float = 10.0
 
 
-def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> list[str]:
+def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> dict[str, str]:
     """Upload what other robots shared, each file the store does not hold yet
-    (by content hash); the identifiers uploaded. Raises ExperimentError when a
-    corpus file is needed and no corpus is given."""
+    (by content hash); which entry holds each shared file (`Shared.what` ->
+    identifier). The RoboEarth files are read from `corpus` (a folder laid
+    out as the corpus: roboearth/re_ontology/owl/) when it is given, else
+    from the copies the package ships. A file the robots look for (the
+    recipe, the maps) whose identifier another file holds is stored beside
+    it, under the identifier with a suffix -2, -3, ...; any other is then
+    taken as it is (the cabinet model: perhaps updated since). Raises
+    ExperimentError when a file the store lacks is not there."""
     from ..compiler.kb.prepare import UploadOptions, prepare
 
     reporter = Reporter()
     cache = ImportCache()
-    uploaded = []
+    holding: dict[str, str] = {}
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        versions = [v for e in kb.list() for v in kb.versions(e.id)]
-        hashes, names = {v.sha256 for v in versions}, {v.file_name for v in versions}
+        versions = sorted((v for e in kb.list() for v in kb.versions(e.id)), key=lambda v: (v.id, v.version))
+        by_hash: dict[str, str] = {}
+        by_name: dict[str, str] = {}
+        for v in versions:  # the first entry by identifier, for each
+            by_hash.setdefault(v.sha256, v.id)
+            by_name.setdefault(v.file_name, v.id)
+        # Every file the store lacks must be there before anything is uploaded.
         for shared in SHARED:
             path = shared.where(corpus)
-            if path is None or not path.is_file():
-                if shared.path.name in names:
-                    continue
+            if not path.is_file() and shared.path.name not in by_name:
+                hint = ("give the RoboEarth corpus with --corpus DIR (DIR/roboearth/re_ontology/owl/ holds it)"
+                        if corpus is not None else "the installation is incomplete: reinstall recompile, "
+                        "or give the RoboEarth corpus with --corpus DIR")
                 raise ExperimentError(f"the knowledge base does not hold {shared.what} ({shared.path.name}), and "
-                                      f"{'no corpus was given' if corpus is None else f'{path} is not there'}: "
-                                      "give the RoboEarth corpus with --corpus DIR")
-            if hashlib.sha256(path.read_bytes()).hexdigest() in hashes:
+                                      f"{path} is not there: {hint}")
+        for shared in SHARED:
+            path = shared.where(corpus)
+            if not path.is_file():
+                holding[shared.what] = by_name[shared.path.name]
+                continue
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            if digest in by_hash:
+                holding[shared.what] = by_hash[digest]
                 continue
             new = prepare(str(path), reporter, UploadOptions(uploader="roboearth", search_path=(str(path.parent),)),
                           cache)
             if kb.entry(new.id) is not None:
-                continue  # shared before, perhaps updated since (the cabinet model): kept as it is
+                if not shared.looked_for:
+                    holding[shared.what] = new.id
+                    continue
+                # A store of the whole corpus: KnowRob's serve_drink.owl is servingfoodordrink.serveadrink
+                # too, ias_hospital_room_with_objects.owl semanticenvironmentmap.semanticenvironmentmap7635.
+                new = dataclasses.replace(new, id=_free_identifier(kb, new.id))
             kb.upload(new)
-            uploaded.append(new.id)
+            holding[shared.what] = new.id
             log(f"  uploaded {shared.what}: {new.id}@1")
-    return uploaded
+    return holding
+
+
+def _free_identifier(kb, taken: str) -> str:
+    """`taken` with the first suffix -2, -3, ... no entry of `kb` has."""
+    n = 2
+    while kb.entry(f"{taken}-{n}") is not None:
+        n += 1
+    return f"{taken}-{n}"
 
 
 def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]:
@@ -87,7 +119,8 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
         log("The RoboEarth experiment (Tenorth et al. 2013, Sec. X): two robots, two hospital rooms, one recipe")
         log(f"knowledge base: {location}{'' if options.kb else ' (new, temporary)'}")
         try:
-            seed(location, corpus, log, options.kb_wait, options.kb_timeout)
+            holding = seed(location, corpus, log, options.kb_wait, options.kb_timeout)
+            shared = frozenset(holding[s.what] for s in SHARED if s.looked_for)
             outcomes = []
             cache = ImportCache()  # the ontologies every match reads, read once
             for robot in ROBOTS_IN_ROOMS:
@@ -95,9 +128,12 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
                 log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
                 outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
-                                          import_cache=cache))
+                                          import_cache=cache, shared=shared))
         except KBError as exc:
             raise ExperimentError(f"{exc.where or location}: {exc.message}") from None
+        except OSError as exc:  # --work or --record names a place that cannot be written
+            where = exc.filename if exc.filename is not None else (options.work or options.record or tmp)
+            raise ExperimentError(f"{where}: {exc.strerror or exc}") from None
         except Abort:
             raise ExperimentError("a shared file could not be read (see the diagnostics above)") from None
         log("")
