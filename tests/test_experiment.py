@@ -226,17 +226,13 @@ def test_the_shipped_files_are_listed_with_their_origin_and_hash():
         assert f"| {len(data)} |" in row and hashlib.sha256(data).hexdigest() in row, row
 
 
-@pytest.mark.corpus
-def test_the_shipped_files_are_the_corpus_files_byte_for_byte():
-    corpus = corpus_or_skip()
+def test_the_shipped_files_are_the_corpus_files_byte_for_byte(corpus):
     for shared in (s for s in SHARED if s.in_corpus):
         assert shared.where(None) == SHIPPED / shared.path.name
         assert shared.where(None).read_bytes() == shared.where(corpus).read_bytes(), shared.path
 
 
-@pytest.mark.corpus
-def test_a_store_seeded_from_the_corpus_gets_nothing_twice_from_the_package(tmp_path):
-    corpus = corpus_or_skip()
+def test_a_store_seeded_from_the_corpus_gets_nothing_twice_from_the_package(tmp_path, corpus):
     kb = str(tmp_path / "kb")
     first: list[str] = []
     holding = seed(kb, corpus, first.append, 10.0, 10.0)
@@ -281,12 +277,11 @@ OWL = "roboearth/re_ontology/owl/"
 
 @pytest.mark.corpus
 @pytest.mark.slow
-def test_a_store_of_the_whole_corpus_serves_both(tmp_path):
+def test_a_store_of_the_whole_corpus_serves_both(tmp_path, corpus):
     """Room 3001 has an occupancy grid map, an OctoMap and three semantic maps
     in the corpus (ias_hospital_room.owl, its copy with 23 objects under the
     same map individual, map_hospital_room.owl); room 03.07.011 a vSLAM map
     too; KnowRob's serve_drink.owl takes the recipe's identifier."""
-    corpus = corpus_or_skip()
     location = str(tmp_path / "kb")
     stored = _store_of_the_whole_corpus(corpus, location)
     assert stored[OWL + "ias_hospital_room_2D_occupancy_map.owl"] == "occupancygridmap.occupancygridmap7634"
@@ -307,8 +302,7 @@ def test_a_store_of_the_whole_corpus_serves_both(tmp_path):
     assert f"{stored['knowrob/knowrob_actions/owl/serve_drink.owl']}" in passed
 
 
-@pytest.mark.corpus
-def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken(tmp_path):
+def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken(tmp_path, corpus):
     """ias_hospital_room_with_objects.owl, in the store before the IAS map,
     has its identifier (its map individual has that name); its door is no
     IkeaExpedit2x4's, so robot 1 could not learn the hinge in it."""
@@ -316,7 +310,6 @@ def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken
     from recompile.compiler.kb.prepare import UploadOptions, prepare
     from recompile.experiment.turn import _map_of_room
 
-    corpus = corpus_or_skip()
     location = str(tmp_path / "kb")
     other = prepare(str(corpus / OWL / "ias_hospital_room_with_objects.owl"), Reporter(),
                     UploadOptions(uploader="corpus", search_path=(str(corpus / OWL),)))
