@@ -43,7 +43,7 @@ def run_tier(name: str) -> tuple[float, str, int]:
         if hide:
             env["RECOMPILE_CORPUS"] = str(Path(tmp) / "no-corpus")
         started = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rN", *args],
+        proc = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-rN", *args],
                               cwd=ROOT, env=env, capture_output=True, text=True)
         wall = time.perf_counter() - started
     lines = [line for line in proc.stdout.splitlines() if line.strip()]
