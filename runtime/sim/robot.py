@@ -99,6 +99,10 @@ class SimRobot:
         st = p.getLinkState(self.body_id, link, computeForwardKinematics=True, physicsClientId=self.client)
         return np.array(st[4]), np.array(st[5])
 
+    def link_name(self, link: int) -> str:
+        """The URDF name of link index `link` (-1: the root)."""
+        return next((n for n, i in self.link_index.items() if i == link), "base")
+
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The tool frame in the world: (position, quaternion x y z w)."""
         return self.link_pose(self.tool_link)

@@ -30,13 +30,14 @@ import numpy as np
 
 from recompile.compiler.ir import local_name
 from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_matrix
-from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from .. import compliance
-from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
-from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
+from . import Failure, Primitive
+from .arc import Arc, ArcUnreachable, follow_arc, plan_arc, what_resists
+from .door import OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
 
 OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
+ON_ARC = 0.01  # m: a handle this close to the arc follows it; a strained grip then meets some other resistance
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
 
 
@@ -133,37 +134,29 @@ class ModelOpenDoor(_HandleOpening):
         self.hinge = hinge_in_room(self.model, self.carrier_pose())
         c, axis = self.hinge.centre, self.hinge.axis
         h0, n0 = np.array(self.handle.point), np.array(self.handle.normal)
-        self.arc_centre = c + axis * float((h0 - c) @ axis)  # the axis's point in the handle's plane
-        self.arc_radius = float(np.linalg.norm(h0 - self.arc_centre))
-        n = max(1, int(math.ceil(OPEN_TO / ARC_STEP)))
-        base, q_prev = sim.robot.base_pose(), self.grasp.approach[-1]
-        self.arc_q = []
-        for k in range(1, n + 1):
-            a = OPEN_TO * k / n
-            point = self.arc_centre + compliance.rotate(h0 - self.arc_centre, axis, a)
-            r = sim.ik.solve(base, point, tool_rotation(-compliance.rotate(n0, axis, a)), q_prev)
-            if not r.converged:
-                raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
-                              f"beyond {math.degrees(a - OPEN_TO / n):.0f} deg: {r.reason} ({self.why_not()})")
-            self.arc_q.append(np.array(r.q))
-            q_prev = r.q
-        self.end_normal = compliance.rotate(n0, axis, OPEN_TO)
+        self.arc = Arc(c + axis * float((h0 - c) @ axis), axis, h0, n0)  # the axis's point in the handle's plane
+        self.arc_centre = self.arc.centre
+        try:
+            self.path = plan_arc(sim, self.arc, 0.0, OPEN_TO, self.grasp.approach[-1])
+        except ArcUnreachable as exc:
+            raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
+                          f"beyond {math.degrees(exc.reached):.0f} deg: {exc.reason} ({self.why_not()})") from None
+        self.end_normal = self.arc.normal(OPEN_TO)
 
     def open_with(self, grip):
-        for _ in follow_waypoints(self.sim, self.arc_q):
-            off, strained = self._off_arc(grip.point()), grip.strained(self.sim.dt)
-            if off > OFF_ARC or strained:
-                force = grip.force()
-                raise Failure(f"{local_name(self.door)} did not follow the articulation model: after "
-                              f"{math.degrees(self._along()):.0f} deg along the modelled arc the handle is "
-                              f"{off * 100:.1f} cm off it and the grip pulls {force:.0f} N ({self.why_not()})")
+        for _ in follow_arc(self.sim, self.path):
+            off = self.arc.off(grip.point())
+            if off > OFF_ARC or grip.strained(self.sim.dt):
+                along = f"after {math.degrees(self._along()):.0f} deg along the modelled arc"
+                if off > ON_ARC:  # the door went another way than the model's
+                    raise Failure(f"{local_name(self.door)} did not follow the articulation model: {along} the "
+                                  f"handle is {off * 100:.1f} cm off it and the grip pulls {grip.force():.0f} N "
+                                  f"({self.why_not()})")
+                raise Failure(f"{local_name(self.door)} resisted the pull along the articulation model: {along}, "
+                              f"the handle on it ({off * 100:.1f} cm off), the grip pulls {grip.force():.0f} N: "
+                              f"{what_resists(self.sim, grip, self.arc)}")
             yield
         return self.end_normal
-
-    def _off_arc(self, point) -> float:
-        d = np.asarray(point) - self.arc_centre
-        height = float(d @ self.hinge.axis)
-        return math.hypot(float(np.linalg.norm(d - height * self.hinge.axis)) - self.arc_radius, height)
 
     def _along(self) -> float:
         """How far the tool has gone along the modelled arc (rad)."""
