@@ -29,6 +29,7 @@ from recompile.compiler.ir import local_name
 from recompile.compiler.backend import FAILURE, RUNNING, PrimitiveRequest
 from recompile.compiler.world import SemanticMap, merge_subclasses
 from recompile.runtime.learning.doors import DoorOpening, LearnedDoor
+from recompile.runtime.perturbation import Perturbation
 
 from .grounding import Grounder
 from .world import build_world
@@ -75,11 +76,14 @@ class SimBackend:
     """The simulation in the world `semantic_map` (compiler/world.py); `urdf` None for
     the bundled robot; `subclasses` the recipe's class ancestry, added to the world's;
     `door_opening` how open_door works (runtime/learning/doors.py; default: along the
-    simulator's own joint). After compliant openings, `learned` holds what they observed."""
+    simulator's own joint). After compliant openings, `learned` holds what they observed.
+    `perturbation` (runtime/perturbation.py) puts the robot's start off, a followed model's
+    hinge off and noise on what the robot observes of handles; None: no offsets, the default
+    observation noise, seed 0."""
 
     def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=None,
                  gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None,
-                 door_opening: DoorOpening | None = None):
+                 door_opening: DoorOpening | None = None, perturbation: Perturbation | None = None):
         import pybullet as p
 
         from recompile.runtime.motion.ik import ArmIK
@@ -116,6 +120,10 @@ class SimBackend:
         spec = RobotSpec.from_urdf(urdf or URDF_PATH)
         if start_pose is None:  # in the map's room, when it poses one (world.py)
             start_pose = self.world.start_pose(spec.footprint_radius)
+        self.perturbation = perturbation or Perturbation.none()
+        start_pose = tuple(float(v + d) for v, d in zip(start_pose, self.perturbation.base_offset()))
+        self.rng = self.perturbation.observation_rng()  # this run's observation noise, its own generator
+        self.handle_noise = self.perturbation.handle_noise
         self.robot = SimRobot(cid, spec.urdf_path, base_pose=start_pose, spec=spec)
         self.spec = spec
         self.ik = ArmIK(spec.urdf_path, spec)
@@ -127,6 +135,7 @@ class SimBackend:
         self.perceived: dict[str, str] = {}
         self.stats: list[tuple[str, float]] = []
         self._door_grip: int | None = None
+        self.springs: list = []  # compliant holds (compliance.Grip): each applies its force every physics step
         self.door_opening = door_opening or DoorOpening()
         self.learned: tuple[LearnedDoor, ...] = ()
         self._primitives = _registry(self.door_opening.strategy)
@@ -171,6 +180,8 @@ class SimBackend:
         self.activities = [a for a in self.activities if a.status == RUNNING]
         self.robot.step_control()
         for _ in range(SUBSTEPS):
+            for spring in self.springs:  # external forces last one physics step each
+                spring.apply(DT / SUBSTEPS)
             self.p.stepSimulation(physicsClientId=self.client)
         self.steps += 1
         if self.recorder is not None and self.steps % self.recorder.every == 0:
@@ -340,7 +351,7 @@ def prepare(snapshot: str | None, record: str | None, reporter: Reporter) -> Non
 
 def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | None = None, gui: bool = False,
                  subclasses=None, snapshot: str | None = None, record: str | None = None,
-                 door_opening: DoorOpening | None = None) -> SimBackend:
+                 door_opening: DoorOpening | None = None, perturbation: Perturbation | None = None) -> SimBackend:
     """The simulation for `recompile RECIPE --run` in the world `semantic_map`
     (read by the compiler side), with `robot` (--robot: a URDF, or an SRDL
     self-model with its URDF beside it under the same name; any other
@@ -358,4 +369,4 @@ def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | 
             reporter.error("E0706", str(exc), Span(urdf, 1, 1))
             raise Abort() from None
     return SimBackend(semantic_map, reporter, urdf=urdf, gui=gui, subclasses=subclasses,
-                      snapshot=snapshot, record=record, door_opening=door_opening)
+                      snapshot=snapshot, record=record, door_opening=door_opening, perturbation=perturbation)

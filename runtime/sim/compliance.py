@@ -38,7 +38,9 @@ from recompile.runtime.motion.ik import tool_rotation
 from .primitives import Failure, follow_waypoints, gripper_to, line_waypoints, solve_ik
 
 PRE = 0.10  # m: the pre-grasp pose's distance out from the handle
-GRIP_FORCE = 120.0  # N: the most the grip's constraint applies
+GRIP_FORCE = 120.0  # N: the most the grip applies before the hand slips along the handle
+GRIP_STIFFNESS = 3000.0  # N/m: the hand's compliance (1 cm across the handle's path: 30 N)
+GRIP_DAMPING = 40.0  # N s/m: under critical for the door's panel, which the spring swings
 FORCE_LIMIT = 100.0  # N: pulling harder than this for FORCE_TIME means the thing does not move that way
 FORCE_TIME = 0.25  # s
 RECORD_EVERY = 0.004  # m: a handle position is recorded when it moved this far from the last one
@@ -75,20 +77,30 @@ class Pulled:
 
 
 class Grip:
-    """The hand holding a handle: a force-limited point-to-point constraint."""
+    """The hand holding a handle: a stiff, damped spring between the tool and
+    the held point of the handle (the hand's compliance: a grasp is no rigid
+    joint), slipping when it would pull harder than `max_force`. A robot reads
+    it two ways: `force()`, the wrist sensor, and `observed()`, where the
+    handle is by its own joint readings (forward kinematics of the arm,
+    with Gaussian noise of `noise` m on each coordinate from the backend's
+    seeded generator). `point()` is where the held point really is: for
+    judging a motion, never for the controllers' estimates."""
 
     def __init__(self, sim, handle: Handle, max_force: float = GRIP_FORCE):
         p, cid = sim.p, sim.client
-        self.p, self.client, self.handle = p, cid, handle
+        self.p, self.client, self.handle, self.sim = p, cid, handle, sim
+        self.max_force = max_force
         tool, _ = sim.robot.tool_pose()
+        # Taking hold: the held point is where the tool is (the physics of the grasp, not a perception).
         com, orn = self._link_frame()
         inv_pos, inv_orn = p.invertTransform(com, orn)
         local, _ = p.multiplyTransforms(inv_pos, inv_orn, tool.tolist(), (0, 0, 0, 1))
         self._over = 0.0
-        self.local = tuple(local)  # the held point in the link's frame (its centre of mass, as constraints want)
-        self.uid = p.createConstraint(sim.robot.body_id, sim.robot.tool_link, handle.body, handle.link,
-                                      p.JOINT_POINT2POINT, (0, 0, 0), (0, 0, 0), self.local, physicsClientId=cid)
-        p.changeConstraint(self.uid, maxForce=max_force, physicsClientId=cid)
+        self.local = np.array(local)  # the held point in the link's frame (its centre of mass)
+        self._stretch = np.zeros(3)
+        self._force = self._elastic = np.zeros(3)
+        self.holding = True
+        sim.springs.append(self)
 
     def _link_frame(self):
         st = self.p.getLinkState(self.handle.body, self.handle.link, computeForwardKinematics=1,
@@ -98,12 +110,45 @@ class Grip:
     def point(self) -> np.ndarray:
         """Where the held point of the handle is now (world)."""
         com, orn = self._link_frame()
-        pos, _ = self.p.multiplyTransforms(com, orn, self.local, (0, 0, 0, 1))
+        pos, _ = self.p.multiplyTransforms(com, orn, self.local.tolist(), (0, 0, 0, 1))
         return np.array(pos)
+
+    def observed(self) -> np.ndarray:
+        """The handle's position as the robot knows it: the tool point by forward
+        kinematics of its base and arm joint readings, less the hand's deflection
+        (the wrist sensor's elastic force over the hand's stiffness), with the
+        observation noise."""
+        sim = self.sim
+        tool = sim.ik.tool_pose(sim.robot.base_pose(), sim.robot.arm_q())[:3, 3]
+        return tool - self._elastic / GRIP_STIFFNESS + sim.rng.normal(0.0, sim.handle_noise, 3)
+
+    def apply(self, dt: float) -> None:
+        """One physics step of the spring: equal and opposite forces on the tool and the handle."""
+        if not self.holding:
+            return
+        p, cid, robot = self.p, self.client, self.sim.robot
+        tool, _ = robot.tool_pose()
+        held = self.point()
+        stretch = tool - held
+        force = GRIP_STIFFNESS * stretch + GRIP_DAMPING * (stretch - self._stretch) / dt
+        size = float(np.linalg.norm(force))
+        if size > self.max_force:  # the hand slips along the handle, to where the pull is bearable
+            force *= self.max_force / size
+            bearable = stretch * min(1.0, self.max_force / max(GRIP_STIFFNESS * float(np.linalg.norm(stretch)), 1e-9))
+            held = held + (stretch - bearable)
+            com, orn = self._link_frame()
+            inv_pos, inv_orn = p.invertTransform(com, orn)
+            self.local = np.array(p.multiplyTransforms(inv_pos, inv_orn, held.tolist(), (0, 0, 0, 1))[0])
+            stretch = bearable
+        self._stretch, self._force, self._elastic = stretch, force, GRIP_STIFFNESS * stretch
+        p.applyExternalForce(self.handle.body, self.handle.link, force.tolist(), held.tolist(), p.WORLD_FRAME,
+                             physicsClientId=cid)
+        p.applyExternalForce(robot.body_id, robot.tool_link, (-force).tolist(), tool.tolist(), p.WORLD_FRAME,
+                             physicsClientId=cid)
 
     def force(self) -> float:
         """The force the grip applies (N): the wrist sensor's reading."""
-        return float(np.linalg.norm(self.p.getConstraintState(self.uid, physicsClientId=self.client)[:3]))
+        return float(np.linalg.norm(self._force))
 
     def strained(self, dt: float) -> bool:
         """Read the sensor once per control period `dt`: has it read over
@@ -113,9 +158,10 @@ class Grip:
         return self._over >= FORCE_TIME
 
     def release(self) -> None:
-        if self.uid is not None:
-            self.p.removeConstraint(self.uid, physicsClientId=self.client)
-        self.uid = None
+        if self.holding:
+            self.sim.springs.remove(self)
+        self.holding = False
+        self._force = self._elastic = np.zeros(3)
 
 
 @dataclass(frozen=True)
@@ -171,14 +217,14 @@ def pull_open(sim, grip: Grip, *, angle: float, travel: float, max_time: float =
     says it turned `angle` (rad, a rotational fit) or moved `travel` (m, a
     prismatic fit); returns a Pulled (see the module docstring)."""
     n0 = np.array(grip.handle.normal)
-    positions = [grip.point()]
+    positions = [grip.observed()]
     sel, normal, opening, t = None, n0, 0.0, 0.0
     eq = positions[0].copy()
     q_prev = sim.robot.arm_q()
     base = sim.robot.base_pose()  # the base stands still while the arm pulls
     stopped = "time"
     while t < max_time:
-        here = grip.point()
+        here = grip.observed()
         if grip.strained(sim.dt):
             stopped = "force"
             break

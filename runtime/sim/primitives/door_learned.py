@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from recompile.compiler.ir import local_name
-from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_matrix
+from recompile.runtime.learning.doors import LearnedDoor, RoomHinge, hinge_in_room, pose_matrix
 
 from .. import compliance
 from . import Failure, Primitive
@@ -54,7 +54,8 @@ class _HandleOpening(Primitive):
             return
         self.before_grasp()
         # What the robot sees of the closed door: where the handle is, which way the panel faces.
-        self.handle = compliance.Handle(body.body_id, body.link, tuple(world.handle_point(door)),
+        seen = world.handle_point(door) + sim.rng.normal(0.0, sim.handle_noise, 3)
+        self.handle = compliance.Handle(body.body_id, body.link, tuple(float(v) for v in seen),
                                         tuple(world.door_normal(door)), local_name(door))
         self.grasp = compliance.grasp_plan(sim, self.handle)
         self.plan_opening()
@@ -131,7 +132,8 @@ class ModelOpenDoor(_HandleOpening):
 
     def plan_opening(self) -> None:
         sim = self.sim
-        self.hinge = hinge_in_room(self.model, self.carrier_pose())
+        hinge = hinge_in_room(self.model, self.carrier_pose())
+        self.hinge = RoomHinge(*sim.perturbation.perturb_hinge(hinge.centre, hinge.axis))
         c, axis = self.hinge.centre, self.hinge.axis
         h0, n0 = np.array(self.handle.point), np.array(self.handle.normal)
         self.arc = Arc(c + axis * float((h0 - c) @ axis), axis, h0, n0)  # the axis's point in the handle's plane
