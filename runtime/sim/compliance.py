@@ -47,6 +47,8 @@ RECORD_EVERY = 0.004  # m: a handle position is recorded when it moved this far 
 FIT_FROM = 0.03  # m: before the handle has moved this far, pull straight out
 STEP = 0.003  # m per control period: how fast the equilibrium point runs ahead (0.18 m/s)
 LEAD = 0.02  # m: the most it runs ahead of the handle
+TURN_RATE = math.radians(60)  # rad/s: how fast the tool turns to face the panel as the estimate turns it
+# (a new fit may turn the estimated normal by 20 degrees at once: the arm would snap round and jerk the grip)
 
 
 @dataclass(frozen=True)
@@ -212,6 +214,18 @@ def _estimate(sel: Selection | None, here: np.ndarray, n0: np.ndarray):
     return n0, n0, 0.0
 
 
+def _turn_towards(v: np.ndarray, goal: np.ndarray, most: float) -> np.ndarray:
+    """Unit `v` turned towards unit `goal` by at most `most` rad."""
+    angle = math.acos(max(-1.0, min(1.0, float(v @ goal))))
+    if angle <= most:
+        return np.asarray(goal, dtype=float)
+    axis = np.cross(v, goal)
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-9:
+        return np.asarray(goal, dtype=float)
+    return rotate(v, axis / norm, most)
+
+
 def pull_open(sim, grip: Grip, *, angle: float, travel: float, max_time: float = 20.0):
     """Pull the held handle open along its estimated path until the estimate
     says it turned `angle` (rad, a rotational fit) or moved `travel` (m, a
@@ -219,6 +233,7 @@ def pull_open(sim, grip: Grip, *, angle: float, travel: float, max_time: float =
     n0 = np.array(grip.handle.normal)
     positions = [grip.observed()]
     sel, normal, opening, t = None, n0, 0.0, 0.0
+    facing = n0  # the normal the tool faces: turned towards the estimate's a little every period
     eq = positions[0].copy()
     q_prev = sim.robot.arm_q()
     base = sim.robot.base_pose()  # the base stands still while the arm pulls
@@ -238,7 +253,8 @@ def pull_open(sim, grip: Grip, *, angle: float, travel: float, max_time: float =
             break
         ahead = min(max(float((eq - here) @ direction), 0.0) + STEP, LEAD)
         eq = here + direction * ahead
-        result = sim.ik.solve(base, eq, tool_rotation(-normal), q_prev)
+        facing = _turn_towards(facing, normal, TURN_RATE * sim.dt)
+        result = sim.ik.solve(base, eq, tool_rotation(-facing), q_prev)
         if not result.converged:
             stopped = "reach"
             break

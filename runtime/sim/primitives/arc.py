@@ -21,6 +21,7 @@ import numpy as np
 
 from recompile.runtime.motion.ik import tool_rotation
 
+from ..world import DOOR_OPEN_LIMIT
 from . import Failure
 
 ARC_STEP = math.radians(1.0)  # the first IK solutions along the arc
@@ -168,6 +169,12 @@ def what_resists(sim, grip, arc: Arc) -> str:
     p, cid, robot, world = sim.p, sim.client, sim.robot, sim.world
     causes = []
     names = {(b.body_id, b.link): b.name for b in world.bodies.values()}
+
+    def name(body: int, link: int) -> str:
+        if body == sim.floor:
+            return "the floor"
+        return names.get((body, link), names.get((body, -1), f"body {body}"))
+
     fingers = set(robot.finger_links)
     touched = {}
     for c in p.getContactPoints(robot.body_id, physicsClientId=cid):
@@ -175,15 +182,19 @@ def what_resists(sim, grip, arc: Arc) -> str:
             continue
         if c[3] in fingers and (c[2], c[4]) == (grip.handle.body, grip.handle.link):
             continue  # the fingers on the handle: the grasp itself
-        other = names.get((c[2], c[4]), names.get((c[2], -1), "the floor" if c[2] == sim.floor else "something"))
-        touched.setdefault((robot.link_name(c[3]), other), c[5])
+        touched.setdefault((robot.link_name(c[3]), name(c[2], c[4])), c[5])
     for (link, other), at in sorted(touched.items()):
         causes.append(f"the {link} touches {other} at ({', '.join(f'{v:.2f}' for v in at)})")
-    info = p.getJointInfo(grip.handle.body, grip.handle.link, physicsClientId=cid)
-    if info[2] == p.JOINT_REVOLUTE and info[8] < info[9]:
-        angle = p.getJointState(grip.handle.body, grip.handle.link, physicsClientId=cid)[0]
-        if angle >= info[9] - math.radians(1) or angle <= info[8] - math.radians(1):
-            causes.append(f"the door's joint is at its limit ({math.degrees(angle):.0f} deg)")
+    door = names.get((grip.handle.body, grip.handle.link), grip.handle.name)
+    blocked = {}
+    for c in p.getContactPoints(grip.handle.body, linkIndexA=grip.handle.link, physicsClientId=cid):
+        if c[8] <= 0.001 and c[2] != robot.body_id and (c[2], c[4]) != (grip.handle.body, grip.handle.link):
+            blocked.setdefault(name(c[2], c[4]), c[5])
+    for other, at in sorted(blocked.items()):
+        causes.append(f"{door} touches {other} at ({', '.join(f'{v:.2f}' for v in at)})")
+    angle = p.getJointState(grip.handle.body, grip.handle.link, physicsClientId=cid)[0]
+    if angle >= DOOR_OPEN_LIMIT - math.radians(1):
+        causes.append(f"the door's joint is at its limit ({math.degrees(angle):.0f} deg)")
     for joint, q in zip(sim.spec.arm_joints, robot.arm_q()):
         lim = sim.spec.limits[joint]
         if q <= lim.lower + 0.02 or q >= lim.upper - 0.02:

@@ -149,7 +149,7 @@ class ModelOpenDoor(_HandleOpening):
         for _ in follow_arc(self.sim, self.path):
             off = self.arc.off(grip.point())
             if off > OFF_ARC or grip.strained(self.sim.dt):
-                along = f"after {math.degrees(self._along()):.0f} deg along the modelled arc"
+                along = f"after {math.degrees(self._along(grip.point())):.0f} deg along the modelled arc"
                 if off > ON_ARC:  # the door went another way than the model's
                     raise Failure(f"{local_name(self.door)} did not follow the articulation model: {along} the "
                                   f"handle is {off * 100:.1f} cm off it and the grip pulls {grip.force():.0f} N "
@@ -160,10 +160,9 @@ class ModelOpenDoor(_HandleOpening):
             yield
         return self.end_normal
 
-    def _along(self) -> float:
-        """How far the tool has gone along the modelled arc (rad)."""
-        tool, _ = self.sim.robot.tool_pose()
-        a, b = np.array(self.handle.point) - self.arc_centre, tool - self.arc_centre
+    def _along(self, point) -> float:
+        """How far `point` (the handle) has gone along the modelled arc (rad)."""
+        a, b = np.array(self.handle.point) - self.arc_centre, np.asarray(point) - self.arc_centre
         return math.atan2(float(np.cross(a, b) @ self.hinge.axis), float(a @ b))
 
     def why_not(self) -> str:
