@@ -72,7 +72,7 @@ def make_backend(session: Session):
         sys.stdout.write(announcement(opts.record) + "\n")
     return sim.make_backend(world, session.reporter, robot=session.run_urdf, gui=opts.gui,
                             subclasses=_recipe_subclasses(session), snapshot=opts.snapshot, record=opts.record,
-                            door_opening=door_opening(session))
+                            door_opening=door_opening(session), perturbation=opts.perturbation)
 
 
 COMPLIANT = "http://knowrob.org/kb/recompile-srdl.owl#CompliantDoorOpeningCapability"

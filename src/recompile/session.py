@@ -46,6 +46,8 @@ class Options:
     kb_timeout: float = 10.0
     download: bool = False  # fetch what matching finds missing from the knowledge base
     download_dir: str | None = None  # where to (default: the user's data folder, recompile/downloads)
+    # --run in the simulation: small seeded errors (runtime/perturbation.py's Perturbation); None: none
+    perturbation: object | None = None
 
 
 def is_urdf(path: str) -> bool:

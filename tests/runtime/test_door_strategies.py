@@ -71,6 +71,20 @@ def guard_the_joint(monkeypatch, b: SimBackend, calls: list):
     for name in ("door_angle", "handle_point", "door_normal", "hinge_frame", "_panel_centre"):
         monkeypatch.setattr(World, name, forbid(name, getattr(World, name)))
     get_state, get_states = pybullet.getJointState, pybullet.getJointStates
+    # The door's link pose is the simulation's own business (the grip's spring, taking hold), never
+    # what the robot observes: the handle it records is its joint readings through its kinematics.
+    physics = [0]
+    for name in ("__init__", "apply"):
+        def in_physics(*args, _original=getattr(compliance.Grip, name), **kw):
+            physics[0] += 1
+            try:
+                return _original(*args, **kw)
+            finally:
+                physics[0] -= 1
+        monkeypatch.setattr(compliance.Grip, name, in_physics)
+    get_link = pybullet.getLinkState
+    monkeypatch.setattr(pybullet, "getLinkState", lambda body, *a, **kw: (
+        forbid("getLinkState", get_link) if body == door_body and not physics[0] else get_link)(body, *a, **kw))
     monkeypatch.setattr(pybullet, "getJointState", lambda body, *a, **kw: (
         forbid("getJointState", get_state) if body == door_body else get_state)(body, *a, **kw))
     monkeypatch.setattr(pybullet, "getJointStates", lambda body, *a, **kw: (

@@ -123,7 +123,9 @@ class OpenDoor(Primitive):
 def let_go_and_back_off(sim, door: str, normal):
     """Open the fingers, back the tool PRE straight out along the panel's outward `normal`, rise over
     the door and park the arm: the way back must not sweep the door shut (nor driving away, with
-    the arm out). Without a straight way out (out of reach) the arm parks from where it is."""
+    the arm out). Where the arm cannot rise over the door it draws the tool in towards its shoulder
+    instead, on the handle's side of the panel (the side it backed out to), before it parks; without
+    a straight way out at all (out of reach) the arm parks from where it is."""
     yield from gripper_to(sim, sim.spec.gripper_max_opening)
     here, quat = sim.robot.tool_pose()
     rot = as_rotation(quat)
@@ -135,10 +137,26 @@ def let_go_and_back_off(sim, door: str, normal):
         try:  # each leg as far as it goes: backed off but not over the door still clears the handle
             back += line_waypoints(sim, start, goal, rot, step=step, q_start=back[-1] if back else None)
         except Failure:
+            if back:
+                back += _drawn_in(sim, out, rot, back[-1])
             break
     if back:
         yield from follow_waypoints(sim, back)
     yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
+
+
+def _drawn_in(sim, start, rot, q_start) -> list:
+    """Waypoints drawing the tool horizontally from `start` towards the shoulder, as far in
+    as the arm goes (a joint-space park from an outstretched arm may swing it through the door)."""
+    shoulder = sim.shoulder()
+    inward = shoulder - start
+    inward[2] = 0.0
+    for fraction in (0.6, 0.45, 0.3, 0.15):
+        try:
+            return line_waypoints(sim, start, start + inward * fraction, rot, step=0.05, q_start=q_start)
+        except Failure:
+            continue
+    return []
 
 
 class CloseDoor(OpenDoor):

@@ -43,6 +43,7 @@ class ExperimentOptions:
     work: str | None = None  # the robots' own folders (downloads, what they learned); None: temporary
     kb_wait: float = 10.0
     kb_timeout: float = 10.0
+    perturbation: object | None = None  # runtime/perturbation.py's Perturbation: every robot's run under it
 
 
 def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> list[str]:
@@ -95,7 +96,7 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
                 log(f"robot {robot.number}: {robot.name} ({robot.self_model.name}) in room {robot.room}")
                 outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
-                                          import_cache=cache))
+                                          import_cache=cache, perturbation=options.perturbation))
         except KBError as exc:
             raise ExperimentError(f"{exc.where or location}: {exc.message}") from None
         except Abort:

@@ -42,6 +42,7 @@ class Learned:
     axis_error_deg: float | None  # against the simulator's joint, read after learning (the evaluation)
     centre_error_m: float | None
     uploaded: str | None  # "cabinet.ikeaexpedit2x4@2", or None
+    residual_m: float | None = None  # the fit's root-mean-square distance of the positions to the circle
 
 
 @dataclass
@@ -101,10 +102,11 @@ def _one(kb, criteria: Criteria, kind: str, what: str) -> str:
 
 
 def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
-              kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None) -> Outcome:
+              kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None, perturbation=None) -> Outcome:
     """Robot `robot` does the scenario in its room; `work` is its own folder
     (its downloads and what it learned); `log(line)` is told every phase;
-    `record` a folder for a video of the run and a picture of its end."""
+    `record` a folder for a video of the run and a picture of its end;
+    `perturbation` (runtime/perturbation.py) the small seeded errors its run has."""
     out = Outcome(robot)
     clock = time.perf_counter()
 
@@ -148,7 +150,7 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
         Path(record).mkdir(parents=True, exist_ok=True)
         stem = str(Path(record) / f"robot{robot.number}-room{robot.room}")
         pictures = {"record": stem + ".mp4", "snapshot": stem + ".png"}
-    running = session(download=True, run=True, **pictures)
+    running = session(download=True, run=True, perturbation=perturbation, **pictures)
     try:
         running.feasibility
         out.feasible_after = True
@@ -256,7 +258,8 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     along = sum(a * b for a, b in zip(d, direction))
     centre_err = math.sqrt(max(0.0, sum(x * x for x in d) - along * along))
     log(f"    hinge axis {axis_err:.2f} deg and {centre_err * 100:.2f} cm from the simulator's joint; "
-        f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg")
+        f"radius {model.radius:.3f} m; opened {math.degrees(model.maximum - model.minimum):.0f} deg; "
+        f"fit residual {model.rms * 1000:.1f} mm RMS")
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
         current = _fetch(kb, CABINET, work / "kb")
     reporter = Reporter()
@@ -277,7 +280,7 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     uploaded = f"{CABINET}@{version}"
     log(f"  uploaded {uploaded}: the cabinet's object model with the articulation model of its door")
     return Learned(record.door, "rotational", len(record.positions), model.radius,
-                   math.degrees(model.maximum - model.minimum), axis_err, centre_err, uploaded)
+                   math.degrees(model.maximum - model.minimum), axis_err, centre_err, uploaded, model.rms)
 
 
 def _most_specific(types, ancestry) -> str:
