@@ -19,7 +19,7 @@ import pybullet
 import pytest
 from support import ROOT, SIM_MAP as MAP, loc, perform, thing
 
-from recompile.compiler.backend import FAILURE, SUCCESS
+from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.articulation import LearnedHinge
 from recompile.compiler.frontend import load
@@ -93,7 +93,12 @@ def watch_the_grip(monkeypatch):
 def open_under(seed: int, poses, opening: DoorOpening, monkeypatch):
     b = backend(poses["door"], Perturbation(seed), opening)
     peak = watch_the_grip(monkeypatch)
-    a = perform(b, "open_door", thing(CABINET))
+    a = b.start(PrimitiveRequest("open_door", "open_door", thing(CABINET)))
+    while a.poll() == RUNNING and b.time < 90:
+        b.advance()
+        if b._door_grip is not None:  # the simulator's joint strategy holds the door rigidly instead
+            force = pybullet.getConstraintState(b._door_grip, physicsClientId=b.client)[:3]
+            peak[0] = max(peak[0], float(np.linalg.norm(force)))
     result = {"status": a.poll(), "reason": a.reason, "angle": b.world.door_angle(DOOR), "peak": peak[0],
               "learned": b.learned, "joint": b.world.joint_axis(DOOR)}
     b.close()
@@ -105,6 +110,7 @@ def test_the_simulators_joint_opens_the_door_under_perturbation(seed, poses, mon
     r = open_under(seed, poses, DoorOpening("world"), monkeypatch)
     assert r["status"] == SUCCESS, r["reason"]
     assert r["angle"] >= math.radians(60)
+    assert r["peak"] < MARGIN
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -64,7 +64,7 @@ class Arc:
 
 @dataclass(frozen=True)
 class ArcPath:
-    """Arm configurations `qs` at the arc angles `angles` (rad, from the start, increasing)."""
+    """Arm configurations `qs` at the arc angles `angles` (rad, from the start to the goal)."""
 
     angles: tuple[float, ...]
     qs: tuple[np.ndarray, ...]

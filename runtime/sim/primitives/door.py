@@ -5,9 +5,9 @@ model is the world's: a revolute joint at the hinge, the handle at a fixed
 point of the panel, so the handle's path is a circle about the hinge axis
 and the panel's normal turns with it (World.handle_point / door_normal at
 any angle). Everything is solved in plan(), before the arm moves: IK for a
-pre-grasp pose 10 cm out from the handle, a straight approach, and one IK
-solution every 7 degrees of the arc (tool facing the panel, fingers across
-the bar). The run: open the fingers, approach, close on the bar, hold the
+pre-grasp pose 10 cm out from the handle, a straight approach, and the arc
+(arc.py: IK every degree or closer, tool facing the panel, fingers across
+the bar, tracked as one motion). The run: open the fingers, approach, close on the bar, hold the
 panel at the handle (a point-to-point constraint between the tool and the
 door, the simulated grip), follow the arc, let go and back off. Success is
 the joint's measured angle: at least 60 degrees open (or under 5 degrees
@@ -24,11 +24,11 @@ from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import DOOR_ARC_DEG, GroundingFailure
 from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik
+from .arc import Arc, ArcUnreachable, follow_arc, plan_arc
 
 OPEN_TO = math.radians(DOOR_ARC_DEG)
 OPEN_ENOUGH = math.radians(60)
 CLOSED_ENOUGH = math.radians(5)
-ARC_STEP = math.radians(7)
 PRE = 0.10
 
 
@@ -66,12 +66,12 @@ class OpenDoor(Primitive):
         pre = handle + normal * PRE
         self.to_pre = [np.array(solve_ik(sim, pre, rot))]
         self.approach = self._chain(pre, handle, rot)
-        n = max(1, int(math.ceil(abs(self.goal - a0) / ARC_STEP)))
-        self.arc = []
-        for k in range(1, n + 1):
-            a = a0 + (self.goal - a0) * k / n
-            self.arc.append((world.handle_point(door, a), tool_rotation(-world.door_normal(door, a))))
-        self.arc_q = self._arc_ik()
+        point, axis = world.joint_axis(door)
+        arc = Arc(point + axis * float((handle - point) @ axis), axis, handle, normal)
+        try:
+            self.arc_path = plan_arc(sim, arc, 0.0, self.goal - a0, self.approach[-1])
+        except ArcUnreachable as exc:
+            raise Failure(f"cannot follow the handle of {local_name(door)} along its arc: {exc.reason}") from None
 
     def _chain(self, start, goal, rot):
         """Waypoints from `start` (where the previous segment ends) to `goal`."""
@@ -88,17 +88,6 @@ class OpenDoor(Primitive):
             q_prev = r.q
         return qs
 
-    def _arc_ik(self):
-        base = self.sim.robot.base_pose()
-        qs, q_prev = [], self.approach[-1]
-        for point, rot in self.arc:
-            r = self.sim.ik.solve(base, point, rot, q_prev)
-            if not r.converged:
-                raise Failure(f"cannot follow the handle of {local_name(self.door)} along its arc: {r.reason}")
-            qs.append(np.array(r.q))
-            q_prev = r.q
-        return qs
-
     def _done(self, angle: float) -> bool:
         return angle >= OPEN_ENOUGH
 
@@ -111,7 +100,7 @@ class OpenDoor(Primitive):
         yield from follow_waypoints(sim, self.approach)
         yield from gripper_to(sim, 0.0, timeout=1.0)
         sim.hold_door(self.door)
-        yield from follow_waypoints(sim, self.arc_q)
+        yield from follow_arc(sim, self.arc_path)
         sim.let_go_door()
         yield from let_go_and_back_off(sim, self.door, world.door_normal(self.door, self.goal))
         angle = world.door_angle(self.door)
