@@ -1,6 +1,6 @@
 """The paper's experiment, timed: `recompile experiment` on a fresh knowledge base, N times.
 
-    python3 benchmarks/experiment.py [--runs 3] [--corpus ../shared/corpus] [--server]
+    python3 benchmarks/experiment.py [--runs 3] [--corpus ../shared/corpus] [--server] [--perturbed 10]
 
 Each run is the whole scenario in this process (src/recompile/experiment/):
 seeding the store with what other robots shared, then each robot's turn
@@ -9,7 +9,11 @@ Reported: the median wall seconds of each phase per robot, the simulated
 seconds, and the whole run's wall time, against the target (the whole
 experiment under 3 minutes wall on a 2-core machine). `--server` runs it
 against a real `oxigraph serve` on 127.0.0.1 (started here, stopped after)
-instead of an embedded store.
+instead of an embedded store. `--perturbed N` then runs it under N seeded
+perturbations (runtime/perturbation.py: seeds 1..N, each robot's start 2 cm
+and 2 degrees off, the downloaded hinge 1 cm and 2 degrees off, 1 mm of
+handle noise) and reports each robot's success rate over the seeds and its
+simulated and wall time per turn (median, min, max).
 """
 from __future__ import annotations
 
@@ -32,6 +36,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--corpus", default=str(ROOT.parent / "shared" / "corpus"))
     ap.add_argument("--server", action="store_true", help="against oxigraph serve on 127.0.0.1")
+    ap.add_argument("--perturbed", type=int, default=0, metavar="N", help="then N seeded perturbed runs")
     args = ap.parse_args()
     walls, outcomes = [], []
     for _ in range(args.runs):
@@ -66,6 +71,35 @@ def main() -> None:
     wall = statistics.median(walls)
     print(f"\nwhole experiment (seeding included): {wall:.1f} s wall, median of {args.runs} "
           f"(min {min(walls):.1f}, max {max(walls):.1f}); target under 180 s: {'met' if wall < 180 else 'missed'}")
+    if args.perturbed:
+        perturbed(args.perturbed, args.corpus)
+
+
+def perturbed(n: int, corpus: str) -> None:
+    """The experiment under seeds 1..n: per robot, the seeds it served the drink in, and its times."""
+    from recompile.runtime.perturbation import Perturbation
+
+    turns: dict[str, list] = {}
+    failures = []
+    for seed in range(1, n + 1):
+        with tempfile.TemporaryDirectory() as tmp:
+            _, done = run_experiment(ExperimentOptions(kb=str(Path(tmp) / "kb"), corpus=corpus,
+                                                       perturbation=Perturbation(seed)), lambda line: None)
+        for o in done:
+            turns.setdefault(o.robot.name, []).append(o)
+            if not o.success:
+                failures.append(f"seed {seed}, {o.robot.name}: {o.result}")
+    print(f"\nunder {n} seeded perturbations (seeds 1-{n}: start 2 cm / 2 deg, hinge 1 cm / 2 deg, "
+          "1 mm handle noise)\n")
+    print("| robot | served | simulated s (median, min-max) | turn wall s (median, min-max) |")
+    print("|---|---:|---:|---:|")
+    for name, outs in turns.items():
+        sim = [o.simulated for o in outs]
+        wall = [o.times.get("total", 0.0) for o in outs]
+        print(f"| {name} | {sum(o.success for o in outs)} of {len(outs)} | {statistics.median(sim):.1f} "
+              f"({min(sim):.1f}-{max(sim):.1f}) | {statistics.median(wall):.1f} ({min(wall):.1f}-{max(wall):.1f}) |")
+    for line in failures:
+        print(line)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,9 @@ period (`DT` = 1/60 s: the activities set the controllers' targets, then
 physics takes `SUBSTEPS` = 3 steps of 1/180 s, with 20 solver iterations:
 the cheapest setting under which every physical test still holds). `time`
 is simulated seconds.
-Nothing is random and every query sorts, so two runs end in the same state.
+Nothing is random but the noise of what the robot observes, drawn from the
+backend's own generator seeded by its `Perturbation` (runtime/perturbation.py),
+and every query sorts, so two runs with the same perturbation end in the same state.
 
 Also kept here: what the robot holds (and where each held object was picked
 up, which grounding needs), the grip on a door handle, timing statistics of
