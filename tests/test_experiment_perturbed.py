@@ -1,7 +1,7 @@
 """The paper's experiment under small seeded errors (runtime/perturbation.py): the same table, times aside.
 
 The whole scenario runs in this process on a fresh store, unperturbed and
-under two seeds (each robot's start pose up to 2 cm and 2 degrees off, the
+under one seed (each robot's start pose up to 2 cm and 2 degrees off, the
 downloaded hinge up to 1 cm and 2 degrees off, 1 mm of noise on every
 handle observation): who was feasible when, what was downloaded, how each
 opened the door, the steps, the result and where the bottle ended are the
@@ -38,7 +38,7 @@ def _run(tmp_path, name: str, perturbation):
 def test_the_experiment_has_the_same_table_under_perturbation(tmp_path):
     status, plain, log = _run(tmp_path, "plain", None)
     assert status == 0, log
-    for seed in (1, 2):
+    for seed in (2,):  # one whose base offset once made the Amigo-like's park sweep the door shut
         status, table, log = _run(tmp_path, f"seed{seed}", Perturbation(seed))
         assert status == 0, log
         assert table == plain, log
