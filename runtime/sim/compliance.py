@@ -8,10 +8,13 @@ drawer (tests/runtime/test_door_strategies.py).
 
 `grasp_plan` solves, before anything moves, the pre-grasp pose 10 cm out
 from the handle and a straight approach; `take_handle` opens the fingers,
-approaches, closes them on the bar and returns the `Grip`: a point-to-point
-constraint between the tool and the handle's link at the tool's position,
-with a limited force (the simulated compliance of the wrist: what the
-constraint applies is what a wrist force-torque sensor reads, `Grip.force`).
+approaches, closes them on the bar and returns the `Grip`: the hand's
+compliance, a stiff damped spring between the tool and the handle's link at
+the tool's position, applied every physics step (SimBackend.springs) and
+slipping along the handle beyond a limited force (what it applies is what a
+wrist force-torque sensor reads, `Grip.force`). What the robot knows of the
+handle while it holds it is `Grip.observed`: its joint readings through its
+kinematic model, less the hand's deflection, with seeded noise.
 
 `pull_open` is equilibrium-point control (Jain & Kemp, "Pulling open doors
 and drawers", Autonomous Robots 2010): in every control period the commanded
@@ -19,7 +22,8 @@ tool point is moved a small step ahead of the handle along the current
 estimate of the handle's direction of motion: straight out of the panel at
 first, then the tangent of the model `articulation.select` fits to the
 handle positions recorded so far (the circle's tangent for a rotational fit,
-the line for a prismatic one); the tool faces the panel as the fit turns it.
+the line for a prismatic one), the handle's position being `Grip.observed`;
+the tool turns, at most TURN_RATE, to face the panel as the fit turns it.
 It returns (a `Pulled`) when the estimated opening reaches the goal (an
 angle along the fitted arc, or a distance along the fitted line), when the
 grip's force stays over its limit, when the next point is out of reach, or

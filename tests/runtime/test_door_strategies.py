@@ -1,7 +1,8 @@
 """open_door's strategies (runtime/sim/primitives/door_learned.py, compliance.py), issue 15.
 
 Robot 1 opens door1 of the bundled hospital room compliantly, with every
-query that would tell it the door's joint made to raise while it opens;
+query that would tell it the door's joint or the door's link pose made to
+raise while it opens (it observes the handle through its own joints);
 the hinge it learns is compared with the simulated joint (2 cm, 5 degrees,
 radius 2 cm). The learned hinge is written relative to cabinet1's class
 (compiler/emit/articulation.py), read back as an object model and given to
@@ -149,6 +150,8 @@ def test_the_learned_hinge_is_the_simulated_one(robot1):
     assert np.linalg.norm(off_axis) < 0.02
     assert model.radius == pytest.approx(radius, abs=0.02)
     assert len(learned.positions) >= 30
+    # observed through the robot's joints with 1 mm of noise a coordinate: the residual is that noise
+    assert 0.0005 < model.rms < 0.003
 
 
 @pytest.fixture(scope="module")

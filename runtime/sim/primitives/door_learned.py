@@ -1,7 +1,8 @@
 """open_door without the simulator's joint: compliantly (learning it), or along a given model.
 
-Both perceive the handle of the closed door (its position, the panel's
-normal) and take it with a force-limited grip (compliance.py). Then:
+Both perceive the handle of the closed door (its position, with the
+backend's observation noise, and the panel's normal) and take it with the
+compliant hand (compliance.Grip). Then:
 
 - `CompliantOpenDoor` pulls it open by equilibrium-point control
   (compliance.pull_open) until the arc fitted to the recorded handle
@@ -9,12 +10,15 @@ normal) and take it with a force-limited grip (compliance.py). Then:
   hinge; the positions and the fitted model go to `SimBackend.learned`.
 - `ModelOpenDoor` takes the articulation model of the door's carrier's
   class from the backend's `DoorOpening.models`, puts its hinge where the
-  carrier stands, plans the handle's arc about that axis from the perceived
-  handle, IK every 7 degrees, and follows it as a planned trajectory (no
-  compliance). FAILURE at once when the handle leaves the modelled arc by
-  more than 3 cm or the grip pulls more than its limit: the door does not
-  turn that way (saying where the model's hinge is), or when there is no
-  model for the carrier's class.
+  carrier stands (off by the backend's Perturbation, if it has one), plans
+  the handle's arc about that axis from the perceived handle (arc.py: dense
+  enough to stay within 0.5 mm of the circle) and tracks it as one motion;
+  the hand's compliance takes up a model a centimetre off. FAILURE at once
+  when the handle leaves the modelled arc by more than 3 cm, or by more
+  than 1 cm with the grip over its limit: the door does not turn that way
+  (saying where the model's hinge is); when the grip is over its limit with
+  the handle on the arc, naming what resists (arc.what_resists: a contact,
+  a joint at its limit); or when there is no model for the carrier's class.
 
 Both then let go, back off, rise over the door and park the arm. SUCCESS
 when the door's joint is at 60 degrees or more afterwards (the one reading
