@@ -87,10 +87,10 @@ class Grip:
     the held point of the handle (the hand's compliance: a grasp is no rigid
     joint), slipping when it would pull harder than `max_force`. A robot reads
     it two ways: `force()`, the wrist sensor, and `observed()`, where the
-    handle is by its own joint readings (forward kinematics of the arm,
-    with Gaussian noise of `noise` m on each coordinate from the backend's
-    seeded generator). `point()` is where the held point really is: for
-    judging a motion, never for the controllers' estimates."""
+    handle is by its own joint readings (forward kinematics of the arm, with
+    Gaussian noise of the backend's `handle_noise` m on each coordinate from
+    its seeded generator). `point()` is where the held point really is: for
+    the physics and for judging a motion, never for the controllers' estimates."""
 
     def __init__(self, sim, handle: Handle, max_force: float = GRIP_FORCE):
         p, cid = sim.p, sim.client
