@@ -189,3 +189,11 @@ def test_a_perturbation_is_its_seed_and_nothing_else():
     assert Perturbation.none().base_offset() == (0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="base_xy"):
         Perturbation(0, base_xy=-1.0)
+
+
+def test_the_same_seed_gives_the_same_run(poses, monkeypatch):
+    """The noise comes from the backend's own seeded generator: two runs of one seed observe the
+    same handle positions; another seed observes others."""
+    first, again, other = (open_under(seed, poses, DoorOpening("compliant"), monkeypatch) for seed in (5, 5, 6))
+    assert first["learned"][0].positions == again["learned"][0].positions
+    assert first["learned"][0].positions != other["learned"][0].positions
