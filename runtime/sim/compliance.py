@@ -40,6 +40,7 @@ from recompile.runtime.learning.articulation import Prismatic, Rotational, Selec
 from recompile.runtime.motion.ik import tool_rotation
 
 from .primitives import Failure, follow_waypoints, gripper_to, line_waypoints, solve_ik
+from .primitives.arc import rotate
 
 PRE = 0.10  # m: the pre-grasp pose's distance out from the handle
 GRIP_FORCE = 120.0  # N: the most the grip applies before the hand slips along the handle
@@ -196,12 +197,6 @@ def take_handle(sim, handle: Handle, plan: GraspPlan):
     yield from follow_waypoints(sim, plan.approach)
     yield from gripper_to(sim, 0.0, timeout=1.0)
     return Grip(sim, handle)
-
-
-def rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
-    """v turned by `angle` about the unit `axis` (Rodrigues)."""
-    c, s = math.cos(angle), math.sin(angle)
-    return v * c + np.cross(axis, v) * s + axis * float(axis @ v) * (1 - c)
 
 
 def _estimate(sel: Selection | None, here: np.ndarray, n0: np.ndarray):
