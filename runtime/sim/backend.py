@@ -297,6 +297,12 @@ class SimBackend:
         rot = np.array(self.p.getMatrixFromQuaternion(orn)).reshape(3, 3)
         return rot.T @ np.asarray(v)
 
+    def door_hold_force(self) -> float:
+        """The force the hold of hold_door applies now (N; 0 when it holds nothing)."""
+        if self._door_grip is None:
+            return 0.0
+        return float(np.linalg.norm(self.p.getConstraintState(self._door_grip, physicsClientId=self.client)[:3]))
+
     def let_go_door(self) -> None:
         if self._door_grip is not None:
             self.p.removeConstraint(self._door_grip, physicsClientId=self.client)

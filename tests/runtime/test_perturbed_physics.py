@@ -96,9 +96,7 @@ def open_under(seed: int, poses, opening: DoorOpening, monkeypatch):
     a = b.start(PrimitiveRequest("open_door", "open_door", thing(CABINET)))
     while a.poll() == RUNNING and b.time < 90:
         b.advance()
-        if b._door_grip is not None:  # the simulator's joint strategy holds the door rigidly instead
-            force = pybullet.getConstraintState(b._door_grip, physicsClientId=b.client)[:3]
-            peak[0] = max(peak[0], float(np.linalg.norm(force)))
+        peak[0] = max(peak[0], b.door_hold_force())  # the simulator's joint strategy holds the door rigidly
     result = {"status": a.poll(), "reason": a.reason, "angle": b.world.door_angle(DOOR), "peak": peak[0],
               "learned": b.learned, "joint": b.world.joint_axis(DOOR)}
     b.close()
