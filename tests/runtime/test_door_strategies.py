@@ -1,7 +1,8 @@
 """open_door's strategies (runtime/sim/primitives/door_learned.py, compliance.py), issue 15.
 
 Robot 1 opens door1 of the bundled hospital room compliantly, with every
-query that would tell it the door's joint made to raise while it opens;
+query that would tell it the door's joint or the door's link pose made to
+raise while it opens (it observes the handle through its own joints);
 the hinge it learns is compared with the simulated joint (2 cm, 5 degrees,
 radius 2 cm). The learned hinge is written relative to cabinet1's class
 (compiler/emit/articulation.py), read back as an object model and given to
@@ -71,6 +72,20 @@ def guard_the_joint(monkeypatch, b: SimBackend, calls: list):
     for name in ("door_angle", "handle_point", "door_normal", "hinge_frame", "_panel_centre"):
         monkeypatch.setattr(World, name, forbid(name, getattr(World, name)))
     get_state, get_states = pybullet.getJointState, pybullet.getJointStates
+    # The door's link pose is the simulation's own business (the grip's spring, taking hold), never
+    # what the robot observes: the handle it records is its joint readings through its kinematics.
+    physics = [0]
+    for name in ("__init__", "apply"):
+        def in_physics(*args, _original=getattr(compliance.Grip, name), **kw):
+            physics[0] += 1
+            try:
+                return _original(*args, **kw)
+            finally:
+                physics[0] -= 1
+        monkeypatch.setattr(compliance.Grip, name, in_physics)
+    get_link = pybullet.getLinkState
+    monkeypatch.setattr(pybullet, "getLinkState", lambda body, *a, **kw: (
+        forbid("getLinkState", get_link) if body == door_body and not physics[0] else get_link)(body, *a, **kw))
     monkeypatch.setattr(pybullet, "getJointState", lambda body, *a, **kw: (
         forbid("getJointState", get_state) if body == door_body else get_state)(body, *a, **kw))
     monkeypatch.setattr(pybullet, "getJointStates", lambda body, *a, **kw: (
@@ -135,6 +150,8 @@ def test_the_learned_hinge_is_the_simulated_one(robot1):
     assert np.linalg.norm(off_axis) < 0.02
     assert model.radius == pytest.approx(radius, abs=0.02)
     assert len(learned.positions) >= 30
+    # observed through the robot's joints with 1 mm of noise a coordinate: the residual is that noise
+    assert 0.0005 < model.rms < 0.003
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,8 @@
 """open_door without the simulator's joint: compliantly (learning it), or along a given model.
 
-Both perceive the handle of the closed door (its position, the panel's
-normal) and take it with a force-limited grip (compliance.py). Then:
+Both perceive the handle of the closed door (its position, with the
+backend's observation noise, and the panel's normal) and take it with the
+compliant hand (compliance.Grip). Then:
 
 - `CompliantOpenDoor` pulls it open by equilibrium-point control
   (compliance.pull_open) until the arc fitted to the recorded handle
@@ -9,12 +10,15 @@ normal) and take it with a force-limited grip (compliance.py). Then:
   hinge; the positions and the fitted model go to `SimBackend.learned`.
 - `ModelOpenDoor` takes the articulation model of the door's carrier's
   class from the backend's `DoorOpening.models`, puts its hinge where the
-  carrier stands, plans the handle's arc about that axis from the perceived
-  handle, IK every 7 degrees, and follows it as a planned trajectory (no
-  compliance). FAILURE at once when the handle leaves the modelled arc by
-  more than 3 cm or the grip pulls more than its limit: the door does not
-  turn that way (saying where the model's hinge is), or when there is no
-  model for the carrier's class.
+  carrier stands (off by the backend's Perturbation, if it has one), plans
+  the handle's arc about that axis from the perceived handle (arc.py: dense
+  enough to stay within 0.5 mm of the circle) and tracks it as one motion;
+  the hand's compliance takes up a model a centimetre off. FAILURE at once
+  when the handle leaves the modelled arc by more than 3 cm, or by more
+  than 1 cm with the grip over its limit: the door does not turn that way
+  (saying where the model's hinge is); when the grip is over its limit with
+  the handle on the arc, naming what resists (arc.what_resists: a contact,
+  a joint at its limit); or when there is no model for the carrier's class.
 
 Both then let go, back off, rise over the door and park the arm. SUCCESS
 when the door's joint is at 60 degrees or more afterwards (the one reading
@@ -29,14 +33,15 @@ import math
 import numpy as np
 
 from recompile.compiler.ir import local_name
-from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_matrix
-from recompile.runtime.motion.ik import as_rotation, tool_rotation
+from recompile.runtime.learning.doors import LearnedDoor, RoomHinge, hinge_in_room, pose_matrix
 
 from .. import compliance
-from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
-from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
+from . import Failure, Primitive
+from .arc import Arc, ArcUnreachable, follow_arc, plan_arc, what_resists
+from .door import OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
 
 OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
+ON_ARC = 0.01  # m: a handle this close to the arc follows it; a strained grip then meets some other resistance
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
 
 
@@ -53,7 +58,8 @@ class _HandleOpening(Primitive):
             return
         self.before_grasp()
         # What the robot sees of the closed door: where the handle is, which way the panel faces.
-        self.handle = compliance.Handle(body.body_id, body.link, tuple(world.handle_point(door)),
+        seen = world.handle_point(door) + sim.rng.normal(0.0, sim.handle_noise, 3)
+        self.handle = compliance.Handle(body.body_id, body.link, tuple(float(v) for v in seen),
                                         tuple(world.door_normal(door)), local_name(door))
         self.grasp = compliance.grasp_plan(sim, self.handle)
         self.plan_opening()
@@ -130,45 +136,37 @@ class ModelOpenDoor(_HandleOpening):
 
     def plan_opening(self) -> None:
         sim = self.sim
-        self.hinge = hinge_in_room(self.model, self.carrier_pose())
+        hinge = hinge_in_room(self.model, self.carrier_pose())
+        self.hinge = RoomHinge(*sim.perturbation.perturb_hinge(hinge.centre, hinge.axis))
         c, axis = self.hinge.centre, self.hinge.axis
         h0, n0 = np.array(self.handle.point), np.array(self.handle.normal)
-        self.arc_centre = c + axis * float((h0 - c) @ axis)  # the axis's point in the handle's plane
-        self.arc_radius = float(np.linalg.norm(h0 - self.arc_centre))
-        n = max(1, int(math.ceil(OPEN_TO / ARC_STEP)))
-        base, q_prev = sim.robot.base_pose(), self.grasp.approach[-1]
-        self.arc_q = []
-        for k in range(1, n + 1):
-            a = OPEN_TO * k / n
-            point = self.arc_centre + compliance.rotate(h0 - self.arc_centre, axis, a)
-            r = sim.ik.solve(base, point, tool_rotation(-compliance.rotate(n0, axis, a)), q_prev)
-            if not r.converged:
-                raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
-                              f"beyond {math.degrees(a - OPEN_TO / n):.0f} deg: {r.reason} ({self.why_not()})")
-            self.arc_q.append(np.array(r.q))
-            q_prev = r.q
-        self.end_normal = compliance.rotate(n0, axis, OPEN_TO)
+        self.arc = Arc(c + axis * float((h0 - c) @ axis), axis, h0, n0)  # the axis's point in the handle's plane
+        self.arc_centre = self.arc.centre
+        try:
+            self.path = plan_arc(sim, self.arc, 0.0, OPEN_TO, self.grasp.approach[-1])
+        except ArcUnreachable as exc:
+            raise Failure(f"cannot follow the handle of {local_name(self.door)} along the modelled arc "
+                          f"beyond {math.degrees(exc.reached):.0f} deg: {exc.reason} ({self.why_not()})") from None
+        self.end_normal = self.arc.normal(OPEN_TO)
 
     def open_with(self, grip):
-        for _ in follow_waypoints(self.sim, self.arc_q):
-            off, strained = self._off_arc(grip.point()), grip.strained(self.sim.dt)
-            if off > OFF_ARC or strained:
-                force = grip.force()
-                raise Failure(f"{local_name(self.door)} did not follow the articulation model: after "
-                              f"{math.degrees(self._along()):.0f} deg along the modelled arc the handle is "
-                              f"{off * 100:.1f} cm off it and the grip pulls {force:.0f} N ({self.why_not()})")
+        for _ in follow_arc(self.sim, self.path):
+            off = self.arc.off(grip.point())
+            if off > OFF_ARC or grip.strained(self.sim.dt):
+                along = f"after {math.degrees(self._along(grip.point())):.0f} deg along the modelled arc"
+                if off > ON_ARC:  # the door went another way than the model's
+                    raise Failure(f"{local_name(self.door)} did not follow the articulation model: {along} the "
+                                  f"handle is {off * 100:.1f} cm off it and the grip pulls {grip.force():.0f} N "
+                                  f"({self.why_not()})")
+                raise Failure(f"{local_name(self.door)} resisted the pull along the articulation model: {along}, "
+                              f"the handle on it ({off * 100:.1f} cm off), the grip pulls {grip.force():.0f} N: "
+                              f"{what_resists(self.sim, grip, self.arc)}")
             yield
         return self.end_normal
 
-    def _off_arc(self, point) -> float:
-        d = np.asarray(point) - self.arc_centre
-        height = float(d @ self.hinge.axis)
-        return math.hypot(float(np.linalg.norm(d - height * self.hinge.axis)) - self.arc_radius, height)
-
-    def _along(self) -> float:
-        """How far the tool has gone along the modelled arc (rad)."""
-        tool, _ = self.sim.robot.tool_pose()
-        a, b = np.array(self.handle.point) - self.arc_centre, tool - self.arc_centre
+    def _along(self, point) -> float:
+        """How far `point` (the handle) has gone along the modelled arc (rad)."""
+        a, b = np.array(self.handle.point) - self.arc_centre, np.asarray(point) - self.arc_centre
         return math.atan2(float(np.cross(a, b) @ self.hinge.axis), float(a @ b))
 
     def why_not(self) -> str:
