@@ -13,7 +13,6 @@ from __future__ import annotations
 import re
 
 import pytest
-from support import corpus_or_skip
 
 from recompile.experiment import ExperimentOptions, run_experiment
 from recompile.runtime.perturbation import Perturbation
@@ -22,10 +21,9 @@ TIME_COLUMNS = ("simulated s", "find s", "match s", "run s", "learn s", "wall s"
 
 
 def _run(tmp_path, name: str, perturbation):
-    corpus = corpus_or_skip()
     lines: list[str] = []
     status, _ = run_experiment(ExperimentOptions(kb=str(tmp_path / name / "kb"), work=str(tmp_path / name / "work"),
-                                                 corpus=str(corpus), perturbation=perturbation), lines.append)
+                                                 perturbation=perturbation), lines.append)
     log = "\n".join(lines)
     rows = [line for line in lines if line.startswith("| ")]
     head = [c.strip() for c in rows[0].strip("|").split("|")]

@@ -36,6 +36,8 @@ from recompile.runtime.sim.backend import SimBackend
 from recompile.runtime.sim.primitives.door_learned import CompliantOpenDoor
 from recompile.runtime.sim.world import Body, World
 
+pytestmark = pytest.mark.slow  # simulated door openings, grasps and hand-overs
+
 RE = "http://www.roboearth.org/kb/roboearth.owl#"
 DOOR = MAP + "door1"
 CABINET = MAP + "cabinet1"

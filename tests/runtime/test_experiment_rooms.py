@@ -30,9 +30,11 @@ from recompile.runtime.learning.doors import DoorOpening
 from recompile.runtime.run import run_tree
 from recompile.runtime.sim.backend import make_backend
 from recompile.session import Options, Session
-from support import CORPUS, ROOT
+from support import ROOT
 
-pytestmark = pytest.mark.corpus  # the two rooms are the corpus's maps
+pytestmark = pytest.mark.slow  # whole simulated runs
+
+MAPS = ROOT / "recipes" / "corpus"  # the corpus's two hospital maps, as the package ships them
 
 RE = "http://www.roboearth.org/kb/roboearth.owl#"
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
@@ -43,7 +45,7 @@ def serve(robot: str, room: str, opening: DoorOpening) -> dict:
     """Serve the drink with `robot` (a URDF under runtime/robots) in `room` ("ias" or "fmi");
     what the run leaves: status, output, simulated and wall time, the learned doors, the
     simulated joint's hinge and where the bottle ended relative to the bed."""
-    path = CORPUS / "roboearth" / "re_ontology" / "owl" / f"{room}_hospital_room.owl"
+    path = MAPS / f"{room}_hospital_room.owl"
     urdf = str(ROBOTS / f"{robot}.urdf")
     reporter = Reporter()
     session = Session(Options(path=RECIPE, world=str(path), robot=urdf, run=True), reporter)

@@ -32,6 +32,9 @@ from recompile.runtime.sim.backend import SimBackend
 from recompile.runtime.sim.world import Body
 
 DOOR, CABINET, BOTTLE, BED = MAP + "door1", MAP + "cabinet1", MAP + "bottle1", MAP + "bed1"
+
+pytestmark = pytest.mark.slow  # simulated door openings, grasps and hand-overs
+
 SEEDS = range(10)
 MARGIN = 0.6 * compliance.FORCE_LIMIT  # N: the most a successful pull may ask of the grip
 

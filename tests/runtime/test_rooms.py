@@ -13,9 +13,11 @@ from recompile.compiler.world_choice import check_objects
 from recompile.runtime.sim.grounding import Grounder
 from recompile.runtime.sim.world import build_world
 from recompile.session import Options, Session
-from support import CORPUS, ROOT
+from support import ROOT
 
 pytestmark = pytest.mark.slow  # whole simulated runs in the corpus's rooms
+
+MAPS = ROOT / "recipes" / "corpus"  # the corpus's two hospital maps, as the package ships them
 
 K = "http://knowrob.org/kb/knowrob.owl#"
 MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
@@ -23,7 +25,7 @@ RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
 
 
 def _room(name):
-    path = CORPUS / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
+    path = MAPS / f"{name}_hospital_room.owl"
     reporter = Reporter(verbose=True)
     session = Session(Options(path=RECIPE, world=str(path), run=True), reporter)
     semantic_map = _bound_world(session, check_objects)
@@ -32,7 +34,7 @@ def _room(name):
 
 
 @pytest.fixture(scope="module", params=["ias", "fmi"])
-def room(request, corpus):
+def room(request):
     world, reporter = _room(request.param)
     yield request.param, world, reporter
     p.disconnect(physicsClientId=world.client)
@@ -83,9 +85,9 @@ def test_the_bottle_stands_in_the_compartment_behind_the_door_in_both_rooms(room
                                                                     "(see docs/simulation.md)")),
     # FMI: the bottle stands in the middle of the door's compartment (not against its wall)
     "fmi"])
-def test_the_serve_a_drink_recipe_runs_in_each_room(name, corpus):
+def test_the_serve_a_drink_recipe_runs_in_each_room(name):
     from support import run_cli
 
-    path = corpus / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
+    path = MAPS / f"{name}_hospital_room.owl"
     result = run_cli(RECIPE, "--run", "--world", str(path))
     assert result.status == 0 and "success: ServeADrink" in result.out
