@@ -93,6 +93,23 @@ def test_a_signal_while_writing_removes_the_temporary_and_keeps_the_old_file(tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tree.xml"]
 
 
+def _wait_until_blocked_on_the_fifo(proc, guard: float = 60.0) -> None:
+    """Until the command sleeps in the kernel waiting for the FIFO's reader
+    (Linux: /proc/PID/wchan), however long start-up and compiling take here;
+    elsewhere a generous pause. The guard only ends a hang."""
+    wchan = Path(f"/proc/{proc.pid}/wchan")
+    if not wchan.exists():
+        time.sleep(10)
+        return
+    deadline = time.monotonic() + guard
+    while time.monotonic() < deadline and proc.poll() is None:
+        if wchan.read_text().strip() == "wait_for_partner":
+            return
+        time.sleep(0.05)
+    raise AssertionError("the command never reached the FIFO")
+
+
+@pytest.mark.timeout(120)
 def test_sigterm_ends_the_command_with_status_143_and_no_traceback(tmp_path):
     # A FIFO nobody reads: the command compiles, then blocks opening it, and is
     # terminated there (a deterministic place to be; the temporary-file path is
@@ -101,7 +118,7 @@ def test_sigterm_ends_the_command_with_status_143_and_no_traceback(tmp_path):
     os.mkfifo(fifo)
     proc = subprocess.Popen([sys.executable, "-m", "recompile.cli", RECIPE, "--emit", "xml", "-o", str(fifo)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3)
+    _wait_until_blocked_on_the_fifo(proc)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, (out, err)
