@@ -10,8 +10,8 @@ format of the bundled recipe, the bundled robots, world and vocabularies;
 the corpus's recipes, robots, maps and models (when ../shared/corpus or
 $RECOMPILE_CORPUS is there); and a generated set of recipes (a fixed seed:
 random partial orders, sub-recipes, cycles, unknown steps), each in every
-recipe format. Paths in the output are the case's own, so the record is
-taken and compared from the same checkout folder.
+recipe format. The checkout's folder and the generated files' are replaced
+by placeholders, so a record compares from any checkout.
 """
 from __future__ import annotations
 
@@ -127,13 +127,19 @@ def cases(scratch: Path) -> list[list[str]]:
 WALL = re.compile(r"[\d.]+ s wall \(real-time factor [\d.]+\)")  # the one line that depends on the machine
 
 
+def _portable(text: str, scratch: Path) -> str:
+    """The text with the scratch folder and the checkout named by placeholders: a
+    record compares from any checkout (a worktree, a fresh clone)."""
+    return text.replace(str(scratch), "$GEN").replace(str(ROOT), "$ROOT")
+
+
 def outputs(scratch: Path) -> dict[str, dict]:
     recorded = {}
     for argv in cases(scratch):
         key = " ".join(a.replace(str(scratch), "$GEN").replace(str(ROOT), "$ROOT") for a in argv)
         res = run_cli(*argv)
-        recorded[key] = {"status": res.status, "out": WALL.sub("WALL", res.out.replace(str(scratch), "$GEN")),
-                         "err": res.err.replace(str(scratch), "$GEN")}
+        recorded[key] = {"status": res.status, "out": WALL.sub("WALL", _portable(res.out, scratch)),
+                         "err": _portable(res.err, scratch)}
     return recorded
 
 
