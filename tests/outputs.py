@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import random
 import re
 import sys
@@ -130,13 +131,15 @@ WALL = re.compile(r"[\d.]+ s wall \(real-time factor [\d.]+\)")  # the one line 
 def _portable(text: str, scratch: Path) -> str:
     """The text with the scratch folder and the checkout named by placeholders: a
     record compares from any checkout (a worktree, a fresh clone)."""
-    return text.replace(str(scratch), "$GEN").replace(str(ROOT), "$ROOT")
+    text = text.replace(str(scratch), "$GEN").replace(str(CORPUS), "$CORPUS")
+    # Diagnostics name a file relative to the working folder when it lies below it.
+    return text.replace(os.path.relpath(CORPUS), "$CORPUS").replace(str(ROOT), "$ROOT")
 
 
 def outputs(scratch: Path) -> dict[str, dict]:
     recorded = {}
     for argv in cases(scratch):
-        key = " ".join(a.replace(str(scratch), "$GEN").replace(str(ROOT), "$ROOT") for a in argv)
+        key = " ".join(_portable(a, scratch) for a in argv)
         res = run_cli(*argv)
         recorded[key] = {"status": res.status, "out": WALL.sub("WALL", _portable(res.out, scratch)),
                          "err": _portable(res.err, scratch)}
