@@ -30,7 +30,7 @@ from typing import Mapping
 from .diagnostics import Abort, Reporter, Span
 from .ir import Designator, Recipe, Step
 from .namespaces import KNOWROB
-from .plan import Block, RecipePlan, StepPlan
+from .plan import Block, Clear, Parallel, RecipePlan, Sequence, Signal, StepPlan, Wait, step_block
 from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, resources_for
 
 # A name the world knows: (kind "individual" or "class", IRI, its types).
@@ -152,23 +152,23 @@ class _Reader:
     def block(self, e: Element, scope: "_Scope") -> Block:
         a = e.attrs
         if e.tag == "Sequence":
-            return Block("seq", self.children(e, scope))
+            return Sequence(self.children(e, scope))
         if e.tag == "Parallel":
             if a.get("success_count", "-1") != "-1" or a.get("failure_count", "1") != "1":
                 self.error(e, 'only Parallel success_count="-1" failure_count="1" (all must succeed) is supported')
-            return Block("par", self.children(e, scope))
+            return Parallel(self.children(e, scope))
         if e.tag == "Script":
             return self.script(e, scope)
         if e.tag == "Precondition":
             return self.wait(e, scope)
-        return Block("step", step=self.step(e, scope))
+        return step_block(self.step(e, scope))
 
     def children(self, e: Element, scope: "_Scope") -> tuple[Block, ...]:
         if not e.children:
             self.fail(e, f"{e.tag} must have at least one child")
         return tuple(self.block(c, scope) for c in e.children)
 
-    def script(self, e: Element, scope: "_Scope") -> Block:
+    def script(self, e: Element, scope: "_Scope") -> Signal | Clear:
         """`done_a := true; ...` (a step's signal) or `... := false` (the flags' init)."""
         self.no_children(e)
         code = e.attrs.get("code", "")
@@ -179,9 +179,9 @@ class _Reader:
         flags = tuple(m.group(1) for m in parts)  # type: ignore[union-attr]
         value = parts[0].group(2) == "true"  # type: ignore[union-attr]
         (scope.raised if value else scope.cleared).update(flags)
-        return Block("signal" if value else "init", flags=flags)
+        return Signal(flags) if value else Clear(flags)
 
-    def wait(self, e: Element, scope: "_Scope") -> Block:
+    def wait(self, e: Element, scope: "_Scope") -> Wait:
         """`<Precondition if="done_b" else="RUNNING"><AlwaysSuccess/></Precondition>`."""
         flag = e.attrs.get("if", "").strip()
         if _IDENT.fullmatch(flag) is None or e.attrs.get("else") != "RUNNING" \
@@ -189,7 +189,7 @@ class _Reader:
             self.fail(e, 'only the wait for a flag is supported as a Precondition: '
                          '<Precondition if="done_b" else="RUNNING"><AlwaysSuccess/></Precondition>')
         scope.waits.setdefault(flag, e)
-        return Block("wait", flags=(flag,))
+        return Wait(flag)
 
     def no_children(self, e: Element) -> None:
         if e.children:

@@ -5,20 +5,24 @@ sub-recipe, or neither: abstract), gives each primitive step its designators
 (its own, and what its enclosing recipes act on) and its robot resources,
 serialises unordered steps that need the same resource (in the recipe's
 canonical linear extension, so no cycle can appear), and decomposes the
-order (order.Poset.decompose): nested `seq` / `par` blocks where it is
-series-parallel, and where it is not (an N: a<c, b<c, b<d) a `sync` block of
-parallel chains synchronised through blackboard flags: a step that another
-chain waits for is followed by a `signal` block setting its flag (`done_b`),
-the waiting step is preceded by a `wait` block that runs until the flag is
-set, and the recipe's body starts with an `init` block clearing its flags; so
-nothing adds an order the recipe does not state, and a tree needs nothing but
-its primitives and the tree library's own nodes (BT.CPP: Script and
-Precondition).
+order (order.Poset.decompose) into blocks, one frozen dataclass per kind:
+nested `Sequence` / `Parallel` blocks where it is series-parallel, and where
+it is not (an N: a<c, b<c, b<d) a `Chains` block of parallel chains
+synchronised through blackboard flags: a step that another chain waits for
+is followed by a `Signal` block setting its flag (`done_b`), the waiting
+step is preceded by a `Wait` block that runs until the flag is set, and the
+recipe's body starts with a `Clear` block clearing its flags; so nothing
+adds an order the recipe does not state, and a tree needs nothing but its
+primitives and the tree library's own nodes (BT.CPP: Script and
+Precondition). A step is a `Perform` block, inside a `Timeout` and a `Retry`
+when it asks for them (`step_block`, the one place that decides).
 
 The Plan is the one thing every tree emitter reads: py_trees (emit/bt.py),
 BT.CPP XML (emit/btcpp_xml.py), CPL (emit/cpl.py), the tree picture
-(emit/tree_dot.py) and the tree text (emit/tree_text.py). The tree emitters
-share how a Plan maps onto a tree: `RecipePlan.root` and `Block.tree_children`.
+(emit/tree_dot.py) and the tree text (emit/tree_text.py). Each matches a
+block on its class (`Block`, the union of `BLOCKS`; tests/test_plan.py
+checks that every emitter handles every kind), and they share how a Plan
+maps onto a tree: `RecipePlan.root` and the composites' `tree_children`.
 
 Diagnostics: W0401 abstract step, W0402 missing required designator, N0402
 table overrides an ontology hint, E0403 a recipe contains itself, W0403 two
@@ -30,8 +34,9 @@ codes (E0211-E0214).
 from __future__ import annotations
 
 import re
+import typing
 from dataclasses import dataclass
-from typing import Mapping
+from typing import ClassVar, Mapping
 
 from . import order as po
 from .checks import check_ordering
@@ -66,43 +71,153 @@ class StepPlan:
 
 
 @dataclass(frozen=True)
-class Block:
-    """A node of a recipe's order: `kind` is "step" (`step` set), "seq"
-    (children one after another), "par" (children unordered), "sync"
-    (children are `seq` chains run in parallel, synchronised by flags;
-    `orders` are the covering pairs it realises, by step name), or one of the
-    synchronisation leaves, whose `flags` are blackboard flags: "wait" (runs
-    until its one flag is set: the step named in `waits` has succeeded),
-    "signal" (sets its flags: follows the step they stand for) and "init"
-    (clears them: the first child of a recipe's body)."""
+class Perform:
+    """A step: its primitive's action, its sub-recipe's subtree, or (neither)
+    its abstract action."""
 
-    kind: str
-    children: tuple["Block", ...] = ()
-    step: StepPlan | None = None
-    waits: tuple[str, ...] = ()
+    step: StepPlan
+
+
+@dataclass(frozen=True)
+class Timeout:
+    """`child` fails when it runs longer than `seconds` (the runtime's clock)."""
+
+    child: Perform
+    seconds: float
+
+    @property
+    def step(self) -> StepPlan:
+        return self.child.step
+
+
+@dataclass(frozen=True)
+class Retry:
+    """`child` is run again after a failure, `attempts` times in all. It holds
+    the Timeout when there is one: each attempt has the full time."""
+
+    child: Perform | Timeout
+    attempts: int
+
+    @property
+    def step(self) -> StepPlan:
+        return self.child.step
+
+
+@dataclass(frozen=True)
+class Sequence:
+    """Children one after another."""
+
+    children: tuple["Block", ...]
+    parallel: ClassVar[bool] = False
+
+    def tree_children(self) -> tuple["Block", ...]:
+        """The children of this block's composite in a tree."""
+        return self.children
+
+
+@dataclass(frozen=True)
+class Parallel:
+    """Children unordered."""
+
+    children: tuple["Block", ...]
+    parallel: ClassVar[bool] = True
+
+    def tree_children(self) -> tuple["Block", ...]:
+        """The children of this block's composite in a tree (see `_joined`)."""
+        return _joined(self.children)
+
+
+@dataclass(frozen=True)
+class Chains:
+    """An order that is not series-parallel: `children` are Sequences run in
+    parallel, synchronised by flags (Wait, Signal); `orders` are the covering
+    pairs they realise, by step name."""
+
+    children: tuple[Sequence, ...]
     orders: tuple[tuple[str, str], ...] = ()
-    flags: tuple[str, ...] = ()
+    parallel: ClassVar[bool] = True
+
+    def tree_children(self) -> tuple["Block", ...]:
+        """The children of this block's composite in a tree (see `_joined`)."""
+        return _joined(self.children)
+
+
+@dataclass(frozen=True)
+class Wait:
+    """Runs until `flag` is set: the step named `waits_for` has succeeded (""
+    when the Plan was read from a BT.CPP XML, which does not say)."""
+
+    flag: str
+    waits_for: str = ""
+
+
+@dataclass(frozen=True)
+class Signal:
+    """Sets `flags`: follows the step they stand for."""
+
+    flags: tuple[str, ...]
+    value: ClassVar[bool] = True
 
     @property
     def script(self) -> str:
-        """What an "init" or "signal" block does, as a BT.CPP script."""
-        return flag_script(self.flags, self.kind == "signal")
+        """What it does, as a BT.CPP script: `done_a := true`."""
+        return flag_script(self.flags, self.value)
+
+
+@dataclass(frozen=True)
+class Clear:
+    """Clears `flags`: the first child of a recipe's body, so a retried
+    sub-recipe starts clear."""
+
+    flags: tuple[str, ...]
+    value: ClassVar[bool] = False
 
     @property
-    def parallel(self) -> bool:
-        """Does this block become a parallel composite in a tree?"""
-        return self.kind in ("par", "sync")
+    def script(self) -> str:
+        """What it does, as a BT.CPP script: `done_a := false; done_b := false`."""
+        return flag_script(self.flags, self.value)
 
-    def tree_children(self) -> tuple["Block", ...]:
-        """The children of this block's composite in a tree: the chains of a
-        sync block inside a parallel one join it directly (one parallel
-        composite less, the same order)."""
-        if not self.parallel:
-            return self.children
-        out: list[Block] = []
-        for c in self.children:
-            out.extend(c.children if c.kind == "sync" else (c,))
-        return tuple(out)
+
+# A node of a recipe's order; every tree emitter matches on these classes, and
+# tests/test_plan.py checks each emitter handles every one of them.
+Block = Perform | Timeout | Retry | Sequence | Parallel | Chains | Wait | Signal | Clear
+BLOCKS: tuple[type, ...] = typing.get_args(Block)
+Composite = Sequence | Parallel | Chains  # the blocks that become a tree's composites
+
+
+def _joined(children: tuple[Block, ...]) -> tuple[Block, ...]:
+    """The chains of a Chains block inside a parallel one join it directly
+    (one parallel composite less, the same order)."""
+    out: list[Block] = []
+    for c in children:
+        out.extend(c.children if isinstance(c, Chains) else (c,))
+    return tuple(out)
+
+
+def step_block(sp: StepPlan) -> Perform | Timeout | Retry:
+    """The block of a step, decorated as it asks: inside a Timeout when it has
+    a timeout, inside a Retry when it has more than one attempt (Retry outside
+    Timeout). An abstract step gets neither: running it is refused anyway."""
+    block: Perform | Timeout | Retry = Perform(sp)
+    if sp.recipe is None and sp.grounding.primitive is None:
+        return block
+    if sp.timeout is not None:
+        block = Timeout(block, sp.timeout)
+    if sp.attempts > 1:
+        block = Retry(block, sp.attempts)
+    return block
+
+
+def step_of(block: Block) -> StepPlan | None:
+    """The step a Perform, or a Retry or Timeout around one, performs; None for
+    composites and flag blocks."""
+    match block:
+        case Perform(step=sp):
+            return sp
+        case Retry() | Timeout():
+            return block.step
+        case _:
+            return None
 
 
 def flag_script(flags: tuple[str, ...], value: bool) -> str:
@@ -127,10 +242,11 @@ class RecipePlan:
         return self.recipe.name
 
     @property
-    def root(self) -> Block:
+    def root(self) -> Composite:
         """The body as the root composite of the recipe's (sub)tree: a lone
         step is a sequence of one."""
-        return Block("seq", (self.body,)) if self.body.kind == "step" else self.body
+        body = self.body
+        return body if isinstance(body, (Sequence, Parallel, Chains)) else Sequence((body,))
 
 
 def _role(d: Designator) -> str:
@@ -263,8 +379,8 @@ class _Planner:
         flags = _flags(tree, steps)
         body = _block(tree, steps, flags)
         if flags:
-            init = Block("init", flags=tuple(flags.values()))
-            body = Block("seq", (init, *(body.children if body.kind == "seq" else (body,))))
+            clear = Clear(tuple(flags.values()))
+            body = Sequence((clear, *(body.children if isinstance(body, Sequence) else (body,))))
         return body, told
 
 
@@ -296,9 +412,6 @@ def _first_chains(tree: po.Decomposition) -> po.Decomposition | None:
     return next((found for c in tree.children if (found := _first_chains(c)) is not None), None)
 
 
-_KINDS = {"series": "seq", "parallel": "par", "chains": "sync"}
-
-
 def _flags(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> dict[int, str]:
     """A flag for every step another chain waits for, in tree order: `done_`
     and its name as a script identifier (BT.CPP's: letters, digits, `_`),
@@ -325,19 +438,20 @@ def _flags(tree: po.Decomposition, steps: tuple[StepPlan, ...]) -> dict[int, str
 
 def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...], flags: dict[int, str]) -> Block:
     if tree.kind == "step":
-        return Block("step", step=steps[tree.step])  # type: ignore[index]
+        return step_block(steps[tree.step])  # type: ignore[index]
     if tree.kind == "chains":
         chains = []
         for chain in tree.children:
             items: list[Block] = []
             for s in chain.children:
-                items.extend(Block("wait", waits=(steps[u].name,), flags=(flags[u],)) for u in s.waits)
-                items.append(Block("step", step=steps[s.step]))  # type: ignore[index]
+                items.extend(Wait(flags[u], steps[u].name) for u in s.waits)
+                items.append(step_block(steps[s.step]))  # type: ignore[index]
                 if s.step in flags:
-                    items.append(Block("signal", flags=(flags[s.step],)))  # type: ignore[index]
-            chains.append(Block("seq", tuple(items)))
-        return Block("sync", tuple(chains), orders=tuple((steps[a].name, steps[b].name) for a, b in tree.orders))
-    return Block(_KINDS[tree.kind], tuple(_block(c, steps, flags) for c in tree.children))
+                    items.append(Signal((flags[s.step],)))  # type: ignore[index]
+            chains.append(Sequence(tuple(items)))
+        return Chains(tuple(chains), tuple((steps[a].name, steps[b].name) for a, b in tree.orders))
+    children = tuple(_block(c, steps, flags) for c in tree.children)
+    return Sequence(children) if tree.kind == "series" else Parallel(children)
 
 
 def plan_recipe(recipe: Recipe, reporter: Reporter, registry: Registry | None = None) -> RecipePlan:

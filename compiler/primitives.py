@@ -41,6 +41,17 @@ PREFIXES = {"knowrob": KNOWROB, "roboearth": ROBOEARTH}
 
 
 @dataclass(frozen=True)
+class CplForm:
+    """How the CRAM Plan Language writes a primitive (emit/cpl.py): an action
+    designator `(to <its name in kebab case>)` that the plan performs;
+    `at_location`, a role, says the primitive takes the robot to that
+    designator's location, so it and the steps after it in a sequence are
+    written `(at-location (loc) ...)`."""
+
+    at_location: str = ""
+
+
+@dataclass(frozen=True)
 class Primitive:
     """An executable primitive.
 
@@ -49,7 +60,8 @@ class Primitive:
     duration (the dry-run backend's default); `attempts`/`timeout` ask the
     compiler for a Retry / Timeout decorator (timeout in seconds: simulated in
     our runtime, wall-clock when BehaviorTree.CPP runs the XML on a robot).
-    `node_id` is its BehaviorTree.CPP node ID (default: the name in CamelCase).
+    `node_id` is its BehaviorTree.CPP node ID (default: the name in CamelCase);
+    `cpl` its CPL form.
     """
 
     name: str
@@ -61,6 +73,7 @@ class Primitive:
     attempts: int = 1
     timeout: float | None = None
     node_id: str = ""
+    cpl: CplForm = CplForm()
 
     @property
     def bt_id(self) -> str:
@@ -98,7 +111,7 @@ UNKNOWN_ROLE = Role("std::string", "")
 
 PRIMITIVES: tuple[Primitive, ...] = (
     _p("move_base", ["toLocation"], ["toLocation"], ["base"], 5.0,
-       "drive the mobile base to a location", timeout=120.0),
+       "drive the mobile base to a location", timeout=120.0, cpl=CplForm(at_location="toLocation")),
     _p("reach", ["toLocation", "objectActedOn"], ["toLocation"], ["arm"], 2.0,
        "move the hand to a pose"),
     _p("open_gripper", [], [], ["gripper"], 1.0, "open the gripper"),

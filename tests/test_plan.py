@@ -6,6 +6,7 @@ order and adds no order to it.
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import pytest
@@ -14,7 +15,14 @@ from hypothesis import strategies as st
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.ir import Recipe
-from recompile.compiler.plan import plan_recipe
+from recompile.compiler.btcpp_reader import read_plan
+from recompile.compiler.emit.bt import tree_of
+from recompile.compiler.emit.btcpp_xml import tree_xml
+from recompile.compiler.emit.cpl import plan_cpl
+from recompile.compiler.emit.tree_dot import tree_dot_lines
+from recompile.compiler.emit.tree_text import render_tree
+from recompile.compiler.plan import (BLOCKS, Chains, Clear, Parallel, Perform, RecipePlan, Sequence, Signal, Wait,
+                                     plan_recipe, step_of)
 from recompile.compiler.primitives import DEFAULT, Registry, conflicts
 from support import (K, R, T, codes, compile_, des, partial_orders, plan_, recipe, run, serve_a_drink, step)
 
@@ -119,7 +127,7 @@ def test_left_and_right_grippers_work_in_parallel():
     right = des("deviceUsed", "rightGripper")
     r = recipe("R", [step("L", "open_gripper", [left]), step("Rt", "open_gripper", [right])])
     plan, rep = plan_(r)
-    assert plan.body.kind == "par"
+    assert isinstance(plan.body, Parallel)
     assert "N0401" not in codes(rep)
 
 
@@ -128,7 +136,7 @@ def test_left_and_right_grippers_work_in_parallel():
 
 def test_a_chain_is_one_sequence_and_a_sub_recipe_is_planned_inside_its_step():
     plan, _ = plan_(serve_a_drink())
-    assert plan.body.kind == "seq"
+    assert isinstance(plan.body, Sequence)
     assert [b.step.name for b in plan.body.children] == ["MoveBaseToGraspPose", "GraspBottle",
                                                          "MoveBaseToHandoverPose", "HandoverObject",
                                                          "OpenGripperForHandover"]
@@ -143,9 +151,9 @@ def test_series_parallel_orders_nest_sequence_and_parallel():
     plan, rep = plan_(r)
 
     def shape(b):
-        return b.step.name if b.kind == "step" else (b.kind, *map(shape, b.children))
+        return b.step.name if step_of(b) else (type(b).__name__, *map(shape, b.children))
 
-    assert shape(plan.body) == ("seq", "A", ("par", "B", ("seq", "C", "D")), "E")
+    assert shape(plan.body) == ("Sequence", "A", ("Parallel", "B", ("Sequence", "C", "D")), "E")
     assert "N0403" not in codes(rep)
 
 
@@ -154,20 +162,19 @@ def test_an_n_shaped_order_is_planned_exactly_with_a_flag():
     plan, rep = plan_(recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")]))
     [note] = [d for d in rep.diagnostics if d.code == "N0403"]
     assert "steps a, b, c, d run as parallel chains" in note.message
-    init, sync = plan.body.children  # the flags are cleared first
-    assert (plan.body.kind, init.kind, init.flags, sync.kind) == ("seq", "init", ("done_b",), "sync")
+    clear, sync = plan.body.children  # the flags are cleared first
+    assert isinstance(plan.body, Sequence) and clear == Clear(("done_b",)) and isinstance(sync, Chains)
     assert sorted(sync.orders) == [("a", "c"), ("b", "c"), ("b", "d")]
-    chains = [[b.step.name if b.kind == "step" else (b.kind, *b.flags) for b in chain.children]
-              for chain in sync.children]
-    assert chains == [["a", ("wait", "done_b"), "c"], ["b", ("signal", "done_b"), "d"]]
+    chains = [[b.step.name if step_of(b) else b for b in chain.children] for chain in sync.children]
+    assert chains == [["a", Wait("done_b", "b"), "c"], ["b", Signal(("done_b",)), "d"]]
 
 
 def test_flags_are_script_identifiers_and_distinct():
     # two Ns; "a-1" and "a_1" are both waited for, and both would be done_a_1
     order = [("a-1", "c"), ("a_1", "c"), ("a_1", "d"), ("a-1", "e"), ("x", "e"), ("x", "d")]
     plan, _ = plan_(recipe("N", [step(n) for n in sorted({n for p in order for n in p})], order))
-    init = plan.body.children[0]
-    assert init.kind == "init" and sorted(init.flags) == ["done_a_1", "done_a_1_2", "done_x"]
+    clear = plan.body.children[0]
+    assert isinstance(clear, Clear) and sorted(clear.flags) == ["done_a_1", "done_a_1_2", "done_x"]
 
 
 @pytest.mark.parametrize("steps, order, code, shown", [
@@ -341,3 +348,69 @@ def test_corpus_recipes_compile_and_runs_respect_their_orderings(corpus, rel):
     assert status == 0, out
     check_linear_extension(backend, pairs)
     assert len(backend.trace) == len(leaves_of(plan))
+
+
+# --- every tree emitter handles every kind of block --------------------------------
+
+
+def _every_kind():
+    """A plan holding every kind of block: an N (Chains, Wait, Signal, Clear,
+    Sequence) beside a drive (Timeout), a retried step (Retry), a sub-recipe
+    and an abstract step (Perform), unordered (Parallel)."""
+    sub = recipe("Sub", [step("Inner", "reach", [des("toLocation", "y")])])
+    return plan_(recipe("Every", [*(step(x) for x in "abcd"), step("Go", "move", [des("toLocation", "x")]),
+                                  step("Try", "wait", hints=[(T + "attempts", "2")]), step("Sub", recipe=sub),
+                                  step("Odd", "unknown")],
+                        [("a", "c"), ("b", "c"), ("b", "d")]))[0]
+
+
+def _kinds(value) -> set[type]:
+    """The classes of every block in a plan (or block), sub-recipes included."""
+    if isinstance(value, RecipePlan):
+        return _kinds(value.body)
+    if isinstance(value, tuple):
+        return set().union(*map(_kinds, value))
+    if not isinstance(value, BLOCKS):
+        return set()
+    found = {type(value)}
+    for f in dataclasses.fields(value):
+        found |= _kinds(getattr(value, f.name))
+    if isinstance(value, Perform) and value.step.recipe is not None:
+        found |= _kinds(value.step.recipe)
+    return found
+
+
+TREE_EMITTERS = {"py_trees": tree_of, "xml": tree_xml, "cpl": plan_cpl, "text": render_tree,
+                 "dot": tree_dot_lines}
+
+
+@dataclasses.dataclass(frozen=True)
+class _Unknown:
+    """A block kind no emitter knows."""
+
+
+def test_the_sample_plan_holds_every_kind_of_block():
+    # A kind added to compiler/plan.py's Block must be added here too: then the
+    # test below runs every emitter on it.
+    assert _kinds(_every_kind()) == set(BLOCKS)
+
+
+@pytest.mark.parametrize("emitter", sorted(TREE_EMITTERS))
+def test_every_tree_emitter_handles_every_kind_of_block(emitter):
+    TREE_EMITTERS[emitter](_every_kind())
+
+
+@pytest.mark.parametrize("emitter", sorted(TREE_EMITTERS))
+def test_every_tree_emitter_refuses_a_kind_it_does_not_know(emitter):
+    # so the test above fails for a kind an emitter forgets, rather than the emitter skipping it
+    plan = _every_kind()
+    odd = RecipePlan(plan.recipe, Sequence((plan.body, _Unknown())), plan.steps)
+    with pytest.raises(AssertionError):
+        TREE_EMITTERS[emitter](odd)
+
+
+def test_the_xml_reader_builds_every_kind_of_block_back():
+    plan = _every_kind()
+    read = read_plan(tree_xml(plan), "every.xml", Reporter())
+    assert _kinds(read) == set(BLOCKS) - {Chains}  # a Chains block is written as the Parallel it joins
+    assert render_tree(read) == render_tree(plan)

@@ -25,10 +25,12 @@ emit/bt.py builds from the same Plan; btcpp_reader.py reads them back.
 """
 from __future__ import annotations
 
+from typing import assert_never
 from xml.sax.saxutils import escape, quoteattr
 
 from ..ir import Designator, local_name
-from ..plan import Block, RecipePlan, StepPlan
+from ..plan import (Block, Chains, Clear, Composite, Parallel, Perform, RecipePlan, Retry, Sequence, Signal,
+                    StepPlan, Timeout, Wait)
 from ..primitives import COMMON_ROLES, ROLES, UNKNOWN_ROLE, Primitive
 
 ABSTRACT = "AbstractAction"  # the node of a step no primitive performs
@@ -74,7 +76,7 @@ class _Writer:
             child(depth + 1, out)
         out.append(f"{pad}</{tag}>")
 
-    def composite(self, block: Block, depth: int, out: list[str], name: str) -> None:
+    def composite(self, block: Composite, depth: int, out: list[str], name: str) -> None:
         kids = [lambda d, o, c=c: self.block(c, d, o) for c in block.tree_children()]
         if block.parallel:
             attrs = [("failure_count", "1"), ("success_count", "-1")]
@@ -83,45 +85,39 @@ class _Writer:
             self.element("Sequence", [("name", name)] if name != "Sequence" else [], depth, out, kids)
 
     def block(self, block: Block, depth: int, out: list[str]) -> None:
-        if block.kind == "step":
-            self.step(block.step, depth, out)  # type: ignore[arg-type]
-        elif block.kind == "wait":
-            self.element("Precondition", [("if", block.flags[0]), ("else", "RUNNING")], depth, out,
-                         [lambda d, o: self.element("AlwaysSuccess", [], d, o)])
-        elif block.kind in ("init", "signal"):
-            self.element("Script", [("code", block.script)], depth, out)
-        else:
-            self.composite(block, depth, out, "Parallel" if block.parallel else "Sequence")
+        match block:
+            case Perform(step=sp):
+                self.step(sp, depth, out)
+            case Timeout(child=child, seconds=seconds):
+                self.element("Timeout", [("name", block.step.name), ("msec", str(round(float(seconds) * 1000)))],
+                             depth, out, [lambda d, o: self.block(child, d, o)])
+            case Retry(child=child, attempts=attempts):
+                self.element("RetryUntilSuccessful", [("name", block.step.name), ("num_attempts", str(attempts))],
+                             depth, out, [lambda d, o: self.block(child, d, o)])
+            case Wait(flag=flag):
+                self.element("Precondition", [("if", flag), ("else", "RUNNING")], depth, out,
+                             [lambda d, o: self.element("AlwaysSuccess", [], d, o)])
+            case Signal() | Clear():
+                self.element("Script", [("code", block.script)], depth, out)
+            case Sequence() | Parallel() | Chains():
+                self.composite(block, depth, out, "Parallel" if block.parallel else "Sequence")
+            case _:
+                assert_never(block)
 
     def step(self, sp: StepPlan, depth: int, out: list[str]) -> None:
         prim = sp.grounding.primitive
-        if sp.recipe is None and prim is None:  # an abstract action gets no decorators
+        if sp.recipe is not None:
+            tid = self.define(sp.recipe)
+            out.append(f"{'  ' * depth}<SubTree ID={quoteattr(tid)} name={quoteattr(sp.name)}/>")
+        elif prim is None:
             self.models.setdefault(ABSTRACT, set()).add("action_class")
             self.element(ABSTRACT, [("name", sp.name), ("action_class", local_name(sp.step.iri))], depth, out)
-            return
-
-        def inner(d: int, o: list[str]) -> None:
-            if sp.recipe is not None:
-                tid = self.define(sp.recipe)
-                o.append(f"{'  ' * d}<SubTree ID={quoteattr(tid)} name={quoteattr(sp.name)}/>")
-                return
+        else:
             designators = sorted(sp.designators.items())
             self.declared[prim.bt_id] = prim
             self.models.setdefault(prim.bt_id, set()).update(r for r, _ in designators)
             self.element(prim.bt_id, [("name", sp.name)] + [(r, designator_port(ds)) for r, ds in designators],
-                         d, o)
-
-        timed = inner
-        if sp.timeout is not None:
-            msec = str(round(float(sp.timeout) * 1000))
-
-            def timed(d: int, o: list[str]) -> None:
-                self.element("Timeout", [("name", sp.name), ("msec", msec)], d, o, [inner])
-        if sp.attempts > 1:
-            self.element("RetryUntilSuccessful", [("name", sp.name), ("num_attempts", str(sp.attempts))],
-                         depth, out, [timed])
-        else:
-            timed(depth, out)
+                         depth, out)
 
 
 def designator_port(ds: tuple[Designator, ...]) -> str:

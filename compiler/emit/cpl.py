@@ -6,9 +6,10 @@ The top recipe becomes `def-top-level-plan`, each sub-recipe a
 `with-designators` (sequential, like `let*`): object designators first, then
 location designators (built from the individual's facts, e.g.
 `(in-reach-of ,bottle-1)`), then one action designator per primitive step,
-which the plan `perform`s. A `move_base` step and the steps after it in the
-same sequence become `(at-location (loc) ...)`, CRAM's way of saying "be
-there, then do this". Sequences are `seq`, parallel blocks `par`, blocks that
+which the plan `perform`s. A step whose primitive takes the robot somewhere
+(its declaration's CPL form, compiler/primitives.py: `move_base`) and the
+steps after it in the same sequence become `(at-location (loc) ...)`, CRAM's
+way of saying "be there, then do this". Sequences are `seq`, parallel blocks `par`, blocks that
 are not series-parallel `partial-order` over tagged steps. Everything is
 written from the Plan (compiler/plan.py), as the trees are, so CPL and
 tree agree.
@@ -17,8 +18,11 @@ from __future__ import annotations
 
 import re
 
+from typing import assert_never
+
 from ..ir import Designator, local_name
-from ..plan import Block, RecipePlan, StepPlan
+from ..plan import (Block, Chains, Clear, Parallel, Perform, RecipePlan, Retry, Sequence, Signal, StepPlan, Timeout,
+                    Wait, step_of)
 
 LOCATION_ROLES = ("toLocation", "fromLocation")
 LOCATION_TYPES = re.compile(r"Point2D|Point3D|Location|Pose|Place", re.IGNORECASE)
@@ -147,24 +151,33 @@ class _Writer:
         lines[-1] += ")"
         return lines
 
-    def forms(self, plan: Block, desig: _Designators, indent: str) -> list[str]:
-        if plan.kind in ("init", "signal", "wait"):  # a tree's synchronisation: with-tags states the order
-            return []
-        if plan.kind == "step":
-            return [*_comment(plan.step, indent), indent + self.step(plan.step, desig)]
-        if plan.kind == "seq":
-            return self.sequence(list(plan.children), desig, indent)
-        if plan.kind == "par":
-            return self.block("par", plan.children, desig, indent)
-        # sync: tag every step, then state the covering pairs
-        steps = [c.step for chain in plan.children for c in chain.children if c.kind == "step"]
+    def forms(self, block: Block, desig: _Designators, indent: str) -> list[str]:
+        match block:
+            case Wait() | Signal() | Clear():  # a tree's synchronisation: with-tags states the order
+                return []
+            case Perform(step=sp):
+                return [*_comment(sp, indent), indent + self.step(sp, desig)]
+            case Retry(child=child) | Timeout(child=child):  # CPL leaves failure handling to the plan's caller
+                return self.forms(child, desig, indent)
+            case Sequence(children=children):
+                return self.sequence(list(children), desig, indent)
+            case Parallel(children=children):
+                return self.block("par", children, desig, indent)
+            case Chains():
+                return self.chains(block, desig, indent)
+            case _:
+                assert_never(block)
+
+    def chains(self, block: Chains, desig: _Designators, indent: str) -> list[str]:
+        """Every step tagged, then the covering pairs stated."""
+        steps = [sp for chain in block.children for c in chain.children if (sp := step_of(c)) is not None]
         lines = [f"{indent}(with-tags", f"{indent}  (partial-order"]
         for i, sp in enumerate(steps):
             lines.extend(_comment(sp, indent + "       "))
             open_ = "      (" if i == 0 else "       "
             close = ")" if i == len(steps) - 1 else ""
             lines.append(f"{indent}{open_}(:tag {kebab(sp.name)} {self.step(sp, desig)}){close}")
-        for a, b in plan.orders:
+        for a, b in block.orders:
             lines.append(f"{indent}    (:order {kebab(a)} {kebab(b)})")
         lines[-1] += "))"
         return lines
@@ -172,7 +185,7 @@ class _Writer:
     def block(self, head: str, children, desig, indent: str) -> list[str]:
         lines = [f"{indent}({head}"]
         for c in children:
-            if c.kind == "seq" and len(c.children) > 1:  # a branch of a par runs its steps in order
+            if isinstance(c, Sequence) and len(c.children) > 1:  # a branch of a par runs its steps in order
                 lines.append(f"{indent}  (seq")
                 lines.extend(self.sequence(list(c.children), desig, indent + "    "))
                 lines[-1] += ")"
@@ -182,15 +195,16 @@ class _Writer:
         return lines
 
     def sequence(self, children: list[Block], desig, indent: str) -> list[str]:
-        """Steps in order; from each move_base on, the rest is `at-location`."""
+        """Steps in order; from each step that takes the robot somewhere (its
+        primitive's CPL form says `at_location`) on, the rest is `at-location`."""
         lines: list[str] = []
         for i, c in enumerate(children):
-            sp = c.step if c.kind == "step" else None
-            if sp is not None and sp.grounding.primitive is not None and sp.grounding.primitive.name == "move_base" \
-                    and "toLocation" in sp.designators and i + 1 < len(children):
-                loc = desig.value(sp.designators["toLocation"][0]).lstrip(",")
+            role = _location_role(c)
+            sp = step_of(c)
+            if sp is not None and role and role in sp.designators and i + 1 < len(children):
+                loc = desig.value(sp.designators[role][0]).lstrip(",")
                 rest = children[i + 1:]
-                j = next((k for k, r in enumerate(rest) if _is_move(r)), len(rest))
+                j = next((k for k, r in enumerate(rest) if _location_role(r)), len(rest))
                 lines.append(f"{indent}(at-location ({loc})")
                 lines.extend(self.sequence(rest[:j], desig, indent + "  "))
                 lines[-1] += ")"
@@ -217,9 +231,12 @@ def _comment(sp: StepPlan, indent: str) -> list[str]:
     return []
 
 
-def _is_move(p: Block) -> bool:
-    sp = p.step if p.kind == "step" else None
-    return sp is not None and sp.grounding.primitive is not None and sp.grounding.primitive.name == "move_base"
+def _location_role(block: Block) -> str:
+    """The role of the location a block's step takes the robot to (its
+    primitive's `cpl.at_location`: move_base's toLocation), or ""."""
+    sp = step_of(block)
+    prim = sp.grounding.primitive if sp is not None else None
+    return prim.cpl.at_location if prim is not None else ""
 
 
 def plan_cpl(plan: RecipePlan) -> str:

@@ -13,7 +13,10 @@ and flag scripts notes, abstract actions dashed red.
 """
 from __future__ import annotations
 
-from ..plan import Block, RecipePlan, StepPlan
+from typing import assert_never
+
+from ..plan import (Block, Chains, Clear, Composite, Parallel, Perform, RecipePlan, Retry, Sequence, Signal,
+                    StepPlan, Timeout, Wait)
 from .dot import quote as _quote
 
 _PRIMITIVE = 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
@@ -44,39 +47,38 @@ class _Graph:
         suffix = "" if plan.name == name else f"\n(recipe {plan.name})"
         return self.composite(root, name, suffix)
 
-    def composite(self, block: Block, name: str, suffix: str = "") -> str:
+    def composite(self, block: Composite, name: str, suffix: str = "") -> str:
         kids = [lambda c=c: self.block(c) for c in block.tree_children()]
         if block.parallel:
             return self.node(f"=> {name}{suffix}", _PARALLEL, kids)
         return self.node(f"-> {name}{suffix}", _SEQUENCE, kids)
 
     def block(self, block: Block) -> str:
-        if block.kind == "step":
-            return self.step(block.step)  # type: ignore[arg-type]
-        if block.kind == "wait":
-            return self.node(f"wait until\n{block.flags[0]}", _WAIT)
-        if block.kind in ("init", "signal"):
-            return self.node(block.script.replace("; ", "\n"), _SCRIPT)
-        return self.composite(block, "Parallel" if block.parallel else "Sequence")
+        match block:
+            case Perform(step=sp):
+                return self.step(sp)
+            case Retry(child=child, attempts=attempts):
+                return self.node(f"Retry x{attempts}", "shape=ellipse", [lambda: self.block(child)])
+            case Timeout(child=child, seconds=seconds):
+                return self.node(f"Timeout {seconds:g} s", "shape=ellipse", [lambda: self.block(child)])
+            case Wait(flag=flag):
+                return self.node(f"wait until\n{flag}", _WAIT)
+            case Signal() | Clear():
+                return self.node(block.script.replace("; ", "\n"), _SCRIPT)
+            case Sequence() | Parallel() | Chains():
+                return self.composite(block, "Parallel" if block.parallel else "Sequence")
+            case _:
+                assert_never(block)
 
     def step(self, sp: StepPlan) -> str:
         prim = sp.grounding.primitive
-        if sp.recipe is None and prim is None:  # an abstract action gets no decorators
+        if sp.recipe is not None:
+            return self.recipe(sp.recipe, sp.name)
+        if prim is None:
             return self.node(f"{sp.name}\n(abstract)", _ABSTRACT)
-
-        def inner() -> str:
-            if sp.recipe is not None:
-                return self.recipe(sp.recipe, sp.name)
-            args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
-                             for r, ds in sorted(sp.designators.items()))
-            return self.node(f"{sp.name}\n{prim.name}" + (f"\n{args}" if args else ""), _PRIMITIVE)
-
-        timed = inner
-        if sp.timeout is not None:
-            timed = lambda: self.node(f"Timeout {sp.timeout:g} s", "shape=ellipse", [inner])  # noqa: E731
-        if sp.attempts > 1:
-            return self.node(f"Retry x{sp.attempts}", "shape=ellipse", [timed])
-        return timed()
+        args = "\n".join(f"{r}={','.join(d.value.rsplit('#', 1)[-1] for d in ds)}"
+                         for r, ds in sorted(sp.designators.items()))
+        return self.node(f"{sp.name}\n{prim.name}" + (f"\n{args}" if args else ""), _PRIMITIVE)
 
 
 def tree_dot_lines(plan: RecipePlan, prefix: str = "bt") -> list[str]:

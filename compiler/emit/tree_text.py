@@ -9,8 +9,11 @@ The nodes are those emit/bt.py builds from the same Plan.
 """
 from __future__ import annotations
 
+from typing import assert_never
+
 from ..ir import Designator, local_name
-from ..plan import Block, RecipePlan, StepPlan
+from ..plan import (Block, Chains, Clear, Composite, Parallel, Perform, RecipePlan, Retry, Sequence, Signal,
+                    StepPlan, Timeout, Wait)
 
 
 def _designator_text(ds: tuple[Designator, ...]) -> str:
@@ -32,37 +35,41 @@ class _Lines:
         label += "  (recipe)" if plan.name == name else f"  (recipe {plan.name})"
         self.children(root, self.add(label, prefix, last, top))
 
-    def children(self, block: Block, prefix: str) -> None:
+    def children(self, block: Composite, prefix: str) -> None:
         kids = block.tree_children()
         for i, child in enumerate(kids):
             self.block(child, prefix, i == len(kids) - 1)
 
     def block(self, block: Block, prefix: str, last: bool) -> None:
-        if block.kind == "step":
-            self.step(block.step, prefix, last)  # type: ignore[arg-type]
-        elif block.kind == "wait":
-            self.add(f"... wait until {block.flags[0]}", prefix, last, False)
-        elif block.kind in ("init", "signal"):
-            self.add(f"::: {block.script}", prefix, last, False)
-        else:
-            label = "[=] Parallel" if block.parallel else "[-] Sequence"
-            self.children(block, self.add(label, prefix, last, False))
+        match block:
+            case Perform(step=sp):
+                self.step(sp, prefix, last)
+            case Retry(child=child, attempts=attempts):
+                self.block(child, self.add(f"-^- {block.step.name}: Retry x{attempts}", prefix, last, False), True)
+            case Timeout(child=child, seconds=seconds):
+                self.block(child, self.add(f"-^- {block.step.name}: Timeout {seconds:g} s", prefix, last, False),
+                           True)
+            case Wait(flag=flag):
+                self.add(f"... wait until {flag}", prefix, last, False)
+            case Signal() | Clear():
+                self.add(f"::: {block.script}", prefix, last, False)
+            case Sequence() | Parallel() | Chains():
+                label = "[=] Parallel" if block.parallel else "[-] Sequence"
+                self.children(block, self.add(label, prefix, last, False))
+            case _:
+                assert_never(block)
 
     def step(self, sp: StepPlan, prefix: str, last: bool) -> None:
         prim = sp.grounding.primitive
-        if sp.recipe is None and prim is None:  # an abstract action gets no decorators
-            self.add(f"--> {sp.name}: ABSTRACT ({local_name(sp.step.iri)})", prefix, last, False)
-            return
-        if sp.attempts > 1:
-            prefix, last = self.add(f"-^- {sp.name}: Retry x{sp.attempts}", prefix, last, False), True
-        if sp.timeout is not None:
-            prefix, last = self.add(f"-^- {sp.name}: Timeout {sp.timeout:g} s", prefix, last, False), True
         if sp.recipe is not None:
             self.recipe(sp.recipe, sp.name, prefix, last, False)
+        elif prim is None:
+            self.add(f"--> {sp.name}: ABSTRACT ({local_name(sp.step.iri)})", prefix, last, False)
         else:
             args = " ".join(f"{r}={_designator_text(ds)}" for r, ds in sorted(sp.designators.items()))
             res = f" [{' '.join(sp.resources)}]" if sp.resources else ""
             self.add(f"--> {sp.name}: {prim.name}{' ' + args if args else ''}{res}", prefix, last, False)
+
 
 def render_tree(plan: RecipePlan) -> str:
     """The tree of a planned recipe as indented unicode text."""
