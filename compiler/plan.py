@@ -27,7 +27,8 @@ maps onto a tree: `RecipePlan.root` and the composites' `tree_children`.
 Diagnostics: W0401 abstract step, W0402 missing required designator, N0402
 table overrides an ontology hint, E0403 a recipe contains itself, W0403 two
 steps share a name, N0401 serialised steps, N0403 an order that is not
-series-parallel. An order that checks.py would reject (a recipe planned
+series-parallel; E0408 (`refuse_unsimulated`, before `--run` in the
+simulation) a primitive the simulation does not perform. An order that checks.py would reject (a recipe planned
 without the checks, e.g. through the API) is refused with the checks' own
 codes (E0211-E0214).
 """
@@ -452,6 +453,34 @@ def _block(tree: po.Decomposition, steps: tuple[StepPlan, ...], flags: dict[int,
         return Chains(tuple(chains), tuple((steps[a].name, steps[b].name) for a, b in tree.orders))
     children = tuple(_block(c, steps, flags) for c in tree.children)
     return Sequence(children) if tree.kind == "series" else Parallel(children)
+
+
+def performed_steps(plan: RecipePlan) -> list[StepPlan]:
+    """The steps a primitive performs or none does (abstract), sub-recipes
+    expanded, in step order."""
+    out: list[StepPlan] = []
+    for sp in plan.steps:
+        out.extend(performed_steps(sp.recipe) if sp.recipe is not None else (sp,))
+    return out
+
+
+def refuse_unsimulated(plan: RecipePlan, reporter: Reporter) -> bool:
+    """Before a run in the simulation: E0408 for each primitive the plan uses
+    that its declaration says the simulation does not perform, at its first
+    step, naming every step that uses it. True when there is one."""
+    unsimulated: dict[str, list[StepPlan]] = {}
+    for sp in performed_steps(plan):
+        prim = sp.grounding.primitive
+        if prim is not None and not prim.simulated:
+            unsimulated.setdefault(prim.name, []).append(sp)
+    for name, steps in unsimulated.items():
+        prim = steps[0].grounding.primitive
+        paths = ", ".join(sp.path for sp in steps)
+        reporter.error("E0408", f"cannot run {plan.name} in the simulation: it does not perform {name} "
+                       f"(step{'s' if len(steps) > 1 else ''} {paths})", steps[0].step.span,
+                       notes=(f"{name}: {prim.unavailable_in_simulation}",  # type: ignore[union-attr]
+                              "--dry-run ticks the tree without physics"))
+    return bool(unsimulated)
 
 
 def plan_recipe(recipe: Recipe, reporter: Reporter, registry: Registry | None = None) -> RecipePlan:

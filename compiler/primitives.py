@@ -13,12 +13,14 @@ RoboEarth file gives ClosingAGripper "open_gripper", a known bug).
 Everything here is data users extend: `Registry.add_primitive`,
 `Registry.add_rule`, `Registry.add_hint`. `PRIMITIVES` declares, once, each
 primitive's name, its BehaviorTree.CPP node ID (`MoveBase` for `move_base`),
-designator roles and resources: the py_trees leaves (compiler/emit/leaves.py),
-the XML's TreeNodesModel (emit/btcpp_xml.py) and the XML reader
-(btcpp_reader.py) read them from here, and the backends
+designator roles and resources, its CPL form and whether the simulation
+performs it: the py_trees leaves (compiler/emit/leaves.py), the XML's
+TreeNodesModel (emit/btcpp_xml.py), the XML reader (btcpp_reader.py) and
+the CPL (emit/cpl.py) read them from here, and the backends
 (runtime/dryrun.py, runtime/sim) implement them: a backend receives
 `PrimitiveRequest(name=...)` (compiler/backend.py) with exactly these names,
-whichever of the recipe or its XML the tree came from. `ROLES` says what each
+whichever of the recipe or its XML the tree came from, and the simulation
+registers each of its activities against one of these names. `ROLES` says what each
 designator role is, for the XML's ports (their `type=` and description).
 
 Resources: each primitive occupies robot resources (`base`, `arm`,
@@ -53,7 +55,7 @@ class CplForm:
 
 @dataclass(frozen=True)
 class Primitive:
-    """An executable primitive.
+    """A primitive's declaration (what performs it is the backends' business).
 
     `roles` are the designator roles (local names) it reads, `required` those
     it cannot run without; `resources` what it occupies; `seconds` its nominal
@@ -61,7 +63,10 @@ class Primitive:
     compiler for a Retry / Timeout decorator (timeout in seconds: simulated in
     our runtime, wall-clock when BehaviorTree.CPP runs the XML on a robot).
     `node_id` is its BehaviorTree.CPP node ID (default: the name in CamelCase);
-    `cpl` its CPL form.
+    `cpl` its CPL form; `unavailable_in_simulation`, when set, says why the
+    simulation does not perform it (runtime/sim registers an implementation
+    against the name of every other one; tests/runtime/test_sim_primitives.py
+    checks both ways).
     """
 
     name: str
@@ -74,6 +79,13 @@ class Primitive:
     timeout: float | None = None
     node_id: str = ""
     cpl: CplForm = CplForm()
+    unavailable_in_simulation: str = ""
+
+    @property
+    def simulated(self) -> bool:
+        """Does recompile's simulation perform it? (`--run` without `--dry-run`
+        refuses a tree that uses one it does not, before the run: E0408.)"""
+        return not self.unavailable_in_simulation
 
     @property
     def bt_id(self) -> str:
@@ -109,6 +121,8 @@ ROLES: dict[str, Role] = {
 }
 UNKNOWN_ROLE = Role("std::string", "")
 
+NOT_SIMULATED = "the simulation does not perform it yet (the dry run does)"
+
 PRIMITIVES: tuple[Primitive, ...] = (
     _p("move_base", ["toLocation"], ["toLocation"], ["base"], 5.0,
        "drive the mobile base to a location", timeout=120.0, cpl=CplForm(at_location="toLocation")),
@@ -130,16 +144,17 @@ PRIMITIVES: tuple[Primitive, ...] = (
     _p("perceive", ["objectActedOn"], ["objectActedOn"], ["head"], 1.0,
        "look for an object; succeeds when it is found", attempts=3),
     _p("wait", ["duration"], [], [], 1.0, "do nothing for a while"),
-    # The corpus recipes need these too; the simulation does not perform them yet.
+    # The corpus recipes need these too; they run on the dry-run backend only.
     _p("drive", ["linearVelocity", "angularVelocity"], [], ["base"], 1.0,
-       "command a base velocity"),
+       "command a base velocity", unavailable_in_simulation=NOT_SIMULATED),
     _p("pour", ["objectActedOn", "toLocation"], ["objectActedOn"], ["arm", "gripper"], 3.0,
-       "pour from the held container"),
+       "pour from the held container", unavailable_in_simulation=NOT_SIMULATED),
     _p("flip", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 3.0,
-       "flip an object over with a tool"),
-    _p("mix", ["objectActedOn"], [], ["arm", "gripper"], 5.0, "stir ingredients together"),
+       "flip an object over with a tool", unavailable_in_simulation=NOT_SIMULATED),
+    _p("mix", ["objectActedOn"], [], ["arm", "gripper"], 5.0, "stir ingredients together",
+       unavailable_in_simulation=NOT_SIMULATED),
     _p("crack", ["objectActedOn"], ["objectActedOn"], ["arm", "gripper"], 2.0,
-       "crack an egg"),
+       "crack an egg", unavailable_in_simulation=NOT_SIMULATED),
 )
 
 # Timeouts are seconds on whichever clock runs the tree. move_base's 120 s is twice

@@ -22,17 +22,9 @@ from recompile.compiler.emit.cpl import plan_cpl
 from recompile.compiler.emit.tree_dot import tree_dot_lines
 from recompile.compiler.emit.tree_text import render_tree
 from recompile.compiler.plan import (BLOCKS, Chains, Clear, Parallel, Perform, RecipePlan, Sequence, Signal, Wait,
-                                     plan_recipe, step_of)
+                                     performed_steps, plan_recipe, step_of)
 from recompile.compiler.primitives import DEFAULT, Registry, conflicts
 from support import (K, R, T, codes, compile_, des, partial_orders, plan_, recipe, run, serve_a_drink, step)
-
-
-def leaves_of(plan):
-    """Every step of a plan performed by a primitive or abstract, sub-recipes expanded, in step order."""
-    out = []
-    for sp in plan.steps:
-        out.extend(leaves_of(sp.recipe) if sp.recipe is not None else (sp,))
-    return out
 
 
 # --- grounding ------------------------------------------------------------------
@@ -40,7 +32,7 @@ def leaves_of(plan):
 
 def test_steps_are_grounded_through_their_class_hierarchy():
     plan, _ = plan_(serve_a_drink())
-    got = {sp.name: sp.grounding.primitive.name for sp in leaves_of(plan)}
+    got = {sp.name: sp.grounding.primitive.name for sp in performed_steps(plan)}
     assert got == {"MoveBaseToGraspPose": "move_base", "ReachToApproachPose": "reach",
                    "OpenGripperForGrasping": "open_gripper", "ReachForObjectPose": "reach",
                    "CloseGripperForGrasping": "grasp", "LiftObjectToApproachPose": "reach",
@@ -87,7 +79,7 @@ def test_a_step_without_primitive_is_abstract_with_a_warning_naming_its_ancestor
 
 def test_leaves_inherit_what_their_recipe_acts_on():
     plan, rep = plan_(serve_a_drink())
-    grasp = next(sp for sp in leaves_of(plan) if sp.grounding.primitive.name == "grasp")
+    grasp = next(sp for sp in performed_steps(plan) if sp.grounding.primitive.name == "grasp")
     assert [d.value for d in grasp.designators["objectActedOn"]] == [K + "DrinkingBottle"]
     assert "W0402" not in codes(rep)
 
@@ -103,7 +95,7 @@ def test_a_missing_required_designator_is_a_warning():
 
 def test_a_sided_device_refines_the_resources():
     plan, _ = plan_(serve_a_drink())
-    got = {sp.name: sp.resources for sp in leaves_of(plan)}
+    got = {sp.name: sp.resources for sp in performed_steps(plan)}
     assert got["OpenGripperForHandover"] == ("gripper:right",)
     assert got["HandoverObject"] == ("arm",)
     assert conflicts(("gripper",), ("gripper:left",)) == ("gripper:left",)
@@ -341,13 +333,13 @@ def test_corpus_recipes_compile_and_runs_respect_their_orderings(corpus, rel):
     r = corpus_recipe(corpus, rel)
     plan, rep = plan_(r)
     assert not rep.has_errors
-    assert all(sp.grounding.primitive is not None for sp in leaves_of(plan))
+    assert all(sp.grounding.primitive is not None for sp in performed_steps(plan))
     pairs = stated_pairs(r)
     assert pairs or rel.endswith("set_a_table.owl")
     status, backend, out = run(compile_(r)[0])
     assert status == 0, out
     check_linear_extension(backend, pairs)
-    assert len(backend.trace) == len(leaves_of(plan))
+    assert len(backend.trace) == len(performed_steps(plan))
 
 
 # --- every tree emitter handles every kind of block --------------------------------

@@ -51,24 +51,16 @@ class Refused:
         pass
 
 
-def _registry(door_opening: str = "world"):
-    """The simulation's implementation of each primitive it performs, keyed by
-    the names compiler/primitives.py declares (what `PrimitiveRequest.name`
-    carries); a declared primitive missing here is refused at run time.
-    open_door is the one of the strategy `door_opening` names."""
-    from .primitives.base import MoveBase
-    from .primitives.door import CloseDoor, OpenDoor
-    from .primitives.door_learned import CompliantOpenDoor, ModelOpenDoor
-    from .primitives.gripper import Grasp, OpenGripper, Release
-    from .primitives.perceive import Perceive, Wait
-    from .primitives.place import HandOver, Place
-    from .primitives.reach import Lift, Reach
+def _implementations(door_opening: str = "world") -> dict:
+    """The simulation's activity for each primitive it performs, by the name
+    compiler/primitives.py declares it under (what `PrimitiveRequest.name`
+    carries): what primitives/ registers with `@simulates`, open_door the
+    one of the strategy `door_opening` names. A primitive declared
+    unavailable in the simulation is refused before the run (E0408); one a
+    user declares and nothing here performs, at its start (`Refused`)."""
+    from .primitives import implementations
 
-    return {"move_base": MoveBase, "reach": Reach, "lift": Lift, "open_gripper": OpenGripper, "grasp": Grasp,
-            "release": Release,
-            "open_door": {"world": OpenDoor, "compliant": CompliantOpenDoor, "model": ModelOpenDoor}[door_opening],
-            "close_door": CloseDoor, "place": Place,
-            "hand_over": HandOver, "perceive": Perceive, "wait": Wait}
+    return {name: variants.get(door_opening, variants[""]) for name, variants in implementations().items()}
 
 
 class SimBackend:
@@ -129,7 +121,7 @@ class SimBackend:
         self._door_grip: int | None = None
         self.door_opening = door_opening or DoorOpening()
         self.learned: tuple[LearnedDoor, ...] = ()
-        self._primitives = _registry(self.door_opening.strategy)
+        self._primitives = _implementations(self.door_opening.strategy)
         self.snapshot, self.recorder = snapshot, None
         self._camera, self._caption = None, ""
         if snapshot or record:

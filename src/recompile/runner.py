@@ -2,7 +2,9 @@
 
 The driver above both layers: it takes the tree and the world description
 from the session (the compiler side), checks before any backend exists that
-the robot that runs has the steps' devices and body parts and can hold what
+the simulation performs every primitive the tree uses (their declarations
+say: compiler/plan.py's refuse_unsimulated, unless --dry-run) and that the
+robot that runs has the steps' devices and body parts and can hold what
 they grasp (compiler/srdl/body.py, compiler/grasping.py), picks the backend
 (the dry run, or the PyBullet simulation) and hands both to the runtime's
 tick loop (runtime/run.py).
@@ -13,16 +15,21 @@ from pathlib import Path
 
 from recompile.runtime.run import refuse_abstract, run_tree
 
+from .compiler.plan import refuse_unsimulated
+
 from .session import Session, is_urdf
 
 
 def run_session(session: Session, out=None, after=None) -> int:
-    """Compile, refuse abstract steps and what the robot cannot do, match, run; the exit status (0 or 1).
+    """Compile, refuse abstract steps, primitives the simulation does not perform (unless --dry-run)
+    and what the robot cannot do, match, run; the exit status (0 or 1).
     Progress lines and the summary go to `out` (default: standard output); `after(backend)`, when
     given, is called once the run has ended, before the backend closes (what it observed is still
     there: the experiment reads what was learned)."""
     tree = session.tree
     if refuse_abstract(tree.root, session.reporter):
+        return 1
+    if not session.options.dry_run and refuse_unsimulated(session.plan, session.reporter):
         return 1
     if not _physically_possible(session):
         return 1

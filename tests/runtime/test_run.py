@@ -149,6 +149,55 @@ def test_running_abstract_steps_is_refused_before_the_first_tick(cli, tmp_path):
     assert "Traceback" not in res.err
 
 
+POURING = """\
+    Prefix: : <http://example.org/pour.owl#>
+    Prefix: knowrob: <http://knowrob.org/kb/knowrob.owl#>
+    Ontology: <http://example.org/pour.owl>
+    Class: :PourIt
+        SubClassOf: knowrob:Pouring
+    Class: :PourAgain
+        SubClassOf: knowrob:Pouring
+    Class: :WaitABit
+        SubClassOf: knowrob:Waiting
+    Class: :Serve
+        SubClassOf: knowrob:Action,
+            knowrob:subAction some :WaitABit,
+            knowrob:subAction some :PourIt,
+            knowrob:subAction some :PourAgain
+    """
+
+
+def test_a_primitive_the_simulation_does_not_perform_is_refused_before_the_run(cli, tmp_path):
+    path = tmp_path / "pour.owl"
+    path.write_text(textwrap.dedent(POURING))
+    res = cli(str(path), "--run")
+    assert res.status == 1
+    assert res.out == ""  # no world built, not a single tick
+    [line] = [x for x in res.err.splitlines() if "E0408" in x]
+    assert re.fullmatch(r".*pour\.owl:\d+:\d+: error: cannot run Serve in the simulation: it does not perform pour "
+                        r"\(steps PourAgain, PourIt\) \[E0408\]", line), res.err
+    assert "the simulation does not perform it yet" in res.err and "Traceback" not in res.err
+
+
+def test_the_dry_run_performs_what_the_simulation_does_not(cli, tmp_path):
+    path = tmp_path / "pour.owl"
+    path.write_text(textwrap.dedent(POURING))
+    res = cli(str(path), "--run", "--dry-run")
+    assert res.status == 0 and "E0408" not in res.err
+    assert res.out.splitlines()[-1].startswith("success: Serve")
+
+
+def test_a_bt_cpp_xml_is_refused_at_the_node_the_simulation_does_not_perform(cli, tmp_path):
+    path = tmp_path / "pour.xml"
+    path.write_text('<?xml version="1.0"?>\n<root BTCPP_format="4" main_tree_to_execute="T">\n'
+                    '  <BehaviorTree ID="T">\n    <Sequence>\n      <Wait name="W"/>\n'
+                    '      <Crack name="C" objectActedOn="egg1"/>\n    </Sequence>\n  </BehaviorTree>\n</root>\n')
+    res = cli(str(path), "--run")
+    assert res.status == 1 and res.out == ""
+    assert re.search(r"pour\.xml:6:7: error: cannot run T in the simulation: it does not perform crack \(step C\) "
+                     r"\[E0408\]", res.err), res.err
+
+
 def test_a_run_that_never_ends_gives_up():
     class Forever(Raising):
         def poll(self):

@@ -335,3 +335,42 @@ def test_a_primitive_running_past_its_timeout_fails_and_the_robot_stops():
         assert np.linalg.norm(np.array(b.robot.base_pose())[:2] - here[:2]) < 0.05
     finally:
         b.close()
+
+
+# --- every declared primitive is simulated, or declared unavailable -------------------
+
+
+def test_every_declared_primitive_is_simulated_or_declared_unavailable():
+    from recompile.compiler.primitives import PRIMITIVES
+    from recompile.runtime.sim.primitives import implementations
+
+    simulated = implementations()
+    for prim in PRIMITIVES:
+        if prim.simulated:
+            assert "" in simulated.get(prim.name, {}), f"{prim.name} is declared simulated; nothing performs it"
+        else:
+            assert prim.name not in simulated and prim.unavailable_in_simulation
+    assert set(simulated) <= {p.name for p in PRIMITIVES}
+
+
+def test_every_door_opening_strategy_opens_doors_its_own_way():
+    from recompile.runtime.learning.doors import STRATEGIES
+    from recompile.runtime.sim.backend import _implementations
+    from recompile.runtime.sim.primitives.door import OpenDoor
+    from recompile.runtime.sim.primitives.door_learned import CompliantOpenDoor, ModelOpenDoor
+
+    tables = {s: _implementations(s) for s in STRATEGIES}
+    assert {s: t["open_door"] for s, t in tables.items()} == \
+        {"world": OpenDoor, "compliant": CompliantOpenDoor, "model": ModelOpenDoor}
+    assert len({frozenset(t) for t in tables.values()}) == 1  # the same primitives under every strategy
+
+
+def test_an_activity_registers_only_against_a_declared_simulated_name():
+    from recompile.runtime.sim.primitives import simulates
+
+    with pytest.raises(KeyError, match="juggle is not a declared primitive"):
+        simulates("juggle")
+    with pytest.raises(ValueError, match="pour is declared unavailable in the simulation"):
+        simulates("pour")
+    with pytest.raises(ValueError, match="already simulated by MoveBase"):
+        simulates("move_base")(type("AnotherMoveBase", (), {}))

@@ -1,6 +1,8 @@
 """The primitives as activities of the simulation backend, and the motions they share.
 
-A primitive is a `Primitive` subclass. The backend constructs it and calls
+A primitive's implementation is a `SimActivity` subclass, registered by
+`@simulates(name)` against the name compiler/primitives.py declares it
+under (`implementations()` collects them). The backend constructs it and calls
 `plan()` at once (from the leaf's `initialise()`: grounding, IK, placement,
 trajectory: everything that can fail before anything moves), then `run()`,
 a generator, is advanced by one control period in every `backend.advance()`
@@ -23,6 +25,7 @@ import time as _time
 import numpy as np
 
 from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS
+from recompile.compiler.primitives import PRIMITIVES
 from recompile.runtime.motion.ik import as_rotation, rotation_angle
 from recompile.runtime.motion.trajectory import TrajectoryError, plan
 
@@ -35,8 +38,8 @@ class Failure(Exception):
     """A primitive cannot go on; str() is the reason the run summary prints."""
 
 
-class Primitive:
-    """One primitive in progress (the backend's Activity)."""
+class SimActivity:
+    """One primitive in progress in the simulation (compiler/backend.py's Activity)."""
 
     timeout = 40.0  # simulated seconds; a primitive still running then has failed
 
@@ -89,6 +92,40 @@ class Primitive:
         except Failure as exc:
             self.sim.hold_still()
             self.status, self.reason = FAILURE, str(exc)
+
+
+# Declared primitive name -> variant -> its activity; variant "" is the default, the
+# others the door-opening strategies (runtime/learning/doors.py) of open_door.
+_SIMULATES: dict[str, dict[str, type[SimActivity]]] = {}
+
+
+def simulates(name: str, variant: str = ""):
+    """A class decorator: the activity performs the declared primitive `name`
+    in the simulation (as `variant`: a door-opening strategy). Raises KeyError
+    for a name compiler/primitives.py does not declare, ValueError for one it
+    declares unavailable in the simulation or a variant registered twice."""
+    declared = {p.name: p for p in PRIMITIVES}
+    if name not in declared:
+        raise KeyError(f"{name} is not a declared primitive (compiler/primitives.py)")
+    if not declared[name].simulated:
+        raise ValueError(f"{name} is declared unavailable in the simulation: {declared[name].unavailable_in_simulation}")
+
+    def register(cls: type[SimActivity]) -> type[SimActivity]:
+        variants = _SIMULATES.setdefault(name, {})
+        if variant in variants:
+            raise ValueError(f"{name} ({variant or 'default'}) is already simulated by {variants[variant].__name__}")
+        variants[variant] = cls
+        return cls
+
+    return register
+
+
+def implementations() -> dict[str, dict[str, type[SimActivity]]]:
+    """Every registered activity: declared primitive name -> variant ("" the
+    default) -> class. Imports the modules that register them."""
+    from . import base, door, door_learned, gripper, perceive, place, reach  # noqa: F401
+
+    return {name: dict(variants) for name, variants in sorted(_SIMULATES.items())}
 
 
 def _timed(sim, kind: str, fn, *args, **kw):
@@ -204,5 +241,5 @@ def _fmt(v) -> str:
     return "(" + ", ".join(f"{float(c):.2f}" for c in v) + ")"
 
 
-__all__ = ["Failure", "Primitive", "RUNNING", "SUCCESS", "FAILURE", "follow_arm", "arm_to", "arm_line",
-           "gripper_to", "solve_ik", "tool_error", "line_waypoints", "follow_waypoints"]
+__all__ = ["Failure", "SimActivity", "simulates", "implementations", "RUNNING", "SUCCESS", "FAILURE", "follow_arm",
+           "arm_to", "arm_line", "gripper_to", "solve_ik", "tool_error", "line_waypoints", "follow_waypoints"]

@@ -24,13 +24,14 @@ from recompile.runtime.motion.trajectory import TrajectoryError, plan, unwrap_to
 from recompile.runtime.sim.robot import yaw_error
 
 from ..grounding import GroundingFailure, stated_side
-from . import Failure, Primitive, _timed
+from . import Failure, SimActivity, _timed, simulates
 
 POSITION_TOL = 0.02
 YAW_TOL = math.radians(2)
 
 
-class MoveBase(Primitive):
+@simulates("move_base")
+class MoveBase(SimActivity):
     """RUNNING while driving; SUCCESS within 2 cm and 2 degrees of the placed pose; FAILURE when the
     designator does not ground, no base pose reaches the target, the way is blocked or the base stalls."""
 

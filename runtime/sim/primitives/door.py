@@ -23,7 +23,7 @@ from recompile.compiler.ir import local_name
 from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import DOOR_ARC_DEG, GroundingFailure
-from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik
+from . import Failure, SimActivity, follow_arm, follow_waypoints, gripper_to, line_waypoints, simulates, solve_ik
 
 OPEN_TO = math.radians(DOOR_ARC_DEG)
 OPEN_ENOUGH = math.radians(60)
@@ -46,7 +46,8 @@ def door_to_take(sim, request) -> str:
     return door
 
 
-class OpenDoor(Primitive):
+@simulates("open_door")
+class OpenDoor(SimActivity):
     """SUCCESS when the hinge is at 60 degrees or more afterwards (at once if it already was); FAILURE
     when there is no door, the hand is full, the handle or its arc is out of reach, or it slipped."""
 
@@ -141,6 +142,7 @@ def let_go_and_back_off(sim, door: str, normal):
     yield from follow_arm(sim, np.array(sim.spec.home_arm_q))
 
 
+@simulates("close_door")
 class CloseDoor(OpenDoor):
     """As OpenDoor, towards 0; SUCCESS when the hinge is under 5 degrees afterwards."""
 

@@ -33,14 +33,14 @@ from recompile.runtime.learning.doors import LearnedDoor, hinge_in_room, pose_ma
 from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from .. import compliance
-from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints
+from . import Failure, SimActivity, follow_arm, follow_waypoints, gripper_to, line_waypoints, simulates
 from .door import ARC_STEP, OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
 
 OFF_ARC = 0.03  # m: a handle further than this from the modelled arc does not follow it
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
 
 
-class _HandleOpening(Primitive):
+class _HandleOpening(SimActivity):
     timeout = 60.0
 
     def plan(self) -> None:
@@ -95,6 +95,7 @@ class _HandleOpening(Primitive):
         return "the handle slipped?"
 
 
+@simulates("open_door", "compliant")
 class CompliantOpenDoor(_HandleOpening):
     """SUCCESS when the door's joint is at 60 degrees or more after the compliant pull
     (see the module docstring for FAILURE)."""
@@ -116,6 +117,7 @@ class CompliantOpenDoor(_HandleOpening):
         return f"the compliant pull stopped at an estimated {estimate}: {because}"
 
 
+@simulates("open_door", "model")
 class ModelOpenDoor(_HandleOpening):
     """SUCCESS when the door's joint is at 60 degrees or more after following the
     modelled arc (see the module docstring for FAILURE)."""

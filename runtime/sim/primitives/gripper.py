@@ -13,12 +13,14 @@ from __future__ import annotations
 from recompile.compiler.ir import local_name
 
 from ..grounding import GroundingFailure
-from . import Failure, Primitive, gripper_to
+from . import Failure, SimActivity, gripper_to, simulates
 
 CLOSE_TIMEOUT = 3.0
 
 
-class OpenGripper(Primitive):
+@simulates("release")
+@simulates("open_gripper")
+class OpenGripper(SimActivity):
     """Lets go of what it holds, then opens; SUCCESS when open (at least 80 %), FAILURE when blocked."""
 
     def run(self):
@@ -30,10 +32,8 @@ class OpenGripper(Primitive):
             raise Failure(f"gripper blocked at {sim.robot.gripper_width() * 100:.1f} cm opening")
 
 
-Release = OpenGripper
-
-
-class Grasp(Primitive):
+@simulates("grasp")
+class Grasp(SimActivity):
     """SUCCESS once both fingers touch the object for 0.1 s (it is then held); FAILURE when nothing is
     between the fingers, the named object is not in the world, or the fingers close without it."""
 

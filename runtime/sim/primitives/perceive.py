@@ -9,10 +9,11 @@ pass (`options["duration"]` seconds, default 1).
 from __future__ import annotations
 
 from ..grounding import GroundingFailure
-from . import Failure, Primitive
+from . import Failure, SimActivity, simulates
 
 
-class Perceive(Primitive):
+@simulates("perceive")
+class Perceive(SimActivity):
     """SUCCESS after one control period when the object is in the world; FAILURE when it is not."""
 
     def plan(self) -> None:
@@ -29,7 +30,8 @@ class Perceive(Primitive):
         self.sim.perceived[self.request.step] = self.found
 
 
-class Wait(Primitive):
+@simulates("wait")
+class Wait(SimActivity):
     """SUCCESS after `duration` simulated seconds; FAILURE when the duration is not a number."""
 
     def plan(self) -> None:

@@ -18,12 +18,14 @@ from recompile.compiler.ir import local_name
 from recompile.runtime.motion.ik import as_rotation, tool_rotation
 
 from ..grounding import GroundingFailure
-from . import Failure, Primitive, follow_arm, follow_waypoints, gripper_to, line_waypoints, solve_ik, tool_error
+from . import (Failure, SimActivity, follow_arm, follow_waypoints, gripper_to, line_waypoints, simulates, solve_ik,
+               tool_error)
 
 SETTLE = 0.5  # s after letting go
 
 
-class Place(Primitive):
+@simulates("place")
+class Place(SimActivity):
     """SUCCESS when the released object settled within 3 cm of the pose (hand_over: 20 cm); FAILURE
     when nothing (or another object) is held, the pose does not ground or is out of reach."""
 
@@ -87,6 +89,7 @@ class Place(Primitive):
             raise Failure(f"{local_name(held)} ended {off * 100:.0f} cm from where it was put (it fell?)")
 
 
+@simulates("hand_over")
 class HandOver(Place):
     """Place without setting down: the object is released where the pose says."""
 

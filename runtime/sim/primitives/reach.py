@@ -28,14 +28,15 @@ from recompile.runtime.motion.ik import as_rotation, tool_rotation
 from ..grounding import OUTSIDE, GroundingFailure, HandTarget, horizontal
 
 PARK_CLEARANCE = 0.15  # m out of a cabinet's front before parking from inside it
-from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, Primitive, arm_to, follow_arm, follow_waypoints,
-               line_waypoints, solve_ik, tool_error)
+from . import (REACH_ANGLE_TOL, REACH_POSITION_TOL, Failure, SimActivity, arm_to, follow_arm, follow_waypoints,
+               line_waypoints, simulates, solve_ik, tool_error)
 
 STRAIGHT_BELOW = 0.20  # m
 LIFT = 0.12  # m
 
 
-class Reach(Primitive):
+@simulates("reach")
+class Reach(SimActivity):
     """RUNNING while the arm moves; SUCCESS with the tool within 1 cm and 5 degrees of the target;
     FAILURE when the designator does not ground, the IK does not converge or the arm is blocked."""
 
@@ -110,7 +111,8 @@ def _check(sim, position, rotation) -> None:
         raise Failure(f"arm stopped {err * 100:.1f} cm and {math.degrees(ang):.1f} deg from the target (blocked?)")
 
 
-class Lift(Primitive):
+@simulates("lift")
+class Lift(SimActivity):
     """SUCCESS with the tool 12 cm higher; FAILURE when the named object is not the one held or the
     way up is out of reach."""
 
