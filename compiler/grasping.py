@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from .diagnostics import Reporter, display_path
 from .ir import Designator, local_name
-from .plan import RecipePlan, StepPlan
+from .plan import RecipePlan, StepPlan, performed_steps
 from .world import MapObject, SemanticMap
 
 FIXED = re.compile(r"Furniture|Cabinet|Cupboard|Bed\b|Bed-|Table|Shelf|Counter|Wall|Door", re.I)
@@ -39,10 +39,8 @@ class Gripper:
 
 def grasp_steps(plan: RecipePlan):
     """Every step of the plan (and its sub-recipes') that the grasp primitive performs."""
-    for sp in plan.steps:
-        if sp.recipe is not None:
-            yield from grasp_steps(sp.recipe)
-        elif sp.grounding.primitive is not None and sp.grounding.primitive.name == "grasp":
+    for sp in performed_steps(plan):
+        if sp.grounding.primitive is not None and sp.grounding.primitive.name == "grasp":
             yield sp
 
 

@@ -152,31 +152,31 @@ class Wait:
     waits_for: str = ""
 
 
+class _SetsFlags:
+    flags: tuple[str, ...]
+    value: ClassVar[bool]
+
+    @property
+    def script(self) -> str:
+        """What it does, as a BT.CPP script: `done_a := true; done_b := true`."""
+        return flag_script(self.flags, self.value)
+
+
 @dataclass(frozen=True)
-class Signal:
-    """Sets `flags`: follows the step they stand for."""
+class Signal(_SetsFlags):
+    """Sets `flags` to true: follows the step they stand for."""
 
     flags: tuple[str, ...]
     value: ClassVar[bool] = True
 
-    @property
-    def script(self) -> str:
-        """What it does, as a BT.CPP script: `done_a := true`."""
-        return flag_script(self.flags, self.value)
-
 
 @dataclass(frozen=True)
-class Clear:
-    """Clears `flags`: the first child of a recipe's body, so a retried
-    sub-recipe starts clear."""
+class Clear(_SetsFlags):
+    """Sets `flags` to false: the first child of a recipe's body, so a
+    retried sub-recipe starts clear."""
 
     flags: tuple[str, ...]
     value: ClassVar[bool] = False
-
-    @property
-    def script(self) -> str:
-        """What it does, as a BT.CPP script: `done_a := false; done_b := false`."""
-        return flag_script(self.flags, self.value)
 
 
 # A node of a recipe's order; every tree emitter matches on these classes, and
