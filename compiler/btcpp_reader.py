@@ -169,7 +169,7 @@ class _Reader:
         return tuple(self.block(c, scope) for c in e.children)
 
     def script(self, e: Element, scope: "_Scope") -> Signal | Clear:
-        """`done_a := true; ...` (a step's signal) or `... := false` (the flags' init)."""
+        """`done_a := true; ...` (a step's Signal) or `... := false` (the tree's Clear)."""
         self.no_children(e)
         code = e.attrs.get("code", "")
         parts = [_FLAG.fullmatch(p) for p in code.split(";") if p.strip()]

@@ -28,9 +28,9 @@ Diagnostics: W0401 abstract step, W0402 missing required designator, N0402
 table overrides an ontology hint, E0403 a recipe contains itself, W0403 two
 steps share a name, N0401 serialised steps, N0403 an order that is not
 series-parallel; E0408 (`refuse_unsimulated`, before `--run` in the
-simulation) a primitive the simulation does not perform. An order that checks.py would reject (a recipe planned
-without the checks, e.g. through the API) is refused with the checks' own
-codes (E0211-E0214).
+simulation) a primitive the simulation does not perform. An order that
+checks.py would reject (a recipe planned without the checks, e.g. through
+the API) is refused with the checks' own codes (E0211-E0214).
 """
 from __future__ import annotations
 
@@ -88,6 +88,7 @@ class Timeout:
 
     @property
     def step(self) -> StepPlan:
+        """The step it decorates."""
         return self.child.step
 
 
@@ -101,6 +102,7 @@ class Retry:
 
     @property
     def step(self) -> StepPlan:
+        """The step it decorates."""
         return self.child.step
 
 

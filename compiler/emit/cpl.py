@@ -9,15 +9,15 @@ location designators (built from the individual's facts, e.g.
 which the plan `perform`s. A step whose primitive takes the robot somewhere
 (its declaration's CPL form, compiler/primitives.py: `move_base`) and the
 steps after it in the same sequence become `(at-location (loc) ...)`, CRAM's
-way of saying "be there, then do this". Sequences are `seq`, parallel blocks `par`, blocks that
-are not series-parallel `partial-order` over tagged steps. Everything is
+way of saying "be there, then do this". Sequences are `seq`, parallel blocks
+`par`, blocks that are not series-parallel `partial-order` over tagged
+steps; the tree's Retry and Timeout are left out. Everything is
 written from the Plan (compiler/plan.py), as the trees are, so CPL and
 tree agree.
 """
 from __future__ import annotations
 
 import re
-
 from typing import assert_never
 
 from ..ir import Designator, local_name
@@ -157,7 +157,7 @@ class _Writer:
                 return []
             case Perform(step=sp):
                 return [*_comment(sp, indent), indent + self.step(sp, desig)]
-            case Retry(child=child) | Timeout(child=child):  # CPL leaves failure handling to the plan's caller
+            case Retry(child=child) | Timeout(child=child):  # the CPL is written without the tree's decorators
                 return self.forms(child, desig, indent)
             case Sequence(children=children):
                 return self.sequence(list(children), desig, indent)

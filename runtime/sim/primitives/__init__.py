@@ -108,7 +108,8 @@ def simulates(name: str, variant: str = ""):
     if name not in declared:
         raise KeyError(f"{name} is not a declared primitive (compiler/primitives.py)")
     if not declared[name].simulated:
-        raise ValueError(f"{name} is declared unavailable in the simulation: {declared[name].unavailable_in_simulation}")
+        raise ValueError(f"{name} is declared unavailable in the simulation: "
+                         f"{declared[name].unavailable_in_simulation}")
 
     def register(cls: type[SimActivity]) -> type[SimActivity]:
         variants = _SIMULATES.setdefault(name, {})
