@@ -124,8 +124,9 @@ def run(source: Source, out=None, **options) -> int:
     """Run the recipe (on the dry-run backend with `dry_run=True`, else in
     PyBullet, in `world`, with `robot`); progress lines and the summary go to
     `out` (default: standard output). Returns 0 when the recipe ran to
-    success, 1 when it failed or was refused (abstract steps, an infeasible
-    recipe, no backend: the session's diagnostics say why); raises
+    success, 1 when it failed or was refused (abstract steps, a primitive the
+    simulation does not perform, an infeasible recipe, no backend: the
+    session's diagnostics say why); raises
     CompileError when the inputs cannot be read."""
     from .runner import run_session
 
