@@ -36,7 +36,7 @@ from recompile.compiler.ir import local_name
 from recompile.runtime.learning.doors import LearnedDoor, RoomHinge, hinge_in_room, pose_matrix
 
 from .. import compliance
-from . import Failure, Primitive
+from . import Failure, SimActivity, simulates
 from .arc import Arc, ArcUnreachable, follow_arc, plan_arc, what_resists
 from .door import OPEN_ENOUGH, OPEN_TO, door_to_take, let_go_and_back_off
 
@@ -45,7 +45,7 @@ ON_ARC = 0.01  # m: a handle this close to the arc follows it; a strained grip t
 PRISMATIC_TRAVEL = 0.25  # m: how far a handle on a line is pulled (a drawer)
 
 
-class _HandleOpening(Primitive):
+class _HandleOpening(SimActivity):
     timeout = 60.0
 
     def plan(self) -> None:
@@ -101,6 +101,7 @@ class _HandleOpening(Primitive):
         return "the handle slipped?"
 
 
+@simulates("open_door", "compliant")
 class CompliantOpenDoor(_HandleOpening):
     """SUCCESS when the door's joint is at 60 degrees or more after the compliant pull
     (see the module docstring for FAILURE)."""
@@ -122,6 +123,7 @@ class CompliantOpenDoor(_HandleOpening):
         return f"the compliant pull stopped at an estimated {estimate}: {because}"
 
 
+@simulates("open_door", "model")
 class ModelOpenDoor(_HandleOpening):
     """SUCCESS when the door's joint is at 60 degrees or more after following the
     modelled arc (see the module docstring for FAILURE)."""
