@@ -164,8 +164,16 @@ class _ExactTurtle(TurtleSerializer):
     def label(self, node, position):
         text = super().label(node, position)
         if isinstance(node, Literal) and not text.startswith('"') and text != str(node):
-            return node._literal_n3(use_plain=False, qname_callback=lambda dt: self.get_pname(dt, True))
+            return self._quoted(node)
         return text
+
+    def _quoted(self, node: Literal) -> str:
+        """`node` written `"lexical form"^^datatype`, the datatype by its prefixed
+        name when it has one: rdflib's public `n3()` writes the datatype as a full
+        IRI (a bare-written literal always has one), which is swapped for the name."""
+        full = node.n3()
+        pname = self.get_pname(node.datatype, True)
+        return full[:-len(node.datatype) - 2] + pname if pname else full
 
 
 def write_turtle(graph: Graph) -> str:
