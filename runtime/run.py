@@ -22,7 +22,7 @@ from py_trees.common import Status
 
 from recompile.compiler.diagnostics import Reporter
 
-from recompile.compiler.emit.leaves import AbstractAction, bind, steps_of
+from recompile.compiler.emit.leaves import AbstractAction, bind, release, steps_of
 
 MAX_SECONDS = 3600.0
 
@@ -54,6 +54,25 @@ def refuse_abstract(root, reporter: Reporter) -> bool:
     return bool(abstract)
 
 
+def _tick(tree, backend, max_seconds: float) -> tuple[Status, str | None]:
+    """Tick until the tree ends, the backend fails or the time is up; the root's
+    last status and the failure line when the run was cut short (None when not)."""
+    name = tree.root.name
+    while True:
+        tree.tick()
+        status = tree.root.status
+        if status is not Status.RUNNING:
+            return status, None
+        try:
+            backend.advance()
+        except Exception as exc:  # the world broke: the running steps fail with it
+            tree.root.stop(Status.INVALID)
+            return status, f"failure: the backend failed: {exc}"
+        if backend.time > max_seconds:
+            tree.root.stop(Status.INVALID)
+            return status, f"failure: {name} did not finish within {max_seconds:g} s simulated"
+
+
 def run_tree(tree, backend, reporter: Reporter, out=None, max_seconds: float = MAX_SECONDS) -> int:
     """Tick `tree` on `backend` until it succeeds or fails; 0 or 1."""
     out = out if out is not None else sys.stdout
@@ -61,24 +80,12 @@ def run_tree(tree, backend, reporter: Reporter, out=None, max_seconds: float = M
         return 1
     progress = Progress(backend, out)
     bind(tree.root, backend, progress)
-    name = tree.root.name  # the recipe's
     started = wallclock.perf_counter()
-    failure: str | None = None
-    while True:
-        tree.tick()
-        status = tree.root.status
-        if status is not Status.RUNNING:
-            break
-        try:
-            backend.advance()
-        except Exception as exc:  # the world broke: the running steps fail with it
-            failure = f"failure: the backend failed: {exc}"
-            tree.root.stop(Status.INVALID)
-            break
-        if backend.time > max_seconds:
-            failure = f"failure: {name} did not finish within {max_seconds:g} s simulated"
-            tree.root.stop(Status.INVALID)
-            break
+    try:
+        status, failure = _tick(tree, backend, max_seconds)
+    finally:
+        release(tree.root)  # the run's blackboard entries go with it
+    name = tree.root.name  # the recipe's
     wall = wallclock.perf_counter() - started
     if failure is None and status is Status.SUCCESS:
         sim = backend.time

@@ -6,8 +6,9 @@ them from the Plan; the runtime binds a backend to them and ticks them).
   asks the backend to start the primitive in `initialise()`, polls the
   activity in `update()` and stops it in `terminate()` when interrupted.
   Its designators reach it through a blackboard client with declared keys
-  (`/steps/<path>/<role>`), so an earlier behaviour (perception) may refine
-  them at run time; the compiled values are written there in `setup()`.
+  (`steps/<path>/<role>` in the run's namespace), so an earlier behaviour
+  (perception) may refine them at run time; the compiled values are written
+  there in `setup()`.
 - `SetFlags`, `WaitForFlag`: synchronisation for orders that are not
   series-parallel (the N shape), through blackboard flags: a step others
   wait for is followed by a SetFlags, a waiting step preceded by a
@@ -18,13 +19,17 @@ them from the Plan; the runtime binds a backend to them and ticks them).
 - `SimTimeout`: a Timeout decorator on the backend's simulated clock
   (py_trees' own Timeout uses the wall clock).
 
-Behaviours learn their backend and progress observer through
-`setup(backend=..., observer=...)` (see `bind`), the py_trees way of handing
-resources to a tree, so a compiled tree runs on any backend that implements
-compiler/backend.py.
+Behaviours learn their backend, progress observer and blackboard namespace
+through `setup(backend=..., observer=..., run_namespace=...)` (see `bind`), the
+py_trees way of handing resources to a tree, so a compiled tree runs on any
+backend that implements compiler/backend.py. py_trees' blackboard is one per
+process: each run has a namespace of its own (`/run-<id>`), so two runs of one
+recipe at once (two threads, two trees) never see each other's flags or
+designators, and `release` removes a run's entries when it ends.
 """
 from __future__ import annotations
 
+import uuid
 from typing import Callable, Mapping
 
 import py_trees
@@ -41,12 +46,48 @@ _STATUS = {RUNNING: Status.RUNNING, SUCCESS: Status.SUCCESS, FAILURE: Status.FAI
 Observer = Callable[[str, "PrimitiveAction", str], None]
 
 
+# The namespace of a tree set up outside a run (py_trees' own setup(), or a
+# leaf ticked before bind): the blackboard's root, as one process-wide run.
+ROOT_NAMESPACE = "/"
+
+
 def _key_part(name: str) -> str:
     # Blackboard keys use "/" for namespaces and "." for attributes.
     return name.replace("/", "_").replace(".", "_")
 
 
-class PrimitiveAction(py_trees.behaviour.Behaviour):
+def run_namespace() -> str:
+    """A fresh blackboard namespace for one run of a tree (`/run-<hex>`): unique,
+    so no other run, in this thread or another, writes in it."""
+    return f"/run-{uuid.uuid4().hex}"
+
+
+class _BlackboardUser(py_trees.behaviour.Behaviour):
+    """A behaviour with one blackboard client whose keys are relative to the
+    namespace of the run it is set up for."""
+
+    bb = None  # the client, made in setup(): compiling 10,000 steps need not pay for it
+    run = ROOT_NAMESPACE  # the namespace of the run the client is in
+
+    def _attach(self, run: str, keys: Mapping[str, Access]) -> None:
+        """Make the client for `run` with `keys` (relative to it), unless it is there."""
+        if self.bb is not None and self.run == run:
+            return
+        self.release()
+        self.run = run
+        self.bb = self.attach_blackboard_client(name=getattr(self, "path", self.name), namespace=run)
+        for key, access in keys.items():
+            self.bb.register_key(key=key, access=access)
+
+    def release(self) -> None:
+        """Unregister the client, removing the entries no other client uses."""
+        if self.bb is not None:
+            self.bb.unregister(clear=True)
+            self.blackboards.remove(self.bb)
+            self.bb = None
+
+
+class PrimitiveAction(_BlackboardUser):
     """Perform one step with a primitive (its declaration: `primitive`; the
     backend is asked for it by name).
 
@@ -65,8 +106,7 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
         self.resources = tuple(resources)
         self.defaults = {role: tuple(ds) for role, ds in sorted(designators.items())}
         self.roles = tuple(self.defaults)
-        self.namespace = "/steps/" + "/".join(_key_part(p) for p in self.path.split("/"))
-        self.bb = None  # the blackboard client, made in setup(): compiling 10,000 steps need not pay for it
+        self.namespace = "steps/" + "/".join(_key_part(p) for p in self.path.split("/"))  # in the run's
         self.backend: Backend | None = None
         self.observer: Observer | None = None
         self.activity = None
@@ -75,10 +115,9 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs) -> None:
         self.backend = kwargs.get("backend", self.backend)
         self.observer = kwargs.get("observer", self.observer)
-        if self.roles and self.bb is None:
-            self.bb = self.attach_blackboard_client(name=self.path)
-            for role in self.roles:
-                self.bb.register_key(key=f"{self.namespace}/{role}", access=Access.WRITE)
+        if self.roles:
+            self._attach(kwargs.get("run_namespace", self.run),
+                         {f"{self.namespace}/{role}": Access.WRITE for role in self.roles})
         for role, value in self.defaults.items():
             self.bb.set(f"{self.namespace}/{role}", value, overwrite=True)
 
@@ -135,7 +174,7 @@ class PrimitiveAction(py_trees.behaviour.Behaviour):
             self.activity = None
 
 
-class SetFlags(py_trees.behaviour.Behaviour):
+class SetFlags(_BlackboardUser):
     """Set blackboard flags (`namespace/flag`) to `value`: the py_trees form of
     BT.CPP's `<Script code="done_b := true"/>`. SUCCESS at once.
 
@@ -148,22 +187,19 @@ class SetFlags(py_trees.behaviour.Behaviour):
         self.flags = tuple(flags)
         self.value = value
         self.keys = tuple(f"{namespace}/{f}" for f in self.flags)
-        self.bb = None  # made in setup(), as PrimitiveAction's
 
     def setup(self, **kwargs) -> None:
-        if self.bb is None:
-            self.bb = self.attach_blackboard_client(name=self.name)
-            for key in self.keys:
-                self.bb.register_key(key=key, access=Access.WRITE)
+        self._attach(kwargs.get("run_namespace", self.run), dict.fromkeys(self.keys, Access.WRITE))
 
     def update(self) -> Status:
-        self.setup()
+        if self.bb is None:
+            self.setup()
         for key in self.keys:
             self.bb.set(key, self.value, overwrite=True)
         return Status.SUCCESS
 
 
-class WaitForFlag(py_trees.behaviour.Behaviour):
+class WaitForFlag(_BlackboardUser):
     """Wait until a blackboard flag is true: the py_trees form of BT.CPP's
     `<Precondition if="done_b" else="RUNNING"><AlwaysSuccess/></Precondition>`.
 
@@ -174,15 +210,13 @@ class WaitForFlag(py_trees.behaviour.Behaviour):
         super().__init__(name=f"wait until {flag}")
         self.flag = flag
         self.key = f"{namespace}/{flag}"
-        self.bb = None
 
     def setup(self, **kwargs) -> None:
-        if self.bb is None:
-            self.bb = self.attach_blackboard_client(name=self.name)
-            self.bb.register_key(key=self.key, access=Access.READ)
+        self._attach(kwargs.get("run_namespace", self.run), {self.key: Access.READ})
 
     def update(self) -> Status:
-        self.setup()
+        if self.bb is None:
+            self.setup()
         try:
             done = bool(self.bb.get(self.key))
         except KeyError:
@@ -193,8 +227,9 @@ class WaitForFlag(py_trees.behaviour.Behaviour):
 def flag_namespace(path: str) -> str:
     """The blackboard namespace of the flags of one recipe instance (`path`: the
     top recipe's name, then the sub-recipe steps leading to it), so a sub-recipe
-    used twice has its own flags, as a BT.CPP SubTree has its own blackboard."""
-    return "/flags/" + "/".join(_key_part(p) for p in path.split("/"))
+    used twice has its own flags, as a BT.CPP SubTree has its own blackboard.
+    Relative: the flags are in the namespace of the run."""
+    return "flags/" + "/".join(_key_part(p) for p in path.split("/"))
 
 
 class AbstractAction(py_trees.behaviour.Behaviour):
@@ -258,10 +293,22 @@ class SimTimeout(py_trees.decorators.Decorator):
         return status
 
 
-def bind(root: py_trees.behaviour.Behaviour, backend: Backend, observer: Observer | None = None) -> None:
-    """Hand `backend` (and a progress `observer`) to every behaviour of a tree."""
+def bind(root: py_trees.behaviour.Behaviour, backend: Backend, observer: Observer | None = None) -> str:
+    """Hand `backend` (and a progress `observer`) to every behaviour of a tree, for
+    one run with a blackboard namespace of its own; returns that namespace (the
+    run ends with `release`)."""
+    namespace = run_namespace()
     for node in root.iterate():
-        node.setup(backend=backend, observer=observer)
+        node.setup(backend=backend, observer=observer, run_namespace=namespace)
+    return namespace
+
+
+def release(root: py_trees.behaviour.Behaviour) -> None:
+    """End a run of a tree: every behaviour's blackboard client unregistered and
+    the run's entries removed (a later run binds anew)."""
+    for node in root.iterate():
+        if isinstance(node, _BlackboardUser):
+            node.release()
 
 
 def steps_of(root: py_trees.behaviour.Behaviour):

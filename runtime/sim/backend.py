@@ -299,36 +299,12 @@ class SimBackend:
         return self.world.state() + (("robot", tuple(float(v) for v in self.robot.joint_state())),)
 
 
-def _import_pybullet_quietly() -> None:
-    """PyBullet prints its build date when first imported (from C, past
-    sys.stdout and sys.stderr); keep it out of --run's output."""
-    if "pybullet" in sys.modules:
-        return
-    sys.stdout.flush()
-    sys.stderr.flush()
-    try:
-        saved = [os.dup(1), os.dup(2)]
-        devnull = os.open(os.devnull, os.O_WRONLY)
-    except OSError:  # no real file descriptors: nothing to protect
-        import pybullet  # noqa: F401
-        return
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
-    try:
-        import pybullet  # noqa: F401
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in saved + [devnull]:
-            os.close(fd)
-
-
 def prepare(snapshot: str | None, record: str | None, reporter: Reporter) -> None:
-    """Before the world is read for `--run`: PyBullet imported quietly, and
-    --snapshot / --record checked (a bad target is E0704 and `Abort`)."""
+    """Before the world is read for `--run`: --snapshot / --record checked (a bad
+    target is E0704 and `Abort`). (PyBullet's banner on import is the command's
+    to silence: src/recompile/cli.py.)"""
     from .record import PictureError, check_target
 
-    _import_pybullet_quietly()
     for picture, suffixes in ((snapshot, (".png",)), (record, (".gif", ".mp4"))):
         if picture:
             try:

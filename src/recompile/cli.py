@@ -203,6 +203,7 @@ def main(argv: list[str] | None = None, cache=None) -> int:
         if argv[:1] == ["experiment"]:  # `recompile experiment ...`; a file named experiment is ./experiment
             from .experiment_cli import main as experiment_main
 
+            import_pybullet_quietly()  # the experiment simulates
             return experiment_main(argv[1:])
         return _main(argv, cache)
     finally:
@@ -239,6 +240,8 @@ def _main(argv: list[str] | None, cache) -> int:
                       download_dir=args.download_dir,
                       limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
                                     max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
+    if options.run and not options.dry_run:
+        import_pybullet_quietly()
     reporter = Reporter(verbose=args.verbose, werror=args.werror)
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
@@ -275,6 +278,34 @@ def _main(argv: list[str] | None, cache) -> int:
         status = stopped(exc, reporter)
     reporter.listener = None
     return conclude(printer, reporter, status)
+
+
+def import_pybullet_quietly() -> None:
+    """Import PyBullet, which prints its build date from C (past sys.stdout and
+    sys.stderr) when first imported, with file descriptors 1 and 2 on the null
+    device meanwhile: a process-wide effect, so the command's and never the
+    library's. Nothing happens when it is imported already, or not installed
+    (the run reports that, E0406)."""
+    if "pybullet" in sys.modules:
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+        devnull = os.open(os.devnull, os.O_WRONLY)
+    except OSError:  # no real file descriptors: nothing to keep clean
+        return
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        import pybullet  # noqa: F401
+    except ImportError:
+        pass
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved + [devnull]:
+            os.close(fd)
 
 
 def stopped(exc: BaseException, reporter: Reporter) -> int:

@@ -4,10 +4,13 @@ from __future__ import annotations
 import io
 import re
 import textwrap
+import threading
+from concurrent.futures import ThreadPoolExecutor
 
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.backend import RUNNING
+from recompile.compiler.emit.leaves import SetFlags
 from recompile.runtime.dryrun import DryRunBackend
 from recompile.runtime.run import run_tree
 from support import BUNDLED, compile_, des, recipe, serve_a_drink, step
@@ -169,19 +172,85 @@ def test_designators_reach_the_backend_through_the_blackboard():
 
     from recompile.compiler.ir import Designator
 
-    key = "/steps/GraspBottle/ReachForObjectPose/toLocation"
-    writer = py_trees.blackboard.Client(name="perception")
-    writer.register_key(key, access=py_trees.common.Access.WRITE)
+    key = "steps/GraspBottle/ReachForObjectPose/toLocation"  # in the run's namespace
     got = {}
 
     class Spy(DryRunBackend):
         def start(self, request):
             got[request.step] = [d.value for d in request.designators.get("toLocation", ())]
             if request.step == "ReachToApproachPose":  # as perception would, while the recipe runs
+                reach = next(n for n in tree.root.iterate() if getattr(n, "path", "") == "GraspBottle/ReachForObjectPose")
+                writer = py_trees.blackboard.Client(name="perception", namespace=reach.run)
+                writer.register_key(key, access=py_trees.common.Access.WRITE)
                 writer.set(key, (Designator("toLocation", "individual", "seen-bottle-pose"),))
+                writer.unregister(clear=False)
             return super().start(request)
 
     tree, _ = compile_(serve_a_drink())
     assert run_tree(tree, Spy(default=1), Reporter(), out=io.StringIO()) == 0
     assert got["ReachForObjectPose"] == ["seen-bottle-pose"]
     assert got["HandoverObject"] == ["http://example.org/test.owl#handPose-handover1"]
+
+
+class Lockstep:
+    """Runs that advance their clocks together: each `step` returns once every
+    run still going has reached it (a run that ends `leave`s)."""
+
+    def __init__(self, runs: int):
+        self.cond = threading.Condition()
+        self.going, self.arrived, self.round = runs, 0, 0
+
+    def step(self) -> None:
+        with self.cond:
+            self.arrived += 1
+            this = self.round
+            self._maybe_next()
+            assert self.cond.wait_for(lambda: self.round != this, timeout=30), "the other run is stuck"
+
+    def leave(self) -> None:
+        with self.cond:
+            self.going -= 1
+            self._maybe_next()
+
+    def _maybe_next(self) -> None:
+        if self.arrived and self.arrived >= self.going:
+            self.arrived, self.round = 0, self.round + 1
+            self.cond.notify_all()
+
+
+def test_two_runs_of_one_recipe_in_two_threads_keep_their_own_flags():
+    import py_trees
+
+    # a<c, b<c, b<d: c waits for b through a flag. Both runs tick in step; b ends at
+    # tick 1 in one and at tick 6 in the other, so a shared flag would start the
+    # other's c before its b has ended.
+    r = recipe("N", [step(x) for x in "abcd"], [("a", "c"), ("b", "c"), ("b", "d")])
+    lockstep = Lockstep(2)
+    namespaces = []
+
+    class InStep(DryRunBackend):
+        def start(self, request):
+            namespaces.extend(n.run for n in trees[self.index].root.iterate() if isinstance(n, SetFlags))
+            return super().start(request)
+
+        def advance(self):
+            super().advance()
+            lockstep.step()
+
+    def one_run(index: int):
+        backend = InStep(durations={"a": 1, "b": 1 if index == 0 else 6, "c": 1, "d": 1})
+        backend.index = index
+        try:
+            return run(trees[index], backend)[0], backend
+        finally:
+            lockstep.leave()
+
+    trees = [compile_(r)[0] for _ in range(2)]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(one_run, range(2)))
+    for status, backend in results:
+        assert status == 0
+        assert backend.interval("c")[0] >= backend.interval("b")[1]
+    assert results[1][1].interval("c")[0] >= 6
+    assert len(set(namespaces)) == 2  # one namespace per run
+    assert not [k for k in py_trees.blackboard.Blackboard.storage if k.startswith(tuple(namespaces))]
