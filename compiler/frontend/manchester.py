@@ -26,9 +26,7 @@ from pathlib import Path
 
 from lark import Lark, TextSlice, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from lark.lexer import LexerState, LineCounter
 from lark.parsers.lalr_interactive_parser import InteractiveParser
-from lark.parsers.lalr_analysis import Shift
 from rdflib import Graph
 from rdflib.term import Node
 
@@ -96,7 +94,7 @@ def _parse(doc: Document) -> None:
     resumes: list[int] | None = None
     last_resume = -1
     while True:
-        error = _run(doc, lark.parse_interactive(TextSlice(text, offset, len(text)), start=start))
+        error = _run(doc, lark, start, lark.parse_interactive(_rest(text, offset), start=start))
         if error is None:
             return
         at = _report(doc, error)
@@ -109,21 +107,29 @@ def _parse(doc: Document) -> None:
         start = "frames"
 
 
-def _run(doc: Document, ip: InteractiveParser) -> UnexpectedInput | None:
-    """Feed tokens until the end (None) or an error we cannot repair."""
+def _rest(text: str, offset: int) -> TextSlice:
+    """The text from `offset` on (lark counts lines and columns from the start)."""
+    return TextSlice(text, offset, len(text))
+
+
+def _run(doc: Document, lark: Lark, start: str, ip: InteractiveParser) -> UnexpectedInput | None:
+    """Feed tokens until the end (None) or an error we cannot repair.
+
+    What the parser expected is lark's `accepts()`, the terminals it would
+    shift after its reductions: LALR merges the lookaheads of similar states,
+    so the table alone (`choices()`) over-reports what may follow."""
     inserted_at = -1
-    state = ip.parser_state
     while True:
         try:
-            ip.exhaust_lexer()
+            _feed(ip)
             ip.feed_eof()
             return None
         except UnexpectedToken as e:
-            e.expected = _expected(state)
+            e.expected = _expected(ip)
             token = e.token
             if token.type == "$END" or token.start_pos is None or token.start_pos == inserted_at:
                 return e
-            if not _comma_fits(doc, state, token):
+            if "_COMMA" not in e.expected or not _starts_line(doc, token):
                 return e
             try:
                 ip.feed_token(Token.new_borrow_pos("_COMMA", ",", token))
@@ -131,60 +137,41 @@ def _run(doc: Document, ip: InteractiveParser) -> UnexpectedInput | None:
                 return e
             doc.warning("W0101", "missing ',' between list items (accepted: the item starts a new line)", token)
             inserted_at = token.start_pos
-            _rewind(ip.lexer_thread, token)
+            # The token was lexed for the state before the comma: lex it again from its start.
+            ip.lexer_thread = lark.parse_interactive(_rest(doc.text, token.start_pos), start=start).lexer_thread
         except UnexpectedCharacters as e:
             return e
         except KeywordAsName as k:
-            stack = state.state_stack[:-1]  # the shift was pushed before the callback ran
-            return UnexpectedToken(k.token, _expected(state, stack), state=state)
+            return UnexpectedToken(k.token, k.expected, interactive_parser=ip)
 
 
-def _comma_fits(doc: Document, state, token: Token) -> bool:
-    """A comma may be inserted before `token` when the parser could take one
-    here and the token begins its own line, as list items do in the paper."""
-    if not _viable(state.parse_conf.states, state.state_stack, "_COMMA"):
-        return False
+def _feed(ip: InteractiveParser) -> None:
+    """Feed the lexer's tokens to the parser (lark's `exhaust_lexer`), and keep
+    what the parser expects before each keyword lexed as a name: the builder
+    refuses one (`KeywordAsName`) only once it is shifted, when what the parser
+    expected in its place is no longer to be asked."""
+    expected: set[str] = set()
+    try:
+        for token in ip.iter_parse():
+            if token.type == "NAME" and token.value in KEYWORD_NAMES:
+                expected = _expected(ip)
+    except KeywordAsName as k:
+        k.expected = expected
+        raise
+
+
+def _expected(ip: InteractiveParser) -> set[str]:
+    """The terminals the parser would shift next (lark's `accepts()`), less the
+    end of the file: diagnostics name what may continue the text, and a file
+    may end after any frame."""
+    return ip.accepts() - {"$END"}
+
+
+def _starts_line(doc: Document, token: Token) -> bool:
+    """Does `token` begin its own line, as the paper's list items do (a comma
+    is inserted before it only then)?"""
     line_start = token.start_pos - (token.column - 1)
     return doc.text[line_start:token.start_pos].strip() == ""
-
-
-def _rewind(thread, token: Token) -> None:
-    """Move the lexer back to the start of `token` so it is lexed again in the
-    parser's new state (the error path lexed it with the root lexer)."""
-    counter = LineCounter("\n")
-    counter.char_pos = token.start_pos
-    counter.line = token.line
-    counter.column = token.column
-    counter.line_start_pos = token.start_pos - token.column + 1
-    thread.state = LexerState(thread.state.text, counter)
-
-
-def _viable(states, stack: list, terminal: str) -> bool:
-    """Would the parser shift `terminal` after its reductions? LALR merges
-    lookaheads of similar states, so the table alone over-reports what may
-    follow; this replays the reductions on a copy of the state stack."""
-    stack = list(stack)
-    for _ in range(10000):
-        action = states[stack[-1]].get(terminal)
-        if action is None:
-            return False
-        kind, arg = action
-        if kind is Shift:
-            return True
-        size = len(arg.expansion)
-        if size:
-            del stack[-size:]
-        goto = states[stack[-1]].get(arg.origin.name)
-        if goto is None:
-            return False
-        stack.append(goto[1])
-    return False
-
-
-def _expected(state, stack: list | None = None) -> set[str]:
-    states = state.parse_conf.states
-    stack = stack if stack is not None else state.state_stack
-    return {t for t in states[stack[-1]] if t.isupper() and _viable(states, stack, t)}
 
 
 def _report(doc: Document, e: UnexpectedInput) -> int:

@@ -216,6 +216,7 @@ class KeywordAsName(Exception):
 
     def __init__(self, token):
         self.token = token
+        self.expected: set[str] = set()  # what the parser wanted in its place (the driver fills it in)
 
 
 KEYWORD_NAMES = {k + ":" for k in FRAME_KEYWORDS} | {

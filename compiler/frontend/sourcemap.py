@@ -1,7 +1,10 @@
 """Source maps for RDF inputs: where in the file each node was written.
 
 rdflib's parsers forget positions, so the front end runs them with a thin
-subclass that notes the reader's position whenever a subject is created:
+subclass that notes the reader's position whenever a subject is created.
+rdflib has no public API for positions: these subclasses of its parsers'
+internals are the project's one use of a library's private interface, and
+they stay in this file.
 
 * RDF/XML: every node element (`rdf:about`, `rdf:ID`, `rdf:nodeID` or an
   anonymous `<owl:Restriction>`...), every `rdf:parseType="Resource"` or
