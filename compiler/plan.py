@@ -37,7 +37,7 @@ from . import order as po
 from .checks import check_ordering
 from .diagnostics import Abort, Reporter
 from .ir import Designator, Recipe, Step, local_name
-from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, conflicts, resources_for
+from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, conflicts, resources_for, without_devices
 
 
 @dataclass(frozen=True)
@@ -209,7 +209,7 @@ class _Planner:
             # A leaf takes what its enclosing step or recipe says it acts on
             # (the grasp of GraspBottle closes on the bottle of GraspBottle),
             # but never the device it acts with (serve_drink.owl swaps them).
-            inherited = tuple(d for d in context.get(role, ()) if d.value not in devices)
+            inherited = without_devices(context.get(role, ()), devices, key=lambda d: d.value)
             if role not in designators and inherited:
                 designators[role] = inherited
         designators = dict(sorted(designators.items()))

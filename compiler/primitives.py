@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Container, Iterable
 
 from .ir import Designator, Step, local_name
 from .namespaces import KNOWROB, ROBOEARTH
@@ -74,6 +74,15 @@ def _p(name, roles, required, resources, seconds, doc, **kw) -> Primitive:
 
 # Roles every primitive accepts: what a step uses (refines resources).
 COMMON_ROLES = ("deviceUsed", "bodyPartsUsed")
+
+
+def without_devices(things: Iterable, devices: Container, key: Callable | None = None) -> tuple:
+    """Those of `things` (what a step is said to act on) that are not among
+    `devices` (what it is said to use, `COMMON_ROLES`), in their order: the
+    KnowRob-era serve_drink.owl swaps objectActedOn and deviceUsed on its grasp
+    step (the gripper acted on, the bottle used), so a thing used as a device
+    is never taken for the object. `key`: what of a thing is compared."""
+    return tuple(t for t in things if (key(t) if key is not None else t) not in devices)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ The graph reading is in graph.py, the IR building in recipe.py.
 from __future__ import annotations
 
 import difflib
+from typing import Any, Callable, Iterable
 
 from rdflib import OWL, RDFS, URIRef
 
@@ -63,14 +64,23 @@ def _report_local_names(builder: RecipeBuilder, reporter: Reporter) -> None:
             notes=(f"declare it `SubPropertyOf: {view.name(URIRef(expected))}` to say so",))
 
 
-def _used_as_steps(builder: RecipeBuilder, recipes: list[URIRef]) -> set[URIRef]:
+def recipe_steps(builder: RecipeBuilder, recipe: URIRef) -> set[URIRef]:
+    """The classes `recipe`'s steps name (a step resolved through an
+    equivalent class names that class too)."""
     used: set[URIRef] = set()
-    for r in recipes:
-        for s in builder.raw(r).steps:
-            used.update(s.named)
-            if s.resolved_from is not None:
-                used.add(s.resolved_from)
+    for s in builder.raw(recipe).steps:
+        used.update(s.named)
+        if s.resolved_from is not None:
+            used.add(s.resolved_from)
     return used
+
+
+def top_recipes(recipes: list, steps_of: Callable[[Any], Iterable]) -> list:
+    """The file's top recipes: those of `recipes` that no other of them uses as a
+    step (`steps_of(r)`: what recipe r uses), in their order; [] when they all
+    are steps of one another (a cycle, which building reports)."""
+    used = {s for r in recipes for s in steps_of(r) or ()}
+    return [r for r in recipes if r not in used]
 
 
 def _root(builder: RecipeBuilder, ontology, reporter: Reporter, own: list[URIRef]) -> URIRef:
@@ -79,8 +89,7 @@ def _root(builder: RecipeBuilder, ontology, reporter: Reporter, own: list[URIRef
                        Span(ontology.path, 1, 1),
                        notes=("a recipe is a class with `SubClassOf: knowrob:subAction some STEP`",))
         raise Abort()
-    used = _used_as_steps(builder, own)
-    roots = [c for c in own if c not in used]
+    roots = top_recipes(own, lambda r: recipe_steps(builder, r))
     if not roots:
         # every recipe is a step of another: they contain each other; building
         # the first reports the chain (E0202).

@@ -145,13 +145,12 @@ def _recipe(ontology, strict: bool = True) -> URIRef | None:
     other of them uses as a step. `strict`: None when there are several
     (knowrob.owl defines seven, as examples: a vocabulary, not a recipe);
     else the first."""
-    from ..extract import RecipeBuilder, recipe_classes
+    from ..extract import RecipeBuilder, recipe_classes, recipe_steps, top_recipes
     from ..extract.graph import defined_here
 
     builder = RecipeBuilder(ontology, Reporter())  # the kind is asked, not compiled: no diagnostics
     own = recipe_classes(builder, None, defined_here(ontology))
     if not own:
         return None
-    steps = {URIRef(s.iri) for r in own for s in builder.raw(r).steps if s.iri}
-    tops = [r for r in own if r not in steps] or own
+    tops = top_recipes(own, lambda r: recipe_steps(builder, r)) or own
     return None if strict and len(tops) > 1 else tops[0]

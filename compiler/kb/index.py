@@ -38,8 +38,10 @@ from dataclasses import dataclass
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
 
+from ..extract import top_recipes
 from ..ir import local_name
 from ..namespaces import KNOWROB
+from ..primitives import without_devices
 from .layout import CLASSES, KB, META
 from .sparql import iri as _iri, literal as _lit
 
@@ -131,9 +133,7 @@ def recipe_roots(graph: Graph) -> list[URIRef]:
     classes = {s for p in (RDFS.subClassOf, OWL.equivalentClass) for s in graph.subjects(p, None)
                if isinstance(s, URIRef)}
     steps: dict[URIRef, set[Node]] = {c: set(_restrictions_on(graph, c, sub)) for c in classes}
-    recipes = {c for c, s in steps.items() if s}
-    used = set().union(*steps.values())
-    return sorted(recipes - used, key=str)
+    return sorted(top_recipes([c for c, s in steps.items() if s], steps.get), key=str)
 
 
 def _fillers(graph: Graph, restrictions, props: list[URIRef]) -> set[Node]:
@@ -146,8 +146,8 @@ def _acted_on(graph: Graph) -> set[str]:
     `objectActedOn` restriction (of named classes and of anonymous steps).
     The KnowRob-era serve_drink.owl swaps the roles on its grasp step (the
     gripper `objectActedOn`, the bottle `deviceUsed`); as plan.py, a thing the
-    file uses as a device is no object: where a class acts on a device, what
-    that class says it uses is what it acts on."""
+    file uses as a device is no object (primitives.without_devices): where a
+    class acts on a device, what that class says it uses is what it acts on."""
     acted, devices = _by_local_name(graph, ACTED_ON), _by_local_name(graph, DEVICE)
     if not acted:
         return set()
@@ -160,7 +160,7 @@ def _acted_on(graph: Graph) -> set[str]:
         if _fillers(graph, own, acted) & used:
             swapped |= _fillers(graph, own, devices)
     out: set[str] = set()
-    for filler in (objects - used) | swapped:
+    for filler in set(without_devices(objects, used)) | swapped:
         if isinstance(filler, URIRef):
             out |= _types(graph, filler) or {str(filler)}
     return out

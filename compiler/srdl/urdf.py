@@ -44,13 +44,12 @@ runtime/robots/recompile_mm.urdf --world runtime/worlds/hospital_room.owl`.
 """
 from __future__ import annotations
 
-import math
 import os
 import re
 import sys
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
+
+from ..urdf import Joint, Urdf, UrdfError, read_urdf  # noqa: F401 (UrdfError: this module's callers catch it)
 
 KB = "http://knowrob.org/kb/"
 PREFIXES = {
@@ -65,102 +64,6 @@ JOINT_CLASSES = {"revolute": "comp:RevoluteUrdfJoint", "continuous": "comp:Conti
                  "prismatic": "comp:PrismaticUrdfJoint", "fixed": "comp:FixedUrdfJoint",
                  "planar": "comp:PlanarUrdfJoint", "floating": "comp:FloatingUrdfJoint"}
 ROTARY = ("revolute", "continuous")
-
-
-@dataclass(frozen=True)
-class Joint:
-    name: str
-    type: str
-    parent: str
-    child: str
-    axis: tuple[float, float, float]
-    upper: float | None = None  # <limit upper=...>: metres for a prismatic joint, None when not given
-
-
-@dataclass(frozen=True)
-class Urdf:
-    name: str
-    links: tuple[str, ...]  # in file order
-    joints: tuple[Joint, ...]
-    # the links or joints a `<gazebo reference=...>` declares a force_torque sensor on, in file order
-    force_torque: tuple[str, ...] = ()
-
-    @property
-    def root(self) -> str:
-        children = {j.child for j in self.joints}
-        roots = [link for link in self.links if link not in children]
-        if len(roots) != 1:
-            raise ValueError(f"URDF {self.name} has {len(roots)} root links ({', '.join(roots)}); expected one")
-        return roots[0]
-
-    def below(self, link: str) -> list[Joint]:
-        return [j for j in self.joints if j.parent == link]
-
-
-class UrdfError(ValueError):
-    """A file that cannot be read as a URDF; `line` and `col` say where when known (0: the file)."""
-
-    def __init__(self, message: str, line: int = 0, col: int = 0):
-        super().__init__(message)
-        self.line, self.col = line, col
-
-
-def read_urdf(path: str | Path) -> Urdf:
-    """The links and joints of a URDF; raises UrdfError (OSError when unreadable)."""
-    try:
-        root = ET.parse(str(path)).getroot()
-    except ET.ParseError as exc:
-        line, col = exc.position
-        raise UrdfError(f"not well-formed XML: {exc}", line, col + 1) from None
-
-    def named(el, what: str) -> str:
-        name = el.get("name")
-        if not name:
-            raise UrdfError(f"a <{what}> without a name")
-        return name
-
-    if root.tag != "robot":
-        raise UrdfError(f"the root element is <{root.tag}>, not <robot>")
-    joints = []
-    for j in root.findall("joint"):
-        name = named(j, "joint")
-        ends = [j.find(end) for end in ("parent", "child")]
-        if any(e is None or not e.get("link") for e in ends):
-            raise UrdfError(f"joint {name} lacks <parent link=...> or <child link=...>")
-        axis_el = j.find("axis")
-        try:
-            axis = tuple(float(x) for x in (axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split())
-        except ValueError:
-            axis = ()
-        if len(axis) != 3:
-            raise UrdfError(f"joint {name}: <axis xyz=...> is not three numbers")
-        joints.append(Joint(name, j.get("type") or "", ends[0].get("link"), ends[1].get("link"), axis,
-                            _upper(j.find("limit"))))
-    links = tuple(named(link, "link") for link in root.findall("link"))
-    return Urdf(named(root, "robot"), links, tuple(joints), _force_torque(root, set(links) | {j.name for j in joints}))
-
-
-def _force_torque(root, names: set[str]) -> tuple[str, ...]:
-    """Where the URDF's Gazebo extensions declare force-torque sensors (the
-    ROS way: `<gazebo reference="J"><sensor type="force_torque">`)."""
-    out = []
-    for gz in root.findall("gazebo"):
-        if not any(sensor.get("type") == "force_torque" for sensor in gz.iter("sensor")):
-            continue
-        ref = gz.get("reference")
-        if ref not in names:
-            raise UrdfError(f"a force_torque sensor's <gazebo reference={ref!r}> names no link or joint")
-        out.append(ref)
-    return tuple(out)
-
-
-def _upper(limit) -> float | None:
-    """A joint's finite upper limit, or None (no <limit>, or not a finite number)."""
-    try:
-        value = float(limit.get("upper")) if limit is not None and limit.get("upper") is not None else None
-    except ValueError:
-        return None
-    return value if value is not None and math.isfinite(value) else None
 
 
 def _along(axis, index: int) -> bool:

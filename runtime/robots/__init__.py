@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
 
+from recompile.compiler.urdf import UrdfError, read_urdf
+
 URDF_PATH = Path(str(files(__name__).joinpath("recompile_mm.urdf")))
 
 BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
@@ -46,15 +48,9 @@ DYNAMIC_LIMITS = {
 }
 
 
-class RobotDescriptionError(ValueError):
-    """The URDF cannot be read or does not follow the naming convention.
-
-    `path`, `line`, `column` locate the problem (1-based; line 1 column 1 when
-    it is the file as a whole), for a `PATH:LINE:COL: error:` diagnostic."""
-
-    def __init__(self, message: str, path: Path | str = "", line: int = 1, column: int = 1):
-        super().__init__(message)
-        self.path, self.line, self.column = str(path), line, column
+# The URDF cannot be read or does not follow the naming convention: the URDF
+# reader's one error type (`path`, `line`, `col`), under the runtime's name.
+RobotDescriptionError = UrdfError
 
 
 @dataclass(frozen=True)
@@ -136,21 +132,20 @@ class RobotSpec:
         import numpy as np
 
         try:
-            text = path.read_text(encoding="utf-8")
-            root = ET.fromstring(text)
-        except ET.ParseError as exc:
-            line, col = exc.position
-            raise RobotDescriptionError(f"cannot parse robot description: {exc}", path, line, col + 1) from exc
-        except (OSError, UnicodeDecodeError) as exc:
+            urdf = read_urdf(path)
+        except OSError as exc:
             raise RobotDescriptionError(f"cannot read robot description: {exc}", path) from exc
+        except UrdfError as exc:
+            if isinstance(exc.__cause__, ET.ParseError):  # said as a run says it (E0706)
+                raise RobotDescriptionError(f"cannot parse robot description: {exc.__cause__}", path,
+                                            exc.line, exc.col) from exc
+            raise
+        root = urdf.document
 
         def at(name: str) -> dict:
             """Where the element named `name` starts, for the diagnostic."""
-            i = text.find(f'name="{name}"')
-            if i < 0:
-                return {}
-            line = text.count("\n", 0, i) + 1
-            return {"line": line, "column": i - (text.rfind("\n", 0, i) + 1) + 1}
+            line, col = urdf.position(name)
+            return {"line": line, "col": col}
 
         joints = {j.get("name"): j for j in root.iter("joint")}
         links = {lk.get("name"): lk for lk in root.iter("link")}
@@ -220,7 +215,7 @@ class RobotSpec:
         opening = sum(limits[j].upper for j in FINGER_JOINTS)
         home = _home_pose(len(arm))
         return cls(
-            urdf_path=path, name=root.get("name", path.stem),
+            urdf_path=path, name=urdf.name,
             base_joints=BASE_JOINTS, arm_joints=tuple(arm), finger_joints=FINGER_JOINTS,
             finger_links=FINGER_LINKS, base_link=BASE_LINK, tool_link=TOOL_LINK, limits=limits,
             shoulder_offset=tuple(float(c) for c in shoulder), arm_length=arm_length,
