@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from recompile.compiler.checks import check_recipe
 from recompile.compiler.diagnostics import Abort, Reporter
-from recompile.compiler.extract import extract_recipe
+from recompile.compiler.extract import extract_recipe, top_recipes
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import local_name, to_data
 
@@ -411,3 +411,10 @@ Class: :B
     recipe, rep = extract_text(tmp_path, text)
     (o,) = recipe.orderings
     assert (o.before, o.after, o.constraint) == (EX + "A", EX + "B", "[A before B]")
+
+
+def test_the_top_recipes_are_those_no_other_uses_as_a_step():
+    # the one rule, for the compiler (E0203 when several) and the knowledge base's entries and index
+    steps = {"Serve": {"Grasp", "Move"}, "Grasp": {"Reach"}, "Tidy": set()}
+    assert top_recipes(["Grasp", "Serve", "Tidy"], steps.get) == ["Serve", "Tidy"]
+    assert top_recipes(["A", "B"], {"A": {"B"}, "B": {"A"}}.get) == []  # a cycle: building reports it

@@ -341,3 +341,13 @@ def test_corpus_recipes_compile_and_runs_respect_their_orderings(corpus, rel):
     assert status == 0, out
     check_linear_extension(backend, pairs)
     assert len(backend.trace) == len(leaves_of(plan))
+
+
+def test_a_thing_used_as_a_device_is_not_what_is_acted_on():
+    from recompile.compiler.ir import Designator
+    from recompile.compiler.primitives import without_devices
+
+    # serve_drink.owl's grasp step: the gripper objectActedOn, the bottle deviceUsed
+    gripper, bottle = Designator("objectActedOn", "class", "Gripper"), Designator("objectActedOn", "class", "Bottle")
+    assert without_devices((gripper, bottle), {"Gripper"}, key=lambda d: d.value) == (bottle,)
+    assert without_devices({"Gripper", "Bottle"}, {"Gripper"}) == ("Bottle",)

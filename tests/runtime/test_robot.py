@@ -296,6 +296,22 @@ def test_bad_urdf_is_a_located_error(tmp_path: Path):
         RobotSpec.from_urdf(tmp_path / "absent.urdf")
 
 
+def test_a_broken_urdf_is_one_error_from_the_one_reader(tmp_path: Path):
+    # The compiler's self-model and the runtime's spec read the same parse: the
+    # same error type, at the same place (a run words it as a run's, E0706).
+    broken = tmp_path / "broken.urdf"
+    broken.write_text('<robot name="x">\n  <link name="a">\n</robot>\n')
+    with pytest.raises(srdl_urdf.UrdfError) as compiler_side:
+        srdl_urdf.read_urdf(broken)
+    with pytest.raises(srdl_urdf.UrdfError) as runtime_side:
+        RobotSpec.from_urdf(broken)
+    assert RobotDescriptionError is srdl_urdf.UrdfError
+    where = [(e.value.path, e.value.line, e.value.col) for e in (compiler_side, runtime_side)]
+    assert where[0] == where[1] and where[0][1] == 3
+    assert str(compiler_side.value).startswith("not well-formed XML: ")
+    assert str(runtime_side.value).startswith("cannot parse robot description: ")
+
+
 def test_bad_joint_limit_is_located_at_its_joint(tmp_path: Path):
     text = URDF_PATH.read_text().replace('<limit lower="-50"', '<limit lower="fifty"', 1)
     bad = tmp_path / "bad_limit.urdf"
