@@ -69,13 +69,14 @@ class _BlackboardUser(py_trees.behaviour.Behaviour):
     bb = None  # the client, made in setup(): compiling 10,000 steps need not pay for it
     run = ROOT_NAMESPACE  # the namespace of the run the client is in
 
-    def _attach(self, run: str, keys: Mapping[str, Access]) -> None:
-        """Make the client for `run` with `keys` (relative to it), unless it is there."""
+    def _attach(self, run: str, keys: Mapping[str, Access], name: str | None = None) -> None:
+        """Make the client (called `name`, else the behaviour's name) for `run`
+        with `keys` (relative to it), unless it is there."""
         if self.bb is not None and self.run == run:
             return
         self.release()
         self.run = run
-        self.bb = self.attach_blackboard_client(name=getattr(self, "path", self.name), namespace=run)
+        self.bb = self.attach_blackboard_client(name=name or self.name, namespace=run)
         for key, access in keys.items():
             self.bb.register_key(key=key, access=access)
 
@@ -117,7 +118,7 @@ class PrimitiveAction(_BlackboardUser):
         self.observer = kwargs.get("observer", self.observer)
         if self.roles:
             self._attach(kwargs.get("run_namespace", self.run),
-                         {f"{self.namespace}/{role}": Access.WRITE for role in self.roles})
+                         {f"{self.namespace}/{role}": Access.WRITE for role in self.roles}, self.path)
         for role, value in self.defaults.items():
             self.bb.set(f"{self.namespace}/{role}", value, overwrite=True)
 
