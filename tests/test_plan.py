@@ -406,3 +406,13 @@ def test_the_xml_reader_builds_every_kind_of_block_back():
     read = read_plan(tree_xml(plan), "every.xml", Reporter())
     assert _kinds(read) == set(BLOCKS) - {Chains}  # a Chains block is written as the Parallel it joins
     assert render_tree(read) == render_tree(plan)
+
+
+def test_a_thing_used_as_a_device_is_not_what_is_acted_on():
+    from recompile.compiler.ir import Designator
+    from recompile.compiler.primitives import without_devices
+
+    # serve_drink.owl's grasp step: the gripper objectActedOn, the bottle deviceUsed
+    gripper, bottle = Designator("objectActedOn", "class", "Gripper"), Designator("objectActedOn", "class", "Bottle")
+    assert without_devices((gripper, bottle), {"Gripper"}, key=lambda d: d.value) == (bottle,)
+    assert without_devices({"Gripper", "Bottle"}, {"Gripper"}) == ("Bottle",)
