@@ -28,8 +28,8 @@ from kb_support import recipe_text, start_server  # noqa: E402
 
 from recompile.compiler.diagnostics import Reporter  # noqa: E402
 from recompile.compiler.frontend.imports import ImportCache  # noqa: E402
-from recompile.compiler.kb import open_kb  # noqa: E402
-from recompile.compiler.kb.prepare import UploadOptions, prepare  # noqa: E402
+from recompile.kb import open_kb  # noqa: E402
+from recompile.kb.prepare import UploadOptions, prepare  # noqa: E402
 
 
 def write_recipes(folder: Path, count: int) -> list[Path]:

@@ -24,8 +24,8 @@ from rdflib import RDFS, Graph, Literal, URIRef
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
-from recompile.compiler.kb import index, sparql
-from recompile.compiler.kb.store import NewVersion
+from recompile.kb import index, sparql
+from recompile.kb.store import NewVersion
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = Path(os.environ.get("RECOMPILE_CORPUS", ROOT.parent / "shared" / "corpus"))

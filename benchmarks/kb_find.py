@@ -29,9 +29,9 @@ import pyoxigraph
 
 import kb_data
 from kb_support import start_server
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.find import Criteria, find, find_query
-from recompile.compiler.kb.sparql import literal
+from recompile.kb import open_kb
+from recompile.kb.find import Criteria, find, find_query
+from recompile.kb.sparql import literal
 
 
 def questions(n: int) -> list[tuple[str, Criteria, bool]]:

@@ -28,7 +28,7 @@ from pathlib import Path
 import pytest
 from support import ROOT
 
-from recompile.compiler.kb import open_kb
+from recompile.kb import open_kb
 from recompile.experiment import seed
 from recompile.experiment.scenario import CABINET, ROBOTS_IN_ROOMS, SHARED, SHIPPED
 from recompile.experiment.turn import take_turn
@@ -174,7 +174,7 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     base, _ = two_runs
     kb = str(base / "kb1")
     from recompile.compiler.diagnostics import Reporter
-    from recompile.compiler.kb.prepare import UploadOptions, prepare
+    from recompile.kb.prepare import UploadOptions, prepare
 
     with open_kb(kb) as store:
         learned = store.get(CABINET).source.decode("utf-8")
@@ -252,7 +252,7 @@ def _store_of_the_whole_corpus(corpus: Path, location: str) -> dict[str, str]:
     corpus has four serve-a-drink recipes); corpus path -> identifier."""
     from recompile.compiler.diagnostics import Abort, Reporter
     from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
-    from recompile.compiler.kb.prepare import UploadOptions, prepare
+    from recompile.kb.prepare import UploadOptions, prepare
 
     files = sorted(p for d in PAPER_ERA for p in (corpus / d).rglob("*") if p.is_file() and p.name.endswith(SUFFIXES))
     cache, stored = ImportCache(), {}
@@ -307,7 +307,7 @@ def test_a_map_whose_identifier_another_file_holds_is_stored_beside_it_and_taken
     has its identifier (its map individual has that name); its door is no
     IkeaExpedit2x4's, so robot 1 could not learn the hinge in it."""
     from recompile.compiler.diagnostics import Reporter
-    from recompile.compiler.kb.prepare import UploadOptions, prepare
+    from recompile.kb.prepare import UploadOptions, prepare
     from recompile.experiment.turn import _map_of_room
 
     location = str(tmp_path / "kb")

@@ -1,11 +1,15 @@
 """One-way layering, read from the source: every import statement (those
-inside functions too) of compiler/, runtime/ and recompile/, and the
+inside functions too) of compiler/, kb/, runtime/ and recompile/, and the
 package list of pyproject.toml.
 
 The layers, bottom up:
 - `recompile.compiler` (compiler/) reads files and compiles; it imports no
   `recompile.runtime`, no `recompile.cli` / `recompile.session` /
   `recompile.runner`, and not the public API of the `recompile` package itself;
+- `recompile.kb` (kb/) is the knowledge base, a sibling of the compiler: it
+  reads uploads with the compiler's front end and extraction, and imports
+  nothing above it (no runtime, no driver, not the public API); the compiler
+  never imports it;
 - `recompile.runtime` (runtime/) runs trees; of the compiler it imports only
   the data modules (rank 0 below: the IR, diagnostics, the declared
   primitives and the leaf <-> backend contract, the world description) and
@@ -26,7 +30,6 @@ Within the compiler, a phase imports only its own or earlier phases:
     rank 4  srdl/                                                      self-models (also from a URDF), matching
     rank 5  plan, btcpp_reader                                         checked IR -> Plan; a BT.CPP XML read back into one
             grasping                                                   the Plan's grasps against the world of the run
-            kb/                                                        the knowledge base (parses uploads with the front end)
     rank 6  emit/                                                      every output format
 
 The graph emitters (emit/rdf.py, emit/manchester.py) read the front end's
@@ -45,11 +48,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # Folder -> the package name it installs as (pyproject's package-dir).
-FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "runtime": "recompile.runtime",
+FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "kb": "recompile.kb", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology", "recipes": "recompile.recipes"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
         "units": 0, "poses": 0,
-        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "kb": 5, "emit": 6}
+        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf
 # behaviours a compiled tree is made of (it ticks them and binds their backend).
@@ -117,6 +120,8 @@ def _violations(folder: str, rule) -> list[str]:
 def _compiler_rule(name: str, target: str) -> str | None:
     if _in(target, "recompile.runtime"):
         return "the compiler never imports the runtime"
+    if _in(target, "recompile.kb"):
+        return "the compiler never imports the knowledge base"
     if any(_in(target, d) for d in DRIVERS):
         return "the compiler never imports the drivers above it"
     if target == "recompile" or (_in(target, "recompile") and target.split(".")[1] not in
@@ -132,6 +137,15 @@ def _compiler_rule(name: str, target: str) -> str | None:
     return None
 
 
+def _kb_rule(name: str, target: str) -> str | None:
+    if _in(target, "recompile.runtime"):
+        return "the knowledge base never imports the runtime"
+    if any(_in(target, d) for d in DRIVERS) or target == "recompile" or (
+            _in(target, "recompile") and target.split(".")[1] not in ("compiler", "kb", "grammars", "ontology")):
+        return "the knowledge base imports nothing above it (no driver, not the public API)"
+    return None
+
+
 def _runtime_rule(name: str, target: str) -> str | None:
     if any(_in(target, d) for d in DRIVERS) or target == "recompile":
         return "the runtime never imports the drivers above it"
@@ -143,6 +157,10 @@ def _runtime_rule(name: str, target: str) -> str | None:
 
 def test_the_compiler_imports_neither_the_runtime_nor_later_phases():
     assert _violations("compiler", _compiler_rule) == []
+
+
+def test_the_knowledge_base_imports_nothing_above_it():
+    assert _violations("kb", _kb_rule) == []
 
 
 def test_every_compiler_phase_is_in_the_table():
@@ -164,6 +182,9 @@ def test_the_walker_sees_imports_inside_functions_and_relative_ones():
     assert _compiler_rule("recompile.compiler.checks", "recompile.compiler.emit.bt")
     assert _compiler_rule("recompile.compiler.srdl.urdf", "recompile.runtime.robots")
     assert _compiler_rule("recompile.compiler.emit.bt", "recompile.session")
+    assert _compiler_rule("recompile.compiler.srdl.match", "recompile.kb.supply")
+    assert _kb_rule("recompile.kb.supply", "recompile.session")
+    assert _kb_rule("recompile.kb.prepare", "recompile.compiler.frontend") is None
     assert _compiler_rule("recompile.compiler.emit.rdf", "recompile.compiler.frontend.rdf") is None
     assert _runtime_rule("recompile.runtime.run", "recompile.session.is_urdf")
     assert _runtime_rule("recompile.runtime.sim.backend", "recompile.compiler.frontend")
@@ -190,7 +211,7 @@ def test_every_folder_with_sources_is_a_package(folder):
 # The front end, extraction and the readers (srdl's, the semantic map's) read
 # graphs; the graph emitters print them; the knowledge base (and its command
 # line) reads uploaded files into graphs. Everything else works on their data.
-READS_RDF = ("recompile.compiler.kb", "recompile.kb_cli", "recompile.experiment", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+READS_RDF = ("recompile.kb", "recompile.kb_cli", "recompile.experiment", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
              "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
              "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
              "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")
@@ -199,7 +220,7 @@ READS_RDF = ("recompile.compiler.kb", "recompile.kb_cli", "recompile.experiment"
 def test_nothing_after_extraction_imports_rdflib():
     """The README's promise: the runtime, checks, plan, the tree emitters and
     the drivers load without rdflib (a fresh interpreter imports them all)."""
-    modules = sorted(_module_name(path)[0] for folder in ("compiler", "runtime", "src/recompile")
+    modules = sorted(_module_name(path)[0] for folder in ("compiler", "kb", "runtime", "src/recompile")
                      for path in _sources(folder)
                      if not any(_in(_module_name(path)[0], r) for r in READS_RDF))
     assert "recompile.runtime.sim.world" in modules and "recompile.compiler.checks" in modules

@@ -5,7 +5,7 @@ function per command (`upload`, `get`, `update`, `delete`, `list`, `find`,
 `query`), each taking the parsed arguments, `store` (call it for the store:
 opened on first use) and the reporter and returning the exit status;
 `COMMANDS` maps names to (function, how its arguments are
-declared, whether it writes). The store is recompile.compiler.kb's; this
+declared, whether it writes). The store is recompile.kb's; this
 module adds what belongs to a process: argv, the default location, the
 environment (`$USER`), printing, exit codes. See docs/knowledge-base.md.
 
@@ -24,13 +24,13 @@ from .cli import (Terminated, UsageParser, add_store_patience, conclude, stopped
                   use_color)
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
-from .compiler.kb import KBError, default_location, open_kb
-from .compiler.kb.attachments import MAX_SIZE, safe_name
-from .compiler.kb.entries import valid_identifier
-from .compiler.kb.find import BadCriterion, Criteria, find, find_query, render_found
-from .compiler.kb.layout import KINDS
-from .compiler.kb.prepare import UploadOptions, prepare
-from .compiler.kb.query import FORMATS, render, syntax_error
+from .kb import KBError, default_location, open_kb
+from .kb.attachments import MAX_SIZE, safe_name
+from .kb.entries import valid_identifier
+from .kb.find import BadCriterion, Criteria, find, find_query, render_found
+from .kb.layout import KINDS
+from .kb.prepare import UploadOptions, prepare
+from .kb.query import FORMATS, render, syntax_error
 from .compiler.limits import Limits
 from .output import OutputError, write_files
 

@@ -79,10 +79,10 @@ def write_files(folder: str, files: list[tuple[str, bytes]]) -> list[str]:
 
 
 def write_entry(folder: str, stored) -> str | None:
-    """A stored entry's version (compiler/kb `Stored`) written into folder/ID@N/ as
+    """A stored entry's version (kb `Stored`) written into folder/ID@N/ as
     `recompile kb get ID -o DIR` writes it: the path of the entry's own file, or
     None, writing nothing, when one of its names would leave that folder."""
-    from recompile.compiler.kb.attachments import safe_name
+    from recompile.kb.attachments import safe_name
 
     files = stored.files()
     if not all(safe_name(name) for name, _ in files):

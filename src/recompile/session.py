@@ -41,7 +41,7 @@ class Options:
     record: str | None = None
     dry_run: bool = False
     limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
-    kb: str | None = None  # the knowledge base's folder or URL (compiler/kb/supply.py); None: none is asked
+    kb: str | None = None  # the knowledge base's folder or URL (kb/supply.py); None: none is asked
     kb_wait: float = 10.0
     kb_timeout: float = 10.0
     download: bool = False  # fetch what matching finds missing from the knowledge base
@@ -97,7 +97,7 @@ class Session:
 
         fetch = None
         if self.kb is not None:  # an import no folder provides is looked up in it
-            from .compiler.kb.supply import ImportSource
+            from .kb.supply import ImportSource
 
             fetch = ImportSource(self.kb, self.reporter)
         onto = load(self.options.path, self.options.search_path, self.reporter, also=self.options.also,
@@ -205,11 +205,11 @@ class Session:
 
     @cached_property
     def kb(self):
-        """Where the knowledge base is (--kb; compiler/kb/supply.py), or None:
+        """Where the knowledge base is (--kb; kb/supply.py), or None:
         a compile asks none unless told to."""
         if self.options.kb is None:
             return None
-        from .compiler.kb.supply import Where
+        from .kb.supply import Where
 
         return Where(self.options.kb, self.options.kb_wait, self.options.kb_timeout)
 
@@ -232,8 +232,8 @@ class Session:
         if self.kb is None:
             return False
         from .compiler.diagnostics import Abort
-        from .compiler.kb import KBError
-        from .compiler.kb.supply import suppliers
+        from .kb import KBError
+        from .kb.supply import suppliers
         from .compiler.srdl.feasibility import wanted
         from .output import OutputError
 
@@ -242,7 +242,7 @@ class Session:
         if not asked:
             return False
         # A recipe that names a map's objects needs the semantic map: of the
-        # maps the store offers, one (compiler/kb/maps.py, as the experiment's find).
+        # maps the store offers, one (kb/maps.py, as the experiment's find).
         for_maps: dict = {}  # wanted -> the map individuals the recipe names
         for g in gaps:
             if g.need.kind == "map" or g.leaf.kind == "map":
@@ -284,10 +284,10 @@ class Session:
 
     def _one_map(self, kb, offered: list, objects) -> list:
         """Of the suppliers of a map, the semantic environment map
-        (compiler/kb/maps.py choose_map; those posing more of `objects`, the
+        (kb/maps.py choose_map; those posing more of `objects`, the
         recipe's, first), or none when no offered entry is one; the others
         are said in note N0844."""
-        from .compiler.kb.maps import choose_map
+        from .kb.maps import choose_map
 
         if not offered:
             return offered

@@ -23,8 +23,8 @@ from support import CORPUS, ROOT
 
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend.imports import SUFFIXES, ImportCache
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.prepare import UploadOptions, prepare
+from recompile.kb import open_kb
+from recompile.kb.prepare import UploadOptions, prepare
 
 BUNDLED = ("recipes", "runtime/robots", "runtime/worlds", "ontology")
 UPLOADED_AT = "2026-01-02T03:04:05Z"  # every fixture upload's time: no test depends on the clock

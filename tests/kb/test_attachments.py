@@ -1,9 +1,9 @@
-"""Which names may be written under `get -o DIR` (compiler/kb/attachments.py)."""
+"""Which names may be written under `get -o DIR` (kb/attachments.py)."""
 from __future__ import annotations
 
 import pytest
 
-from recompile.compiler.kb.attachments import safe_name
+from recompile.kb.attachments import safe_name
 
 
 @pytest.mark.parametrize("name", ["bottle.stl", "models/bottle.stl", "a b.kmz", "Küche.png", "x..y"])

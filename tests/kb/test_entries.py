@@ -1,4 +1,4 @@
-"""Kinds and identifiers (compiler/kb/entries.py), on the corpus's own
+"""Kinds and identifiers (kb/entries.py), on the corpus's own
 files: RoboEarth's `class.id`, from roboearthObjID or the entry's class."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""compiler/kb/find.py: the corpus and the bundled files stored, then found
+"""kb/find.py: the corpus and the bundled files stored, then found
 the ways RoboEarth's robots found them."""
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import pytest
 from kb_support import recipe_identifier, recipe_text
 from support import CORPUS, ROOT
 from recompile.compiler.diagnostics import Reporter
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.prepare import UploadOptions, prepare
-from recompile.compiler.kb.find import BadCriterion, Criteria, find
+from recompile.kb import open_kb
+from recompile.kb.prepare import UploadOptions, prepare
+from recompile.kb.find import BadCriterion, Criteria, find
 
 IAS_ROOM = {"ias_hospital_room.owl", "ias_hospital_room_2D_occupancy_map.owl", "ias_hospital_room_octomap.owl",
             "ias_hospital_room_vslam_map.owl", "ias_hospital_room_with_objects.owl", "map_hospital_room.owl"}

@@ -1,4 +1,4 @@
-"""compiler/kb/index.py: what find reads of an entry, computed from its graph."""
+"""kb/index.py: what find reads of an entry, computed from its graph."""
 from __future__ import annotations
 
 import pyoxigraph
@@ -8,8 +8,8 @@ from rdflib import Graph
 from support import CORPUS, ROOT
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
-from recompile.compiler.kb.layout import KB, META
-from recompile.compiler.kb.index import Address, class_local_name, index_of, index_quads, label_key
+from recompile.kb.layout import KB, META
+from recompile.kb.index import Address, class_local_name, index_of, index_quads, label_key
 
 KR = "http://knowrob.org/kb/knowrob.owl#"
 OWL = CORPUS / "roboearth/re_ontology/owl"

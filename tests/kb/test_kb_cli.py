@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from kb_support import recipe_identifier, recipe_text
 
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.store import Attachment, NewVersion
+from recompile.kb import open_kb
+from recompile.kb.store import Attachment, NewVersion
 
 ROOT = Path(__file__).resolve().parents[2]
 RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")

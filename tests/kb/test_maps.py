@@ -1,4 +1,4 @@
-"""Which stored map a robot takes among several (compiler/kb/maps.py choose_map),
+"""Which stored map a robot takes among several (kb/maps.py choose_map),
 on both stores: the semantic environment map, by its kind and class and the
 objects it poses; the others passed over with the reason; the same answer
 whatever order the candidates come in. And `--download` of a map through it
@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from support import ROOT, run_cli
 
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.find import Criteria, find
-from recompile.compiler.kb.maps import choose_map
+from recompile.kb import open_kb
+from recompile.kb.find import Criteria, find
+from recompile.kb.maps import choose_map
 
 SHIPPED = ROOT / "recipes" / "corpus"
 BUNDLED_WORLD = ROOT / "runtime" / "worlds" / "hospital_room.owl"

@@ -8,7 +8,7 @@ import re
 import pytest
 
 from support import ROOT
-from recompile.compiler.kb.find import Criteria, find
+from recompile.kb.find import Criteria, find
 
 DOC = ROOT / "docs/knowledge-base.md"
 BLOCK = re.compile(r"<!-- query: ([\w-]+) -->\s*```sparql\n(.*?)```", re.S)

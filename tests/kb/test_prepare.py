@@ -1,4 +1,4 @@
-"""Uploading real files (compiler/kb/prepare.py): every file of the corpus
+"""Uploading real files (kb/prepare.py): every file of the corpus
 and every bundled file goes in as the front end reads it and comes back
 the same, on both stores; a file the front end rejects stores nothing."""
 from __future__ import annotations
@@ -15,8 +15,8 @@ from support import run_cli
 from recompile.compiler.diagnostics import Abort, Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.frontend.imports import ImportCache
-from recompile.compiler.kb.prepare import UploadOptions, prepare
-from recompile.compiler.kb.sparql import storable
+from recompile.kb.prepare import UploadOptions, prepare
+from recompile.kb.sparql import storable
 
 
 XSD = "http://www.w3.org/2001/XMLSchema#"  # (rdflib's closed XSD namespace at module level upsets pytest's collection)

@@ -1,4 +1,4 @@
-"""compiler/kb/query.py: a query's answer as text, and where a bad query is wrong."""
+"""kb/query.py: a query's answer as text, and where a bad query is wrong."""
 from __future__ import annotations
 
 import csv
@@ -8,7 +8,7 @@ import json
 import pyoxigraph
 import pytest
 
-from recompile.compiler.kb.query import render, syntax_error
+from recompile.kb.query import render, syntax_error
 
 DATA = """INSERT DATA { GRAPH <urn:g> {
     <urn:a> <urn:label> "serve a drink"@en , "x, \\"y\\"\\nz" , 3 .

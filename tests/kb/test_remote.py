@@ -1,4 +1,4 @@
-"""The server store (compiler/kb/remote.py) when things go wrong, and how
+"""The server store (kb/remote.py) when things go wrong, and how
 it names endpoints and sends credentials: against local stand-ins (a
 closed port, a socket that never answers, a recording HTTP server)."""
 from __future__ import annotations
@@ -14,8 +14,8 @@ import pytest
 from kb_support import free_port
 from support import run_cli
 
-from recompile.compiler.kb import KBError, open_kb
-from recompile.compiler.kb.remote import Endpoints, endpoints_for
+from recompile.kb import KBError, open_kb
+from recompile.kb.remote import Endpoints, endpoints_for
 
 
 

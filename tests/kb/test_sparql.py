@@ -1,4 +1,4 @@
-"""SPARQL text from values (compiler/kb/sparql.py): a literal carries any
+"""SPARQL text from values (kb/sparql.py): a literal carries any
 characters through a real store; an IRI that would end early is refused;
 an IRI no store accepts is made storable."""
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 from rdflib import Graph, URIRef
 
-from recompile.compiler.kb import open_kb
-from recompile.compiler.kb.sparql import UnsafeTerm, iri, literal, storable, storable_iri
+from recompile.kb import open_kb
+from recompile.kb.sparql import UnsafeTerm, iri, literal, storable, storable_iri
 
 TEXTS = ['"', "'", "\\", "\\u0022", "}", "{ } ;", '" } ; DROP ALL ; INSERT DATA { <a:b> <a:c> "d', "\n\r\t\b\f",
          "\x00\x01\x1f\x7f", "Küche 厨房 🤖", "\\\\\"", "#", "?x $y"]

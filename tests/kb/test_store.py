@@ -1,4 +1,4 @@
-"""The one interface (compiler/kb/store.py), on the embedded store and on a
+"""The one interface (kb/store.py), on the embedded store and on a
 real oxigraph server alike: upload, get, versions, update, delete, list,
 entry_for_ontology, select, construct; what cannot be injected."""
 from __future__ import annotations
@@ -8,9 +8,9 @@ from kb_support import recipe_identifier, recipe_text
 from rdflib import RDFS, Graph, Literal, URIRef
 
 from recompile.compiler.diagnostics import Reporter
-from recompile.compiler.kb import KBError
-from recompile.compiler.kb.layout import META
-from recompile.compiler.kb.prepare import UploadOptions, prepare
+from recompile.kb import KBError
+from recompile.kb.layout import META
+from recompile.kb.prepare import UploadOptions, prepare
 
 HOSTILE = ['a "quoted" word', "braces { } and }", "x' ; DROP ALL ; '", '"} ; DROP ALL ; INSERT DATA { <a:b> <a:c> "',
            "line one\nline two\r\n\ttabbed", "non-ASCII: Küche, 厨房, 🤖", "back\\slash \\u0022 \\n", "\x01\x7f"]

@@ -1,4 +1,4 @@
-"""Several writers at once, and a writer killed (compiler/kb/store.py's one
+"""Several writers at once, and a writer killed (kb/store.py's one
 request per write; embedded.py's lock): nothing lost, nothing half-written,
 through the server and through the embedded store."""
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 from kb_support import recipe_identifier, recipe_text
 from rdflib import Graph
 
-from recompile.compiler.kb import open_kb
+from recompile.kb import open_kb
 
 WRITER = Path(__file__).with_name("writer.py")
 WRITERS, EACH = 8, 100
@@ -80,12 +80,12 @@ def test_a_writer_killed_mid_upload_leaves_exactly_the_completed_uploads(kb_loca
 
 @pytest.mark.timeout(120)
 def test_a_second_process_waits_for_the_embedded_store_then_fails_naming_it(tmp_path):
-    from recompile.compiler.kb import KBError
+    from recompile.kb import KBError
 
     folder = str(tmp_path / "kb")
     open_kb(folder).close()
     # The holder keeps the store until it is told to let go (a line on its standard input).
-    holder = subprocess.Popen([sys.executable, "-c", "import sys\nfrom recompile.compiler.kb import open_kb\n"
+    holder = subprocess.Popen([sys.executable, "-c", "import sys\nfrom recompile.kb import open_kb\n"
                                f"kb = open_kb({folder!r})\nprint('held', flush=True)\nsys.stdin.readline()\n"
                                "kb.close()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:

@@ -1,4 +1,4 @@
-"""The compiler using the knowledge base (compiler/kb/supply.py, Session):
+"""The compiler using the knowledge base (kb/supply.py, Session):
 imports no folder provides are looked up by ontology IRI, matching names
 the entries that would supply what the robot lacks, and --download fetches
 them and matches again: the RoboEarth paper's Fig. 6 through the store."""

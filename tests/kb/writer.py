@@ -14,8 +14,8 @@ from kb_support import recipe_text  # noqa: E402
 
 from recompile.compiler.diagnostics import Reporter  # noqa: E402
 from recompile.compiler.frontend.imports import ImportCache  # noqa: E402
-from recompile.compiler.kb import open_kb  # noqa: E402
-from recompile.compiler.kb.prepare import UploadOptions, prepare  # noqa: E402
+from recompile.kb import open_kb  # noqa: E402
+from recompile.kb.prepare import UploadOptions, prepare  # noqa: E402
 
 
 def main(location: str, writer: int, count: int, batch: int, folder: str) -> None:

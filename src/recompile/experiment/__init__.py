@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.frontend.imports import ImportCache
-from ..compiler.kb import KBError, open_kb
+from ..kb import KBError, open_kb
 from .report import table
 from .scenario import ROBOTS_IN_ROOMS, SHARED
 from .turn import ExperimentError, Outcome, take_turn
@@ -56,7 +56,7 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
     it, under the identifier with a suffix -2, -3, ...; any other is then
     taken as it is (the cabinet model: perhaps updated since). Raises
     ExperimentError when a file the store lacks is not there."""
-    from ..compiler.kb.prepare import UploadOptions, prepare
+    from ..kb.prepare import UploadOptions, prepare
 
     reporter = Reporter()
     cache = ImportCache()

@@ -1,7 +1,7 @@
 """One robot's turn in the experiment, as the paper tells it.
 
 The robot finds the map of its room by room number (the semantic
-environment map among the entries that describe the room: compiler/kb/maps.py)
+environment map among the entries that describe the room: kb/maps.py)
 and the recipe by its label in the knowledge base, and downloads both;
 matches the recipe against its self-model (what it lacks, and what the store
 would supply); downloads
@@ -9,7 +9,7 @@ that and matches again; compiles and runs the recipe in its room; and, when
 it opened a door whose joint it did not know, fits the joint to the handle's
 recorded positions and uploads it, relative to the cabinet, as a new version
 of the cabinet's object model. Every phase goes through the public pieces a
-user has: the store (compiler/kb), a Session (matching, downloads), the
+user has: the store (kb), a Session (matching, downloads), the
 runner (the simulation).
 """
 from __future__ import annotations
@@ -22,9 +22,9 @@ from pathlib import Path
 
 from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.ir import local_name
-from ..compiler.kb import open_kb
-from ..compiler.kb.find import Criteria, find
-from ..compiler.kb.maps import choose_map
+from ..kb import open_kb
+from ..kb.find import Criteria, find
+from ..kb.maps import choose_map
 from ..output import write_entry
 from ..session import Options, Session
 from .scenario import CABINET, RECIPE, RECIPE_LABEL, Robot
@@ -99,7 +99,7 @@ def _fetch(kb, identifier: str, folder: Path) -> Path:
 
 def _map_of_room(kb, room: str, log, shared: frozenset[str]) -> str:
     """The semantic environment map among the entries `find --room ROOM`
-    answers with (compiler/kb/maps.py: the same rule as `--download`), one
+    answers with (kb/maps.py: the same rule as `--download`), one
     of `shared` (the entries holding what was shared for the experiment)
     first; the others are named in the log with why they were passed over."""
     found = [f.id for f in find(kb, Criteria(room=room))]
@@ -271,7 +271,7 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     from ..compiler.emit.articulation import articulation_ttl, learned_hinge
     from ..compiler.emit.rdf import write_turtle
     from ..compiler.frontend import load
-    from ..compiler.kb.prepare import UploadOptions, prepare
+    from ..kb.prepare import UploadOptions, prepare
 
     record, (carrier_class, door_class), truth = learned[0]
     selection = record.selection

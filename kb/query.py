@@ -16,7 +16,7 @@ import re
 
 import pyoxigraph as ox
 
-from ..diagnostics import Span
+from ..compiler.diagnostics import Span
 
 FORMATS = ("table", "json", "csv")
 _AT = (re.compile(r"\bat (\d+):(\d+):\s*(.*)", re.S),

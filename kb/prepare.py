@@ -16,10 +16,10 @@ from datetime import datetime, timezone
 
 from rdflib import OWL, RDF, BNode
 
-from ..diagnostics import Abort, Reporter, Span
-from ..frontend import load
-from ..frontend.rdf import file_span, sniff_bytes
-from ..limits import Limits
+from ..compiler.diagnostics import Abort, Reporter, Span
+from ..compiler.frontend import load
+from ..compiler.frontend.rdf import file_span, sniff_bytes
+from ..compiler.limits import Limits
 from . import attachments, sparql
 from .entries import description as describe, kind_and_identifier, roboearth_id, valid_identifier
 from .index import index_of

@@ -38,8 +38,8 @@ from dataclasses import dataclass
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
 
-from ..ir import local_name
-from ..namespaces import KNOWROB
+from ..compiler.ir import local_name
+from ..compiler.namespaces import KNOWROB
 from .layout import CLASSES, KB, META
 from .sparql import iri as _iri, literal as _lit
 

@@ -27,8 +27,8 @@ from pathlib import PurePosixPath
 
 from rdflib import Literal, URIRef
 
-from ..diagnostics import Abort, Reporter, Span
-from ..ir import local_name
+from ..compiler.diagnostics import Abort, Reporter, Span
+from ..compiler.ir import local_name
 from .store import Attachment
 
 MAX_SIZE = 16 * 1024 * 1024

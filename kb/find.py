@@ -19,7 +19,7 @@ import json
 import re
 from dataclasses import asdict, dataclass, fields
 
-from ..namespaces import KNOWROB, OWL, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
+from ..compiler.namespaces import KNOWROB, OWL, ROBOEARTH, SRDL2, SRDL2_CAP, SRDL2_COMP
 from . import sparql
 from .index import label_key
 from .layout import CLASSES, KB, META

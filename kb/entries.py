@@ -32,9 +32,9 @@ from collections import Counter
 
 from rdflib import OWL, RDF, RDFS, Literal, URIRef
 
-from ..diagnostics import Reporter
-from ..ir import local_name
-from ..namespaces import KNOWROB, ROBOEARTH, SRDL2_COMP
+from ..compiler.diagnostics import Reporter
+from ..compiler.ir import local_name
+from ..compiler.namespaces import KNOWROB, ROBOEARTH, SRDL2_COMP
 from .layout import IDENTIFIER
 
 SUB_COMPONENT = URIRef(SRDL2_COMP + "subComponent")
@@ -145,8 +145,8 @@ def _recipe(ontology, strict: bool = True) -> URIRef | None:
     other of them uses as a step. `strict`: None when there are several
     (knowrob.owl defines seven, as examples: a vocabulary, not a recipe);
     else the first."""
-    from ..extract import RecipeBuilder, recipe_classes
-    from ..extract.graph import defined_here
+    from ..compiler.extract import RecipeBuilder, recipe_classes
+    from ..compiler.extract.graph import defined_here
 
     builder = RecipeBuilder(ontology, Reporter())  # the kind is asked, not compiled: no diagnostics
     own = recipe_classes(builder, None, defined_here(ontology))

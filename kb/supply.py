@@ -25,7 +25,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from ..diagnostics import Reporter
+from ..compiler.diagnostics import Reporter
 from . import KBError, open_kb, sparql
 from .store import kb_term
 from .layout import CLASSES, META
@@ -100,7 +100,7 @@ def _states_joints(kb, identifier: str, classes: set[str]) -> bool:
     `classes` that states a joint?"""
     from rdflib import Graph
 
-    from ..srdl.knowledge import jointed_classes
+    from ..compiler.srdl.knowledge import jointed_classes
 
     graph = Graph()
     graph.parse(data=kb.graph(identifier), format="nt")

@@ -2,7 +2,7 @@
 environment maps, robot self-models and the ontologies they import, in a
 real RDF store behind one interface (store.py's `KnowledgeBase`).
 
-    from recompile.compiler.kb import open_kb
+    from recompile.kb import open_kb
 
     with open_kb("http://127.0.0.1:7878") as kb:      # or a folder, or None: the default
         kb.list(kind="recipe")

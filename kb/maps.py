@@ -28,8 +28,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..ir import local_name
-from ..namespaces import KNOWROB, SRDL2_COMP
+from ..compiler.ir import local_name
+from ..compiler.namespaces import KNOWROB, SRDL2_COMP
 from . import sparql
 from .layout import CLASSES, META
 from .store import kb_term
