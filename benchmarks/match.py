@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 from recompile.compiler.diagnostics import Reporter  # noqa: E402
 from recompile.session import Options, Session  # noqa: E402
 from recompile.compiler.srdl import load_self_model  # noqa: E402
-from recompile.compiler.srdl.feasibility import match_knowledge  # noqa: E402
+from recompile.matching import match_knowledge  # noqa: E402
 from recompile.compiler.srdl.match import match  # noqa: E402
 from recompile.compiler.srdl.requirements import collect  # noqa: E402
 from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
@@ -41,7 +41,7 @@ QUICK = "--quick" in sys.argv
 
 
 def serve_session(robot: str | None = str(PR2)) -> Session:
-    s = Session(Options(path=str(SERVE), search_path=[str(CORPUS)], robot=robot), Reporter())
+    s = Session(Options.of(str(SERVE), search_path=[str(CORPUS)], robot=robot), Reporter())
     from recompile.compiler.extract import extract_recipe
 
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)

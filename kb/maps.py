@@ -7,7 +7,7 @@ OctoMap and a vSLAM map besides its semantic maps, which are three
 A robot that acts on the room's objects needs a semantic one: the map the
 simulation is built from and the recipe's objects bind to
 (compiler/semantic_map.py). `choose_map` picks it, for the experiment's
-`find` and for `--download` of a map (Session.look_elsewhere), by one rule:
+`find` and for `--download` of a map (src/recompile/downloads.py look_elsewhere), by one rule:
 
 1. the entry's kind is `environment`;
 2. it holds an individual of `SemanticEnvironmentMap` (KnowRob's or SRDL's)

@@ -14,7 +14,7 @@
   superclasses, exactly), object models of one of them whose current
   version states a joint of it (read with compiler/object_model.py): a model
   of the cabinet without its hinge supplies nothing.
-- **Downloads** are the driver's (Session.look_elsewhere): the suppliers'
+- **Downloads** are the driver's (src/recompile/downloads.py look_elsewhere): the suppliers'
   files are written with src/recompile/output.py as `get -o` writes them.
 
 The store is opened for each use and closed after: an embedded store admits

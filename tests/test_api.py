@@ -71,7 +71,7 @@ def test_bad_input_raises_compile_error_with_located_diagnostics(tmp_path):
 
 
 def test_a_session_is_used_as_it_is(corpus):
-    session = Session(Options(path=RECIPE, search_path=[str(corpus)], robot=str(corpus / PR2)))
+    session = Session(Options.of(RECIPE, search_path=[str(corpus)], robot=str(corpus / PR2)))
     assert recompile.load_recipe(session) is session.recipe
     with pytest.raises(CompileError) as caught:
         recompile.match(session)
@@ -109,8 +109,8 @@ def _in_process(argv: tuple[str, ...]) -> tuple[int, str, str]:
     from recompile.compiler.diagnostics import Printer
 
     args = make_parser().parse_args(list(argv))
-    session = Session(Options(path=args.paths[0], emit=args.emit, search_path=args.search_path, robot=args.robot,
-                              format=args.format or "text", verbose=args.verbose))
+    session = Session(Options.of(args.paths[0], emit=args.emit, search_path=args.search_path, robot=args.robot,
+                                 format=args.format or "text", verbose=args.verbose))
     try:
         out, status = recompile.emit(session, args.emit), 0
     except CompileError:

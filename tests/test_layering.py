@@ -163,6 +163,38 @@ def test_the_knowledge_base_imports_nothing_above_it():
     assert _violations("kb", _kb_rule) == []
 
 
+def _takes_a_session(path: Path) -> list[str]:
+    """`path:line: name` of every function (lambdas too) with a parameter named
+    `session` or annotated with a Session."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            a = node.args
+            for arg in [*a.posonlyargs, *a.args, *a.kwonlyargs, a.vararg, a.kwarg]:
+                if arg is None:
+                    continue
+                annotation = ast.unparse(arg.annotation) if arg.annotation is not None else ""
+                if arg.arg == "session" or "Session" in annotation.replace("'", "").replace('"', "").split("."):
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {getattr(node, 'name', 'lambda')}"
+                                 f"({arg.arg})")
+    return found
+
+
+@pytest.mark.parametrize("folder", ["compiler", "kb"])
+def test_no_compiler_or_kb_function_takes_the_session(folder):
+    """The compiler's phases and emitters are functions of values: the driver's
+    Session (its stages, downloads, caches) is handed to none of them."""
+    assert [hit for path in _sources(folder) for hit in _takes_a_session(path)] == []
+
+
+def test_the_session_walker_sees_a_parameter_and_an_annotation(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    source = tmp_path / "m.py"
+    source.write_text("def a(session): pass\ndef b(s: 'Session'): pass\ndef c(x, *, s: recompile.Session): pass\n"
+                      "def d(sessions): pass\n", encoding="utf-8")
+    assert [hit.split(": ")[1] for hit in _takes_a_session(source)] == ["a(session)", "b(s)", "c(s)"]
+
+
 def test_every_compiler_phase_is_in_the_table():
     phases = {p.name.removesuffix(".py") for p in (ROOT / "compiler").iterdir()
               if (p.suffix == ".py" and p.name != "__init__.py") or (p / "__init__.py").is_file()}
@@ -211,7 +243,7 @@ def test_every_folder_with_sources_is_a_package(folder):
 # The front end, extraction and the readers (srdl's, the semantic map's) read
 # graphs; the graph emitters print them; the knowledge base (and its command
 # line) reads uploaded files into graphs. Everything else works on their data.
-READS_RDF = ("recompile.kb", "recompile.kb_cli", "recompile.experiment", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+READS_RDF = ("recompile.kb", "recompile.kb_cli", "recompile.experiment", "recompile.matching", "recompile.downloads", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
              "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
              "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
              "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")

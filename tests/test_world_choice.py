@@ -40,7 +40,7 @@ MAP = "http://www.roboearth.org/kb/map_hospital_room.owl#"
 def recipe_in(folder):
     path = folder / "visit.owl"
     path.write_text(RECIPE)
-    return str(path), Session(Options(path=str(path)), Reporter()).recipe
+    return str(path), Session(Options.of(str(path)), Reporter()).recipe
 
 
 def test_the_recipes_objects_are_the_map_individuals_it_acts_on_or_locates_by(tmp_path):
@@ -71,7 +71,7 @@ def test_missing_objects_are_those_the_map_does_not_pose(tmp_path):
     world = read_map(load(str(DEFAULT_WORLD), [], reporter), reporter)
     assert missing_objects(recipe, world) == []
     (tmp_path / "visit.owl").write_text(RECIPE.replace("map:bed1", "map:bed7"))
-    recipe = Session(Options(path=path), Reporter()).recipe
+    recipe = Session(Options.of(path), Reporter()).recipe
     [(iri, span)] = missing_objects(recipe, world)
     assert iri == MAP + "bed7" and span.path == path
 

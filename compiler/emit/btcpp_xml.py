@@ -178,6 +178,6 @@ def tree_xml(plan: RecipePlan) -> str:
     return "\n".join(out) + "\n"
 
 
-def emit_xml(session) -> str:
+def emit_xml(plan: RecipePlan) -> str:
     """`--emit xml`."""
-    return tree_xml(session.plan)
+    return tree_xml(plan)

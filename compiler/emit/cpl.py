@@ -237,6 +237,6 @@ def plan_cpl(plan: RecipePlan) -> str:
     return "\n".join(out) + "\n"
 
 
-def emit_cpl(session) -> str:
+def emit_cpl(plan: RecipePlan) -> str:
     """`--emit cpl`."""
-    return plan_cpl(session.plan)
+    return plan_cpl(plan)

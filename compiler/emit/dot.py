@@ -18,8 +18,9 @@ import shutil
 import subprocess
 
 from .. import order
-from ..diagnostics import Abort
+from ..diagnostics import Abort, Reporter
 from ..ir import Recipe, Step, local_name
+from ..plan import RecipePlan
 
 
 def quote(text: str) -> str:
@@ -113,28 +114,30 @@ def digraph(name: str, clusters: list[list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def recipe_and_tree_dot(session) -> str:
+def recipe_and_tree_dot(recipe: Recipe, plan: RecipePlan) -> str:
     """The recipe and, beside it, the behaviour tree it compiles to (from its Plan)."""
     from .tree_dot import tree_cluster
 
-    recipe = session.recipe
-    return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(session.plan)])
+    return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(plan)])
 
 
-def emit_dot(session) -> str:
-    return recipe_and_tree_dot(session)
+def emit_dot(recipe: Recipe, plan: RecipePlan) -> str:
+    """`--emit dot`."""
+    return recipe_and_tree_dot(recipe, plan)
 
 
-def emit_svg(session) -> str:
-    text = recipe_and_tree_dot(session)
+def emit_svg(recipe: Recipe, plan: RecipePlan, *, reporter: Reporter) -> str:
+    """`--emit svg`: the DOT drawn by Graphviz; no `dot` on PATH is E0230, its
+    failure E0231 (reported, and `Abort`)."""
+    text = recipe_and_tree_dot(recipe, plan)
     dot = shutil.which("dot")
     if dot is None:
-        session.reporter.error("E0230", "--emit svg needs Graphviz's `dot` program, which is not on PATH",
-                               notes=("install Graphviz (e.g. `apt-get install graphviz`), "
-                                      "or use --emit dot and render it elsewhere",))
+        reporter.error("E0230", "--emit svg needs Graphviz's `dot` program, which is not on PATH",
+                       notes=("install Graphviz (e.g. `apt-get install graphviz`), "
+                              "or use --emit dot and render it elsewhere",))
         raise Abort()
     proc = subprocess.run([dot, "-Tsvg"], input=text.encode("utf-8"), capture_output=True, check=False)
     if proc.returncode != 0:
-        session.reporter.error("E0231", "Graphviz `dot` failed: " + proc.stderr.decode("utf-8", "replace").strip())
+        reporter.error("E0231", "Graphviz `dot` failed: " + proc.stderr.decode("utf-8", "replace").strip())
         raise Abort()
     return proc.stdout.decode("utf-8")

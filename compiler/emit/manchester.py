@@ -31,8 +31,14 @@ from __future__ import annotations
 import re
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
+
+from ..diagnostics import Reporter
+
+if TYPE_CHECKING:
+    from ..frontend import Ontology
 
 RESERVED = (str(RDF), str(RDFS), str(OWL), str(XSD))
 OWL_SUBCLASSOF = URIRef(str(OWL) + "subClassOf")  # a typo real files contain
@@ -110,20 +116,21 @@ def write_manchester(graph: Graph, kinds: dict[str, str] | None = None) -> Rende
     return _Writer(graph, kinds or {}).write()
 
 
-def emit_manchester(session) -> str:
+def emit_manchester(onto: Ontology, *, reporter: Reporter) -> str:
+    """`--emit manchester`: the file's own axioms (E0009 when they nest too
+    deep; what the syntax cannot say is warned about, W02xx)."""
     from ..frontend.imports import declarations
     from ..frontend.rdf import file_span
 
     from .rdf import check_nesting
 
-    onto = session.ontology
-    check_nesting(session)
+    check_nesting(onto, reporter)
     rendering = write_manchester(onto.own, declarations([onto.graph]))
     for code, message, node in rendering.findings:
         # Findings name the entity they are about (blank nodes are relabelled by
         # the writer and have no span); the file is the fallback location.
         span = onto.span_of(node) if node is not None else None
-        session.reporter.warning(code, message, span or file_span(onto.path))
+        reporter.warning(code, message, span or file_span(onto.path))
     return rendering.text
 
 

@@ -21,15 +21,16 @@ import math
 from ..ir import local_name, to_data
 from ..object_model import ObjectModel, Part, global_poses, placements
 from ..poses import Pose, rpy, translation
+from ..world import SemanticMap
 
 SCHEMA = 1
 
 
-def emit_model(session) -> str:
-    models = session.object_models
-    world = session.model_map
+def emit_model(models: tuple[ObjectModel, ...], world: SemanticMap | None, *, format: str = "text") -> str:
+    """`--emit model`: the object models, each placed in `world` when it has
+    instances of their classes, as text or JSON (`format="json"`)."""
     placed = {m.iri: placements(m, world.objects, world.subclasses) if world else [] for m in models}
-    if session.options.format == "json":
+    if format == "json":
         data = {"schema": SCHEMA, "map": world.path if world else None,
                 "models": [_model_data(m, placed[m.iri]) for m in models]}
         return json.dumps(data, indent=2, ensure_ascii=False) + "\n"

@@ -19,10 +19,16 @@ from __future__ import annotations
 import hashlib
 import io
 import re
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import escape, quoteattr
 
 from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.plugins.serializers.turtle import TurtleSerializer
+
+from ..diagnostics import Reporter
+
+if TYPE_CHECKING:
+    from ..frontend import Ontology
 
 CORE = {"rdf": str(RDF), "rdfs": "http://www.w3.org/2000/01/rdf-schema#",
         "owl": "http://www.w3.org/2002/07/owl#", "xsd": "http://www.w3.org/2001/XMLSchema#"}
@@ -203,39 +209,42 @@ def nesting(graph: Graph) -> int:
     return max(depth.values(), default=0)
 
 
-def check_nesting(session) -> None:
+def check_nesting(ontology: Ontology, reporter: Reporter) -> None:
     """E0009 (and Abort) when the file's blank nodes nest deeper than the
     writers (and the canonical labelling) can follow in reasonable time."""
     from ..diagnostics import Abort
     from ..frontend.rdf import file_span
 
-    deep = nesting(session.ontology.own)
+    deep = nesting(ontology.own)
     if deep > MAX_NESTING:
-        session.reporter.error("E0009", f"blank nodes nest {deep} deep; the RDF writers follow at most {MAX_NESTING}",
-                               file_span(session.ontology.path))
+        reporter.error("E0009", f"blank nodes nest {deep} deep; the RDF writers follow at most {MAX_NESTING}",
+                       file_span(ontology.path))
         raise Abort()
 
 
-def _writable(session) -> Graph:
+def _writable(ontology: Ontology, reporter: Reporter) -> Graph:
     """The file's own graph, canonical, once `check_nesting` passed."""
-    check_nesting(session)
-    return canonical(session.ontology.own)
+    check_nesting(ontology, reporter)
+    return canonical(ontology.own)
 
 
-def emit_turtle(session) -> str:
-    return write_turtle(_writable(session))
+def emit_turtle(ontology: Ontology, *, reporter: Reporter) -> str:
+    """`--emit turtle`: the file's own triples (E0009 when they nest too deep)."""
+    return write_turtle(_writable(ontology, reporter))
 
 
-def emit_rdfxml(session) -> str:
+def emit_rdfxml(ontology: Ontology, *, reporter: Reporter) -> str:
+    """`--emit rdfxml`: the file's own triples (E0009 when they nest too deep,
+    E0010 when a predicate cannot be an XML element name)."""
     from ..diagnostics import Abort
     from ..frontend.rdf import file_span
 
-    graph = _writable(session)
+    graph = _writable(ontology, reporter)
     try:
         return write_rdfxml(graph)
     except ValueError as exc:  # a predicate IRI that cannot be an XML element name
-        session.reporter.error("E0010", f"cannot write RDF/XML: {exc}", file_span(session.ontology.path),
-                               notes=("--emit turtle can write every graph",))
+        reporter.error("E0010", f"cannot write RDF/XML: {exc}", file_span(ontology.path),
+                       notes=("--emit turtle can write every graph",))
         raise Abort() from None
 
 

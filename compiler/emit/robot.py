@@ -15,21 +15,12 @@ from __future__ import annotations
 import json
 from collections import Counter
 
-from ..diagnostics import Abort
 from ..ir import local_name, to_data
+from ..srdl.feasibility import Requirements
 from ..srdl.match import Verdict, available_capabilities, describe, labels
 from ..srdl.model import SelfModel
 
 SCHEMA = 1
-
-
-def _robot(session) -> SelfModel:
-    if session.options.robot is not None:
-        return session.robot
-    model = session.self_model(session.options.path)
-    if model is None:
-        raise Abort()
-    return model
 
 
 def robot_data(model: SelfModel) -> dict:
@@ -57,10 +48,10 @@ def robot_data(model: SelfModel) -> dict:
     }
 
 
-def emit_robot(session) -> str:
-    model = _robot(session)
+def emit_robot(model: SelfModel, *, format: str = "text") -> str:
+    """`--emit robot`: the self-model as text, or JSON with `format="json"`."""
     data = robot_data(model)
-    if session.options.format == "json":
+    if format == "json":
         return json.dumps({"schema": SCHEMA, "robot": data}, indent=2, sort_keys=False, ensure_ascii=False) + "\n"
     out = [f"robot {model.name}" + (f" ({', '.join(local_name(t) for t in model.types)})" if model.types else ""),
            f"  iri: {model.iri}"]
@@ -84,16 +75,13 @@ def emit_robot(session) -> str:
     return "\n".join(out) + "\n"
 
 
-def emit_requirements(session) -> str:
-    from ..srdl.feasibility import check_body_once, check_feasibility, evaluate
-
-    if session.options.robot is not None:
-        check_feasibility(session)  # reports the gaps; the listing below shows the whole match
-    tree, match, knowledge = evaluate(session)
-    # Devices and body parts the robot lacks (srdl/body.py) are missing too.
-    body = tuple(p.missing for p in check_body_once(session, session.robot) if p.severity == "error") \
-        if match is not None else ()
-    if session.options.format == "json":
+def emit_requirements(requirements: Requirements, *, format: str = "text") -> str:
+    """`--emit requirements`: every step's requirements and, with a robot, how
+    each is met or why not, as text or JSON (`format="json"`). Devices and
+    body parts the robot lacks (srdl/body.py) are missing too."""
+    tree, match, knowledge, body = requirements.tree, requirements.match, requirements.knowledge, \
+        requirements.missing_body
+    if format == "json":
         return json.dumps(_requirements_data(tree, match, body), indent=2, ensure_ascii=False) + "\n"
     out = []
     if match is None:

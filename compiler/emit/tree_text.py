@@ -71,6 +71,6 @@ def render_tree(plan: RecipePlan) -> str:
     return "\n".join(out.lines) + "\n"
 
 
-def emit_tree(session) -> str:
+def emit_tree(plan: RecipePlan) -> str:
     """`--emit tree`."""
-    return render_tree(session.plan)
+    return render_tree(plan)

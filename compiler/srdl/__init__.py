@@ -7,8 +7,12 @@ The pipeline of this package, one module per phase:
 - `urdf.py`        URDF -> SRDL self-model (the simulated robot's, with its world)
 - `requirements.py` recipe IR -> requirement tree (what each step needs)
 - `match.py`       requirements x self-model x knowledge -> Match (pure)
-- `feasibility.py` Match -> diagnostics; `check_feasibility(session)`
+- `feasibility.py` Match -> diagnostics
 - `body.py`        the steps' devices and body parts -> components of the robot
+
+Matching a session's recipe, in its world and with what the knowledge base
+offers, is the package's (src/recompile/matching.py): everything here is a
+function of values.
 
 Semantics follow mod_srdl's Prolog rules (KnowRob srdl2.pl); see
 docs/capabilities.md.
@@ -39,18 +43,6 @@ def load_self_model(path: str, search_path=(), reporter: Reporter | None = None,
     return extract_self_model(onto.graph, knowledge, path, reporter, onto.spans)
 
 
-def check_feasibility(session, robot: SelfModel | None = None):
-    """Match `session.recipe` against `robot` (default `session.robot`, the
-    --robot model); report every gap into `session.reporter` (E06xx errors,
-    W06xx warnings, N06xx notes, see feasibility.py) and return the Match
-    (`.feasible`, `.gaps()`, `.missing()`). Call it before emitting when
-    `--robot` is given, and before the first tick of `--run` with
-    `robot=selfmodel_for_sim(urdf, world_object_classes)`."""
-    from .feasibility import check_feasibility as check
-
-    return check(session, robot)
-
-
 def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | None = None,
                       cache: dict | None = None) -> SelfModel:
     """The self-model of the simulated robot built from `urdf_path`, with a
@@ -61,5 +53,5 @@ def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | 
     return build(urdf_path, world_object_classes, world_map, cache)
 
 
-__all__ = ["load_self_model", "check_feasibility", "selfmodel_for_sim", "SelfModel", "Component",
+__all__ = ["load_self_model", "selfmodel_for_sim", "SelfModel", "Component",
            "Composition", "Knowledge", "Dependency", "Offer", "ClassExpr"]

@@ -1,4 +1,8 @@
-"""Match -> diagnostics: `check_feasibility(session)` explains every gap.
+"""Match -> diagnostics: `report` explains every gap of a Match.
+
+Computing the Match (which knowledge, which world, what the knowledge base
+offers) is the package's (src/recompile/matching.py); this module only reads
+it.
 
 Each missing requirement of a step becomes one error at the step, with the
 chain that leads to it: the action class the step inherits the requirement
@@ -26,74 +30,40 @@ bundled vocabulary could not be read.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import NamedTuple
+
 from ..diagnostics import Reporter
 from ..ir import local_name
-from .match import ACQUIRED, Gap, Match, Verdict, describe, door_subjects, match
+from .match import ACQUIRED, Gap, Match, Verdict, describe, door_subjects
 from .model import Knowledge, SelfModel
-from .requirements import RequirementTree, collect, map_references
+from .requirements import RequirementTree
 
 _CODES = {"capability": "E0610", "component": "E0611", "recognition": "E0612", "map": "E0613"}
 _WORDS = {"capability": "capability", "component": "component", "recognition": "an object recognition model for",
           "map": "an environment map"}
 
 
-def match_knowledge(session, robot: SelfModel) -> Knowledge:
-    """The robot's knowledge plus the recipe's (see sources.py for the list).
-    With `--world MAP` the robot is in that world: its map is the robot's
-    knowledge too, and the recipe's objects are the world's bodies they bind
-    to (compiler/world.py), whose classes and wholes matching then knows."""
-    from .sources import gather
+class Evaluation(NamedTuple):
+    """A recipe's requirement tree and, with a robot, its match and the
+    knowledge it was matched with (the package's matching computes it:
+    src/recompile/matching.py)."""
 
-    maps = tuple(map_references(session.recipe))
-    loaded = [session.ontology, *getattr(session, "supplied", ())]  # and what was downloaded for it
-    world = _world_of_run(session)
-    if world is not None:
-        loaded.append(world[0])
-    recipe_side = gather(loaded, session.options.search_path, session.reporter,
-                         extra_iris=maps, near=session.options.path, cache=session.knowledge_cache)
-    if world is not None:
-        recipe_side = recipe_side.merged(Knowledge(bound=world[1]))
-    return (robot.knowledge or Knowledge()).merged(recipe_side)
+    tree: RequirementTree
+    match: Match | None
+    knowledge: Knowledge
 
 
-def _world_of_run(session):
-    """(the map's front-end Ontology, recipe object -> bound body) of an explicit
-    `--world`, or None. The map is read as the run reads it (Session.world)."""
-    if not getattr(session.options, "world", None) or getattr(session, "from_xml", False):
-        return None
-    bindings = session.world_bindings
-    return session.world_ontology, {iri: b.body for iri, b in sorted(bindings.items()) if b.body is not None}
+@dataclass(frozen=True)
+class Requirements:
+    """What `--emit requirements` prints: the requirement tree, the match
+    (None without a robot), the knowledge of both and the devices and body
+    parts the robot lacks (body.py's errors, as names)."""
 
-
-def evaluate(session, robot: SelfModel | None = None) -> tuple[RequirementTree, Match | None, Knowledge]:
-    """The requirement tree and, with a robot (`robot`, else --robot), the
-    match (computed once per session and robot)."""
-    robot = robot if robot is not None else session.robot
-    cached = session.__dict__.get("_srdl_evaluation")
-    if cached is not None and cached[0] is robot:
-        return cached[1]
-    recipe = session.recipe
-    if robot is not None:
-        knowledge = match_knowledge(session, robot)
-        tree = collect(recipe, knowledge)
-        m = match(tree, robot, knowledge)
-        # The session may look elsewhere for what is missing (the knowledge
-        # base, Session.look_elsewhere); when that brought knowledge (a
-        # download), match again with it.
-        look = getattr(session, "look_elsewhere", None)
-        if look is not None and not m.feasible and look(m):
-            knowledge = match_knowledge(session, robot)
-            tree = collect(recipe, knowledge)
-            m = match(tree, robot, knowledge)
-        result = (tree, m, knowledge)
-    else:
-        from .sources import gather
-
-        knowledge = gather([session.ontology], session.options.search_path, session.reporter,
-                           near=session.options.path, cache=session.knowledge_cache)
-        result = (collect(recipe, knowledge), None, knowledge)
-    session.__dict__["_srdl_evaluation"] = (robot, result)
-    return result
+    tree: RequirementTree
+    match: Match | None
+    knowledge: Knowledge
+    missing_body: tuple[str, ...] = ()
 
 
 def wanted(gap: Gap) -> tuple[str, tuple[str, ...]] | None:
@@ -122,41 +92,6 @@ def articulation_of(door: Verdict) -> Verdict | None:
 def is_articulation(v: Verdict) -> bool:
     """An articulation model of a door (match.py's: a component verdict about the door)."""
     return v.kind == "component" and v.subject is not None
-
-
-def check_feasibility(session, robot: SelfModel | None = None) -> Match:
-    """Match the session's recipe against `robot` (default: --robot); report
-    every gap; return the Match. A gap that the session found supplies for
-    elsewhere (`session.elsewhere`: `wanted(gap)` -> the knowledge base's
-    entries) names them.
-
-    Reports only once per session and robot however often it is called.
-    Does not raise on gaps: the caller decides (`session.reporter.check()`)."""
-    robot = robot if robot is not None else session.robot
-    if robot is None:
-        raise ValueError("check_feasibility needs a robot (--robot)")
-    reported = session.__dict__.setdefault("_srdl_reported", [])
-    tree, m, knowledge = evaluate(session, robot)
-    if not any(r is robot for r in reported):
-        reported.append(robot)
-        report(m, tree, robot, knowledge, session.reporter, getattr(session, "elsewhere", {}))
-    check_body_once(session, robot)
-    return m
-
-
-def check_body_once(session, robot: SelfModel, world=None) -> tuple:
-    """The recipe's devices and body parts against `robot` (body.py): reported
-    once per session and robot, with the world of the run when it is known;
-    returns the problems found (body.Problem)."""
-    from .body import problems, report as report_body
-
-    done = session.__dict__.setdefault("_srdl_body_checked", {})
-    key = (robot.iri, robot.path)
-    if key not in done:
-        _, _, knowledge = evaluate(session, robot)
-        done[key] = problems(session.recipe, robot, knowledge, world)
-        report_body(done[key], session.reporter)
-    return done[key]
 
 
 def report(m: Match, tree: RequirementTree, robot: SelfModel, knowledge: Knowledge, reporter: Reporter,
@@ -302,5 +237,4 @@ def _step(v: Verdict) -> str:
     return f"{v.kind} {describe(v.target)}" + ("" if v.ok else " (missing)")
 
 
-__all__ = ["check_feasibility", "check_body_once", "evaluate", "report", "match_knowledge", "wanted",
-           "articulation_of", "is_articulation"]
+__all__ = ["Evaluation", "Requirements", "report", "wanted", "articulation_of", "is_articulation"]

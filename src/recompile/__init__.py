@@ -7,8 +7,8 @@
     recompile.match("recipes/serve_a_drink.owl", "robot.owl")       # raises CompileError if infeasible
     status = recompile.run("recipes/serve_a_drink.owl", dry_run=True)
 
-Every function takes a file path and keyword options (the fields of
-`Options`: `search_path`, `recipe`, `robot`, `world`, ...), or a `Session`
+Every function takes a file path and keyword options (those of
+`Options.of`: `search_path`, `recipe`, `robot`, `world`, ...), or a `Session`
 built by the caller, who then reads its warnings and notes from
 `session.reporter`. Each returns a value or raises `CompileError`, which
 carries the diagnostics, when the input is bad. Nothing here touches
@@ -52,14 +52,14 @@ class CompileError(Exception):
 
 def _session(source: Source, **options) -> Session:
     """`source` if it is a Session (then no options), else a new Session of
-    the file `source` with `options` (the fields of `Options`)."""
+    the file `source` with `options` (the keywords of `Options.of`)."""
     if isinstance(source, Session):
         if options:
             raise TypeError(f"options go into the Session: {', '.join(sorted(options))}")
         return source
     if "search_path" in options:
         options["search_path"] = [str(d) for d in options["search_path"]]
-    return Session(Options(path=os.fspath(source), **options))
+    return Session(Options.of(os.fspath(source), **options))
 
 
 @contextmanager
@@ -73,7 +73,7 @@ def _stage(session: Session):
         from .compiler.frontend.rdf import file_span
 
         session.reporter.error("E0009", f"input nests too deeply to process at --max-depth "
-                               f"{session.options.limits.max_depth}", file_span(session.options.path))
+                               f"{session.options.input.limits.max_depth}", file_span(session.options.input.path))
         raise CompileError(session.reporter.diagnostics) from None
 
 
@@ -102,11 +102,9 @@ def tree(source: Source, **options):
 def emit(source: Source, fmt: str = "tree", **options) -> str | bytes:
     """What `recompile FILE --emit FMT` prints (a format of
     recompile.compiler.emit.EMITTERS): str, or bytes for pictures."""
-    from .compiler.emit import emit as emit_format
-
     s = _session(source, **options)
     with _stage(s):
-        return emit_format(s, fmt)
+        return s.emit(fmt)
 
 
 def match(source: Source, robot: str | os.PathLike[str] | None = None, **options) -> Match:
@@ -114,7 +112,7 @@ def match(source: Source, robot: str | os.PathLike[str] | None = None, **options
     in its world): the Match when the robot can perform the recipe; raises
     CompileError whose diagnostics explain each gap when it cannot."""
     s = _session(source, **options) if robot is None else _session(source, robot=os.fspath(robot), **options)
-    if s.options.robot is None:
+    if s.options.match.robot is None:
         raise TypeError("match needs a robot")
     with _stage(s):
         return s.feasibility

@@ -230,15 +230,15 @@ def _main(argv: list[str] | None, cache) -> int:
         data = sys.stdin.buffer.read()
         if args.paths[0] != "-":  # only the first FILE is read from bytes in hand
             parser.error("standard input (-) must be the first FILE")
-    options = Options(path=paths[0], also=paths[1:], data=data,
-                      emit=args.emit or ("none" if args.run else "tree"), output=args.output,
-                      search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
-                      format=args.format or "text", verbose=args.verbose, werror=args.werror, run=args.run,
-                      gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run,
-                      kb=args.kb, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout, download=args.download,
-                      download_dir=args.download_dir,
-                      limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
-                                    max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
+    options = Options.of(paths[0], also=paths[1:], data=data,
+                         emit=args.emit or ("none" if args.run else "tree"), output=args.output,
+                         search_path=args.search_path, recipe=args.recipe, robot=args.robot, world=args.world,
+                         format=args.format or "text", verbose=args.verbose, werror=args.werror, run=args.run,
+                         gui=args.gui, snapshot=args.snapshot, record=args.record, dry_run=args.dry_run,
+                         kb=args.kb, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout, download=args.download,
+                         download_dir=args.download_dir,
+                         limits=Limits(max_depth=args.max_depth, max_expansion=args.max_expansion,
+                                       max_entity_depth=args.max_entity_depth, max_import_size=args.max_import_size))
     reporter = Reporter(verbose=args.verbose, werror=args.werror)
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
@@ -247,10 +247,10 @@ def _main(argv: list[str] | None, cache) -> int:
     session = Session(options, reporter, import_cache=cache)
     status = 0
     try:
-        if options.robot and not options.run and options.emit not in NO_MATCH:
+        if options.match.robot and not options.run.enabled and options.output.emit not in NO_MATCH:
             match(session)  # a recipe this robot cannot perform is an error before anything is emitted
-        output = emit(session, options.emit) if options.emit != "none" else None
-        if options.run:
+        output = emit(session, options.output.emit) if options.output.emit != "none" else None
+        if options.run.enabled:
             tree(session)
             # What compiling found is shown before the robot moves; the run's
             # own diagnostics as they occur.
@@ -260,8 +260,8 @@ def _main(argv: list[str] | None, cache) -> int:
             status = run(session)
             sys.stdout.flush()
         if output is not None:  # (--emit requirements of an infeasible recipe: the report, and exit 1)
-            if options.output:
-                write_output(options.output, output)
+            if options.output.file:
+                write_output(options.output.file, output)
             elif isinstance(output, bytes):
                 sys.stdout.buffer.write(output)
             else:
@@ -269,7 +269,7 @@ def _main(argv: list[str] | None, cache) -> int:
     except CompileError:
         status = 1
     except OutputError as exc:
-        reporter.error("E0011", str(exc), Span(options.output, 0, 0))
+        reporter.error("E0011", str(exc), Span(options.output.file, 0, 0))
         status = 1
     except (KeyboardInterrupt, Terminated, Exception) as exc:
         status = stopped(exc, reporter)

@@ -49,7 +49,7 @@ def make_backend(session: Session):
     """The dry-run backend with --dry-run, else the PyBullet simulation in the
     session's world (a bad world, picture target or URDF is a diagnostic and
     `Abort`)."""
-    opts = session.options
+    opts = session.options.run
     if opts.dry_run:
         from recompile.runtime.dryrun import DryRunBackend
 
@@ -88,7 +88,7 @@ def door_opening(session: Session):
     joint (ground truth, as it perceives everything). None: that default."""
     from recompile.runtime.learning.doors import DoorOpening
 
-    robot_file = session.options.robot
+    robot_file = session.options.match.robot
     if robot_file is None or is_urdf(robot_file) or session.from_xml:
         return None
     if COMPLIANT in session.robot.capabilities:
@@ -98,7 +98,7 @@ def door_opening(session: Session):
     from .compiler.object_model import read_models
 
     models: dict = {}
-    for ontology in session.supplied:  # what --download brought (feasibility has run before the backend)
+    for ontology in session.downloads.supplied:  # what --download brought (feasibility has run before the backend)
         for cls, hinge in sorted(articulation_models(read_models(ontology, Reporter())).items()):
             models.setdefault(cls, hinge)
     return DoorOpening("model", models) if models else None
@@ -139,12 +139,12 @@ def _physically_possible(session: Session) -> bool:
 
     from .compiler.grasping import check_grasps, gripper_of_urdf
     from .compiler.srdl import selfmodel_for_sim
-    from .compiler.srdl.feasibility import check_body_once
+    from .matching import check_body
 
     world = session.world
     urdf = str(Path(session.run_urdf or URDF_PATH).resolve())
     if not session.from_xml:  # a BT.CPP XML names no devices of its own
-        robot_file = session.options.robot
+        robot_file = session.options.match.robot
         if robot_file is not None and not is_urdf(robot_file):
             robot = session.robot
         else:
@@ -153,7 +153,7 @@ def _physically_possible(session: Session) -> bool:
             except (ValueError, OSError):  # a URDF the simulation refuses itself, located (E0706)
                 robot = None
         if robot is not None:
-            check_body_once(session, robot, world)
+            check_body(session, robot, world)
     check_grasps(session.plan, world, gripper_of_urdf(urdf), session.reporter, _recipe_subclasses(session))
     return not session.reporter.has_errors
 
@@ -168,18 +168,18 @@ def _feasible(session: Session, backend) -> bool:
     compiler/srdl/urdf.py). The dry run matches nothing unless `--robot`
     names a self-model.
     """
-    from .compiler.srdl import check_feasibility, selfmodel_for_sim
+    from .compiler.srdl import selfmodel_for_sim
 
     if session.from_xml:  # a BT.CPP XML states no requirements to match
         return True
-    robot_file = session.options.robot
+    robot_file = session.options.match.robot
     if robot_file is not None and not is_urdf(robot_file):
         session.feasibility
         return not session.reporter.has_errors
-    if session.options.dry_run:
+    if session.options.run.dry_run:
         return True
     world_map = getattr(getattr(backend.world, "map", None), "iri", None)
     robot = selfmodel_for_sim(backend.spec.urdf_path, backend.object_classes(), world_map,
                               cache=session.knowledge_cache)
-    match = check_feasibility(session, robot=robot)
+    match = session.check_feasibility(robot)
     return bool(match.feasible) and not session.reporter.has_errors

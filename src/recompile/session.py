@@ -1,51 +1,149 @@
 """The compilation session: each pipeline stage computed once, on demand.
 
-An emitter asks for what it needs (`session.ontology`, `session.recipe`,
-`session.tree`, `session.robot`...) and only those stages run: converting a
-file to Turtle never extracts a recipe, printing a robot never builds a tree.
-Each stage reports into `session.reporter` and raises `Abort` on errors.
+An emitter declares the stages it reads (compiler/emit's `EMITTERS`:
+`ontology`, `recipe`, `plan`, `printed_robot`...) and `Session.emit`
+computes only those: converting a file to Turtle never extracts a recipe,
+printing a robot never builds a tree. Each stage reports into
+`session.reporter` and raises `Abort` on errors. Matching and the knowledge
+base's downloads are matching.py's and downloads.py's; what they computed is
+declared here (`Matched`, `Downloads`).
 A BehaviorTree.CPP XML input (`from_xml`) is read straight into the Plan
 (compiler/btcpp_reader.py): it has a tree, and no ontology or recipe.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .compiler.diagnostics import Reporter, Span
 from .compiler.limits import Limits
 
+if TYPE_CHECKING:
+    from .compiler.frontend import Ontology
+    from .compiler.srdl.body import Problem
+    from .compiler.srdl.feasibility import Evaluation, Requirements
+    from .compiler.srdl.match import Match
+    from .compiler.srdl.model import SelfModel
 
-@dataclass
-class Options:
-    """What to compile and how: the command line's flags (cli.py), and the
-    keyword options of the public API (recompile/__init__.py)."""
+
+@dataclass(frozen=True)
+class InputOptions:
+    """What is read: the input file, further files merged in, where imports
+    are looked for, which recipe, and the input limits."""
 
     path: str  # the input (its name in diagnostics when `data` holds it)
     also: list[str] = field(default_factory=list)  # further input files, merged in as imports are
     data: bytes | None = None  # the input's bytes when it is no file (standard input)
-    emit: str = "tree"
-    output: str | None = None
     search_path: list[str] = field(default_factory=list)
     recipe: str | None = None
+    limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
+
+
+@dataclass(frozen=True)
+class MatchOptions:
+    """What the recipe is matched against: the robot's file (SRDL or URDF) and the world's map."""
+
     robot: str | None = None
     world: str | None = None
-    format: str = "text"
-    verbose: bool = False
-    werror: bool = False  # every warning is an error
-    run: bool = False
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Whether the recipe is run (`--run`), and how."""
+
+    enabled: bool = False
     gui: bool = False
     snapshot: str | None = None
     record: str | None = None
     dry_run: bool = False
-    limits: Limits = field(default_factory=Limits)  # input limits (compiler/limits.py)
-    kb: str | None = None  # the knowledge base's folder or URL (kb/supply.py); None: none is asked
-    kb_wait: float = 10.0
-    kb_timeout: float = 10.0
-    download: bool = False  # fetch what matching finds missing from the knowledge base
+
+
+@dataclass(frozen=True)
+class KBOptions:
+    """The knowledge base a compile asks (kb/supply.py): None asks none."""
+
+    location: str | None = None  # its folder or URL
+    wait: float = 10.0
+    timeout: float = 10.0
+    download: bool = False  # fetch what matching finds missing from it
     download_dir: str | None = None  # where to (default: the user's data folder, recompile/downloads)
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    """What is printed and where: the emitted format, `-o`, `--format`, and how diagnostics count."""
+
+    emit: str = "tree"
+    file: str | None = None  # -o
+    format: str = "text"
+    verbose: bool = False
+    werror: bool = False  # every warning is an error
+
+
+# The flat keyword options (the command line's flags, the public API's
+# keywords: recompile/__init__.py) -> (group, field).
+_GROUPS = {"input": InputOptions, "match": MatchOptions, "run": RunOptions, "kb": KBOptions, "output": OutputOptions}
+_FLAT = {
+    **{name: ("input", name) for name in ("path", "also", "data", "search_path", "recipe", "limits")},
+    **{name: ("match", name) for name in ("robot", "world")},
+    "run": ("run", "enabled"), **{name: ("run", name) for name in ("gui", "snapshot", "record", "dry_run")},
+    "kb": ("kb", "location"), "kb_wait": ("kb", "wait"), "kb_timeout": ("kb", "timeout"),
+    **{name: ("kb", name) for name in ("download", "download_dir")},
+    "emit": ("output", "emit"), "output": ("output", "file"),
+    **{name: ("output", name) for name in ("format", "verbose", "werror")},
+}
+
+
+@dataclass(frozen=True)
+class Options:
+    """What to compile and how, in groups: what is read, what it is matched
+    against, the run, the knowledge base, the output."""
+
+    input: InputOptions
+    match: MatchOptions = field(default_factory=MatchOptions)
+    run: RunOptions = field(default_factory=RunOptions)
+    kb: KBOptions = field(default_factory=KBOptions)
+    output: OutputOptions = field(default_factory=OutputOptions)
+
+    @classmethod
+    def of(cls, path: str, **flat) -> Options:
+        """The options of the flat keywords the command line and the public
+        API use (`robot=`, `run=`, `kb=`, `output=` for -o...: `_FLAT`);
+        raises TypeError for a keyword that is none of them."""
+        unknown = sorted(set(flat) - set(_FLAT))
+        if unknown:
+            raise TypeError(f"unknown options: {', '.join(unknown)}")
+        groups: dict[str, dict] = {name: {} for name in _GROUPS}
+        for name, value in {"path": path, **flat}.items():
+            group, key = _FLAT[name]
+            groups[group][key] = value
+        return cls(**{name: _GROUPS[name](**values) for name, values in groups.items()})
+
+
+@dataclass
+class Matched:
+    """What matching computed in a session (matching.py), so that each is
+    done and reported once: the last evaluation and the robot it is of
+    (None: no robot), the robots whose gaps were reported, the body checks
+    by (robot IRI, its file)."""
+
+    evaluation: tuple[SelfModel | None, Evaluation] | None = None
+    reported: list[SelfModel] = field(default_factory=list)
+    body_checked: dict[tuple[str, str | None], tuple[Problem, ...]] = field(default_factory=dict)
+
+
+@dataclass
+class Downloads:
+    """What the knowledge base offered for a session's gaps (downloads.py):
+    `elsewhere`, wanted (srdl/feasibility.py `wanted`) -> its suppliers, each
+    asked once; `downloaded`, the identifiers fetched; `supplied`, their
+    files as the front end loaded them."""
+
+    elsewhere: dict[tuple[str, tuple[str, ...]], list | tuple] = field(default_factory=dict)
+    downloaded: set[str] = field(default_factory=set)
+    supplied: list[Ontology] = field(default_factory=list)
 
 
 def is_urdf(path: str) -> bool:
@@ -59,7 +157,7 @@ class Session:
     def __init__(self, options: Options, reporter: Reporter | None = None, import_cache=None):
         self.options = options
         if reporter is None:
-            reporter = Reporter(verbose=options.verbose, werror=options.werror)
+            reporter = Reporter(verbose=options.output.verbose, werror=options.output.werror)
         self.reporter = reporter
         # The capability knowledge of each SRDL file, read once per session (srdl/sources.py).
         self.knowledge_cache: dict = {}
@@ -70,18 +168,17 @@ class Session:
 
             import_cache = ImportCache()
         self.import_cache = import_cache
-        # What the knowledge base offered for the robot's gaps (look_elsewhere):
-        # wanted -> its entries; the identifiers and ontologies downloaded.
-        self.elsewhere: dict = {}
-        self.downloaded: set[str] = set()
-        self.supplied: list = []
+        # What matching computed (matching.py) and what the knowledge base
+        # offered and gave for the robot's gaps (downloads.py), each once.
+        self.matched = Matched()
+        self.downloads = Downloads()
 
     @cached_property
     def from_xml(self) -> bool:
         """Is the input a BehaviorTree.CPP XML (a tree to run, not an ontology)?"""
         from .compiler.btcpp_reader import is_btcpp_xml
 
-        return is_btcpp_xml(self.options.path)
+        return is_btcpp_xml(self.options.input.path)
 
     @cached_property
     def ontology(self):
@@ -92,7 +189,7 @@ class Session:
             from .compiler.diagnostics import Abort
 
             self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not an ontology: recompile runs it "
-                                "(--run) and prints it (--emit tree or xml)", Span(self.options.path, 1, 1))
+                                "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1))
             raise Abort()
 
         fetch = None
@@ -100,8 +197,8 @@ class Session:
             from .kb.supply import ImportSource
 
             fetch = ImportSource(self.kb, self.reporter)
-        onto = load(self.options.path, self.options.search_path, self.reporter, also=self.options.also,
-                    data=self.options.data, cache=self.import_cache, limits=self.options.limits, fetch=fetch)
+        onto = load(self.options.input.path, self.options.input.search_path, self.reporter, also=self.options.input.also,
+                    data=self.options.input.data, cache=self.import_cache, limits=self.options.input.limits, fetch=fetch)
         self.reporter.check()
         return onto
 
@@ -113,16 +210,16 @@ class Session:
         from .compiler.extract.graph import OwlView
 
         view = OwlView(self.ontology.graph)  # one reading of the graph, for extraction and checks
-        recipe = extract_recipe(self.ontology, self.reporter, name=self.options.recipe, view=view)
+        recipe = extract_recipe(self.ontology, self.reporter, name=self.options.input.recipe, view=view)
         self.reporter.check()
-        check_recipe(recipe, self.ontology, self.reporter, view=view, search_path=self.options.search_path)
+        check_recipe(recipe, self.ontology, self.reporter, view=view, search_path=self.options.input.search_path)
         self.reporter.check()
         return recipe
 
     @cached_property
     def robot(self):
         """The robot self-model named by --robot (srdl.py), or None."""
-        return None if self.options.robot is None else self.self_model(self.options.robot)
+        return None if self.options.match.robot is None else self.self_model(self.options.match.robot)
 
     def self_model(self, path: str):
         """The self-model of a robot file: an SRDL file as it is; a URDF
@@ -145,7 +242,7 @@ class Session:
                 raise Abort() from None
         from .compiler.srdl import load_self_model
 
-        model = load_self_model(path, self.options.search_path, self.reporter, cache=self.knowledge_cache,
+        model = load_self_model(path, self.options.input.search_path, self.reporter, cache=self.knowledge_cache,
                                 imports=self.import_cache)
         self.reporter.check()
         return model
@@ -160,14 +257,14 @@ class Session:
         error at its statement (E0640, `Abort`)."""
         from .compiler.diagnostics import Abort
 
-        robot = self.options.robot
+        robot = self.options.match.robot
         if robot is None or is_urdf(robot):
             return robot
         model = self.robot
         if model is not None:
             from .compiler.srdl.urdf import recorded_urdf
 
-            found = recorded_urdf(robot, model.iri, self.options.search_path, self.import_cache)
+            found = recorded_urdf(robot, model.iri, self.options.input.search_path, self.import_cache)
             if found is not None:
                 urdf, where = found
                 if not Path(urdf).is_file():
@@ -188,8 +285,8 @@ class Session:
             from .compiler.btcpp_reader import read_plan_file
 
             # Port values name objects of the world the tree runs in; a dry run needs none.
-            names = self.world_names if self.options.run and not self.options.dry_run else None
-            plan = read_plan_file(self.options.path, self.reporter, names=names)
+            names = self.world_names if self.options.run.enabled and not self.options.run.dry_run else None
+            plan = read_plan_file(self.options.input.path, self.reporter, names=names)
             self.reporter.check()
             return plan
         plan = plan_recipe(self.recipe, self.reporter)
@@ -207,121 +304,58 @@ class Session:
     def kb(self):
         """Where the knowledge base is (--kb; kb/supply.py), or None:
         a compile asks none unless told to."""
-        if self.options.kb is None:
+        if self.options.kb.location is None:
             return None
         from .kb.supply import Where
 
-        return Where(self.options.kb, self.options.kb_wait, self.options.kb_timeout)
+        return Where(self.options.kb.location, self.options.kb.wait, self.options.kb.timeout)
 
     @cached_property
-    def feasibility(self):
-        """The match of the recipe's requirements against --robot (srdl/);
+    def feasibility(self) -> Match:
+        """The match of the recipe's requirements against --robot (matching.py);
         with --kb, what is missing is looked up there (and with --download
-        fetched, and matched again)."""
-        from .compiler.srdl import check_feasibility
-
-        match = check_feasibility(self)
+        fetched, and matched again). Raises `Abort` when it has gaps."""
+        match = self.check_feasibility()
         self.reporter.check()
         return match
 
-    def look_elsewhere(self, match) -> bool:
-        """Matching found gaps (srdl/feasibility.py asks): with --kb, note the
-        knowledge base's entries that would fill each (`self.elsewhere`, named
-        in the report); with --download fetch and load them (`self.supplied`).
-        True when that brought new knowledge, to match again with."""
-        if self.kb is None:
-            return False
+    def check_feasibility(self, robot: SelfModel | None = None) -> Match:
+        """The Match of the recipe against `robot` (default: --robot), its gaps
+        reported once (matching.py `check_feasibility`); never raises on gaps."""
+        from .matching import check_feasibility
+
+        return check_feasibility(self, robot)
+
+    @cached_property
+    def requirements(self) -> Requirements:
+        """Every step's requirements and, with --robot, the match (matching.py)."""
+        from .matching import requirements
+
+        return requirements(self)
+
+    @cached_property
+    def printed_robot(self) -> SelfModel:
+        """The robot `--emit robot` prints: --robot, else the input file's
+        (`Abort` when it describes none)."""
         from .compiler.diagnostics import Abort
-        from .kb import KBError
-        from .kb.supply import suppliers
-        from .compiler.srdl.feasibility import wanted
-        from .output import OutputError
 
-        gaps = match.gaps()
-        asked = sorted({w for w in map(wanted, gaps) if w is not None} - set(self.elsewhere))
-        if not asked:
-            return False
-        # A recipe that names a map's objects needs the semantic map: of the
-        # maps the store offers, one (kb/maps.py, as the experiment's find).
-        for_maps: dict = {}  # wanted -> the map individuals the recipe names
-        for g in gaps:
-            if g.need.kind == "map" or g.leaf.kind == "map":
-                for_maps.setdefault(wanted(g), set()).update(self._named_in_map(g.need.subject))
-        try:
-            with self.kb.open() as kb:
-                found = {w: suppliers(kb, *w) for w in asked}
-                for w in sorted(set(asked) & set(for_maps)):
-                    found[w] = self._one_map(kb, found[w], for_maps[w])
-                ids = sorted({s.id for supplies in found.values() for s in supplies} - self.downloaded)
-                paths = self._download(kb, ids) if self.options.download and ids else []
-        except (KBError, OutputError, OSError) as exc:
-            reason = exc.message if isinstance(exc, KBError) else (getattr(exc, "strerror", None) or str(exc))
-            self.reporter.warning("W0841", f"cannot look up what the robot lacks in the knowledge base: {reason}",
-                                  notes=(f"knowledge base: {self.options.kb}",))
-            self.elsewhere.update({w: () for w in asked})  # asked once
-            return False
-        self.elsewhere.update(found)
-        self.downloaded.update(ids if paths else ())
-        from .compiler.frontend import load
+        if self.options.match.robot is not None:
+            return self.robot
+        model = self.self_model(self.options.input.path)
+        if model is None:
+            raise Abort()
+        return model
 
-        for path in paths:
-            self.reporter.note("N0842", f"downloaded {os.path.relpath(path, self.download_dir)} from the "
-                               f"knowledge base into {self.download_dir}", Span(path, 1, 1))
-            try:
-                self.supplied.append(load(path, self.options.search_path, self.reporter, self.import_cache,
-                                          self.options.limits))
-            except Abort:
-                continue  # reported; matching goes on without it
-        return bool(paths)
+    def emit(self, fmt: str) -> str | bytes:
+        """What `--emit FMT` prints: the emitter of compiler/emit's table
+        called with the stages it reads, in its order, and the options it
+        takes. Raises `Abort` when a stage or the emitter reported errors."""
+        from .compiler.emit import EMITTERS
 
-    def _named_in_map(self, document: str | None) -> list[str]:
-        """The individuals of the map `document` that the recipe names (none without a recipe)."""
-        from .compiler.srdl.requirements import map_references
-
-        if document is None or self.from_xml:
-            return []
-        return list(map_references(self.recipe).get(document, ()))
-
-    def _one_map(self, kb, offered: list, objects) -> list:
-        """Of the suppliers of a map, the semantic environment map
-        (kb/maps.py choose_map; those posing more of `objects`, the
-        recipe's, first), or none when no offered entry is one; the others
-        are said in note N0844."""
-        from .kb.maps import choose_map
-
-        if not offered:
-            return offered
-        choice = choose_map(kb, [s.id for s in offered], sorted(objects))
-        if choice.passed_over:
-            chosen = f"took {choice.chosen}" if choice.chosen else "no entry is a semantic environment map"
-            self.reporter.note("N0844", f"of the maps the knowledge base offers, {chosen}; {choice.note()}",
-                               notes=(f"knowledge base: {self.options.kb}",))
-        return [s for s in offered if s.id == choice.chosen]
-
-    def _download(self, kb, identifiers) -> list[str]:
-        """Each entry's current version written into download_dir/ID@N/ as
-        `recompile kb get ID -o DIR` writes it; the paths of the entries' own
-        files. An entry naming a file that would leave its folder is W0843
-        and not written."""
-        from .output import write_entry
-
-        paths = []
-        for identifier in identifiers:
-            path = write_entry(self.download_dir, kb.get(identifier))
-            if path is None:
-                self.reporter.warning("W0843", f"{identifier} names a file that would leave {self.download_dir}: "
-                                      "not downloaded", notes=(f"knowledge base: {self.options.kb}",))
-                continue
-            paths.append(path)
-        return paths
-
-    @property
-    def download_dir(self) -> str:
-        if self.options.download_dir:
-            return self.options.download_dir
-        import platformdirs
-
-        return os.path.join(platformdirs.user_data_dir(), "recompile", "downloads")
+        emitter = EMITTERS[fmt]
+        values = [getattr(self, stage) for stage in emitter.reads]
+        keywords = {"format": lambda: self.options.output.format, "reporter": lambda: self.reporter}
+        return emitter.function()(*values, **{name: keywords[name]() for name in emitter.options})
 
     @cached_property
     def world_choice(self):
@@ -333,8 +367,8 @@ class Session:
 
         from .compiler.world_choice import choose_world
 
-        recipe = self.recipe if self.options.emit != "robot" and not self.from_xml else None  # an XML has no recipe
-        return choose_world(self.options.world, recipe, self.options.path, self.options.search_path,
+        recipe = self.recipe if self.options.output.emit != "robot" and not self.from_xml else None  # an XML has no recipe
+        return choose_world(self.options.match.world, recipe, self.options.input.path, self.options.input.search_path,
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
 
     @cached_property
@@ -359,8 +393,8 @@ class Session:
 
         from .compiler.frontend import load
 
-        ontology = load(self.world_choice.path, self.options.search_path, self.reporter, self.import_cache,
-                        self.options.limits, also=[str(OBJECT_CLASSES)])
+        ontology = load(self.world_choice.path, self.options.input.search_path, self.reporter, self.import_cache,
+                        self.options.input.limits, also=[str(OBJECT_CLASSES)])
         self.reporter.check()
         return ontology
 
@@ -372,7 +406,7 @@ class Session:
         from .compiler.frontend import load
         from .compiler.semantic_map import read_map
 
-        world = load(path, self.options.search_path, self.reporter, self.import_cache, self.options.limits,
+        world = load(path, self.options.input.search_path, self.reporter, self.import_cache, self.options.input.limits,
                      also=[str(OBJECT_CLASSES)])
         self.reporter.check()
         return read_map(world, self.reporter)
@@ -388,7 +422,7 @@ class Session:
         self.reporter.check()
         if not models:
             self.reporter.error("E0723", "no object model here: nothing provides a model for a class "
-                                "(roboearth:providesModelFor)", file_span(self.options.path))
+                                "(roboearth:providesModelFor)", file_span(self.options.input.path))
             raise Abort()
         return models
 
@@ -396,8 +430,8 @@ class Session:
     def model_map(self):
         """The map placing the object models' instances: --world, else the
         input itself when it is a map (several FILEs are merged), else None."""
-        if self.options.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
-            return self.read_world(self.options.world)
+        if self.options.match.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
+            return self.read_world(self.options.match.world)
         from .compiler.semantic_map import is_map, read_map
 
         if not is_map(self.ontology):

@@ -111,7 +111,7 @@ def test_the_bundled_recipe_runs_in_btcpp(cli):
     assert res.status == 0, res.err
     from recompile.session import Options, Session
 
-    plan = Session(Options(path=str(BUNDLED))).plan
+    plan = Session(Options.of(str(BUNDLED))).plan
     for seed in range(5):
         spans = check_run(plan, res.out, seed)
     assert sorted(spans) == sorted(s.path for s in _leaves(plan))
@@ -132,7 +132,7 @@ def test_every_corpus_recipe_that_compiles_runs_in_btcpp(corpus, cli, path):
         pytest.skip(f"{path} does not compile")
     from recompile.session import Options, Session
 
-    session = Session(Options(path=str(corpus / path), search_path=corpus_search_path(corpus)[1::2]))
+    session = Session(Options.of(str(corpus / path), search_path=corpus_search_path(corpus)[1::2]))
     for seed in range(3):
         check_run(session.plan, res.out, seed)
 

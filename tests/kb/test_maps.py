@@ -2,7 +2,7 @@
 on both stores: the semantic environment map, by its kind and class and the
 objects it poses; the others passed over with the reason; the same answer
 whatever order the candidates come in. And `--download` of a map through it
-(Session.look_elsewhere): one map is fetched, note N0844 names the others."""
+(src/recompile/downloads.py look_elsewhere): one map is fetched, note N0844 names the others."""
 from __future__ import annotations
 
 from support import ROOT, run_cli

@@ -46,7 +46,7 @@ def serve(robot: str, room: str, opening: DoorOpening) -> dict:
     path = CORPUS / "roboearth" / "re_ontology" / "owl" / f"{room}_hospital_room.owl"
     urdf = str(ROBOTS / f"{robot}.urdf")
     reporter = Reporter()
-    session = Session(Options(path=RECIPE, world=str(path), robot=urdf, run=True), reporter)
+    session = Session(Options.of(RECIPE, world=str(path), robot=urdf, run=True), reporter)
     backend = make_backend(_bound_world(session, check_objects), reporter, robot=urdf, door_opening=opening)
     out = io.StringIO()
     try:

@@ -25,7 +25,7 @@ RECIPE = str(ROOT / "recipes" / "serve_a_drink.owl")
 def _room(name):
     path = CORPUS / "roboearth" / "re_ontology" / "owl" / f"{name}_hospital_room.owl"
     reporter = Reporter(verbose=True)
-    session = Session(Options(path=RECIPE, world=str(path), run=True), reporter)
+    session = Session(Options.of(RECIPE, world=str(path), run=True), reporter)
     semantic_map = _bound_world(session, check_objects)
     client = p.connect(p.DIRECT)
     return build_world(semantic_map, client, reporter), reporter

@@ -173,11 +173,11 @@ ROBOTS = {"PR2": "knowrob/mod_srdl/owl/PR2.owl.in", "amigo": "roboearth/re_ontol
 def test_corpus_recipes_on_robots(corpus, case):
     from recompile.session import Options, Session
     from recompile.compiler.extract import extract_recipe
-    from recompile.compiler.srdl.feasibility import check_feasibility
+    from recompile.matching import check_feasibility
 
     recipe, robot = case
-    s = Session(Options(path=str(corpus / RECIPES[recipe]), search_path=[str(corpus)],
-                        robot=str(corpus / ROBOTS[robot]) if robot in ROBOTS else None))
+    s = Session(Options.of(str(corpus / RECIPES[recipe]), search_path=[str(corpus)],
+                           robot=str(corpus / ROBOTS[robot]) if robot in ROBOTS else None))
     # Ordering and parameter checks are not what this test is about: extraction only.
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)
     bot = selfmodel_for_sim(ROOT / "runtime/robots/recompile_mm.urdf", HOSPITAL) if robot == "sim" else None
@@ -195,10 +195,10 @@ def test_corpus_recipes_on_robots(corpus, case):
 def test_gap_explains_the_chain(corpus):
     from recompile.session import Options, Session
     from recompile.compiler.extract import extract_recipe
-    from recompile.compiler.srdl.feasibility import check_feasibility
+    from recompile.matching import check_feasibility
 
-    s = Session(Options(path=str(corpus / RECIPES["roboearth-serve"]), search_path=[str(corpus)],
-                        robot=str(corpus / ROBOTS["PR2"])))
+    s = Session(Options.of(str(corpus / RECIPES["roboearth-serve"]), search_path=[str(corpus)],
+                           robot=str(corpus / ROBOTS["PR2"])))
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)
     bare = s.robot.without("http://knowrob.org/kb/PR2.owl#PR2_BaseComposition")
     check_feasibility(s, bare)
@@ -390,16 +390,16 @@ def test_a_feasible_match_lists_nothing_as_missing():
 def test_bundled_recipe_runs_on_the_simulated_robot_in_its_world():
     import rdflib
 
+    from recompile.matching import check_feasibility
     from recompile.session import Options, Session
-    from recompile.compiler.srdl import check_feasibility
 
     recipe, world = ROOT / "recipes/serve_a_drink.owl", ROOT / "runtime/worlds/hospital_room.owl"
     g = rdflib.Graph().parse(str(world), format="xml")
     classes = sorted({str(o) for o in g.objects(None, rdflib.RDF.type) if str(o).startswith(K)})
     urdf = ROOT / "runtime/robots/recompile_mm.urdf"
-    s = Session(Options(path=str(recipe)))
+    s = Session(Options.of(str(recipe)))
     assert check_feasibility(s, selfmodel_for_sim(urdf, classes)).feasible, s.reporter.render()
     # the same robot in an empty world cannot recognise the bottle it must grasp
-    s = Session(Options(path=str(recipe)))
+    s = Session(Options.of(str(recipe)))
     m = check_feasibility(s, selfmodel_for_sim(urdf, []))
     assert not m.feasible and "recognition:DrinkingBottle@bottle1" in m.missing()

@@ -99,9 +99,9 @@ def test_closure_over_capability_dependencies():
 def test_corpus_serve_drink_requirements(corpus):
     from recompile.session import Options, Session
     from recompile.compiler.extract import extract_recipe
-    from recompile.compiler.srdl.feasibility import evaluate
+    from recompile.matching import evaluate
 
-    s = Session(Options(path=str(corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"), search_path=[str(corpus)]))
+    s = Session(Options.of(str(corpus / "knowrob/knowrob_actions/owl/serve_drink.owl"), search_path=[str(corpus)]))
     s.__dict__["recipe"] = extract_recipe(s.ontology, s.reporter)
     tree, match, knowledge = evaluate(s)
     assert match is None

@@ -156,8 +156,8 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
     phase("find", t)
 
     def session(**extra) -> Session:
-        options = Options(path=str(recipe_path), robot=str(robot.self_model), world=str(map_path), kb=kb_location,
-                          kb_wait=kb_wait, kb_timeout=kb_timeout, download_dir=str(work / "downloads"), **extra)
+        options = Options.of(str(recipe_path), robot=str(robot.self_model), world=str(map_path), kb=kb_location,
+                             kb_wait=kb_wait, kb_timeout=kb_timeout, download_dir=str(work / "downloads"), **extra)
         return Session(options, Reporter(), import_cache=import_cache)
 
     t = time.perf_counter()
@@ -171,7 +171,7 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
         log("  match: infeasible")
         for gap in out.gaps_before:
             log(f"    {gap}")
-        offered = sorted({s.id for supplies in before.elsewhere.values() for s in supplies})
+        offered = sorted({s.id for supplies in before.downloads.elsewhere.values() for s in supplies})
         if offered:
             log(f"    the knowledge base would supply: {', '.join(offered)}")
     phase("match", t)
@@ -189,7 +189,7 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
     except Abort:
         out.feasible_after = False
     fetched = work / "downloads"  # ID@N folders, as `recompile kb get ID -o` writes them
-    out.downloaded = tuple(sorted(p.name for p in fetched.iterdir() if p.name.split("@")[0] in running.downloaded)
+    out.downloaded = tuple(sorted(p.name for p in fetched.iterdir() if p.name.split("@")[0] in running.downloads.downloaded)
                            if fetched.is_dir() else ())
     if out.downloaded:
         log(f"  downloaded: {', '.join(out.downloaded)}")
