@@ -21,11 +21,19 @@ from .compiler.diagnostics import Reporter, Span
 from .compiler.limits import Limits
 
 if TYPE_CHECKING:
+    from py_trees.trees import BehaviourTree
+
     from .compiler.frontend import Ontology
+    from .compiler.ir import Recipe
+    from .compiler.object_model import ObjectModel
+    from .compiler.plan import RecipePlan
     from .compiler.srdl.body import Problem
     from .compiler.srdl.feasibility import Evaluation, Requirements
     from .compiler.srdl.match import Match
     from .compiler.srdl.model import SelfModel
+    from .compiler.world import Binding, SemanticMap
+    from .compiler.world_choice import WorldChoice
+    from .kb.supply import Where
 
 
 @dataclass(frozen=True)
@@ -154,6 +162,11 @@ def is_urdf(path: str) -> bool:
 
 
 class Session:
+    """One compilation: its options, its reporter, and its stages (the
+    `cached_property`s below), each computed once when first asked for; the
+    state of matching and downloads (`matched`, `downloads`) and the caches
+    of what was read (`knowledge_cache`, `import_cache`)."""
+
     def __init__(self, options: Options, reporter: Reporter | None = None, import_cache=None):
         self.options = options
         if reporter is None:
@@ -181,7 +194,7 @@ class Session:
         return is_btcpp_xml(self.options.input.path)
 
     @cached_property
-    def ontology(self):
+    def ontology(self) -> Ontology:
         """The input file and its imports as one graph (frontend/)."""
         from .compiler.frontend import load
 
@@ -203,7 +216,7 @@ class Session:
         return onto
 
     @cached_property
-    def recipe(self):
+    def recipe(self) -> Recipe:
         """The checked recipe IR (extract.py, checks.py)."""
         from .compiler.checks import check_recipe
         from .compiler.extract import extract_recipe
@@ -217,11 +230,11 @@ class Session:
         return recipe
 
     @cached_property
-    def robot(self):
+    def robot(self) -> SelfModel | None:
         """The robot self-model named by --robot (srdl.py), or None."""
         return None if self.options.match.robot is None else self.self_model(self.options.match.robot)
 
-    def self_model(self, path: str):
+    def self_model(self, path: str) -> SelfModel | None:
         """The self-model of a robot file: an SRDL file as it is; a URDF
         describes a simulated robot, whose self-model is generated from it,
         perceiving the world it would run in (--world, or the bundled one)
@@ -277,7 +290,7 @@ class Session:
         return urdf_of(robot)
 
     @cached_property
-    def plan(self):
+    def plan(self) -> RecipePlan:
         """The Plan of the recipe: grounded steps, resources, order (plan.py)."""
         from .compiler.plan import plan_recipe
 
@@ -294,14 +307,14 @@ class Session:
         return plan
 
     @cached_property
-    def tree(self):
+    def tree(self) -> BehaviourTree:
         """The py_trees behaviour tree of the Plan (emit/bt.py)."""
         from .compiler.emit.bt import tree_of
 
         return tree_of(self.plan)
 
     @cached_property
-    def kb(self):
+    def kb(self) -> Where | None:
         """Where the knowledge base is (--kb; kb/supply.py), or None:
         a compile asks none unless told to."""
         if self.options.kb.location is None:
@@ -358,7 +371,7 @@ class Session:
         return emitter.function()(*values, **{name: keywords[name]() for name in emitter.options})
 
     @cached_property
-    def world_choice(self):
+    def world_choice(self) -> WorldChoice:
         """Which map a run uses (compiler/world_choice.py): --world, else the map
         the recipe's objects belong to when it is found, else the bundled
         hospital room. Printing a robot has no recipe to look at: the bundled
@@ -372,12 +385,12 @@ class Session:
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
 
     @cached_property
-    def world(self):
+    def world(self) -> SemanticMap:
         """The chosen map read into a world description (compiler/world.py)."""
         return self.read_world(self.world_choice.path)
 
     @cached_property
-    def world_bindings(self):
+    def world_bindings(self) -> dict[str, Binding]:
         """Each recipe object's binding to a body of the chosen world (compiler/world.py
         bind_object), by what the recipe's graph states of it; computed once."""
         from .compiler.semantic_map import stated_types, subclass_index
@@ -387,7 +400,7 @@ class Session:
         return bind_objects(recipe, self.world, stated_types(graph, recipe_objects(recipe)), subclass_index(graph))
 
     @cached_property
-    def world_ontology(self):
+    def world_ontology(self) -> Ontology:
         """The chosen map as the front end reads it, with the class table (what matching knows of the world)."""
         from recompile.runtime.worlds import OBJECT_CLASSES
 
@@ -398,7 +411,7 @@ class Session:
         self.reporter.check()
         return ontology
 
-    def read_world(self, path: str):
+    def read_world(self, path: str) -> SemanticMap:
         """A map file read into a world description, with the class table's details
         (runtime/worlds/object_classes.omn); reports and raises `Abort` on errors."""
         from recompile.runtime.worlds import OBJECT_CLASSES
@@ -412,7 +425,7 @@ class Session:
         return read_map(world, self.reporter)
 
     @cached_property
-    def object_models(self):
+    def object_models(self) -> tuple[ObjectModel, ...]:
         """The object models of the input (compiler/object_model.py); none is error E0723."""
         from .compiler.diagnostics import Abort
         from .compiler.frontend.rdf import file_span
@@ -427,7 +440,7 @@ class Session:
         return models
 
     @cached_property
-    def model_map(self):
+    def model_map(self) -> SemanticMap | None:
         """The map placing the object models' instances: --world, else the
         input itself when it is a map (several FILEs are merged), else None."""
         if self.options.match.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
