@@ -142,16 +142,15 @@ def _map(own, graph) -> URIRef | None:
 
 def _recipe(ontology, strict: bool = True) -> URIRef | None:
     """The file's top recipe: of the recipe classes it defines, the one no
-    other of them uses as a step. `strict`: None when there are several
-    (knowrob.owl defines seven, as examples: a vocabulary, not a recipe);
-    else the first."""
-    from ..compiler.extract import RecipeBuilder, recipe_classes
+    other of them uses as a step (the compiler's rule: extract's
+    `recipe_roots`). `strict`: None when there are several (knowrob.owl
+    defines seven, as examples: a vocabulary, not a recipe); else the first."""
+    from ..compiler.extract import RecipeBuilder, recipe_classes, recipe_roots
     from ..compiler.extract.graph import defined_here
 
     builder = RecipeBuilder(ontology, Reporter())  # the kind is asked, not compiled: no diagnostics
     own = recipe_classes(builder, None, defined_here(ontology))
     if not own:
         return None
-    steps = {URIRef(s.iri) for r in own for s in builder.raw(r).steps if s.iri}
-    tops = [r for r in own if r not in steps] or own
+    tops = recipe_roots(builder, own) or own
     return None if strict and len(tops) > 1 else tops[0]

@@ -20,7 +20,7 @@ from ..ir import Recipe, local_name
 from .graph import defined_here
 from .recipe import RecipeBuilder
 
-__all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
+__all__ = ["extract_recipe", "recipe_classes", "recipe_roots", "RecipeBuilder"]
 
 
 def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]:
@@ -73,14 +73,22 @@ def _used_as_steps(builder: RecipeBuilder, recipes: list[URIRef]) -> set[URIRef]
     return used
 
 
+def recipe_roots(builder: RecipeBuilder, own: list[URIRef]) -> list[URIRef]:
+    """Of the recipe classes `own`, those no other of them uses as a step (a
+    named step, an expression's named conjuncts, the name an anonymous step
+    took), in `own`'s order: the file's top recipes. Empty when they all
+    contain each other."""
+    used = _used_as_steps(builder, own)
+    return [c for c in own if c not in used]
+
+
 def _root(builder: RecipeBuilder, ontology, reporter: Reporter, own: list[URIRef]) -> URIRef:
     if not own:
         reporter.error("E0201", "no recipe here: no class states `subAction some ...` restrictions of its own",
                        Span(ontology.path, 1, 1),
                        notes=("a recipe is a class with `SubClassOf: knowrob:subAction some STEP`",))
         raise Abort()
-    used = _used_as_steps(builder, own)
-    roots = [c for c in own if c not in used]
+    roots = recipe_roots(builder, own)
     if not roots:
         # every recipe is a step of another: they contain each other; building
         # the first reports the chain (E0202).
