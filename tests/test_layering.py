@@ -1,11 +1,15 @@
 """One-way layering, read from the source: every import statement (those
-inside functions too) of compiler/, kb/, runtime/ and recompile/, and the
-package list of pyproject.toml.
+inside functions too) of compiler/, kb/, runtime/ and recompile/, every
+function signature of compiler/ and kb/, and the package list of
+pyproject.toml.
 
 The layers, bottom up:
 - `recompile.compiler` (compiler/) reads files and compiles; it imports no
   `recompile.runtime`, no `recompile.cli` / `recompile.session` /
   `recompile.runner`, and not the public API of the `recompile` package itself;
+  its phases and emitters are functions of values: none takes the Session
+  (a parameter named `session`, or annotated with one), which would hide
+  what it reads from the import walk;
 - `recompile.kb` (kb/) is the knowledge base, a sibling of the compiler: it
   reads uploads with the compiler's front end and extraction, and imports
   nothing above it (no runtime, no driver, not the public API); the compiler
@@ -15,7 +19,8 @@ The layers, bottom up:
   primitives and the leaf <-> backend contract, the world description) and
   the leaf behaviours compiled trees are made of (emit/leaves.py), and nothing
   of the drivers;
-- `recompile` (src/recompile/: the API, cli.py, session.py, runner.py) drives both.
+- `recompile` (src/recompile/: the API, cli.py, session.py, matching.py,
+  downloads.py, runner.py) drives them all.
 
 Within the compiler, a phase imports only its own or earlier phases:
 
