@@ -48,3 +48,14 @@ def test_an_emitter_reports_into_the_reporter_it_is_given(monkeypatch):
         dot.emit_svg(session.recipe, session.plan, reporter=reporter)
     assert [d.code for d in reporter.diagnostics] == ["E0230"]
     assert "E0230" not in [d.code for d in session.reporter.diagnostics]
+
+
+@pytest.mark.parametrize("fmt, computed, not_computed", [
+    ("turtle", {"ontology"}, {"recipe", "plan"}),
+    ("json", {"ontology", "recipe"}, {"plan", "tree"}),
+    ("tree", {"recipe", "plan"}, {"tree", "robot"}),
+])
+def test_session_emit_computes_only_the_stages_the_emitter_reads(fmt, computed, not_computed):
+    session = Session(Options.of(RECIPE))
+    session.emit(fmt)
+    assert computed <= set(vars(session)) and not (not_computed & set(vars(session)))
