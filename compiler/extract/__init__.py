@@ -21,7 +21,7 @@ from ..ir import Recipe, local_name
 from .graph import defined_here
 from .recipe import RecipeBuilder
 
-__all__ = ["extract_recipe", "recipe_classes", "RecipeBuilder"]
+__all__ = ["extract_recipe", "recipe_classes", "recipe_steps", "top_recipes", "RecipeBuilder"]
 
 
 def recipe_classes(builder: RecipeBuilder, graph, subjects=None) -> list[URIRef]:

@@ -14,7 +14,7 @@
   superclasses, exactly), object models of one of them whose current
   version states a joint of it (read with compiler/object_model.py): a model
   of the cabinet without its hinge supplies nothing.
-- **Downloads** are the driver's (Session.look_elsewhere): the suppliers'
+- **Downloads** are the driver's (src/recompile/downloads.py look_elsewhere): the suppliers'
   files are written with src/recompile/output.py as `get -o` writes them.
 
 The store is opened for each use and closed after: an embedded store admits
@@ -25,7 +25,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from ..diagnostics import Reporter
+from ..compiler.diagnostics import Reporter
 from . import KBError, open_kb, sparql
 from .store import kb_term
 from .layout import CLASSES, META
@@ -100,7 +100,7 @@ def _states_joints(kb, identifier: str, classes: set[str]) -> bool:
     `classes` that states a joint?"""
     from rdflib import Graph
 
-    from ..srdl.knowledge import jointed_classes
+    from ..compiler.srdl.knowledge import jointed_classes
 
     graph = Graph()
     graph.parse(data=kb.graph(identifier), format="nt")

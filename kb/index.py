@@ -38,10 +38,10 @@ from dataclasses import dataclass
 from rdflib import OWL, RDF, RDFS, BNode, Graph, Literal, URIRef
 from rdflib.term import Node
 
-from ..extract import top_recipes
-from ..ir import local_name
-from ..namespaces import KNOWROB
-from ..primitives import without_devices
+from ..compiler.extract import top_recipes
+from ..compiler.ir import local_name
+from ..compiler.namespaces import KNOWROB
+from ..compiler.primitives import without_devices
 from .layout import CLASSES, KB, META
 from .sparql import iri as _iri, literal as _lit
 
