@@ -29,7 +29,7 @@ def run_session(session: Session, out=None, after=None) -> int:
     tree = session.tree
     if refuse_abstract(tree.root, session.reporter):
         return 1
-    if not session.options.dry_run and refuse_unsimulated(session.plan, session.reporter):
+    if not session.options.run.dry_run and refuse_unsimulated(session.plan, session.reporter):
         return 1
     if not _physically_possible(session):
         return 1

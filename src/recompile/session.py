@@ -66,6 +66,8 @@ class RunOptions:
     snapshot: str | None = None
     record: str | None = None
     dry_run: bool = False
+    # in the simulation: small seeded errors (runtime/perturbation.py's Perturbation); None: none
+    perturbation: object | None = None
 
 
 @dataclass(frozen=True)
@@ -77,8 +79,6 @@ class KBOptions:
     timeout: float = 10.0
     download: bool = False  # fetch what matching finds missing from it
     download_dir: str | None = None  # where to (default: the user's data folder, recompile/downloads)
-    # --run in the simulation: small seeded errors (runtime/perturbation.py's Perturbation); None: none
-    perturbation: object | None = None
 
 
 @dataclass(frozen=True)
@@ -98,7 +98,7 @@ _GROUPS = {"input": InputOptions, "match": MatchOptions, "run": RunOptions, "kb"
 _FLAT = {
     **{name: ("input", name) for name in ("path", "also", "data", "search_path", "recipe", "limits")},
     **{name: ("match", name) for name in ("robot", "world")},
-    "run": ("run", "enabled"), **{name: ("run", name) for name in ("gui", "snapshot", "record", "dry_run")},
+    "run": ("run", "enabled"), **{name: ("run", name) for name in ("gui", "snapshot", "record", "dry_run", "perturbation")},
     "kb": ("kb", "location"), "kb_wait": ("kb", "wait"), "kb_timeout": ("kb", "timeout"),
     **{name: ("kb", name) for name in ("download", "download_dir")},
     "emit": ("output", "emit"), "output": ("output", "file"),
