@@ -53,7 +53,9 @@ def oxigraph_server(tmp_path_factory):
             proc.wait()
 
 
-STORES = ("embedded", "server")
+# The server's runs are the slow tier: the quick tier tests the store's logic on the embedded
+# store; the whole suite runs everything against a real `oxigraph serve` too.
+STORES = ("embedded", pytest.param("server", marks=pytest.mark.slow))
 
 
 @pytest.fixture(params=STORES)
