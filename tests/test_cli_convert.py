@@ -97,6 +97,7 @@ def test_manchester_of_a_real_recipe_warns_with_locations(cli, corpus):
     assert "    Annotations:\n        owl:subClassOf _:b" in res.out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", ["turtle", "rdfxml", "manchester"])
 def test_output_is_byte_identical_across_hash_seeds(corpus, fmt):
     recipe = corpus / "roboearth/re_ontology/owl/serve_drink.owl"

@@ -245,6 +245,7 @@ def run_order(tmp_path, fmt, n, edges):
     return recipe, rep
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", ["omn", "owl"])
 @settings(max_examples=25)
 @given(graph=orders(acyclic=False))
@@ -265,6 +266,7 @@ def test_every_cycle_is_found_with_a_real_witness(tmp_path_factory, fmt, graph):
         assert len(d.related) == len(steps) - 2  # every other constraint on the cycle is located
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", ["omn", "owl"])
 @settings(max_examples=25)
 @given(graph=orders(acyclic=True))

@@ -22,6 +22,8 @@ from support import ROOT
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import hostile  # noqa: E402  (the shapes are the benchmark's own)
 
+pytestmark = pytest.mark.slow  # every run a fresh process
+
 HEADER = re.compile(r"^(?P<where>\S.*?)(?::(?P<line>-?\d+):(?P<col>-?\d+))?: (?P<sev>error|warning|note): ", re.M)
 HANG, MEGABYTES = 60.0, 500.0  # a run past HANG seconds is killed: a guard, not a measure of speed
 BUNDLED_MUTANTS, CORPUS_MUTANTS = 20, 40  # fixed counts from a fixed seed, whatever the machine
@@ -115,12 +117,10 @@ def mutants_end_bounded_and_located(sources: list[Path], count: int, tmp_path: P
         mutant.unlink()
 
 
-@pytest.mark.slow
 def test_mutants_of_the_bundled_files_end_bounded_and_located(tmp_path):
     mutants_end_bounded_and_located(BUNDLED_INPUTS, BUNDLED_MUTANTS, tmp_path)
 
 
-@pytest.mark.slow
 def test_mutants_of_every_corpus_syntax_end_bounded_and_located(corpus, tmp_path):
     sources = sorted(p for p in corpus.rglob("*") if p.is_file() and p.suffix in (".owl", ".in", ".ttl", ".omn")
                      and p.stat().st_size < 40_000)

@@ -200,6 +200,7 @@ def test_golden_xml_of_serve_a_drink(cli):
     check_golden("serve_a_drink.xml", text)
 
 
+@pytest.mark.slow
 def test_outputs_are_byte_identical_across_hash_seeds():
     outs = {}
     for seed in ("0", "4242"):

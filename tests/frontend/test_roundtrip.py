@@ -100,6 +100,7 @@ def fixtures(corpus: Path) -> list[Path]:
     return sorted((corpus / "manchester/horned-owl/src/ont/owl-manchester").glob("*.omn"))
 
 
+@pytest.mark.slow
 def test_manchester_fixtures_round_trip(corpus):
     seen = 0
     for path in fixtures(corpus):

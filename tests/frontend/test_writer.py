@@ -215,6 +215,7 @@ def test_random_ontologies_round_trip(g):
     assert_round_trip(g)
 
 
+@pytest.mark.slow
 @settings(max_examples=60)
 @given(st.lists(literals, min_size=1, max_size=6))
 def test_literals_round_trip(values):

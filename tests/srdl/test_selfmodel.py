@@ -242,6 +242,7 @@ def test_bundled_vocabulary_is_valid_manchester():
     assert "http://example.org/fig6.owl#TwoDLaserScannerMap" in set(onto.get_classes())
 
 
+@pytest.mark.slow
 def test_emit_robot_is_identical_across_hash_seeds(corpus):
     outs = set()
     for seed in ("1", "2"):
