@@ -2,7 +2,7 @@
 `select` (all three models fitted, BIC chosen) on a door's and a drawer's
 handle positions, 50 / 200 / 1000 positions with 2 mm noise, and the fitted
 hinge's error. Prints a markdown table (median and 95th percentile over 30
-runs). Run: `python3 benchmarks/articulation.py`. Target (issue 15): under
+runs). Run: `python3 benchmarks/articulation.py`. Target: under
 50 ms for 200 positions.
 """
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""What the knowledge base gives a compile (issue 14, item 4).
+"""What the knowledge base gives a compile.
 
 - **Imports**: an import no folder provides is looked up by ontology IRI
   (`ImportSource`, the front end's `Fetch`); its file is read from the

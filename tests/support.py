@@ -232,7 +232,7 @@ def _matrix_ttl(name: str, relative_to: str, xyz: tuple[str, str, str], rotation
 
 
 def hinged_cabinet_ttl(width: str = '"0.79"^^unit:M', *, handle_relative_to: str = "Door", extra: str = "") -> str:
-    """An object model of a cabinet in Turtle, as issue 15's robot would write
+    """An object model of a cabinet in Turtle, as the experiment's robot would write
     it: the cabinet class has a door (with a handle) and a HingedJoint part,
     hinged to the door and rigidly connected to the cabinet; the door and the
     joint are posed relative to the cabinet, the handle relative to the door.

@@ -284,7 +284,7 @@ def test_the_file_beside_the_importer_is_the_one_compiled_and_the_other_is_named
     assert theirs.status == 1
 
 
-# -- the experiment's two robots (issue 15) ----------------------------------
+# -- the experiment's two robots -------------------------------------------
 
 ROBOTS = ROOT / "runtime" / "robots"
 

@@ -1,4 +1,4 @@
-"""A learned hinge written in KnowRob's own vocabulary (issue 15), as Turtle
+"""A learned hinge written in KnowRob's own vocabulary, as Turtle
 statements to add to the object model of the thing's class:
 
     re:LearnedHinge a knowrob:HingedJoint ;

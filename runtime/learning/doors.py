@@ -1,4 +1,4 @@
-"""How the simulated robot opens doors, and what it learns doing so (issue 15).
+"""How the simulated robot opens doors, and what it learns doing so.
 
 `DoorOpening` is the backend's choice (SimBackend(..., door_opening=...)):
 

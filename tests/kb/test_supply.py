@@ -139,7 +139,7 @@ def test_a_missing_recognition_model_is_named_and_downloaded(kb_location, tmp_pa
 
 
 def test_the_articulation_model_of_a_door_is_named_from_the_current_version_and_downloaded(tmp_path):
-    """Issue 15's experiment through the store: the cabinet's model is uploaded
+    """The paper's experiment through the store: the cabinet's model is uploaded
     without its hinge (version 1: supplies nothing), then with the learned
     hinge (version 2): only then is it named, and --download makes the door
     openable for the robot without a compliant controller."""

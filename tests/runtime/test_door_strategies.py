@@ -1,4 +1,4 @@
-"""open_door's strategies (runtime/sim/primitives/door_learned.py, compliance.py), issue 15.
+"""open_door's strategies (runtime/sim/primitives/door_learned.py, compliance.py).
 
 Robot 1 opens door1 of the bundled hospital room compliantly, with every
 query that would tell it the door's joint or the door's link pose made to

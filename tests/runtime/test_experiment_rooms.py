@@ -1,4 +1,4 @@
-"""The experiment's two runs (issue 15), through the public pieces only: a Session for the
+"""The experiment's two runs, through the public pieces only: a Session for the
 bundled recipe with the room's map and the robot's URDF, the world bound as the runner binds
 it, `make_backend(..., door_opening=...)` and `run_tree`.
 

@@ -322,7 +322,7 @@ def test_bad_joint_limit_is_located_at_its_joint(tmp_path: Path):
     assert err.value.line == line
 
 
-# -- the experiment's two robots (issue 15) ----------------------------------
+# -- the experiment's two robots -------------------------------------------
 
 ROBOTS = Path(URDF_PATH).parent
 PR2, AMIGO = ROBOTS / "pr2_like.urdf", ROBOTS / "amigo_like.urdf"

@@ -1,4 +1,4 @@
-"""The door-opening fixtures (issue 15): a small robot (arm, gripper, base,
+"""The door-opening fixtures: a small robot (arm, gripper, base,
 recognition; optionally the compliant controller and its force-torque
 sensor), a recipe opening door1 of an IkeaExpedit2x4-like cabinet1, and that
 cabinet's object model with and without its hinge. Used by

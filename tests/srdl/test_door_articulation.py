@@ -1,4 +1,4 @@
-"""Opening a door whose joint is unknown (issue 15, the RoboEarth experiment):
+"""Opening a door whose joint is unknown (the RoboEarth experiment):
 a step that opens a door needs OpeningADoorCapability for that very door,
 met by the compliant way (a CompliantArmController and a ForceTorqueSensor)
 or the model-based way (an articulation model of the door's class or of its
