@@ -33,6 +33,7 @@ CASES = [
     ("serve_a_drink.owl --emit manchester", ["recipes/serve_a_drink.owl", "--emit", "manchester"]),
     ("serve_a_drink.owl --run --dry-run (body and grasps checked first)",
      ["recipes/serve_a_drink.owl", "--run", "--dry-run"]),
+    ("serve_a_drink.owl --run (the simulation, the bundled room)", ["recipes/serve_a_drink.owl", "--run"]),
     ("serve_a_drink.owl --robot recompile_mm.owl --emit requirements",
      ["recipes/serve_a_drink.owl", "--robot", "runtime/robots/recompile_mm.owl", "--emit", "requirements"]),
     ("corpus serve_drink.owl --emit turtle (imports knowrob.owl)", [SERVE, "-I", str(CORPUS), "--emit", "turtle"]),
