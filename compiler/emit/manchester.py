@@ -281,68 +281,98 @@ class _Writer:
         return isinstance(node, BNode) and (node, RDF.type, RDFS.Datatype) in self.g
 
     def ce(self, node, depth: int = 1) -> Written | None:
-        """A class expression or data range, or None if it has no Manchester form."""
+        """A class expression or data range, or None if it has no Manchester form
+        (a blank node shared, already inlined, with a repeated predicate, or of no
+        kind below). `depth` 0 is a frame's top level, where a long `and`/`or` breaks."""
         if isinstance(node, URIRef):
             return self.atom(node)
+        d = self._own_fields(node)
+        if d is None:
+            return None
+        mine = {(node, p, o) for p, o in d.items()}
+        rtype = d.get(RDF.type)
+        if rtype == OWL.Restriction and len(d) in (3, 4):
+            return self._restriction(node, d, mine)
+        if rtype in (OWL.Class, RDFS.Datatype) and len(d) == 2:
+            (p, o), = [(p, o) for p, o in d.items() if p != RDF.type]
+            form = self._CONNECTIVES.get(p)
+            return form(self, rtype, p, o, mine, depth) if form is not None else None
+        if rtype == RDFS.Datatype and len(d) == 3 and OWL.onDatatype in d and OWL.withRestrictions in d:
+            return self._facets(d, mine)
+        return None
+
+    def _own_fields(self, node) -> dict | None:
+        """The predicate -> object map of a blank node written inline: None when it is
+        not a blank node, is referenced more than once or inlined already, or repeats
+        a predicate (no Manchester form has two of one)."""
         if not isinstance(node, BNode) or self.refs[node] != 1 or node in self.inline:
             return None
         po = self.po(node)
         preds = Counter(p for p, _ in po)
         if any(n != 1 for n in preds.values()):
             return None
-        d = dict(po)
-        mine = {(node, p, o) for p, o in po}
-        rtype = d.get(RDF.type)
-        if rtype == OWL.Restriction and len(d) in (3, 4):
-            return self._restriction(node, d, mine)
-        if rtype in (OWL.Class, RDFS.Datatype) and len(d) == 2:
-            (p, o), = [(p, o) for p, o in d.items() if p != RDF.type]
-            if p in (OWL.intersectionOf, OWL.unionOf):
-                cells = self.list_items(o)
-                if cells is None or len(cells.items) < 2:
-                    return None
-                parts, used = [], mine | cells.triples
-                for item in cells.items:
-                    sub = self.ce(item, depth + 1)
-                    if sub is None:
-                        return None
-                    parts.append(f"({sub.text})" if sub.shape in ("and", "or") else sub.text)
-                    used |= sub.triples
-                word = "and" if p == OWL.intersectionOf else "or"
-                text = f" {word} ".join(parts)
-                if depth == 0 and len(text) > 72:
-                    text = f"\n            {word} ".join(parts)
-                return Written(text, frozenset(used), word)
-            if p in (OWL.complementOf, OWL.datatypeComplementOf) and (p == OWL.complementOf) == (rtype == OWL.Class):
-                sub = self.ce(o, depth + 1)
-                if sub is None:
-                    return None
-                return Written("not " + sub.inner(), frozenset(mine | sub.triples))
-            if p == OWL.oneOf:
-                cells = self.list_items(o)
-                if cells is None or not cells.items:
-                    return None
-                if rtype == OWL.Class and all(isinstance(i, (URIRef, BNode)) for i in cells.items):
-                    return Written("{" + ", ".join(self.name(i) for i in cells.items) + "}",
-                                   frozenset(mine | cells.triples))
-                if rtype == RDFS.Datatype and all(isinstance(i, Literal) for i in cells.items):
-                    return Written("{" + ", ".join(self.literal(i) for i in cells.items) + "}",
-                                   frozenset(mine | cells.triples))
+        return dict(po)
+
+    def _boolean(self, rtype, p, o, mine: set, depth: int) -> Written | None:
+        """`A and B ...` / `A or B ...` of an intersectionOf/unionOf of two or more
+        members, each written (nested ones parenthesised); None if one is not."""
+        cells = self.list_items(o)
+        if cells is None or len(cells.items) < 2:
             return None
-        if rtype == RDFS.Datatype and len(d) == 3 and OWL.onDatatype in d and OWL.withRestrictions in d:
-            base = d[OWL.onDatatype]
-            cells = self.list_items(d[OWL.withRestrictions])
-            if not isinstance(base, URIRef) or cells is None or not cells.items:
+        parts, used = [], mine | cells.triples
+        for item in cells.items:
+            sub = self.ce(item, depth + 1)
+            if sub is None:
                 return None
-            facets, used = [], mine | cells.triples
-            for f in cells.items:
-                fpo = self.po(f) if isinstance(f, BNode) and self.refs[f] == 1 else []
-                if len(fpo) != 1 or fpo[0][0] not in FACETS or not isinstance(fpo[0][1], Literal):
-                    return None
-                facets.append(f"{FACETS[fpo[0][0]]} {self.literal(fpo[0][1])}")
-                used.add((f, fpo[0][0], fpo[0][1]))
-            return Written(f"{self.name(base)}[{', '.join(facets)}]", frozenset(used))
+            parts.append(f"({sub.text})" if sub.shape in ("and", "or") else sub.text)
+            used |= sub.triples
+        word = "and" if p == OWL.intersectionOf else "or"
+        text = f" {word} ".join(parts)
+        if depth == 0 and len(text) > 72:  # a frame's long top-level expression: one member a line
+            text = f"\n            {word} ".join(parts)
+        return Written(text, frozenset(used), word)
+
+    def _complement(self, rtype, p, o, mine: set, depth: int) -> Written | None:
+        """`not C`: complementOf of a class, datatypeComplementOf of a datatype (the
+        other pairings have no form)."""
+        if (p == OWL.complementOf) != (rtype == OWL.Class):
+            return None
+        sub = self.ce(o, depth + 1)
+        if sub is None:
+            return None
+        return Written("not " + sub.inner(), frozenset(mine | sub.triples))
+
+    def _one_of(self, rtype, p, o, mine: set, depth: int) -> Written | None:
+        """`{a, b}`: a class's individuals or a datatype's literals; None for an empty
+        list or one that mixes the two."""
+        cells = self.list_items(o)
+        if cells is None or not cells.items:
+            return None
+        if rtype == OWL.Class and all(isinstance(i, (URIRef, BNode)) for i in cells.items):
+            return Written("{" + ", ".join(self.name(i) for i in cells.items) + "}", frozenset(mine | cells.triples))
+        if rtype == RDFS.Datatype and all(isinstance(i, Literal) for i in cells.items):
+            return Written("{" + ", ".join(self.literal(i) for i in cells.items) + "}",
+                           frozenset(mine | cells.triples))
         return None
+
+    _CONNECTIVES = {OWL.intersectionOf: _boolean, OWL.unionOf: _boolean, OWL.complementOf: _complement,
+                    OWL.datatypeComplementOf: _complement, OWL.oneOf: _one_of}
+
+    def _facets(self, d: dict, mine: set) -> Written | None:
+        """`xsd:int[>= 1, < 10]`: a datatype restricted by facets, each a blank node of
+        one facet and a literal; None otherwise."""
+        base = d[OWL.onDatatype]
+        cells = self.list_items(d[OWL.withRestrictions])
+        if not isinstance(base, URIRef) or cells is None or not cells.items:
+            return None
+        facets, used = [], mine | cells.triples
+        for f in cells.items:
+            fpo = self.po(f) if isinstance(f, BNode) and self.refs[f] == 1 else []
+            if len(fpo) != 1 or fpo[0][0] not in FACETS or not isinstance(fpo[0][1], Literal):
+                return None
+            facets.append(f"{FACETS[fpo[0][0]]} {self.literal(fpo[0][1])}")
+            used.add((f, fpo[0][0], fpo[0][1]))
+        return Written(f"{self.name(base)}[{', '.join(facets)}]", frozenset(used))
 
     def _restriction(self, node, d: dict, mine: set) -> Written | None:
         on = d.get(OWL.onProperty)
@@ -537,58 +567,100 @@ class _Writer:
             self.kinds.get(str(p)) == "AnnotationProperty"
 
     def _axioms(self, kind: str, s) -> None:
-        g, frame = self.g, (kind, s)
+        """Adds the axioms of frame (kind, s) still left: the SECTIONS of its kind, then
+        a property's characteristics, an object property's chains and a class's
+        disjoint unions and keys, in that order (the order of the frame's lines)."""
+        frame = (kind, s)
+        self._section_axioms(frame)
+        if kind in ("ObjectProperty", "DataProperty"):
+            self._characteristics(frame)
+        if kind == "ObjectProperty":
+            self._property_chains(frame)
+        if kind == "Class":
+            self._class_lists(frame)
+
+    def _section_axioms(self, frame) -> None:
+        """One line per (s, pred, o) left of each of the kind's SECTIONS, its object
+        written as `_section_value` has it; objects without a form are left."""
+        kind, s = frame
         for section, pred in SECTIONS.get(kind, ()):
-            for o in sorted(g.objects(s, pred)):
+            for o in sorted(self.g.objects(s, pred)):
                 if (s, pred, o) not in self.left:
                     continue
-                if kind in ("ObjectProperty",) and section in ("SubPropertyOf", "EquivalentTo", "DisjointWith", "InverseOf"):
-                    got = self.prop(o)
-                elif kind in ("DataProperty", "AnnotationProperty", "Individual") and section not in ("Domain", "Range"):
-                    got = self.atom(o) if isinstance(o, URIRef) or (
-                        kind == "Individual" and isinstance(o, BNode)) else None
-                elif kind == "AnnotationProperty":
-                    got = self.atom(o) if isinstance(o, URIRef) else None
-                else:
-                    got = self.ce(o, 0)
+                got = self._section_value(kind, section, o)
                 if got is None:
                     continue
                 self.inline |= {t[0] for t in got.triples}
                 self.add(frame, section, got.text, {(s, pred, o)} | got.triples, main=(s, pred, o))
-        if kind in ("ObjectProperty", "DataProperty"):
-            for t, word in CHARACTERISTICS.items():
-                if (s, RDF.type, t) in self.left and (kind == "ObjectProperty" or t == OWL.FunctionalProperty):
-                    self.add(frame, "Characteristics", word, {(s, RDF.type, t)}, main=(s, RDF.type, t))
-        if kind == "ObjectProperty":
-            for o in sorted(g.objects(s, OWL.propertyChainAxiom)):
+
+    def _section_value(self, kind: str, section: str, o) -> Written | None:
+        """The object of an axiom in `section` of a `kind` frame: a property expression
+        (an object property's relations to properties), a name (a data or annotation
+        property's and an individual's sections but Domain/Range; an individual's
+        blank node too), an IRI (an annotation property's domain and range) or a
+        class expression; None when it has none of these forms."""
+        if kind == "ObjectProperty" and section in ("SubPropertyOf", "EquivalentTo", "DisjointWith", "InverseOf"):
+            return self.prop(o)
+        if kind in ("DataProperty", "AnnotationProperty", "Individual") and section not in ("Domain", "Range"):
+            named = isinstance(o, URIRef) or (kind == "Individual" and isinstance(o, BNode))
+            return self.atom(o) if named else None
+        if kind == "AnnotationProperty":
+            return self.atom(o) if isinstance(o, URIRef) else None
+        return self.ce(o, 0)
+
+    def _characteristics(self, frame) -> None:
+        """`Characteristics:` lines of a property typed Functional, Transitive, ...; a
+        data property can only be Functional."""
+        kind, s = frame
+        for t, word in CHARACTERISTICS.items():
+            if (s, RDF.type, t) in self.left and (kind == "ObjectProperty" or t == OWL.FunctionalProperty):
+                self.add(frame, "Characteristics", word, {(s, RDF.type, t)}, main=(s, RDF.type, t))
+
+    def _property_chains(self, frame) -> None:
+        """`SubPropertyChain: p o q` of each chain of two or more property expressions."""
+        s = frame[1]
+        for o in sorted(self.g.objects(s, OWL.propertyChainAxiom)):
+            cells = self.list_items(o)
+            if cells is None or len(cells.items) < 2 or (s, OWL.propertyChainAxiom, o) not in self.left:
+                continue
+            props = [self.prop(p) for p in cells.items]
+            if any(p is None for p in props):
+                continue
+            used = {(s, OWL.propertyChainAxiom, o)} | cells.triples | set().union(*(p.triples for p in props))
+            self.add(frame, "SubPropertyChain", " o ".join(p.text for p in props), used,
+                     main=(s, OWL.propertyChainAxiom, o))
+
+    def _class_lists(self, frame) -> None:
+        """A class's `DisjointUnionOf:` (two or more class expressions) and `HasKey:`
+        (property expressions) lines, from the non-empty lists left."""
+        s = frame[1]
+        for pred, section in ((OWL.disjointUnionOf, "DisjointUnionOf"), (OWL.hasKey, "HasKey")):
+            for o in sorted(self.g.objects(s, pred)):
                 cells = self.list_items(o)
-                if cells is None or len(cells.items) < 2 or (s, OWL.propertyChainAxiom, o) not in self.left:
+                if cells is None or (s, pred, o) not in self.left or not cells.items:
                     continue
-                props = [self.prop(p) for p in cells.items]
-                if any(p is None for p in props):
+                written = self._disjoint_union(cells) if section == "DisjointUnionOf" else self._key(cells)
+                if written is None:
                     continue
-                used = {(s, OWL.propertyChainAxiom, o)} | cells.triples | set().union(*(p.triples for p in props))
-                self.add(frame, "SubPropertyChain", " o ".join(p.text for p in props), used,
-                         main=(s, OWL.propertyChainAxiom, o))
-        if kind == "Class":
-            for pred, section in ((OWL.disjointUnionOf, "DisjointUnionOf"), (OWL.hasKey, "HasKey")):
-                for o in sorted(g.objects(s, pred)):
-                    cells = self.list_items(o)
-                    if cells is None or (s, pred, o) not in self.left or not cells.items:
-                        continue
-                    if section == "DisjointUnionOf":
-                        parts = [self.ce(c, 1) for c in cells.items]
-                        if len(parts) < 2 or any(p is None for p in parts):
-                            continue
-                        text = ", ".join(p.text for p in parts)
-                    else:
-                        parts = [self.prop(p) for p in cells.items]
-                        if any(p is None for p in parts):
-                            continue
-                        text = " ".join(p.text for p in parts)
-                    used = cells.triples | set().union(*(p.triples for p in parts))
-                    self.inline |= {t[0] for t in used}
-                    self.add(frame, section, text, {(s, pred, o)} | used, main=(s, pred, o))
+                text, parts = written
+                used = cells.triples | set().union(*(p.triples for p in parts))
+                self.inline |= {t[0] for t in used}
+                self.add(frame, section, text, {(s, pred, o)} | used, main=(s, pred, o))
+
+    def _disjoint_union(self, cells) -> tuple[str, list] | None:
+        """(`A, B, ...`, the members written) of a disjoint union's list; None when it
+        has fewer than two members or one has no form."""
+        parts = [self.ce(c, 1) for c in cells.items]
+        if len(parts) < 2 or any(p is None for p in parts):
+            return None
+        return ", ".join(p.text for p in parts), parts
+
+    def _key(self, cells) -> tuple[str, list] | None:
+        """(`p q ...`, the properties written) of a key's list; None when one has no form."""
+        parts = [self.prop(p) for p in cells.items]
+        if any(p is None for p in parts):
+            return None
+        return " ".join(p.text for p in parts), parts
 
     def _individual_frame(self, s):
         if isinstance(s, BNode):

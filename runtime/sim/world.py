@@ -32,6 +32,7 @@ from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.ir import local_name
 
 from recompile.compiler.world import ClassDetails, MapObject, SemanticMap, with_article
+from recompile.runtime.sim import placement
 
 SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
 MOUNTED = 0.6  # m: furniture whose bottom is higher above the floor is wall-mounted and stays up
@@ -40,7 +41,7 @@ DOOR_OPEN_LIMIT = math.radians(110)
 HANDLE_BAR = (0.015, 0.10)  # m: thickness and length of a door's handle bar
 HANDLE_OUT = 0.045  # m from the panel's surface to the bar's centre
 WALL = 0.02  # m: panels of a cabinet (furniture with a door), which is a hollow box
-IN_COMPARTMENT = 0.10  # m: an object in a cabinet's compartment stands at most this far behind its front
+IN_COMPARTMENT = placement.IN_COMPARTMENT  # m: an object in a cabinet's compartment stands at most this far behind its front
 OPENING_INSET = 0.01  # m: a door overlaps the frame of the opening behind it by this on every side
 _ROUND = re.compile(r"bottle|cup|can\b|glass|mug|jug", re.I)
 _PARTS = re.compile(r"handle|hinge|knob|joint", re.I)
@@ -695,77 +696,44 @@ def _compartment(carrier: MapObject, door: MapObject, half_along, half_z, u, z, 
     return cu[i], cz[j]
 
 
-def _add_object(world: World, o: MapObject, reporter) -> None:
-    p, cid = world.p, world.client
-    rot = _rotation(o)
-    size = tuple(max(s, 0.03) for s in o.size)
-    center = np.array([r[3] for r in o.pose[:3]], dtype=float)
-    round_ = bool(any(_ROUND.search(local_name(t)) for t in o.types) or _ROUND.search(o.name))
-    radius = min(size[0], size[1]) / 2
-    lo, hi = _footprint(center, rot, size)
-    half_z = (hi[2] - lo[2]) / 2
-    # Inside a cabinet (hollow furniture): on the floor or shelf under it, kept inside that surface.
-    support, top, bounds = world.container_at(center), 0.0, None
-    elsewhere = False  # put into a door's compartment from another one
-    if support is not None:
-        b = world.bodies[support]
-        for ftop, flo, fhi in b.floors:
-            if flo[0] <= center[0] <= fhi[0] and flo[1] <= center[1] <= fhi[1] and ftop <= center[2] + 0.01:
-                if bounds is None or ftop >= top:
-                    top, bounds = ftop, (np.array(flo), np.array(fhi))
-        shelves = [f for f in b.floors if f[0] > min(g[0] for g in b.floors)]  # the doors' compartments
-        if shelves and (bounds is None or top <= min(g[0] for g in b.floors)):
-            # Not over a door's compartment (a map may put it in another): into the nearest one's.
-            ftop, flo, fhi = min(shelves, key=lambda f: (abs(f[0] - (center[2] - half_z)),
-                                                         float(np.linalg.norm((np.array(flo) + np.array(fhi)) / 2
-                                                                              - center[:2])), f))
-            top, bounds, elsewhere = ftop, (np.array(flo), np.array(fhi)), True
-        if bounds is None:
-            support = None
-    # The support: the highest furniture whose footprint holds the object's centre and whose top is below its middle.
-    for iri in sorted(world.bodies) if bounds is None else ():
+def _furniture(world: World) -> list[placement.Furniture]:
+    """The furniture of the scene built so far, in IRI order, as the placement
+    geometry sees it (AABBs and front faces read from PyBullet)."""
+    out = []
+    for iri in sorted(world.bodies):
         b = world.bodies[iri]
         if b.kind != "furniture":
             continue
-        flo, fhi = world.aabb(iri)
-        if flo[0] - 0.02 <= center[0] <= fhi[0] + 0.02 and flo[1] - 0.02 <= center[1] <= fhi[1] + 0.02 \
-                and fhi[2] <= center[2] + 0.01 and fhi[2] >= top:
-            support, top = iri, float(fhi[2])
-    for iri in sorted(world.bodies) if bounds is None else ():  # inside a solid box: onto its top
-        b = world.bodies[iri]
-        flo, fhi = world.aabb(iri)
-        if b.kind == "furniture" and np.all(flo < center) and np.all(center < fhi) and fhi[2] > top:
-            reporter.warning("W0703", f"{o.name} is inside {local_name(iri)}, which is built as a solid box; "
-                             f"it is put on its top instead", o.span)
-            support, top = iri, float(fhi[2])
-    moved = center.copy()
-    moved[2] = top + half_z + 0.0005
-    if bounds is not None and world.bodies[support].front is not None:
-        # In a compartment: no deeper than IN_COMPARTMENT behind the front, where the arm reaches in.
-        front = world.bodies[support].front
-        depth = float((world.front_face(support) - moved) @ front)
-        if depth > IN_COMPARTMENT:
-            moved = moved + front * (depth - IN_COMPARTMENT)
-        if elsewhere:
-            # Its place across another compartment means nothing in this one: the middle of its
-            # width, not pressed against a side wall where no hand fits beside it.
-            across = np.array([-front[1], front[0], 0.0])
-            middle = (bounds[0] + bounds[1]) / 2
-            moved[:2] += across[:2] * float((middle - moved[:2]) @ across[:2])
-    if support is not None:
-        flo, fhi = bounds if bounds is not None else world.aabb(support)
-        margin = (radius if round_ else max(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.01
-        for i in (0, 1):
-            moved[i] = float(np.clip(moved[i], flo[i] + margin, fhi[i] - margin))
-    shift = float(np.linalg.norm(moved - center))
-    if shift > 0.002 and bounds is not None:
-        door = world.doors.get(support)
+        lo, hi = world.aabb(iri)
+        out.append(placement.Furniture(iri, lo, hi, b.inner, b.floors, b.front,
+                                       world.front_face(iri) if b.front is not None else None))
+    return out
+
+
+def _report_placement(world: World, o: MapObject, where: placement.Placement, reporter) -> None:
+    """The diagnostics of an object's placement: W0703 for each solid box it was
+    found inside, then N0746 (moved onto a compartment's floor) or N0703 (moved
+    to stand stably) when it moved more than 2 mm."""
+    for iri in where.inside_solid:
+        reporter.warning("W0703", f"{o.name} is inside {local_name(iri)}, which is built as a solid box; "
+                         f"it is put on its top instead", o.span)
+    if where.shift <= 0.002:
+        return
+    if where.bounds is not None:
+        door = world.doors.get(where.support)
         behind = f" behind door {local_name(door)}" if door else ""
-        reporter.note("N0746", f"{o.name} stands in {local_name(support)}'s compartment{behind} "
-                      f"(moved {shift * 100:.1f} cm onto its floor)", o.span)
-    elif shift > 0.002:
-        where = local_name(support) if support else "the floor"
-        reporter.note("N0703", f"{o.name} rests on {where} (moved {shift * 100:.1f} cm to stand stably)", o.span)
+        reporter.note("N0746", f"{o.name} stands in {local_name(where.support)}'s compartment{behind} "
+                      f"(moved {where.shift * 100:.1f} cm onto its floor)", o.span)
+    else:
+        on = local_name(where.support) if where.support else "the floor"
+        reporter.note("N0703", f"{o.name} rests on {on} (moved {where.shift * 100:.1f} cm to stand stably)", o.span)
+
+
+def _object_body(world: World, o: MapObject, size, round_: bool, position, rot) -> int:
+    """A dynamic body for a small object: a cylinder (0.3 kg) when `round_`, else a
+    box (0.2 kg), with high lateral friction so it stays where it is put."""
+    p, cid = world.p, world.client
+    radius = min(size[0], size[1]) / 2
     if round_:
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=size[2], physicsClientId=cid)
         vis = p.createVisualShape(p.GEOM_CYLINDER, radius=radius, length=size[2], rgbaColor=_colour(o),
@@ -775,10 +743,23 @@ def _add_object(world: World, o: MapObject, reporter) -> None:
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[s / 2 for s in size], rgbaColor=_colour(o),
                                   physicsClientId=cid)
     mass = 0.3 if round_ else 0.2
-    body_id = p.createMultiBody(mass, col, vis, basePosition=moved.tolist(), baseOrientation=quat_from_matrix(rot),
+    body_id = p.createMultiBody(mass, col, vis, basePosition=position, baseOrientation=quat_from_matrix(rot),
                                 physicsClientId=cid)
     p.changeDynamics(body_id, -1, lateralFriction=1.0, rollingFriction=0.001, spinningFriction=0.001,
                      physicsClientId=cid)
+    return body_id
+
+
+def _add_object(world: World, o: MapObject, reporter) -> None:
+    """Adds a small object of the map as a dynamic body, settled onto its support
+    (placement.place), with a note for every correction of the map's pose."""
+    rot = _rotation(o)
+    size = tuple(max(s, 0.03) for s in o.size)  # a map's 0 cm side is a body PyBullet cannot make
+    center = np.array([r[3] for r in o.pose[:3]], dtype=float)
+    round_ = bool(any(_ROUND.search(local_name(t)) for t in o.types) or _ROUND.search(o.name))
+    where = placement.place(center, rot, size, round_, _furniture(world))
+    _report_placement(world, o, where, reporter)
+    body_id = _object_body(world, o, size, round_, where.position.tolist(), rot)
     world.bodies[o.iri] = Body(o.iri, "object", body_id, size, "cylinder" if round_ else "box", rotation=rot,
                                types=o.types)
 
