@@ -74,77 +74,14 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
 
     g = ontology.graph
     k = lambda name: URIRef(KNOWROB + name)  # noqa: E731
-    span_of = _span_finder(ontology.path)
-
-    def number(node, prop: str, default=None, quantity=LENGTH):
-        value = g.value(node, k(prop))
-        if value is None:
-            return default
-        try:
-            number = in_si(value, quantity)
-        except UnitError as exc:
-            reporter.error("E0720", f"{local_name(str(node))}: {prop}: {exc}",
-                           literal_span(span_of(str(node)), prop, str(value)))
-            return math.nan  # reported: the callers skip non-finite values
-        except (TypeError, ValueError):
-            reporter.error("E0702", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
-                           span_of(str(node)))
-            return default
-        if not math.isfinite(number):  # NaN or infinity: a scene cannot be built from it
-            reporter.error("E0704", f"{local_name(str(node))}: {prop} is not a finite number: {value!s}",
-                           span_of(str(node)))
-        return number
-
-    # The latest perception of each object is its pose (timepoints sort by name).
-    perceptions: dict[str, tuple[str, object]] = {}
-    for perception in sorted(g.subjects(k("objectActedOn"), None), key=str):
-        for obj in sorted(g.objects(perception, k("objectActedOn")), key=str):
-            at = g.value(perception, k("eventOccursAt"))
-            if at is None:
-                continue
-            stamp = str(g.value(perception, k("startTime")) or "")
-            key = str(obj)
-            if key not in perceptions or stamp >= perceptions[key][0]:
-                perceptions[key] = (stamp, at)
-
-    candidates = set(perceptions)
-    for prop in ("widthOfObject", "depthOfObject", "heightOfObject"):
-        candidates.update(str(s) for s in g.subjects(k(prop), None) if isinstance(s, URIRef))
-
+    reader = _MapReader(g, k, reporter, _span_finder(ontology.path))
+    perceptions = reader.latest_perceptions()
     objects, rooms = [], []  # a posed room is where the robot starts, not a body
-    for iri in sorted(candidates):
-        node = URIRef(iri)
-        types = tuple(sorted(str(t) for t in g.objects(node, URIRef(RDF_TYPE))
-                             if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
-        structure = any(_NOT_BODIES.search(local_name(t)) for t in types) and not any(
-            re.search(r"Furniture|Cabinet|Bed|Table", local_name(t)) for t in types)
-        if structure and not (iri in perceptions and any("Room" in local_name(t) for t in types)):
-            continue
-        size = (number(node, "depthOfObject", 0.0), number(node, "widthOfObject", 0.0),
-                number(node, "heightOfObject", 0.0))
-        if not all(math.isfinite(s) for s in size if s is not None):
-            continue  # reported by number()
-        if any(s is None or s < 0 for s in size):
-            reporter.error("E0702", f"{local_name(iri)}: object sizes must be non-negative numbers", span_of(iri))
-            continue
-        pose = None
-        if iri in perceptions:
-            matrix = perceptions[iri][1]
-            values = [number(matrix, m, quantity=LENGTH if m in _TRANSLATION else RATIO) for m in _MATRIX]
-            missing = [m for m, v in zip(_MATRIX[:12], values[:12]) if v is None]
-            if missing:
-                reporter.error("E0703", f"{local_name(iri)}: pose matrix {local_name(str(matrix))} lacks "
-                               f"{', '.join(missing)}", span_of(str(matrix)))
-                continue
-            if not all(math.isfinite(v) for v in values if v is not None):
-                continue  # reported by number()
-            rows = [values[4 * i:4 * i + 4] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
-            pose = tuple(tuple(float(v) for v in row) for row in rows)
-        parts = tuple(sorted(str(p) for p in g.objects(node, k("properPhysicalParts")) if isinstance(p, URIRef)))
-        hinged = g.value(node, k("hingedTo"))
-        (rooms if structure else objects).append(
-            MapObject(iri, types, tuple(float(s) for s in size), pose, parts,
-                      str(hinged) if hinged is not None else None, span_of(iri)))
+    for iri in sorted(reader.candidates(perceptions)):
+        read = reader.map_object(URIRef(iri), perceptions)
+        if read is not None:
+            obj, structure = read
+            (rooms if structure else objects).append(obj)
     subclasses = subclass_index(g)
     classes = read_classes(g)
     objects = [_sized(o, classes, subclasses, reporter) for o in objects]
@@ -156,6 +93,136 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
         raise Abort()
     return SemanticMap(ontology.path, ontology.iri, tuple(objects), subclasses, classes,
                        rooms=tuple(o for o in rooms if o.pose is not None))
+
+
+class _MapReader:
+    """The facts of one map's graph `g`, read object by object; `k` makes a KnowRob
+    IRI of a local name, `span_of` finds where the map file defines a node. Every
+    reading that fails is an error on `reporter` and None (the object is skipped)."""
+
+    def __init__(self, g, k, reporter: Reporter, span_of):
+        self.g, self.k, self.reporter, self.span_of = g, k, reporter, span_of
+
+    def number(self, node, prop: str, default=None, quantity=LENGTH):
+        """`prop` of `node` in SI units: `default` when absent or not a number (E0702),
+        NaN for an unknown unit (E0720); a non-finite value is returned, reported (E0704)."""
+        value = self.g.value(node, self.k(prop))
+        if value is None:
+            return default
+        try:
+            number = in_si(value, quantity)
+        except UnitError as exc:
+            self.reporter.error("E0720", f"{local_name(str(node))}: {prop}: {exc}",
+                                literal_span(self.span_of(str(node)), prop, str(value)))
+            return math.nan  # reported: the callers skip non-finite values
+        except (TypeError, ValueError):
+            self.reporter.error("E0702", f"{local_name(str(node))}: {prop} is not a number: {value!s}",
+                                self.span_of(str(node)))
+            return default
+        if not math.isfinite(number):  # NaN or infinity: a scene cannot be built from it
+            self.reporter.error("E0704", f"{local_name(str(node))}: {prop} is not a finite number: {value!s}",
+                                self.span_of(str(node)))
+        return number
+
+    def latest_perceptions(self) -> dict[str, tuple[str, object]]:
+        """Object IRI -> (start time, pose matrix node) of its latest perception with an
+        `eventOccursAt` (timepoints sort by name; of equal ones the last by IRI)."""
+        g, k = self.g, self.k
+        perceptions: dict[str, tuple[str, object]] = {}
+        for perception in sorted(g.subjects(k("objectActedOn"), None), key=str):
+            for obj in sorted(g.objects(perception, k("objectActedOn")), key=str):
+                at = g.value(perception, k("eventOccursAt"))
+                if at is None:
+                    continue
+                stamp = str(g.value(perception, k("startTime")) or "")
+                key = str(obj)
+                if key not in perceptions or stamp >= perceptions[key][0]:
+                    perceptions[key] = (stamp, at)
+        return perceptions
+
+    def candidates(self, perceptions) -> set[str]:
+        """The IRIs that may be objects: the perceived ones and those with a size."""
+        from rdflib import URIRef
+
+        found = set(perceptions)
+        for prop in ("widthOfObject", "depthOfObject", "heightOfObject"):
+            found.update(str(s) for s in self.g.subjects(self.k(prop), None) if isinstance(s, URIRef))
+        return found
+
+    def types(self, node) -> tuple[str, ...]:
+        """The sorted IRIs of `node`'s classes, OWL's own (owl:NamedIndividual) left out."""
+        from rdflib import URIRef
+
+        return tuple(sorted(str(t) for t in self.g.objects(node, URIRef(RDF_TYPE))
+                            if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
+
+    def size(self, iri: str, node) -> tuple[float, float, float] | None:
+        """(depth, width, height) in metres, 0 for a side not given; None when one is
+        reported already (not finite) or negative (E0702)."""
+        size = (self.number(node, "depthOfObject", 0.0), self.number(node, "widthOfObject", 0.0),
+                self.number(node, "heightOfObject", 0.0))
+        if not all(math.isfinite(s) for s in size if s is not None):
+            return None  # reported by number()
+        if any(s is None or s < 0 for s in size):
+            self.reporter.error("E0702", f"{local_name(iri)}: object sizes must be non-negative numbers",
+                                self.span_of(iri))
+            return None
+        return size
+
+    def pose(self, iri: str, matrix) -> tuple | None:
+        """The 4x4 pose (rows of floats, the last 0 0 0 1) of a RotationMatrix3D node,
+        its translation in metres; None when it lacks an entry of its first three
+        rows (E0703) or one is reported already."""
+        values = [self.number(matrix, m, quantity=LENGTH if m in _TRANSLATION else RATIO) for m in _MATRIX]
+        missing = [m for m, v in zip(_MATRIX[:12], values[:12]) if v is None]
+        if missing:
+            self.reporter.error("E0703", f"{local_name(iri)}: pose matrix {local_name(str(matrix))} lacks "
+                                f"{', '.join(missing)}", self.span_of(str(matrix)))
+            return None
+        if not all(math.isfinite(v) for v in values if v is not None):
+            return None  # reported by number()
+        rows = [values[4 * i:4 * i + 4] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+        return tuple(tuple(float(v) for v in row) for row in rows)
+
+    def map_object(self, node, perceptions) -> tuple[MapObject, bool] | None:
+        """(the MapObject of `node`, whether it is map structure: a posed room), or None
+        when it is structure that is no body (rooms unposed, levels, the address
+        chain) or its size or pose is in error."""
+        iri = str(node)
+        types = self.types(node)
+        structure = _is_structure(types)
+        if structure and not (iri in perceptions and any("Room" in local_name(t) for t in types)):
+            return None
+        size = self.size(iri, node)
+        if size is None:
+            return None
+        pose = None
+        if iri in perceptions:
+            pose = self.pose(iri, perceptions[iri][1])
+            if pose is None:
+                return None
+        return MapObject(iri, types, tuple(float(s) for s in size), pose, self.parts(node), self.hinged_to(node),
+                         self.span_of(iri)), structure
+
+    def parts(self, node) -> tuple[str, ...]:
+        """The sorted IRIs of `node`'s `properPhysicalParts`."""
+        from rdflib import URIRef
+
+        return tuple(sorted(str(p) for p in self.g.objects(node, self.k("properPhysicalParts"))
+                            if isinstance(p, URIRef)))
+
+    def hinged_to(self, node) -> str | None:
+        """The IRI a door is `hingedTo`, or None."""
+        hinged = self.g.value(node, self.k("hingedTo"))
+        return str(hinged) if hinged is not None else None
+
+
+def _is_structure(types) -> bool:
+    """Whether classes `types` make an object map structure (a room, level, building,
+    street, city, map or construction) rather than furniture (a class naming
+    Furniture, Cabinet, Bed or Table wins)."""
+    return any(_NOT_BODIES.search(local_name(t)) for t in types) and not any(
+        re.search(r"Furniture|Cabinet|Bed|Table", local_name(t)) for t in types)
 
 
 def read_classes(graph) -> dict[str, ClassDetails]:
