@@ -21,11 +21,8 @@ from .. import order
 from ..diagnostics import Abort, Reporter
 from ..ir import Recipe, Step, local_name
 from ..plan import RecipePlan
-
-
-def quote(text: str) -> str:
-    """A DOT string literal."""
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+from .dot_quote import quote
+from .tree_dot import tree_cluster
 
 
 def _label(step: Step) -> str:
@@ -116,8 +113,6 @@ def digraph(name: str, clusters: list[list[str]]) -> str:
 
 def recipe_and_tree_dot(recipe: Recipe, plan: RecipePlan) -> str:
     """The recipe and, beside it, the behaviour tree it compiles to (from its Plan)."""
-    from .tree_dot import tree_cluster
-
     return digraph(recipe.name, [recipe_cluster(recipe, "r"), tree_cluster(plan)])
 
 

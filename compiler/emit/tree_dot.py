@@ -17,7 +17,7 @@ from typing import assert_never
 
 from ..plan import (Block, Chains, Clear, Composite, Parallel, Perform, RecipePlan, Retry, Sequence, Signal,
                     StepPlan, Timeout, Wait)
-from .dot import quote as _quote
+from .dot_quote import quote as _quote
 
 _PRIMITIVE = 'shape=box, style="rounded,filled", fillcolor="#e8f4e8"'
 _ABSTRACT = 'shape=box, style="rounded,dashed", color=red, fontcolor=red'

@@ -51,7 +51,7 @@ from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 from typing import Callable
 
 from ..diagnostics import Abort, Reporter, Span, display_path
-from . import Ontology
+from .ontology import Ontology
 from ..limits import Limits
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans

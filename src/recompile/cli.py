@@ -19,9 +19,13 @@ import signal
 import sys
 
 from . import CompileError, __version__, emit, match, run, tree
+# Also the names `recompile kb` and the tests once took from here.
+from .command import (Terminated, UsageParser, add_store_patience, conclude, stopped, store_patience_error,  # noqa: F401
+                      use_color)
 from .compiler.diagnostics import Printer, Reporter, Span
 from .compiler.emit import EMITTERS
 from .compiler.limits import Limits
+from .experiment_cli import main as experiment_main
 from .output import OutputError, write_output
 from .session import Options, Session, is_urdf
 
@@ -49,15 +53,6 @@ exit status:
   1  bad input, an infeasible recipe, or a failed run (the diagnostics say why)
   2  usage error
 """
-
-
-class UsageParser(argparse.ArgumentParser):
-    """Usage errors exit 2, in our format (`recompile kb` uses it too)."""
-
-    def error(self, message: str):
-        self.print_usage(sys.stderr)
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -122,21 +117,6 @@ def make_parser() -> argparse.ArgumentParser:
     return p
 
 
-def add_store_patience(group) -> None:
-    """--kb-wait and --kb-timeout: `recompile` and `recompile kb` take them alike
-    (checked by `store_patience_error`)."""
-    group.add_argument("--kb-wait", type=float, default=10.0, metavar="SECONDS",
-                       help="how long to wait for an embedded store another process holds (default 10)")
-    group.add_argument("--kb-timeout", type=float, default=10.0, metavar="SECONDS",
-                       help="how long a server has to answer each request (default 10)")
-
-
-def store_patience_error(args) -> str | None:
-    if args.kb_wait < 0 or args.kb_timeout <= 0:
-        return "--kb-wait is 0 or more seconds, --kb-timeout more than 0"
-    return None
-
-
 def _usage_errors(args) -> str | None:
     """Flags that would silently do nothing: refused, naming the flag."""
     urdf_robot = (args.robot is not None and is_urdf(args.robot)) or (
@@ -171,16 +151,6 @@ def _usage_errors(args) -> str | None:
     return None
 
 
-def use_color(choice: str, stream) -> bool:
-    if choice != "auto":
-        return choice == "always"
-    return stream.isatty() and not os.environ.get("NO_COLOR")
-
-
-class Terminated(BaseException):
-    """SIGTERM, as an exception: `-o`'s temporary file is removed on the way out."""
-
-
 def _terminate(signum, frame):
     raise Terminated()
 
@@ -197,12 +167,12 @@ def main(argv: list[str] | None = None, cache=None) -> int:
     try:
         argv = sys.argv[1:] if argv is None else argv
         if argv[:1] == ["kb"]:  # `recompile kb COMMAND ...`; a file named kb is ./kb
+            # Only here: the knowledge base's commands load the store and rdflib, which
+            # compiling a file without them never needs.
             from .kb_cli import main as kb_main
 
             return kb_main(argv[1:])
         if argv[:1] == ["experiment"]:  # `recompile experiment ...`; a file named experiment is ./experiment
-            from .experiment_cli import main as experiment_main
-
             import_pybullet_quietly()  # the experiment simulates
             return experiment_main(argv[1:])
         return _main(argv, cache)
@@ -306,28 +276,6 @@ def import_pybullet_quietly() -> None:
         os.dup2(saved[1], 2)
         for fd in saved + [devnull]:
             os.close(fd)
-
-
-def stopped(exc: BaseException, reporter: Reporter) -> int:
-    """The exit status of a run stopped by `exc`: Ctrl-C 130, SIGTERM 143, and
-    anything else is a bug of ours, said in one line (E0000), never a traceback."""
-    if isinstance(exc, KeyboardInterrupt):
-        return 130
-    if isinstance(exc, Terminated):
-        return 143
-    reporter.error("E0000", f"internal error: {type(exc).__name__}: {exc} (please report this)")
-    return 1
-
-
-def conclude(printer: Printer, reporter: Reporter, status: int) -> int:
-    """Print what is left of the diagnostics, after the output; the exit status
-    (an error reported makes a 0 a 1). `recompile kb` ends the same way."""
-    sys.stdout.flush()
-    printer.flush(reporter)
-    printer.finish(reporter)
-    if status == 0 and reporter.has_errors:
-        status = 1
-    return status
 
 
 def entry() -> None:

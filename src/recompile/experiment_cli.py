@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 
-from .cli import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
+from .command import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
 from .compiler.diagnostics import Reporter
 
 EPILOG = """\

@@ -20,8 +20,8 @@ import os
 import re
 import sys
 
-from .cli import (Terminated, UsageParser, add_store_patience, conclude, stopped, store_patience_error,
-                  use_color)
+from .command import (Terminated, UsageParser, add_store_patience, conclude, stopped, store_patience_error,
+                      use_color)
 from .compiler.diagnostics import Abort, Printer, Reporter, Span
 from .compiler.frontend.imports import ImportCache
 from .kb import KBError, default_location, open_kb
