@@ -32,6 +32,7 @@ from .ir import Designator, Recipe, Step
 from .namespaces import KNOWROB
 from .plan import Block, Clear, Parallel, RecipePlan, Sequence, Signal, StepPlan, Wait, step_block
 from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, resources_for
+from .sniff import root_element
 
 # A name the world knows: (kind "individual" or "class", IRI, its types).
 Known = tuple[str, str, tuple[str, ...]]
@@ -45,8 +46,6 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 def is_btcpp_xml(path: str) -> bool:
     """Is the file a BehaviorTree.CPP XML (its root element `<root>`)?"""
-    from .sniff import root_element
-
     return root_element(path) == "root"
 
 

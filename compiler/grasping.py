@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from .diagnostics import Reporter, display_path
 from .ir import Designator, local_name
 from .plan import RecipePlan, StepPlan, performed_steps
+from .srdl.urdf import UrdfError, gripper_openings, read_urdf
 from .world import MapObject, SemanticMap
 
 FIXED = re.compile(r"Furniture|Cabinet|Cupboard|Bed\b|Bed-|Table|Shelf|Counter|Wall|Door", re.I)
@@ -112,8 +113,6 @@ def _gripper(gripper: Gripper) -> str:
 
 def gripper_of_urdf(path: str) -> Gripper | None:
     """The widest-opening gripper of a URDF (its prismatic finger joints' upper limits), or None."""
-    from .srdl.urdf import UrdfError, gripper_openings, read_urdf
-
     try:
         openings = gripper_openings(read_urdf(path))
     except (UrdfError, OSError):

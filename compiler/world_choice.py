@@ -16,12 +16,14 @@ the robot moves (E0707, with notes saying why the name and the class did not).
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 
 from .diagnostics import Abort, Reporter, Span, display_path
 from .ir import local_name
-from .world import Binding, SemanticMap, bind_object, with_article
+from .semantic_map import read_map
+from .world import Binding, SemanticMap, bind_object, merge_subclasses, with_article
 
 # Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
 OBJECT_ROLES = ("objectActedOn", "objectOfStateChange")
@@ -87,7 +89,6 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
         return WorldChoice(default)
     from .frontend import load
     from .frontend.imports import SearchPath
-    from .semantic_map import read_map
 
     search = SearchPath(list(search_path), cache=cache)
     # The document most of the objects belong to first, ties by IRI.
@@ -112,8 +113,6 @@ def bind_objects(recipe, semantic_map: SemanticMap, stated=None, subclasses=None
     classes the recipe's graph asserts of it (semantic_map.stated_types); the
     types its designators carry count too. `subclasses`: the recipe's class
     ancestry, added to the map's."""
-    from .world import merge_subclasses
-
     table = merge_subclasses(semantic_map.subclasses, subclasses or {})
     types: dict[str, set[str]] = {iri: set(ts) for iri, ts in (stated or {}).items()}
     for r in recipe.walk():
@@ -137,8 +136,6 @@ def check_objects(recipe, semantic_map: SemanticMap, reporter: Reporter, stated=
     robot moves (E0707, `Abort`); the map with the bindings (which the runtime's
     grounder reads), each binding other than by IRI said once in a note, naming
     the object with the recipe's `prefixes` (namespace -> prefix)."""
-    import dataclasses
-
     bindings = bind_objects(recipe, semantic_map, stated, subclasses)
     spans = recipe_objects(recipe)
     where = display_path(semantic_map.path)

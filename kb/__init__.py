@@ -19,6 +19,10 @@ from __future__ import annotations
 
 import os
 
+import platformdirs
+
+from .embedded import EmbeddedKB
+from .remote import RemoteKB
 from .store import Attachment, Entry, KBError, KnowledgeBase, NewVersion, Stored, Version
 
 __all__ = ["open_kb", "default_location", "is_server", "KnowledgeBase", "KBError", "Entry", "Version",
@@ -33,7 +37,6 @@ def default_location() -> str:
     given = os.environ.get(ENVIRONMENT_VARIABLE)
     if given:
         return given
-    import platformdirs
 
     return os.path.join(platformdirs.user_data_dir(), "recompile", "kb")
 
@@ -50,9 +53,6 @@ def open_kb(location: str | None = None, *, wait: float = 10.0, timeout: float =
     there yet (else KBError E0801). Raises KBError."""
     location = location or default_location()
     if is_server(location):
-        from .remote import RemoteKB
-
         return RemoteKB(location, timeout=timeout)
-    from .embedded import EmbeddedKB
 
     return EmbeddedKB(location, wait=wait, create=create)

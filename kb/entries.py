@@ -33,6 +33,8 @@ from collections import Counter
 from rdflib import OWL, RDF, RDFS, Literal, URIRef
 
 from ..compiler.diagnostics import Reporter
+from ..compiler.extract import RecipeBuilder, recipe_classes, recipe_steps, top_recipes
+from ..compiler.extract.graph import defined_here
 from ..compiler.ir import local_name
 from ..compiler.namespaces import KNOWROB, ROBOEARTH, SRDL2_COMP
 from .layout import IDENTIFIER
@@ -145,9 +147,6 @@ def _recipe(ontology, strict: bool = True) -> URIRef | None:
     other of them uses as a step. `strict`: None when there are several
     (knowrob.owl defines seven, as examples: a vocabulary, not a recipe);
     else the first."""
-    from ..compiler.extract import RecipeBuilder, recipe_classes, recipe_steps, top_recipes
-    from ..compiler.extract.graph import defined_here
-
     builder = RecipeBuilder(ontology, Reporter())  # the kind is asked, not compiled: no diagnostics
     own = recipe_classes(builder, None, defined_here(ontology))
     if not own:

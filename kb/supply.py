@@ -25,7 +25,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+from rdflib import Graph
+
 from ..compiler.diagnostics import Reporter
+from ..compiler.srdl.knowledge import jointed_classes
 from . import KBError, open_kb, sparql
 from .store import kb_term
 from .layout import CLASSES, META
@@ -98,10 +101,6 @@ def _values(classes) -> str:
 def _states_joints(kb, identifier: str, classes: set[str]) -> bool:
     """Does the current version of an entry hold an object model of one of
     `classes` that states a joint?"""
-    from rdflib import Graph
-
-    from ..compiler.srdl.knowledge import jointed_classes
-
     graph = Graph()
     graph.parse(data=kb.graph(identifier), format="nt")
     return any(set(of) & classes for of in jointed_classes(graph).values())

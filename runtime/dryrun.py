@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Iterable, Mapping
 
 from recompile.compiler.backend import FAILURE, RUNNING, SUCCESS, PrimitiveRequest
+from recompile.compiler.primitives import DEFAULT
 
 
 @dataclass
@@ -89,7 +90,6 @@ class DryRunBackend:
             return int(self.durations[request.name])
         if self.default is not None:
             return self.default
-        from recompile.compiler.primitives import DEFAULT
 
         prim = DEFAULT.primitives.get(request.name)
         return max(1, round(prim.seconds / self.dt)) if prim is not None else 1

@@ -36,6 +36,9 @@ from typing import TYPE_CHECKING
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
 
 from ..diagnostics import Reporter
+from ..frontend.imports import declarations
+from ..frontend.rdf import file_span
+from .rdf import canonical_triples, check_nesting
 
 if TYPE_CHECKING:
     from ..frontend import Ontology
@@ -119,11 +122,6 @@ def write_manchester(graph: Graph, kinds: dict[str, str] | None = None) -> Rende
 def emit_manchester(onto: Ontology, *, reporter: Reporter) -> str:
     """`--emit manchester`: the file's own axioms (E0009 when they nest too
     deep; what the syntax cannot say is warned about, W02xx)."""
-    from ..frontend.imports import declarations
-    from ..frontend.rdf import file_span
-
-    from .rdf import check_nesting
-
     check_nesting(onto, reporter)
     rendering = write_manchester(onto.own, declarations([onto.graph]))
     for code, message, node in rendering.findings:
@@ -140,8 +138,6 @@ class _Writer:
     the end goes to the fallback (annotation assertions, W0202)."""
 
     def __init__(self, graph: Graph, kinds: dict[str, str]):
-        from .rdf import canonical_triples
-
         g = Graph(bind_namespaces="none")
         for t in canonical_triples(graph):
             g.add(t)

@@ -19,13 +19,15 @@ from __future__ import annotations
 import hashlib
 import io
 import re
+from collections import deque
 from typing import TYPE_CHECKING
 from xml.sax.saxutils import escape, quoteattr
 
 from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.plugins.serializers.turtle import TurtleSerializer
 
-from ..diagnostics import Reporter
+from ..diagnostics import Abort, Reporter
+from ..frontend.rdf import file_span
 
 if TYPE_CHECKING:
     from ..frontend import Ontology
@@ -97,7 +99,6 @@ def _break_ties(colour: dict, triples: list, out_edges: dict, in_edges: dict) ->
     label: dict = {b: BNode("cb" + c) for b, c in colour.items() if count[c] == 1}
     if len(label) == len(colour):
         return label
-    from collections import deque
 
     def named(parent: str, p: str, b) -> None:
         rank = taken.get((parent, p, colour[b]), 0)
@@ -220,9 +221,6 @@ def nesting(graph: Graph) -> int:
 def check_nesting(ontology: Ontology, reporter: Reporter) -> None:
     """E0009 (and Abort) when the file's blank nodes nest deeper than the
     writers (and the canonical labelling) can follow in reasonable time."""
-    from ..diagnostics import Abort
-    from ..frontend.rdf import file_span
-
     deep = nesting(ontology.own)
     if deep > MAX_NESTING:
         reporter.error("E0009", f"blank nodes nest {deep} deep; the RDF writers follow at most {MAX_NESTING}",
@@ -244,9 +242,6 @@ def emit_turtle(ontology: Ontology, *, reporter: Reporter) -> str:
 def emit_rdfxml(ontology: Ontology, *, reporter: Reporter) -> str:
     """`--emit rdfxml`: the file's own triples (E0009 when they nest too deep,
     E0010 when a predicate cannot be an XML element name)."""
-    from ..diagnostics import Abort
-    from ..frontend.rdf import file_span
-
     graph = _writable(ontology, reporter)
     try:
         return write_rdfxml(graph)

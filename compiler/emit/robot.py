@@ -19,6 +19,7 @@ from ..ir import local_name, to_data
 from ..srdl.feasibility import Requirements
 from ..srdl.match import Verdict, available_capabilities, describe, labels
 from ..srdl.model import SelfModel
+from ..srdl.requirements import dependencies, dependency_kind
 
 SCHEMA = 1
 
@@ -140,8 +141,6 @@ def _verdicts(v: Verdict, out: list[str], indent: str) -> None:
 
 
 def _closure(kind, target, knowledge, out, indent, seen) -> None:
-    from ..srdl.requirements import dependencies, dependency_kind
-
     for d in dependencies(kind, target, knowledge):
         k = dependency_kind(d, knowledge)
         key = (k, repr(d.target))

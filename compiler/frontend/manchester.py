@@ -33,6 +33,7 @@ from rdflib.term import Node
 from ..diagnostics import Abort, Reporter, Span
 from ..limits import Limits
 from .manchester_frames import FRAME_KEYWORDS, KEYWORD_NAMES, Builder, Document, KeywordAsName
+from .owl_to_rdf import to_rdf
 
 # Package data, read through importlib.resources (a real folder: lark and the import search read it as files).
 GRAMMAR = Path(str(files("recompile.grammars").joinpath("manchester.lark")))
@@ -65,8 +66,6 @@ def parse_manchester(path: str, text: str, reporter: Reporter, declared: dict | 
     ('Class', 'ObjectProperty', ...); it decides object versus data properties
     together with this file's own frames. Reports every problem of the file
     into `reporter`; raises `Abort` at the end if any was an error."""
-    from .owl_to_rdf import to_rdf
-
     errors_before = len(reporter.errors())
     shown_before = len(reporter.diagnostics)
     doc = Document(path, text, reporter)

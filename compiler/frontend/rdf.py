@@ -13,14 +13,17 @@ XML (expat's line and column), bad Turtle (the parser's offset).
 """
 from __future__ import annotations
 
+import ast
 import pathlib
 import re
 
 from rdflib import Graph
+from rdflib.plugins.parsers.notation3 import BadSyntax
 from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span
 from ..limits import Limits, TooDeep, too_deep_message
+from .sourcemap import parse_turtle, parse_xml
 
 _TURTLE_START = re.compile(r"(@prefix|@base|PREFIX\s|BASE\s|<[^>\s]*>\s*(<|a\s|[\w-]*:|\[)|_:|\[|\()", re.I)
 _XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
@@ -97,8 +100,6 @@ def public_id(path: str) -> str:
 def parse_rdf_spans(path: str, data: bytes | str, fmt: str, reporter: Reporter,
                     limits: Limits = Limits()) -> tuple[Graph, dict[Node, Span]]:
     """Parse RDF/XML or Turtle; the graph and where its subjects are written."""
-    from .sourcemap import parse_turtle, parse_xml
-
     graph = Graph(store="SimpleMemory")  # no named graphs; lists triples in the order parsed
     try:
         if fmt == "xml":
@@ -223,8 +224,6 @@ def _turtle_position(exc, data: bytes | str) -> tuple[int, int]:
     """Where a Turtle BadSyntax points: its public `message` quotes up to 60
     bytes either side of the place (`...b'before'^b'after'...`), found in the
     source near its public line number `lines` (counted from 0)."""
-    import ast
-
     raw = data.encode("utf-8") if isinstance(data, str) else data
     line = exc.lines + 1
     m = _EXCERPT.search(exc.message)
@@ -248,8 +247,6 @@ def _turtle_position(exc, data: bytes | str) -> tuple[int, int]:
 
 
 def _position(exc: Exception, data: bytes | str) -> tuple[int, int]:
-    from rdflib.plugins.parsers.notation3 import BadSyntax
-
     if isinstance(exc, BadSyntax):
         return clamp(data, *_turtle_position(exc, data))
     # expat/SAX: line from 1, column from 0.
@@ -266,8 +263,6 @@ def _position(exc: Exception, data: bytes | str) -> tuple[int, int]:
 
 
 def _message(exc: Exception) -> str:
-    from rdflib.plugins.parsers.notation3 import BadSyntax
-
     if isinstance(exc, BadSyntax):  # "at line N of <uri>:\nBad syntax (WHY) at ^ in:\n..."
         text = exc.message
         start, end = text.find("Bad syntax ("), text.rfind(") at ^ in:")

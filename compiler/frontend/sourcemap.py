@@ -24,6 +24,7 @@ elements is located at its first description).
 """
 from __future__ import annotations
 
+import bisect
 import io
 
 from rdflib import Graph
@@ -140,8 +141,6 @@ class _SpanningSinkParser(notation3.SinkParser):
         super().feed(text)
 
     def _span(self, i: int) -> Span:
-        import bisect
-
         j = self.skipSpace(self._text, i)
         i = j if j >= 0 else i
         line = bisect.bisect_right(self._line_starts, i)

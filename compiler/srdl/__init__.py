@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from ..diagnostics import Reporter
 from .model import ClassExpr, Component, Composition, Dependency, Knowledge, Offer, SelfModel
+from .urdf import selfmodel_for_sim as build
 
 
 def load_self_model(path: str, search_path=(), reporter: Reporter | None = None,
@@ -48,8 +49,6 @@ def selfmodel_for_sim(urdf_path: str, world_object_classes=(), world_map: str | 
     """The self-model of the simulated robot built from `urdf_path`, with a
     recognition model for every class in `world_object_classes` (the world
     is perceived through ground truth) and the world's semantic map."""
-    from .urdf import selfmodel_for_sim as build
-
     return build(urdf_path, world_object_classes, world_map, cache)
 
 

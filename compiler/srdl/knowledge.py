@@ -15,6 +15,8 @@ from rdflib import OWL, RDF, RDFS, BNode, Graph, URIRef
 from rdflib.collection import Collection
 
 from ..diagnostics import Reporter
+from ..frontend import Ontology
+from ..object_model import read_models
 from .model import (DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY, PART_OF,
                     PROVIDES_MODEL_FOR, ClassExpr, Dependency, Knowledge, Offer)
 
@@ -173,9 +175,6 @@ def jointed_classes(graph: Graph, spans: dict | None = None, source: str | None 
     `graph` that states a joint (a HingedJoint or PrismaticJoint part, as
     compiler/object_model.py reads them). Problems in the models are the
     model reader's to report (`--emit model`), not matching's: not reported here."""
-    from ..frontend import Ontology
-    from ..object_model import read_models
-
     if not any(True for p in PROVIDES_MODEL_FOR for _ in graph.triples((None, URIRef(p), None))):
         return {}
     models = read_models(Ontology(source or "", None, graph, graph, spans or {}), Reporter())

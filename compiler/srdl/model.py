@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from ..diagnostics import Span
+from ..ir import local_name
 from ..primitives import side_of  # noqa: F401  (the srdl modules take it from here)
 
 from ..namespaces import KB, KNOWROB, OWL, ROBOEARTH, SRDL2  # noqa: F401  (re-exported to the other srdl modules)
@@ -266,8 +267,6 @@ class Component:
     @property
     def side(self) -> str | None:
         """The body side its name says, else the one its classes say (`LeftHand`)."""
-        from ..ir import local_name
-
         return side_of(local_name(self.iri)) or side_of(*(local_name(t) for t in self.types))
 
 
@@ -301,8 +300,6 @@ class SelfModel:
 
     @property
     def name(self) -> str:
-        from ..ir import local_name
-
         return local_name(self.iri)
 
     def component(self, iri: str) -> Component:

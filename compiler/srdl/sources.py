@@ -25,6 +25,7 @@ from importlib.resources import files
 from pathlib import Path
 
 from ..diagnostics import Abort, Reporter
+from ..frontend.imports import SearchPath, parse_file
 from .knowledge import extract_knowledge
 from .model import KB, Knowledge
 
@@ -53,8 +54,6 @@ def file_knowledge(path: str, reporter: Reporter, cache: dict | None = None) -> 
 
 
 def _parse(path: str, reporter: Reporter):
-    from ..frontend.imports import parse_file
-
     try:
         return parse_file(path, reporter)
     except Abort:
@@ -70,8 +69,6 @@ def bundled_knowledge(reporter: Reporter, cache: dict | None = None) -> Knowledg
 
 
 def search(dirs: list[str]):
-    from ..frontend.imports import SearchPath
-
     return SearchPath(list(dirs))
 
 

@@ -48,8 +48,11 @@ import os
 import re
 import sys
 from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
 
 from ..urdf import Joint, Urdf, UrdfError, read_urdf  # noqa: F401 (UrdfError: this module's callers catch it)
+from ..diagnostics import Abort, Reporter, Span
+from ..semantic_map import read_map
 
 KB = "http://knowrob.org/kb/"
 PREFIXES = {
@@ -273,8 +276,6 @@ def _expand(term: str, ns: str) -> str:
 
 def _rdfxml(ns: str, facts: dict[str, list[tuple[str, str]]]) -> str:
     """RDF/XML, the syntax of the corpus's self-models; statements sorted."""
-    from xml.sax.saxutils import escape, quoteattr
-
     out = ['<?xml version="1.0" encoding="utf-8"?>',
            "<rdf:RDF " + "\n         ".join(f'xmlns:{p}="{iri}"' for p, iri in PREFIXES.items()) + ">",
            f'  <owl:Ontology rdf:about="{ns[:-1]}"/>',
@@ -304,7 +305,6 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     Raises ValueError for a URDF it cannot describe (no single root)."""
     from rdflib import Graph
 
-    from ..diagnostics import Reporter
     from .selfmodel import extract_self_model
     from .sources import bundled_knowledge
 
@@ -328,7 +328,6 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
     description when the file shows it, else the robot's description."""
     from rdflib import URIRef
 
-    from ..diagnostics import Reporter, Span
     from ..frontend import load
 
     onto = load(path, list(search_path), Reporter(), imports)
@@ -351,9 +350,7 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
 def world_of(map_path: str | Path) -> tuple[tuple[str, ...], str | None]:
     """The object classes and the map IRI of a semantic map file; raises
     ValueError when it cannot be read as one."""
-    from ..diagnostics import Abort, Reporter
     from ..frontend import load
-    from ..semantic_map import read_map
 
     reporter = Reporter()
     try:

@@ -32,8 +32,10 @@ from recompile.compiler.backend import FAILURE, RUNNING, PrimitiveRequest
 from recompile.compiler.world import SemanticMap, merge_subclasses
 from recompile.runtime.learning.doors import DoorOpening, LearnedDoor
 from recompile.runtime.perturbation import Perturbation
+from recompile.runtime.robots import URDF_PATH, RobotDescriptionError, RobotSpec, urdf_of
 
-from .grounding import Grounder
+from .grounding import Grounder, GroundingFailure
+from .record import Camera, PictureError, Recorder, check_target, write_png
 from .world import build_world
 
 DT = 1.0 / 60.0
@@ -78,10 +80,11 @@ class SimBackend:
     def __init__(self, semantic_map, reporter: Reporter | None = None, urdf=None, start_pose=None,
                  gui: bool = False, subclasses=None, snapshot: str | None = None, record: str | None = None,
                  door_opening: DoorOpening | None = None, perturbation: Perturbation | None = None):
+        # The simulator's libraries load with the first backend, after `prepare`'s and the
+        # world's checks, which a bad picture target or world fails without them.
         import pybullet as p
 
         from recompile.runtime.motion.ik import ArmIK
-        from recompile.runtime.robots import URDF_PATH, RobotSpec
 
         from .robot import SimRobot
 
@@ -136,8 +139,6 @@ class SimBackend:
         self.snapshot, self.recorder = snapshot, None
         self._camera, self._caption = None, ""
         if snapshot or record:
-            from .record import Camera, Recorder
-
             self._camera = Camera(p, cid, [b.body_id for b in self.world.bodies.values()] + [self.robot.body_id])
             if record:
                 self.recorder = Recorder(record, self._camera)
@@ -198,8 +199,6 @@ class SimBackend:
 
     def _focus(self, request) -> str | None:
         """The body a request is about: what it acts on, else what its location is relative to."""
-        from .grounding import GroundingFailure
-
         try:
             found = self.grounder.object(request.designators, required=False)
             if found is None:
@@ -217,7 +216,6 @@ class SimBackend:
         recording, if asked for, and disconnect. Closing twice does nothing."""
         if self.client < 0:
             return
-        from .record import PictureError, write_png
 
         try:
             if self.snapshot:
@@ -314,8 +312,6 @@ def prepare(snapshot: str | None, record: str | None, reporter: Reporter) -> Non
     """Before the world is read for `--run`: --snapshot / --record checked (a bad
     target is E0704 and `Abort`). (PyBullet's banner on import is the command's
     to silence: src/recompile/cli.py.)"""
-    from .record import PictureError, check_target
-
     for picture, suffixes in ((snapshot, (".png",)), (record, (".gif", ".mp4"))):
         if picture:
             try:
@@ -333,12 +329,8 @@ def make_backend(semantic_map: SemanticMap, reporter: Reporter, *, robot: str | 
     self-model with its URDF beside it under the same name; any other
     self-model is for matching only and the bundled robot runs). A bad URDF
     is a diagnostic and `Abort`."""
-    from recompile.runtime.robots import urdf_of
-
     urdf = urdf_of(robot)
     if urdf is not None:
-        from recompile.runtime.robots import RobotDescriptionError, RobotSpec
-
         try:
             RobotSpec.from_urdf(urdf)
         except RobotDescriptionError as exc:

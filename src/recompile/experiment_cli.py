@@ -7,6 +7,7 @@ scenario could not start (the reason on standard error), 2 on usage errors.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
 from .command import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
@@ -26,8 +27,6 @@ exit status: 0 both robots served the drink, 1 otherwise, 2 usage error
 
 
 def make_parser() -> UsageParser:
-    import argparse
-
     p = UsageParser(prog="recompile experiment", formatter_class=argparse.RawDescriptionHelpFormatter,
                     description="The RoboEarth paper's experiment in simulation: two robots, two hospital rooms, "
                                 "one recipe, an articulation model learned by one and used by the other.",

@@ -11,11 +11,22 @@ tick loop (runtime/run.py).
 """
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
+from recompile.runtime import sim
+from recompile.runtime.dryrun import DryRunBackend
+from recompile.runtime.robots import URDF_PATH
 from recompile.runtime.run import refuse_abstract, run_tree
 
+from .compiler.diagnostics import Abort, Reporter
+from .compiler.emit.articulation import articulation_models
+from .compiler.grasping import check_grasps, gripper_of_urdf
+from .compiler.object_model import read_models
 from .compiler.plan import refuse_unsimulated
+from .compiler.semantic_map import stated_types, subclass_index
+from .compiler.srdl import selfmodel_for_sim
+from .compiler.world_choice import check_objects, recipe_objects
 
 from .session import Session, is_urdf
 
@@ -58,15 +69,9 @@ def make_backend(session: Session):
     `Abort`)."""
     opts = session.options.run
     if opts.dry_run:
-        from recompile.runtime.dryrun import DryRunBackend
-
         return DryRunBackend()
-    import sys
 
-    from recompile.runtime import sim
-    from recompile.runtime.sim.record import announcement
-
-    from .compiler.world_choice import check_objects
+    from recompile.runtime.sim.record import announcement  # numpy and the recorder: not for a dry run
 
     sim.prepare(opts.snapshot, opts.record, session.reporter)
     world = session.world
@@ -93,16 +98,13 @@ def door_opening(session: Session):
     the knowledge base with --download) follows the modelled arc; any other
     robot, the simulated one of a URDF above all, opens along the simulator's own
     joint (ground truth, as it perceives everything). None: that default."""
-    from recompile.runtime.learning.doors import DoorOpening
+    from recompile.runtime.learning.doors import DoorOpening  # numpy: not for a dry run
 
     robot_file = session.options.match.robot
     if robot_file is None or is_urdf(robot_file) or session.from_xml:
         return None
     if COMPLIANT in session.robot.capabilities:
         return DoorOpening("compliant")
-    from .compiler.diagnostics import Reporter
-    from .compiler.emit.articulation import articulation_models
-    from .compiler.object_model import read_models
 
     models: dict = {}
     for ontology in session.downloads.supplied:  # what --download brought (feasibility has run before the backend)
@@ -114,9 +116,6 @@ def door_opening(session: Session):
 def _bound_world(session: Session, check_objects):
     """The world with the recipe's objects bound to its bodies (compiler/world_choice.py),
     by what the recipe's graph states of them."""
-    from .compiler.semantic_map import stated_types
-    from .compiler.world_choice import recipe_objects
-
     graph = session.ontology.graph
     return check_objects(session.recipe, session.world, session.reporter,
                          stated_types(graph, recipe_objects(session.recipe)), _recipe_subclasses(session),
@@ -125,9 +124,6 @@ def _bound_world(session: Session, check_objects):
 
 def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:
     """The class ancestry of the recipe's ontology, for grounding class designators."""
-    from .compiler.diagnostics import Abort
-    from .compiler.semantic_map import subclass_index
-
     if session.from_xml:  # a BT.CPP XML has no ontology
         return {}
     try:
@@ -142,11 +138,7 @@ def _physically_possible(session: Session) -> bool:
     body parts the steps use (compiler/srdl/body.py), and its gripper can hold
     what they grasp in the world of the run (compiler/grasping.py). The dry run
     is checked so too: it stands for the run."""
-    from recompile.runtime.robots import URDF_PATH
-
-    from .compiler.grasping import check_grasps, gripper_of_urdf
-    from .compiler.srdl import selfmodel_for_sim
-    from .matching import check_body
+    from .matching import check_body  # rdflib (capability knowledge): the drivers load without it
 
     world = session.world
     urdf = str(Path(session.run_urdf or URDF_PATH).resolve())
@@ -175,8 +167,6 @@ def _feasible(session: Session, backend) -> bool:
     compiler/srdl/urdf.py). The dry run matches nothing unless `--robot`
     names a self-model.
     """
-    from .compiler.srdl import selfmodel_for_sim
-
     if session.from_xml:  # a BT.CPP XML states no requirements to match
         return True
     robot_file = session.options.match.robot

@@ -17,8 +17,22 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .compiler.diagnostics import Reporter, Span
+from recompile.runtime.robots import urdf_of
+from recompile.runtime.worlds import DEFAULT_WORLD, OBJECT_CLASSES
+
+from .compiler.btcpp_reader import is_btcpp_xml, read_plan_file
+from .compiler.checks import check_recipe
+from .compiler.diagnostics import Abort, Reporter, Span
+from .compiler.emit import EMITTERS
+from .compiler.ir import local_name
 from .compiler.limits import Limits
+from .compiler.object_model import read_models
+from .compiler.plan import plan_recipe
+from .compiler.semantic_map import is_map, read_map, stated_types, subclass_index
+from .compiler.sniff import root_element
+from .compiler.srdl import load_self_model, selfmodel_for_sim
+from .compiler.srdl.urdf import recorded_urdf
+from .compiler.world_choice import bind_objects, choose_world, recipe_objects
 
 if TYPE_CHECKING:
     from py_trees.trees import BehaviourTree
@@ -158,8 +172,6 @@ class Downloads:
 
 def is_urdf(path: str) -> bool:
     """A URDF robot description (by suffix, or a `<robot` root element)."""
-    from .compiler.sniff import root_element
-
     return path.lower().endswith(".urdf") or root_element(path) == "robot"
 
 
@@ -179,7 +191,7 @@ class Session:
         # Imported files' headers and graphs (frontend/imports.py): read once per session,
         # or once for several sessions that are given the same cache.
         if import_cache is None:
-            from .compiler.frontend.imports import ImportCache
+            from .compiler.frontend.imports import ImportCache  # rdflib: the drivers load without it
 
             import_cache = ImportCache()
         self.import_cache = import_cache
@@ -191,25 +203,21 @@ class Session:
     @cached_property
     def from_xml(self) -> bool:
         """Is the input a BehaviorTree.CPP XML (a tree to run, not an ontology)?"""
-        from .compiler.btcpp_reader import is_btcpp_xml
-
         return is_btcpp_xml(self.options.input.path)
 
     @cached_property
     def ontology(self) -> Ontology:
         """The input file and its imports as one graph (frontend/)."""
-        from .compiler.frontend import load
+        from .compiler.frontend import load  # rdflib, with the first stage that reads a graph
 
         if self.from_xml:
-            from .compiler.diagnostics import Abort
-
             self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not an ontology: recompile runs it "
                                 "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1))
             raise Abort()
 
         fetch = None
         if self.kb is not None:  # an import no folder provides is looked up in it
-            from .kb.supply import ImportSource
+            from .kb.supply import ImportSource  # the store and rdflib, only with a knowledge base
 
             fetch = ImportSource(self.kb, self.reporter)
         onto = load(self.options.input.path, self.options.input.search_path, self.reporter, also=self.options.input.also,
@@ -220,7 +228,7 @@ class Session:
     @cached_property
     def recipe(self) -> Recipe:
         """The checked recipe IR (extract.py, checks.py)."""
-        from .compiler.checks import check_recipe
+        # rdflib: the drivers load without it (a BT.CPP XML or a URDF needs none)
         from .compiler.extract import extract_recipe
         from .compiler.extract.graph import OwlView
 
@@ -242,11 +250,7 @@ class Session:
         perceiving the world it would run in (--world, or the bundled one)
         by ground truth. Reports and raises `Abort` on errors; None when an
         SRDL file describes no robot."""
-        from .compiler.diagnostics import Abort
-
         if is_urdf(path):
-            from .compiler.srdl import selfmodel_for_sim
-
             world = self.world
             try:
                 return selfmodel_for_sim(path, world.object_classes(), world.iri, cache=self.knowledge_cache)
@@ -255,7 +259,6 @@ class Session:
                 reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
                 self.reporter.error("E0605", f"cannot describe this URDF as a robot: {reason}", where)
                 raise Abort() from None
-        from .compiler.srdl import load_self_model
 
         model = load_self_model(path, self.options.input.search_path, self.reporter, cache=self.knowledge_cache,
                                 imports=self.import_cache)
@@ -270,15 +273,11 @@ class Session:
         writes it) or, recording none, one beside it under the same name;
         None: the bundled robot. A recorded URDF that does not exist is an
         error at its statement (E0640, `Abort`)."""
-        from .compiler.diagnostics import Abort
-
         robot = self.options.match.robot
         if robot is None or is_urdf(robot):
             return robot
         model = self.robot
         if model is not None:
-            from .compiler.srdl.urdf import recorded_urdf
-
             found = recorded_urdf(robot, model.iri, self.options.input.search_path, self.import_cache)
             if found is not None:
                 urdf, where = found
@@ -287,18 +286,13 @@ class Session:
                                         notes=("the self-model records it (sim:urdfFile) relative to its own folder",))
                     raise Abort()
                 return urdf
-        from recompile.runtime.robots import urdf_of  # the rule for a self-model recording none
 
         return urdf_of(robot)
 
     @cached_property
     def plan(self) -> RecipePlan:
         """The Plan of the recipe: grounded steps, resources, order (plan.py)."""
-        from .compiler.plan import plan_recipe
-
         if self.from_xml:
-            from .compiler.btcpp_reader import read_plan_file
-
             # Port values name objects of the world the tree runs in; a dry run needs none.
             names = self.world_names if self.options.run.enabled and not self.options.run.dry_run else None
             plan = read_plan_file(self.options.input.path, self.reporter, names=names)
@@ -311,7 +305,7 @@ class Session:
     @cached_property
     def tree(self) -> BehaviourTree:
         """The py_trees behaviour tree of the Plan (emit/bt.py)."""
-        from .compiler.emit.bt import tree_of
+        from .compiler.emit.bt import tree_of  # py_trees, only for a tree to run or print
 
         return tree_of(self.plan)
 
@@ -321,7 +315,7 @@ class Session:
         a compile asks none unless told to."""
         if self.options.kb.location is None:
             return None
-        from .kb.supply import Where
+        from .kb.supply import Where  # the store and rdflib, only with a knowledge base
 
         return Where(self.options.kb.location, self.options.kb.wait, self.options.kb.timeout)
 
@@ -337,14 +331,14 @@ class Session:
     def check_feasibility(self, robot: SelfModel | None = None) -> Match:
         """The Match of the recipe against `robot` (default: --robot), its gaps
         reported once (matching.py `check_feasibility`); never raises on gaps."""
-        from .matching import check_feasibility
+        from .matching import check_feasibility  # rdflib (capability knowledge), only when matching
 
         return check_feasibility(self, robot)
 
     @cached_property
     def requirements(self) -> Requirements:
         """Every step's requirements and, with --robot, the match (matching.py)."""
-        from .matching import requirements
+        from .matching import requirements  # rdflib (capability knowledge), only when matching
 
         return requirements(self)
 
@@ -352,8 +346,6 @@ class Session:
     def printed_robot(self) -> SelfModel:
         """The robot `--emit robot` prints: --robot, else the input file's
         (`Abort` when it describes none)."""
-        from .compiler.diagnostics import Abort
-
         if self.options.match.robot is not None:
             return self.robot
         model = self.self_model(self.options.input.path)
@@ -365,8 +357,6 @@ class Session:
         """What `--emit FMT` prints: the emitter of compiler/emit's table
         called with the stages it reads, in its order, and the options it
         takes. Raises `Abort` when a stage or the emitter reported errors."""
-        from .compiler.emit import EMITTERS
-
         emitter = EMITTERS[fmt]
         values = [getattr(self, stage) for stage in emitter.reads]
         keywords = {"format": lambda: self.options.output.format, "reporter": lambda: self.reporter}
@@ -378,10 +368,6 @@ class Session:
         the recipe's objects belong to when it is found, else the bundled
         hospital room. Printing a robot has no recipe to look at: the bundled
         room then."""
-        from recompile.runtime.worlds import DEFAULT_WORLD
-
-        from .compiler.world_choice import choose_world
-
         recipe = self.recipe if self.options.output.emit != "robot" and not self.from_xml else None  # an XML has no recipe
         return choose_world(self.options.match.world, recipe, self.options.input.path, self.options.input.search_path,
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
@@ -395,18 +381,13 @@ class Session:
     def world_bindings(self) -> dict[str, Binding]:
         """Each recipe object's binding to a body of the chosen world (compiler/world.py
         bind_object), by what the recipe's graph states of it; computed once."""
-        from .compiler.semantic_map import stated_types, subclass_index
-        from .compiler.world_choice import bind_objects, recipe_objects
-
         recipe, graph = self.recipe, self.ontology.graph
         return bind_objects(recipe, self.world, stated_types(graph, recipe_objects(recipe)), subclass_index(graph))
 
     @cached_property
     def world_ontology(self) -> Ontology:
         """The chosen map as the front end reads it, with the class table (what matching knows of the world)."""
-        from recompile.runtime.worlds import OBJECT_CLASSES
-
-        from .compiler.frontend import load
+        from .compiler.frontend import load  # rdflib, with the first stage that reads a graph
 
         ontology = load(self.world_choice.path, self.options.input.search_path, self.reporter, self.import_cache,
                         self.options.input.limits, also=[str(OBJECT_CLASSES)])
@@ -416,10 +397,7 @@ class Session:
     def read_world(self, path: str) -> SemanticMap:
         """A map file read into a world description, with the class table's details
         (runtime/worlds/object_classes.omn); reports and raises `Abort` on errors."""
-        from recompile.runtime.worlds import OBJECT_CLASSES
-
-        from .compiler.frontend import load
-        from .compiler.semantic_map import read_map
+        from .compiler.frontend import load  # rdflib, with the first stage that reads a graph
 
         world = load(path, self.options.input.search_path, self.reporter, self.import_cache, self.options.input.limits,
                      also=[str(OBJECT_CLASSES)])
@@ -429,9 +407,7 @@ class Session:
     @cached_property
     def object_models(self) -> tuple[ObjectModel, ...]:
         """The object models of the input (compiler/object_model.py); none is error E0723."""
-        from .compiler.diagnostics import Abort
-        from .compiler.frontend.rdf import file_span
-        from .compiler.object_model import read_models
+        from .compiler.frontend.rdf import file_span  # rdflib, with the models' graph
 
         models = read_models(self.ontology, self.reporter)
         self.reporter.check()
@@ -447,7 +423,6 @@ class Session:
         input itself when it is a map (several FILEs are merged), else None."""
         if self.options.match.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
             return self.read_world(self.options.match.world)
-        from .compiler.semantic_map import is_map, read_map
 
         if not is_map(self.ontology):
             return None
@@ -459,8 +434,6 @@ class Session:
     def world_names(self) -> dict[str, tuple[str, str, tuple[str, ...]]]:
         """The world's objects and their classes by local name, for the designators
         of a BT.CPP XML: name -> (kind, IRI, types); an object wins over a class."""
-        from .compiler.ir import local_name
-
         names: dict[str, tuple[str, str, tuple[str, ...]]] = {}
         for obj in self.world.objects:  # sorted by IRI: the first of a name wins
             for t in obj.types:

@@ -31,6 +31,7 @@ from pathlib import Path
 from ..compiler.diagnostics import Abort, Reporter
 from ..compiler.frontend.imports import ImportCache
 from ..kb import KBError, open_kb
+from ..kb.prepare import UploadOptions, prepare
 from .report import table
 from .scenario import ROBOTS_IN_ROOMS, SHARED
 from .turn import ExperimentError, Outcome, take_turn
@@ -57,8 +58,6 @@ def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout:
     it, under the identifier with a suffix -2, -3, ...; any other is then
     taken as it is (the cabinet model: perhaps updated since). Raises
     ExperimentError when a file the store lacks is not there."""
-    from ..kb.prepare import UploadOptions, prepare
-
     reporter = Reporter()
     cache = ImportCache()
     holding: dict[str, str] = {}

@@ -21,11 +21,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..compiler.diagnostics import Abort, Reporter
+from ..compiler.emit.articulation import articulation_ttl, learned_hinge
+from ..compiler.emit.rdf import write_turtle
+from ..compiler.frontend import load
 from ..compiler.ir import local_name
 from ..kb import open_kb
 from ..kb.find import Criteria, find
 from ..kb.maps import choose_map
+from ..kb.prepare import UploadOptions, prepare
 from ..output import write_entry
+from ..runner import run_session
 from ..session import Options, Session
 from .scenario import CABINET, RECIPE, RECIPE_LABEL, Robot
 
@@ -207,7 +212,6 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
         return out
 
     t = time.perf_counter()
-    from ..runner import run_session
 
     lines = _StepLines(log)
     seen: dict = {}
@@ -270,11 +274,6 @@ def _bottle_over(world) -> tuple[str, str, float] | None:
 def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, kb_wait, kb_timeout) -> Learned:
     """The joint fitted to the handle's positions; a hinge is written into the
     cabinet's object model (relative to the cabinet) and uploaded as its next version."""
-    from ..compiler.emit.articulation import articulation_ttl, learned_hinge
-    from ..compiler.emit.rdf import write_turtle
-    from ..compiler.frontend import load
-    from ..kb.prepare import UploadOptions, prepare
-
     record, (carrier_class, door_class), truth = learned[0]
     selection = record.selection
     model = selection.model
