@@ -24,7 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 from recompile.compiler.diagnostics import Reporter  # noqa: E402
 from recompile.compiler.frontend import load  # noqa: E402
-from recompile.compiler.object_model import global_poses, read_models  # noqa: E402
+from recompile.compiler.object_model import global_poses  # noqa: E402
+from recompile.compiler.object_reader import read_models  # noqa: E402
 from recompile.compiler.poses import IDENTITY  # noqa: E402
 from recompile.compiler.world import MapObject  # noqa: E402
 from timing import median_ms  # noqa: E402  (benchmarks/timing.py)

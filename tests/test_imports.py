@@ -21,7 +21,6 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
 from test_layering import ROOT, _module_name, _sources
 
 FOLDERS = ("compiler", "runtime", "src/recompile", "kb")
@@ -58,7 +57,6 @@ def _all_sources() -> list[Path]:
     return [path for folder in FOLDERS for path in _sources(folder)]
 
 
-@pytest.mark.xfail(strict=True, reason="not there yet: the drivers' imports are still inside functions")
 def test_imports_are_at_module_level():
     inside = []
     total = 0

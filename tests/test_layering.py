@@ -30,7 +30,7 @@ Within the compiler, a phase imports only its own or earlier phases:
                                                                        QUDT -> SI; poses: relativeTo chains)
     rank 1  frontend/                                                  files -> one rdflib graph
     rank 2  extract/, semantic_map, world_choice,                      graph -> recipe IR / world description / which map
-            object_model, literals                                     / object models; numbers in SI, located
+            object_model, object_reader, literals                      / object models; numbers in SI, located
     rank 3  order, checks                                              ordering and parameter checks
     rank 4  srdl/                                                      self-models (also from a URDF), matching
     rank 5  plan, btcpp_reader                                         checked IR -> Plan; a BT.CPP XML read back into one
@@ -57,7 +57,7 @@ FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "kb":
            "grammars": "recompile.grammars", "ontology": "recompile.ontology", "recipes": "recompile.recipes"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
         "units": 0, "poses": 0, "urdf": 0,
-        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "emit": 6}
+        "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "object_reader": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf
 # behaviours a compiled tree is made of (it ticks them and binds their backend).
@@ -248,7 +248,7 @@ def test_every_folder_with_sources_is_a_package(folder):
 # The front end, extraction and the readers (srdl's, the semantic map's) read
 # graphs; the graph emitters print them; the knowledge base (and its command
 # line) reads uploaded files into graphs. Everything else works on their data.
-READS_RDF = ("recompile.kb", "recompile.kb_cli", "recompile.experiment", "recompile.matching", "recompile.downloads", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map",
+READS_RDF = ("recompile.kb", "recompile.kb_cli", "recompile.experiment", "recompile.matching", "recompile.downloads", "recompile.compiler.frontend", "recompile.compiler.extract", "recompile.compiler.semantic_map", "recompile.compiler.object_reader",
              "recompile.compiler.srdl.knowledge", "recompile.compiler.srdl.selfmodel",
              "recompile.compiler.srdl.sources", "recompile.compiler.srdl.urdf",
              "recompile.compiler.emit.rdf", "recompile.compiler.emit.manchester")

@@ -10,7 +10,7 @@ from support import hinged_cabinet_ttl
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import local_name
-from recompile.compiler.object_model import read_models
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.poses import translation
 
 RE = "http://www.roboearth.org/kb/roboearth.owl#"

@@ -11,7 +11,8 @@ from support import hinged_cabinet_ttl, room_with_cabinet_ttl
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
-from recompile.compiler.object_model import global_poses, placements, read_models
+from recompile.compiler.object_model import global_poses, placements
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.poses import IDENTITY, Frame, PoseError, compose, inverse, resolve, rpy, translation
 from recompile.compiler.semantic_map import read_map
 

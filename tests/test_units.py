@@ -9,7 +9,7 @@ from support import CABINET_WIDTHS, QUDT2, hinged_cabinet_ttl
 
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.frontend import load
-from recompile.compiler.object_model import read_models
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.units import ANGLE, LENGTH, RATIO, UnitError, to_si
 
 @pytest.mark.parametrize("lexical, datatype", CABINET_WIDTHS)

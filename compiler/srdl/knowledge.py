@@ -16,7 +16,7 @@ from rdflib.collection import Collection
 
 from ..diagnostics import Reporter
 from ..frontend import Ontology
-from ..object_model import read_models
+from ..object_reader import read_models
 from .model import (DEPENDS_ON, DEPENDS_ON_CAPABILITY, DEPENDS_ON_COMPONENT, HAS_CAPABILITY, PART_OF,
                     PROVIDES_MODEL_FOR, ClassExpr, Dependency, Knowledge, Offer)
 

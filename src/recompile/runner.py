@@ -22,7 +22,6 @@ from recompile.runtime.run import refuse_abstract, run_tree
 from .compiler.diagnostics import Abort, Reporter
 from .compiler.emit.articulation import articulation_models
 from .compiler.grasping import check_grasps, gripper_of_urdf
-from .compiler.object_model import read_models
 from .compiler.plan import refuse_unsimulated
 from .compiler.semantic_map import stated_types, subclass_index
 from .compiler.srdl import selfmodel_for_sim
@@ -99,6 +98,8 @@ def door_opening(session: Session):
     robot, the simulated one of a URDF above all, opens along the simulator's own
     joint (ground truth, as it perceives everything). None: that default."""
     from recompile.runtime.learning.doors import DoorOpening  # numpy: not for a dry run
+
+    from .compiler.object_reader import read_models  # rdflib, for the downloaded models' graphs
 
     robot_file = session.options.match.robot
     if robot_file is None or is_urdf(robot_file) or session.from_xml:

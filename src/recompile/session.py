@@ -26,7 +26,6 @@ from .compiler.diagnostics import Abort, Reporter, Span
 from .compiler.emit import EMITTERS
 from .compiler.ir import local_name
 from .compiler.limits import Limits
-from .compiler.object_model import read_models
 from .compiler.plan import plan_recipe
 from .compiler.semantic_map import is_map, read_map, stated_types, subclass_index
 from .compiler.sniff import root_element
@@ -407,7 +406,9 @@ class Session:
     @cached_property
     def object_models(self) -> tuple[ObjectModel, ...]:
         """The object models of the input (compiler/object_model.py); none is error E0723."""
-        from .compiler.frontend.rdf import file_span  # rdflib, with the models' graph
+        # rdflib, with the models' graph (the drivers load without it)
+        from .compiler.frontend.rdf import file_span
+        from .compiler.object_reader import read_models
 
         models = read_models(self.ontology, self.reporter)
         self.reporter.check()

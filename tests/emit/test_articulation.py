@@ -14,7 +14,7 @@ from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.articulation import LearnedHinge, articulation_ttl
 from recompile.compiler.frontend import load
 from recompile.compiler.ir import local_name
-from recompile.compiler.object_model import read_models
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.poses import compose
 from recompile.runtime.learning.articulation import select
 

@@ -27,7 +27,7 @@ from recompile.compiler.backend import FAILURE, SUCCESS
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.articulation import articulation_models, articulation_ttl, learned_hinge
 from recompile.compiler.frontend import load
-from recompile.compiler.object_model import read_models
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.poses import inverse
 from recompile.compiler.semantic_map import read_map
 from recompile.runtime.learning.doors import DoorOpening

@@ -23,7 +23,7 @@ import pytest
 from recompile.compiler.diagnostics import Reporter
 from recompile.compiler.emit.articulation import articulation_models, articulation_ttl, learned_hinge
 from recompile.compiler.frontend import load
-from recompile.compiler.object_model import read_models
+from recompile.compiler.object_reader import read_models
 from recompile.compiler.world_choice import check_objects
 from recompile.runner import _bound_world
 from recompile.runtime.learning.doors import DoorOpening
