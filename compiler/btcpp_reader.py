@@ -305,7 +305,7 @@ def read_plan(text: str, path: str, reporter: Reporter, registry: Registry | Non
 def read_plan_file(path: str, reporter: Reporter, registry: Registry | None = None,
                    names: Mapping[str, Known] | None = None) -> RecipePlan:
     """`read_plan` of a file (read as every input is: frontend/rdf.py's read_source)."""
-    from .frontend.rdf import read_source
+    from .frontend.rdf import read_source  # rdflib: the drivers import this module without it
 
     text = read_source(path, reporter).decode("utf-8", errors="replace")
     return read_plan(text, path, reporter, registry, names)

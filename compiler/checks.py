@@ -33,7 +33,7 @@ def check_recipe(recipe: Recipe, ontology, reporter: Reporter, view=None, search
 
 
 def _check(recipe: Recipe, ontology, reporter: Reporter, view=None, searched: bool = False) -> None:
-    from .extract.graph import defined_here, view_of
+    from .extract.graph import defined_here, view_of  # rdflib: checks.py loads without it
 
     view = view_of(ontology, view) if ontology is not None else None
     fallback = Span(ontology.path, 1, 1) if ontology is not None else None

@@ -22,7 +22,7 @@ _LOOKAHEAD = 200
 def number(value, quantity: str) -> float:
     """A literal (or other node) as a float in SI units. ValueError when it
     is not a number; units.UnitError when its unit does not fit `quantity`."""
-    from rdflib.term import Literal
+    from rdflib.term import Literal  # the records' modules (object_model.py) import this one without rdflib
 
     x = float(value.toPython() if isinstance(value, Literal) else value)
     datatype = value.datatype if isinstance(value, Literal) else None

@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 import re
 
+from rdflib import RDFS, URIRef
+
 from .diagnostics import Abort, Reporter, Span
 from .ir import local_name
 from .literals import literal_span
@@ -70,8 +72,6 @@ def _span_finder(path: str):
 def read_map(ontology, reporter: Reporter) -> SemanticMap:
     """The objects of a semantic map (a front-end Ontology) and its class
     hierarchy; errors (bad matrices, no objects) abort."""
-    from rdflib import URIRef
-
     g = ontology.graph
     k = lambda name: URIRef(KNOWROB + name)  # noqa: E731
     span_of = _span_finder(ontology.path)
@@ -160,8 +160,6 @@ def read_map(ontology, reporter: Reporter) -> SemanticMap:
 
 def read_classes(graph) -> dict[str, ClassDetails]:
     """The class table's entries in `graph` (the `oc:` annotations of classes), by class IRI."""
-    from rdflib import URIRef
-
     def value(cls, prop, kind=float):
         v = graph.value(cls, URIRef(CLASSES + prop))
         try:
@@ -198,8 +196,6 @@ def _sized(o: MapObject, classes, subclasses, reporter: Reporter) -> MapObject:
 
 def stated_types(graph, iris) -> dict[str, tuple[str, ...]]:
     """The named classes `graph` (a recipe's) asserts of each of `iris`, sorted."""
-    from rdflib import URIRef
-
     return {iri: tuple(sorted(str(t) for t in graph.objects(URIRef(iri), URIRef(RDF_TYPE))
                               if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
             for iri in iris}
@@ -208,8 +204,6 @@ def stated_types(graph, iris) -> dict[str, tuple[str, ...]]:
 def is_map(ontology) -> bool:
     """Does the graph hold a posed object (a perception `objectActedOn` X,
     `eventOccursAt` a matrix), which is what makes a file a map to read_map?"""
-    from rdflib import URIRef
-
     g = ontology.graph
     return any(g.value(p, URIRef(KNOWROB + "eventOccursAt")) is not None
                for p in g.subjects(URIRef(KNOWROB + "objectActedOn"), None))
@@ -217,8 +211,6 @@ def is_map(ontology) -> bool:
 
 def subclass_index(graph) -> dict[str, frozenset[str]]:
     """class IRI -> every named subclass (transitive), from an rdflib graph."""
-    from rdflib import RDFS, URIRef
-
     direct: dict[str, set[str]] = {}
     for sub, sup in graph.subject_objects(RDFS.subClassOf):
         if isinstance(sub, URIRef) and isinstance(sup, URIRef):

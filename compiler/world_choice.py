@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 from .diagnostics import Abort, Reporter, Span, display_path
 from .ir import local_name
-from .semantic_map import read_map
 from .world import Binding, SemanticMap, bind_object, merge_subclasses, with_article
 
 # Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
@@ -87,8 +86,10 @@ def choose_world(world: str | None, recipe, recipe_path: str, search_path, defau
         by_document.setdefault(_document(iri), []).append(iri)
     if not by_document:
         return WorldChoice(default)
+    # rdflib, only when a map is looked for: the drivers import this module without it
     from .frontend import load
     from .frontend.imports import SearchPath
+    from .semantic_map import read_map
 
     search = SearchPath(list(search_path), cache=cache)
     # The document most of the objects belong to first, ties by IRI.

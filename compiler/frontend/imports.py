@@ -393,7 +393,7 @@ def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None 
         data = read_source(path, reporter)
     fmt = sniff_bytes(data)
     if fmt == "manchester":
-        from .manchester import parse_manchester
+        from .manchester import parse_manchester  # lark and the grammar: only for a Manchester file
 
         text = decode(path, data, reporter)
         graph, spans = parse_manchester(path, text, reporter, declared=declared, limits=limits)

@@ -34,6 +34,7 @@ def load_self_model(path: str, search_path=(), reporter: Reporter | None = None,
     session's `knowledge_cache`) each file of it is read once per session,
     and with `imports` (its `import_cache`) each imported file.
     """
+    # rdflib: the drivers import this package without it (a URDF's self-model needs none)
     from ..frontend import load
     from .selfmodel import extract_self_model
     from .sources import gather

@@ -52,7 +52,6 @@ from xml.sax.saxutils import escape, quoteattr
 
 from ..urdf import Joint, Urdf, UrdfError, read_urdf  # noqa: F401 (UrdfError: this module's callers catch it)
 from ..diagnostics import Abort, Reporter, Span
-from ..semantic_map import read_map
 
 KB = "http://knowrob.org/kb/"
 PREFIXES = {
@@ -303,6 +302,7 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     """The SelfModel of the simulated robot in a world with objects of
     `world_object_classes` (class IRIs): what `--run` matches against.
     Raises ValueError for a URDF it cannot describe (no single root)."""
+    # rdflib: this module reads URDFs for the drivers, which load without it
     from rdflib import Graph
 
     from .selfmodel import extract_self_model
@@ -326,7 +326,7 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
     against the self-model's folder; where the statement is) or None when
     it records none. The place is the `urdfFile` element below the robot's
     description when the file shows it, else the robot's description."""
-    from rdflib import URIRef
+    from rdflib import URIRef  # rdflib: the drivers load this module without it
 
     from ..frontend import load
 
@@ -350,7 +350,8 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
 def world_of(map_path: str | Path) -> tuple[tuple[str, ...], str | None]:
     """The object classes and the map IRI of a semantic map file; raises
     ValueError when it cannot be read as one."""
-    from ..frontend import load
+    from ..frontend import load  # rdflib: the self-model of a URDF is made without it
+    from ..semantic_map import read_map
 
     reporter = Reporter()
     try:

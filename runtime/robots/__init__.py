@@ -129,7 +129,7 @@ class RobotSpec:
 
     @classmethod
     def _from_urdf(cls, path: Path) -> "RobotSpec":
-        import numpy as np
+        import numpy as np  # not at the top: a dry run asks this module only for the URDF's path
 
         try:
             urdf = read_urdf(path)

@@ -63,7 +63,7 @@ def _implementations(door_opening: str = "world") -> dict:
     one of the strategy `door_opening` names. A primitive declared
     unavailable in the simulation is refused before the run (E0408); one a
     user declares and nothing here performs, at its start (`Refused`)."""
-    from .primitives import implementations
+    from .primitives import implementations  # placo and ruckig (IK, trajectories): with the first run
 
     return {name: variants.get(door_opening, variants[""]) for name, variants in implementations().items()}
 
@@ -147,7 +147,7 @@ class SimBackend:
 
     def _check_start(self) -> None:
         x, y, _ = self.robot.base_pose()
-        from recompile.runtime.motion.placement import box_distance
+        from recompile.runtime.motion.placement import box_distance  # casadi: only when placing
 
         for name, box in zip(self.world.obstacle_names(), self.world.obstacles()):
             if box_distance(x, y, box) < self.spec.footprint_radius:

@@ -33,6 +33,7 @@ import shutil
 import subprocess
 
 import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
 WIDTH, HEIGHT = 640, 480  # the snapshot
 FRAME_WIDTH, FRAME_HEIGHT = 320, 240  # a recording's frames
@@ -64,7 +65,7 @@ def ffmpeg() -> str | None:
     found = shutil.which("ffmpeg")
     if found is not None:
         return found
-    try:
+    try:  # the bundled ffmpeg, only when none is on PATH (an optional dependency in effect)
         import imageio_ffmpeg
     except ImportError:
         return None
@@ -139,8 +140,6 @@ class Camera:
 
 
 def write_png(path: str, image: np.ndarray) -> None:
-    from PIL import Image
-
     Image.fromarray(image).save(path, format="PNG")
 
 
@@ -150,8 +149,6 @@ class Recorder:
     every = FRAME_EVERY
 
     def __init__(self, path: str, camera: Camera):
-        from PIL import ImageFont
-
         self.path, self.camera = path, camera
         self.frames: list = []
         self.mp4 = path.lower().endswith(".mp4")
@@ -159,8 +156,6 @@ class Recorder:
 
     def capture(self, caption: str, points) -> None:
         """One frame aimed at `points`, with `caption` (the running steps) on top."""
-        from PIL import Image, ImageDraw
-
         self.camera.frame_points(points)
         image = Image.fromarray(self.camera.frame(FRAME_WIDTH, FRAME_HEIGHT, aimed=True))
         draw = ImageDraw.Draw(image)

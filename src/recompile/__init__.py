@@ -70,7 +70,7 @@ def _stage(session: Session):
     except Abort:
         raise CompileError(session.reporter.diagnostics) from None
     except RecursionError:  # only past a raised --max-depth: the front end stops the default depth itself
-        from .compiler.frontend.rdf import file_span
+        from .compiler.frontend.rdf import file_span  # rdflib: `import recompile` loads without it
 
         session.reporter.error("E0009", f"input nests too deeply to process at --max-depth "
                                f"{session.options.input.limits.max_depth}", file_span(session.options.input.path))
@@ -126,7 +126,7 @@ def run(source: Source, out=None, **options) -> int:
     simulation does not perform, an infeasible recipe, no backend: the
     session's diagnostics say why); raises
     CompileError when the inputs cannot be read."""
-    from .runner import run_session
+    from .runner import run_session  # py_trees and the runtime: only to run
 
     s = _session(source, **options)
     with _stage(s):

@@ -43,6 +43,7 @@ def make_parser() -> UsageParser:
 
 
 def main(argv: list[str]) -> int:
+    # The experiment's store, rdflib and simulation: cli.py imports this module on every start.
     from .experiment import ExperimentError, ExperimentOptions, run_experiment
 
     parser = make_parser()

@@ -82,7 +82,7 @@ def write_entry(folder: str, stored) -> str | None:
     """A stored entry's version (kb `Stored`) written into folder/ID@N/ as
     `recompile kb get ID -o DIR` writes it: the path of the entry's own file, or
     None, writing nothing, when one of its names would leave that folder."""
-    from recompile.kb.attachments import safe_name
+    from recompile.kb.attachments import safe_name  # the store and rdflib: only for an entry's files
 
     files = stored.files()
     if not all(safe_name(name) for name, _ in files):

@@ -23,7 +23,6 @@ from .compiler.diagnostics import Abort, Reporter
 from .compiler.emit.articulation import articulation_models
 from .compiler.grasping import check_grasps, gripper_of_urdf
 from .compiler.plan import refuse_unsimulated
-from .compiler.semantic_map import stated_types, subclass_index
 from .compiler.srdl import selfmodel_for_sim
 from .compiler.world_choice import check_objects, recipe_objects
 
@@ -117,6 +116,8 @@ def door_opening(session: Session):
 def _bound_world(session: Session, check_objects):
     """The world with the recipe's objects bound to its bodies (compiler/world_choice.py),
     by what the recipe's graph states of them."""
+    from .compiler.semantic_map import stated_types  # rdflib: the drivers load without it
+
     graph = session.ontology.graph
     return check_objects(session.recipe, session.world, session.reporter,
                          stated_types(graph, recipe_objects(session.recipe)), _recipe_subclasses(session),
@@ -125,6 +126,8 @@ def _bound_world(session: Session, check_objects):
 
 def _recipe_subclasses(session: Session) -> dict[str, frozenset[str]]:
     """The class ancestry of the recipe's ontology, for grounding class designators."""
+    from .compiler.semantic_map import subclass_index  # rdflib: the drivers load without it
+
     if session.from_xml:  # a BT.CPP XML has no ontology
         return {}
     try:

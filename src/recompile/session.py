@@ -17,7 +17,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from recompile.runtime.robots import urdf_of
 from recompile.runtime.worlds import DEFAULT_WORLD, OBJECT_CLASSES
 
 from .compiler.btcpp_reader import is_btcpp_xml, read_plan_file
@@ -27,11 +26,7 @@ from .compiler.emit import EMITTERS
 from .compiler.ir import local_name
 from .compiler.limits import Limits
 from .compiler.plan import plan_recipe
-from .compiler.semantic_map import is_map, read_map, stated_types, subclass_index
 from .compiler.sniff import root_element
-from .compiler.srdl import load_self_model, selfmodel_for_sim
-from .compiler.srdl.urdf import recorded_urdf
-from .compiler.world_choice import bind_objects, choose_world, recipe_objects
 
 if TYPE_CHECKING:
     from py_trees.trees import BehaviourTree
@@ -249,6 +244,10 @@ class Session:
         perceiving the world it would run in (--world, or the bundled one)
         by ground truth. Reports and raises `Abort` on errors; None when an
         SRDL file describes no robot."""
+        # The stages below load only when asked for: rdflib (the drivers load without
+        # it), and start-up (a file converted to another format reads no robot or world).
+        from .compiler.srdl import load_self_model, selfmodel_for_sim
+
         if is_urdf(path):
             world = self.world
             try:
@@ -277,6 +276,8 @@ class Session:
             return robot
         model = self.robot
         if model is not None:
+            from .compiler.srdl.urdf import recorded_urdf  # start-up: only for a URDF to run
+
             found = recorded_urdf(robot, model.iri, self.options.input.search_path, self.import_cache)
             if found is not None:
                 urdf, where = found
@@ -285,6 +286,8 @@ class Session:
                                         notes=("the self-model records it (sim:urdfFile) relative to its own folder",))
                     raise Abort()
                 return urdf
+
+        from recompile.runtime.robots import urdf_of  # the rule for a self-model recording none
 
         return urdf_of(robot)
 
@@ -367,6 +370,8 @@ class Session:
         the recipe's objects belong to when it is found, else the bundled
         hospital room. Printing a robot has no recipe to look at: the bundled
         room then."""
+        from .compiler.world_choice import choose_world  # start-up: only for a run or a match
+
         recipe = self.recipe if self.options.output.emit != "robot" and not self.from_xml else None  # an XML has no recipe
         return choose_world(self.options.match.world, recipe, self.options.input.path, self.options.input.search_path,
                             default=str(DEFAULT_WORLD), cache=self.import_cache)
@@ -380,6 +385,10 @@ class Session:
     def world_bindings(self) -> dict[str, Binding]:
         """Each recipe object's binding to a body of the chosen world (compiler/world.py
         bind_object), by what the recipe's graph states of it; computed once."""
+        # rdflib (the map's reader) and start-up: only for a run or a match
+        from .compiler.semantic_map import stated_types, subclass_index
+        from .compiler.world_choice import bind_objects, recipe_objects
+
         recipe, graph = self.recipe, self.ontology.graph
         return bind_objects(recipe, self.world, stated_types(graph, recipe_objects(recipe)), subclass_index(graph))
 
@@ -397,6 +406,7 @@ class Session:
         """A map file read into a world description, with the class table's details
         (runtime/worlds/object_classes.omn); reports and raises `Abort` on errors."""
         from .compiler.frontend import load  # rdflib, with the first stage that reads a graph
+        from .compiler.semantic_map import read_map
 
         world = load(path, self.options.input.search_path, self.reporter, self.import_cache, self.options.input.limits,
                      also=[str(OBJECT_CLASSES)])
@@ -424,6 +434,8 @@ class Session:
         input itself when it is a map (several FILEs are merged), else None."""
         if self.options.match.world is not None:  # (not world_choice: that looks at a recipe, and a model is none)
             return self.read_world(self.options.match.world)
+
+        from .compiler.semantic_map import is_map, read_map  # rdflib: the drivers load without it
 
         if not is_map(self.ontology):
             return None

@@ -124,6 +124,7 @@ def simulates(name: str, variant: str = ""):
 def implementations() -> dict[str, dict[str, type[SimActivity]]]:
     """Every registered activity: declared primitive name -> variant ("" the
     default) -> class. Imports the modules that register them."""
+    # Here, not at the top: they import this package's names (SimActivity, simulates) to register.
     from . import base, door, door_learned, gripper, perceive, place, reach  # noqa: F401
 
     return {name: dict(variants) for name, variants in sorted(_SIMULATES.items())}
