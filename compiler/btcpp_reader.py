@@ -32,6 +32,7 @@ from .ir import Designator, Recipe, Step
 from .namespaces import KNOWROB
 from .plan import Block, Clear, Parallel, RecipePlan, Sequence, Signal, StepPlan, Wait, step_block
 from .primitives import COMMON_ROLES, DEFAULT, Grounding, Registry, resources_for
+from .sniff import root_element
 
 # A name the world knows: (kind "individual" or "class", IRI, its types).
 Known = tuple[str, str, tuple[str, ...]]
@@ -45,8 +46,6 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 def is_btcpp_xml(path: str) -> bool:
     """Is the file a BehaviorTree.CPP XML (its root element `<root>`)?"""
-    from .sniff import root_element
-
     return root_element(path) == "root"
 
 
@@ -306,7 +305,7 @@ def read_plan(text: str, path: str, reporter: Reporter, registry: Registry | Non
 def read_plan_file(path: str, reporter: Reporter, registry: Registry | None = None,
                    names: Mapping[str, Known] | None = None) -> RecipePlan:
     """`read_plan` of a file (read as every input is: frontend/rdf.py's read_source)."""
-    from .frontend.rdf import read_source
+    from .frontend.rdf import read_source  # rdflib: the drivers import this module without it
 
     text = read_source(path, reporter).decode("utf-8", errors="replace")
     return read_plan(text, path, reporter, registry, names)

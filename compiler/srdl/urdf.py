@@ -48,8 +48,10 @@ import os
 import re
 import sys
 from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
 
 from ..urdf import Joint, Urdf, UrdfError, read_urdf  # noqa: F401 (UrdfError: this module's callers catch it)
+from ..diagnostics import Abort, Reporter, Span
 
 KB = "http://knowrob.org/kb/"
 PREFIXES = {
@@ -273,8 +275,6 @@ def _expand(term: str, ns: str) -> str:
 
 def _rdfxml(ns: str, facts: dict[str, list[tuple[str, str]]]) -> str:
     """RDF/XML, the syntax of the corpus's self-models; statements sorted."""
-    from xml.sax.saxutils import escape, quoteattr
-
     out = ['<?xml version="1.0" encoding="utf-8"?>',
            "<rdf:RDF " + "\n         ".join(f'xmlns:{p}="{iri}"' for p, iri in PREFIXES.items()) + ">",
            f'  <owl:Ontology rdf:about="{ns[:-1]}"/>',
@@ -302,9 +302,9 @@ def selfmodel_for_sim(urdf_path: str | Path, world_object_classes=(), world_map:
     """The SelfModel of the simulated robot in a world with objects of
     `world_object_classes` (class IRIs): what `--run` matches against.
     Raises ValueError for a URDF it cannot describe (no single root)."""
+    # rdflib: this module reads URDFs for the drivers, which load without it
     from rdflib import Graph
 
-    from ..diagnostics import Reporter
     from .selfmodel import extract_self_model
     from .sources import bundled_knowledge
 
@@ -326,9 +326,8 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
     against the self-model's folder; where the statement is) or None when
     it records none. The place is the `urdfFile` element below the robot's
     description when the file shows it, else the robot's description."""
-    from rdflib import URIRef
+    from rdflib import URIRef  # rdflib: the drivers load this module without it
 
-    from ..diagnostics import Reporter, Span
     from ..frontend import load
 
     onto = load(path, list(search_path), Reporter(), imports)
@@ -351,8 +350,7 @@ def recorded_urdf(path: str, robot_iri: str, search_path=(), imports=None):
 def world_of(map_path: str | Path) -> tuple[tuple[str, ...], str | None]:
     """The object classes and the map IRI of a semantic map file; raises
     ValueError when it cannot be read as one."""
-    from ..diagnostics import Abort, Reporter
-    from ..frontend import load
+    from ..frontend import load  # rdflib: the self-model of a URDF is made without it
     from ..semantic_map import read_map
 
     reporter = Reporter()

@@ -7,9 +7,10 @@ scenario could not start (the reason on standard error), 2 on usage errors.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
-from .cli import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
+from .command import Terminated, UsageParser, add_store_patience, stopped, store_patience_error
 from .compiler.diagnostics import Reporter
 
 EPILOG = """\
@@ -26,8 +27,6 @@ exit status: 0 both robots served the drink, 1 otherwise, 2 usage error
 
 
 def make_parser() -> UsageParser:
-    import argparse
-
     p = UsageParser(prog="recompile experiment", formatter_class=argparse.RawDescriptionHelpFormatter,
                     description="The RoboEarth paper's experiment in simulation: two robots, two hospital rooms, "
                                 "one recipe, an articulation model learned by one and used by the other.",
@@ -44,6 +43,7 @@ def make_parser() -> UsageParser:
 
 
 def main(argv: list[str]) -> int:
+    # The experiment's store, rdflib and simulation: cli.py imports this module on every start.
     from .experiment import ExperimentError, ExperimentOptions, run_experiment
 
     parser = make_parser()
