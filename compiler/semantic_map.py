@@ -142,8 +142,6 @@ class _MapReader:
 
     def candidates(self, perceptions) -> set[str]:
         """The IRIs that may be objects: the perceived ones and those with a size."""
-        from rdflib import URIRef
-
         found = set(perceptions)
         for prop in ("widthOfObject", "depthOfObject", "heightOfObject"):
             found.update(str(s) for s in self.g.subjects(self.k(prop), None) if isinstance(s, URIRef))
@@ -151,8 +149,6 @@ class _MapReader:
 
     def types(self, node) -> tuple[str, ...]:
         """The sorted IRIs of `node`'s classes, OWL's own (owl:NamedIndividual) left out."""
-        from rdflib import URIRef
-
         return tuple(sorted(str(t) for t in self.g.objects(node, URIRef(RDF_TYPE))
                             if isinstance(t, URIRef) and not str(t).startswith(_OWL)))
 
@@ -206,8 +202,6 @@ class _MapReader:
 
     def parts(self, node) -> tuple[str, ...]:
         """The sorted IRIs of `node`'s `properPhysicalParts`."""
-        from rdflib import URIRef
-
         return tuple(sorted(str(p) for p in self.g.objects(node, self.k("properPhysicalParts"))
                             if isinstance(p, URIRef)))
 

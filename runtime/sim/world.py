@@ -106,7 +106,7 @@ class World:
     """The scene built from a map, with the geometric queries grounding needs."""
 
     def __init__(self, client: int, semantic_map: SemanticMap):
-        import pybullet as p
+        import pybullet as p  # here: the world description and placement are read without the simulator
 
         self.p = p
         self.client = client
@@ -313,7 +313,7 @@ class World:
         built), at the point nearest the room's centre (a 10 cm grid, ties by angle)
         whose footprint of `radius` keeps 10 cm clear of the furniture and doors,
         facing the room's +x; else the origin."""
-        from recompile.runtime.motion.placement import box_distance
+        from recompile.runtime.motion.placement import box_distance  # here: it loads casadi
 
         if not self.map.rooms:
             return (0.0, 0.0, 0.0)
