@@ -304,9 +304,10 @@ def read_plan(text: str, path: str, reporter: Reporter, registry: Registry | Non
 
 
 def read_plan_file(path: str, reporter: Reporter, registry: Registry | None = None,
-                   names: Mapping[str, Known] | None = None) -> RecipePlan:
-    """`read_plan` of a file (read as every input is: frontend/rdf.py's read_source)."""
+                   names: Mapping[str, Known] | None = None, data: bytes | None = None) -> RecipePlan:
+    """`read_plan` of a file (read as every input is: frontend/rdf.py's read_source),
+    or of its bytes `data` when they are in hand (standard input; `path` names it)."""
     from .frontend.rdf import read_source
 
-    text = read_source(path, reporter).decode("utf-8", errors="replace")
+    text = read_source(path, reporter, data).decode("utf-8", errors="replace")
     return read_plan(text, path, reporter, registry, names)

@@ -19,6 +19,17 @@ def root_element(path: str) -> str | None:
             head = f.read(4096)
     except OSError:
         return None
-    body = re.sub(r"<\?.*?\?>|<!--.*?-->|<!DOCTYPE[^>]*>", "", head, flags=re.S).lstrip()
+    return root_of_text(head)
+
+
+def root_of_text(head: str) -> str | None:
+    """The name of the root element of XML text (its first 4 KB are enough);
+    None when it is no XML."""
+    body = re.sub(r"<\?.*?\?>|<!--.*?-->|<!DOCTYPE[^>]*>", "", head[:4096].lstrip("\ufeff"), flags=re.S).lstrip()
     root = re.match(r"<([A-Za-z_][\w.:-]*)[\s/>]", body)
     return root.group(1) if root else None
+
+
+def root_of_bytes(data: bytes | None) -> str | None:
+    """`root_of_text` of bytes in hand (standard input); None for None."""
+    return None if data is None else root_of_text(data[:4096].decode("utf-8", errors="replace"))

@@ -331,3 +331,43 @@ def test_a_recorded_urdf_that_is_missing_is_located(cli, tmp_path):
     assert result.status == 1
     assert f"{owl}:{line}:5: error: the robot's URDF {tmp_path / 'gone.urdf'} does not exist [E0640]" in result.err
     assert "success" not in result.out and "started" not in result.out
+
+
+def _stdin(monkeypatch, data: bytes) -> None:
+    import io
+
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(data)))
+
+
+@pytest.mark.parametrize("extra", [(), ("--run", "--dry-run"), ("--emit", "json")])
+def test_a_urdf_as_file_is_named_for_what_it_is(cli, extra):
+    urdf = str(ROOT / "runtime" / "robots" / "amigo_like.urdf")
+    result = cli(urdf, *extra)
+    assert result.status == 1 and result.out == ""
+    assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
+    assert "--robot FILE" in result.err and "--emit robot" in result.err
+    assert "sequence item" not in result.err and "Traceback" not in result.err
+
+
+def test_a_behaviour_tree_xml_is_run_from_standard_input(cli, tmp_path, monkeypatch):
+    xml = cli(RECIPE, "--emit", "xml").out
+    _stdin(monkeypatch, xml.encode())
+    result = cli("-", "--run", "--dry-run")
+    assert result.status == 0, result.err
+    assert result.out.splitlines()[-1].startswith("success: ServeADrink")
+    # Printing a robot of it says what it is instead.
+    (tmp_path / "tree.xml").write_text(xml, encoding="utf-8")
+    result = cli(str(tmp_path / "tree.xml"), "--emit", "robot")
+    assert result.status == 1 and "not a robot" in result.err and "[E0407]" in result.err
+
+
+def test_a_self_model_from_standard_input_is_printed_and_a_urdf_says_why_not(cli, monkeypatch):
+    robots = ROOT / "runtime" / "robots"
+    _stdin(monkeypatch, (robots / "pr2_like.owl").read_bytes())
+    result = cli("-", "--emit", "robot")
+    assert result.status == 0, result.err
+    assert result.out.startswith("robot pr2_like_robot1")
+    _stdin(monkeypatch, (robots / "pr2_like.urdf").read_bytes())
+    result = cli("-", "--emit", "robot")
+    assert result.status == 1 and result.out == ""
+    assert "<stdin>:1:1: error: a URDF robot description cannot be read from standard input [E0008]" in result.err

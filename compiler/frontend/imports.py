@@ -386,12 +386,37 @@ def declarations(graphs: list[Graph]) -> dict[str, str]:
     return out
 
 
+# XML files recompile reads elsewhere, by their root element: what each is, and where it goes.
+_NOT_ONTOLOGIES = {
+    "robot": ("this is a URDF robot description, not an ontology",
+              ("to match or run a recipe with this robot, give it as `--robot FILE`; to print the "
+               "self-model recompile derives from it, `recompile FILE --emit robot`",)),
+    "root": ("this is a BehaviorTree.CPP XML, not an ontology",
+             ("recompile runs it (`recompile FILE --run`) and prints it (`--emit tree` or `--emit xml`)",)),
+}
+
+
+def refuse_non_ontology_xml(path: str, data: bytes, reporter: Reporter) -> None:
+    """Report E0008 and raise `Abort` when `data` is an XML file that is no
+    ontology but one recompile reads elsewhere (a URDF, a BehaviorTree.CPP
+    tree), naming what it is and what to do with it; return otherwise."""
+    from ..sniff import root_of_bytes
+
+    known = _NOT_ONTOLOGIES.get(root_of_bytes(data) or "")
+    if known is not None:
+        message, notes = known
+        reporter.error("E0008", message, file_span(path), notes=notes)
+        raise Abort()
+
+
 def parse_file(path: str, reporter: Reporter, declared=None, data: bytes | None = None,
                limits: Limits = Limits()) -> tuple[Graph, dict]:
     """One file to a graph (old vocabulary normalised) and its spans."""
     if data is None:
         data = read_source(path, reporter)
     fmt = sniff_bytes(data)
+    if fmt == "xml":
+        refuse_non_ontology_xml(path, data, reporter)
     if fmt == "manchester":
         from .manchester import parse_manchester
 

@@ -24,21 +24,22 @@ from .model import ClassExpr, Component, Composition, Dependency, Knowledge, Off
 
 
 def load_self_model(path: str, search_path=(), reporter: Reporter | None = None,
-                    cache: dict | None = None, imports=None) -> SelfModel | None:
+                    cache: dict | None = None, imports=None, data: bytes | None = None) -> SelfModel | None:
     """Read the robot described by the SRDL file `path` (any input syntax).
 
     Reports problems into `reporter` (the caller checks it); returns None
     when the file describes no robot. The model carries the capability
     knowledge it was read with (`model.knowledge`); with `cache` (a
     session's `knowledge_cache`) each file of it is read once per session,
-    and with `imports` (its `import_cache`) each imported file.
+    and with `imports` (its `import_cache`) each imported file. `data`: the
+    file's bytes when they are in hand (standard input; `path` names it).
     """
     from ..frontend import load
     from .selfmodel import extract_self_model
     from .sources import gather
 
     reporter = reporter if reporter is not None else Reporter()
-    onto = load(path, list(search_path), reporter, imports)
+    onto = load(path, list(search_path), reporter, imports, data=data)
     knowledge = gather([onto], list(search_path), reporter, near=path, cache=cache)
     return extract_self_model(onto.graph, knowledge, path, reporter, onto.spans)
 

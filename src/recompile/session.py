@@ -192,7 +192,10 @@ class Session:
     def from_xml(self) -> bool:
         """Is the input a BehaviorTree.CPP XML (a tree to run, not an ontology)?"""
         from .compiler.btcpp_reader import is_btcpp_xml
+        from .compiler.sniff import root_of_bytes
 
+        if self.options.input.data is not None:  # standard input: its bytes in hand
+            return root_of_bytes(self.options.input.data) == "root"
         return is_btcpp_xml(self.options.input.path)
 
     @cached_property
@@ -236,15 +239,25 @@ class Session:
         """The robot self-model named by --robot (srdl.py), or None."""
         return None if self.options.match.robot is None else self.self_model(self.options.match.robot)
 
-    def self_model(self, path: str) -> SelfModel | None:
+    def self_model(self, path: str, data: bytes | None = None) -> SelfModel | None:
         """The self-model of a robot file: an SRDL file as it is; a URDF
         describes a simulated robot, whose self-model is generated from it,
         perceiving the world it would run in (--world, or the bundled one)
         by ground truth. Reports and raises `Abort` on errors; None when an
-        SRDL file describes no robot."""
+        SRDL file describes no robot. `data`: the file's bytes in hand
+        (standard input), an SRDL file's only: a URDF is read from its path."""
         from .compiler.diagnostics import Abort
 
-        if is_urdf(path):
+        if data is not None:
+            from .compiler.sniff import root_of_bytes
+
+            if root_of_bytes(data) == "robot":
+                self.reporter.error("E0008", "a URDF robot description cannot be read from standard input",
+                                    Span(path, 1, 1), notes=(
+                                        "a URDF names its meshes relative to its own folder, and the simulation "
+                                        "loads it by path: give the file (`recompile ROBOT.urdf --emit robot`)",))
+                raise Abort()
+        if data is None and is_urdf(path):
             from .compiler.srdl import selfmodel_for_sim
 
             world = self.world
@@ -258,7 +271,7 @@ class Session:
         from .compiler.srdl import load_self_model
 
         model = load_self_model(path, self.options.input.search_path, self.reporter, cache=self.knowledge_cache,
-                                imports=self.import_cache)
+                                imports=self.import_cache, data=data)
         self.reporter.check()
         return model
 
@@ -301,7 +314,7 @@ class Session:
 
             # Port values name objects of the world the tree runs in; a dry run needs none.
             names = self.world_names if self.options.run.enabled and not self.options.run.dry_run else None
-            plan = read_plan_file(self.options.input.path, self.reporter, names=names)
+            plan = read_plan_file(self.options.input.path, self.reporter, names=names, data=self.options.input.data)
             self.reporter.check()
             return plan
         plan = plan_recipe(self.recipe, self.reporter)
@@ -356,7 +369,12 @@ class Session:
 
         if self.options.match.robot is not None:
             return self.robot
-        model = self.self_model(self.options.input.path)
+        if self.from_xml:
+            self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not a robot: recompile runs it "
+                                "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1),
+                                notes=("to print a robot, give its SRDL file or URDF: `recompile ROBOT --emit robot`",))
+            raise Abort()
+        model = self.self_model(self.options.input.path, data=self.options.input.data)
         if model is None:
             raise Abort()
         return model

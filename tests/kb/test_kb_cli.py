@@ -137,3 +137,12 @@ def test_the_lock_is_waited_for_then_an_error_naming_the_folder(cli, tmp_path):
     with open_kb(location):
         res = cli("kb", "list", "--kb", location, "--kb-wait", "0.2")
     assert res.status == 1 and f"{location}: error: the knowledge base {location} is in use" in res.err
+
+
+def test_uploading_a_urdf_names_it_and_stores_nothing(cli, tmp_path):
+    urdf = str(ROOT / "runtime" / "robots" / "amigo_like.urdf")
+    result = cli("kb", "upload", urdf, "--kb", str(tmp_path / "kb"))
+    assert result.status == 1 and result.out == ""
+    assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
+    assert "--robot FILE" in result.err and "sequence item" not in result.err
+    assert "amigo" not in cli("kb", "list", "--kb", str(tmp_path / "kb")).out
