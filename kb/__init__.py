@@ -17,6 +17,8 @@ real RDF store behind one interface (store.py's `KnowledgeBase`).
 """
 from __future__ import annotations
 
+import re
+
 import os
 
 from .store import Attachment, Entry, KBError, KnowledgeBase, NewVersion, Stored, Version
@@ -38,8 +40,14 @@ def default_location() -> str:
     return os.path.join(platformdirs.user_data_dir(), "recompile", "kb")
 
 
+_URL = re.compile(r"[A-Za-z][A-Za-z0-9+.-]*://")
+
+
 def is_server(location: str) -> bool:
-    return location.lower().startswith(("http://", "https://"))
+    """Does `location` name a server (anything of the form `scheme://`), not
+    a folder? A scheme other than http and https is then refused by
+    `open_kb` (KBError E0802), and no folder is ever made of it."""
+    return _URL.match(location) is not None
 
 
 def open_kb(location: str | None = None, *, wait: float = 10.0, timeout: float = 10.0,

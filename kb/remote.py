@@ -52,7 +52,9 @@ def endpoints_for(url: str) -> Endpoints:
     KBError E0802 for a URL that is no plain http(s) base."""
     parts = urlsplit(url)
     if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise KBError("E0802", "a knowledge base server is an http:// or https:// URL", url)
+        scheme = f" ({parts.scheme}:// is not one)" if parts.scheme not in ("http", "https") else ""
+        raise KBError("E0802", f"a knowledge base is a folder or a server's http:// or https:// URL{scheme}",
+                      shown(url))
     if parts.username is not None or parts.password is not None:
         raise KBError("E0802", f"credentials do not go in the URL (it shows in process lists and logs): set "
                       f"{USER_VARIABLE} and {PASSWORD_VARIABLE}, or use ~/.netrc", shown(url))

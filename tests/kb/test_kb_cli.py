@@ -146,3 +146,14 @@ def test_uploading_a_urdf_names_it_and_stores_nothing(cli, tmp_path):
     assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
     assert "--robot FILE" in result.err and "sequence item" not in result.err
     assert "amigo" not in cli("kb", "list", "--kb", str(tmp_path / "kb")).out
+
+
+@pytest.mark.parametrize("url", ["ftp://example.org/kb", "file://example.org/kb", "s3://bucket/kb"])
+def test_a_location_of_another_scheme_is_refused_and_makes_no_folder(cli, tmp_path, monkeypatch, url):
+    monkeypatch.chdir(tmp_path)
+    result = cli("kb", "upload", RECIPE, "--kb", url)
+    assert result.status == 1 and result.out == ""
+    scheme = url.split(":", 1)[0]
+    assert result.err.startswith(f"{url}: error: a knowledge base is a folder or a server's http:// or https:// "
+                                 f"URL ({scheme}:// is not one) [E0802]")
+    assert list(tmp_path.iterdir()) == []
