@@ -143,3 +143,32 @@ def test_sessions_in_two_threads_match_separate_processes(separate_processes):
         rounds = [pool.submit(lambda: [_in_process(argv) for argv in _cases()]) for _ in range(2)]
         results = [r.result() for r in rounds]
     assert results == [separate_processes, separate_processes]
+
+
+def test_an_infeasible_recipe_is_a_refused_run_not_an_exception():
+    out = io.StringIO()
+    session = Session(Options.of(RECIPE, robot="runtime/robots/pr2_like.owl", dry_run=True))
+    assert recompile.run(session, out) == 1
+    assert out.getvalue() == ""  # refused before the first tick
+    codes = {d.code for d in session.reporter.diagnostics if d.severity == "error"}
+    assert {"E0611", "E0612", "E0613"} <= codes
+
+
+def test_an_unknown_format_is_a_value_error_listing_the_formats():
+    with pytest.raises(ValueError) as caught:
+        recompile.emit(RECIPE, "pdf")
+    assert "'pdf'" in str(caught.value) and "tree, turtle, xml" in str(caught.value)
+
+
+def test_the_examples_of_docs_api_md_run(capsys):
+    """Every ```python block of docs/api.md, in order, in one namespace."""
+    import re
+
+    text = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) >= 3
+    namespace: dict = {}
+    for block in blocks:
+        exec(compile(block, "docs/api.md", "exec"), namespace)
+    assert namespace["status"] == 0 and namespace["xml"].startswith("<?xml")
+    assert namespace["text"] == recompile.emit(RECIPE)

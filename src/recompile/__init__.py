@@ -101,7 +101,9 @@ def tree(source: Source, **options):
 
 def emit(source: Source, fmt: str = "tree", **options) -> str | bytes:
     """What `recompile FILE --emit FMT` prints (a format of
-    recompile.compiler.emit.EMITTERS): str, or bytes for pictures."""
+    recompile.compiler.emit.EMITTERS): str, or bytes for pictures. Raises
+    CompileError when the input is bad, ValueError (listing the formats)
+    when `fmt` is no format."""
     s = _session(source, **options)
     with _stage(s):
         return s.emit(fmt)
@@ -124,8 +126,8 @@ def run(source: Source, out=None, **options) -> int:
     `out` (default: standard output). Returns 0 when the recipe ran to
     success, 1 when it failed or was refused (abstract steps, a primitive the
     simulation does not perform, an infeasible recipe, no backend: the
-    session's diagnostics say why); raises
-    CompileError when the inputs cannot be read."""
+    session's diagnostics say why); raises CompileError when the inputs
+    cannot be read or compiled (a recipe, robot or world file that is bad)."""
     from .runner import run_session
 
     s = _session(source, **options)

@@ -181,8 +181,9 @@ def _feasible(session: Session, backend) -> bool:
         return True
     robot_file = session.options.match.robot
     if robot_file is not None and not is_urdf(robot_file):
-        session.feasibility
-        return not session.reporter.has_errors
+        session.robot  # a robot file that cannot be read is bad input (Abort); its gaps are a refusal
+        match = session.check_feasibility()
+        return bool(match.feasible) and not session.reporter.has_errors
     if session.options.run.dry_run:
         return True
     world_map = getattr(getattr(backend.world, "map", None), "iri", None)

@@ -382,10 +382,13 @@ class Session:
     def emit(self, fmt: str) -> str | bytes:
         """What `--emit FMT` prints: the emitter of compiler/emit's table
         called with the stages it reads, in its order, and the options it
-        takes. Raises `Abort` when a stage or the emitter reported errors."""
+        takes. Raises `Abort` when a stage or the emitter reported errors,
+        `ValueError` (listing the formats) when `fmt` is none of them."""
         from .compiler.emit import EMITTERS
 
-        emitter = EMITTERS[fmt]
+        emitter = EMITTERS.get(fmt)
+        if emitter is None:
+            raise ValueError(f"unknown format {fmt!r}: the formats are {', '.join(sorted(EMITTERS))}")
         values = [getattr(self, stage) for stage in emitter.reads]
         keywords = {"format": lambda: self.options.output.format, "reporter": lambda: self.reporter}
         return emitter.function()(*values, **{name: keywords[name]() for name in emitter.options})
