@@ -193,3 +193,51 @@ def render_found(found: list[Found], fmt: str = "text") -> str:
         return ""
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
     return "".join("  ".join([*(c.ljust(w) for c, w in zip(r, widths)), r[3]]).rstrip() + "\n" for r in rows)
+
+
+# The class criteria, as `kb find` names them.
+CLASS_CRITERIA = (("action", "--action"), ("object", "--object"), ("model_for", "--model-for"),
+                  ("room_type", "--room-type"))
+
+
+def _nearest(name: str, names: list[str], n: int = 3) -> list[str]:
+    """The stored local names nearest `name`: those it is the end of
+    (`Bottle` -> `DrinkingBottle`), then difflib's close matches."""
+    import difflib
+
+    folded = name.lower()
+    ends = sorted((c for c in names if c.lower().endswith(folded) and c != name),
+                  key=lambda c: (-difflib.SequenceMatcher(None, folded, c.lower()).ratio(), c))
+    close = difflib.get_close_matches(name, names, n=n, cutoff=0.7)
+    out: list[str] = []
+    for c in [*close, *ends]:
+        if c not in out:
+            out.append(c)
+    return out[:n]
+
+
+def undefined_classes(store, c: Criteria) -> list[tuple[str, str, list[str]]]:
+    """The class criteria of `c` that no stored ontology defines (no class of
+    that local name, or that IRI, in layout.CLASSES): (flag, the name as
+    given, the nearest stored local names), in the flags' order; [] when
+    each names a stored class. A store's `select`; raises what it raises."""
+    asked = [(flag, getattr(c, field)) for field, flag in CLASS_CRITERIA if getattr(c, field) is not None]
+    if not asked:
+        return []
+    rows = store.select(f"SELECT DISTINCT ?c ?n WHERE {{ GRAPH <{CLASSES}> {{ ?c <{KB}localName> ?n }} }}")
+    iris = {str(r["c"]) for r in rows}
+    names = sorted({str(r["n"]) for r in rows})
+    out = []
+    for flag, name in asked:
+        term, bind = class_term(name, "?x")
+        if bind:
+            wanted = name.strip()
+            if wanted in names:
+                continue
+        else:
+            full = term[1:-1]
+            if full in iris:
+                continue
+            wanted = re.split(r"[#/:]", full)[-1]
+        out.append((flag, name.strip(), _nearest(wanted, names)))
+    return out

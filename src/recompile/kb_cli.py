@@ -27,7 +27,7 @@ from .compiler.frontend.imports import ImportCache
 from .kb import KBError, default_location, open_kb
 from .kb.attachments import MAX_SIZE, safe_name
 from .kb.entries import valid_identifier
-from .kb.find import BadCriterion, Criteria, find, find_query, render_found
+from .kb.find import BadCriterion, Criteria, find, find_query, render_found, undefined_classes
 from .kb.layout import KINDS
 from .kb.prepare import UploadOptions, prepare
 from .kb.query import FORMATS, render, syntax_error
@@ -246,9 +246,17 @@ def _check_criteria(args) -> str | None:
 
 
 def find_entries(args, store, reporter: Reporter) -> int:
-    """Print the entries meeting every criterion; as grep, none is exit 1."""
-    found = find(store(), _criteria(args))
+    """Print the entries meeting every criterion; as grep, none is exit 1,
+    with a warning (W0831) for each class criterion that no stored ontology
+    defines, naming the nearest stored classes."""
+    criteria = _criteria(args)
+    found = find(store(), criteria)
     sys.stdout.write(render_found(found, args.format))
+    if not found:
+        where = Span(args.kb or default_location(), 0, 0)
+        for flag, name, nearest in undefined_classes(store(), criteria):
+            hint = f": did you mean {' or '.join(nearest)}?" if nearest else ""
+            reporter.warning("W0831", f"{flag} {name}: no stored ontology defines this class{hint}", where)
     return 0 if found else 1
 
 

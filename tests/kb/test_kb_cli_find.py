@@ -111,3 +111,17 @@ def test_a_malformed_query_is_located_in_its_text(store, tmp_path):
 @pytest.mark.parametrize("args", [[], [SELECT, "--file", "q.rq"]])
 def test_a_query_is_given_once(store, args):
     assert run_cli("kb", "query", "--kb", store, *args).status == 2
+
+
+@pytest.mark.parametrize("given, hint", [("Bottle", "did you mean DrinkingBottle?"),
+                                         ("DrinkingBotle", "did you mean DrinkingBottle?"),
+                                         ("knowrob:DrinkingBotle", "did you mean DrinkingBottle?")])
+def test_a_class_no_stored_ontology_defines_is_a_warning_with_the_nearest(store, given, hint):
+    r = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", given)
+    assert r.status == 1 and r.out == ""
+    (line,) = r.err.splitlines()
+    assert line.startswith(f"{store}: warning: --object {given}: no stored ontology defines this class: ")
+    assert hint in line and line.endswith("[W0831]")
+    # A class that is defined but answers nothing stays silent.
+    r = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", "IkeaExpedit2x4")
+    assert (r.status, r.err) == (1, "")
