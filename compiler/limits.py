@@ -23,12 +23,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
+# The most `--max-depth` may be: rdflib's RDF/XML and Turtle parsers and the
+# RDF writers recurse once or more per level, and past about this many levels
+# Python's stack (its default recursion limit, which a library does not
+# raise: it is the process's) runs out before the bound is reached.
+MAX_DEPTH = 200
+
+
 @dataclass(frozen=True)
 class Limits:
     max_depth: int = 100
     max_expansion: int = 1_000_000
     max_entity_depth: int = 8
     max_import_size: int = 64 * 1024 * 1024
+
+    def __post_init__(self):
+        """ValueError for a nesting limit outside 1..MAX_DEPTH (the command
+        line refuses it first, as a usage error)."""
+        if not 1 <= self.max_depth <= MAX_DEPTH:
+            raise ValueError(f"max_depth is from 1 to {MAX_DEPTH}, not {self.max_depth}")
 
 
 class TooDeep(Exception):
@@ -40,4 +53,6 @@ class TooDeep(Exception):
 
 
 def too_deep_message(limits: Limits) -> str:
+    if limits.max_depth >= MAX_DEPTH:
+        return f"input nests deeper than {limits.max_depth} levels (the nesting limit, at its maximum)"
     return f"input nests deeper than {limits.max_depth} levels (the nesting limit; raise it with --max-depth N)"

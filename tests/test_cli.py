@@ -371,3 +371,32 @@ def test_a_self_model_from_standard_input_is_printed_and_a_urdf_says_why_not(cli
     result = cli("-", "--emit", "robot")
     assert result.status == 1 and result.out == ""
     assert "<stdin>:1:1: error: a URDF robot description cannot be read from standard input [E0008]" in result.err
+
+
+@pytest.mark.parametrize("depth, says", [("-1", "at least 1"), ("0", "at least 1"), ("201", "at most 200"),
+                                         ("5000", "at most 200")])
+def test_max_depth_outside_what_recompile_can_hold_is_a_usage_error(cli, depth, says):
+    result = cli(RECIPE, "--max-depth", depth)
+    assert result.status == 2 and result.out == ""
+    assert f"recompile: error: argument --max-depth: {depth}: the nesting limit is {says}" in result.err
+
+
+def test_max_depth_at_its_maximum_holds_and_says_so_past_it(cli, tmp_path):
+    from recompile.compiler.limits import MAX_DEPTH, Limits
+
+    def nested(n: int) -> str:
+        return ("Prefix: : <http://e.org/x#>\nObjectProperty: p\nClass: B\nClass: A\n    SubClassOf: "
+                + "(p some " * n + "B" + ")" * n + "\n")
+
+    held = tmp_path / "held.omn"
+    held.write_text(nested(MAX_DEPTH), encoding="utf-8")
+    for fmt in ("turtle", "rdfxml", "manchester"):
+        result = cli(str(held), "--emit", fmt, "--max-depth", str(MAX_DEPTH))
+        assert result.status == 0, (fmt, result.err)
+    past = tmp_path / "past.omn"
+    past.write_text(nested(3 * MAX_DEPTH), encoding="utf-8")
+    result = cli(str(past), "--emit", "turtle", "--max-depth", str(MAX_DEPTH))
+    assert result.status == 1
+    assert f"input nests deeper than {MAX_DEPTH} levels (the nesting limit, at its maximum) [E0108]" in result.err
+    with pytest.raises(ValueError):
+        Limits(max_depth=0)

@@ -252,16 +252,20 @@ class _Mapper:
         if doc.ontology:  # imports and ontology annotations only come with `Ontology:`
             try:
                 self.header()
-            except (RecursionError, TooDeep):
+            except TooDeep:
                 self.too_deep(doc.ontology[2])
+            except RecursionError:
+                self.too_deep(doc.ontology[2], stack=True)
         self.declaration_axioms(declarations, self.entity_spans(declarations))
         handlers, prefix = self.frame_handlers, self.bnode_prefix
         for frame in doc.frames:
             self.tag, self.counter = f"{prefix}x{frame.keyword.start_pos}_", 0
             try:
                 handlers[frame.kind](frame.keyword, frame.annotations, frame.subject, frame.sections)
-            except (RecursionError, TooDeep):
+            except TooDeep:
                 self.too_deep(frame.keyword)
+            except RecursionError:
+                self.too_deep(frame.keyword, stack=True)
 
     def declare(self) -> list:
         """The declaration pass: every frame with a named subject declares
@@ -298,16 +302,24 @@ class _Mapper:
                 self.tag, self.counter = f"{self.bnode_prefix}d{kw.start_pos}_", 0
                 try:
                     self.axiom(uri, RDF_type, DECLARATION_TYPES[kind], anns, span)
-                except (RecursionError, TooDeep):
+                except TooDeep:
                     self.too_deep(kw)
+                except RecursionError:
+                    self.too_deep(kw, stack=True)
             if anns:
                 self.doc.warning("W0103", "annotations before a frame's subject (an annotated declaration) are an "
                                  "OWL API extension", kw)
 
-    def too_deep(self, where) -> None:
+    def too_deep(self, where, stack: bool = False) -> None:
         """Each translation step (the header, a declaration, a frame) is run
-        so that nesting too deep for Python's stack (expressions, annotations
-        on annotations) becomes this diagnostic and the next step goes on."""
+        so that nesting past `--max-depth` (expressions, annotations on
+        annotations) becomes this diagnostic and the next step goes on;
+        `stack`: Python's stack ran out first (a shape that recurses more per
+        level), said as that, not as the user's bound."""
+        if stack:
+            self.doc.error("E0108", "expression nests too deeply to translate: Python's stack ran out before the "
+                           f"nesting limit of {self.limits.max_depth} levels (lower --max-depth, or nest less)", where)
+            return
         self.doc.error("E0108", "expression nests too deeply to translate: " + too_deep_message(self.limits), where)
 
     def header(self) -> None:

@@ -21,7 +21,7 @@ import sys
 from . import CompileError, __version__, emit, match, run, tree
 from .compiler.diagnostics import Printer, Reporter, Span
 from .compiler.emit import EMITTERS
-from .compiler.limits import Limits
+from .compiler.limits import MAX_DEPTH, Limits
 from .output import OutputError, write_output
 from .session import Options, Session, is_urdf
 
@@ -111,8 +111,9 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
     bounds = p.add_argument_group("input limits (a file beyond one is a located error naming the limit)")
     limits = Limits()
-    bounds.add_argument("--max-depth", type=int, default=limits.max_depth, metavar="N",
-                        help=f"how deeply anonymous expressions may nest (default {limits.max_depth})")
+    bounds.add_argument("--max-depth", type=_depth, default=limits.max_depth, metavar="N",
+                        help=f"how deeply anonymous expressions may nest (default {limits.max_depth}, "
+                             f"from 1 to {MAX_DEPTH})")
     bounds.add_argument("--max-expansion", type=int, default=limits.max_expansion, metavar="N",
                         help=f"characters XML entities may expand to (default {limits.max_expansion:,})")
     bounds.add_argument("--max-entity-depth", type=int, default=limits.max_entity_depth, metavar="N",
@@ -120,6 +121,21 @@ def make_parser() -> argparse.ArgumentParser:
     bounds.add_argument("--max-import-size", type=int, default=limits.max_import_size, metavar="BYTES",
                         help=f"bytes of an imported file (default {limits.max_import_size:,})")
     return p
+
+
+def _depth(text: str) -> int:
+    """`--max-depth N`: a whole number from 1 to MAX_DEPTH; else a usage error
+    (argparse's ArgumentTypeError, exit 2) saying why."""
+    try:
+        depth = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+    if depth < 1:
+        raise argparse.ArgumentTypeError(f"{depth}: the nesting limit is at least 1")
+    if depth > MAX_DEPTH:
+        raise argparse.ArgumentTypeError(f"{depth}: the nesting limit is at most {MAX_DEPTH} (deeper, Python's "
+                                         "stack runs out in the RDF parsers and writers before the limit is reached)")
+    return depth
 
 
 def add_store_patience(group) -> None:
