@@ -252,3 +252,9 @@ def display_path(path: str) -> str:
     except ValueError:
         return path
     return rel if len(rel) < len(path) else path
+
+
+def a_or_an(word: str) -> str:
+    """`word` with its indefinite article, as messages say it: "an object",
+    "an IKArmController", "a recipe" (by its first letter)."""
+    return f"{'an' if word[:1].lower() in 'aeiou' else 'a'} {word}"

@@ -185,14 +185,16 @@ def find(store, c: Criteria) -> list[Found]:
 
 def render_found(found: list[Found], fmt: str = "text") -> str:
     """`find`'s answer: one line per entry (identifier, kind, version,
-    description in aligned columns), or a JSON array of objects."""
+    description in aligned columns; the version a number, right-aligned, as
+    `kb list` prints it), or a JSON array of objects."""
     if fmt == "json":
         return json.dumps([asdict(f) for f in found], indent=2, ensure_ascii=False) + "\n"
-    rows = [(f.id, f.kind, f"v{f.version}", " ".join(f.description.split())) for f in found]
+    rows = [(f.id, f.kind, str(f.version), " ".join(f.description.split())) for f in found]
     if not rows:
         return ""
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
-    return "".join("  ".join([*(c.ljust(w) for c, w in zip(r, widths)), r[3]]).rstrip() + "\n" for r in rows)
+    return "".join(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  {r[3]}".rstrip() + "\n"
+                   for r in rows)
 
 
 # The class criteria, as `kb find` names them.

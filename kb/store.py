@@ -25,6 +25,7 @@ import uuid
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+from ..compiler.diagnostics import a_or_an
 from . import sparql
 from .index import Index, hierarchy_prune, index_quads
 from .layout import ATTACHMENTS, KB, META, content_iri, entry_iri, version_graph
@@ -277,7 +278,7 @@ class KnowledgeBase(ABC):
             raise KBError("E0803", f"no entry {identifier} in the knowledge base {self.location} "
                           "(`recompile kb upload FILE` adds one)", identifier)
         if new.kind != current.kind:
-            raise KBError("E0812", f"{identifier} is a {current.kind} entry, and this file holds a {new.kind}",
+            raise KBError("E0812", f"{identifier} is {a_or_an(current.kind)} entry, and this file holds {a_or_an(new.kind)}",
                           identifier)
         n = current.latest + 1
         e = sparql.iri(entry_iri(current.kind, identifier))

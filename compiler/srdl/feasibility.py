@@ -157,6 +157,12 @@ def _door_gap(gap: Gap, robot: SelfModel, reporter: Reporter, supplies=()) -> No
     reporter.error("E0615", message, entry.span, notes=tuple(notes))
 
 
+def _names(iris) -> list[str]:
+    """The local names of `iris`, in order, each once (knowrob's and srdl's
+    SemanticEnvironmentMap are one name to a reader)."""
+    return list(dict.fromkeys(local_name(i) for i in iris))
+
+
 def _a(name: str) -> str:
     return ("an " if name[:1].lower() in "aeiou" else "a ") + name
 
@@ -209,11 +215,12 @@ def _gap(gap: Gap, robot: SelfModel, knowledge: Knowledge, reporter: Reporter, s
         notes.append("because: " + " -> ".join(_step(v) for v in gap.chain))
     notes.append(f"{describe(leaf.target)}: {leaf.how}")
     if leaf.specialisations and leaf.kind == "recognition":
-        shown = ", ".join(local_name(s) for s in leaf.specialisations)
+        shown = ", ".join(_names(leaf.specialisations))
         notes.append(f"would be satisfied by an ObjectRecognitionModel that providesModelFor one of: {shown}")
     elif leaf.specialisations:
-        shown = ", ".join(local_name(s) for s in leaf.specialisations[:8])
-        more = f" and {len(leaf.specialisations) - 8} more" if len(leaf.specialisations) > 8 else ""
+        names = _names(leaf.specialisations)
+        shown = ", ".join(names[:8])
+        more = f" and {len(names) - 8} more" if len(names) > 8 else ""
         notes.append(f"would be satisfied by any specialisation: {shown}{more}")
     rejected = [a for a in leaf.alternatives if not a.chosen]
     if rejected:

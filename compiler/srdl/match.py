@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..diagnostics import a_or_an
 from ..ir import local_name
 from .model import (ARTICULATION_MODEL, CAPABILITY, GROUND_TRUTH_MODEL, OWL_THING, RECOGNITION_MODEL, ClassExpr,
                     Knowledge, Offer, SelfModel, side_of)
@@ -418,7 +419,7 @@ class Matcher:
             sided = self.of_side(cls, side) if side else []
             comp = self._by_iri[sided[0] if sided else self.provider[cls]]
             named = ", ".join(local_name(t) for t in comp.types) or "?"
-            return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is a {named}", provider=comp.iri,
+            return Verdict(kind, e, AVAILABLE, f"{local_name(comp.iri)} is {a_or_an(named)}", provider=comp.iri,
                            subject=subject, origin=origin)
         alternatives, deps, chosen = [], (), None
         for o in self._offers_of(cls):
@@ -556,7 +557,7 @@ class Matcher:
             if fitting:
                 on = self._by_iri[fitting[0]].side
                 return Verdict("recognition", e, AVAILABLE, f"{local_name(subject or c)} is the robot's own "
-                               f"{local_name(fitting[0])}, a {local_name(c)}" + (f" on the {on}" if on else ""),
+                               f"{local_name(fitting[0])}, {a_or_an(local_name(c))}" + (f" on the {on}" if on else ""),
                                provider=fitting[0], subject=subject)
             others = ", ".join(f"{local_name(p)} ({self._by_iri[p].side})" for p in parts)
             return Verdict("recognition", e, MISSING, f"{local_name(subject or c)} is a {side} {local_name(c)}; "

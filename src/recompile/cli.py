@@ -29,6 +29,9 @@ from .session import Options, Session, is_urdf
 NO_MATCH = frozenset(fmt for fmt, emitter in EMITTERS.items() if not emitter.matches)
 # Flags that only mean something to a run.
 RUN_ONLY = ("--world", "--gui", "--snapshot", "--record", "--dry-run")
+# What --snapshot and --record write: (the suffixes, said as a user reads them).
+PICTURES = {"--snapshot": ((".png",), "a PNG picture (.png)"),
+            "--record": ((".gif", ".mp4"), "a GIF animation (.gif) or an MP4 video (.mp4)")}
 
 EPILOG = """\
 formats (--emit):
@@ -163,6 +166,11 @@ def _usage_errors(args) -> str | None:
             given = []  # a URDF robot perceives the world it would run in; a map places object models
         if given:
             return f"{given[0]} only means something with --run"
+    for flag, value, writes in (("--snapshot", args.snapshot, PICTURES["--snapshot"]),
+                                ("--record", args.record, PICTURES["--record"])):
+        if value is not None and os.path.splitext(value)[1].lower() not in writes[0]:
+            suffix = os.path.splitext(value)[1] or "a name without a suffix"
+            return f"{flag} writes {writes[1]}, not {suffix}"
     if args.dry_run:
         for flag in ("--snapshot", "--record"):
             if getattr(args, flag[2:]) is not None:
@@ -259,6 +267,10 @@ def _main(argv: list[str] | None, cache) -> int:
     if options.run.enabled and not options.run.dry_run:
         import_pybullet_quietly()
     reporter = Reporter(verbose=args.verbose, werror=args.werror)
+    for folder in args.search_path:  # a folder that is not there provides nothing: said, then the compile goes on
+        if not os.path.isdir(folder):
+            what = "is not a folder" if os.path.exists(folder) else "does not exist"
+            reporter.warning("W0007", f"-I {folder}: {what}; imports are not looked for there", Span(folder, 0, 0))
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
     printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,

@@ -22,7 +22,7 @@ import sys
 
 from .cli import (Terminated, UsageParser, add_store_patience, conclude, stopped, store_patience_error,
                   use_color)
-from .compiler.diagnostics import Abort, Printer, Reporter, Span
+from .compiler.diagnostics import Abort, Printer, Reporter, Span, a_or_an
 from .compiler.frontend.imports import ImportCache
 from .kb import KBError, default_location, open_kb
 from .kb.attachments import MAX_SIZE, safe_name
@@ -160,6 +160,10 @@ def get(args, store, reporter: Reporter) -> int:
             reporter.error("E0809", f"{identifier} names a file {name!r} that would leave {args.output}: "
                            "nothing written", Span(args.ref, 0, 0))
             return 1
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        reporter.error("E0810", f"cannot write {identifier} into {args.output}: it is not a folder (-o names the "
+                       "folder the entry and its attachments are written into)", Span(args.output, 0, 0))
+        return 1
     try:
         os.makedirs(args.output, exist_ok=True)
         written = write_files(args.output, files)
@@ -186,7 +190,7 @@ def update(args, store, reporter: Reporter) -> int:
     except Abort:
         return 1
     if new.kind != current.kind:
-        raise KBError("E0812", f"{args.identifier} is a {current.kind} entry, and this file holds a {new.kind}",
+        raise KBError("E0812", f"{args.identifier} is {a_or_an(current.kind)} entry, and this file holds {a_or_an(new.kind)}",
                       args.file)
     n = kb.update(args.identifier, new)
     sys.stdout.write(f"{args.identifier}@{n}\n")
@@ -353,13 +357,16 @@ def make_parser() -> argparse.ArgumentParser:
     common = _common()
     for name, (_function, declare, summary, _writes) in COMMANDS.items():
         declare(sub.add_parser(name, help=summary, description=summary, parents=[common]))
+    p.set_defaults(parsers=sub.choices)  # each command's parser, for its usage errors
     return p
 
 
 def main(argv: list[str]) -> int:
     """Run `recompile kb ARGV...` (cli.main calls it, with its SIGTERM handler in place)."""
-    parser = make_parser()
-    args = parser.parse_args(argv)
+    args, extra = make_parser().parse_known_args(argv)
+    parser = args.parsers[args.command]  # a command's usage errors show that command's usage
+    if extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     function, _declare, _summary, writes = COMMANDS[args.command]
     if args.command == "upload" and len(args.files) > 1 and (args.identifier or args.attach):
         parser.error("--id and --attach go with one FILE")

@@ -44,8 +44,9 @@ def write_output(path: str, data: str | bytes) -> None:
     remove_stale_temporaries(directory)
     try:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f"{PREFIX}{os.getpid()}-")
-    except OSError as exc:
-        raise OutputError(f"cannot write the output to {path}: {exc.strerror}") from None
+    except OSError as exc:  # the file is written beside its target, then renamed over it
+        raise OutputError(f"cannot write the output to {path}: no new file can be made in {directory} to write "
+                          f"it whole and rename it into place ({exc.strerror})") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(payload)

@@ -34,7 +34,7 @@ def test_find_prints_one_line_per_entry_and_json(store):
     r = run_cli("kb", "find", "--kb", store, "--room", "3001")
     assert (r.status, r.err) == (0, "")
     (line,) = r.out.splitlines()
-    assert line.split()[1:3] == ["environment", "v1"]
+    assert line.split()[1:3] == ["environment", "1"]
     both = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", "knowrob:DrinkingBottle",
                    "--format", "json")
     assert both.status == 0 and json.loads(both.out) == [

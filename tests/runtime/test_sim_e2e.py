@@ -254,7 +254,8 @@ def test_a_recording_keeps_the_bottles_colour_follows_the_steps_and_says_it_slow
 
 def test_an_unwritable_picture_format_is_refused_before_the_run(cli, tmp_path):
     result = cli(RECIPE, "--run", "--record", str(tmp_path / "run.avi"))
-    assert result.status == 1 and "unsupported picture format .avi" in result.err
+    assert result.status == 2  # a usage error, before anything is read
+    assert "--record writes a GIF animation (.gif) or an MP4 video (.mp4), not .avi" in result.err
     assert "started" not in result.out
 
 
