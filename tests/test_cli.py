@@ -400,3 +400,29 @@ def test_max_depth_at_its_maximum_holds_and_says_so_past_it(cli, tmp_path):
     assert f"input nests deeper than {MAX_DEPTH} levels (the nesting limit, at its maximum) [E0108]" in result.err
     with pytest.raises(ValueError):
         Limits(max_depth=0)
+
+
+def test_small_messages_say_what_is_wrong(cli, tmp_path):
+    # -o where no file can be made beside the target to rename over it
+    result = cli(RECIPE, "-o", "/proc/version")
+    assert result.status == 1
+    assert "no new file can be made in /proc to write it whole and rename it into place" in result.err
+    # -I of a folder that is not there is a warning, and the compile goes on
+    result = cli(RECIPE, "-I", str(tmp_path / "nowhere"))
+    assert result.status == 0
+    assert f"-I {tmp_path / 'nowhere'}: does not exist; imports are not looked for there [W0007]" in result.err
+    # what --record and --snapshot write is a usage error to get wrong
+    for flag, name, says in (("--record", "x.avi", "a GIF animation (.gif) or an MP4 video (.mp4), not .avi"),
+                             ("--snapshot", "x.jpg", "a PNG picture (.png), not .jpg")):
+        result = cli(RECIPE, "--run", flag, str(tmp_path / name))
+        assert result.status == 2 and f"recompile: error: {flag} writes {says}" in result.err
+
+
+def test_specialisations_are_named_once_and_articles_agree(cli):
+    robots = ROOT / "runtime" / "robots"
+    result = cli(RECIPE, "--robot", str(robots / "pr2_like.owl"))
+    (hint,) = [line for line in result.err.splitlines() if "SimulatedSemanticMap" in line]
+    names = hint.split(": ", 1)[1].split(", ")
+    assert len(names) == len(set(names)) and "SemanticEnvironmentMap" in names
+    report = cli(RECIPE, "--robot", str(robots / "amigo_like.owl"), "--emit", "requirements").out
+    assert "is an IKArmController" in report and "is a IKArmController" not in report

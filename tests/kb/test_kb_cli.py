@@ -157,3 +157,28 @@ def test_a_location_of_another_scheme_is_refused_and_makes_no_folder(cli, tmp_pa
     assert result.err.startswith(f"{url}: error: a knowledge base is a folder or a server's http:// or https:// "
                                  f"URL ({scheme}:// is not one) [E0802]")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_get_into_a_file_says_it_is_not_a_folder(cli, tmp_path):
+    kb = ("--kb", str(tmp_path / "kb"))
+    assert cli("kb", "upload", RECIPE, *kb).status == 0
+    existing = tmp_path / "existing"
+    existing.write_text("x", encoding="utf-8")
+    result = cli("kb", "get", "servingfoodordrink.serveadrink", "-o", str(existing), *kb)
+    assert result.status == 1 and "it is not a folder" in result.err and "[E0810]" in result.err
+    assert existing.read_text(encoding="utf-8") == "x"
+
+
+def test_a_command_s_usage_errors_show_its_own_usage(cli, tmp_path):
+    for args in (["find", "--bogus"], ["find"]):
+        result = cli("kb", *args, "--kb", str(tmp_path / "kb"))
+        assert result.status == 2
+        assert result.err.startswith("usage: recompile kb find ") and "recompile kb find: error: " in result.err
+
+
+def test_update_of_another_kind_says_an(cli, tmp_path, corpus):
+    kb = ("--kb", str(tmp_path / "kb"))
+    assert cli("kb", "upload", RECIPE, *kb).status == 0
+    model = corpus / "roboearth" / "re_ontology" / "owl" / "cabinet_model.owl"
+    result = cli("kb", "update", "servingfoodordrink.serveadrink", str(model), *kb)
+    assert result.status == 1 and "is a recipe entry, and this file holds an object" in result.err

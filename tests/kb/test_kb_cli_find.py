@@ -125,3 +125,9 @@ def test_a_class_no_stored_ontology_defines_is_a_warning_with_the_nearest(store,
     # A class that is defined but answers nothing stays silent.
     r = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", "IkeaExpedit2x4")
     assert (r.status, r.err) == (1, "")
+
+
+def test_find_and_list_show_versions_alike(store):
+    found = run_cli("kb", "find", "--kb", store, SERVE).out.split()
+    listed = [line.split() for line in run_cli("kb", "list", "--kb", store).out.splitlines()]
+    assert found[:3] == next(row[:3] for row in listed if row[0] == SERVE) == [SERVE, "recipe", "1"]
