@@ -256,5 +256,8 @@ def display_path(path: str) -> str:
 
 def a_or_an(word: str) -> str:
     """`word` with its indefinite article, as messages say it: "an object",
-    "an IKArmController", "a recipe" (by its first letter)."""
-    return f"{'an' if word[:1].lower() in 'aeiou' else 'a'} {word}"
+    "an IKArmController", "a recipe" (by its first letter; a word that
+    starts with a "you" sound takes "a": "a UrdfLink", "a UniversalJoint")."""
+    lower = word.lower()
+    vowel = lower[:1] in "aeiou" and not lower.startswith(("ur", "uni", "use", "usu", "eu"))
+    return f"{'an' if vowel else 'a'} {word}"

@@ -124,3 +124,10 @@ def test_sigterm_ends_the_command_with_status_143_and_no_traceback(tmp_path):
     assert proc.returncode == 143, (out, err)
     assert "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
+
+
+def test_messages_put_the_article_a_reader_expects():
+    from recompile.compiler.diagnostics import a_or_an
+
+    assert [a_or_an(w) for w in ("object", "IKArmController", "recipe", "UrdfLink", "environment")] == [
+        "an object", "an IKArmController", "a recipe", "a UrdfLink", "an environment"]
