@@ -426,3 +426,12 @@ def test_specialisations_are_named_once_and_articles_agree(cli):
     assert len(names) == len(set(names)) and "SemanticEnvironmentMap" in names
     report = cli(RECIPE, "--robot", str(robots / "amigo_like.owl"), "--emit", "requirements").out
     assert "is an IKArmController" in report and "is a IKArmController" not in report
+
+
+def test_a_kb_url_of_another_scheme_is_refused_by_a_compile_and_makes_no_folder(cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = cli(RECIPE, "--kb", "ftp://example.org/kb")
+    assert result.status == 1 and result.out == ""
+    assert result.err.startswith("ftp://example.org/kb: error: a knowledge base is a folder or a server's "
+                                 "http:// or https:// URL (ftp:// is not one) [E0802]")
+    assert list(tmp_path.iterdir()) == []

@@ -331,10 +331,24 @@ class Session:
     @cached_property
     def kb(self) -> Where | None:
         """Where the knowledge base is (--kb; kb/supply.py), or None:
-        a compile asks none unless told to."""
+        a compile asks none unless told to. A URL that is no plain http(s)
+        server base (`ftp://...`) is error E0802 and `Abort`: it is never
+        taken for a folder, nor left unused without a word."""
         if self.options.kb.location is None:
             return None
+        from .kb import is_server
         from .kb.supply import Where
+
+        if is_server(self.options.kb.location):
+            from .compiler.diagnostics import Abort
+            from .kb.remote import endpoints_for
+            from .kb.store import KBError
+
+            try:
+                endpoints_for(self.options.kb.location)
+            except KBError as exc:
+                self.reporter.error(exc.code, exc.message, Span(exc.where, 0, 0))
+                raise Abort() from None
 
         return Where(self.options.kb.location, self.options.kb.wait, self.options.kb.timeout)
 
