@@ -331,3 +331,107 @@ def test_a_recorded_urdf_that_is_missing_is_located(cli, tmp_path):
     assert result.status == 1
     assert f"{owl}:{line}:5: error: the robot's URDF {tmp_path / 'gone.urdf'} does not exist [E0640]" in result.err
     assert "success" not in result.out and "started" not in result.out
+
+
+def _stdin(monkeypatch, data: bytes) -> None:
+    import io
+
+    monkeypatch.setattr("sys.stdin", io.TextIOWrapper(io.BytesIO(data)))
+
+
+@pytest.mark.parametrize("extra", [(), ("--run", "--dry-run"), ("--emit", "json")])
+def test_a_urdf_as_file_is_named_for_what_it_is(cli, extra):
+    urdf = str(ROOT / "runtime" / "robots" / "amigo_like.urdf")
+    result = cli(urdf, *extra)
+    assert result.status == 1 and result.out == ""
+    assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
+    assert "--robot FILE" in result.err and "--emit robot" in result.err
+    assert "sequence item" not in result.err and "Traceback" not in result.err
+
+
+def test_a_behaviour_tree_xml_is_run_from_standard_input(cli, tmp_path, monkeypatch):
+    xml = cli(RECIPE, "--emit", "xml").out
+    _stdin(monkeypatch, xml.encode())
+    result = cli("-", "--run", "--dry-run")
+    assert result.status == 0, result.err
+    assert result.out.splitlines()[-1].startswith("success: ServeADrink")
+    # Printing a robot of it says what it is instead.
+    (tmp_path / "tree.xml").write_text(xml, encoding="utf-8")
+    result = cli(str(tmp_path / "tree.xml"), "--emit", "robot")
+    assert result.status == 1 and "not a robot" in result.err and "[E0407]" in result.err
+
+
+def test_a_self_model_from_standard_input_is_printed_and_a_urdf_says_why_not(cli, monkeypatch):
+    robots = ROOT / "runtime" / "robots"
+    _stdin(monkeypatch, (robots / "pr2_like.owl").read_bytes())
+    result = cli("-", "--emit", "robot")
+    assert result.status == 0, result.err
+    assert result.out.startswith("robot pr2_like_robot1")
+    _stdin(monkeypatch, (robots / "pr2_like.urdf").read_bytes())
+    result = cli("-", "--emit", "robot")
+    assert result.status == 1 and result.out == ""
+    assert "<stdin>:1:1: error: a URDF robot description cannot be read from standard input [E0008]" in result.err
+
+
+@pytest.mark.parametrize("depth, says", [("-1", "at least 1"), ("0", "at least 1"), ("201", "at most 200"),
+                                         ("5000", "at most 200")])
+def test_max_depth_outside_what_recompile_can_hold_is_a_usage_error(cli, depth, says):
+    result = cli(RECIPE, "--max-depth", depth)
+    assert result.status == 2 and result.out == ""
+    assert f"recompile: error: argument --max-depth: {depth}: the nesting limit is {says}" in result.err
+
+
+def test_max_depth_at_its_maximum_holds_and_says_so_past_it(cli, tmp_path):
+    from recompile.compiler.limits import MAX_DEPTH, Limits
+
+    def nested(n: int) -> str:
+        return ("Prefix: : <http://e.org/x#>\nObjectProperty: p\nClass: B\nClass: A\n    SubClassOf: "
+                + "(p some " * n + "B" + ")" * n + "\n")
+
+    held = tmp_path / "held.omn"
+    held.write_text(nested(MAX_DEPTH), encoding="utf-8")
+    for fmt in ("turtle", "rdfxml", "manchester"):
+        result = cli(str(held), "--emit", fmt, "--max-depth", str(MAX_DEPTH))
+        assert result.status == 0, (fmt, result.err)
+    past = tmp_path / "past.omn"
+    past.write_text(nested(3 * MAX_DEPTH), encoding="utf-8")
+    result = cli(str(past), "--emit", "turtle", "--max-depth", str(MAX_DEPTH))
+    assert result.status == 1
+    assert f"input nests deeper than {MAX_DEPTH} levels (the nesting limit, at its maximum) [E0108]" in result.err
+    with pytest.raises(ValueError):
+        Limits(max_depth=0)
+
+
+def test_small_messages_say_what_is_wrong(cli, tmp_path):
+    # -o where no file can be made beside the target to rename over it
+    result = cli(RECIPE, "-o", "/proc/version")
+    assert result.status == 1
+    assert "no new file can be made in /proc to write it whole and rename it into place" in result.err
+    # -I of a folder that is not there is a warning, and the compile goes on
+    result = cli(RECIPE, "-I", str(tmp_path / "nowhere"))
+    assert result.status == 0
+    assert f"-I {tmp_path / 'nowhere'}: does not exist; imports are not looked for there [W0007]" in result.err
+    # what --record and --snapshot write is a usage error to get wrong
+    for flag, name, says in (("--record", "x.avi", "a GIF animation (.gif) or an MP4 video (.mp4), not .avi"),
+                             ("--snapshot", "x.jpg", "a PNG picture (.png), not .jpg")):
+        result = cli(RECIPE, "--run", flag, str(tmp_path / name))
+        assert result.status == 2 and f"recompile: error: {flag} writes {says}" in result.err
+
+
+def test_specialisations_are_named_once_and_articles_agree(cli):
+    robots = ROOT / "runtime" / "robots"
+    result = cli(RECIPE, "--robot", str(robots / "pr2_like.owl"))
+    (hint,) = [line for line in result.err.splitlines() if "SimulatedSemanticMap" in line]
+    names = hint.split(": ", 1)[1].split(", ")
+    assert len(names) == len(set(names)) and "SemanticEnvironmentMap" in names
+    report = cli(RECIPE, "--robot", str(robots / "amigo_like.owl"), "--emit", "requirements").out
+    assert "is an IKArmController" in report and "is a IKArmController" not in report
+
+
+def test_a_kb_url_of_another_scheme_is_refused_by_a_compile_and_makes_no_folder(cli, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = cli(RECIPE, "--kb", "ftp://example.org/kb")
+    assert result.status == 1 and result.out == ""
+    assert result.err.startswith("ftp://example.org/kb: error: a knowledge base is a folder or a server's "
+                                 "http:// or https:// URL (ftp:// is not one) [E0802]")
+    assert list(tmp_path.iterdir()) == []

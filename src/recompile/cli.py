@@ -24,7 +24,7 @@ from .command import (Terminated, UsageParser, add_store_patience, conclude, sto
                       use_color)
 from .compiler.diagnostics import Printer, Reporter, Span
 from .compiler.emit import EMITTERS
-from .compiler.limits import Limits
+from .compiler.limits import MAX_DEPTH, Limits
 from .experiment_cli import main as experiment_main
 from .output import OutputError, write_output
 from .session import Options, Session, is_urdf
@@ -33,6 +33,9 @@ from .session import Options, Session, is_urdf
 NO_MATCH = frozenset(fmt for fmt, emitter in EMITTERS.items() if not emitter.matches)
 # Flags that only mean something to a run.
 RUN_ONLY = ("--world", "--gui", "--snapshot", "--record", "--dry-run")
+# What --snapshot and --record write: (the suffixes, said as a user reads them).
+PICTURES = {"--snapshot": ((".png",), "a PNG picture (.png)"),
+            "--record": ((".gif", ".mp4"), "a GIF animation (.gif) or an MP4 video (.mp4)")}
 
 EPILOG = """\
 formats (--emit):
@@ -106,8 +109,9 @@ def make_parser() -> argparse.ArgumentParser:
     sim.add_argument("--record", metavar="GIF", help="with --run: record the run (.gif or .mp4)")
     bounds = p.add_argument_group("input limits (a file beyond one is a located error naming the limit)")
     limits = Limits()
-    bounds.add_argument("--max-depth", type=int, default=limits.max_depth, metavar="N",
-                        help=f"how deeply anonymous expressions may nest (default {limits.max_depth})")
+    bounds.add_argument("--max-depth", type=_depth, default=limits.max_depth, metavar="N",
+                        help=f"how deeply anonymous expressions may nest (default {limits.max_depth}, "
+                             f"from 1 to {MAX_DEPTH})")
     bounds.add_argument("--max-expansion", type=int, default=limits.max_expansion, metavar="N",
                         help=f"characters XML entities may expand to (default {limits.max_expansion:,})")
     bounds.add_argument("--max-entity-depth", type=int, default=limits.max_entity_depth, metavar="N",
@@ -115,6 +119,21 @@ def make_parser() -> argparse.ArgumentParser:
     bounds.add_argument("--max-import-size", type=int, default=limits.max_import_size, metavar="BYTES",
                         help=f"bytes of an imported file (default {limits.max_import_size:,})")
     return p
+
+
+def _depth(text: str) -> int:
+    """`--max-depth N`: a whole number from 1 to MAX_DEPTH; else a usage error
+    (argparse's ArgumentTypeError, exit 2) saying why."""
+    try:
+        depth = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+    if depth < 1:
+        raise argparse.ArgumentTypeError(f"{depth}: the nesting limit is at least 1")
+    if depth > MAX_DEPTH:
+        raise argparse.ArgumentTypeError(f"{depth}: the nesting limit is at most {MAX_DEPTH} (deeper, Python's "
+                                         "stack runs out in the RDF parsers and writers before the limit is reached)")
+    return depth
 
 
 def _usage_errors(args) -> str | None:
@@ -127,6 +146,11 @@ def _usage_errors(args) -> str | None:
             given = []  # a URDF robot perceives the world it would run in; a map places object models
         if given:
             return f"{given[0]} only means something with --run"
+    for flag, value, writes in (("--snapshot", args.snapshot, PICTURES["--snapshot"]),
+                                ("--record", args.record, PICTURES["--record"])):
+        if value is not None and os.path.splitext(value)[1].lower() not in writes[0]:
+            suffix = os.path.splitext(value)[1] or "a name without a suffix"
+            return f"{flag} writes {writes[1]}, not {suffix}"
     if args.dry_run:
         for flag in ("--snapshot", "--record"):
             if getattr(args, flag[2:]) is not None:
@@ -213,6 +237,10 @@ def _main(argv: list[str] | None, cache) -> int:
     if options.run.enabled and not options.run.dry_run:
         import_pybullet_quietly()
     reporter = Reporter(verbose=args.verbose, werror=args.werror)
+    for folder in args.search_path:  # a folder that is not there provides nothing: said, then the compile goes on
+        if not os.path.isdir(folder):
+            what = "is not a folder" if os.path.exists(folder) else "does not exist"
+            reporter.warning("W0007", f"-I {folder}: {what}; imports are not looked for there", Span(folder, 0, 0))
     if data is not None:  # standard input: its lines are shown under its diagnostics
         reporter.remember_source(args.stdin_name, data.decode("utf-8", errors="replace"))
     printer = Printer(sys.stderr.write, verbose=args.verbose, werror=args.werror,

@@ -26,7 +26,7 @@ from .compiler.emit import EMITTERS
 from .compiler.ir import local_name
 from .compiler.limits import Limits
 from .compiler.plan import plan_recipe
-from .compiler.sniff import root_element
+from .compiler.sniff import root_element, root_of_bytes
 
 if TYPE_CHECKING:
     from py_trees.trees import BehaviourTree
@@ -197,6 +197,8 @@ class Session:
     @cached_property
     def from_xml(self) -> bool:
         """Is the input a BehaviorTree.CPP XML (a tree to run, not an ontology)?"""
+        if self.options.input.data is not None:  # standard input: its bytes in hand
+            return root_of_bytes(self.options.input.data) == "root"
         return is_btcpp_xml(self.options.input.path)
 
     @cached_property
@@ -238,17 +240,24 @@ class Session:
         """The robot self-model named by --robot (srdl.py), or None."""
         return None if self.options.match.robot is None else self.self_model(self.options.match.robot)
 
-    def self_model(self, path: str) -> SelfModel | None:
+    def self_model(self, path: str, data: bytes | None = None) -> SelfModel | None:
         """The self-model of a robot file: an SRDL file as it is; a URDF
         describes a simulated robot, whose self-model is generated from it,
         perceiving the world it would run in (--world, or the bundled one)
         by ground truth. Reports and raises `Abort` on errors; None when an
-        SRDL file describes no robot."""
+        SRDL file describes no robot. `data`: the file's bytes in hand
+        (standard input), an SRDL file's only: a URDF is read from its path."""
         # The stages below load only when asked for: rdflib (the drivers load without
         # it), and start-up (a file converted to another format reads no robot or world).
         from .compiler.srdl import load_self_model, selfmodel_for_sim
 
-        if is_urdf(path):
+        if data is not None and root_of_bytes(data) == "robot":
+            self.reporter.error("E0008", "a URDF robot description cannot be read from standard input",
+                                Span(path, 1, 1), notes=(
+                                    "a URDF names its meshes relative to its own folder, and the simulation "
+                                    "loads it by path: give the file (`recompile ROBOT.urdf --emit robot`)",))
+            raise Abort()
+        if data is None and is_urdf(path):
             world = self.world
             try:
                 return selfmodel_for_sim(path, world.object_classes(), world.iri, cache=self.knowledge_cache)
@@ -259,7 +268,7 @@ class Session:
                 raise Abort() from None
 
         model = load_self_model(path, self.options.input.search_path, self.reporter, cache=self.knowledge_cache,
-                                imports=self.import_cache)
+                                imports=self.import_cache, data=data)
         self.reporter.check()
         return model
 
@@ -297,7 +306,7 @@ class Session:
         if self.from_xml:
             # Port values name objects of the world the tree runs in; a dry run needs none.
             names = self.world_names if self.options.run.enabled and not self.options.run.dry_run else None
-            plan = read_plan_file(self.options.input.path, self.reporter, names=names)
+            plan = read_plan_file(self.options.input.path, self.reporter, names=names, data=self.options.input.data)
             self.reporter.check()
             return plan
         plan = plan_recipe(self.recipe, self.reporter)
@@ -314,10 +323,24 @@ class Session:
     @cached_property
     def kb(self) -> Where | None:
         """Where the knowledge base is (--kb; kb/supply.py), or None:
-        a compile asks none unless told to."""
+        a compile asks none unless told to. A URL that is no plain http(s)
+        server base (`ftp://...`) is error E0802 and `Abort`: it is never
+        taken for a folder, nor left unused without a word."""
         if self.options.kb.location is None:
             return None
+        from .kb import is_server
         from .kb.supply import Where  # the store and rdflib, only with a knowledge base
+
+        if is_server(self.options.kb.location):
+            from .compiler.diagnostics import Abort
+            from .kb.remote import endpoints_for
+            from .kb.store import KBError
+
+            try:
+                endpoints_for(self.options.kb.location)
+            except KBError as exc:
+                self.reporter.error(exc.code, exc.message, Span(exc.where, 0, 0))
+                raise Abort() from None
 
         return Where(self.options.kb.location, self.options.kb.wait, self.options.kb.timeout)
 
@@ -350,7 +373,12 @@ class Session:
         (`Abort` when it describes none)."""
         if self.options.match.robot is not None:
             return self.robot
-        model = self.self_model(self.options.input.path)
+        if self.from_xml:
+            self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not a robot: recompile runs it "
+                                "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1),
+                                notes=("to print a robot, give its SRDL file or URDF: `recompile ROBOT --emit robot`",))
+            raise Abort()
+        model = self.self_model(self.options.input.path, data=self.options.input.data)
         if model is None:
             raise Abort()
         return model
@@ -358,8 +386,11 @@ class Session:
     def emit(self, fmt: str) -> str | bytes:
         """What `--emit FMT` prints: the emitter of compiler/emit's table
         called with the stages it reads, in its order, and the options it
-        takes. Raises `Abort` when a stage or the emitter reported errors."""
-        emitter = EMITTERS[fmt]
+        takes. Raises `Abort` when a stage or the emitter reported errors,
+        `ValueError` (listing the formats) when `fmt` is none of them."""
+        emitter = EMITTERS.get(fmt)
+        if emitter is None:
+            raise ValueError(f"unknown format {fmt!r}: the formats are {', '.join(sorted(EMITTERS))}")
         values = [getattr(self, stage) for stage in emitter.reads]
         keywords = {"format": lambda: self.options.output.format, "reporter": lambda: self.reporter}
         return emitter.function()(*values, **{name: keywords[name]() for name in emitter.options})

@@ -34,7 +34,7 @@ def test_find_prints_one_line_per_entry_and_json(store):
     r = run_cli("kb", "find", "--kb", store, "--room", "3001")
     assert (r.status, r.err) == (0, "")
     (line,) = r.out.splitlines()
-    assert line.split()[1:3] == ["environment", "v1"]
+    assert line.split()[1:3] == ["environment", "1"]
     both = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", "knowrob:DrinkingBottle",
                    "--format", "json")
     assert both.status == 0 and json.loads(both.out) == [
@@ -111,3 +111,23 @@ def test_a_malformed_query_is_located_in_its_text(store, tmp_path):
 @pytest.mark.parametrize("args", [[], [SELECT, "--file", "q.rq"]])
 def test_a_query_is_given_once(store, args):
     assert run_cli("kb", "query", "--kb", store, *args).status == 2
+
+
+@pytest.mark.parametrize("given, hint", [("Bottle", "did you mean DrinkingBottle?"),
+                                         ("DrinkingBotle", "did you mean DrinkingBottle?"),
+                                         ("knowrob:DrinkingBotle", "did you mean DrinkingBottle?")])
+def test_a_class_no_stored_ontology_defines_is_a_warning_with_the_nearest(store, given, hint):
+    r = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", given)
+    assert r.status == 1 and r.out == ""
+    (line,) = r.err.splitlines()
+    assert line.startswith(f"{store}: warning: --object {given}: no stored ontology defines this class: ")
+    assert hint in line and line.endswith("[W0831]")
+    # A class that is defined but answers nothing stays silent.
+    r = run_cli("kb", "find", "--kb", store, "--action", "ServingFoodOrDrink", "--object", "IkeaExpedit2x4")
+    assert (r.status, r.err) == (1, "")
+
+
+def test_find_and_list_show_versions_alike(store):
+    found = run_cli("kb", "find", "--kb", store, SERVE).out.split()
+    listed = [line.split() for line in run_cli("kb", "list", "--kb", store).out.splitlines()]
+    assert found[:3] == next(row[:3] for row in listed if row[0] == SERVE) == [SERVE, "recipe", "1"]
