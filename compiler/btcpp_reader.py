@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 from .diagnostics import Abort, Reporter, Span
+from .source import read_source
 from .ir import Designator, Recipe, Step
 from .namespaces import KNOWROB
 from .plan import Block, Clear, Parallel, RecipePlan, Sequence, Signal, StepPlan, Wait, step_block
@@ -306,7 +307,6 @@ def read_plan_file(path: str, reporter: Reporter, registry: Registry | None = No
                    names: Mapping[str, Known] | None = None, data: bytes | None = None) -> RecipePlan:
     """`read_plan` of a file (read as every input is: frontend/rdf.py's read_source),
     or of its bytes `data` when they are in hand (standard input; `path` names it)."""
-    from .frontend.rdf import read_source  # rdflib: the drivers import this module without it
 
     text = read_source(path, reporter, data).decode("utf-8", errors="replace")
     return read_plan(text, path, reporter, registry, names)

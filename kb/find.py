@@ -15,6 +15,7 @@ names are compared as literals.
 """
 from __future__ import annotations
 
+import difflib
 import json
 import re
 from dataclasses import asdict, dataclass, fields
@@ -205,8 +206,6 @@ CLASS_CRITERIA = (("action", "--action"), ("object", "--object"), ("model_for", 
 def _nearest(name: str, names: list[str], n: int = 3) -> list[str]:
     """The stored local names nearest `name`: those it is the end of
     (`Bottle` -> `DrinkingBottle`), then difflib's close matches."""
-    import difflib
-
     folded = name.lower()
     ends = sorted((c for c in names if c.lower().endswith(folded) and c != name),
                   key=lambda c: (-difflib.SequenceMatcher(None, folded, c.lower()).ratio(), c))

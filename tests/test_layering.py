@@ -56,7 +56,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"src/recompile": "recompile", "compiler": "recompile.compiler", "kb": "recompile.kb", "runtime": "recompile.runtime",
            "grammars": "recompile.grammars", "ontology": "recompile.ontology", "recipes": "recompile.recipes"}
 RANK = {"diagnostics": 0, "ir": 0, "namespaces": 0, "primitives": 0, "backend": 0, "world": 0, "sniff": 0, "limits": 0,
-        "units": 0, "poses": 0, "urdf": 0,
+        "units": 0, "poses": 0, "urdf": 0, "source": 0,
         "frontend": 1, "extract": 2, "semantic_map": 2, "world_choice": 2, "object_model": 2, "object_reader": 2, "literals": 2, "order": 3, "checks": 3, "srdl": 4, "plan": 5, "grasping": 5, "btcpp_reader": 5, "emit": 6}
 DATA = {name for name, rank in RANK.items() if rank == 0}
 # What the runtime may use of the compiler: the data modules, and the leaf

@@ -53,6 +53,7 @@ from typing import Callable
 from ..diagnostics import Abort, Reporter, Span, display_path
 from .ontology import Ontology
 from ..limits import Limits
+from ..sniff import root_of_bytes
 from .rdf import decode, file_span, parse_rdf_spans, read_source, sniff, sniff_bytes
 from .vocab import NEW_BASE, OLD_BASE, normalise, normalise_iri, normalise_spans
 
@@ -400,8 +401,6 @@ def refuse_non_ontology_xml(path: str, data: bytes, reporter: Reporter) -> None:
     """Report E0008 and raise `Abort` when `data` is an XML file that is no
     ontology but one recompile reads elsewhere (a URDF, a BehaviorTree.CPP
     tree), naming what it is and what to do with it; return otherwise."""
-    from ..sniff import root_of_bytes
-
     known = _NOT_ONTOLOGIES.get(root_of_bytes(data) or "")
     if known is not None:
         message, notes = known

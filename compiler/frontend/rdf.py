@@ -23,50 +23,12 @@ from rdflib.term import Node
 
 from ..diagnostics import Abort, Reporter, Span
 from ..limits import Limits, TooDeep, too_deep_message
+from ..source import decode, file_span, line_col_bytes, read_source  # noqa: F401 (the front end's names)
 from .sourcemap import parse_turtle, parse_xml
 
 _TURTLE_START = re.compile(r"(@prefix|@base|PREFIX\s|BASE\s|<[^>\s]*>\s*(<|a\s|[\w-]*:|\[)|_:|\[|\()", re.I)
 _XML_ROOT = re.compile(r"<[A-Za-z_][\w.-]*(:[\w.-]+)?(\s[^>]*)?/?>", re.S)
 _COMMENT_OR_BLANK = re.compile(r"(\s+|#[^\n]*)*")
-
-
-def file_span(path: str) -> Span:
-    """The span of a problem of a whole file (`PATH:1:1: error: ...`): missing,
-    unreadable, a directory, an import not found."""
-    return Span(path, 1, 1, whole_file=True)
-
-
-def read_source(path: str, reporter: Reporter, data: bytes | None = None) -> bytes:
-    """The bytes of `path` (or `data`, read elsewhere: standard input);
-    reports and aborts when they cannot be read or are no text."""
-    if data is None:
-        try:
-            with open(path, "rb") as f:
-                data = f.read()
-        except OSError as exc:
-            reason = exc.strerror or type(exc).__name__
-            reporter.error("E0002", f"cannot read file: {reason}", file_span(path))
-            raise Abort() from None
-    if not data.strip():
-        reporter.error("E0004", "empty file: expected an ontology (Manchester, RDF/XML or Turtle)", file_span(path))
-        raise Abort()
-    nul = data.find(b"\x00", 0, 8192)
-    if nul >= 0 and not data.startswith((b"\xff\xfe", b"\xfe\xff")):  # UTF-16 XML has NULs
-        line, col = _line_col_bytes(data, nul)
-        reporter.error("E0003", "not a text file (binary data)", Span(path, line, col))
-        raise Abort()
-    return data
-
-
-def decode(path: str, data: bytes, reporter: Reporter) -> str:
-    """UTF-8 text of a non-XML input (XML carries its own encoding)."""
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line, col = _line_col_bytes(data, exc.start)
-        reporter.error("E0003", f"not UTF-8 text (byte 0x{data[exc.start]:02x})", Span(path, line, col))
-        raise Abort() from None
-    return text.lstrip("\ufeff")
 
 
 def sniff(text: str) -> str:
@@ -198,12 +160,6 @@ def check_entities(path: str, data: bytes, limits: Limits, reporter: Reporter) -
         if total > limits.max_expansion:
             over(ref.start(), f"the entities of this file expand to more than {limits.max_expansion:,} characters "
                  "(the entity expansion limit; raise it with --max-expansion N)")
-
-
-def _line_col_bytes(data: bytes, offset: int) -> tuple[int, int]:
-    line = data.count(b"\n", 0, offset) + 1
-    start = data.rfind(b"\n", 0, offset) + 1
-    return line, len(data[start:offset].decode("utf-8", errors="replace")) + 1
 
 
 def clamp(data: bytes | str, line: int, col: int) -> tuple[int, int]:

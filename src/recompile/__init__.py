@@ -30,6 +30,7 @@ from contextlib import contextmanager
 from typing import TYPE_CHECKING, Union
 
 from .compiler.diagnostics import Abort, Diagnostic, Span, render
+from .compiler.source import file_span
 from .session import Options, Session
 
 if TYPE_CHECKING:
@@ -70,8 +71,6 @@ def _stage(session: Session):
     except Abort:
         raise CompileError(session.reporter.diagnostics) from None
     except RecursionError:  # only past a raised --max-depth: the front end stops the default depth itself
-        from .compiler.frontend.rdf import file_span  # rdflib: `import recompile` loads without it
-
         session.reporter.error("E0009", f"input nests too deeply to process at --max-depth "
                                f"{session.options.input.limits.max_depth}", file_span(session.options.input.path))
         raise CompileError(session.reporter.diagnostics) from None

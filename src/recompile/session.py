@@ -27,6 +27,7 @@ from .compiler.ir import local_name
 from .compiler.limits import Limits
 from .compiler.plan import plan_recipe
 from .compiler.sniff import root_element, root_of_bytes
+from .compiler.source import file_span
 
 if TYPE_CHECKING:
     from py_trees.trees import BehaviourTree
@@ -328,14 +329,12 @@ class Session:
         taken for a folder, nor left unused without a word."""
         if self.options.kb.location is None:
             return None
-        from .kb import is_server
-        from .kb.supply import Where  # the store and rdflib, only with a knowledge base
+        # the store and rdflib, only with a knowledge base
+        from .kb import KBError, is_server
+        from .kb.remote import endpoints_for
+        from .kb.supply import Where
 
         if is_server(self.options.kb.location):
-            from .compiler.diagnostics import Abort
-            from .kb.remote import endpoints_for
-            from .kb.store import KBError
-
             try:
                 endpoints_for(self.options.kb.location)
             except KBError as exc:
@@ -448,7 +447,6 @@ class Session:
     def object_models(self) -> tuple[ObjectModel, ...]:
         """The object models of the input (compiler/object_model.py); none is error E0723."""
         # rdflib, with the models' graph (the drivers load without it)
-        from .compiler.frontend.rdf import file_span
         from .compiler.object_reader import read_models
 
         models = read_models(self.ontology, self.reporter)
