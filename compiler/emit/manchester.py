@@ -686,56 +686,75 @@ class _Writer:
                     and not (isinstance(o, BNode) and o in self.inline):
                 self.add(ind, "Facts", f"{self.name(p)} {self.value(o)}", {(s, p, o)}, main=(s, p, o))
 
+    # The n-ary axioms over a list of three or more: the frame word and how each member is written.
+    _NARY = ((OWL.AllDisjointClasses, "DisjointClasses"), (OWL.AllDifferent, "DifferentIndividuals"),
+             (OWL.AllDisjointProperties, "DisjointProperties"))
+
     def _misc(self) -> None:
+        """The axioms with no frame of their own: n-ary disjointness and difference,
+        and negative property assertions (in their source individual's frame)."""
         g = self.g
-        for kind, word, prop in ((OWL.AllDisjointClasses, "DisjointClasses", OWL.members),
-                                 (OWL.AllDifferent, "DifferentIndividuals", OWL.members),
-                                 (OWL.AllDisjointProperties, "DisjointProperties", OWL.members)):
+        for kind, word in self._NARY:
             for x in sorted(g.subjects(RDF.type, kind)):
-                if not isinstance(x, BNode) or self.refs[x] or not set(g.triples((x, None, None))) <= self.left:
-                    continue
-                head = g.value(x, prop)
-                cells = self.list_items(head) if head is not None else None
-                if cells is None or len(cells.items) < 3:
-                    continue
-                if word == "DisjointClasses":
-                    parts = [self.ce(c, 1) for c in cells.items]
-                elif word == "DisjointProperties":
-                    parts = [self.prop(c) for c in cells.items]
-                else:
-                    parts = [self.atom(i) if not isinstance(i, Literal) else None for i in cells.items]
-                if any(p is None for p in parts):
-                    continue
-                anns, aused = self.annotations_on(x, skip=(prop,))
-                used = ({(x, RDF.type, kind), (x, prop, head)} | cells.triples | aused
-                        | set().union(*(p.triples for p in parts)))
-                self.inline |= {t[0] for t in used if isinstance(t[0], BNode)} - {x}
-                prefix = ("Annotations: " + ", ".join(anns) + "\n    ") if anns else ""
-                self.misc.append((f"{word}:\n    {prefix}" + ", ".join(p.text for p in parts), used))
-                self.inline.add(x)
-                self.left -= used
-        # negative property assertions live in their source individual's frame
+                if self._unshared(x):
+                    self._nary(x, kind, word)
         for x in sorted(g.subjects(RDF.type, OWL.NegativePropertyAssertion)):
-            if not isinstance(x, BNode) or self.refs[x] or not set(g.triples((x, None, None))) <= self.left:
-                continue
-            src = g.value(x, OWL.sourceIndividual)
-            prop = g.value(x, OWL.assertionProperty)
-            tgt = g.value(x, OWL.targetIndividual)
-            val = g.value(x, OWL.targetValue)
-            if src is None or not isinstance(prop, URIRef) or (tgt is None) == (val is None):
-                continue
-            frame = self._individual_frame(src)
-            if frame is None:
-                continue
-            if tgt is not None and isinstance(tgt, Literal) or val is not None and not isinstance(val, Literal):
-                continue
-            anns, aused = self.annotations_on(x, skip=(OWL.sourceIndividual, OWL.assertionProperty,
-                                                       OWL.targetIndividual, OWL.targetValue))
-            used = set(g.triples((x, None, None)))
-            prefix = ("Annotations: " + ", ".join(anns) + "\n        ") if anns else ""
-            self.inline.add(x)
-            self.add(frame, "Facts", f"{prefix}not {self.name(prop)} {self.value(tgt if tgt is not None else val)}",
-                     used | aused)
+            if self._unshared(x):
+                self._negative_assertion(x)
+
+    def _unshared(self, x) -> bool:
+        """Is `x` a blank node used nowhere else, all of whose triples are still to be written?"""
+        return isinstance(x, BNode) and not self.refs[x] and set(self.g.triples((x, None, None))) <= self.left
+
+    def _nary_member(self, word: str, item):
+        if word == "DisjointClasses":
+            return self.ce(item, 1)
+        if word == "DisjointProperties":
+            return self.prop(item)
+        return self.atom(item) if not isinstance(item, Literal) else None
+
+    def _nary(self, x, kind, word: str) -> None:
+        """`DisjointClasses: A, B, C` (and the like) for the axiom node `x`, when
+        its list has three or more members that each have a Manchester form."""
+        head = self.g.value(x, OWL.members)
+        cells = self.list_items(head) if head is not None else None
+        if cells is None or len(cells.items) < 3:
+            return
+        parts = [self._nary_member(word, c) for c in cells.items]
+        if any(p is None for p in parts):
+            return
+        anns, aused = self.annotations_on(x, skip=(OWL.members,))
+        used = ({(x, RDF.type, kind), (x, OWL.members, head)} | cells.triples | aused
+                | set().union(*(p.triples for p in parts)))
+        self.inline |= {t[0] for t in used if isinstance(t[0], BNode)} - {x}
+        prefix = ("Annotations: " + ", ".join(anns) + "\n    ") if anns else ""
+        self.misc.append((f"{word}:\n    {prefix}" + ", ".join(p.text for p in parts), used))
+        self.inline.add(x)
+        self.left -= used
+
+    def _negative_assertion(self, x) -> None:
+        """`Facts: not p v` in the source individual's frame, for the assertion node `x`
+        when it is well formed (an object property to an individual, or a data
+        property to a literal)."""
+        g = self.g
+        src = g.value(x, OWL.sourceIndividual)
+        prop = g.value(x, OWL.assertionProperty)
+        tgt = g.value(x, OWL.targetIndividual)
+        val = g.value(x, OWL.targetValue)
+        if src is None or not isinstance(prop, URIRef) or (tgt is None) == (val is None):
+            return
+        frame = self._individual_frame(src)
+        if frame is None:
+            return
+        if tgt is not None and isinstance(tgt, Literal) or val is not None and not isinstance(val, Literal):
+            return
+        anns, aused = self.annotations_on(x, skip=(OWL.sourceIndividual, OWL.assertionProperty,
+                                                   OWL.targetIndividual, OWL.targetValue))
+        used = set(g.triples((x, None, None)))
+        prefix = ("Annotations: " + ", ".join(anns) + "\n        ") if anns else ""
+        self.inline.add(x)
+        self.add(frame, "Facts", f"{prefix}not {self.name(prop)} {self.value(tgt if tgt is not None else val)}",
+                 used | aused)
 
     def _fallback(self) -> None:
         """Triples with no OWL reading: annotation assertions, exactly the same triples."""
