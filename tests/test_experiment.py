@@ -191,6 +191,78 @@ def test_a_wrong_model_makes_robot_2_fail_and_say_why(two_runs, tmp_path):
     assert not math.isnan(outcome.simulated)
 
 
+@pytest.fixture(scope="module")
+def one_store_twice(tmp_path_factory):
+    """The experiment run twice on one store: (store, first log, second log)."""
+    base = tmp_path_factory.mktemp("rerun")
+    logs = []
+    for n in (1, 2):
+        proc = _experiment("--kb", str(base / "kb"), "--work", str(base / f"work{n}"), cwd=ROOT)
+        out, err = proc.communicate(timeout=HANG_GUARD)
+        assert proc.returncode == 0, out + err
+        logs.append(out)
+    return str(base / "kb"), logs[0], logs[1]
+
+
+def _robot_1(log: str) -> str:
+    return log[log.index("robot 1:"):log.index("robot 2:")]
+
+
+def _hinges(text: str) -> int:
+    return text.count("knowrob:HingedJoint")
+
+
+@pytest.mark.slow
+def test_a_rerun_on_the_same_store_opens_along_the_downloaded_model_and_uploads_nothing(one_store_twice):
+    kb, first, second = one_store_twice
+    assert [r["door"] for r in _table(first)] == ["compliant", "model"]
+    pr2, amigo = _table(second)
+    assert f"{CABINET}@2" in pr2["downloaded"] and pr2["door"] == "model" and pr2["result"] == "success"
+    assert amigo["door"] == "model" and amigo["result"] == "success"
+    robot1 = _robot_1(second)
+    assert "learned the joint" not in robot1 and "  uploaded " not in robot1
+    assert (f"opened the door along the downloaded articulation model of {CABINET}@2: nothing learned, "
+            "nothing uploaded (--learn to learn it again)") in robot1
+    with open_kb(kb) as store:
+        assert store.version(CABINET).version == 2
+        assert _hinges(store.get(CABINET).source.decode("utf-8")) == 1
+
+
+@pytest.mark.slow
+def test_learning_again_replaces_the_hinge_and_an_identical_one_makes_no_version(one_store_twice, tmp_path):
+    kb, _, _ = one_store_twice
+    with open_kb(kb) as store:
+        assert store.version(CABINET).version == 2, "the store is not as the rerun left it"
+        learned = store.get(CABINET).source.decode("utf-8")
+    # Learned again as it was: the model is the current version's, so no new version.
+    proc = _experiment("--kb", kb, "--work", str(tmp_path / "same"), "--learn", cwd=ROOT)
+    out, err = proc.communicate(timeout=HANG_GUARD)
+    assert proc.returncode == 0, out + err
+    robot1 = _robot_1(out)
+    assert _table(out)[0]["door"] == "compliant" and "learned the joint of door1" in robot1
+    assert f"{CABINET}@2 holds this hinge already: no new version" in robot1
+    with open_kb(kb) as store:
+        assert store.version(CABINET).version == 2
+    # A different hinge in the store (the radius off by 10 cm): learning again replaces it, once.
+    other = tmp_path / "cabinet_model.ttl"
+    other.write_text(re.sub(r'(knowrob:turnRadius ")([\d.]+)', lambda m: m.group(1) + repr(float(m.group(2)) + 0.1),
+                            learned), encoding="utf-8")
+    assert other.read_text(encoding="utf-8") != learned
+    from recompile.compiler.diagnostics import Reporter
+    from recompile.kb.prepare import UploadOptions, prepare
+
+    with open_kb(kb) as store:
+        assert store.update(CABINET, prepare(str(other), Reporter(), UploadOptions(identifier=CABINET))) == 3
+    proc = _experiment("--kb", kb, "--work", str(tmp_path / "again"), "--learn", cwd=ROOT)
+    out, err = proc.communicate(timeout=HANG_GUARD)
+    assert proc.returncode == 0, out + err
+    assert "replacing the hinge IkeaExpedit2x4LearnedHinge" in _robot_1(out) and f"uploaded {CABINET}@4" in out
+    with open_kb(kb) as store:
+        relearned = store.get(CABINET).source.decode("utf-8")
+    assert _hinges(relearned) == 1 and relearned.count("LearnedHingePose> a ") == 1
+    assert len(relearned.splitlines()) == len(learned.splitlines())
+
+
 def test_a_corpus_folder_without_the_files_says_what_is_missing(tmp_path):
     from support import run_cli
 

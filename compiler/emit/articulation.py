@@ -137,3 +137,24 @@ def articulation_ttl(h: LearnedHinge, object_pose: Pose, object_class: str, door
 <{object_class}> rdfs:subClassOf [ a owl:Restriction ;
     owl:onProperty knowrob:properPhysicalParts ; owl:hasValue {joint} ] .
 """
+
+
+def remove_hinge(graph, joint: str) -> int:
+    """Remove from the rdflib `graph` the hinge `joint` (an IRI, as articulation_ttl
+    names it: `base + name`) with what hangs off it: its statements, its
+    orientation matrix's, and the restrictions that make it a part of a class
+    (with the subclass statements pointing at them). Returns how many triples
+    were removed (0: the graph held no such hinge)."""
+    from rdflib import OWL, RDFS, BNode, URIRef  # rdflib: only for editing a model's graph
+
+    node = URIRef(joint)
+    doomed = set(graph.triples((node, None, None)))
+    for matrix in graph.objects(node, URIRef(KNOWROB + "orientation")):
+        doomed |= set(graph.triples((matrix, None, None)))
+    for restriction in graph.subjects(OWL.hasValue, node):
+        if isinstance(restriction, BNode):  # a restriction of its own, written with the hinge
+            doomed |= set(graph.triples((restriction, None, None)))
+            doomed |= set(graph.triples((None, RDFS.subClassOf, restriction)))
+    for triple in doomed:
+        graph.remove(triple)
+    return len(doomed)

@@ -39,6 +39,9 @@ def make_parser() -> UsageParser:
                    "files from (default: the copies shipped with recompile)")
     p.add_argument("--work", metavar="DIR", help="keep the robots' downloads and what they learned in DIR "
                    "(default: a temporary folder)")
+    p.add_argument("--learn", action="store_true", help="a robot that can open doors compliantly learns the "
+                   "door's joint again, though the object model it downloaded holds one (the learned hinge "
+                   "replaces the model's; an unchanged model makes no new version)")
     return p
 
 
@@ -52,7 +55,8 @@ def main(argv: list[str]) -> int:
     if problem is not None:
         parser.error(problem)
     options = ExperimentOptions(kb=args.kb, record=args.record, corpus=args.corpus,
-                                work=args.work, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout)
+                                work=args.work, kb_wait=args.kb_wait, kb_timeout=args.kb_timeout,
+                                learn=args.learn)
 
     def log(line: str) -> None:
         sys.stdout.write(line + "\n")

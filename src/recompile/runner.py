@@ -90,12 +90,14 @@ COMPLIANT = "http://knowrob.org/kb/recompile-srdl.owl#CompliantDoorOpeningCapabi
 
 def door_opening(session: Session):
     """How the robot that runs opens doors (runtime/learning/doors.py), from what it is
-    and what it knows. A robot described by an SRDL `--robot` that asserts the
-    compliant capability pulls and follows, learning the joint; one that knows an
+    and what it knows. A robot described by an SRDL `--robot` that knows an
     articulation model of a class (an object model with a hinge, downloaded from
-    the knowledge base with --download) follows the modelled arc; any other
-    robot, the simulated one of a URDF above all, opens along the simulator's own
-    joint (ground truth, as it perceives everything). None: that default."""
+    the knowledge base with --download) follows the modelled arc, unless it is
+    told to learn (`learn=True`: the compliant one pulls and learns again); one
+    that asserts the compliant capability and knows no model pulls and follows,
+    learning the joint; any other robot, the simulated one of a URDF above all,
+    opens along the simulator's own joint (ground truth, as it perceives
+    everything). None: that default."""
     from recompile.runtime.learning.doors import DoorOpening  # numpy: not for a dry run
 
     from .compiler.object_reader import read_models  # rdflib, for the downloaded models' graphs
@@ -103,14 +105,17 @@ def door_opening(session: Session):
     robot_file = session.options.match.robot
     if robot_file is None or is_urdf(robot_file) or session.from_xml:
         return None
-    if COMPLIANT in session.robot.capabilities:
+    compliant = COMPLIANT in session.robot.capabilities
+    if compliant and session.options.run.learn:
         return DoorOpening("compliant")
 
     models: dict = {}
     for ontology in session.downloads.supplied:  # what --download brought (feasibility has run before the backend)
         for cls, hinge in sorted(articulation_models(read_models(ontology, Reporter())).items()):
             models.setdefault(cls, hinge)
-    return DoorOpening("model", models) if models else None
+    if models:  # what another robot learned is used: learning it again would only make a copy
+        return DoorOpening("model", models)
+    return DoorOpening("compliant") if compliant else None
 
 
 def _bound_world(session: Session, check_objects):

@@ -77,6 +77,8 @@ class RunOptions:
     dry_run: bool = False
     # in the simulation: small seeded errors (runtime/perturbation.py's Perturbation); None: none
     perturbation: object | None = None
+    # open doors compliantly and learn their joints even when a downloaded object model holds them
+    learn: bool = False
 
 
 @dataclass(frozen=True)
@@ -107,7 +109,7 @@ _GROUPS = {"input": InputOptions, "match": MatchOptions, "run": RunOptions, "kb"
 _FLAT = {
     **{name: ("input", name) for name in ("path", "also", "data", "search_path", "recipe", "limits")},
     **{name: ("match", name) for name in ("robot", "world")},
-    "run": ("run", "enabled"), **{name: ("run", name) for name in ("gui", "snapshot", "record", "dry_run", "perturbation")},
+    "run": ("run", "enabled"), **{name: ("run", name) for name in ("gui", "snapshot", "record", "dry_run", "perturbation", "learn")},
     "kb": ("kb", "location"), "kb_wait": ("kb", "wait"), "kb_timeout": ("kb", "timeout"),
     **{name: ("kb", name) for name in ("download", "download_dir")},
     "emit": ("output", "emit"), "output": ("output", "file"),

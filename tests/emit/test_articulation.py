@@ -77,3 +77,19 @@ def test_the_written_numbers_are_plain_and_the_hinge_needs_an_axis():
     assert '"-0.0"' not in ttl and "e-1" not in ttl
     with pytest.raises(ValueError):
         articulation_ttl(LearnedHinge((0, 0, 0), (0, 0, 0), (1, 0, 0), 1, 0, 1), placed(0, 0, 0), RE + "C", RE + "D", RE)
+
+
+def test_removing_a_learned_hinge_leaves_the_model_as_it_was_before():
+    from rdflib import Graph
+    from rdflib.compare import isomorphic
+
+    from recompile.compiler.emit.articulation import remove_hinge
+
+    h = LearnedHinge((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.3, 0.0, 0.0), 0.3, 0.0, 1.0)
+    before = Graph().parse(data=hinged_cabinet_ttl(), format="turtle")
+    with_hinge = Graph().parse(data=hinged_cabinet_ttl() + "\n" + articulation_ttl(
+        h, placed(0, 0, 0), RE + "ObjModelTestCabinet", RE + "Door", RE, name="TestLearnedHinge"), format="turtle")
+    added = len(with_hinge) - len(before)
+    assert remove_hinge(with_hinge, RE + "TestLearnedHinge") == added > 0
+    assert isomorphic(with_hinge, before)
+    assert remove_hinge(with_hinge, RE + "TestLearnedHinge") == 0  # nothing left to remove

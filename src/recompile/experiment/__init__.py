@@ -46,6 +46,7 @@ class ExperimentOptions:
     kb_wait: float = 10.0
     kb_timeout: float = 10.0
     perturbation: object | None = None  # runtime/perturbation.py's Perturbation: every robot's run under it
+    learn: bool = False  # a compliant robot learns the door's joint again though its downloaded model holds one
 
 
 def seed(kb_location: str, corpus: Path | None, log, kb_wait: float, kb_timeout: float) -> dict[str, str]:
@@ -129,7 +130,7 @@ def run_experiment(options: ExperimentOptions, log) -> tuple[int, list[Outcome]]
                 outcomes.append(take_turn(robot, location, work / f"robot{robot.number}", log, record=options.record,
                                           kb_wait=options.kb_wait, kb_timeout=options.kb_timeout,
                                           import_cache=cache, shared=shared,
-                                          perturbation=options.perturbation))
+                                          perturbation=options.perturbation, learn=options.learn))
         except KBError as exc:
             raise ExperimentError(f"{exc.where or location}: {exc.message}") from None
         except OSError as exc:  # --work or --record names a place that cannot be written

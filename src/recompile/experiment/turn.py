@@ -20,8 +20,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from rdflib import Graph
+from rdflib.compare import isomorphic
+
 from ..compiler.diagnostics import Abort, Reporter
-from ..compiler.emit.articulation import articulation_ttl, learned_hinge
+from ..compiler.emit.articulation import articulation_ttl, learned_hinge, remove_hinge
 from ..compiler.emit.rdf import write_turtle
 from ..compiler.frontend import load
 from ..compiler.ir import local_name
@@ -30,7 +33,7 @@ from ..kb.find import Criteria, find
 from ..kb.maps import choose_map
 from ..kb.prepare import UploadOptions, prepare
 from ..output import write_entry
-from ..runner import run_session
+from ..runner import COMPLIANT, run_session
 from ..session import Options, Session
 from .scenario import CABINET, RECIPE, RECIPE_LABEL, Robot
 
@@ -141,13 +144,15 @@ def _recipe(kb, log, shared: frozenset[str]) -> str:
 
 def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | None = None,
               kb_wait: float = 10.0, kb_timeout: float = 10.0, import_cache=None,
-              shared: frozenset[str] = frozenset(), perturbation=None) -> Outcome:
+              shared: frozenset[str] = frozenset(), perturbation=None, learn: bool = False) -> Outcome:
     """Robot `robot` does the scenario in its room; `work` is its own folder
     (its downloads and what it learned); `log(line)` is told every phase;
     `record` a folder for a video of the run and a picture of its end;
     `shared` the entries holding the recipe and the maps shared for the
     experiment (seed()), taken before others that answer the same search;
-    `perturbation` (runtime/perturbation.py) the small seeded errors its run has."""
+    `perturbation` (runtime/perturbation.py) the small seeded errors its run has;
+    `learn` makes a compliant robot learn the door's joint again even when the
+    object model it downloaded holds one (it is replaced, not added to)."""
     out = Outcome(robot)
     clock = time.perf_counter()
 
@@ -189,7 +194,7 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
         Path(record).mkdir(parents=True, exist_ok=True)
         stem = str(Path(record) / f"robot{robot.number}-room{robot.room}")
         pictures = {"record": stem + ".mp4", "snapshot": stem + ".png"}
-    running = session(download=True, run=True, perturbation=perturbation, **pictures)
+    running = session(download=True, run=True, perturbation=perturbation, learn=learn, **pictures)
     try:
         running.feasibility
         out.feasible_after = True
@@ -232,6 +237,11 @@ def take_turn(robot: Robot, kb_location: str, work: Path, log, *, record: str | 
                                                   "failure: " + (errors[0] if errors else "the run failed"))
     phase("run", t)
 
+    if out.door == "model" and not seen.get("learned"):
+        held = [d for d in out.downloaded if d.split("@")[0] == CABINET]
+        again = " (--learn to learn it again)" if COMPLIANT in running.robot.capabilities else ""
+        log(f"  opened the door along the downloaded articulation model{' of ' + held[0] if held else ''}: "
+            f"nothing learned, nothing uploaded{again}")
     if status == 0 and seen.get("learned"):
         t = time.perf_counter()
         out.learned = _learn_and_share(robot, seen["learned"], kb_location, work, log, kb_wait, kb_timeout)
@@ -273,7 +283,10 @@ def _bottle_over(world) -> tuple[str, str, float] | None:
 
 def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, kb_wait, kb_timeout) -> Learned:
     """The joint fitted to the handle's positions; a hinge is written into the
-    cabinet's object model (relative to the cabinet) and uploaded as its next version."""
+    cabinet's object model (relative to the cabinet), replacing one learned
+    before under the same name, and uploaded as its next version, unless the
+    model is then the current version's (same bytes or same graph): the
+    Learned says which version holds the hinge (`uploaded`)."""
     record, (carrier_class, door_class), truth = learned[0]
     selection = record.selection
     model = selection.model
@@ -298,9 +311,17 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
     reporter = Reporter()
     old = load(str(current), [], reporter)
     base = carrier_class.rsplit("#", 1)[0] + "#"
-    text = (write_turtle(old.own) + "\n# The hinge " + robot.name + " learned opening " + door + "\n" +
-            articulation_ttl(hinge, record.carrier_pose, carrier_class, door_class, base,
-                             name=f"{local_name(carrier_class)}LearnedHinge"))
+    name = f"{local_name(carrier_class)}LearnedHinge"
+    own = Graph()  # a copy: the loaded graph is the current version's
+    for prefix, namespace in old.own.namespaces():
+        own.bind(prefix, namespace, override=True)
+    for triple in old.own:
+        own.add(triple)
+    # A hinge learned before is replaced: appending would leave two hinges of one door.
+    if remove_hinge(own, base + name):
+        log(f"    replacing the hinge {name} the downloaded model held")
+    text = (write_turtle(own) + "\n# The hinge " + robot.name + " learned opening " + door + "\n" +
+            articulation_ttl(hinge, record.carrier_pose, carrier_class, door_class, base, name=name))
     learned_dir = work / "learned"
     learned_dir.mkdir(parents=True, exist_ok=True)
     path = learned_dir / "cabinet_model.ttl"
@@ -309,9 +330,13 @@ def _learn_and_share(robot: Robot, learned, kb_location: str, work: Path, log, k
                                                      description="the IKEA Expedit 2x4 cabinet, with the hinge "
                                                                  f"of its door learned by {robot.name}"))
     with open_kb(kb_location, wait=kb_wait, timeout=kb_timeout) as kb:
-        version = kb.update(CABINET, new)
-    uploaded = f"{CABINET}@{version}"
-    log(f"  uploaded {uploaded}: the cabinet's object model with the articulation model of its door")
+        held = kb.version(CABINET)
+        if new.sha256 == held.sha256 or isomorphic(Graph().parse(data=text, format="turtle"), old.own):
+            uploaded = f"{CABINET}@{held.version}"
+            log(f"  {uploaded} holds this hinge already: no new version")
+        else:
+            uploaded = f"{CABINET}@{kb.update(CABINET, new)}"
+            log(f"  uploaded {uploaded}: the cabinet's object model with the articulation model of its door")
     return Learned(record.door, "rotational", len(record.positions), model.radius,
                    math.degrees(model.maximum - model.minimum), axis_err, centre_err, uploaded, model.rms)
 
