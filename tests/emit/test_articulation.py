@@ -88,8 +88,32 @@ def test_removing_a_learned_hinge_leaves_the_model_as_it_was_before():
     h = LearnedHinge((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.3, 0.0, 0.0), 0.3, 0.0, 1.0)
     before = Graph().parse(data=hinged_cabinet_ttl(), format="turtle")
     with_hinge = Graph().parse(data=hinged_cabinet_ttl() + "\n" + articulation_ttl(
-        h, placed(0, 0, 0), RE + "ObjModelTestCabinet", RE + "Door", RE, name="TestLearnedHinge"), format="turtle")
+        h, placed(0, 0, 0), RE + "TestCabinet", RE + "Door", RE, name="TestLearnedHinge"), format="turtle")
     added = len(with_hinge) - len(before)
     assert remove_hinge(with_hinge, RE + "TestLearnedHinge") == added > 0
     assert isomorphic(with_hinge, before)
     assert remove_hinge(with_hinge, RE + "TestLearnedHinge") == 0  # nothing left to remove
+
+
+def test_a_downloaded_hinge_is_followed_unless_the_robot_is_told_to_learn(tmp_path):
+    from types import SimpleNamespace
+
+    from recompile.runner import COMPLIANT, door_opening
+
+    h = LearnedHinge((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.3, 0.0, 0.0), 0.3, 0.0, 1.0)
+    path = tmp_path / "cabinet.ttl"
+    path.write_text(hinged_cabinet_ttl() + "\n" + articulation_ttl(
+        h, placed(0, 0, 0), RE + "TestCabinet", RE + "Door", RE, name="TestLearnedHinge"), encoding="utf-8")
+    with_model = load(str(path), [], Reporter())
+
+    def session(capabilities, supplied, learn=False):
+        return SimpleNamespace(options=SimpleNamespace(match=SimpleNamespace(robot="robot.owl"),
+                                                       run=SimpleNamespace(learn=learn)),
+                               from_xml=False, robot=SimpleNamespace(capabilities=frozenset(capabilities)),
+                               downloads=SimpleNamespace(supplied=supplied))
+
+    assert door_opening(session({COMPLIANT}, [with_model])).strategy == "model"
+    assert door_opening(session({COMPLIANT}, [with_model], learn=True)).strategy == "compliant"
+    assert door_opening(session({COMPLIANT}, [])).strategy == "compliant"
+    assert door_opening(session((), [with_model], learn=True)).strategy == "model"  # it cannot learn
+    assert door_opening(session((), [])) is None
