@@ -143,7 +143,8 @@ class _Reader:
                 self.error(e, f"flag {flag} is never cleared in BehaviorTree {tid} (BT.CPP needs "
                               f'<Script code="{flag} := false"/> at its start, before the flag is read)')
         self.reporter.check()
-        recipe = Recipe(_iri(tid), tid, None, (), (), tuple(s.step for s in scope.steps), (),
+        classes = tuple(class_iri(c) for c in tree.attrs.get("action_class", "").split())
+        recipe = Recipe(_iri(tid), tid, None, classes, (), tuple(s.step for s in scope.steps), (),
                         span=Span(self.path, tree.line, tree.col))
         return RecipePlan(recipe, body, tuple(scope.steps))
 
@@ -222,7 +223,7 @@ class _Reader:
             name = name or tid
             path = _join(scope.path, name)
             sub = self.recipe(tid, path, scope.stack)
-            step = Step(_iri(tid), name, None, (), (), recipe=sub.recipe, span=span)
+            step = Step(_iri(tid), name, None, sub.recipe.action_classes, (), recipe=sub.recipe, span=span)
             resources = tuple(sorted({r for s in sub.steps for r in s.resources}))
             return scope.add(StepPlan(step, path, Grounding(None), {}, resources, sub, attempts, timeout))
         if e.tag in ("Sequence", "Parallel", "Script", "Precondition") and (attempts > 1 or timeout is not None):
@@ -245,9 +246,18 @@ class _Reader:
             self.error(e, f"unknown port {port} of {e.tag} (its ports: {', '.join(sorted(allowed))})")
         designators = {r: self.designators(r, v) for r, v in sorted(a.items()) if r in allowed}
         flat = tuple(d for ds in designators.values() for d in ds)
-        step = Step(_iri(name), name, None, (), (), flat, span=span)
+        step = Step(_iri(name), name, None, self.primitive_classes(prim.name), (), flat, span=span)
         return scope.add(StepPlan(step, _join(scope.path, name), Grounding(prim, None, "xml"), designators,
                                   resources_for(prim, flat), attempts=attempts, timeout=timeout))
+
+    def primitive_classes(self, primitive: str) -> tuple[str, ...]:
+        """The action class a step of `primitive` is matched as: the first class the
+        table grounds unconditionally as it (Grasp: ClosingAGripper), the least a
+        step performed by it is; () when the table has none."""
+        for cls, rules in self.registry.rules.items():
+            if any(r.primitive == primitive and r.condition is None for r in rules):
+                return (cls,)
+        return ()
 
     def designators(self, role: str, value: str) -> tuple[Designator, ...]:
         out = []
@@ -284,6 +294,12 @@ class _Scope:
     def add(self, sp: StepPlan) -> StepPlan:
         self.steps.append(sp)
         return sp
+
+
+def class_iri(token: str) -> str:
+    """The IRI of an `action_class` token of the XML (emit/btcpp_xml.py
+    `class_token`): an IRI as written, a bare name a KnowRob class."""
+    return token if ":" in token else KNOWROB + token
 
 
 def _iri(name: str) -> str:

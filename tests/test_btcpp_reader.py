@@ -5,6 +5,7 @@ Groot2 user would, and located errors for what the runtime cannot run.
 from __future__ import annotations
 
 import io
+import re
 
 import pytest
 
@@ -151,3 +152,30 @@ def test_a_bt_xml_is_told_by_its_root(tmp_path, xml_file):
     rdf = tmp_path / "x.owl"
     rdf.write_text('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"/>\n')
     assert not is_btcpp_xml(str(rdf))
+
+
+ROBOTS = sorted((BUNDLED.parent.parent / "runtime" / "robots").glob("*.owl")) + \
+    sorted((BUNDLED.parent.parent / "runtime" / "robots").glob("*.urdf"))
+
+
+def codes(err: str) -> set[str]:
+    """The error codes of a command's diagnostics."""
+    return set(re.findall(r"error: .*\[(E\d{4})\]", err))
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda p: p.name)
+def test_a_tree_is_matched_against_the_robot_as_its_recipe_is(cli, xml_file, robot):
+    """Emitting the XML is no way around the capability check: the recipe and its
+    tree get the same verdict and the same errors from every bundled robot."""
+    path, _ = xml_file
+    from_recipe = cli(str(BUNDLED), "--robot", str(robot), "--run", "--dry-run")
+    from_xml = cli(str(path), "--robot", str(robot), "--run", "--dry-run")
+    assert from_xml.status == from_recipe.status, from_xml.err
+    assert codes(from_xml.err) == codes(from_recipe.err)
+    assert "[W0404]" in from_xml.err  # what the XML does not carry for matching is named
+
+
+def test_the_tree_names_its_recipes_action_classes(xml_file):
+    """Each BehaviorTree says the action classes of its recipe, which matching needs."""
+    _, text = xml_file
+    assert '<BehaviorTree ID="GraspBottle" action_class="GraspingSomething">' in text

@@ -29,6 +29,7 @@ from typing import assert_never
 from xml.sax.saxutils import escape, quoteattr
 
 from ..ir import Designator, local_name
+from ..namespaces import KNOWROB
 from ..plan import (Block, Chains, Clear, Composite, Parallel, Perform, RecipePlan, Retry, Sequence, Signal,
                     StepPlan, Timeout, Wait)
 from ..primitives import COMMON_ROLES, ROLES, UNKNOWN_ROLE, Primitive
@@ -43,6 +44,7 @@ class _Writer:
         self.ids: dict[str, str] = {}  # recipe IRI -> BehaviorTree ID
         self.models: dict[str, set[str]] = {}  # node ID -> its ports
         self.declared: dict[str, Primitive] = {}  # node ID -> primitive
+        self.classes: dict[str, tuple[str, ...]] = {}  # ID -> the recipe's action classes
 
     def tree_id(self, plan: RecipePlan) -> str:
         if plan.recipe.iri in self.ids:
@@ -59,6 +61,7 @@ class _Writer:
         tid = self.tree_id(plan)
         if tid not in self.trees:
             self.trees[tid] = []  # reserve before recursing: sub-recipes come after
+            self.classes[tid] = plan.recipe.action_classes
             lines: list[str] = []
             self.composite(plan.root, 2, lines, plan.name)
             self.trees[tid] = lines
@@ -151,6 +154,12 @@ def _model(tag: str, ports: set[str], prim: Primitive | None) -> list[str]:
     return out
 
 
+def class_token(iri: str) -> str:
+    """How an action class is written in the XML: a KnowRob class by its local
+    name (`GraspingSomething`), any other by its IRI (btcpp_reader.py `class_iri`)."""
+    return iri[len(KNOWROB):] if iri.startswith(KNOWROB) and "#" not in iri[len(KNOWROB):] else iri
+
+
 def tree_xml(plan: RecipePlan) -> str:
     """The BT.CPP v4 XML of a planned recipe."""
     w = _Writer()
@@ -158,7 +167,11 @@ def tree_xml(plan: RecipePlan) -> str:
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<root BTCPP_format="4" main_tree_to_execute={quoteattr(main)}>']
     for tid, lines in w.trees.items():
-        out.append(f"  <BehaviorTree ID={quoteattr(tid)}>")
+        # The recipe's action classes, which matching against a robot needs and the
+        # steps inside do not give (a sub-recipe's GraspingSomething needs recognition).
+        classes = " ".join(class_token(c) for c in w.classes.get(tid, ()))
+        extra = f" action_class={quoteattr(classes)}" if classes else ""
+        out.append(f"  <BehaviorTree ID={quoteattr(tid)}{extra}>")
         out.extend(lines)
         out.append("  </BehaviorTree>")
     out.append("  <TreeNodesModel>")

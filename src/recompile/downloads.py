@@ -85,7 +85,7 @@ def _named_in_map(session: Session, document: str | None) -> list[str]:
     """The individuals of the map `document` that the recipe names (none without a recipe)."""
     if document is None or session.from_xml:
         return []
-    return list(map_references(session.recipe).get(document, ()))
+    return list(map_references(session.matched_recipe).get(document, ()))
 
 
 def _one_map(session: Session, kb, offered: list, objects) -> list:

@@ -30,8 +30,9 @@ def match_knowledge(session: Session, robot: SelfModel) -> Knowledge:
     robot's knowledge too, and the recipe's objects are the world's bodies
     they bind to (compiler/world.py), whose classes and wholes matching then
     knows."""
-    maps = tuple(map_references(session.recipe))
-    loaded = [session.ontology, *session.downloads.supplied]  # and what was downloaded for it
+    maps = tuple(map_references(session.matched_recipe))
+    own = [] if session.from_xml else [session.ontology]  # a BT.CPP XML has no ontology
+    loaded = [*own, *session.downloads.supplied]  # and what was downloaded for it
     world = _world_of_run(session)
     if world is not None:
         loaded.append(world[0])
@@ -61,7 +62,7 @@ def evaluate(session: Session, robot: SelfModel | None = None) -> Evaluation:
     cached = session.matched.evaluation
     if cached is not None and cached[0] is robot:
         return cached[1]
-    recipe = session.recipe
+    recipe = session.matched_recipe
     if robot is not None:
         knowledge = match_knowledge(session, robot)
         tree = collect(recipe, knowledge)
@@ -73,7 +74,7 @@ def evaluate(session: Session, robot: SelfModel | None = None) -> Evaluation:
         result = Evaluation(tree, m, knowledge)
     else:
         options = session.options.input
-        knowledge = gather([session.ontology], options.search_path, session.reporter,
+        knowledge = gather([] if session.from_xml else [session.ontology], options.search_path, session.reporter,
                            near=options.path, cache=session.knowledge_cache)
         result = Evaluation(collect(recipe, knowledge), None, knowledge)
     session.matched.evaluation = (robot, result)
@@ -107,7 +108,7 @@ def check_body(session: Session, robot: SelfModel, world=None) -> tuple[Problem,
     key = (robot.iri, robot.path)
     if key not in done:
         knowledge = evaluate(session, robot).knowledge
-        done[key] = problems(session.recipe, robot, knowledge, world)
+        done[key] = problems(session.matched_recipe, robot, knowledge, world)
         report_body(done[key], session.reporter)
     return done[key]
 

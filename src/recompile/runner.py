@@ -101,7 +101,7 @@ def door_opening(session: Session):
     from .compiler.object_reader import read_models  # rdflib, for the downloaded models' graphs
 
     robot_file = session.options.match.robot
-    if robot_file is None or is_urdf(robot_file) or session.from_xml:
+    if robot_file is None or is_urdf(robot_file):
         return None
     if COMPLIANT in session.robot.capabilities:
         return DoorOpening("compliant")
@@ -146,17 +146,16 @@ def _physically_possible(session: Session) -> bool:
 
     world = session.world
     urdf = str(Path(session.run_urdf or URDF_PATH).resolve())
-    if not session.from_xml:  # a BT.CPP XML names no devices of its own
-        robot_file = session.options.match.robot
-        if robot_file is not None and not is_urdf(robot_file):
-            robot = session.robot
-        else:
-            try:
-                robot = selfmodel_for_sim(urdf, world.object_classes(), world.iri, cache=session.knowledge_cache)
-            except (ValueError, OSError):  # a URDF the simulation refuses itself, located (E0706)
-                robot = None
-        if robot is not None:
-            check_body(session, robot, world)
+    robot_file = session.options.match.robot
+    if robot_file is not None and not is_urdf(robot_file):
+        robot = session.robot
+    else:
+        try:
+            robot = selfmodel_for_sim(urdf, world.object_classes(), world.iri, cache=session.knowledge_cache)
+        except (ValueError, OSError):  # a URDF the simulation refuses itself, located (E0706)
+            robot = None
+    if robot is not None:
+        check_body(session, robot, world)
     check_grasps(session.plan, world, gripper_of_urdf(urdf), session.reporter, _recipe_subclasses(session))
     return not session.reporter.has_errors
 
@@ -169,10 +168,9 @@ def _feasible(session: Session, backend) -> bool:
     world through ground truth, so its self-model offers a recognition model
     for every class of object in the world and the world's own map (see
     compiler/srdl/urdf.py). The dry run matches nothing unless `--robot`
-    names a self-model.
+    names a self-model. A BT.CPP XML is matched as the recipe it reads back
+    as (Session.matched_recipe), so that emitting a tree is no way around the check.
     """
-    if session.from_xml:  # a BT.CPP XML states no requirements to match
-        return True
     robot_file = session.options.match.robot
     if robot_file is not None and not is_urdf(robot_file):
         session.robot  # a robot file that cannot be read is bad input (Abort); its gaps are a refusal

@@ -306,13 +306,32 @@ class Session:
         """The Plan of the recipe: grounded steps, resources, order (plan.py)."""
         if self.from_xml:
             # Port values name objects of the world the tree runs in; a dry run needs none.
-            names = self.world_names if self.options.run.enabled and not self.options.run.dry_run else None
+            # Matching against --robot needs them too: a designator's class is what recognition is of.
+            run = self.options.run
+            names = self.world_names if run.enabled and (not run.dry_run or self.options.match.robot) else None
             plan = read_plan_file(self.options.input.path, self.reporter, names=names, data=self.options.input.data)
             self.reporter.check()
             return plan
         plan = plan_recipe(self.recipe, self.reporter)
         self.reporter.check()
         return plan
+
+    @cached_property
+    def matched_recipe(self) -> Recipe:
+        """The recipe matched against a robot: the checked recipe IR, or for a
+        BT.CPP XML the recipe its Plan reads back as (compiler/btcpp_reader.py:
+        its trees' action classes, its primitives' classes, the designators of its
+        ports). What the XML does not carry for matching is warning W0404, once."""
+        if not self.from_xml:
+            return self.recipe
+        recipe = self.plan.recipe
+        if self.options.match.robot is not None:  # the robot the user named: say what it is matched without
+            self.reporter.warning("W0404", "matched by its trees' action classes, its primitives' classes and its "
+                                  "steps' designators: a BehaviorTree.CPP XML carries no requirement the "
+                                  "recipe's ontology states, no ancestor of an action class and no designator "
+                                  "of a recipe as a whole", recipe.span,
+                                  notes=("for the whole check, match the recipe: `recompile RECIPE.owl --robot ROBOT`",))
+        return recipe
 
     @cached_property
     def tree(self) -> BehaviourTree:

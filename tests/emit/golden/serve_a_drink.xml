@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <root BTCPP_format="4" main_tree_to_execute="ServeADrink">
-  <BehaviorTree ID="ServeADrink">
+  <BehaviorTree ID="ServeADrink" action_class="ServingFoodOrDrink">
     <Sequence name="ServeADrink">
       <Timeout name="MoveBaseToCabinet" msec="120000">
         <MoveBase name="MoveBaseToCabinet" toLocation="robotPose-cabinet1: inReachOf door1"/>
@@ -17,7 +17,7 @@
       <OpenGripper name="OpenGripperForHandover" deviceUsed="robotRightGripper"/>
     </Sequence>
   </BehaviorTree>
-  <BehaviorTree ID="GraspBottle">
+  <BehaviorTree ID="GraspBottle" action_class="GraspingSomething">
     <Sequence name="GraspBottle">
       <Reach name="ReachToApproachPose" toLocation="handPose-approachObject: inFrontOf-Generally bottle1"/>
       <OpenGripper name="OpenGripperForGrasping" deviceUsed="robotRightGripper"/>
