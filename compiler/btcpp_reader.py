@@ -245,6 +245,11 @@ class _Reader:
         for port in sorted(set(a) - allowed - {"name"}):
             self.error(e, f"unknown port {port} of {e.tag} (its ports: {', '.join(sorted(allowed))})")
         designators = {r: self.designators(r, v) for r, v in sorted(a.items()) if r in allowed}
+        missing = [r for r in prim.required if r not in designators]
+        if missing:  # as the recipe path warns (plan.py): an edit can drop a port the primitive needs
+            self.reporter.warning("W0402", f"step {name} ({prim.name}) has no {' or '.join(missing)} designator",
+                                  span, notes=(f"{prim.name} needs {', '.join(prim.required)}; "
+                                               "the backend will have to choose",))
         flat = tuple(d for ds in designators.values() for d in ds)
         step = Step(_iri(name), name, None, self.primitive_classes(prim.name), (), flat, span=span)
         return scope.add(StepPlan(step, _join(scope.path, name), Grounding(prim, None, "xml"), designators,

@@ -179,3 +179,16 @@ def test_the_tree_names_its_recipes_action_classes(xml_file):
     """Each BehaviorTree says the action classes of its recipe, which matching needs."""
     _, text = xml_file
     assert '<BehaviorTree ID="GraspBottle" action_class="GraspingSomething">' in text
+
+
+def test_an_edited_tree_gets_the_recipe_paths_warnings(cli, xml_file, tmp_path):
+    """A Grasp whose objectActedOn port was removed runs, with the recipe path's W0402."""
+    path, text = xml_file
+    edited = tmp_path / "edited.xml"
+    grasp = '<Grasp name="CloseGripperForGrasping" deviceUsed="robotRightGripper" objectActedOn="bottle1"/>'
+    assert grasp in text
+    edited.write_text(text.replace(grasp, '<Grasp name="CloseGripperForGrasping" deviceUsed="robotRightGripper"/>'),
+                      encoding="utf-8")
+    res = cli(str(edited), "--run", "--dry-run")
+    assert res.status == 0, res.err
+    assert res.err.count("[W0402]") == 1 and "step CloseGripperForGrasping (grasp) has no objectActedOn" in res.err

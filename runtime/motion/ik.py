@@ -52,13 +52,15 @@ class IKResult:
         """One line for a failure message (empty when converged)."""
         if self.converged:
             return ""
-        text = (f"arm IK did not converge: tool stays {self.position_error_m * 100:.1f} cm and "
+        text = (f"arm IK did not converge: the tool stays {self.position_error_m * 100:.1f} cm and "
                 f"{math.degrees(self.orientation_error_rad):.1f} deg from the target")
+        # Which of the two the arm can reach tells a target too far from one held wrongly.
         if self.closest_position_m is not None:
             if self.closest_position_m > POSITION_TOL:
-                text += f" (the target is out of reach: the arm gets no nearer than {self.closest_position_m * 100:.1f} cm)"
+                text += (f"; the target is out of reach: the arm gets no nearer than "
+                         f"{self.closest_position_m * 100:.1f} cm to it in any orientation")
             else:
-                text += " (the position is reachable, but not with this orientation)"
+                text += "; the arm reaches the target's position in another orientation, not in this one"
         return text
 
 

@@ -79,7 +79,9 @@ def test_unreachable_orientation_is_reported(ik):
     # the tool pointing back at the robot's own chest, right in front of it
     res = ik.solve((0, 0, 0), (0.45, 0.0, 1.0), tool_rotation((-1, 0, 0)))
     assert not res.converged
-    assert res.closest_position_m < 1e-3 and "not with this orientation" in res.reason
+    assert res.closest_position_m < 1e-3 and "not in this one" in res.reason
+    # what is reached and what is not, each said once, in one parenthesis-free line
+    assert "reaches the target's position" in res.reason and "(" not in res.reason
 
 
 def test_solve_is_deterministic(ik):
