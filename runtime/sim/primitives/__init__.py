@@ -171,7 +171,7 @@ def follow_arm(sim, q_goal, traj=None):
 def solve_ik(sim, position, rotation):
     result = _timed(sim, "ik", sim.ik.solve, sim.robot.base_pose(), position, rotation, sim.robot.arm_q())
     if not result.converged:
-        raise Failure(f"{result.reason} at {_fmt(position)}")
+        raise Failure(f"{result.reason}; target at {_fmt(position)}")
     return result.q
 
 
@@ -201,7 +201,7 @@ def line_waypoints(sim, start, goal, rotation, step=0.04, q_start=None):
         point = start + (goal - start) * k / n
         result = _timed(sim, "ik", sim.ik.solve, sim.robot.base_pose(), point, rotation, q_prev)
         if not result.converged:
-            raise Failure(f"{result.reason} at {_fmt(point)}")
+            raise Failure(f"{result.reason}; target at {_fmt(point)}")
         qs.append(np.array(result.q))
         q_prev = result.q
     return qs
