@@ -34,8 +34,8 @@ class Span:
     whole_file: bool = False  # the problem is the file's, not its first line's: no excerpt is shown
 
     def __str__(self) -> str:
-        # line 0: the problem concerns the whole file (missing, unreadable...)
-        return self.path if self.line == 0 else f"{self.path}:{self.line}:{self.col}"
+        # line 0 or whole_file: the problem concerns the whole file (missing, unreadable...): `PATH`
+        return self.path if self.line == 0 or self.whole_file else f"{self.path}:{self.line}:{self.col}"
 
 
 @dataclass(frozen=True)

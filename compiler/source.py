@@ -10,7 +10,7 @@ from .diagnostics import Abort, Reporter, Span
 
 
 def file_span(path: str) -> Span:
-    """The span of a problem of a whole file (`PATH:1:1: error: ...`): missing,
+    """The span of a problem of a whole file (`PATH: error: ...`): missing,
     unreadable, a directory, an import not found."""
     return Span(path, 1, 1, whole_file=True)
 

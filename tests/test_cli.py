@@ -344,7 +344,7 @@ def test_a_urdf_as_file_is_named_for_what_it_is(cli, extra):
     urdf = str(ROOT / "runtime" / "robots" / "amigo_like.urdf")
     result = cli(urdf, *extra)
     assert result.status == 1 and result.out == ""
-    assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
+    assert f"{urdf}: error: this is a URDF robot description, not an ontology [E0008]" in result.err
     assert "--robot FILE" in result.err and "--emit robot" in result.err
     assert "sequence item" not in result.err and "Traceback" not in result.err
 

@@ -115,7 +115,7 @@ BAD = {
     "mismatched.owl": ('<?xml version="1.0"?>\n<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">\n'
                        '  <rdf:Description>\n</rdf:RDF>\n', ":4:3: error: cannot read RDF/XML input: mismatched tag"),
     "bad.ttl": ("@prefix : <http://e/> .\n:a :b :c .\n:a :b .\n", ":3:6: error: cannot read Turtle input"),
-    "empty.owl": ("", ":1:1: error: empty file"),
+    "empty.owl": ("", ": error: empty file"),
     "binary.owl": (b"\x89PNG\r\n\x1a\n\x00\x00", ":3:1: error: not a text file"),
 }
 
@@ -135,7 +135,7 @@ def test_bad_input_is_a_located_diagnostic_with_status_1(cli, tmp_path, name):
 def test_missing_file_and_directory(cli, tmp_path):
     res = cli(str(tmp_path / "nope.owl"), "--emit", "turtle")
     assert res.status == 1
-    assert res.err.startswith(f"{tmp_path / 'nope.owl'}:1:1: error: cannot read file: No such file or directory [E0002]")
+    assert res.err.startswith(f"{tmp_path / 'nope.owl'}: error: cannot read file: No such file or directory [E0002]")
     res = cli(str(tmp_path), "--emit", "rdfxml")
     assert res.status == 1 and "cannot read file: Is a directory" in res.err
 
@@ -194,7 +194,7 @@ def test_a_graph_rdfxml_cannot_write_is_an_error_not_a_crash(cli, tmp_path):
     p.write_text("<http://e.org/x> <http://e.org/v/1> <http://e.org/y> .\n")
     res = cli(str(p), "--emit", "rdfxml")
     assert res.status == 1 and res.out == ""
-    assert f"{p}:1:1: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
+    assert f"{p}: error: cannot write RDF/XML: cannot write <http://e.org/v/1> as an XML element name [E0010]" in res.err
     assert cli(str(p), "--emit", "turtle").status == 0
 
 
@@ -206,7 +206,7 @@ def test_blank_nodes_nested_too_deep_to_write_are_a_located_error(cli, tmp_path)
     for fmt in ("turtle", "rdfxml", "manchester"):
         result = cli(str(deep), "--emit", fmt)
         assert result.status == 1 and result.out == ""
-        assert result.err.startswith(f"{deep}:1:1: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err
+        assert result.err.startswith(f"{deep}: error: blank nodes nest {depth + 1} deep") and "[E0009]" in result.err
 
 
 def test_manchester_nested_too_deep_is_a_located_error_and_plain_brackets_are_not(cli, tmp_path):

@@ -48,8 +48,9 @@ examples:
   recompile recipes/serve_a_drink.owl --run --record run.gif
                                                            run it in PyBullet, recording
 
-the knowledge base:
-  recompile kb upload|get|update|delete|list ...   (recompile kb --help; a file named kb is ./kb)
+commands (a file named kb or experiment is ./kb or ./experiment):
+  recompile kb COMMAND ...  the knowledge base: upload, get, find, ... (kb --help)
+  recompile experiment ...  the paper's two-robot experiment (experiment --help)
 
 exit status:
   0  success
@@ -252,14 +253,9 @@ def _main(argv: list[str] | None, cache) -> int:
             match(session)  # a recipe this robot cannot perform is an error before anything is emitted
         output = emit(session, options.output.emit) if options.output.emit != "none" else None
         if options.run.enabled:
-            tree(session)
-            # What compiling found is shown before the robot moves; the run's
-            # own diagnostics as they occur.
-            sys.stdout.flush()
-            printer.flush(reporter)
-            reporter.listener = lambda: printer.flush(reporter)
-            status = run(session)
-            sys.stdout.flush()
+            tree(session)  # the run's tree compiles before anything is printed
+        # What compiling gave is printed (or written) before the robot moves,
+        # so with --run the summary line stays the last of standard output.
         if output is not None:  # (--emit requirements of an infeasible recipe: the report, and exit 1)
             if options.output.file:
                 write_output(options.output.file, output)
@@ -267,6 +263,14 @@ def _main(argv: list[str] | None, cache) -> int:
                 sys.stdout.buffer.write(output)
             else:
                 sys.stdout.write(output)
+        if options.run.enabled:
+            # What compiling found is shown before the robot moves; the run's
+            # own diagnostics as they occur.
+            sys.stdout.flush()
+            printer.flush(reporter)
+            reporter.listener = lambda: printer.flush(reporter)
+            status = run(session)
+            sys.stdout.flush()
     except CompileError:
         status = 1
     except OutputError as exc:

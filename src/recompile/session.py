@@ -29,6 +29,11 @@ from .compiler.plan import plan_recipe
 from .compiler.sniff import root_element, root_of_bytes
 from .compiler.source import file_span
 
+# What a BehaviorTree.CPP XML input can be printed as: the formats that read the plan only.
+XML_FORMATS = tuple(sorted((fmt for fmt, emitter in EMITTERS.items() if set(emitter.reads) == {"plan"}),
+                           key=lambda fmt: (fmt != "tree", fmt)))
+XML_PRINTS = f"--emit {', '.join(XML_FORMATS[:-1])} or {XML_FORMATS[-1]}"
+
 if TYPE_CHECKING:
     from py_trees.trees import BehaviourTree
 
@@ -209,7 +214,7 @@ class Session:
 
         if self.from_xml:
             self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not an ontology: recompile runs it "
-                                "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1))
+                                f"(--run) and prints it ({XML_PRINTS})", Span(self.options.input.path, 1, 1))
             raise Abort()
 
         fetch = None
@@ -374,7 +379,7 @@ class Session:
             return self.robot
         if self.from_xml:
             self.reporter.error("E0407", "this is a BehaviorTree.CPP XML, not a robot: recompile runs it "
-                                "(--run) and prints it (--emit tree or xml)", Span(self.options.input.path, 1, 1),
+                                f"(--run) and prints it ({XML_PRINTS})", Span(self.options.input.path, 1, 1),
                                 notes=("to print a robot, give its SRDL file or URDF: `recompile ROBOT --emit robot`",))
             raise Abort()
         model = self.self_model(self.options.input.path, data=self.options.input.data)

@@ -60,7 +60,7 @@ def test_the_json_form_gives_matrices_in_metres_and_global_poses(tmp_path):
 
 def test_a_file_without_an_object_model_is_an_error():
     result = run_cli("recipes/serve_a_drink.owl", "--emit", "model")
-    assert result.status == 1 and "[E0723]" in result.err and "recipes/serve_a_drink.owl:1:1" in result.err
+    assert result.status == 1 and "[E0723]" in result.err and "recipes/serve_a_drink.owl: error:" in result.err
 
 
 def test_an_unknown_unit_fails_the_command_at_its_literal(tmp_path):

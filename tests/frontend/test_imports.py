@@ -96,9 +96,9 @@ def test_missing_import_is_a_warning_naming_the_iri(tmp_path):
     onto, r = loaded(main)
     (w,) = [d for d in r.diagnostics if d.severity == "warning"]
     assert w.code == "W0003" and "<http://e.org/nowhere.owl>" in w.message
-    assert str(w.span) == main + ":1:1"
+    assert str(w.span) == main  # the importing file, at no line
     assert not r.has_errors and onto.files == [main]
-    assert str(onto.locate(URIRef("http://e.org/elsewhere#X"))) == main + ":1:1"  # unknown: the file
+    assert str(onto.locate(URIRef("http://e.org/elsewhere#X"))) == main  # unknown: the file, at no line
     line = onto.locate(URIRef("http://e.org/main.owl#Main")).line                # known: its element
     assert '<owl:Class rdf:about="http://e.org/main.owl#Main"/>' in open(main).read().splitlines()[line - 1]
 

@@ -131,9 +131,9 @@ def test_unreadable_inputs(tmp_path):
         (d,) = r.errors()
         assert d.code == code and message in d.message, (path, d)
         assert d.span.path == path
-    # a problem of the whole file is placed at its start: `PATH:1:1: error: ...`
+    # a problem of the whole file is the file's, at no line: `PATH: error: ...` (docs/cli.md, "Exit status")
     _, r = parse(str(tmp_path / "missing.owl"))
-    assert r.render().startswith(f"{tmp_path / 'missing.owl'}:1:1: error: cannot read file")
+    assert r.render().startswith(f"{tmp_path / 'missing.owl'}: error: cannot read file")
     _, r = parse(str(tmp_path / "latin1.ttl"))
     assert str(r.errors()[0].span).endswith("latin1.ttl:2:11")
 

@@ -121,7 +121,7 @@ def test_get_to_standard_output_is_the_file_byte_for_byte(tmp_path):
 
 def test_the_help_names_the_commands_and_a_file_named_kb(cli, tmp_path, monkeypatch):
     top = cli("--help")
-    assert "recompile kb upload|get|update|delete|list" in top.out and "./kb" in top.out
+    assert "recompile kb COMMAND" in top.out and "(kb --help)" in top.out and "./kb" in top.out
     res = cli("kb", "--help")
     assert res.status == 0 and all(c in res.out for c in ("upload", "get", "update", "delete", "list"))
     assert "RECOMPILE_KB_PASSWORD" in res.out and "Fuseki" in res.out
@@ -143,7 +143,7 @@ def test_uploading_a_urdf_names_it_and_stores_nothing(cli, tmp_path):
     urdf = str(ROOT / "runtime" / "robots" / "amigo_like.urdf")
     result = cli("kb", "upload", urdf, "--kb", str(tmp_path / "kb"))
     assert result.status == 1 and result.out == ""
-    assert f"{urdf}:1:1: error: this is a URDF robot description, not an ontology [E0008]" in result.err
+    assert f"{urdf}: error: this is a URDF robot description, not an ontology [E0008]" in result.err
     assert "--robot FILE" in result.err and "sequence item" not in result.err
     assert "amigo" not in cli("kb", "list", "--kb", str(tmp_path / "kb")).out
 

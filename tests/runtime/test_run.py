@@ -43,7 +43,8 @@ def test_run_prints_no_tree_unless_asked(cli):
     res = cli(str(BUNDLED), "--run", "--dry-run")
     assert res.status == 0 and not any(line.startswith("[-]") for line in res.out.splitlines())
     res = cli(str(BUNDLED), "--run", "--dry-run", "--emit", "tree")
-    assert res.status == 0 and "\n[-] ServeADrink  (recipe)\n" in res.out  # after the run's summary
+    assert res.status == 0 and res.out.startswith("[-] ServeADrink  (recipe)\n")  # before the run: the summary is last
+    assert res.out.rstrip("\n").splitlines()[-1].startswith("success: ServeADrink")
 
 
 def test_progress_lines_give_simulated_time_path_and_primitive():
