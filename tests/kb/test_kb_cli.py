@@ -121,7 +121,7 @@ def test_get_to_standard_output_is_the_file_byte_for_byte(tmp_path):
 
 def test_the_help_names_the_commands_and_a_file_named_kb(cli, tmp_path, monkeypatch):
     top = cli("--help")
-    assert "recompile kb upload|get|update|delete|list" in top.out and "./kb" in top.out
+    assert "recompile kb COMMAND" in top.out and "(kb --help)" in top.out and "./kb" in top.out
     res = cli("kb", "--help")
     assert res.status == 0 and all(c in res.out for c in ("upload", "get", "update", "delete", "list"))
     assert "RECOMPILE_KB_PASSWORD" in res.out and "Fuseki" in res.out
