@@ -20,7 +20,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from .diagnostics import Reporter, display_path
+from .diagnostics import Reporter, a_or_an, display_path
 from .ir import Designator, local_name
 from .plan import RecipePlan, StepPlan, performed_steps
 from .srdl.urdf import UrdfError, gripper_openings, read_urdf
@@ -59,15 +59,11 @@ def fixed_kind(obj: MapObject, subclasses: Mapping[str, frozenset[str]]) -> str 
     own = sorted(obj.types)
     for t in own:
         if FIXED.search(local_name(t)):
-            return _a(local_name(t))
+            return a_or_an(local_name(t))
     for t in sorted(ancestry(own, subclasses) - set(own)):
         if FIXED.search(local_name(t)):
-            return f"{_a(local_name(own[0]))}, a kind of {local_name(t)}"
+            return f"{a_or_an(local_name(own[0]))}, a kind of {local_name(t)}"
     return None
-
-
-def _a(word: str) -> str:
-    return ("an " if word[:1].lower() in "aeiou" else "a ") + word
 
 
 def _size(obj: MapObject) -> str:

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from .diagnostics import Span
+from .diagnostics import Span, a_or_an
 from .ir import local_name
 
 
@@ -156,7 +156,7 @@ def bind_object(iri: str, stated: tuple[str, ...], semantic_map: SemanticMap,
         if not wrong:
             return Binding(iri, named[0].iri, "same name")
         what = ", ".join(local_name(t) for t in named[0].types) or "of no class"
-        why.append(f"the name {name} does not bind: the map's {name} is {with_article(what)}, not {with_article(local_name(wrong[0]))} "
+        why.append(f"the name {name} does not bind: the map's {name} is {a_or_an(what)}, not {a_or_an(local_name(wrong[0]))} "
                    f"(nor a subclass of it, by the loaded ontologies)")
     else:
         why.append(f"the map has no object named {name}")
@@ -172,8 +172,3 @@ def bind_object(iri: str, stated: tuple[str, ...], semantic_map: SemanticMap,
     else:
         why.append(f"the class does not bind: the map has no {classes}")
     return Binding(iri, None, why=tuple(why))
-
-
-def with_article(word: str) -> str:
-    """'a Door', 'an IkeaExpeditDoor1'."""
-    return ("an " if word[:1].lower() in "aeiou" else "a ") + word

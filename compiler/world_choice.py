@@ -20,9 +20,9 @@ import dataclasses
 import os
 from dataclasses import dataclass
 
-from .diagnostics import Abort, Reporter, Span, display_path
+from .diagnostics import Abort, Reporter, Span, a_or_an, display_path
 from .ir import local_name
-from .world import Binding, SemanticMap, bind_object, merge_subclasses, with_article
+from .world import Binding, SemanticMap, bind_object, merge_subclasses
 
 # Roles whose individual is a thing of the world (deviceUsed names the robot's own gripper).
 OBJECT_ROLES = ("objectActedOn", "objectOfStateChange")
@@ -153,7 +153,7 @@ def check_objects(recipe, semantic_map: SemanticMap, reporter: Reporter, stated=
             body = semantic_map.get(b.body)
             what = ", ".join(local_name(t) for t in body.types) or "of no class"
             code, how = ("N0741", "same name") if b.rule == "same name" else ("N0742", "by its class alone")
-            reporter.note(code, f"{_curie(iri, prefixes)} is {body.name} of {where} ({how}, {with_article(what)})", spans[iri])
+            reporter.note(code, f"{_curie(iri, prefixes)} is {body.name} of {where} ({how}, {a_or_an(what)})", spans[iri])
     if failed:
         raise Abort()
     return dataclasses.replace(semantic_map, bindings=bindings)

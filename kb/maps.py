@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..compiler.diagnostics import a_or_an
 from ..compiler.ir import local_name
 from ..compiler.namespaces import KNOWROB, SRDL2_COMP
 from . import sparql
@@ -64,10 +65,6 @@ def _entry_graphs(identifiers) -> str:
     return (f"VALUES ?id {{ {_ids(identifiers)} }}\n"
             f"GRAPH {sparql.iri(META)} {{ ?e {kb_term('id')} ?id ; {kb_term('current')} ?g ; "
             f"{kb_term('kind')} ?kind }}")
-
-
-def _an(name: str) -> str:
-    return ("an " if name[:1].lower() in "aeiou" else "a ") + name
 
 
 def choose_map(kb, identifiers, objects=(), prefer=(), preferred_because: str = "preferred") -> MapChoice:
@@ -146,11 +143,11 @@ def _why_not(kind: str | None, maps: dict[str, set[str]], semantic: set[str], po
     if kind is None:
         return "not in the knowledge base"
     if kind != "environment":
-        return f"{_an(kind)}, not a map"
+        return f"{a_or_an(kind)}, not a map"
     if not semantic:
         named = sorted({local_name(t) for types in maps.values() for t in types})
         if named:
-            return f"{_an(' and '.join(named))}, not a semantic environment map"
+            return f"{a_or_an(' and '.join(named))}, not a semantic environment map"
         where = ", ".join(sorted(local_name(m) for m in maps))
         return (f"its map {where} is of no map class" if where else "it names no map") + \
             ": not a semantic environment map"

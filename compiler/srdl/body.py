@@ -29,7 +29,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..diagnostics import Reporter, Span, display_path
+from ..diagnostics import Reporter, Span, a_or_an, display_path
 from ..ir import Designator, Recipe, local_name
 from ..world import SemanticMap
 from .match import Matcher
@@ -142,17 +142,13 @@ class Body:
         for noun, comps in by_noun.items():
             sides = [c.side for c in comps]
             if len(comps) == 1:
-                phrase = f"{_article(sides[0] or noun)} {sides[0] + ' ' if sides[0] else ''}{noun}"
+                phrase = f"{a_or_an(sides[0] + ' ' + noun if sides[0] else noun)}"
             elif all(sides) and len(set(sides)) == len(sides):
-                phrase = " and ".join(f"{_article(s)} {s}" for s in sorted(sides)) + f" {noun}"
+                phrase = " and ".join(f"{a_or_an(s)}" for s in sorted(sides)) + f" {noun}"
             else:
                 phrase = f"{len(comps)} {noun}s"
             parts.append(f"{phrase} ({', '.join(local_name(c.iri) for c in comps)})")
         return ", ".join(parts[:-1]) + (" and " if len(parts) > 1 else "") + parts[-1]
-
-
-def _article(word: str) -> str:
-    return "an" if word[:1].lower() in "aeiou" else "a"
 
 
 def _kind_name(d: Designator, types: tuple[str, ...]) -> str:
@@ -194,7 +190,7 @@ def problems(recipe: Recipe, robot: SelfModel, knowledge: Knowledge,
             what = local_name(use.types[0])
             where = "in the world" + (f" {display_path(world.path)}" if world is not None and world.get(d.value) else "")
             out.append(Problem("E0631", "error", "device:" + at, f"step {use.step} uses {name} as its {role}, but "
-                               f"{name} is {_article(what)} {what} {where}, not a device of robot {robot.name}",
+                               f"{name} is {a_or_an(what)} {where}, not a device of robot {robot.name}",
                                d.span, (f"a device is a part of the robot ({body.inventory()}) or a device of the "
                                         "world (a knowrob:PhysicalDevice: a tap, an oven)",
                                         "what a step acts on is its objectActedOn")))
@@ -202,7 +198,7 @@ def problems(recipe: Recipe, robot: SelfModel, knowledge: Knowledge,
             side = side_of(name) or side_of(*(local_name(t) for t in use.types))
             what = f"{side + ' ' if side else ''}{_kind_name(d, use.types)}"
             out.append(Problem("E0630", "error", "part:" + at, f"step {use.step} uses {name} ({role}), "
-                               f"{_article(what)} {what}, which robot {robot.name} does not have", d.span,
+                               f"{a_or_an(what)}, which robot {robot.name} does not have", d.span,
                                (f"the robot has {body.inventory()}", "a body part is found by its class "
                                 "(rdf:type) or, untyped, by the words of its name")))
     return tuple(out)

@@ -33,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ..diagnostics import Reporter
+from ..diagnostics import Reporter, a_or_an
 from ..ir import local_name
 from .match import ACQUIRED, Gap, Match, Verdict, describe, door_subjects
 from .model import Knowledge, SelfModel
@@ -163,10 +163,6 @@ def _names(iris) -> list[str]:
     return list(dict.fromkeys(local_name(i) for i in iris))
 
 
-def _a(name: str) -> str:
-    return ("an " if name[:1].lower() in "aeiou" else "a ") + name
-
-
 def _way(way: Verdict, about) -> str:
     """`CompliantDoorOpeningCapability needs a CompliantArmController and a
     ForceTorqueSensor; the robot has neither`: what one way of opening lacks."""
@@ -176,7 +172,7 @@ def _way(way: Verdict, about) -> str:
         if is_articulation(d):
             wants.append(f"an articulation model ({d.label()}) for {door_subjects(about)}")
         else:
-            wants.append(_a(d.label()) if d.kind == "component" else d.label())
+            wants.append(a_or_an(d.label()) if d.kind == "component" else d.label())
             if not d.ok:
                 lacks.append(d.label())
     text = f"{way.label()} needs " + (" and ".join(wants) if wants else "nothing of its own")
@@ -186,7 +182,7 @@ def _way(way: Verdict, about) -> str:
     elif lacks and not has and len(lacks) > 2:
         text += "; the robot has none of them"
     elif lacks:
-        text += f"; the robot has {' and '.join(map(_a, has))} but lacks {', '.join(lacks)}" if has else \
+        text += f"; the robot has {' and '.join(map(a_or_an, has))} but lacks {', '.join(lacks)}" if has else \
             f"; the robot lacks {', '.join(lacks)}"
     inherited = [d.label() for d in way.deps if d not in own and not d.ok]
     if inherited:

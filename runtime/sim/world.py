@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from recompile.compiler.diagnostics import Reporter
+from recompile.compiler.diagnostics import Reporter, a_or_an
 from recompile.compiler.ir import local_name
 
-from recompile.compiler.world import ClassDetails, MapObject, SemanticMap, with_article
+from recompile.compiler.world import ClassDetails, MapObject, SemanticMap
 from recompile.runtime.sim import placement
 
 SMALL = 0.35  # m: objects with every side below this are movable things, not furniture
@@ -353,12 +353,6 @@ def _rotation(o: MapObject) -> np.ndarray:
     return u @ vt
 
 
-def _footprint(center, rot, size):
-    """Axis-aligned box (lo, hi) of a rotated box."""
-    half = np.abs(rot) @ (np.array(size) / 2)
-    return np.asarray(center) - half, np.asarray(center) + half
-
-
 def classify(o: MapObject) -> str:
     """'door', 'part' (handles, hinges: geometry of their door), 'object' or 'furniture'."""
     if o.hinged_to or o.is_a("Door"):
@@ -483,10 +477,10 @@ def _add_furniture(world: World, o: MapObject, center, rot, size, doors, parts_o
         vis = p.createVisualShapeArray([p.GEOM_BOX] * len(shown), halfExtents=[b[1] for b in shown],
                                        visualFramePositions=[b[0] for b in shown],
                                        rgbaColors=colours, physicsClientId=cid)
-        inner = _footprint(center, rot, [s - 2 * WALL for s in size])
+        inner = placement.footprint(center, rot, [s - 2 * WALL for s in size])
         floors = []
         for c, ext in floor_boxes:
-            lo, hi = _footprint(center + rot @ np.array(c), rot, 2 * np.array(ext))
+            lo, hi = placement.footprint(center + rot @ np.array(c), rot, 2 * np.array(ext))
             floors.append((float(hi[2]), tuple(float(v) for v in lo[:2]), tuple(float(v) for v in hi[:2])))
         floors = tuple(sorted(floors))
     else:
@@ -671,7 +665,7 @@ def _place_door(carrier: MapObject, center, rot, size, door: MapObject, parts, r
 
 
 def _class_of(o: MapObject, details: ClassDetails | None) -> str:
-    return with_article(local_name(details.iri)) if details is not None else "a door"
+    return a_or_an(local_name(details.iri)) if details is not None else "a door"
 
 
 def _compartment(carrier: MapObject, door: MapObject, half_along, half_z, u, z, details: ClassDetails,
