@@ -106,20 +106,23 @@ def open_under(seed: int, poses, opening: DoorOpening, monkeypatch):
     return result
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-def test_the_simulators_joint_opens_the_door_under_perturbation(seed, poses, monkeypatch):
-    r = open_under(seed, poses, DoorOpening("world"), monkeypatch)
+def assert_opened_with_margin(r: dict) -> None:
+    """The door opened past 60 degrees and the grip never pulled near its limit."""
     assert r["status"] == SUCCESS, r["reason"]
     assert r["angle"] >= math.radians(60)
     assert r["peak"] < MARGIN
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_the_simulators_joint_opens_the_door_under_perturbation(seed, poses, monkeypatch):
+    r = open_under(seed, poses, DoorOpening("world"), monkeypatch)
+    assert_opened_with_margin(r)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_the_compliant_opening_learns_the_hinge_under_perturbation(seed, poses, monkeypatch):
     r = open_under(seed, poses, DoorOpening("compliant"), monkeypatch)
-    assert r["status"] == SUCCESS, r["reason"]
-    assert r["angle"] >= math.radians(60)
-    assert r["peak"] < MARGIN
+    assert_opened_with_margin(r)
     (learned,) = r["learned"]
     model = learned.selection.model
     assert learned.selection.kind == "rotational"
@@ -135,9 +138,7 @@ def test_the_compliant_opening_learns_the_hinge_under_perturbation(seed, poses, 
 def test_following_a_model_a_centimetre_off_opens_the_door(seed, poses, monkeypatch):
     models = {c: poses["model"] for c in poses["classes"]}
     r = open_under(seed, poses, DoorOpening("model", models), monkeypatch)
-    assert r["status"] == SUCCESS, r["reason"]
-    assert r["angle"] >= math.radians(60)
-    assert r["peak"] < MARGIN
+    assert_opened_with_margin(r)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
